@@ -1,0 +1,38 @@
+# Two commands do all the set-up on a fresh machine: `make demo` and `make test`.
+# Each creates .venv (python3 -m venv) when missing, installs the pinned set and the
+# package into it, then runs.
+
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.vsa_ros-installed
+SOURCES := $(shell find vsa_ros config launch msg_docs resource -type f -not -name '*.pyc') \
+           setup.py setup.cfg package.xml
+
+# Keep DDS discovery on this machine for every node these targets start.
+export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
+
+.PHONY: demo test bench lint clean
+
+$(VENV)/.deps-installed: requirements.txt constraints.txt
+	test -x $(PY) || python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt -c constraints.txt
+	touch $@
+
+$(STAMP): $(VENV)/.deps-installed $(SOURCES)
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation .
+	touch $@
+
+demo: $(STAMP)
+	$(VENV)/bin/vsa-demo
+
+test: $(STAMP)
+	$(PY) -m pytest
+
+bench: $(STAMP)
+	for b in benchmarks/bench_*.py; do $(PY) $$b || exit 1; done
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check vsa_ros test benchmarks
+
+clean:
+	rm -rf $(VENV) build *.egg-info

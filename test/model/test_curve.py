@@ -1,0 +1,83 @@
+"""Smooth SI curve of one mechanism."""
+
+import numpy as np
+import pytest
+
+from vsa_ros.model import BUILT_LEVER, ModelError, PROTOTYPE_SCALE, sweep_lever
+
+
+def test_curve_passes_through_the_sweep_in_si(curve):
+    sweep = sweep_lever(BUILT_LEVER, 2000)
+    unit, force = PROTOTYPE_SCALE.unit_length_m, PROTOTYPE_SCALE.force_unit_n(BUILT_LEVER)
+    np.testing.assert_allclose(curve.tension(sweep.deflection * unit), sweep.tension * force,
+                               rtol=1e-9, atol=1e-12)
+
+
+def test_force_unit_from_the_real_spring():
+    # four 0.473 N/mm springs, 50 mm per unit, K_s = 3.7411
+    assert PROTOTYPE_SCALE.force_unit_n(BUILT_LEVER) == pytest.approx(1.892 * 50 / 3.7411)
+    assert PROTOTYPE_SCALE.cable_stiffness_n_per_mm(BUILT_LEVER) == pytest.approx(
+        485.67 * 1.892 / 3.7411)
+
+
+def test_stiffness_is_the_derivative_of_tension(curve):
+    d = np.linspace(0.002, curve.max_deflection_m - 0.002, 50)
+    h = 1e-7
+    numeric = (curve.tension(d + h) - curve.tension(d - h)) / (2 * h)
+    np.testing.assert_allclose(curve.stiffness(d), numeric, rtol=1e-5)
+
+
+def test_slack_cable_has_no_tension_or_stiffness(curve):
+    d = np.array([-0.01, -1e-9, 0.0])
+    assert np.all(curve.tension(d) == 0.0)
+    assert np.all(curve.stiffness(d) == 0.0)
+    assert np.all(curve.lever_angle(d) == 0.0)
+
+
+def test_beyond_travel_raises_unless_extrapolating(curve):
+    beyond = curve.max_deflection_m * 1.01
+    with pytest.raises(ModelError, match='deflection'):
+        curve.tension(np.array([beyond]))
+    end = curve.point(curve.max_deflection_m)
+    extended = curve.tension(np.array([beyond]), extrapolate=True)[0]
+    assert extended == pytest.approx(end.tension_n + end.stiffness_n_per_m
+                                     * (beyond - curve.max_deflection_m))
+
+
+def test_nan_deflection_raises(curve):
+    with pytest.raises(ModelError, match='not a finite'):
+        curve.tension(np.array([0.01, np.nan]))
+
+
+def test_lever_angle_round_trip(curve):
+    d = np.linspace(0.0, curve.max_deflection_m, 300)
+    # two monotone interpolants, not exact inverses: agree to 10 nm of cable
+    np.testing.assert_allclose(curve.deflection_from_lever_angle(curve.lever_angle(d)), d,
+                               atol=1e-8)
+
+
+def test_lever_angle_out_of_travel_raises(curve):
+    with pytest.raises(ModelError, match='lever_angle'):
+        curve.deflection_from_lever_angle(np.array([curve.max_lever_angle_rad + 0.1]))
+    with pytest.raises(ModelError, match='lever_angle'):
+        curve.deflection_from_lever_angle(np.array([-0.05]))
+    with pytest.raises(ModelError, match='lever_angle'):
+        curve.deflection_from_lever_angle(np.array([np.inf]))
+
+
+def test_inverse_tension(curve):
+    for d in (0.004, 0.02, 0.05):
+        assert curve.deflection_at_tension(float(curve.tension(np.array([d]))[0])) == \
+            pytest.approx(d, rel=1e-9)
+    with pytest.raises(ModelError, match='tension'):
+        curve.deflection_at_tension(-1.0)
+
+
+def test_scalar_path_matches_vector_path(curve):
+    for d in (1e-4, 0.013, 0.0411, curve.max_deflection_m):
+        p = curve.point(d)
+        assert p.tension_n == pytest.approx(float(curve.tension(np.array([d]))[0]), rel=1e-12)
+        assert p.stiffness_n_per_m == pytest.approx(float(curve.stiffness(np.array([d]))[0]),
+                                                    rel=1e-12)
+    with pytest.raises(ModelError):
+        curve.point(curve.max_deflection_m * 2)

@@ -1,0 +1,158 @@
+"""``vsa-design``: lever curves, the design objective, Chapter 2's optimisation, figures."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+import sys
+
+from vsa_ros.design.optimize import BUILT_BOUNDS, optimize_lever, UNCONSTRAINED_BOUNDS
+from vsa_ros.design.params_io import dump_geometry, load_geometry
+from vsa_ros.model.antagonistic import AntagonisticJoint
+from vsa_ros.model.curve import MechanismCurve
+from vsa_ros.model.errors import ModelError
+from vsa_ros.model.lever import sweep_lever
+from vsa_ros.model.objective import band_objective
+from vsa_ros.model.scaling import PhysicalScale
+from vsa_ros.model.solver import stiffness_range
+
+__all__ = ['main']
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog='vsa-design', description=__doc__)
+    sub = parser.add_subparsers(dest='command', required=True)
+    for name, text in (('curve', 'sweep the lever: angle, deflection, tension, stiffness'),
+                       ('objective', 'L*: longest deflection run within ±0.05 of 2δ'),
+                       ('plot', 'PNG figures of tension and stiffness vs deflection'),
+                       ('report', 'objective and the joint stiffness range in SI'),
+                       ('optimize', 'Chapter 2 optimisation starting from --params')):
+        p = sub.add_parser(name, help=text, description=text)
+        p.add_argument('--params', required=True, type=Path,
+                       help='geometry YAML (flat keys, or a ROS file with a mechanism: block)')
+        p.add_argument('--n', type=int, default=1000, help='sweep points (default 1000)')
+        if name in ('curve', 'objective', 'report'):
+            p.add_argument('--json', action='store_true', help='print one JSON object')
+        if name == 'plot':
+            p.add_argument('--out', required=True, type=Path, help='output directory')
+        if name == 'report':
+            p.add_argument('--joint-radius-m', type=float, default=0.02)
+            p.add_argument('--spring-rate-n-per-mm', type=float, default=1.892)
+            p.add_argument('--unit-length-mm', type=float, default=50.0)
+        if name == 'optimize':
+            p.add_argument('--variant', choices=('built', 'unconstrained'), default='built',
+                           help='built: R_M and R_G fixed (thesis prototype); '
+                           'unconstrained: all eight parameters free')
+            p.add_argument('--generations', type=int, default=40)
+            p.add_argument('--seed', type=int, default=1)
+            p.add_argument('--out', type=Path, help='also write the YAML here')
+            p.add_argument('--no-progress', action='store_true')
+    return parser
+
+
+def _finite(values) -> list[float | None]:
+    return [float(v) if math.isfinite(v) else None for v in values]
+
+
+def _curve(args) -> str:
+    sweep = sweep_lever(load_geometry(args.params), args.n)
+    data = {'lever_angle_deg': _finite(sweep.lever_angle_deg),
+            'deflection': _finite(sweep.deflection), 'tension': _finite(sweep.tension),
+            'stiffness': _finite(sweep.stiffness)}
+    if args.json:
+        return json.dumps(data)
+    rows = ['lever_angle_deg  deflection  tension  stiffness']
+    step = max(1, args.n // 20)
+    for i in range(0, args.n, step):
+        rows.append(f'{sweep.lever_angle_deg[i]:15.3f} {sweep.deflection[i]:11.5f} '
+                    f'{sweep.tension[i]:8.5f} {sweep.stiffness[i]:10.5f}')
+    return '\n'.join(rows)
+
+
+def _objective(args) -> str:
+    result = band_objective(sweep_lever(load_geometry(args.params), args.n))
+    data = {'objective': result.objective, 'band_start': result.band_start,
+            'band_end': result.band_end}
+    if args.json:
+        return json.dumps({k: (v if math.isfinite(v) else None) for k, v in data.items()})
+    return (f'L* = {result.objective:.4f} (band {result.band_start:.4f} -> '
+            f'{result.band_end:.4f} units of deflection)')
+
+
+def _report(args) -> str:
+    geometry = load_geometry(args.params)
+    result = band_objective(sweep_lever(geometry, args.n))
+    scale = PhysicalScale(args.unit_length_mm, args.spring_rate_n_per_mm)
+    joint = AntagonisticJoint(MechanismCurve.from_geometry(geometry, scale),
+                              joint_radius_m=args.joint_radius_m)
+    span = stiffness_range(joint, 0.0)
+    data = {'objective': result.objective, 'band_start': result.band_start,
+            'band_end': result.band_end, 'force_unit_n': scale.force_unit_n(geometry),
+            'cable_stiffness_n_per_mm': scale.cable_stiffness_n_per_mm(geometry),
+            'stiffness_min_nm_per_rad': span.minimum_nm_per_rad,
+            'stiffness_max_nm_per_rad': span.maximum_nm_per_rad,
+            'joint_radius_m': args.joint_radius_m,
+            'max_lever_angle_deg': math.degrees(joint.max_lever_angle_rad)}
+    if args.json:
+        return json.dumps(data)
+    return '\n'.join(f'{k:28s} {v:.5g}' for k, v in data.items())
+
+
+def _plot(args) -> str:
+    sweep = sweep_lever(load_geometry(args.params), args.n)
+    paths = plot_design_lazy(sweep, band_objective(sweep), args.out, args.params.stem)
+    return '\n'.join(str(p) for p in paths)
+
+
+def plot_design_lazy(*args, **kwargs):
+    from vsa_ros.design.plots import plot_design  # matplotlib only when plotting
+    return plot_design(*args, **kwargs)
+
+
+def _optimize(args) -> str:
+    start = load_geometry(args.params)
+    bounds = dict(BUILT_BOUNDS) if args.variant == 'built' else dict(UNCONSTRAINED_BOUNDS)
+    if args.variant == 'built':
+        bounds['motor_radius'] = (start.motor_radius, start.motor_radius)
+        bounds['guide_radius'] = (start.guide_radius, start.guide_radius)
+    bar = None
+    if not args.no_progress:
+        from tqdm import tqdm
+        bar = tqdm(total=args.generations, desc='optimize', unit='gen', file=sys.stderr)
+
+    def progress(generation: int, best: float) -> None:
+        if bar is not None:
+            bar.set_postfix(L=f'{best:.4f}')
+            bar.update(1)
+
+    result = optimize_lever(start, bounds, seed=args.seed, max_generations=args.generations,
+                            progress=progress)
+    if bar is not None:
+        bar.close()
+    o = result.objective
+    text = dump_geometry(result.geometry, (
+        f'vsa-design optimize --variant {args.variant} (seed {args.seed})\n'
+        f'objective L* = {o.objective:.5f} (start {result.start_objective:.5f}), '
+        f'band {o.band_start:.4f} -> {o.band_end:.4f}, {result.evaluations} evaluations'))
+    if args.out is not None:
+        args.out.write_text(text, encoding='utf-8')
+    return text.rstrip()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the process exit code (2 for a bad geometry or file)."""
+    args = _parser().parse_args(argv)
+    handler = {'curve': _curve, 'objective': _objective, 'plot': _plot, 'report': _report,
+               'optimize': _optimize}[args.command]
+    try:
+        print(handler(args))
+    except (ModelError, OSError, ValueError) as exc:
+        print(f'vsa-design: error: {exc}', file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,150 @@
+"""Chapter 2's lever optimisation: maximise L* subject to Eq. 8-10 and the thesis bounds.
+
+The objective is a step function of the parameters (the band test is pass/fail per
+sweep point), so instead of the thesis' single-start fmincon this uses scipy's
+differential evolution, seeded with the starting geometry, without gradient polishing.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+import dataclasses
+import math
+
+import numpy as np
+from scipy.optimize import differential_evolution, NonlinearConstraint
+
+from vsa_ros.model.errors import ModelError
+from vsa_ros.model.geometry import GEOMETRY_KEYS, LeverGeometry
+from vsa_ros.model.lever import sweep_lever
+from vsa_ros.model.objective import band_objective, BandObjective
+
+__all__ = ['Bounds', 'BUILT_BOUNDS', 'UNCONSTRAINED_BOUNDS', 'constraint_values', 'objective',
+           'optimize_lever', 'OptimizationResult']
+
+Bounds = dict[str, tuple[float, float]]
+
+#: Bounds of the thesis script (Appendix B); R_M and R_G are fixed at the caller's values.
+BUILT_BOUNDS: Bounds = {
+    'spring_radius': (0.05, 0.15), 'lever_length': (0.2, 0.8), 'spring_length': (0.2, 1.0),
+    'theta_i_deg': (30.0, 120.0), 'spring_constant': (0.01, 100.0), 'pretension': (0.0, 0.0),
+    'cable_constant': (10.0, 10000.0),
+}
+#: The thesis does not print the unconstrained bounds; these widen the built ones so that
+#: Table 1's unconstrained optimum lies inside them.
+UNCONSTRAINED_BOUNDS: Bounds = {
+    'motor_radius': (0.05, 0.45), 'spring_radius': (0.05, 0.2), 'guide_radius': (0.05, 0.3),
+    'lever_length': (0.2, 0.8), 'spring_length': (0.2, 1.6), 'theta_i_deg': (30.0, 120.0),
+    'spring_constant': (0.01, 100.0), 'pretension': (0.0, 0.0),
+    'cable_constant': (10.0, 10000.0),
+}
+
+
+def constraint_values(g: LeverGeometry) -> np.ndarray:
+    """Left-hand sides of Eq. 8-10; feasible when all are ≤ 0."""
+    return np.array([
+        g.motor_radius + g.spring_radius - g.lever_length + 0.1,
+        g.spring_radius + g.guide_radius
+        + g.lever_length * math.cos(math.radians(g.theta_i_deg)) - 0.95,
+        10.0 * g.spring_constant - g.cable_constant,
+    ])
+
+
+def objective(g: LeverGeometry, n: int = 1000) -> BandObjective:
+    """L* of a geometry; 0 for geometry the model rejects."""
+    try:
+        return band_objective(sweep_lever(g, n))
+    except ModelError:
+        return BandObjective(0.0, float('nan'), float('nan'))
+
+
+@dataclasses.dataclass(frozen=True)
+class OptimizationResult:
+    geometry: LeverGeometry
+    objective: BandObjective
+    evaluations: int
+    start_objective: float
+
+
+def optimize_lever(start: LeverGeometry, bounds: Bounds, *, seed: int = 1,
+                   max_generations: int = 60, population: int = 12,
+                   progress: Callable[[int, float], None] | None = None) -> OptimizationResult:
+    """Maximise L* over the parameters named in `bounds` (others stay at `start`).
+
+    Args:
+        start: initial geometry; also a member of the first population.
+        bounds: (low, high) per parameter; low == high fixes it.
+        seed: random seed (results are reproducible for a given seed).
+        max_generations: differential-evolution generations.
+        population: population size multiplier (scipy's ``popsize``).
+        progress: called after each generation with (generation, best L*).
+    """
+    free = [k for k in GEOMETRY_KEYS if k in bounds and bounds[k][0] < bounds[k][1]]
+    fixed = {k: (bounds[k][0] if k in bounds else getattr(start, k))
+             for k in GEOMETRY_KEYS if k not in free}
+    evaluations = 0
+
+    def build(x: np.ndarray) -> LeverGeometry | None:
+        try:
+            return LeverGeometry(**fixed, **dict(zip(free, map(float, x), strict=True)))
+        except ModelError:
+            return None
+
+    def cost(x: np.ndarray) -> float:
+        nonlocal evaluations
+        evaluations += 1
+        g = build(x)
+        return 0.0 if g is None else -objective(g).objective
+
+    def constraints(x: np.ndarray) -> np.ndarray:
+        g = build(x)
+        return np.full(3, 1.0) if g is None else constraint_values(g)
+
+    x0 = np.array([min(max(getattr(start, k), bounds[k][0]), bounds[k][1]) for k in free])
+    generation = 0
+
+    def callback(intermediate_result) -> None:
+        nonlocal generation
+        generation += 1
+        if progress is not None:
+            progress(generation, -float(intermediate_result.fun))
+
+    result = differential_evolution(
+        cost, [bounds[k] for k in free], x0=x0, seed=seed, maxiter=max_generations,
+        popsize=population, tol=0.0, atol=0.0, polish=False, init='sobol', mutation=(0.5, 1.0),
+        recombination=0.7, callback=callback,
+        constraints=NonlinearConstraint(constraints, -np.inf, 0.0))
+    x_best, f_best = _compass_search(cost, np.asarray(result.x), float(result.fun),
+                                     [bounds[k] for k in free], constraints)
+    best = build(x_best)
+    start_value = objective(start).objective
+    if best is None or -f_best < start_value:   # never hand back worse than the start
+        best = start
+    return OptimizationResult(best, objective(best), evaluations, start_value)
+
+
+def _compass_search(cost: Callable[[np.ndarray], float], x: np.ndarray, fx: float,
+                    bounds: list[tuple[float, float]],
+                    constraints: Callable[[np.ndarray], np.ndarray],
+                    *, first_step: float = 0.02, last_step: float = 2e-4) -> tuple[np.ndarray,
+                                                                                float]:
+    """Local polish for a step-function objective: try ±step on each axis, keep what
+    improves, halve the step when nothing does (step as a fraction of each range)."""
+    low, high = np.array(bounds).T
+    step = first_step
+    while step >= last_step:
+        improved = False
+        for axis in range(x.size):
+            for sign in (1.0, -1.0):
+                trial = x.copy()
+                trial[axis] = np.clip(trial[axis] + sign * step * (high[axis] - low[axis]),
+                                      low[axis], high[axis])
+                if np.any(constraints(trial) > 0.0):
+                    continue
+                f_trial = cost(trial)
+                if f_trial < fx:
+                    x, fx, improved = trial, f_trial, True
+                    break
+        if not improved:
+            step *= 0.5
+    return x, fx

@@ -1,0 +1,183 @@
+"""Smooth, SI evaluation of one mechanism for control: T(δ), T'(δ) and lever angle <-> δ.
+
+Built once from a dense sweep (`vsa_ros.model.lever.sweep_lever`). T(δ) is a C² cubic
+spline through the sweep so that T' (the stiffness the commander asks for) is the exact
+derivative of the T the simulator applies. Lever angle <-> δ use monotone (PCHIP)
+interpolants. Valid deflections are 0 ... `max_deflection_m`; below 0 the cable is slack
+(T = T' = 0), above it the functions raise unless asked to extrapolate.
+"""
+
+from __future__ import annotations
+
+import bisect
+import dataclasses
+
+import numpy as np
+from scipy.interpolate import CubicSpline, PchipInterpolator
+
+from vsa_ros.model.errors import ModelError
+from vsa_ros.model.geometry import LeverGeometry
+from vsa_ros.model.lever import LeverSweep, sweep_lever
+from vsa_ros.model.scaling import PhysicalScale, PROTOTYPE_SCALE
+
+__all__ = ['MechanismCurve', 'CurvePoint']
+
+#: Sweep density used for control curves (the thesis uses 1000 for design).
+CONTROL_SWEEP_POINTS = 2000
+
+
+@dataclasses.dataclass(frozen=True)
+class CurvePoint:
+    """T, T' and T'' at one deflection (SI: N, N/m, N/m²)."""
+
+    tension_n: float
+    stiffness_n_per_m: float
+    curvature_n_per_m2: float
+
+
+class MechanismCurve:
+    """Force-deflection curve of one lever mechanism in SI units.
+
+    Args:
+        sweep: a dimensionless sweep of the mechanism.
+        geometry: the geometry the sweep came from (for the force unit).
+        scale: model units -> SI.
+    """
+
+    def __init__(self, sweep: LeverSweep, geometry: LeverGeometry,
+                 scale: PhysicalScale = PROTOTYPE_SCALE) -> None:
+        unit_m = scale.unit_length_m
+        force_n = scale.force_unit_n(geometry)
+        deflection = sweep.deflection * unit_m
+        tension = sweep.tension * force_n
+        if np.any(np.diff(tension) <= 0.0):
+            raise ModelError('geometry', 'sweep', 'tension does not rise monotonically with '
+                             'deflection; the curve cannot be inverted for control')
+        lever_rad = np.radians(sweep.lever_angle_deg)
+        self.geometry = geometry
+        self.scale = scale
+        self.max_deflection_m = float(deflection[-1])
+        self.max_lever_angle_rad = float(lever_rad[-1])
+        self.motor_radius_m = geometry.motor_radius * unit_m
+        self.ideal_coefficient_n_per_m2 = force_n / unit_m ** 2
+        self._spline = CubicSpline(deflection, tension)
+        self._d1 = self._spline.derivative(1)
+        self._d2 = self._spline.derivative(2)
+        self._angle_of_deflection = PchipInterpolator(deflection, lever_rad)
+        self._deflection_of_angle = PchipInterpolator(lever_rad, deflection)
+        # Scalar fast path (the commander's per-setpoint solve): plain Python lists.
+        self._knots = deflection.tolist()
+        self._coeffs = self._spline.c.T.tolist()
+        self._last = len(self._coeffs) - 1
+        self._end = CurvePoint(*self.values(self.max_deflection_m))
+
+    @classmethod
+    def from_geometry(cls, geometry: LeverGeometry, scale: PhysicalScale = PROTOTYPE_SCALE,
+                      n: int = CONTROL_SWEEP_POINTS) -> MechanismCurve:
+        """Sweep `geometry` densely and build its curve."""
+        return cls(sweep_lever(geometry, n), geometry, scale)
+
+    # -- vectorised -------------------------------------------------------------------
+    def tension(self, deflection_m: np.ndarray, *, extrapolate: bool = False) -> np.ndarray:
+        """Cable tension T(δ) [N]; 0 where slack (δ ≤ 0).
+
+        Raises:
+            ModelError: δ above `max_deflection_m` (unless `extrapolate`, which continues
+                linearly with the end slope: the lever at its stop, only the cable stretching).
+        """
+        d = self._checked(deflection_m, extrapolate)
+        inside = np.clip(d, 0.0, self.max_deflection_m)
+        t = np.where(d > 0.0, self._spline(inside), 0.0)
+        beyond = d > self.max_deflection_m
+        if np.any(beyond):
+            t = np.where(beyond, self._end.tension_n + self._end.stiffness_n_per_m
+                         * (d - self.max_deflection_m), t)
+        return t
+
+    def stiffness(self, deflection_m: np.ndarray, *, extrapolate: bool = False) -> np.ndarray:
+        """dT/dδ [N/m]; 0 where slack."""
+        d = self._checked(deflection_m, extrapolate)
+        inside = np.clip(d, 0.0, self.max_deflection_m)
+        k = np.where(d > 0.0, self._d1(inside), 0.0)
+        return np.where(d > self.max_deflection_m, self._end.stiffness_n_per_m, k)
+
+    def lever_angle(self, deflection_m: np.ndarray, *, extrapolate: bool = False) -> np.ndarray:
+        """Lever angle from the zero-stiffness configuration [rad]; 0 where slack."""
+        d = self._checked(deflection_m, extrapolate)
+        inside = np.clip(d, 0.0, self.max_deflection_m)
+        return np.where(d > 0.0, self._angle_of_deflection(inside), 0.0)
+
+    def deflection_from_lever_angle(self, lever_angle_rad: np.ndarray) -> np.ndarray:
+        """Inverse of `lever_angle`: δ [m] for a measured lever angle.
+
+        Raises:
+            ModelError: an angle is not finite, negative beyond -1 mrad (sensor noise at the
+                zero-stiffness stop is clipped to 0) or past the cable-taut angle.
+        """
+        a = np.asarray(lever_angle_rad, dtype=float)
+        if not np.all(np.isfinite(a)):
+            raise ModelError('lever_angle', _first(a, ~np.isfinite(a)), 'not a finite number')
+        top = self.max_lever_angle_rad + 1e-9
+        if np.any(a < -1e-3) or np.any(a > top):
+            bad = (a < -1e-3) | (a > top)
+            raise ModelError('lever_angle', _first(a, bad), f'outside 0 ... '
+                             f"{self.max_lever_angle_rad:.4g} rad (the mechanism's travel)")
+        return self._deflection_of_angle(np.clip(a, 0.0, self.max_lever_angle_rad))
+
+    def tension_from_lever_angle(self, lever_angle_rad: np.ndarray) -> np.ndarray:
+        """Cable tension [N] read from a lever angle (the actuator as a force sensor)."""
+        return self.tension(self.deflection_from_lever_angle(lever_angle_rad))
+
+    # -- scalar fast path -------------------------------------------------------------
+    def point(self, deflection_m: float) -> CurvePoint:
+        """T, T', T'' at one deflection, without numpy overhead (slack gives zeros).
+
+        Raises:
+            ModelError: δ above `max_deflection_m`.
+        """
+        if deflection_m <= 0.0:
+            return CurvePoint(0.0, 0.0, 0.0)
+        if deflection_m > self.max_deflection_m:
+            raise ModelError('deflection', deflection_m,
+                             f'beyond the mechanism travel {self.max_deflection_m:.6g} m')
+        return CurvePoint(*self.values(deflection_m))
+
+    def values(self, deflection_m: float) -> tuple[float, float, float]:
+        """(T, T', T'') at one deflection in [0, max_deflection_m]; no checks (hot path)."""
+        i = min(max(bisect.bisect_right(self._knots, deflection_m) - 1, 0), self._last)
+        c3, c2, c1, c0 = self._coeffs[i]
+        h = deflection_m - self._knots[i]
+        return (((c3 * h + c2) * h + c1) * h + c0, (3 * c3 * h + 2 * c2) * h + c1,
+                6 * c3 * h + 2 * c2)
+
+    def deflection_at_tension(self, tension_n: float) -> float:
+        """Inverse of T on the valid range (scalar) [m].
+
+        Raises:
+            ModelError: tension negative or above the tension at the end of travel.
+        """
+        if not 0.0 <= tension_n <= self._end.tension_n:
+            raise ModelError('tension', tension_n,
+                             f'outside 0 ... {self._end.tension_n:.6g} N')
+        roots = self._spline.solve(tension_n, extrapolate=False)
+        roots = roots[(roots >= -1e-12) & (roots <= self.max_deflection_m + 1e-12)]
+        return float(np.clip(roots.min(), 0.0, self.max_deflection_m)) if roots.size else 0.0
+
+    def deflection_at_lever_angle(self, lever_angle_rad: float) -> float:
+        """Scalar δ [m] at a lever angle (see `deflection_from_lever_angle`)."""
+        return float(self.deflection_from_lever_angle(np.array(lever_angle_rad)))
+
+    def _checked(self, deflection_m: np.ndarray, extrapolate: bool) -> np.ndarray:
+        d = np.asarray(deflection_m, dtype=float)
+        if not np.all(np.isfinite(d)):
+            raise ModelError('deflection', _first(d, ~np.isfinite(d)), 'not a finite number')
+        if not extrapolate and np.any(d > self.max_deflection_m):
+            raise ModelError('deflection', _first(d, d > self.max_deflection_m),
+                             f'beyond the mechanism travel {self.max_deflection_m:.6g} m')
+        return d
+
+
+def _first(values: np.ndarray, mask: np.ndarray) -> float:
+    return float(np.ravel(values)[np.flatnonzero(np.ravel(mask))[0]])
+
+
