@@ -35,7 +35,7 @@ class LeverSweep:
         lever_angle_deg: lever angle from the zero-stiffness configuration [deg] (DESIGN §2).
         deflection: cable deflection δ including stretch T/K_c [units].
         tension: cable tension T (dimensionless force, K_s·unit).
-        stiffness: dT/dδ by second-order finite differences, one entry per point.
+        stiffness: dT/dδ by central differences (one-sided at the ends), one per point.
     """
 
     theta_deg: np.ndarray
@@ -58,25 +58,16 @@ def taut_angle_deg(geometry: LeverGeometry) -> float:
     return math.degrees(math.asin(-ratio))
 
 
-def _crossed_tangent(radius_a: float, radius_b: float, offset: np.ndarray, lower: bool):
-    """Unit normal n of the crossed tangent between two circles, offset = centre_b - centre_a.
-
-    The tangent touches circle a at a + r_a n and circle b at b - r_b n (Crosstan.m);
-    `lower` picks the tangent the thesis calls tb = 1.
-    """
-    distance = np.hypot(offset[0], offset[1])
-    cos_alpha = (radius_a + radius_b) / distance
-    alpha = np.arccos(cos_alpha)
-    direction = np.arctan2(offset[1], offset[0]) + (-alpha if lower else alpha)
-    return np.stack([np.cos(direction), np.sin(direction)]), distance
-
-
 def lever_state(geometry: LeverGeometry, theta_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Cable path length inside the mechanism and cable tension at lever angles θ.
 
+    Crossed tangents as in Crosstan.m: between circles a and b (offset = b − a) the cable
+    touches a at a + r_a n and b at b − r_b n, where n is at angle
+    atan2(offset) ∓ acos((r_a + r_b) / |offset|); here evaluated with angle sums.
+
     Args:
         geometry: the mechanism.
-        theta_deg: lever angles from the x axis [deg], any shape.
+        theta_deg: lever angles from the x axis [deg], in (-180, 180], any shape.
 
     Returns:
         (path_length, tension) arrays of the shape of `theta_deg` (no cable stretch).
@@ -88,56 +79,60 @@ def lever_state(geometry: LeverGeometry, theta_deg: np.ndarray) -> tuple[np.ndar
     g = geometry
     theta_deg = np.asarray(theta_deg, dtype=float)
     theta = np.radians(theta_deg)
-    center = g.lever_length * np.stack([np.cos(theta), np.sin(theta)])
-    guide = np.array([1.0, -(g.motor_radius - g.guide_radius)]).reshape(2, *([1] * theta.ndim))
+    cos_t, sin_t = np.cos(theta), np.sin(theta)
+    r_ms, r_sg = g.motor_radius + g.spring_radius, g.spring_radius + g.guide_radius
 
-    n1, _ = _crossed_tangent(g.motor_radius, g.spring_radius, center, lower=True)
-    to_guide = guide - center
-    clearance = np.hypot(to_guide[0], to_guide[1]) - (g.spring_radius + g.guide_radius)
-    if np.any(clearance <= 0.0):
-        at = float(np.ravel(theta_deg)[np.argmin(np.ravel(clearance))])
+    # Motor -> spring pulley (the thesis' tb = 1 tangent). The centre distance is R_i
+    # throughout, so n1 is the lever direction turned back by a constant α1.
+    cos_a1 = r_ms / g.lever_length
+    dir1 = theta - math.acos(cos_a1)
+    len_motor = math.sqrt(g.lever_length ** 2 - r_ms ** 2)
+
+    # Spring -> guide pulley (tb = 0 tangent): n2 is the centre line turned on by α2,
+    # written with angle sums: n2 = (o r + perp(o) len) / |o|², perp(o) = (-o_y, o_x).
+    ox = 1.0 - g.lever_length * cos_t
+    oy = -(g.motor_radius - g.guide_radius) - g.lever_length * sin_t
+    dist_sq = ox * ox + oy * oy
+    if dist_sq.min() <= r_sg * r_sg:
+        at = float(np.ravel(theta_deg)[np.argmin(np.ravel(dist_sq))])
         raise ModelError('guide_radius', g.guide_radius,
                          f'spring and guide pulleys overlap at lever angle {at:.4g} deg')
-    n2, _ = _crossed_tangent(g.spring_radius, g.guide_radius, to_guide, lower=False)
+    len_guide = np.sqrt(dist_sq - r_sg * r_sg)
+    n2x = (ox * r_sg - oy * len_guide) / dist_sq
+    n2y = (oy * r_sg + ox * len_guide) / dist_sq
+    dir2 = np.arctan2(n2y, n2x)                      # in (-π, π]
 
-    # Straight segments: B->C (motor to spring) and D->E (spring to guide).
-    seg_motor = center - g.spring_radius * n1 - g.motor_radius * n1
-    seg_guide = guide - g.guide_radius * n2 - (center + g.spring_radius * n2)
-    len_motor = np.hypot(seg_motor[0], seg_motor[1])
-    len_guide = np.hypot(seg_guide[0], seg_guide[1])
-
-    # Wrap on the spring pulley: from the motor-side tangent point round to the guide side.
-    left = np.arctan2(-n1[1], -n1[0])
-    left = np.where(left < 0.0, left + 2 * np.pi, left)
-    wrap = left - np.arctan2(n2[1], n2[0])
-    if np.any(wrap < 0.0):
+    # Wrap on the spring pulley: from the motor-side tangent point (at dir1 + π, taken in
+    # [0, 2π)) back to the guide-side one (at dir2).
+    left = dir1 + np.pi
+    wrap = left + (2 * np.pi) * (left < 0.0) - dir2
+    if wrap.min() < 0.0:
         at = float(np.ravel(theta_deg)[np.argmin(np.ravel(wrap))])
         raise ModelError('theta_deg', at, 'cable has passed straight: it no longer wraps the '
                          'spring pulley')
-    # Wraps on motor and guide pulleys: from their bottom points (A, F) to the tangent points.
-    motor_wrap = np.arctan2(np.abs(n1[0]), -n1[1])
-    guide_wrap = np.arctan2(np.abs(n2[0]), n2[1])
+    # Wraps on motor and guide pulleys from their bottom points (A, F) to the tangent points:
+    # the unsigned angle between n1 and straight down, and between n2 and straight up.
+    motor_wrap = np.abs(np.mod(dir1 + 1.5 * np.pi, 2 * np.pi) - np.pi)
+    guide_wrap = np.abs(np.mod(dir2 + 0.5 * np.pi, 2 * np.pi) - np.pi)
     path = (g.spring_radius * wrap + len_motor + len_guide
             + g.motor_radius * motor_wrap + g.guide_radius * guide_wrap)
 
-    # Force balance (Eq. 7): T (u1 + u2) + N n = -F_s u_s, solved by Cramer's rule.
-    u1 = -seg_motor / len_motor
-    u2 = seg_guide / len_guide
+    # Force balance (Eq. 7): T (u1 + u2) + N n = -F_s u_s, n = -(cos θ, sin θ) the lever.
+    # The cable pulls along the tangents, u1 = (n1_y, -n1_x) and u2 = (n2_y, -n2_x);
+    # Cramer's rule for T then needs only n1·n = -cos α1 and n2·n.
     th_i = math.radians(g.theta_i_deg)
-    reach = g.lever_length + g.pretension + g.spring_length
-    anchor = np.array([reach * math.cos(th_i), reach * math.sin(th_i)]).reshape(guide.shape)
-    spring_vec = anchor - center
-    spring_len = np.hypot(spring_vec[0], spring_vec[1])
-    spring_force = g.spring_constant * (spring_len - g.spring_length)
-    rhs = -spring_force * spring_vec / spring_len
-    normal = -center / g.lever_length
-    a11, a21 = u1[0] + u2[0], u1[1] + u2[1]
-    det = a11 * normal[1] - normal[0] * a21
-    if np.any(np.abs(det) < _SINGULAR_DET):
+    reach = g.lever_length + g.pretension + g.spring_length   # pivot to spring anchor
+    cos_d = math.cos(th_i) * cos_t + math.sin(th_i) * sin_t   # cos(θ_i - θ)
+    sin_d = math.sin(th_i) * cos_t - math.cos(th_i) * sin_t   # sin(θ_i - θ)
+    spring_len = np.sqrt(reach * reach + g.lever_length ** 2
+                         - 2.0 * reach * g.lever_length * cos_d)
+    det = cos_a1 + n2x * cos_t + n2y * sin_t
+    if np.abs(det).min() < _SINGULAR_DET:
         at = float(np.ravel(theta_deg)[np.argmin(np.abs(np.ravel(det)))])
         raise ModelError('theta_deg', at, 'force balance is singular (cable and lever '
                          'directions are parallel)')
-    tension = (rhs[0] * normal[1] - normal[0] * rhs[1]) / det
+    spring_force = g.spring_constant * (spring_len - g.spring_length)
+    tension = spring_force * reach * sin_d / (spring_len * det)
     return path, tension
 
 
@@ -155,17 +150,19 @@ def sweep_lever(geometry: LeverGeometry, n: int = 1000) -> LeverSweep:
     if theta_f >= geometry.theta_i_deg:
         raise ModelError('theta_i_deg', geometry.theta_i_deg,
                          f'must be above the cable-taut angle {theta_f:.4g} deg')
-    theta_deg = np.linspace(geometry.theta_i_deg, theta_f, n)
-    path, tension = lever_state(geometry, theta_deg)
-    path0, _ = lever_state(geometry, np.array([geometry.theta_i_deg]))
-    if np.any(tension < -1e-9):
+    theta_deg = geometry.theta_i_deg + (theta_f - geometry.theta_i_deg) / (n - 1) * np.arange(n)
+    path, tension = lever_state(geometry, theta_deg)   # theta_deg[0] is θ_i: path[0] = L_0
+    if tension.min() < -1e-9:
         at = float(theta_deg[np.argmin(tension)])
         raise ModelError('theta_deg', at, f'cable tension {tension.min():.4g} < 0: the spring '
                          'pushes the cable (check theta_i_deg, pretension)')
-    deflection = (path0[0] - path) + tension / geometry.cable_constant
-    if np.any(np.diff(deflection) <= 0.0):
+    deflection = (path[0] - path) + tension / geometry.cable_constant
+    if (deflection[1:] <= deflection[:-1]).any():
         raise ModelError('cable_constant', geometry.cable_constant,
                          'deflection does not grow along the sweep')
-    stiffness = np.gradient(tension, deflection)
+    stiffness = np.empty_like(tension)
+    stiffness[1:-1] = (tension[2:] - tension[:-2]) / (deflection[2:] - deflection[:-2])
+    stiffness[0] = (tension[1] - tension[0]) / (deflection[1] - deflection[0])
+    stiffness[-1] = (tension[-1] - tension[-2]) / (deflection[-1] - deflection[-2])
     return LeverSweep(theta_deg=theta_deg, lever_angle_deg=geometry.theta_i_deg - theta_deg,
                       deflection=deflection, tension=tension, stiffness=stiffness)
