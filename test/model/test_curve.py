@@ -60,9 +60,13 @@ def test_lever_angle_out_of_travel_raises(curve):
     with pytest.raises(ModelError, match='lever_angle'):
         curve.deflection_from_lever_angle(np.array([curve.max_lever_angle_rad + 0.1]))
     with pytest.raises(ModelError, match='lever_angle'):
-        curve.deflection_from_lever_angle(np.array([-0.05]))
+        curve.deflection_from_lever_angle(np.array([-0.06]))
     with pytest.raises(ModelError, match='lever_angle'):
         curve.deflection_from_lever_angle(np.array([np.inf]))
+
+
+def test_small_negative_lever_angle_reads_as_zero(curve):
+    assert float(curve.deflection_from_lever_angle(np.array([-0.01]))) == 0.0
 
 
 def test_inverse_tension(curve):

@@ -24,6 +24,8 @@ __all__ = ['MechanismCurve', 'CurvePoint']
 
 #: Sweep density used for control curves (the thesis uses 1000 for design).
 CONTROL_SWEEP_POINTS = 2000
+#: Lever angles down to this much below 0 [rad] are read as 0 (sensor noise at the stop).
+NEGATIVE_ANGLE_TOLERANCE_RAD = 0.05
 
 
 @dataclasses.dataclass(frozen=True)
@@ -111,15 +113,17 @@ class MechanismCurve:
         """Inverse of `lever_angle`: δ [m] for a measured lever angle.
 
         Raises:
-            ModelError: an angle is not finite, negative beyond -1 mrad (sensor noise at the
-                zero-stiffness stop is clipped to 0) or past the cable-taut angle.
+            ModelError: an angle is not finite, below -`NEGATIVE_ANGLE_TOLERANCE_RAD`
+                (smaller negative readings, noise or offset at the zero-stiffness stop, read
+                as 0) or past the cable-taut angle.
         """
         a = np.asarray(lever_angle_rad, dtype=float)
         if not np.all(np.isfinite(a)):
             raise ModelError('lever_angle', _first(a, ~np.isfinite(a)), 'not a finite number')
         top = self.max_lever_angle_rad + 1e-9
-        if np.any(a < -1e-3) or np.any(a > top):
-            bad = (a < -1e-3) | (a > top)
+        low = -NEGATIVE_ANGLE_TOLERANCE_RAD
+        if np.any(a < low) or np.any(a > top):
+            bad = (a < low) | (a > top)
             raise ModelError('lever_angle', _first(a, bad), f'outside 0 ... '
                              f"{self.max_lever_angle_rad:.4g} rad (the mechanism's travel)")
         return self._deflection_of_angle(np.clip(a, 0.0, self.max_lever_angle_rad))

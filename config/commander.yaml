@@ -1,0 +1,12 @@
+# commander: setpoints -> motor_commands (see msg_docs/ for topics and reactions).
+/**/commander:
+  ros__parameters:
+    rate_hz: 100.0                     # control loop [Hz]
+    max_motor_speed_rad_s: 2.0         # rate limit of each motor target [rad/s at the output]
+    joint_state_timeout_s: 0.5         # stale joint_states -> hold [s]
+    motor_state_timeout_s: 0.5         # stale motor_states -> hold [s]
+    tracking_error_limit_rad: 0.3      # motor not following by more than this ... [rad]
+    tracking_timeout_s: 1.0            # ... for longer than this -> fault [s]
+    initial_stiffness_nm_per_rad: 0.3  # held until the first stiffness_setpoint [N*m/rad]
+    initial_position_rad: 0.0          # held until the first position_setpoint [rad]
+    diagnostics_period_s: 1.0

@@ -1,0 +1,226 @@
+"""The commander's logic, without ROS: setpoints in, rate-limited motor targets out.
+
+Reactions (documented in msg_docs/stiffness_setpoint.md and position_setpoint.md):
+
+- NaN / ±inf / ≤ 0 stiffness, NaN / ±inf position: **rejected**, the last valid setpoint
+  is held.
+- Stiffness outside the reachable range at q_0: **clamped** to the nearest limit.
+- Position beyond ±joint limit: **clamped** to the limit (stiffness re-checked there).
+- joint_states or motor_states older than their timeout: **hold** (motor targets frozen
+  where they are) until fresh data returns.
+- A motor not following its target (tracking error over the limit for longer than the
+  timeout): **fault**, targets set to the measured angles and latched until cleared.
+
+Every reaction comes back as an `Event` naming the field and the value; the node logs it
+and publishes it on /diagnostics.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import math
+
+from vsa_ros.model.antagonistic import AntagonisticJoint
+from vsa_ros.model.errors import InfeasibleRequest, ModelError
+from vsa_ros.model.solver import MotorSetpoint, solve_setpoint, stiffness_range
+from vsa_ros.model.torque_sensor import estimate_joint, JointEstimate
+
+__all__ = ['CommanderConfig', 'Commander', 'Mode', 'Event', 'Level']
+
+
+class Level(enum.IntEnum):
+    """Severity, with diagnostic_msgs/DiagnosticStatus values."""
+
+    OK = 0
+    WARN = 1
+    ERROR = 2
+
+
+class Mode(enum.Enum):
+    WAITING = 'waiting for motor_states'
+    RUNNING = 'running'
+    HOLDING = 'holding: sensor data stale'
+    FAULT = 'fault: a motor is not following'
+
+
+@dataclasses.dataclass(frozen=True)
+class Event:
+    level: Level
+    field: str
+    value: object
+    message: str
+
+
+@dataclasses.dataclass(frozen=True)
+class CommanderConfig:
+    """Commander behaviour (see config/commander.yaml for the units and ranges)."""
+
+    max_motor_speed_rad_s: float = 2.0
+    joint_state_timeout_s: float = 0.5
+    motor_state_timeout_s: float = 0.5
+    tracking_error_limit_rad: float = 0.3
+    tracking_timeout_s: float = 1.0
+    initial_stiffness_nm_per_rad: float = 0.3
+    initial_position_rad: float = 0.0
+
+
+class Commander:
+    """Turns (stiffness, position) requests into motor targets for one joint.
+
+    Time is passed in (`now_s`), so the logic is deterministic under test.
+    """
+
+    def __init__(self, joint: AntagonisticJoint, config: CommanderConfig) -> None:
+        self.joint = joint
+        self.config = config
+        self.requested_stiffness = config.initial_stiffness_nm_per_rad
+        self.requested_position = config.initial_position_rad
+        self.setpoint: MotorSetpoint | None = None
+        self.mode = Mode.WAITING
+        self.output: tuple[float, float] | None = None
+        self.measured_motors: tuple[float, float] | None = None
+        self._motor_time: float | None = None
+        self._joint_time: float | None = None
+        self._tracking_since: float | None = None
+        events = self._resolve()
+        if self.setpoint is None:
+            raise ModelError('initial_stiffness_nm_per_rad', config.initial_stiffness_nm_per_rad,
+                             '; '.join(e.message for e in events))
+
+    # -- setpoints ---------------------------------------------------------------------
+    def set_stiffness(self, value: float) -> list[Event]:
+        """A new stiffness request [N·m/rad]."""
+        if not math.isfinite(value) or value <= 0.0:
+            return [Event(Level.WARN, 'stiffness_setpoint', value,
+                          f'stiffness_setpoint={value!r} rejected: must be a finite number > 0 '
+                          f'N*m/rad; holding {self.setpoint.stiffness_nm_per_rad:.4g}')]
+        self.requested_stiffness = value
+        return self._resolve()
+
+    def set_position(self, value: float) -> list[Event]:
+        """A new equilibrium position request [rad]."""
+        if not math.isfinite(value):
+            return [Event(Level.WARN, 'position_setpoint', value,
+                          f'position_setpoint={value!r} rejected: not a finite number; '
+                          f'holding {self.setpoint.position_rad:.4g} rad')]
+        self.requested_position = value
+        return self._resolve()
+
+    def _resolve(self) -> list[Event]:
+        events = []
+        limit = self.joint.joint_limit_rad
+        q0 = self.requested_position
+        if abs(q0) > limit:
+            q0 = math.copysign(limit, q0)
+            events.append(Event(Level.WARN, 'position_setpoint', self.requested_position,
+                                f'position_setpoint={self.requested_position:.4g} rad beyond '
+                                f'the joint range +-{limit:.4g} rad: clamped to {q0:.4g}'))
+        span = stiffness_range(self.joint, q0)
+        k = min(max(self.requested_stiffness, span.minimum_nm_per_rad),
+                span.maximum_nm_per_rad)
+        if k != self.requested_stiffness:
+            events.append(Event(
+                Level.WARN, 'stiffness_setpoint', self.requested_stiffness,
+                f'stiffness_setpoint={self.requested_stiffness:.4g} N*m/rad outside the '
+                f'reachable {span.minimum_nm_per_rad:.4g} ... {span.maximum_nm_per_rad:.4g} '
+                f'at {q0:.4g} rad: clamped to {k:.4g}'))
+        try:
+            self.setpoint = solve_setpoint(self.joint, k, q0)
+        except (InfeasibleRequest, ModelError) as exc:
+            events.append(Event(Level.ERROR, exc.field, exc.value, f'{exc}; holding the '
+                                'previous setpoint'))
+        return events
+
+    # -- measurements ------------------------------------------------------------------
+    def on_motor_states(self, upper_rad: float, lower_rad: float, now_s: float) -> list[Event]:
+        """Measured motor angles at the gearhead output."""
+        self.measured_motors = (upper_rad, lower_rad)
+        self._motor_time = now_s
+        if self.output is None:      # start where the motors are: never jerk
+            self.output = self.measured_motors
+            return [Event(Level.OK, 'motor_states', self.output,
+                          f'motors at {upper_rad:.4f}, {lower_rad:.4f} rad: starting from there')]
+        return []
+
+    def on_joint_states(self, lever_upper_rad: float, lever_lower_rad: float,
+                        position_rad: float, now_s: float) -> tuple[JointEstimate | None,
+                                                                    list[Event]]:
+        """Measured lever and joint angles -> torque/stiffness estimate."""
+        for field, value in (('lever_upper', lever_upper_rad), ('lever_lower', lever_lower_rad),
+                             ('finger_joint', position_rad)):
+            if not math.isfinite(value):
+                return None, [Event(Level.WARN, f'joint_states.{field}', value,
+                                    f'joint_states {field} position={value!r}: channel invalid, '
+                                    'sample ignored')]
+        try:
+            estimate = estimate_joint(self.joint, lever_upper_rad, lever_lower_rad, position_rad)
+        except ModelError as exc:
+            return None, [Event(Level.WARN, f'joint_states.{exc.field}', exc.value,
+                                f'joint_states rejected: {exc}')]
+        self._joint_time = now_s
+        return estimate, []
+
+    def clear_fault(self) -> list[Event]:
+        """Leave the tracking fault (the operator has looked at the motors)."""
+        if self.mode is not Mode.FAULT:
+            return []
+        self.mode = Mode.RUNNING
+        self._tracking_since = None
+        return [Event(Level.OK, 'fault', 'cleared', 'tracking fault cleared by request')]
+
+    # -- control step --------------------------------------------------------------------
+    def step(self, now_s: float, dt_s: float) -> tuple[tuple[float, float] | None, list[Event]]:
+        """Advance by `dt_s`; returns the motor targets to publish (None: nothing yet)."""
+        if self.output is None:
+            return None, []
+        events: list[Event] = []
+        if self.mode is Mode.WAITING:
+            if self._joint_time is None:          # hold at the measured angles until
+                return self.output, events        # the first valid joint_states
+            self.mode = Mode.RUNNING
+            events.append(Event(Level.OK, 'joint_states', None, 'sensors up: running'))
+        stale = self._stale_source(now_s)
+        if self.mode is Mode.FAULT:
+            return self.output, events
+        if stale:
+            if self.mode is not Mode.HOLDING:
+                self.mode = Mode.HOLDING
+                events.append(Event(Level.ERROR, stale, None,
+                                    f'{stale} stale (no valid message for longer than its '
+                                    'timeout): holding the motors where they are'))
+            return self.output, events
+        if self.mode is Mode.HOLDING:
+            self.mode = Mode.RUNNING
+            events.append(Event(Level.OK, 'sensors', None, 'sensor data fresh again: resuming'))
+        if self._tracking_fault(now_s):
+            self.mode = Mode.FAULT
+            self.output = self.measured_motors
+            events.append(Event(Level.ERROR, 'motor_states', self.measured_motors,
+                                f'motors not following their targets by more than '
+                                f'{self.config.tracking_error_limit_rad} rad for '
+                                f'{self.config.tracking_timeout_s} s: holding at the measured '
+                                'angles until clear_faults'))
+            return self.output, events
+        limit = self.config.max_motor_speed_rad_s * dt_s
+        targets = (self.setpoint.motor_upper_rad, self.setpoint.motor_lower_rad)
+        self.output = tuple(o + min(max(t - o, -limit), limit)
+                            for o, t in zip(self.output, targets, strict=True))
+        return self.output, events
+
+    def _stale_source(self, now_s: float) -> str:
+        c = self.config
+        if self._motor_time is None or now_s - self._motor_time > c.motor_state_timeout_s:
+            return 'motor_states'
+        if self._joint_time is None or now_s - self._joint_time > c.joint_state_timeout_s:
+            return 'joint_states'
+        return ''
+
+    def _tracking_fault(self, now_s: float) -> bool:
+        error = max(abs(o - m) for o, m in zip(self.output, self.measured_motors, strict=True))
+        if error <= self.config.tracking_error_limit_rad:
+            self._tracking_since = None
+            return False
+        if self._tracking_since is None:
+            self._tracking_since = now_s
+        return now_s - self._tracking_since > self.config.tracking_timeout_s

@@ -1,0 +1,117 @@
+"""Shared node plumbing: declaring parameters from specs, diagnostics, the main() runner."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Sequence
+import sys
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+import rclpy
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+from vsa_ros.params import ParameterError, ParamSpec
+
+__all__ = ['declare_parameters', 'diagnostic_array', 'run_nodes', 'QUEUE_DEPTH',
+           'log_event', 'STARTUP_ERRORS']
+
+#: History depth of every publisher and subscription (reliable, volatile).
+QUEUE_DEPTH = 10
+#: Exceptions that mean "the configuration is wrong": reported, exit code 1.
+STARTUP_ERRORS = (ParameterError, InvalidParameterValueException,
+                  InvalidParameterTypeException, FileNotFoundError)
+
+
+def _descriptor(spec: ParamSpec, read_only: bool) -> ParameterDescriptor:
+    text = spec.description + (f' [{spec.unit}]' if spec.unit else '')
+    d = ParameterDescriptor(description=text, read_only=read_only)
+    if isinstance(spec.default, bool) or isinstance(spec.default, str):
+        if spec.choices:
+            d.additional_constraints = 'one of: ' + ', '.join(repr(c) for c in spec.choices)
+    elif isinstance(spec.default, int):
+        d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high),
+                                        step=1)]
+    else:
+        d.floating_point_range = [FloatingPointRange(from_value=spec.low, to_value=spec.high,
+                                                     step=0.0)]
+    return d
+
+
+def declare_parameters(node: Node, specs: Iterable[ParamSpec],
+                       mutable: Sequence[str] = ()) -> dict[str, object]:
+    """Declare every spec with its descriptor; return name -> value.
+
+    rclpy rejects out-of-range overrides here (the exception names the parameter); choices
+    and types are checked after, raising `ParameterError`.
+    """
+    values = {}
+    for spec in specs:
+        param = node.declare_parameter(spec.name, spec.default,
+                                       _descriptor(spec, spec.name not in mutable))
+        spec.check(param.value)
+        values[spec.name] = param.value
+    return values
+
+
+def diagnostic_array(node: Node, statuses: Iterable[tuple[str, int, str, dict]]
+                     ) -> DiagnosticArray:
+    """/diagnostics message; each status is (name, level, message, key -> value)."""
+    msg = DiagnosticArray()
+    msg.header.stamp = node.get_clock().now().to_msg()
+    for name, level, message, values in statuses:
+        msg.status.append(DiagnosticStatus(
+            level=bytes([int(level)]), name=name, message=message,
+            hardware_id=node.get_namespace().strip('/') or 'vsa',
+            values=[KeyValue(key=str(k), value=str(v)) for k, v in values.items()]))
+    return msg
+
+
+def log_event(node: Node, level: int, message: str) -> None:
+    """Log at the severity of a diagnostic level (0 OK -> info, 1 -> warn, 2 -> error)."""
+    logger = node.get_logger()
+    # rclpy ties a severity to each call site, hence one call per severity.
+    if level >= 2:
+        logger.error(message)
+    elif level == 1:
+        logger.warning(message)
+    else:
+        logger.info(message)
+
+
+def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = None) -> int:
+    """The standard main: init, build nodes, spin one executor, clean up in finally.
+
+    Each node may define ``shutdown()`` (its safe-state cleanup), called before it is
+    destroyed. Returns the process exit code: 1 for a configuration error.
+    """
+    rclpy.init(args=args)
+    nodes: list[Node] = []
+    try:
+        try:
+            for factory in factories:
+                nodes.append(factory())
+        except STARTUP_ERRORS as exc:
+            rclpy.logging.get_logger('vsa_ros').fatal(f'cannot start: {exc}')
+            return 1
+        executor = SingleThreadedExecutor()
+        for node in nodes:
+            executor.add_node(node)
+        try:
+            executor.spin()
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+        finally:
+            executor.shutdown()
+            for node in reversed(nodes):
+                getattr(node, 'shutdown', lambda: None)()
+                node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+    return 0
+
+
+def main_for(node_class: type[Node]) -> None:
+    """``main()`` of a one-node executable."""
+    sys.exit(run_nodes([node_class], args=sys.argv))

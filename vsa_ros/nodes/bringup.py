@@ -1,0 +1,79 @@
+"""``vsa-bringup``: one joint's nodes in one process, one executor (no launch_ros here).
+
+``vsa-bringup sim [--namespace NS]`` starts sim_plant, pot_sensor and commander with the
+YAML files in config/. Ctrl-C or SIGTERM shuts everything down cleanly. For a full ROS
+install, launch/vsa.launch.py starts the same node set.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from pathlib import Path
+import sys
+
+from rclpy.node import Node
+
+from vsa_ros.nodes._ros import run_nodes
+from vsa_ros.paths import config_file
+
+CONFIG_FILES = {'sim': ('mechanism.yaml', 'sim.yaml', 'pot_sensor.yaml', 'commander.yaml')}
+
+TOPICS = {
+    'commander': ('stiffness_setpoint', 'position_setpoint', 'motor_commands',
+                  'stiffness_estimate', 'torque_estimate', 'clear_faults (service)'),
+    'pot_sensor': ('joint_states',),
+    'sim_plant': ('motor_states', 'pot_raw/lever_upper', 'pot_raw/lever_lower',
+                  'pot_raw/finger_joint', 'sim/external_torque', 'sim/ground_truth',
+                  'sim/stiffness'),
+}
+
+
+def node_factories(mode: str, namespace: str) -> list[Callable[[], Node]]:
+    from vsa_ros.nodes.commander import CommanderNode
+    from vsa_ros.nodes.pot_sensor import PotSensorNode
+    from vsa_ros.nodes.sim_plant import SimPlantNode
+    classes = {'sim': (SimPlantNode, PotSensorNode, CommanderNode)}[mode]
+    return [lambda cls=cls: cls(namespace=namespace) for cls in classes]
+
+
+def ros_args(mode: str, config_dir: Path | None, extra: list[str]) -> list[str]:
+    files = [(config_dir / n) if config_dir else config_file(n) for n in CONFIG_FILES[mode]]
+    args = ['--ros-args']
+    for path in files:
+        if not path.is_file():
+            raise FileNotFoundError(f'{path}: no such configuration file')
+        args += ['--params-file', str(path)]
+    return args + extra
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog='vsa-bringup', description=__doc__.split('\n')[0])
+    parser.add_argument('mode', choices=sorted(CONFIG_FILES), help='which node set to start')
+    parser.add_argument('--namespace', default='vsa', help='namespace of the joint (vsa)')
+    parser.add_argument('--config-dir', type=Path,
+                        help='directory with the YAML files (default: the installed config/)')
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    ours, extra = (argv[:argv.index('--ros-args')], argv[argv.index('--ros-args') + 1:]) \
+        if '--ros-args' in argv else (argv, [])
+    args = _parser().parse_args(ours)
+    namespace = '/' + args.namespace.strip('/')
+    try:
+        rclpy_args = ros_args(args.mode, args.config_dir, extra)
+    except FileNotFoundError as exc:
+        print(f'vsa-bringup: error: {exc}', file=sys.stderr)
+        return 2
+    print(f'vsa-bringup {args.mode}: joint in namespace {namespace}', flush=True)
+    for node, topics in TOPICS.items():
+        if node in ('commander', 'pot_sensor') or args.mode == 'sim':
+            print(f'  {node:11s} ' + ', '.join(f'{namespace}/{t}' for t in topics), flush=True)
+    print('  diagnostics /diagnostics; Ctrl-C to stop', flush=True)
+    return run_nodes(node_factories(args.mode, namespace), args=['vsa-bringup', *rclpy_args])
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,164 @@
+"""commander: stiffness/position setpoints -> motor_commands; torque/stiffness estimates.
+
+Thin over `vsa_ros.control.commander.Commander` (the logic and its reactions to bad
+input) and `vsa_ros.model` (the inverse solve and the torque sensor).
+"""
+
+from __future__ import annotations
+
+import math
+
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
+
+from vsa_ros.control.commander import Commander, Event, Level
+from vsa_ros.model.solver import stiffness_range
+from vsa_ros.nodes._convert import joint_positions, make_joint_state, MalformedMessage
+from vsa_ros.nodes._ros import (
+    declare_parameters, diagnostic_array, log_event, main_for, QUEUE_DEPTH)
+from vsa_ros.params import (
+    build_commander_config, build_joint, COMMANDER_PARAMS, MECHANISM_PARAMS)
+
+MOTOR_NAMES = ('motor_upper', 'motor_lower')
+#: The same field's event is logged at most once per this many seconds (diagnostics: all).
+LOG_THROTTLE_S = 2.0
+SENSOR_NAMES = ('lever_upper', 'lever_lower', 'finger_joint')
+
+
+class CommanderNode(Node):
+    def __init__(self, **kwargs) -> None:
+        super().__init__('commander', **kwargs)
+        values = declare_parameters(self, MECHANISM_PARAMS + COMMANDER_PARAMS)
+        self.core = Commander(build_joint(values), build_commander_config(values))
+        self._period_s = 1.0 / float(values['rate_hz'])
+        self._last_step_s: float | None = None
+        self._last_event: Event | None = None
+        self._worst_since_report = Level.OK     # worst event level since the last status
+        self._logged_at: dict[tuple[str, int], float] = {}   # log throttling per field
+        self._estimate = (math.nan, math.nan)
+
+        self._commands = self.create_publisher(JointState, 'motor_commands', QUEUE_DEPTH)
+        self._stiffness_pub = self.create_publisher(Float64, 'stiffness_estimate', QUEUE_DEPTH)
+        self._torque_pub = self.create_publisher(Float64, 'torque_estimate', QUEUE_DEPTH)
+        self._diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', QUEUE_DEPTH)
+        self.create_subscription(Float64, 'stiffness_setpoint', self._on_stiffness, QUEUE_DEPTH)
+        self.create_subscription(Float64, 'position_setpoint', self._on_position, QUEUE_DEPTH)
+        self.create_subscription(JointState, 'joint_states', self._on_joint_states, QUEUE_DEPTH)
+        self.create_subscription(JointState, 'motor_states', self._on_motor_states, QUEUE_DEPTH)
+        self.create_service(Trigger, 'clear_faults', self._on_clear_faults)
+        self.create_timer(self._period_s, self._on_timer)
+        self.create_timer(float(values['diagnostics_period_s']), self._publish_diagnostics)
+
+        span = stiffness_range(self.core.joint, 0.0)
+        self.get_logger().info(
+            f'reachable stiffness at q0 = 0: {span.minimum_nm_per_rad:.4f} ... '
+            f'{span.maximum_nm_per_rad:.4f} N*m/rad (joint radius '
+            f'{self.core.joint.joint_radius_m} m, lever limit '
+            f'{math.degrees(self.core.joint.max_lever_angle_rad):.0f} deg); holding '
+            f'{self.core.setpoint.stiffness_nm_per_rad:.4g} N*m/rad at '
+            f'{self.core.setpoint.position_rad:.4g} rad until setpoints arrive')
+
+    def _now_s(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _report(self, events: list[Event]) -> None:
+        now = self._now_s()
+        for event in events:
+            key = (event.field, int(event.level))
+            if now - self._logged_at.get(key, -math.inf) >= LOG_THROTTLE_S:
+                log_event(self, event.level, event.message)
+                self._logged_at[key] = now
+            self._last_event = event
+            self._worst_since_report = max(self._worst_since_report, event.level)
+        if any(e.level > Level.OK for e in events):
+            self._publish_diagnostics()
+
+    def _on_stiffness(self, msg: Float64) -> None:
+        self._report(self.core.set_stiffness(msg.data))
+        self._step()        # answer a setpoint at once, not at the next tick
+
+    def _on_position(self, msg: Float64) -> None:
+        self._report(self.core.set_position(msg.data))
+        self._step()
+
+    def _on_motor_states(self, msg: JointState) -> None:
+        try:
+            p = joint_positions(msg, MOTOR_NAMES)
+        except MalformedMessage as exc:
+            self._report([Event(Level.WARN, f'motor_states.{exc.field}', exc.value,
+                                f'motor_states rejected: {exc}')])
+            return
+        if not all(math.isfinite(v) for v in p.values()):
+            self._report([Event(Level.WARN, 'motor_states.position', p,
+                                f'motor_states rejected: non-finite position {p}')])
+            return
+        self._report(self.core.on_motor_states(p['motor_upper'], p['motor_lower'],
+                                               self._now_s()))
+
+    def _on_joint_states(self, msg: JointState) -> None:
+        try:
+            p = joint_positions(msg, SENSOR_NAMES)
+        except MalformedMessage as exc:
+            self._report([Event(Level.WARN, f'joint_states.{exc.field}', exc.value,
+                                f'joint_states rejected: {exc}')])
+            return
+        estimate, events = self.core.on_joint_states(
+            p['lever_upper'], p['lever_lower'], p['finger_joint'], self._now_s())
+        self._report(events)
+        if estimate is not None:
+            self._estimate = (float(estimate.stiffness_nm_per_rad),
+                              float(estimate.external_torque_nm))
+            self._stiffness_pub.publish(Float64(data=self._estimate[0]))
+            self._torque_pub.publish(Float64(data=self._estimate[1]))
+
+    def _on_timer(self) -> None:
+        self._step()
+
+    def _step(self) -> None:
+        now = self._now_s()
+        dt = self._period_s if self._last_step_s is None else max(now - self._last_step_s, 0.0)
+        self._last_step_s = now
+        output, events = self.core.step(now, min(dt, 5 * self._period_s))
+        self._report(events)
+        if output is not None:
+            self._commands.publish(make_joint_state(self.get_clock().now().to_msg(),
+                                                    MOTOR_NAMES, output))
+
+    def _on_clear_faults(self, request: Trigger.Request, response: Trigger.Response):
+        events = self.core.clear_fault()
+        self._report(events)
+        response.success = bool(events)
+        response.message = events[0].message if events else f'no fault ({self.core.mode.value})'
+        return response
+
+    def _publish_diagnostics(self) -> None:
+        core, sp = self.core, self.core.setpoint
+        level = Level.ERROR if core.mode.name in ('HOLDING', 'FAULT') else \
+            self._worst_since_report
+        self._worst_since_report = Level.OK
+        values = {
+            'mode': core.mode.value,
+            'stiffness_requested_nm_per_rad': core.requested_stiffness,
+            'stiffness_applied_nm_per_rad': sp.stiffness_nm_per_rad,
+            'position_requested_rad': core.requested_position,
+            'position_applied_rad': sp.position_rad,
+            'motor_upper_target_rad': sp.motor_upper_rad,
+            'motor_lower_target_rad': sp.motor_lower_rad,
+            'stiffness_estimate_nm_per_rad': self._estimate[0],
+            'torque_estimate_nm': self._estimate[1],
+            'last_event': self._last_event.message if self._last_event else '',
+        }
+        message = self._last_event.message if level == Level.WARN else core.mode.value
+        self._diagnostics.publish(diagnostic_array(
+            self, [(f'{self.get_namespace().rstrip("/")}/commander', level, message, values)]))
+
+
+def main() -> None:
+    main_for(CommanderNode)
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,142 @@
+"""sim_plant: stands in for the EPOS4 drives, motors, mechanisms, joint and potentiometers.
+
+Publishes exactly what the hardware nodes publish (motor_states, pot_raw/<channel>) plus
+sim/ground_truth and sim/stiffness. Physics is `vsa_ros.sim.plant`, stepped at `step_s`;
+messages go out at `publish_rate_hz` of simulated time, `realtime_factor` times faster
+than the wall clock. With publish_clock the node also drives /clock (its own timer runs on
+the steady clock so it never waits for itself).
+"""
+
+from __future__ import annotations
+
+import math
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rcl_interfaces.msg import SetParametersResult
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+from vsa_ros.nodes._convert import joint_positions, make_joint_state, MalformedMessage
+from vsa_ros.nodes._ros import declare_parameters, main_for, QUEUE_DEPTH
+from vsa_ros.params import (
+    build_faults, build_joint, build_plant, MECHANISM_PARAMS, ParameterError, SIM_PARAMS)
+from vsa_ros.sim.plant import (
+    MOTORS, PlantState, POT_CHANNELS, PotAdc, quantise_encoder, readout, step)
+
+FAULT_PARAMS = ('fault.freeze_pot', 'fault.drop_motor_feedback', 'fault.stall_motor')
+
+
+class SimPlantNode(Node):
+    def __init__(self, **kwargs) -> None:
+        super().__init__('sim_plant', **kwargs)
+        self._values = declare_parameters(self, MECHANISM_PARAMS + SIM_PARAMS,
+                                          mutable=FAULT_PARAMS)
+        v = self._values
+        self.params = build_plant(build_joint(v), v)
+        self.faults = build_faults(v)
+        self.state = PlantState()
+        self.targets = (0.0, 0.0)
+        self.external_torque_nm = 0.0
+        self._adc = PotAdc(self.params.pots, seed=int(v['seed']))
+        rate = float(v['publish_rate_hz'])
+        self._steps_per_tick = max(1, round(1.0 / (rate * self.params.step_s)))
+        self._publish_clock = bool(v['publish_clock'])
+
+        self._motor_states = self.create_publisher(JointState, 'motor_states', QUEUE_DEPTH)
+        self._pots = {ch: self.create_publisher(Float64, f'pot_raw/{ch}', QUEUE_DEPTH)
+                      for ch in POT_CHANNELS}
+        self._truth = self.create_publisher(JointState, 'sim/ground_truth', QUEUE_DEPTH)
+        self._stiffness = self.create_publisher(Float64, 'sim/stiffness', QUEUE_DEPTH)
+        self._clock_pub = self.create_publisher(ClockMsg, '/clock', QUEUE_DEPTH) \
+            if self._publish_clock else None
+        self.create_subscription(JointState, 'motor_commands', self._on_commands, QUEUE_DEPTH)
+        self.create_subscription(Float64, 'sim/external_torque', self._on_torque, QUEUE_DEPTH)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        period = self._steps_per_tick * self.params.step_s / float(v['realtime_factor'])
+        self.create_timer(period, self._on_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(
+            f'simulating at {1 / self.params.step_s:.0f} Hz physics, publishing at {rate:.0f} Hz, '
+            f'{v["realtime_factor"]}x real time' + (', driving /clock' if self._clock_pub else ''))
+
+    def _on_commands(self, msg: JointState) -> None:
+        try:
+            p = joint_positions(msg, MOTORS)
+        except MalformedMessage as exc:
+            self.get_logger().warning(f'motor_commands rejected: {exc}; keeping targets')
+            return
+        if not all(math.isfinite(x) for x in p.values()):
+            self.get_logger().warning(f'motor_commands rejected: non-finite position {p}; '
+                                      'keeping targets')
+            return
+        self.targets = (p['motor_upper'], p['motor_lower'])
+
+    def _on_torque(self, msg: Float64) -> None:
+        if not math.isfinite(msg.data):
+            self.get_logger().warning(f'sim/external_torque={msg.data!r} rejected: not finite')
+            return
+        self.external_torque_nm = msg.data
+
+    def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        values = dict(self._values)
+        for p in params:
+            values[p.name] = p.value
+        try:
+            for spec in SIM_PARAMS:
+                if spec.name in FAULT_PARAMS:
+                    spec.check(values[spec.name])
+        except ParameterError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        self._values = values
+        self.faults = build_faults(values)
+        self.get_logger().warning(f'fault switches now {self.faults}')
+        return SetParametersResult(successful=True)
+
+    def _stamp(self):
+        if self._publish_clock:
+            sec = int(self.state.time_s)
+            msg = ClockMsg()
+            msg.clock.sec, msg.clock.nanosec = sec, int((self.state.time_s - sec) * 1e9)
+            return msg.clock
+        return self.get_clock().now().to_msg()
+
+    def _on_tick(self) -> None:
+        for _ in range(self._steps_per_tick):
+            self.state = step(self.params, self.state, *self.targets, self.external_torque_nm,
+                              self.faults)
+        stamp = self._stamp()
+        if self._clock_pub is not None:
+            self._clock_pub.publish(ClockMsg(clock=stamp))
+        s, truth = self.state, readout(self.params, self.state)
+        motors = self.params.motors
+        if not self.faults.drop_motor_feedback:
+            r_m = self.params.joint.motor_radius_m
+            self._motor_states.publish(make_joint_state(
+                stamp, MOTORS,
+                [quantise_encoder(s.motor_upper_rad, motors),
+                 quantise_encoder(s.motor_lower_rad, motors)],
+                [s.motor_upper_rad_s, s.motor_lower_rad_s],
+                [truth.tension_upper_n * r_m, truth.tension_lower_n * r_m]))
+        angles = {'lever_upper': truth.lever_upper_rad, 'lever_lower': truth.lever_lower_rad,
+                  'finger_joint': s.position_rad}
+        for ch, volts in self._adc.sample(angles, self.faults.freeze_pot).items():
+            self._pots[ch].publish(Float64(data=volts))
+        self._truth.publish(make_joint_state(
+            stamp, ('finger_joint', 'lever_upper', 'lever_lower', *MOTORS),
+            [s.position_rad, truth.lever_upper_rad, truth.lever_lower_rad, s.motor_upper_rad,
+             s.motor_lower_rad],
+            [s.velocity_rad_s, 0.0, 0.0, s.motor_upper_rad_s, s.motor_lower_rad_s],
+            [self.external_torque_nm, truth.tension_upper_n, truth.tension_lower_n,
+             truth.tension_upper_n * self.params.joint.motor_radius_m,
+             truth.tension_lower_n * self.params.joint.motor_radius_m]))
+        self._stiffness.publish(Float64(data=truth.stiffness_nm_per_rad))
+
+
+def main() -> None:
+    main_for(SimPlantNode)
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,266 @@
+"""Node parameters as data: name, default, range, unit, description; plus builders.
+
+`nodes/_ros.py` turns each `ParamSpec` into a ROS parameter declaration with a
+descriptor (rclpy then rejects an out-of-range override at declare time, naming it). The
+builders here turn the declared values into the pure objects the nodes use and check
+the rules no single range can express, raising `ParameterError` naming the parameter.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+import dataclasses
+import math
+
+from vsa_ros.control.commander import CommanderConfig
+from vsa_ros.model.antagonistic import AntagonisticJoint, LinkParams
+from vsa_ros.model.curve import MechanismCurve
+from vsa_ros.model.errors import ModelError
+from vsa_ros.model.geometry import BUILT_LEVER, GEOMETRY_KEYS, LeverGeometry
+from vsa_ros.model.scaling import PhysicalScale
+from vsa_ros.sensing.potentiometer import Calibration
+from vsa_ros.sim.plant import (
+    Faults, JointDynamics, MOTORS, MotorParams, PlantParams, POT_CHANNELS, PotChannel,
+    PotParams)
+
+__all__ = ['ParamSpec', 'ParameterError', 'MECHANISM_PARAMS', 'COMMANDER_PARAMS', 'SIM_PARAMS',
+           'POT_SENSOR_PARAMS', 'build_joint', 'build_commander_config', 'build_plant',
+           'build_faults', 'build_calibrations']
+
+Value = float | int | str | bool
+
+
+class ParameterError(ValueError):
+    """A parameter value breaks a rule; names the parameter and the value."""
+
+    def __init__(self, name: str, value: object, reason: str) -> None:
+        self.name, self.value = name, value
+        super().__init__(f'parameter {name}={value!r}: {reason}')
+
+
+@dataclasses.dataclass(frozen=True)
+class ParamSpec:
+    """One parameter. `low`/`high` bound numbers; `choices` bound strings."""
+
+    name: str
+    default: Value
+    description: str
+    unit: str = ''
+    low: float | None = None
+    high: float | None = None
+    choices: tuple[str, ...] = ()
+
+    def check(self, value: Value) -> None:
+        """Raise `ParameterError` when `value` is outside the spec."""
+        if isinstance(self.default, bool) or isinstance(self.default, str):
+            if type(value) is not type(self.default):
+                raise ParameterError(self.name, value, f'must be a {type(self.default).__name__}')
+            if self.choices and value not in self.choices:
+                raise ParameterError(self.name, value, f'must be one of {list(self.choices)}')
+            return
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParameterError(self.name, value, 'must be a number')
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ParameterError(self.name, value, 'must be finite')
+        if (self.low is not None and value < self.low) or \
+                (self.high is not None and value > self.high):
+            raise ParameterError(self.name, value, f'must lie in [{self.low}, {self.high}]'
+                                 + (f' {self.unit}' if self.unit else ''))
+
+
+def _f(name: str, default: float, description: str, unit: str, low: float,
+       high: float) -> ParamSpec:
+    return ParamSpec(name, float(default), description, unit, float(low), float(high))
+
+
+_GEOMETRY_DOC = {
+    'motor_radius': ('R_M, motor pulley radius', 0.01, 2.0),
+    'spring_radius': ('R_S, spring (lever) pulley radius', 0.01, 2.0),
+    'guide_radius': ('R_G, guide pulley radius', 0.01, 2.0),
+    'lever_length': ('R_i, motor pulley centre to spring pulley centre', 0.01, 5.0),
+    'spring_length': ('L_0, spring free length', 0.01, 5.0),
+    'theta_i_deg': ('theta_i, lever angle from the x axis at zero stiffness [deg]', 0.1, 179.9),
+    'spring_constant': ('K_s, spring rate (dimensionless)', 1e-3, 1e3),
+    'pretension': ('L_i, spring pre-extension at zero stiffness', 0.0, 1.0),
+    'cable_constant': ('K_c, cable stiffness (dimensionless)', 1.0, 1e7),
+}
+
+MECHANISM_PARAMS: tuple[ParamSpec, ...] = tuple(
+    _f(f'mechanism.{key}', getattr(BUILT_LEVER, key), text + ' (model units)', 'unit', lo, hi)
+    for key, (text, lo, hi) in _GEOMETRY_DOC.items()) + (
+    _f('scale.unit_length_mm', 50.0, 'length of one model unit', 'mm', 1.0, 1000.0),
+    _f('scale.spring_rate_n_per_mm', 1.892, 'rate of the real spring (all in parallel)', 'N/mm',
+       1e-3, 1e3),
+    _f('joint.radius_m', 0.02, 'cable radius at the joint', 'm', 1e-3, 0.2),
+    _f('joint.limit_rad', 1.309, 'largest |position| a setpoint may ask', 'rad', 0.01, 1.5),
+    _f('joint.max_lever_angle_deg', 80.0, 'largest lever angle the commander asks', 'deg',
+       1.0, 120.0),
+    _f('link.mass_kg', 0.02, 'finger link mass', 'kg', 0.0, 10.0),
+    _f('link.com_m', 0.025, 'joint axis to the link centre of mass', 'm', 0.0, 1.0),
+    _f('link.gravity_m_per_s2', 9.81, 'gravity (0 for a horizontal joint)', 'm/s^2', 0.0, 20.0),
+)
+
+COMMANDER_PARAMS: tuple[ParamSpec, ...] = (
+    _f('rate_hz', 100.0, 'control loop rate', 'Hz', 1.0, 1000.0),
+    _f('max_motor_speed_rad_s', 2.0, 'rate limit of each motor target', 'rad/s', 0.01, 20.0),
+    _f('joint_state_timeout_s', 0.5, 'joint_states older than this: hold', 's', 0.01, 10.0),
+    _f('motor_state_timeout_s', 0.5, 'motor_states older than this: hold', 's', 0.01, 10.0),
+    _f('tracking_error_limit_rad', 0.3, 'motor tracking error that counts as not following',
+       'rad', 1e-3, 10.0),
+    _f('tracking_timeout_s', 1.0, 'how long a tracking error may last before a fault', 's',
+       0.01, 10.0),
+    _f('initial_stiffness_nm_per_rad', 0.3, 'stiffness held until the first setpoint',
+       'N*m/rad', 1e-4, 100.0),
+    _f('initial_position_rad', 0.0, 'position held until the first setpoint', 'rad', -1.5, 1.5),
+    _f('diagnostics_period_s', 1.0, 'period of the /diagnostics status', 's', 0.05, 60.0),
+)
+
+SIM_PARAMS: tuple[ParamSpec, ...] = (
+    _f('step_s', 0.001, 'physics step', 's', 1e-4, 0.01),
+    _f('publish_rate_hz', 200.0, 'rate of motor_states, pot_raw and ground truth', 'Hz', 1.0,
+       1000.0),
+    _f('realtime_factor', 1.0, 'simulated seconds per wall second', '', 0.1, 100.0),
+    ParamSpec('publish_clock', False, 'publish /clock (run the others with use_sim_time)'),
+    ParamSpec('seed', 0, 'noise seed', '', 0, 2 ** 31 - 1),
+    _f('motor.profile_velocity_rad_s', 3.0, 'EPOS4 profile velocity at the output', 'rad/s',
+       0.01, 50.0),
+    _f('motor.profile_acceleration_rad_s2', 30.0, 'EPOS4 profile acceleration at the output',
+       'rad/s^2', 0.1, 1e4),
+    _f('motor.gear_ratio', 150.0, 'planetary gearhead ratio', '', 1.0, 1e4),
+    ParamSpec('motor.encoder_counts_per_rev', 2048, 'quadrature counts per motor turn', '', 4,
+              10 ** 7),
+    _f('dynamics.inertia_kg_m2', 2.0e-5, 'link and joint pulley inertia', 'kg*m^2', 1e-8, 1.0),
+    _f('dynamics.viscous_nm_s_per_rad', 1.0e-3, 'viscous joint friction', 'N*m*s/rad', 0.0, 10.0),
+    _f('dynamics.coulomb_nm', 1.0e-4, 'dry joint friction', 'N*m', 0.0, 10.0),
+    _f('dynamics.hard_limit_rad', 1.45, 'mechanical stop', 'rad', 0.1, 3.1),
+    _f('pot.noise_std_v', 0.001, 'ADC input noise (1 sigma)', 'V', 0.0, 1.0),
+    ParamSpec('pot.adc_bits', 12, 'ADC resolution', 'bit', 4, 24),
+    _f('pot.adc_range_v', 5.0, 'ADC full scale', 'V', 0.1, 100.0),
+    *(spec for ch in POT_CHANNELS for spec in (
+        _f(f'pot.{ch}.volts_per_rad', 5.0 / math.radians(300.0), f'{ch} pot gain', 'V/rad',
+           -100.0, 100.0),
+        _f(f'pot.{ch}.offset_v', 2.5 if ch == 'finger_joint' else 0.5,
+           f'{ch} pot output at angle 0', 'V', -100.0, 100.0))),
+    ParamSpec('fault.freeze_pot', '', 'channel whose ADC value freezes', '',
+              choices=('',) + POT_CHANNELS),
+    ParamSpec('fault.drop_motor_feedback', False, 'stop publishing motor_states'),
+    ParamSpec('fault.stall_motor', '', 'motor that stops following', '', choices=('',) + MOTORS),
+)
+
+
+
+def _calibration_specs(ch: str) -> tuple[ParamSpec, ...]:
+    gain = 5.0 / math.radians(300.0)
+    v0 = 2.5 if ch == 'finger_joint' else 0.5
+    low, high = (-1.5, 1.5) if ch == 'finger_joint' else (-0.05, 2.0)
+    return (
+        _f(f'{ch}.volts_a', v0, f'{ch} calibration: reading at angle_a_rad', 'V', -100, 100),
+        _f(f'{ch}.angle_a_rad', 0.0, f'{ch} calibration: first known angle', 'rad', -7, 7),
+        _f(f'{ch}.volts_b', v0 + gain, f'{ch} calibration: reading at angle_b_rad', 'V',
+           -100, 100),
+        _f(f'{ch}.angle_b_rad', 1.0, f'{ch} calibration: second known angle', 'rad', -7, 7),
+        _f(f'{ch}.min_v', 0.05, f'{ch} lowest plausible reading', 'V', -100, 100),
+        _f(f'{ch}.max_v', 4.95, f'{ch} highest plausible reading', 'V', -100, 100),
+        _f(f'{ch}.min_rad', low, f'{ch} lowest plausible angle', 'rad', -7, 7),
+        _f(f'{ch}.max_rad', high, f'{ch} highest plausible angle', 'rad', -7, 7),
+        ParamSpec(f'{ch}.iio_index', POT_CHANNELS.index(ch), f'{ch} IIO channel number', '',
+                  0, 63),
+    )
+
+
+POT_SENSOR_PARAMS: tuple[ParamSpec, ...] = (
+    ParamSpec('source', 'topic', 'where volts come from: pot_raw/<channel> topics or Linux IIO',
+              choices=('topic', 'iio')),
+    _f('rate_hz', 200.0, 'joint_states publish (and IIO poll) rate', 'Hz', 1.0, 2000.0),
+    ParamSpec('median_window', 5, 'median filter length (odd; 1 = off)', 'samples', 1, 101),
+    _f('lowpass_cutoff_hz', 20.0, 'first-order low-pass cut-off (0 = off)', 'Hz', 0.0, 1000.0),
+    _f('freeze_timeout_s', 0.5, 'unchanged raw value for this long = fault (0 = off)', 's',
+       0.0, 60.0),
+    _f('sample_timeout_s', 0.2, 'no sample for this long = channel invalid', 's', 0.005, 60.0),
+    ParamSpec('iio_device', '/sys/bus/iio/devices/iio:device0', 'IIO device directory'),
+    *(spec for ch in POT_CHANNELS for spec in _calibration_specs(ch)),
+)
+
+
+def check_all(specs: tuple[ParamSpec, ...], values: Mapping[str, Value]) -> None:
+    """Range/choice check of every spec (ROS does it at declare time; tests call this)."""
+    for spec in specs:
+        spec.check(values[spec.name])
+
+
+def build_joint(values: Mapping[str, Value]) -> AntagonisticJoint:
+    """The joint model from MECHANISM_PARAMS values.
+
+    Raises:
+        ParameterError: the geometry or joint is inconsistent (names the parameter).
+    """
+    try:
+        geometry = LeverGeometry(**{k: float(values[f'mechanism.{k}']) for k in GEOMETRY_KEYS})
+        scale = PhysicalScale(float(values['scale.unit_length_mm']),
+                              float(values['scale.spring_rate_n_per_mm']))
+        curve = MechanismCurve.from_geometry(geometry, scale)
+    except ModelError as exc:
+        prefix = 'scale.' if exc.field in ('unit_length_mm', 'spring_rate_n_per_mm') \
+            else 'mechanism.'
+        raise ParameterError(prefix + exc.field, exc.value, exc.reason) from exc
+    link = LinkParams(float(values['link.mass_kg']), float(values['link.com_m']),
+                      float(values['link.gravity_m_per_s2']))
+    max_lever = math.radians(float(values['joint.max_lever_angle_deg']))
+    if max_lever > curve.max_lever_angle_rad:
+        raise ParameterError('joint.max_lever_angle_deg', values['joint.max_lever_angle_deg'],
+                             f'beyond the lever travel of this geometry '
+                             f'({math.degrees(curve.max_lever_angle_rad):.1f} deg)')
+    try:
+        return AntagonisticJoint(curve, joint_radius_m=float(values['joint.radius_m']),
+                                 link=link, joint_limit_rad=float(values['joint.limit_rad']),
+                                 max_lever_angle_rad=max_lever)
+    except ModelError as exc:
+        raise ParameterError(f'joint.{exc.field}', exc.value, exc.reason) from exc
+
+
+def build_commander_config(values: Mapping[str, Value]) -> CommanderConfig:
+    names = [f.name for f in dataclasses.fields(CommanderConfig)]
+    return CommanderConfig(**{n: float(values[n]) for n in names})
+
+
+def build_plant(joint: AntagonisticJoint, values: Mapping[str, Value]) -> PlantParams:
+    if values['dynamics.hard_limit_rad'] < joint.joint_limit_rad:
+        raise ParameterError('dynamics.hard_limit_rad', values['dynamics.hard_limit_rad'],
+                             f'the stop must lie beyond joint.limit_rad={joint.joint_limit_rad}')
+    pots = PotParams(
+        **{ch: PotChannel(float(values[f'pot.{ch}.volts_per_rad']),
+                          float(values[f'pot.{ch}.offset_v'])) for ch in POT_CHANNELS},
+        noise_std_v=float(values['pot.noise_std_v']), adc_bits=int(values['pot.adc_bits']),
+        adc_range_v=float(values['pot.adc_range_v']))
+    return PlantParams(
+        joint=joint,
+        dynamics=JointDynamics(float(values['dynamics.inertia_kg_m2']),
+                               float(values['dynamics.viscous_nm_s_per_rad']),
+                               float(values['dynamics.coulomb_nm']),
+                               float(values['dynamics.hard_limit_rad'])),
+        motors=MotorParams(float(values['motor.profile_velocity_rad_s']),
+                           float(values['motor.profile_acceleration_rad_s2']),
+                           float(values['motor.gear_ratio']),
+                           int(values['motor.encoder_counts_per_rev'])),
+        pots=pots, step_s=float(values['step_s']))
+
+
+def build_faults(values: Mapping[str, Value]) -> Faults:
+    return Faults(str(values['fault.freeze_pot']), bool(values['fault.drop_motor_feedback']),
+                  str(values['fault.stall_motor']))
+
+
+def build_calibrations(values: Mapping[str, Value]) -> dict[str, Calibration]:
+    """Per-channel calibrations; raises `ParameterError` naming the bad one."""
+    out = {}
+    for ch in POT_CHANNELS:
+        try:
+            out[ch] = Calibration(*(float(values[f'{ch}.{k}']) for k in (
+                'volts_a', 'angle_a_rad', 'volts_b', 'angle_b_rad', 'min_v', 'max_v', 'min_rad',
+                'max_rad')))
+        except ValueError as exc:
+            key = str(exc).split('=')[0]
+            raise ParameterError(f'{ch}.{key}', values.get(f'{ch}.{key}'), str(exc)) from exc
+    if values['median_window'] % 2 == 0:
+        raise ParameterError('median_window', values['median_window'], 'must be odd')
+    return out
