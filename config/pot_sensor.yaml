@@ -3,7 +3,7 @@
 /**/pot_sensor:
   ros__parameters:
     source: topic                      # topic (pot_raw/<channel>) or iio (Linux IIO sysfs)
-    rate_hz: 200.0
+    rate_hz: 100.0
     median_window: 5
     lowpass_cutoff_hz: 20.0
     freeze_timeout_s: 0.5

@@ -3,7 +3,7 @@
 /**/sim_plant:
   ros__parameters:
     step_s: 0.001                      # physics step [s] (1 kHz)
-    publish_rate_hz: 200.0             # motor_states, pot_raw/*, sim/* [Hz of sim time]
+    publish_rate_hz: 100.0             # motor_states, pot_raw/*, sim/* [Hz of sim time]
     realtime_factor: 1.0               # sim seconds per wall second
     publish_clock: false               # drive /clock (then run the others with use_sim_time)
     seed: 0                            # noise seed

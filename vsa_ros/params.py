@@ -20,8 +20,15 @@ from vsa_ros.model.geometry import BUILT_LEVER, GEOMETRY_KEYS, LeverGeometry
 from vsa_ros.model.scaling import PhysicalScale
 from vsa_ros.sensing.potentiometer import Calibration
 from vsa_ros.sim.plant import (
-    Faults, JointDynamics, MOTORS, MotorParams, PlantParams, POT_CHANNELS, PotChannel,
-    PotParams)
+    Faults,
+    JointDynamics,
+    MotorParams,
+    MOTORS,
+    PlantParams,
+    POT_CHANNELS,
+    PotChannel,
+    PotParams,
+)
 
 __all__ = ['ParamSpec', 'ParameterError', 'MECHANISM_PARAMS', 'COMMANDER_PARAMS', 'SIM_PARAMS',
            'POT_SENSOR_PARAMS', 'build_joint', 'build_commander_config', 'build_plant',
@@ -117,7 +124,7 @@ COMMANDER_PARAMS: tuple[ParamSpec, ...] = (
 
 SIM_PARAMS: tuple[ParamSpec, ...] = (
     _f('step_s', 0.001, 'physics step', 's', 1e-4, 0.01),
-    _f('publish_rate_hz', 200.0, 'rate of motor_states, pot_raw and ground truth', 'Hz', 1.0,
+    _f('publish_rate_hz', 100.0, 'rate of motor_states, pot_raw and ground truth', 'Hz', 1.0,
        1000.0),
     _f('realtime_factor', 1.0, 'simulated seconds per wall second', '', 0.1, 100.0),
     ParamSpec('publish_clock', False, 'publish /clock (run the others with use_sim_time)'),
@@ -171,7 +178,7 @@ def _calibration_specs(ch: str) -> tuple[ParamSpec, ...]:
 POT_SENSOR_PARAMS: tuple[ParamSpec, ...] = (
     ParamSpec('source', 'topic', 'where volts come from: pot_raw/<channel> topics or Linux IIO',
               choices=('topic', 'iio')),
-    _f('rate_hz', 200.0, 'joint_states publish (and IIO poll) rate', 'Hz', 1.0, 2000.0),
+    _f('rate_hz', 100.0, 'joint_states publish (and IIO poll) rate', 'Hz', 1.0, 2000.0),
     ParamSpec('median_window', 5, 'median filter length (odd; 1 = off)', 'samples', 1, 101),
     _f('lowpass_cutoff_hz', 20.0, 'first-order low-pass cut-off (0 = off)', 'Hz', 0.0, 1000.0),
     _f('freeze_timeout_s', 0.5, 'unchanged raw value for this long = fault (0 = off)', 's',

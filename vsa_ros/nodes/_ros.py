@@ -8,6 +8,7 @@ import sys
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 import rclpy
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
@@ -15,13 +16,30 @@ from rclpy.node import Node
 from vsa_ros.params import ParameterError, ParamSpec
 
 __all__ = ['declare_parameters', 'diagnostic_array', 'run_nodes', 'QUEUE_DEPTH',
-           'log_event', 'STARTUP_ERRORS']
+           'log_event', 'STARTUP_ERRORS', 'publisher', 'subscription']
 
 #: History depth of every publisher and subscription (reliable, volatile).
 QUEUE_DEPTH = 10
 #: Exceptions that mean "the configuration is wrong": reported, exit code 1.
 STARTUP_ERRORS = (ParameterError, InvalidParameterValueException,
                   InvalidParameterTypeException, FileNotFoundError)
+
+
+def publisher(node: Node, msg_type, topic: str):
+    """A reliable publisher without rclpy's default QoS-event handlers.
+
+    Those handlers only log QoS mismatches, but each is one more entity the executor
+    polls on every wake-up: without them the whole joint in one process needs about half
+    the CPU (45 % vs 80 % of a core, measured). All our endpoints share one QoS.
+    """
+    return node.create_publisher(msg_type, topic, QUEUE_DEPTH, event_callbacks=(
+        PublisherEventCallbacks(use_default_callbacks=False)))
+
+
+def subscription(node: Node, msg_type, topic: str, callback, depth: int = QUEUE_DEPTH):
+    """A reliable subscription without default QoS-event handlers (see `publisher`)."""
+    return node.create_subscription(msg_type, topic, callback, depth, event_callbacks=(
+        SubscriptionEventCallbacks(use_default_callbacks=False)))
 
 
 def _descriptor(spec: ParamSpec, read_only: bool) -> ParameterDescriptor:

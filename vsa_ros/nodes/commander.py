@@ -18,9 +18,14 @@ from vsa_ros.control.commander import Commander, Event, Level
 from vsa_ros.model.solver import stiffness_range
 from vsa_ros.nodes._convert import joint_positions, make_joint_state, MalformedMessage
 from vsa_ros.nodes._ros import (
-    declare_parameters, diagnostic_array, log_event, main_for, QUEUE_DEPTH)
-from vsa_ros.params import (
-    build_commander_config, build_joint, COMMANDER_PARAMS, MECHANISM_PARAMS)
+    declare_parameters,
+    diagnostic_array,
+    log_event,
+    main_for,
+    publisher,
+    subscription,
+)
+from vsa_ros.params import build_commander_config, build_joint, COMMANDER_PARAMS, MECHANISM_PARAMS
 
 MOTOR_NAMES = ('motor_upper', 'motor_lower')
 #: The same field's event is logged at most once per this many seconds (diagnostics: all).
@@ -40,14 +45,14 @@ class CommanderNode(Node):
         self._logged_at: dict[tuple[str, int], float] = {}   # log throttling per field
         self._estimate = (math.nan, math.nan)
 
-        self._commands = self.create_publisher(JointState, 'motor_commands', QUEUE_DEPTH)
-        self._stiffness_pub = self.create_publisher(Float64, 'stiffness_estimate', QUEUE_DEPTH)
-        self._torque_pub = self.create_publisher(Float64, 'torque_estimate', QUEUE_DEPTH)
-        self._diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', QUEUE_DEPTH)
-        self.create_subscription(Float64, 'stiffness_setpoint', self._on_stiffness, QUEUE_DEPTH)
-        self.create_subscription(Float64, 'position_setpoint', self._on_position, QUEUE_DEPTH)
-        self.create_subscription(JointState, 'joint_states', self._on_joint_states, QUEUE_DEPTH)
-        self.create_subscription(JointState, 'motor_states', self._on_motor_states, QUEUE_DEPTH)
+        self._commands = publisher(self, JointState, 'motor_commands')
+        self._stiffness_pub = publisher(self, Float64, 'stiffness_estimate')
+        self._torque_pub = publisher(self, Float64, 'torque_estimate')
+        self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
+        subscription(self, Float64, 'stiffness_setpoint', self._on_stiffness)
+        subscription(self, Float64, 'position_setpoint', self._on_position)
+        subscription(self, JointState, 'joint_states', self._on_joint_states)
+        subscription(self, JointState, 'motor_states', self._on_motor_states)
         self.create_service(Trigger, 'clear_faults', self._on_clear_faults)
         self.create_timer(self._period_s, self._on_timer)
         self.create_timer(float(values['diagnostics_period_s']), self._publish_diagnostics)

@@ -16,7 +16,13 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from vsa_ros.nodes._convert import make_joint_state
-from vsa_ros.nodes._ros import declare_parameters, diagnostic_array, main_for, QUEUE_DEPTH
+from vsa_ros.nodes._ros import (
+    declare_parameters,
+    diagnostic_array,
+    main_for,
+    publisher,
+    subscription,
+)
 from vsa_ros.params import build_calibrations, POT_SENSOR_PARAMS
 from vsa_ros.sensing.potentiometer import ChannelReading, PotChannelFilter
 from vsa_ros.sensing.sources import IioChannel, SensorReadError
@@ -41,14 +47,13 @@ class PotSensorNode(Node):
         self._sample_timeout_s = float(v['sample_timeout_s'])
         self._reported = {ch: r.reason for ch, r in self._readings.items()}
 
-        self._joint_states = self.create_publisher(JointState, 'joint_states', QUEUE_DEPTH)
-        self._diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', QUEUE_DEPTH)
+        self._joint_states = publisher(self, JointState, 'joint_states')
+        self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
         self._iio: dict[str, IioChannel] = {}
         if v['source'] == 'topic':
             for ch in POT_CHANNELS:
-                self.create_subscription(Float64, f'pot_raw/{ch}',
-                                         lambda msg, ch=ch: self._sample(ch, msg.data),
-                                         QUEUE_DEPTH)
+                subscription(self, Float64, f'pot_raw/{ch}',
+                             lambda msg, ch=ch: self._sample(ch, msg.data))
         else:
             try:
                 self._iio = {ch: IioChannel(v['iio_device'], int(v[f'{ch}.iio_index']))

@@ -11,20 +11,33 @@ from __future__ import annotations
 
 import math
 
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rcl_interfaces.msg import SetParametersResult
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from vsa_ros.nodes._convert import joint_positions, make_joint_state, MalformedMessage
-from vsa_ros.nodes._ros import declare_parameters, main_for, QUEUE_DEPTH
+from vsa_ros.nodes._ros import declare_parameters, main_for, publisher, subscription
 from vsa_ros.params import (
-    build_faults, build_joint, build_plant, MECHANISM_PARAMS, ParameterError, SIM_PARAMS)
+    build_faults,
+    build_joint,
+    build_plant,
+    MECHANISM_PARAMS,
+    ParameterError,
+    SIM_PARAMS,
+)
 from vsa_ros.sim.plant import (
-    MOTORS, PlantState, POT_CHANNELS, PotAdc, quantise_encoder, readout, step)
+    MOTORS,
+    PlantState,
+    POT_CHANNELS,
+    PotAdc,
+    quantise_encoder,
+    readout,
+    step,
+)
 
 FAULT_PARAMS = ('fault.freeze_pot', 'fault.drop_motor_feedback', 'fault.stall_motor')
 
@@ -45,15 +58,15 @@ class SimPlantNode(Node):
         self._steps_per_tick = max(1, round(1.0 / (rate * self.params.step_s)))
         self._publish_clock = bool(v['publish_clock'])
 
-        self._motor_states = self.create_publisher(JointState, 'motor_states', QUEUE_DEPTH)
-        self._pots = {ch: self.create_publisher(Float64, f'pot_raw/{ch}', QUEUE_DEPTH)
+        self._motor_states = publisher(self, JointState, 'motor_states')
+        self._pots = {ch: publisher(self, Float64, f'pot_raw/{ch}')
                       for ch in POT_CHANNELS}
-        self._truth = self.create_publisher(JointState, 'sim/ground_truth', QUEUE_DEPTH)
-        self._stiffness = self.create_publisher(Float64, 'sim/stiffness', QUEUE_DEPTH)
-        self._clock_pub = self.create_publisher(ClockMsg, '/clock', QUEUE_DEPTH) \
+        self._truth = publisher(self, JointState, 'sim/ground_truth')
+        self._stiffness = publisher(self, Float64, 'sim/stiffness')
+        self._clock_pub = publisher(self, ClockMsg, '/clock') \
             if self._publish_clock else None
-        self.create_subscription(JointState, 'motor_commands', self._on_commands, QUEUE_DEPTH)
-        self.create_subscription(Float64, 'sim/external_torque', self._on_torque, QUEUE_DEPTH)
+        subscription(self, JointState, 'motor_commands', self._on_commands)
+        subscription(self, Float64, 'sim/external_torque', self._on_torque)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         period = self._steps_per_tick * self.params.step_s / float(v['realtime_factor'])
         self.create_timer(period, self._on_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))

@@ -1,0 +1,165 @@
+"""A whole simulated joint in this process: real nodes, real DDS, a probe node to drive it."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from pathlib import Path
+import threading
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+from vsa_ros.nodes.commander import CommanderNode
+from vsa_ros.nodes.pot_sensor import PotSensorNode
+from vsa_ros.nodes.sim_plant import SimPlantNode
+
+CONFIG = Path(__file__).resolve().parents[2] / 'config'
+FILES = ('mechanism.yaml', 'sim.yaml', 'pot_sensor.yaml', 'commander.yaml')
+_counter = itertools.count()
+
+#: Faster moves than the defaults, so tests spend less time waiting.
+FAST = {'commander': {'max_motor_speed_rad_s': 6.0},
+        'sim_plant': {'motor.profile_velocity_rad_s': 8.0,
+                      'motor.profile_acceleration_rad_s2': 80.0}}
+
+
+class Probe(Node):
+    """Publishes setpoints and loads; keeps the latest of everything the joint publishes."""
+
+    def __init__(self, namespace: str, context) -> None:
+        super().__init__('probe', namespace=namespace, context=context)
+        self.lock = threading.Lock()
+        self.latest: dict[str, object] = {}
+        self.diagnostics: list = []
+        self.commands: list[tuple[float, tuple[float, ...]]] = []
+        self.pubs = {t: self.create_publisher(Float64, t, 10) for t in (
+            'stiffness_setpoint', 'position_setpoint', 'sim/external_torque')}
+        self.joint_states_pub = self.create_publisher(JointState, 'joint_states', 10)
+        for topic in ('stiffness_estimate', 'torque_estimate', 'sim/stiffness'):
+            self.create_subscription(Float64, topic,
+                                     lambda m, t=topic: self._keep(t, m.data), 10)
+        self.create_subscription(JointState, 'sim/ground_truth',
+                                 lambda m: self._keep('truth', m), 10)
+        self.create_subscription(JointState, 'motor_commands', self._on_command, 10)
+        self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 50)
+
+    def _keep(self, key, value):
+        with self.lock:
+            self.latest[key] = value
+
+    def _on_command(self, msg):
+        with self.lock:
+            self.commands.append((time.monotonic(), tuple(msg.position)))
+            self.latest['command'] = tuple(msg.position)
+
+    def _on_diag(self, msg):
+        with self.lock:
+            self.diagnostics.extend(msg.status)
+
+    def get(self, key):
+        with self.lock:
+            return self.latest.get(key)
+
+
+class JointHarness:
+    """sim_plant + pot_sensor + commander in one namespace, spinning in a thread."""
+
+    def __init__(self, overrides: dict[str, dict[str, object]] | None = None,
+                 fast: bool = True) -> None:
+        self.namespace = f'/t{next(_counter)}'
+        self.context = rclpy.Context()
+        args = ['--ros-args']
+        for name in FILES:
+            args += ['--params-file', str(CONFIG / name)]
+        rclpy.init(context=self.context, args=args)
+        merged = {k: dict(v) for k, v in (FAST if fast else {}).items()}
+        for node, values in (overrides or {}).items():
+            merged.setdefault(node, {}).update(values)
+
+        def params(node):
+            return [Parameter(k, value=v) for k, v in merged.get(node, {}).items()]
+
+        self.nodes = {}
+        self.executor = SingleThreadedExecutor(context=self.context)
+        for name, cls in (('sim_plant', SimPlantNode), ('pot_sensor', PotSensorNode),
+                          ('commander', CommanderNode)):
+            self.add(name, cls(namespace=self.namespace, context=self.context,
+                               parameter_overrides=params(name)))
+        self.probe = Probe(self.namespace, self.context)
+        self.executor.add_node(self.probe)
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+        for pub in self.probe.pubs.values():
+            assert self.wait_until(lambda p=pub: p.get_subscription_count() > 0, 10)
+        assert self.wait_until(lambda: self.probe.get('stiffness_estimate') is not None, 10)
+
+    def add(self, name, node):
+        self.nodes[name] = node
+        self.executor.add_node(node)
+
+    def remove(self, name):
+        node = self.nodes.pop(name)
+        self.executor.remove_node(node)
+        node.destroy_node()
+
+    def _spin(self):
+        try:
+            self.executor.spin()
+        except Exception:   # noqa: BLE001 - shutdown of the context ends the spin
+            pass
+
+    # -- driving -----------------------------------------------------------------------
+    def publish(self, topic: str, value: float) -> None:
+        self.probe.pubs[topic].publish(Float64(data=float(value)))
+
+    def wait_until(self, predicate, timeout: float, period: float = 0.02) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if predicate():
+                return True
+            time.sleep(period)
+        return predicate()
+
+    def position(self) -> float:
+        truth = self.probe.get('truth')
+        return math.nan if truth is None else truth.position[0]
+
+    def settle(self, timeout: float = 15.0, window_s: float = 0.5, tol: float = 2e-4) -> float:
+        """Wait until the joint stays within `tol` rad for `window_s`; return its angle."""
+        deadline = time.monotonic() + timeout
+        ref, since = self.position(), time.monotonic()
+        while time.monotonic() < deadline:
+            time.sleep(0.05)
+            q = self.position()
+            if not abs(q - ref) <= tol:
+                ref, since = q, time.monotonic()
+            elif time.monotonic() - since >= window_s:
+                return q
+        raise AssertionError(f'joint did not settle within {timeout} s (q={self.position()})')
+
+    def command_setpoint(self, stiffness: float, position: float) -> float:
+        self.publish('stiffness_setpoint', stiffness)
+        self.publish('position_setpoint', position)
+        time.sleep(0.3)
+        return self.settle()
+
+    def statuses(self, name_part: str):
+        with self.probe.lock:
+            return [s for s in self.probe.diagnostics if name_part in s.name]
+
+    def diag_value(self, status, key):
+        return next(kv.value for kv in status.values if kv.key == key)
+
+    def close(self) -> None:
+        self.executor.shutdown(timeout_sec=2.0)
+        for node in list(self.nodes.values()) + [self.probe]:
+            node.destroy_node()
+        rclpy.shutdown(context=self.context)
+        self._thread.join(timeout=5.0)
