@@ -31,6 +31,7 @@ setup(
         'console_scripts': [
             'vsa-design = vsa_ros.design.cli:main',
             'vsa-bringup = vsa_ros.nodes.bringup:main',
+            'vsa-demo = vsa_ros.demo:main',
         ],
     },
 )

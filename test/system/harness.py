@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import itertools
-import math
 from pathlib import Path
 import threading
 import time
@@ -11,12 +10,11 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
 
 from vsa_ros.nodes.commander import CommanderNode
+from vsa_ros.nodes.joint_client import JointClient
 from vsa_ros.nodes.pot_sensor import PotSensorNode
 from vsa_ros.nodes.sim_plant import SimPlantNode
 
@@ -30,29 +28,16 @@ FAST = {'commander': {'max_motor_speed_rad_s': 6.0},
                       'motor.profile_acceleration_rad_s2': 80.0}}
 
 
-class Probe(Node):
-    """Publishes setpoints and loads; keeps the latest of everything the joint publishes."""
+class Probe(JointClient):
+    """The demo's joint client plus what tests look at: every command and diagnostic."""
 
     def __init__(self, namespace: str, context) -> None:
-        super().__init__('probe', namespace=namespace, context=context)
-        self.lock = threading.Lock()
-        self.latest: dict[str, object] = {}
+        super().__init__(namespace, name='probe', context=context)
         self.diagnostics: list = []
         self.commands: list[tuple[float, tuple[float, ...]]] = []
-        self.pubs = {t: self.create_publisher(Float64, t, 10) for t in (
-            'stiffness_setpoint', 'position_setpoint', 'sim/external_torque')}
         self.joint_states_pub = self.create_publisher(JointState, 'joint_states', 10)
-        for topic in ('stiffness_estimate', 'torque_estimate', 'sim/stiffness'):
-            self.create_subscription(Float64, topic,
-                                     lambda m, t=topic: self._keep(t, m.data), 10)
-        self.create_subscription(JointState, 'sim/ground_truth',
-                                 lambda m: self._keep('truth', m), 10)
         self.create_subscription(JointState, 'motor_commands', self._on_command, 10)
         self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 50)
-
-    def _keep(self, key, value):
-        with self.lock:
-            self.latest[key] = value
 
     def _on_command(self, msg):
         with self.lock:
@@ -62,10 +47,6 @@ class Probe(Node):
     def _on_diag(self, msg):
         with self.lock:
             self.diagnostics.extend(msg.status)
-
-    def get(self, key):
-        with self.lock:
-            return self.latest.get(key)
 
 
 class JointHarness:
@@ -96,9 +77,7 @@ class JointHarness:
         self.executor.add_node(self.probe)
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
-        for pub in self.probe.pubs.values():
-            assert self.wait_until(lambda p=pub: p.get_subscription_count() > 0, 10)
-        assert self.wait_until(lambda: self.probe.get('stiffness_estimate') is not None, 10)
+        assert self.probe.wait_for_joint(10.0)
 
     def add(self, name, node):
         self.nodes[name] = node
@@ -117,38 +96,19 @@ class JointHarness:
 
     # -- driving -----------------------------------------------------------------------
     def publish(self, topic: str, value: float) -> None:
-        self.probe.pubs[topic].publish(Float64(data=float(value)))
+        self.probe.publish(topic, value)
 
-    def wait_until(self, predicate, timeout: float, period: float = 0.02) -> bool:
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if predicate():
-                return True
-            time.sleep(period)
-        return predicate()
+    def wait_until(self, predicate, timeout: float) -> bool:
+        return self.probe.wait_until(predicate, timeout)
 
     def position(self) -> float:
-        truth = self.probe.get('truth')
-        return math.nan if truth is None else truth.position[0]
+        return self.probe.position()
 
-    def settle(self, timeout: float = 15.0, window_s: float = 0.5, tol: float = 2e-4) -> float:
-        """Wait until the joint stays within `tol` rad for `window_s`; return its angle."""
-        deadline = time.monotonic() + timeout
-        ref, since = self.position(), time.monotonic()
-        while time.monotonic() < deadline:
-            time.sleep(0.05)
-            q = self.position()
-            if not abs(q - ref) <= tol:
-                ref, since = q, time.monotonic()
-            elif time.monotonic() - since >= window_s:
-                return q
-        raise AssertionError(f'joint did not settle within {timeout} s (q={self.position()})')
+    def settle(self) -> float:
+        return self.probe.settle()
 
     def command_setpoint(self, stiffness: float, position: float) -> float:
-        self.publish('stiffness_setpoint', stiffness)
-        self.publish('position_setpoint', position)
-        time.sleep(0.3)
-        return self.settle()
+        return self.probe.command(stiffness, position)
 
     def statuses(self, name_part: str):
         with self.probe.lock:

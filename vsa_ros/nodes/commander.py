@@ -28,7 +28,7 @@ from vsa_ros.nodes._ros import (
 from vsa_ros.params import build_commander_config, build_joint, COMMANDER_PARAMS, MECHANISM_PARAMS
 
 MOTOR_NAMES = ('motor_upper', 'motor_lower')
-#: The same field's event is logged at most once per this many seconds (diagnostics: all).
+#: An identical event is logged at most once per this many seconds (diagnostics: all).
 LOG_THROTTLE_S = 2.0
 SENSOR_NAMES = ('lever_upper', 'lever_lower', 'finger_joint')
 
@@ -42,7 +42,7 @@ class CommanderNode(Node):
         self._last_step_s: float | None = None
         self._last_event: Event | None = None
         self._worst_since_report = Level.OK     # worst event level since the last status
-        self._logged_at: dict[tuple[str, int], float] = {}   # log throttling per field
+        self._logged_at: dict[tuple[str, str], float] = {}   # throttles repeated lines
         self._estimate = (math.nan, math.nan)
 
         self._commands = publisher(self, JointState, 'motor_commands')
@@ -72,7 +72,7 @@ class CommanderNode(Node):
     def _report(self, events: list[Event]) -> None:
         now = self._now_s()
         for event in events:
-            key = (event.field, int(event.level))
+            key = (event.field, event.message)
             if now - self._logged_at.get(key, -math.inf) >= LOG_THROTTLE_S:
                 log_event(self, event.level, event.message)
                 self._logged_at[key] = now

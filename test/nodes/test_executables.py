@@ -1,0 +1,62 @@
+"""Installed layout for ros2cli, the node executables, and vsa-bringup as a real process."""
+
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+PREFIX = Path(sys.prefix)
+NODES = ('commander', 'sim_plant', 'pot_sensor')
+
+
+def test_ament_index_layout_under_the_prefix():
+    assert (PREFIX / 'share/ament_index/resource_index/packages/vsa_ros').is_file()
+    assert (PREFIX / 'share/vsa_ros/package.xml').is_file()
+    for name in ('mechanism.yaml', 'sim.yaml', 'commander.yaml', 'pot_sensor.yaml'):
+        assert (PREFIX / 'share/vsa_ros/config' / name).is_file()
+    for node in NODES:
+        exe = PREFIX / 'lib/vsa_ros' / node
+        assert exe.is_file() and os.access(exe, os.X_OK), exe
+
+
+def test_ament_index_finds_the_package(monkeypatch):
+    from ament_index_python.packages import get_package_prefix, get_package_share_directory
+    monkeypatch.setenv('AMENT_PREFIX_PATH', str(PREFIX))
+    assert Path(get_package_prefix('vsa_ros')) == PREFIX
+    assert Path(get_package_share_directory('vsa_ros')) == PREFIX / 'share/vsa_ros'
+
+
+@pytest.mark.parametrize('node, param', [('commander', 'joint.radius_m:=-1.0'),
+                                         ('sim_plant', 'step_s:=1.0'),
+                                         ('pot_sensor', 'rate_hz:=0.0')])
+def test_node_executable_runs_and_rejects_bad_parameters(node, param):
+    run = subprocess.run([str(PREFIX / 'lib/vsa_ros' / node), '--ros-args', '-p', param],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 1
+    assert param.split(':=')[0] in run.stderr and 'cannot start' in run.stderr
+
+
+def test_bringup_runs_the_joint_and_stops_cleanly_on_sigterm():
+    exe = PREFIX / 'bin/vsa-bringup'
+    proc = subprocess.Popen([str(exe), 'sim', '--namespace', 'bringup_test'],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines = []
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            line = proc.stdout.readline()
+            lines.append(line)
+            if 'sensors up: running' in line:
+                break
+        assert any('/bringup_test/stiffness_setpoint' in ln for ln in lines), lines
+        assert any('sensors up: running' in ln for ln in lines), lines
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=20) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()

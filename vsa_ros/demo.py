@@ -1,0 +1,149 @@
+"""``vsa-demo`` (``make demo``): the simulated joint, commanded, loaded and reported.
+
+Starts ``vsa-bringup sim`` as its own process, drives it over DDS like a user would
+(stiffness and position setpoints, a load on ``sim/external_torque`` applied and removed
+at each), and prints commanded vs achieved position, commanded vs measured stiffness (from
+the load step) and the torque estimate vs the true load. Finishes by itself.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+#: (stiffness N*m/rad, position rad, load deflection rad) of the scripted scenario.
+SCENARIO = ((0.1, 0.0, 0.1), (0.3, 0.2, 0.1), (1.0, -0.3, 0.1), (2.0, 0.4, 0.05),
+            (0.5, -0.8, 0.1))
+LEVER_ARM_MM = 50.0          # N/mm figures: force at the link tip per mm of tip travel
+
+
+@dataclasses.dataclass
+class Row:
+    stiffness_cmd: float
+    position_cmd: float
+    position_achieved: float
+    load_nm: float
+    deflection_rad: float
+    stiffness_measured: float
+    stiffness_estimate: float
+    torque_estimate: float
+
+    @property
+    def position_error(self) -> float:
+        return self.position_achieved - self.position_cmd
+
+    def pct(self, value: float, reference: float) -> float:
+        return 100.0 * (value - reference) / reference
+
+
+def _run_scenario(client, scenario) -> list[Row]:
+    rows = []
+    for k, q0, deflection in scenario:
+        q_before = client.command(k, q0)
+        load = k * deflection
+        client.publish('sim/external_torque', load)
+        time.sleep(0.2)
+        q_after = client.settle()
+        rows.append(Row(k, q0, q_before, load, q_after - q_before, load / (q_after - q_before),
+                        client.get('stiffness_estimate'), client.get('torque_estimate')))
+        client.publish('sim/external_torque', 0.0)
+        time.sleep(0.2)
+        client.settle()
+        print(f'  k={k:<5} q0={q0:+.2f}: done', flush=True)
+    return rows
+
+
+def _table(rows: list[Row]) -> str:
+    head = ('| k cmd [N·m/rad] | q0 cmd [rad] | q achieved [rad] | error [rad] | load [N·m] '
+            '| k measured | err % | k estimate | err % | τ estimate [N·m] | err % | '
+            f'k measured [N/mm @ {LEVER_ARM_MM:.0f} mm] |')
+    lines = [head, '|' + '---|' * 12]
+    for r in rows:
+        lines.append(
+            f'| {r.stiffness_cmd:.3f} | {r.position_cmd:+.3f} | {r.position_achieved:+.4f} | '
+            f'{r.position_error:+.4f} | {r.load_nm:.4f} | {r.stiffness_measured:.4f} | '
+            f'{r.pct(r.stiffness_measured, r.stiffness_cmd):+.1f} | {r.stiffness_estimate:.4f} | '
+            f'{r.pct(r.stiffness_estimate, r.stiffness_cmd):+.1f} | {r.torque_estimate:.5f} | '
+            f'{r.pct(r.torque_estimate, r.load_nm):+.1f} | '
+            f'{r.stiffness_measured / (LEVER_ARM_MM ** 2) * 1000:.4f} |')
+    return '\n'.join(lines)
+
+
+def _design_report(out: Path) -> str:
+    from vsa_ros.design.cli import main as design
+    from vsa_ros.paths import config_file
+    preset = config_file('presets/lever_built.yaml')
+    for cmd in (['report', '--params', str(preset)],
+                ['plot', '--params', str(preset), '--out', str(out)]):
+        design(cmd)
+    return str(out)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog='vsa-demo', description=__doc__.split('\n')[0])
+    parser.add_argument('--out', type=Path, default=Path('demo_output'),
+                        help='where the report and figures go (demo_output/)')
+    parser.add_argument('--namespace', default='demo')
+    args = parser.parse_args(argv)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    args.out.mkdir(parents=True, exist_ok=True)
+    started = time.monotonic()
+
+    print('== lever mechanism as built (thesis Table 1) ==', flush=True)
+    _design_report(args.out)
+
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from vsa_ros.nodes.joint_client import JointClient
+    print(f'\n== simulated joint: vsa-bringup sim --namespace {args.namespace} ==', flush=True)
+    bringup = subprocess.Popen(
+        [sys.executable, '-m', 'vsa_ros.nodes.bringup', 'sim', '--namespace', args.namespace],
+        stdout=open(args.out / 'bringup.log', 'w'), stderr=subprocess.STDOUT)
+    rclpy.init()
+    client = JointClient('/' + args.namespace, name='demo')
+    executor = SingleThreadedExecutor()
+    executor.add_node(client)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    try:
+        if not client.wait_for_joint(30.0):
+            print('vsa-demo: error: the joint did not come up (see bringup.log)',
+                  file=sys.stderr)
+            return 1
+        rows = _run_scenario(client, SCENARIO)
+    finally:
+        executor.shutdown()
+        client.destroy_node()
+        rclpy.try_shutdown()
+        bringup.send_signal(signal.SIGINT)
+        try:
+            bringup.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            bringup.kill()
+    table = _table(rows)
+    (args.out / 'demo_report.md').write_text(
+        '# vsa-demo: simulated joint\n\n' + table + '\n', encoding='utf-8')
+    (args.out / 'demo_report.json').write_text(json.dumps(
+        [dataclasses.asdict(r) for r in rows], indent=1), encoding='utf-8')
+    print('\n' + table)
+    worst_q = max(abs(r.position_error) for r in rows)
+    worst_k = max(abs(r.pct(r.stiffness_measured, r.stiffness_cmd)) for r in rows)
+    worst_t = max(abs(r.pct(r.torque_estimate, r.load_nm)) for r in rows)
+    print(f'\nworst position error {worst_q:.4f} rad, stiffness {worst_k:.1f} %, torque '
+          f'estimate {worst_t:.1f} %; {time.monotonic() - started:.0f} s. Report: '
+          f'{args.out}/demo_report.md')
+    return 0 if math.isfinite(worst_q) else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
