@@ -31,7 +31,7 @@ setup(
         'console_scripts': [
             'vsa-design = vsa_ros.design.cli:main',
             'vsa-bringup = vsa_ros.nodes.bringup:main',
-            'vsa-demo = vsa_ros.demo:main',
+            'vsa-demo = vsa_ros.nodes.demo:main',
         ],
     },
 )

@@ -66,7 +66,7 @@ def test_lever_angle_out_of_travel_raises(curve):
 
 
 def test_small_negative_lever_angle_reads_as_zero(curve):
-    assert float(curve.deflection_from_lever_angle(np.array([-0.01]))) == 0.0
+    assert curve.deflection_from_lever_angle(np.array([-0.01]))[0] == 0.0
 
 
 def test_inverse_tension(curve):
