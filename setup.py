@@ -32,6 +32,7 @@ setup(
             'vsa-design = vsa_ros.design.cli:main',
             'vsa-bringup = vsa_ros.nodes.bringup:main',
             'vsa-demo = vsa_ros.nodes.demo:main',
+            'vsa-bag = vsa_ros.recording.cli:main',
         ],
     },
 )

@@ -31,10 +31,10 @@ from vsa_ros.sim.plant import (
 )
 
 __all__ = ['ParamSpec', 'ParameterError', 'MECHANISM_PARAMS', 'COMMANDER_PARAMS', 'SIM_PARAMS',
-           'POT_SENSOR_PARAMS', 'build_joint', 'build_commander_config', 'build_plant',
-           'build_faults', 'build_calibrations']
+           'POT_SENSOR_PARAMS', 'RECORDER_PARAMS', 'JOINT_TOPICS', 'build_joint',
+           'build_commander_config', 'build_plant', 'build_faults', 'build_calibrations']
 
-Value = float | int | str | bool
+Value = float | int | str | bool | list[str]
 
 
 class ParameterError(ValueError):
@@ -59,6 +59,10 @@ class ParamSpec:
 
     def check(self, value: Value) -> None:
         """Raise `ParameterError` when `value` is outside the spec."""
+        if isinstance(self.default, list):
+            if not (isinstance(value, list) and all(isinstance(v, str) for v in value)):
+                raise ParameterError(self.name, value, 'must be a list of strings')
+            return
         if isinstance(self.default, bool) or isinstance(self.default, str):
             if type(value) is not type(self.default):
                 raise ParameterError(self.name, value, f'must be a {type(self.default).__name__}')
@@ -186,6 +190,21 @@ POT_SENSOR_PARAMS: tuple[ParamSpec, ...] = (
     _f('sample_timeout_s', 0.2, 'no sample for this long = channel invalid', 's', 0.005, 60.0),
     ParamSpec('iio_device', '/sys/bus/iio/devices/iio:device0', 'IIO device directory'),
     *(spec for ch in POT_CHANNELS for spec in _calibration_specs(ch)),
+)
+
+
+#: The joint's topics, relative to its namespace (what `vsa-bringup --record` records).
+JOINT_TOPICS = ['stiffness_setpoint', 'position_setpoint', 'motor_commands', 'motor_states',
+                'joint_states', 'stiffness_estimate', 'torque_estimate', 'pot_raw/lever_upper',
+                'pot_raw/lever_lower', 'pot_raw/finger_joint', 'sim/external_torque',
+                'sim/ground_truth', 'sim/stiffness', '/diagnostics']
+
+RECORDER_PARAMS: tuple[ParamSpec, ...] = (
+    ParamSpec('topics', list(JOINT_TOPICS), 'topics to record (relative names: in the namespace)'),
+    ParamSpec('output_dir', 'bags', 'directory the bag directories are created in'),
+    ParamSpec('storage', 'mcap', 'rosbag2 storage', choices=('mcap', 'sqlite3')),
+    ParamSpec('experiment', 'run', 'experiment name, part of the bag name'),
+    _f('discovery_period_s', 0.5, 'how often to look for topics not seen yet', 's', 0.05, 60.0),
 )
 
 

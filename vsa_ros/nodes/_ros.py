@@ -14,6 +14,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 from vsa_ros.params import ParameterError, ParamSpec
+from vsa_ros.recording.bag import BagError
 
 __all__ = ['declare_parameters', 'diagnostic_array', 'run_nodes', 'QUEUE_DEPTH',
            'log_event', 'STARTUP_ERRORS', 'publisher', 'subscription']
@@ -22,7 +23,7 @@ __all__ = ['declare_parameters', 'diagnostic_array', 'run_nodes', 'QUEUE_DEPTH',
 QUEUE_DEPTH = 10
 #: Exceptions that mean "the configuration is wrong": reported, exit code 1.
 STARTUP_ERRORS = (ParameterError, InvalidParameterValueException,
-                  InvalidParameterTypeException, FileNotFoundError)
+                  InvalidParameterTypeException, FileNotFoundError, BagError)
 
 
 def publisher(node: Node, msg_type, topic: str):
@@ -45,7 +46,7 @@ def subscription(node: Node, msg_type, topic: str, callback, depth: int = QUEUE_
 def _descriptor(spec: ParamSpec, read_only: bool) -> ParameterDescriptor:
     text = spec.description + (f' [{spec.unit}]' if spec.unit else '')
     d = ParameterDescriptor(description=text, read_only=read_only)
-    if isinstance(spec.default, bool) or isinstance(spec.default, str):
+    if isinstance(spec.default, (bool, str, list)):
         if spec.choices:
             d.additional_constraints = 'one of: ' + ', '.join(repr(c) for c in spec.choices)
     elif isinstance(spec.default, int):
@@ -120,6 +121,9 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
             executor.spin()
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
+        except Exception:
+            if rclpy.ok():          # a real failure, not a signal racing the wait set
+                raise
         finally:
             executor.shutdown()
             for node in reversed(nodes):

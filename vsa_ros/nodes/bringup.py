@@ -13,6 +13,7 @@ from pathlib import Path
 import sys
 
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
 from vsa_ros.nodes._ros import run_nodes
 from vsa_ros.paths import config_file
@@ -29,16 +30,27 @@ TOPICS = {
 }
 
 
-def node_factories(mode: str, namespace: str) -> list[Callable[[], Node]]:
+def node_factories(mode: str, namespace: str, record: bool = False,
+                   bag_dir: Path | None = None) -> list[Callable[[], Node]]:
     from vsa_ros.nodes.commander import CommanderNode
     from vsa_ros.nodes.pot_sensor import PotSensorNode
+    from vsa_ros.nodes.recorder import RecorderNode
     from vsa_ros.nodes.sim_plant import SimPlantNode
     classes = {'sim': (SimPlantNode, PotSensorNode, CommanderNode)}[mode]
-    return [lambda cls=cls: cls(namespace=namespace) for cls in classes]
+    # The recorder comes first so it is destroyed last: it closes the bag after the
+    # others have stopped publishing.
+    factories = [lambda cls=cls: cls(namespace=namespace) for cls in classes]
+    if record:
+        overrides = [] if bag_dir is None else [Parameter('output_dir', value=str(bag_dir))]
+        factories.insert(0, lambda: RecorderNode(namespace=namespace,
+                                                 parameter_overrides=overrides))
+    return factories
 
 
-def ros_args(mode: str, config_dir: Path | None, extra: list[str]) -> list[str]:
-    files = [(config_dir / n) if config_dir else config_file(n) for n in CONFIG_FILES[mode]]
+def ros_args(mode: str, config_dir: Path | None, extra: list[str], record: bool = False
+             ) -> list[str]:
+    names = CONFIG_FILES[mode] + (('recorder.yaml',) if record else ())
+    files = [(config_dir / n) if config_dir else config_file(n) for n in names]
     args = ['--ros-args']
     for path in files:
         if not path.is_file():
@@ -51,6 +63,10 @@ def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog='vsa-bringup', description=__doc__.split('\n')[0])
     parser.add_argument('mode', choices=sorted(CONFIG_FILES), help='which node set to start')
     parser.add_argument('--namespace', default='vsa', help='namespace of the joint (vsa)')
+    parser.add_argument('--record', action='store_true',
+                        help="also record the joint's topics into a bag under bags/")
+    parser.add_argument('--bag-dir', type=Path,
+                        help='with --record: where bags go (default: recorder.yaml, bags/)')
     parser.add_argument('--config-dir', type=Path,
                         help='directory with the YAML files (default: the installed config/)')
     return parser
@@ -63,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(ours)
     namespace = '/' + args.namespace.strip('/')
     try:
-        rclpy_args = ros_args(args.mode, args.config_dir, extra)
+        rclpy_args = ros_args(args.mode, args.config_dir, extra, args.record)
     except FileNotFoundError as exc:
         print(f'vsa-bringup: error: {exc}', file=sys.stderr)
         return 2
@@ -71,8 +87,11 @@ def main(argv: list[str] | None = None) -> int:
     for node, topics in TOPICS.items():
         if node in ('commander', 'pot_sensor') or args.mode == 'sim':
             print(f'  {node:11s} ' + ', '.join(f'{namespace}/{t}' for t in topics), flush=True)
+    if args.record:
+        print("  recorder    the joint's topics -> bags/ (rosbag2, MCAP)", flush=True)
     print('  diagnostics /diagnostics; Ctrl-C to stop', flush=True)
-    return run_nodes(node_factories(args.mode, namespace), args=['vsa-bringup', *rclpy_args])
+    return run_nodes(node_factories(args.mode, namespace, args.record, args.bag_dir),
+                     args=['vsa-bringup', *rclpy_args])
 
 
 if __name__ == '__main__':

@@ -1,0 +1,130 @@
+"""The recorder node over DDS, and the recorded joint surviving SIGTERM and SIGKILL."""
+
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.serialization import deserialize_message
+from rosbags.rosbag2 import Reader
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+from vsa_ros.nodes.recorder import RecorderNode
+from vsa_ros.recording.cli import main as vsa_bag
+
+PREFIX = Path(sys.prefix)
+
+
+def test_recorded_payloads_are_what_went_over_dds(tmp_path):
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    talker = rclpy.create_node('talker', namespace='/rec', context=ctx)
+    pubs = {'a': talker.create_publisher(Float64, 'torque_estimate', 100),
+            'b': talker.create_publisher(JointState, 'joint_states', 100)}
+    # What DDS delivers, as a second raw subscriber sees it (padding bytes included).
+    delivered = []
+    for msg_type, topic in ((Float64, 'torque_estimate'), (JointState, 'joint_states')):
+        talker.create_subscription(msg_type, topic, delivered.append, 1000, raw=True)
+    recorder = RecorderNode(context=ctx, namespace='/rec', parameter_overrides=[
+        Parameter('output_dir', value=str(tmp_path)), Parameter('experiment', value='dds'),
+        Parameter('topics', value=['torque_estimate', 'joint_states'])])
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(recorder)
+    executor.add_node(talker)
+    threading.Thread(target=executor.spin, daemon=True).start()
+    sent = []
+    try:
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and any(
+                p.get_subscription_count() == 0 for p in pubs.values()):
+            time.sleep(0.05)
+        for i in range(200):
+            f = Float64(data=i * 0.25)
+            j = JointState(name=['finger_joint'], position=[i * 1e-3])
+            pubs['a'].publish(f)
+            pubs['b'].publish(j)
+            sent += [f, j]
+            time.sleep(0.002)
+        deadline = time.monotonic() + 10
+        while (sum(recorder.bag.counts.values()) < len(sent) or len(delivered) < len(sent)) \
+                and time.monotonic() < deadline:
+            time.sleep(0.05)
+    finally:
+        executor.shutdown()
+        recorder.shutdown()
+        recorder.destroy_node()
+        talker.destroy_node()
+        rclpy.shutdown(context=ctx)
+    with Reader(recorder.bag.path) as reader:
+        got = [bytes(d) for _, _, d in reader.messages()]
+        types = {c.topic: c.msgtype for c in reader.connections}
+    assert types == {'/rec/torque_estimate': 'std_msgs/msg/Float64',
+                     '/rec/joint_states': 'sensor_msgs/msg/JointState'}
+    assert len(got) == len(sent) == 400
+    assert sorted(got) == sorted(delivered)
+    values = sorted(deserialize_message(d, Float64).data for d in got if len(d) == 12)
+    assert values == [i * 0.25 for i in range(200)]
+    assert recorder.bag.path.name.endswith('_dds')
+
+
+def _recorded_joint(tmp_path):
+    return subprocess.Popen(
+        [str(PREFIX / 'bin/vsa-bringup'), 'sim', '--namespace', 'recjoint', '--record',
+         '--bag-dir', str(tmp_path)],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def _wait_for(proc, text, timeout=30):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        line = proc.stdout.readline()
+        if text in line:
+            return
+    raise AssertionError(f'{text!r} not seen')
+
+
+@pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT])
+def test_signal_leaves_a_closed_bag_with_every_topic(tmp_path, sig):
+    proc = _recorded_joint(tmp_path)
+    try:
+        _wait_for(proc, 'sensors up: running')
+        time.sleep(1.5)
+        proc.send_signal(sig)
+        assert proc.wait(timeout=20) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    bag = next(tmp_path.iterdir())
+    with Reader(bag) as reader:
+        topics = {c.topic for c in reader.connections}
+        assert reader.message_count > 500
+    assert {'/recjoint/motor_commands', '/recjoint/joint_states',
+            '/recjoint/sim/ground_truth', '/diagnostics'} <= topics
+
+
+def test_sigkill_then_repair_loses_at_most_the_last_second(tmp_path, capsys):
+    proc = _recorded_joint(tmp_path)
+    try:
+        _wait_for(proc, 'sensors up: running')
+        time.sleep(2.0)
+        killed_ns = time.time_ns()
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    bag = next(tmp_path.iterdir())
+    assert not (bag / 'metadata.yaml').exists()
+    assert vsa_bag(['repair', str(bag)]) == 0
+    assert 'rebuilt' in capsys.readouterr().out
+    with Reader(bag) as reader:
+        assert reader.message_count > 300
+        assert killed_ns - reader.end_time < 1_000_000_000
