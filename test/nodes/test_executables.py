@@ -10,7 +10,7 @@ import time
 import pytest
 
 PREFIX = Path(sys.prefix)
-NODES = ('commander', 'sim_plant', 'pot_sensor')
+NODES = ('commander', 'sim_plant', 'pot_sensor', 'recorder')
 
 
 def test_ament_index_layout_under_the_prefix():

@@ -37,10 +37,11 @@ def publisher(node: Node, msg_type, topic: str):
         PublisherEventCallbacks(use_default_callbacks=False)))
 
 
-def subscription(node: Node, msg_type, topic: str, callback, depth: int = QUEUE_DEPTH):
+def subscription(node: Node, msg_type, topic: str, callback, depth: int = QUEUE_DEPTH,
+                 **kwargs):
     """A reliable subscription without default QoS-event handlers (see `publisher`)."""
     return node.create_subscription(msg_type, topic, callback, depth, event_callbacks=(
-        SubscriptionEventCallbacks(use_default_callbacks=False)))
+        SubscriptionEventCallbacks(use_default_callbacks=False)), **kwargs)
 
 
 def _descriptor(spec: ParamSpec, read_only: bool) -> ParameterDescriptor:

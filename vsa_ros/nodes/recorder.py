@@ -15,9 +15,18 @@ from pathlib import Path
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 
-from vsa_ros.nodes._ros import declare_parameters, diagnostic_array, main_for, publisher
+from vsa_ros.nodes._ros import (
+    declare_parameters,
+    diagnostic_array,
+    main_for,
+    publisher,
+    subscription,
+)
 from vsa_ros.params import RECORDER_PARAMS
 from vsa_ros.recording.bag import BagError, BagRecorder, new_bag_path
+
+#: Subscription history: bursts are absorbed here while the bag is being written.
+RECORDER_QUEUE_DEPTH = 1000
 
 
 def message_class(type_name: str):
@@ -47,9 +56,9 @@ class RecorderNode(Node):
         for topic, types in self.get_topic_names_and_types():
             if topic in self._wanted and topic not in self._subscriptions_by_topic and types:
                 self.bag.add_topic(topic, types[0])
-                self._subscriptions_by_topic[topic] = self.create_subscription(
-                    message_class(types[0]), topic, lambda data, t=topic: self._write(t, data),
-                    100, raw=True)
+                self._subscriptions_by_topic[topic] = subscription(
+                    self, message_class(types[0]), topic,
+                    lambda data, t=topic: self._write(t, data), RECORDER_QUEUE_DEPTH, raw=True)
                 self.get_logger().info(f'recording {topic} [{types[0]}]')
 
     def _write(self, topic: str, data: bytes) -> None:
