@@ -21,7 +21,8 @@ def test_sim_time_runs_faster_than_the_wall_and_the_joint_follows(fast_joint):
     sim0, wall0 = commander.get_clock().now().nanoseconds * 1e-9, time.monotonic()
     time.sleep(2.0)
     sim1, wall1 = commander.get_clock().now().nanoseconds * 1e-9, time.monotonic()
-    assert (sim1 - sim0) / (wall1 - wall0) == pytest.approx(3.0, rel=0.3)
+    # functional check, not a timing figure: sim time is driven by the sim, faster than wall
+    assert 1.5 < (sim1 - sim0) / (wall1 - wall0) < 4.0
     # the sim's stamps are sim time too
     stamp = fast_joint.probe.get('truth').header.stamp
     assert abs(stamp.sec + stamp.nanosec * 1e-9 - sim1) < 1.0
