@@ -89,12 +89,18 @@ class CommanderNode(Node):
         self._report(self.core.set_position(msg.data))
         self._step()
 
-    def _on_motor_states(self, msg: JointState) -> None:
+    def _positions(self, msg: JointState, topic: str, names) -> dict[str, float] | None:
+        """Positions of `names`, or None after reporting why the message is unusable."""
         try:
-            p = joint_positions(msg, MOTOR_NAMES)
+            return joint_positions(msg, names)
         except MalformedMessage as exc:
-            self._report([Event(Level.WARN, f'motor_states.{exc.field}', exc.value,
-                                f'motor_states rejected: {exc}')])
+            self._report([Event(Level.WARN, f'{topic}.{exc.field}', exc.value,
+                                f'{topic} rejected: {exc}')])
+            return None
+
+    def _on_motor_states(self, msg: JointState) -> None:
+        p = self._positions(msg, 'motor_states', MOTOR_NAMES)
+        if p is None:
             return
         if not all(math.isfinite(v) for v in p.values()):
             self._report([Event(Level.WARN, 'motor_states.position', p,
@@ -104,11 +110,8 @@ class CommanderNode(Node):
                                                self._now_s()))
 
     def _on_joint_states(self, msg: JointState) -> None:
-        try:
-            p = joint_positions(msg, SENSOR_NAMES)
-        except MalformedMessage as exc:
-            self._report([Event(Level.WARN, f'joint_states.{exc.field}', exc.value,
-                                f'joint_states rejected: {exc}')])
+        p = self._positions(msg, 'joint_states', SENSOR_NAMES)
+        if p is None:
             return
         estimate, events = self.core.on_joint_states(
             p['lever_upper'], p['lever_lower'], p['finger_joint'], self._now_s())
