@@ -33,6 +33,8 @@ setup(
             'vsa-bringup = vsa_ros.nodes.bringup:main',
             'vsa-demo = vsa_ros.nodes.demo:main',
             'vsa-bag = vsa_ros.recording.cli:main',
+            'vsa-experiment = vsa_ros.nodes.experiment:main',
+            'vsa-analyze = vsa_ros.analysis.cli:main',
         ],
     },
 )

@@ -204,6 +204,7 @@ RECORDER_PARAMS: tuple[ParamSpec, ...] = (
     ParamSpec('output_dir', 'bags', 'directory the bag directories are created in'),
     ParamSpec('storage', 'mcap', 'rosbag2 storage', choices=('mcap', 'sqlite3')),
     ParamSpec('experiment', 'run', 'experiment name, part of the bag name'),
+    ParamSpec('metadata', [''], 'key=value pairs stored in the bag metadata (custom_data)'),
     _f('discovery_period_s', 0.5, 'how often to look for topics not seen yet', 's', 0.05, 60.0),
 )
 

@@ -1,9 +1,13 @@
-"""``vsa-demo`` (``make demo``): the simulated joint, commanded, loaded and reported.
+"""``vsa-demo`` (``make demo``): the simulated joint, commanded, recorded and reported.
 
-Starts ``vsa-bringup sim`` as its own process, drives it over DDS like a user would
-(stiffness and position setpoints, a load on ``sim/external_torque`` applied and removed
-at each), and prints commanded vs achieved position, commanded vs measured stiffness (from
-the load step) and the torque estimate vs the true load. Finishes by itself.
+1. The design figures of the built lever.
+2. Starts ``vsa-bringup sim`` as its own process and drives it over DDS like a user would
+   (stiffness and position setpoints, a load on ``sim/external_torque`` applied and removed
+   at each); prints commanded vs achieved position, commanded vs measured stiffness (from
+   the load step) and the torque estimate vs the true load.
+3. Runs the shortened thesis stiffness experiment (``vsa-experiment stiffness --short``),
+   one bag per run, and analyses the bags (``vsa-analyze``): report, CSV and figures.
+Finishes by itself in about two minutes.
 """
 
 from __future__ import annotations
@@ -88,14 +92,42 @@ def _design_report(out: Path) -> str:
     return str(out)
 
 
+def _experiment(out: Path, namespace: str) -> list[Path]:
+    """The shortened thesis protocol on the simulated joint (its own bringup), recorded."""
+    from vsa_ros.nodes.experiment import main as experiment
+    bags = out / 'bags'
+    before = set(bags.glob('*')) if bags.exists() else set()
+    code = experiment(['stiffness', '--short', '--out', str(bags), '--namespace', namespace])
+    if code != 0:
+        raise RuntimeError(f'vsa-experiment exited with {code}')
+    return sorted(p for p in set(bags.glob('*')) - before if (p / 'metadata.yaml').is_file())
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='vsa-demo', description=__doc__.split('\n')[0])
     parser.add_argument('--out', type=Path, default=Path('demo_output'),
-                        help='where the report and figures go (demo_output/)')
+                        help='where bags, reports and figures go (demo_output/)')
     parser.add_argument('--namespace', default='demo')
+    parser.add_argument('--quick', action='store_true',
+                        help='only the setpoint/load table, not the stiffness experiment')
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     args.out.mkdir(parents=True, exist_ok=True)
+    started = time.monotonic()
+    code = _setpoint_table(args)
+    if code != 0 or args.quick:
+        return code
+    print('\n== stiffness experiment (shortened thesis protocol), recorded ==', flush=True)
+    bags = _experiment(args.out, args.namespace)
+    from vsa_ros.analysis.cli import main as analyze
+    print(f'\n== analysis of {len(bags)} bags (vsa-analyze) ==', flush=True)
+    code = analyze([str(b) for b in bags] + ['--out', str(args.out)])
+    print(f'\nfigure: {args.out}/stiffness_vs_lever_angle.png; '
+          f'{time.monotonic() - started:.0f} s in all')
+    return code
+
+
+def _setpoint_table(args) -> int:
     started = time.monotonic()
 
     print('== lever mechanism as built (thesis Table 1) ==', flush=True)

@@ -41,9 +41,10 @@ class RecorderNode(Node):
         v = declare_parameters(self, RECORDER_PARAMS)
         self._wanted = {self.resolve_topic_name(t) for t in v['topics']}
         path = new_bag_path(Path(str(v['output_dir'])), str(v['experiment']))
+        custom = dict(item.split('=', 1) for item in v['metadata'] if '=' in item)
         self.bag = BagRecorder(path, str(v['storage']), {
             'experiment': str(v['experiment']), 'namespace': self.get_namespace(),
-            'topics': ','.join(sorted(self._wanted))})
+            'topics': ','.join(sorted(self._wanted)), **custom})
         self._subscriptions_by_topic = {}
         self._error = ''
         self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')

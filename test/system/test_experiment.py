@@ -1,0 +1,65 @@
+"""vsa-experiment on the simulated joint, then vsa-analyze on its bags; Ctrl-C mid-run."""
+
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from rosbags.rosbag2 import Reader
+
+from vsa_ros.analysis import analyse_run, read_run
+
+PREFIX = Path(sys.prefix)
+
+
+def _experiment(tmp_path, *args, namespace):
+    return subprocess.Popen(
+        [str(PREFIX / 'bin/vsa-experiment'), 'stiffness', '--out', str(tmp_path),
+         '--namespace', namespace, '--no-progress', *args],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def test_short_experiment_recovers_the_commanded_stiffness(tmp_path):
+    proc = _experiment(tmp_path, '--lever-angles', '20,40', '--joint-angles', '0',
+                       '--repeats', '1', namespace='exp_full')
+    out, _ = proc.communicate(timeout=240)
+    assert proc.returncode == 0, out
+    bags = sorted(p for p in tmp_path.iterdir() if (p / 'metadata.yaml').is_file())
+    assert len(bags) == 2
+    for bag in bags:
+        result = analyse_run(read_run(bag))
+        assert result.in_linear_range == 5
+        assert result.stiffness_nm_per_rad == pytest.approx(result.stiffness_cmd_nm_per_rad,
+                                                            rel=0.05)
+        assert result.fit.r_squared >= 0.99
+    run = read_run(bags[0])
+    assert run.settings['lever_angle_deg'] == '20.0'
+    assert [s.index for s in run.steps] == [0, 1, 2, 3, 4]
+
+
+def test_ctrl_c_leaves_valid_bags(tmp_path):
+    proc = _experiment(tmp_path, '--lever-angles', '20,30,40', '--joint-angles', '0',
+                       '--repeats', '1', namespace='exp_interrupt')
+    try:
+        deadline = time.monotonic() + 120
+        closed = 0
+        while time.monotonic() < deadline and closed < 1:
+            line = proc.stdout.readline()
+            closed += 'bag closed' in line
+        assert closed, 'no run finished'
+        time.sleep(3.0)                               # in the middle of the second run
+        os.kill(proc.pid, signal.SIGINT)
+        proc.communicate(timeout=60)
+        assert proc.returncode == 130
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    bags = [p for p in tmp_path.iterdir() if p.is_dir()]
+    assert len(bags) == 2
+    for bag in bags:
+        assert (bag / 'metadata.yaml').is_file(), f'{bag} was left open'
+        with Reader(bag) as reader:
+            assert reader.message_count > 0

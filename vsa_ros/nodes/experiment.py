@@ -1,0 +1,274 @@
+"""``vsa-experiment``: the thesis test protocols, scripted and recorded.
+
+``vsa-experiment stiffness`` runs the antagonistic static loading test (Ch. 4.2): for each
+lever angle and initial joint angle it sets the joint, hangs a mass at each load hole in
+turn (in simulation: the hanging mass's torque on ``sim/external_torque``; with
+``--operator``: it asks you to hang it and press Enter), waits for the joint to settle and
+records the run as one bag (settings in the bag's metadata, each load step as a JSON
+``experiment/step`` message in the bag). ``vsa-experiment single-sided`` is the Figure 26/29
+test of one mechanism. Ctrl-C closes the bag of the run in progress, which stays valid.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+import json
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+__all__ = ['main']
+
+STEP_TOPIC = 'experiment/step'
+WINDOW_S = 0.5          # the measurement window after the joint has settled
+DEFAULT_NAMESPACE = 'vsa'
+
+
+def _float_list(text: str) -> tuple[float, ...]:
+    return tuple(float(x) for x in text.split(',') if x.strip())
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog='vsa-experiment', description=__doc__.split('\n')[0])
+    sub = parser.add_subparsers(dest='command', required=True)
+    st = sub.add_parser('stiffness', help='antagonistic static loading test (Ch. 4.2)')
+    st.add_argument('--lever-angles', type=_float_list, default=(10, 20, 30, 40, 50),
+                    help='lever (pretension) angles [deg], comma separated')
+    st.add_argument('--joint-angles', type=_float_list, default=(0, 20, -20),
+                    help='initial joint angles [deg]')
+    st.add_argument('--arms', type=_float_list, default=(10, 20, 30, 40),
+                    help='load holes [mm from the axis]')
+    st.add_argument('--mass-g', type=float, default=0.0,
+                    help='mass hung at each hole [g]; 0 = sized per run to the linear range')
+    st.add_argument('--repeats', type=int, default=2, help='duplicate runs per setting')
+    st.add_argument('--short', action='store_true', help='the demo protocol (overrides above)')
+    ss = sub.add_parser('single-sided', help='one mechanism: cable force vs deflection')
+    ss.add_argument('--increment-g', type=float, default=50.0)
+    ss.add_argument('--max-g', type=float, default=3000.0)
+    ss.add_argument('--resolution-mm', type=float, default=0.5,
+                    help='reading resolution of the deflection (thesis: meter stick, 0.5 mm)')
+    for p in (st, ss):
+        p.add_argument('--out', type=Path, default=Path('bags'), help='bag directory (bags/)')
+        p.add_argument('--namespace', default=DEFAULT_NAMESPACE)
+        p.add_argument('--connect', action='store_true',
+                       help='use a joint already running in --namespace (default: start '
+                            'vsa-bringup sim)')
+        p.add_argument('--operator', action='store_true',
+                       help='hardware: ask the operator to hang each mass (implies --connect)')
+        p.add_argument('--no-progress', action='store_true')
+    return parser
+
+
+def _protocol(args):
+    from vsa_ros.experiment import Protocol, SHORT_PROTOCOL
+    if args.short:
+        return SHORT_PROTOCOL
+    return Protocol(lever_angles_deg=args.lever_angles, joint_angles_deg=args.joint_angles,
+                    arms_mm=args.arms, mass_g=args.mass_g, repeats=args.repeats)
+
+
+class _Session:
+    """rclpy, an executor thread, the joint client and (unless connecting) the sim joint."""
+
+    def __init__(self, args) -> None:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from std_msgs.msg import String
+
+        from vsa_ros.nodes._ros import publisher
+        from vsa_ros.nodes.joint_client import JointClient
+        self.rclpy, self.namespace = rclpy, '/' + args.namespace.strip('/')
+        self.bringup = None
+        if not (args.connect or args.operator):
+            log = open(args.out / f'bringup_{os.getpid()}.log', 'w')
+            self.bringup = subprocess.Popen(
+                [sys.executable, '-m', 'vsa_ros.nodes.bringup', 'sim', '--namespace',
+                 args.namespace], stdout=log, stderr=subprocess.STDOUT)
+        rclpy.init()
+        self.client = JointClient(self.namespace, name='experiment')
+        self.step_pub = publisher(self.client, String, STEP_TOPIC)
+        self.String = String
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.client)
+        threading.Thread(target=self.executor.spin, daemon=True).start()
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.client.destroy_node()
+        self.rclpy.try_shutdown()
+        if self.bringup is not None:
+            self.bringup.send_signal(signal.SIGINT)
+            try:
+                self.bringup.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                self.bringup.kill()
+
+
+def _joint_from_config():
+    """The joint model from the installed mechanism.yaml (the commander's configuration)."""
+    import yaml
+
+    from vsa_ros.params import build_joint, MECHANISM_PARAMS
+    from vsa_ros.paths import config_file
+    data = yaml.safe_load(config_file('mechanism.yaml').read_text())['/**']['ros__parameters']
+    values = {s.name: s.default for s in MECHANISM_PARAMS}
+    for block, entries in data.items():
+        for key, value in entries.items():
+            values[f'{block}.{key}'] = value
+    return build_joint(values)
+
+
+def _record_run(session, run, out: Path, settle: Callable[[], float], apply_load) -> Path:
+    """One run into one bag; the bag is closed whatever happens."""
+    from rclpy.parameter import Parameter
+
+    from vsa_ros.nodes.recorder import RecorderNode
+    from vsa_ros.params import JOINT_TOPICS
+    metadata = {
+        'protocol': 'vsa-experiment stiffness', 'lever_angle_deg': run.lever_angle_deg,
+        'joint_angle_deg': run.joint_angle_deg, 'repeat': run.repeat,
+        'stiffness_cmd_nm_per_rad': run.stiffness_nm_per_rad,
+        'linear_range_low_rad': run.linear_range_rad[0],
+        'linear_range_high_rad': run.linear_range_rad[1],
+        'mass_kg': run.steps[-1].mass_kg,
+        'arms_m': ','.join(f'{s.arm_m:g}' for s in run.steps[1:]),
+    }
+    recorder = RecorderNode(namespace=session.namespace, parameter_overrides=[
+        Parameter('output_dir', value=str(out)), Parameter('experiment', value=run.name),
+        Parameter('topics', value=JOINT_TOPICS + [STEP_TOPIC]),
+        Parameter('metadata', value=[f'{k}={v}' for k, v in metadata.items()]),
+        Parameter('discovery_period_s', value=0.1)])
+    session.executor.add_node(recorder)
+    try:
+        wanted = {session.client.resolve_topic_name(t) for t in
+                  ('joint_states', 'sim/external_torque', STEP_TOPIC)}
+        session.client.wait_until(lambda: wanted <= set(recorder.bag.counts), 10.0)
+        session.client.command(run.stiffness_nm_per_rad, run.position_rad)
+        for step in run.steps:
+            torque = apply_load(step)
+            q = settle()
+            start = time.time_ns()
+            time.sleep(WINDOW_S)
+            session.step_pub.publish(session.String(data=json.dumps({
+                'index': step.index, 'mass_kg': step.mass_kg, 'arm_m': step.arm_m,
+                'torque_nm': torque, 'position_rad': q, 'window_start_ns': start,
+                'window_end_ns': time.time_ns()})))
+        apply_load(None)
+        time.sleep(0.2)                              # let the last messages reach the bag
+    finally:
+        session.executor.remove_node(recorder)
+        recorder.shutdown()
+        recorder.destroy_node()
+    return recorder.bag.path
+
+
+def _stiffness(args) -> int:
+    from tqdm import tqdm
+
+    from vsa_ros.experiment import hanging_mass_torque, plan_runs
+    runs = plan_runs(_joint_from_config(), _protocol(args))
+    session = _Session(args)
+    client = session.client
+    bags = []
+    try:
+        if not client.wait_for_joint(30.0) and not args.operator:
+            print('vsa-experiment: error: the joint did not come up', file=sys.stderr)
+            return 1
+        bar = tqdm(total=sum(len(r.steps) for r in runs), unit='step', desc='stiffness',
+                   disable=args.no_progress, file=sys.stderr)
+
+        def apply_load(step):
+            if step is None or step.mass_kg == 0.0:
+                if args.operator:
+                    if step is not None:
+                        input('Unload the link and press Enter ')
+                else:
+                    client.publish('sim/external_torque', 0.0)
+                return 0.0
+            if args.operator:
+                input(f'Hang {step.mass_kg * 1000:.0f} g at {step.arm_m * 1000:.0f} mm, '
+                      'then press Enter ')
+                return hanging_mass_torque(step.mass_kg, step.arm_m, client.settle())
+            torque = hanging_mass_torque(step.mass_kg, step.arm_m, client.position())
+            for _ in range(2):         # the load's torque follows the link's angle
+                client.publish('sim/external_torque', torque)
+                time.sleep(0.2)
+                torque = hanging_mass_torque(step.mass_kg, step.arm_m, client.settle())
+            client.publish('sim/external_torque', torque)
+            return torque
+
+        def settle():
+            q = client.settle()
+            bar.update(1)
+            return q
+
+        for run in runs:
+            bags.append(_record_run(session, run, args.out, settle, apply_load))
+        bar.close()
+    except KeyboardInterrupt:
+        print('\nvsa-experiment: interrupted; the bags written so far are complete',
+              file=sys.stderr)
+        return 130
+    finally:
+        session.close()
+        for bag in bags:
+            print(bag)
+    return 0
+
+
+def _single_sided(args) -> int:
+    """Figure 26/29: hang masses on one cable, read its deflection, compare with the model.
+
+    In simulation the cable end is the lever model itself (no joint), read to the stated
+    resolution; with --operator you type the deflection you read for each mass.
+    """
+    import csv
+
+    import numpy as np
+
+    from vsa_ros.experiment.protocol import GRAVITY
+    joint = _joint_from_config()
+    curve = joint.curve
+    rows = []
+    masses = np.arange(args.increment_g, args.max_g + 1e-9, args.increment_g) / 1000.0
+    t_max = curve.point(curve.max_deflection_m).tension_n
+    for mass in masses:
+        force = mass * GRAVITY
+        if force > t_max:
+            break
+        model_mm = curve.deflection_at_tension(force) * 1000
+        if args.operator:
+            measured_mm = float(input(f'Hang {mass * 1000:.0f} g; deflection read [mm]: '))
+        else:
+            measured_mm = round(model_mm / args.resolution_mm) * args.resolution_mm
+        rows.append((mass * 1000, force, measured_mm, model_mm))
+    args.out.mkdir(parents=True, exist_ok=True)
+    path = args.out / f'single_sided_{time.strftime("%Y%m%d-%H%M%S")}.csv'
+    with open(path, 'w', newline='') as stream:
+        writer = csv.writer(stream)
+        writer.writerow(['mass_g', 'force_n', 'deflection_measured_mm', 'deflection_model_mm'])
+        writer.writerows(rows)
+    from vsa_ros.analysis.report import plot_single_sided
+    figure = plot_single_sided(path)
+    print(f'{path}\n{figure}')
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    args.out.mkdir(parents=True, exist_ok=True)
+    try:
+        return {'stiffness': _stiffness, 'single-sided': _single_sided}[args.command](args)
+    except ValueError as exc:
+        print(f'vsa-experiment: error: {exc}', file=sys.stderr)
+        return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())
