@@ -67,6 +67,7 @@ def _run_scenario(client, scenario) -> list[Row]:
 
 
 def _table(rows: list[Row]) -> str:
+    from vsa_ros.analysis.stiffness import nm_per_rad_to_n_per_mm
     head = ('| k cmd [N·m/rad] | q0 cmd [rad] | q achieved [rad] | error [rad] | load [N·m] '
             '| k measured | err % | k estimate | err % | τ estimate [N·m] | err % | '
             f'k measured [N/mm @ {LEVER_ARM_MM:.0f} mm] |')
@@ -78,7 +79,7 @@ def _table(rows: list[Row]) -> str:
             f'{r.pct(r.stiffness_measured, r.stiffness_cmd):+.1f} | {r.stiffness_estimate:.4f} | '
             f'{r.pct(r.stiffness_estimate, r.stiffness_cmd):+.1f} | {r.torque_estimate:.5f} | '
             f'{r.pct(r.torque_estimate, r.load_nm):+.1f} | '
-            f'{r.stiffness_measured / (LEVER_ARM_MM ** 2) * 1000:.4f} |')
+            f'{nm_per_rad_to_n_per_mm(r.stiffness_measured, LEVER_ARM_MM / 1000):.4f} |')
     return '\n'.join(lines)
 
 
