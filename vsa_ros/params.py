@@ -31,7 +31,8 @@ from vsa_ros.sim.plant import (
 )
 
 __all__ = ['ParamSpec', 'ParameterError', 'MECHANISM_PARAMS', 'COMMANDER_PARAMS', 'SIM_PARAMS',
-           'POT_SENSOR_PARAMS', 'RECORDER_PARAMS', 'JOINT_TOPICS', 'build_joint',
+           'POT_SENSOR_PARAMS', 'RECORDER_PARAMS', 'JOINT_TOPICS', 'EPOS4_DRIVER_PARAMS',
+           'build_drive_configs', 'build_joint',
            'build_commander_config', 'build_plant', 'build_faults', 'build_calibrations']
 
 Value = float | int | str | bool | list[str]
@@ -207,6 +208,93 @@ RECORDER_PARAMS: tuple[ParamSpec, ...] = (
     ParamSpec('metadata', [''], 'key=value pairs stored in the bag metadata (custom_data)'),
     _f('discovery_period_s', 0.5, 'how often to look for topics not seen yet', 's', 0.05, 60.0),
 )
+
+
+def _drive_specs(joint: str, node_id: int) -> tuple[ParamSpec, ...]:
+    return (
+        ParamSpec(f'{joint}.node_id', node_id, f'{joint} CANopen node id', '', 1, 127),
+        ParamSpec(f'{joint}.mode', 'csp', f'{joint} operating mode: csp (cyclic synchronous '
+                  'position) or ppm (profile position)', choices=('csp', 'ppm')),
+        ParamSpec(f'{joint}.encoder_pulses', 512, f'{joint} encoder lines per motor turn '
+                  '(0x3010:01; the drive counts 4 per line)', '', 16, 2_500_000),
+        _f(f'{joint}.gear_ratio', 150.0, f'{joint} motor turns per output turn', '', 1.0, 1e4),
+        ParamSpec(f'{joint}.zero_offset_inc', 0, f'{joint} drive position of our 0 (cable just '
+                  'taut); applied on our side', 'inc', -2 ** 31, 2 ** 31 - 1),
+        _f(f'{joint}.min_rad', -0.5, f'{joint} lowest target (also 0x607D:01)', 'rad', -100, 100),
+        _f(f'{joint}.max_rad', 8.0, f'{joint} highest target (also 0x607D:02)', 'rad', -100, 100),
+        _f(f'{joint}.profile_velocity_rad_s', 3.0, f'{joint} PPM speed / CSP demand rate limit',
+           'rad/s', 0.01, 100.0),
+        _f(f'{joint}.profile_acceleration_rad_s2', 30.0, f'{joint} PPM acceleration',
+           'rad/s^2', 0.1, 1e5),
+        _f(f'{joint}.quick_stop_deceleration_rad_s2', 60.0, f'{joint} quick-stop deceleration',
+           'rad/s^2', 0.1, 1e5),
+        _f(f'{joint}.following_error_window_rad', 0.05, f'{joint} following error limit',
+           'rad', 1e-4, 10.0),
+        ParamSpec(f'{joint}.heartbeat_ms', 50, f'{joint} heartbeat producer period (0x1017)',
+                  'ms', 10, 10000),
+        ParamSpec(f'{joint}.master_heartbeat_timeout_ms', 300, f'{joint} watches the master '
+                  'heartbeat with this timeout (0x1016)', 'ms', 10, 60000),
+    )
+
+
+ANALOG_WIRING = {'lever_upper': 'motor_upper:1', 'finger_joint': 'motor_upper:2',
+                 'lever_lower': 'motor_lower:1'}
+
+EPOS4_DRIVER_PARAMS: tuple[ParamSpec, ...] = (
+    ParamSpec('can.interface', 'socketcan', 'python-can interface (socketcan, pcan, virtual...)'),
+    ParamSpec('can.channel', 'can0', 'python-can channel'),
+    ParamSpec('can.bitrate', 1000000, 'CAN bit rate', 'bit/s', 10000, 1000000),
+    ParamSpec('master_node_id', 127, 'node id of this master (its heartbeat)', '', 1, 127),
+    ParamSpec('master_heartbeat_ms', 100, 'master heartbeat period', 'ms', 10, 10000),
+    _f('cycle_hz', 500.0, 'SYNC / RPDO cycle rate', 'Hz', 1.0, 2000.0),
+    _f('publish_rate_hz', 100.0, 'motor_states and pot_raw rate', 'Hz', 1.0, 1000.0),
+    _f('command_timeout_s', 0.5, 'motor_commands older than this: hold and report', 's',
+       0.01, 60.0),
+    ParamSpec('enable_on_start', True, 'enable the drives after boot (first target = where '
+              'they are)'),
+    ParamSpec('auto_reset_faults', False, 'try a bounded fault reset + enable by policy'),
+    *(spec for joint, node in (('motor_upper', 1), ('motor_lower', 2))
+      for spec in _drive_specs(joint, node)),
+    *(ParamSpec(f'analog.{ch}', wiring, f'which drive analog input reads the {ch} pot '
+                '("<motor>:<1|2>", "" = not wired)') for ch, wiring in ANALOG_WIRING.items()),
+)
+
+
+def build_drive_configs(values: Mapping[str, Value]):
+    """The two DriveConfigs; raises `ParameterError` naming the parameter."""
+    from vsa_ros.epos4.drive import DriveConfig
+    configs = []
+    for joint in ('motor_upper', 'motor_lower'):
+        names = [f.name for f in dataclasses.fields(DriveConfig) if f.name != 'joint']
+        try:
+            configs.append(DriveConfig(joint=joint, **{n: values[f'{joint}.{n}'] for n in names}))
+        except ValueError as exc:
+            key = str(exc).split('=')[0]
+            raise ParameterError(key, values.get(key), str(exc)) from exc
+    if configs[0].node_id == configs[1].node_id:
+        raise ParameterError('motor_lower.node_id', configs[1].node_id,
+                             'must differ from motor_upper.node_id')
+    for ch in ANALOG_WIRING:
+        wiring = values[f'analog.{ch}']
+        motor, _, channel = str(wiring).partition(':')
+        if wiring and (motor not in ('motor_upper', 'motor_lower') or channel not in ('1', '2')):
+            raise ParameterError(f'analog.{ch}', wiring, 'must be "<motor_upper|motor_lower>:'
+                                 '<1|2>" or ""')
+    return configs
+
+
+def mechanism_values(path) -> dict[str, Value]:
+    """MECHANISM_PARAMS values from a ROS parameter file like config/mechanism.yaml."""
+    import yaml
+    with open(path, encoding='utf-8') as stream:
+        data = yaml.safe_load(stream)
+    values = {s.name: s.default for s in MECHANISM_PARAMS}
+    for block in data.values():
+        for group, entries in (block.get('ros__parameters') or {}).items():
+            for key, value in (entries or {}).items():
+                if f'{group}.{key}' in values:
+                    values[f'{group}.{key}'] = value
+    return values
 
 
 def check_all(specs: tuple[ParamSpec, ...], values: Mapping[str, Value]) -> None:

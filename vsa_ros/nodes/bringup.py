@@ -1,14 +1,18 @@
 """``vsa-bringup``: one joint's nodes in one process, one executor (no launch_ros here).
 
 ``vsa-bringup sim [--namespace NS]`` starts sim_plant, pot_sensor and commander with the
-YAML files in config/. Ctrl-C or SIGTERM shuts everything down cleanly. For a full ROS
-install, launch/vsa.launch.py starts the same node set.
+YAML files in config/; ``vsa-bringup virtual_can`` replaces sim_plant by epos4_driver
+talking CANopen to two VirtualEpos4 on a python-can virtual bus, the plant physics closing
+the loop; ``vsa-bringup hardware`` is the same against real drives (config/hardware.yaml).
+Ctrl-C or SIGTERM shuts everything down cleanly (drives quick-stopped and disabled). For a
+full ROS install, launch/vsa.launch.py starts the same node sets.
 """
 
 from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
+import os
 from pathlib import Path
 import sys
 
@@ -18,7 +22,11 @@ from rclpy.parameter import Parameter
 from vsa_ros.nodes._ros import run_nodes
 from vsa_ros.paths import config_file
 
-CONFIG_FILES = {'sim': ('mechanism.yaml', 'sim.yaml', 'pot_sensor.yaml', 'commander.yaml')}
+CONFIG_FILES = {
+    'sim': ('mechanism.yaml', 'sim.yaml', 'pot_sensor.yaml', 'commander.yaml'),
+    'virtual_can': ('mechanism.yaml', 'hardware.yaml', 'pot_sensor.yaml', 'commander.yaml'),
+    'hardware': ('mechanism.yaml', 'hardware.yaml', 'pot_sensor.yaml', 'commander.yaml'),
+}
 
 TOPICS = {
     'commander': ('stiffness_setpoint', 'position_setpoint', 'motor_commands',
@@ -27,19 +35,29 @@ TOPICS = {
     'sim_plant': ('motor_states', 'pot_raw/lever_upper', 'pot_raw/lever_lower',
                   'pot_raw/finger_joint', 'sim/external_torque', 'sim/ground_truth',
                   'sim/stiffness'),
+    'epos4_driver': ('motor_states', 'pot_raw/<channel>', 'drives/{enable,disable,'
+                     'clear_faults,quick_stop} (services)'),
 }
 
 
 def node_factories(mode: str, namespace: str, record: bool = False,
-                   bag_dir: Path | None = None) -> list[Callable[[], Node]]:
+                   bag_dir: Path | None = None, can_channel: str | None = None
+                   ) -> list[Callable[[], Node]]:
     from vsa_ros.nodes.commander import CommanderNode
+    from vsa_ros.nodes.epos4_driver import Epos4DriverNode
     from vsa_ros.nodes.pot_sensor import PotSensorNode
     from vsa_ros.nodes.recorder import RecorderNode
     from vsa_ros.nodes.sim_plant import SimPlantNode
-    classes = {'sim': (SimPlantNode, PotSensorNode, CommanderNode)}[mode]
+    hardware = (Epos4DriverNode, PotSensorNode, CommanderNode)
+    classes = {'sim': (SimPlantNode, PotSensorNode, CommanderNode), 'virtual_can': hardware,
+               'hardware': hardware}[mode]
+    overrides = {Epos4DriverNode: [] if can_channel is None else [
+        Parameter('can.interface', value='virtual'), Parameter('can.channel', value=can_channel)]}
     # The recorder comes first so it is destroyed last: it closes the bag after the
     # others have stopped publishing.
-    factories = [lambda cls=cls: cls(namespace=namespace) for cls in classes]
+    factories = [lambda cls=cls: cls(namespace=namespace,
+                                     parameter_overrides=overrides.get(cls, []))
+                 for cls in classes]
     if record:
         overrides = [] if bag_dir is None else [Parameter('output_dir', value=str(bag_dir))]
         factories.insert(0, lambda: RecorderNode(namespace=namespace,
@@ -84,14 +102,32 @@ def main(argv: list[str] | None = None) -> int:
         print(f'vsa-bringup: error: {exc}', file=sys.stderr)
         return 2
     print(f'vsa-bringup {args.mode}: joint in namespace {namespace}', flush=True)
-    for node, topics in TOPICS.items():
-        if node in ('commander', 'pot_sensor') or args.mode == 'sim':
-            print(f'  {node:11s} ' + ', '.join(f'{namespace}/{t}' for t in topics), flush=True)
+    shown = ('commander', 'pot_sensor', 'sim_plant' if args.mode == 'sim' else 'epos4_driver')
+    for node in shown:
+        print(f'  {node:11s} ' + ', '.join(f'{namespace}/{t}' for t in TOPICS[node]), flush=True)
     if args.record:
         print("  recorder    the joint's topics -> bags/ (rosbag2, MCAP)", flush=True)
     print('  diagnostics /diagnostics; Ctrl-C to stop', flush=True)
-    return run_nodes(node_factories(args.mode, namespace, args.record, args.bag_dir),
-                     args=['vsa-bringup', *rclpy_args])
+    virtual = None
+    channel = None
+    if args.mode == 'virtual_can':
+        from vsa_ros.params import build_joint, mechanism_values
+        from vsa_ros.paths import config_file
+        from vsa_ros.sim.can_joint import VirtualCanJoint
+        from vsa_ros.sim.plant import PlantParams
+        channel = f'vsa_virtual_can_{os.getpid()}'
+        mechanism = (args.config_dir / 'mechanism.yaml') if args.config_dir else \
+            config_file('mechanism.yaml')
+        virtual = VirtualCanJoint(channel, PlantParams(build_joint(mechanism_values(mechanism))))
+        virtual.start()
+        print(f'  virtual CAN bus {channel!r}: two VirtualEpos4 (nodes 1, 2) and the plant',
+              flush=True)
+    try:
+        return run_nodes(node_factories(args.mode, namespace, args.record, args.bag_dir,
+                                        channel), args=['vsa-bringup', *rclpy_args])
+    finally:
+        if virtual is not None:
+            virtual.stop()
 
 
 if __name__ == '__main__':

@@ -111,16 +111,9 @@ class _Session:
 
 def _joint_from_config():
     """The joint model from the installed mechanism.yaml (the commander's configuration)."""
-    import yaml
-
-    from vsa_ros.params import build_joint, MECHANISM_PARAMS
+    from vsa_ros.params import build_joint, mechanism_values
     from vsa_ros.paths import config_file
-    data = yaml.safe_load(config_file('mechanism.yaml').read_text())['/**']['ros__parameters']
-    values = {s.name: s.default for s in MECHANISM_PARAMS}
-    for block, entries in data.items():
-        for key, value in entries.items():
-            values[f'{block}.{key}'] = value
-    return build_joint(values)
+    return build_joint(mechanism_values(config_file('mechanism.yaml')))
 
 
 def _record_run(session, run, out: Path, settle: Callable[[], float], apply_load) -> Path:

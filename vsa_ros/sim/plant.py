@@ -17,7 +17,8 @@ import numpy as np
 from vsa_ros.model.antagonistic import AntagonisticJoint
 
 __all__ = ['MotorParams', 'JointDynamics', 'PotChannel', 'PotParams', 'PlantParams',
-           'PlantState', 'PlantReadout', 'Faults', 'step', 'readout', 'quantise_encoder',
+           'PlantState', 'PlantReadout', 'Faults', 'step', 'step_link', 'readout',
+           'quantise_encoder',
            'PotAdc', 'POT_CHANNELS', 'MOTORS']
 
 POT_CHANNELS = ('lever_upper', 'lever_lower', 'finger_joint')
@@ -163,7 +164,7 @@ def step(params: PlantParams, state: PlantState, target_upper_rad: float,
         external_torque_nm: torque applied to the link, positive toward +q [N·m].
         faults: fault switches (a stalled motor keeps its position).
     """
-    dt, joint, dyn = params.step_s, params.joint, params.dynamics
+    dt = params.step_s
     phi_u, w_u = _profile(state.motor_upper_rad, state.motor_upper_rad_s, target_upper_rad,
                           params.motors, dt)
     phi_l, w_l = _profile(state.motor_lower_rad, state.motor_lower_rad_s, target_lower_rad,
@@ -173,7 +174,15 @@ def step(params: PlantParams, state: PlantState, target_upper_rad: float,
     elif faults.stall_motor == 'motor_lower':
         phi_l, w_l = state.motor_lower_rad, 0.0
 
-    q, v, r = state.position_rad, state.velocity_rad_s, joint.joint_radius_m
+    q, v = step_link(params, state.position_rad, state.velocity_rad_s, phi_u, phi_l,
+                     external_torque_nm)
+    return PlantState(state.time_s + dt, q, v, phi_u, phi_l, w_u, w_l)
+
+
+def step_link(params: PlantParams, q: float, v: float, phi_u: float, phi_l: float,
+              external_torque_nm: float = 0.0) -> tuple[float, float]:
+    """Advance the link alone by one step, the motors at (φ_u, φ_l): (q, q̇) after it."""
+    dt, joint, dyn, r = params.step_s, params.joint, params.dynamics, params.joint.joint_radius_m
     t_u, k_u = _cable(joint, joint.motor_radius_m * phi_u - r * q)
     t_l, k_l = _cable(joint, joint.motor_radius_m * phi_l + r * q)
     weight = joint.link.mass_kg * joint.link.gravity_m_per_s2 * joint.link.com_m
@@ -189,7 +198,7 @@ def step(params: PlantParams, state: PlantState, target_upper_rad: float,
     q += dt * v
     if abs(q) > dyn.hard_limit_rad:
         q, v = math.copysign(dyn.hard_limit_rad, q), 0.0
-    return PlantState(state.time_s + dt, q, v, phi_u, phi_l, w_u, w_l)
+    return q, v
 
 
 def readout(params: PlantParams, state: PlantState) -> PlantReadout:

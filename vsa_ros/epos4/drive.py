@@ -1,0 +1,467 @@
+"""Epos4Drive (one axis) and Epos4Bus (all axes on one bus, the cyclic SYNC/RPDO loop).
+
+PDO set written at boot (in Pre-operational):
+    RPDO1  controlword (U16) + target position (I32)         every cycle
+    TPDO1  statusword (U16) + position actual (I32)           every SYNC
+    TPDO2  velocity actual (I32) + analog input 1, 2 (I16)    every `slow_tpdo_every` SYNCs
+Positions are rad at the gearhead output; the zero offset is applied here (the drive's own
+position is never modified). The first target is the measured position: no jerk.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+import dataclasses
+import math
+import statistics
+import threading
+import time
+
+import can
+
+from vsa_ros.epos4 import frames as f
+from vsa_ros.epos4.cia402 import Cw, decode_state, next_controlword, State, SW_SETPOINT_ACK
+from vsa_ros.epos4.errors import (
+    COMMUNICATION_FAULTS,
+    CommunicationTimeout,
+    DriveFault,
+    Epos4Error,
+    error_text,
+    HeartbeatLost,
+)
+from vsa_ros.epos4.master import CanopenMaster
+from vsa_ros.epos4.objects import DEVICE_TYPE_402, mapping_entry, Mode, OBJECTS
+from vsa_ros.epos4.units import AxisUnits
+
+__all__ = ['DriveConfig', 'DriveStatus', 'Epos4Drive', 'Epos4Bus']
+
+OD = OBJECTS
+MODES = {'ppm': Mode.PROFILE_POSITION, 'csp': Mode.CYCLIC_SYNC_POSITION}
+
+
+@dataclasses.dataclass(frozen=True)
+class DriveConfig:
+    """One drive (see config/hardware.yaml for units and defaults)."""
+
+    node_id: int
+    joint: str
+    mode: str = 'csp'
+    encoder_pulses: int = 512
+    gear_ratio: float = 150.0
+    zero_offset_inc: int = 0
+    min_rad: float = -0.5
+    max_rad: float = 8.0
+    profile_velocity_rad_s: float = 3.0
+    profile_acceleration_rad_s2: float = 30.0
+    quick_stop_deceleration_rad_s2: float = 60.0
+    following_error_window_rad: float = 0.05
+    heartbeat_ms: int = 50
+    master_heartbeat_timeout_ms: int = 300
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.node_id <= 127:
+            raise ValueError(f'{self.joint}.node_id={self.node_id}: must be 1-127')
+        if self.mode not in MODES:
+            raise ValueError(f'{self.joint}.mode={self.mode!r}: must be one of {sorted(MODES)}')
+        if not self.min_rad < self.max_rad:
+            raise ValueError(f'{self.joint}.max_rad={self.max_rad}: must be above min_rad')
+
+    @property
+    def units(self) -> AxisUnits:
+        return AxisUnits(self.encoder_pulses, self.gear_ratio, self.zero_offset_inc)
+
+
+@dataclasses.dataclass(frozen=True)
+class DriveStatus:
+    joint: str
+    node_id: int
+    state: State | None
+    position_rad: float
+    velocity_rad_s: float
+    analog_v: tuple[float, float]
+    error_code: int
+    last_emcy: str
+    heartbeat_age_s: float
+    alive: bool
+
+
+class Epos4Drive:
+    """One EPOS4 axis. Call `boot` once, then run it inside an `Epos4Bus` cycle."""
+
+    STATE_TIMEOUT_S = 0.5
+    HEARTBEAT_TIMEOUT_FACTOR = 3.0
+    MAX_FAULT_RESETS = 3          # per FAULT_RESET_WINDOW_S, then stay faulted
+    FAULT_RESET_WINDOW_S = 60.0
+
+    def __init__(self, master: CanopenMaster, config: DriveConfig, *,
+                 slow_tpdo_every: int = 10) -> None:
+        self.master, self.config, self.units = master, config, config.units
+        self._slow_every = slow_tpdo_every
+        n = config.node_id
+        self._lock = threading.Lock()
+        self.statusword: int | None = None
+        self.position_inc: int | None = None
+        self.velocity_rpm = 0
+        self.analog_mv = (0, 0)
+        self.error_code = 0
+        self.last_emcy = ''
+        self.last_heartbeat: float | None = None
+        self.heartbeat_lost = False
+        self.controlword = Cw.DISABLE_VOLTAGE
+        self._target_inc: int | None = None
+        self._demand_inc: float | None = None
+        self._ppm_pending = False
+        self._ppm_sent: int | None = None       # the target of a handshake in progress
+        self._reset_times: list[float] = []
+        self._tpdo1 = threading.Event()
+        master.register(f.COB.TPDO1 + n, self._on_tpdo1)
+        master.register(f.COB.TPDO2 + n, self._on_tpdo2)
+        master.register(f.COB.EMCY + n, self._on_emcy)
+        master.register(f.COB.HEARTBEAT + n, self._on_heartbeat)
+
+    # -- receive handlers (bus thread) ---------------------------------------------------
+    def _on_tpdo1(self, _cob, data, _now):
+        try:
+            sw, pos = f.unpack_pdo('Hi', data)
+        except ValueError:
+            return
+        with self._lock:
+            self.statusword, self.position_inc = sw, pos
+        self._tpdo1.set()
+
+    def _on_tpdo2(self, _cob, data, _now):
+        try:
+            vel, ai1, ai2 = f.unpack_pdo('ihh', data)
+        except ValueError:
+            return
+        with self._lock:
+            self.velocity_rpm, self.analog_mv = vel, (ai1, ai2)
+
+    def _on_emcy(self, _cob, data, _now):
+        try:
+            e = f.decode_emcy(data)
+        except ValueError:
+            return
+        with self._lock:
+            self.error_code = e.error_code
+            self.last_emcy = f'0x{e.error_code:04X} {error_text(e.error_code)} (error register ' \
+                             f'0x{e.error_register:02X})'
+            if e.error_code and e.error_register and self.statusword is not None:
+                # A faulted drive may have left Operational (0x1029) and send no more TPDOs:
+                # the EMCY is the last word, so the cached state becomes FAULT now.
+                self.statusword = (self.statusword & ~0x4F) | 0x08
+
+    def _on_heartbeat(self, _cob, data, now):
+        with self._lock:
+            self.last_heartbeat = now
+            self.heartbeat_lost = False
+
+    # -- state -------------------------------------------------------------------------
+    @property
+    def state(self) -> State | None:
+        with self._lock:
+            return None if self.statusword is None else decode_state(self.statusword)
+
+    def status(self, now: float | None = None) -> DriveStatus:
+        now = time.monotonic() if now is None else now
+        with self._lock:
+            pos = math.nan if self.position_inc is None else self.units.to_rad(self.position_inc)
+            age = math.inf if self.last_heartbeat is None else now - self.last_heartbeat
+            state = None if self.statusword is None else decode_state(self.statusword)
+            return DriveStatus(
+                self.config.joint, self.config.node_id, state, pos,
+                self.units.rad_s_from_rpm(self.velocity_rpm), (self.analog_mv[0] / 1000.0,
+                                                               self.analog_mv[1] / 1000.0),
+                self.error_code, self.last_emcy, age, not self.heartbeat_lost)
+
+    def check_heartbeat(self, now: float) -> None:
+        """Raises HeartbeatLost once when the drive's heartbeat has stopped."""
+        limit = self.HEARTBEAT_TIMEOUT_FACTOR * self.config.heartbeat_ms / 1000.0
+        with self._lock:
+            if self.last_heartbeat is None or self.heartbeat_lost or \
+                    now - self.last_heartbeat <= limit:
+                return
+            self.heartbeat_lost = True
+            age = now - self.last_heartbeat
+        raise HeartbeatLost(self.config.node_id, f'no heartbeat for {age:.2f} s (limit '
+                                                 f'{limit:.2f} s)')
+
+    # -- boot and configuration (SDO, Pre-operational) ------------------------------------
+    def boot(self) -> None:
+        """Reset communication, check identity and modes, configure, start, hold position.
+
+        Raises:
+            CommunicationTimeout: no boot-up or SDO answer.
+            SdoAbort: the drive refused a setting (names object and abort code).
+            Epos4Error: not a CiA 402 drive, mode unsupported, encoder mismatch.
+        """
+        c, n, m = self.config, self.config.node_id, self.master
+        self._tpdo1.clear()
+        with self._lock:
+            self.statusword = self.position_inc = None
+            self.last_heartbeat, self.heartbeat_lost = None, False
+        m.reset_and_wait_bootup(n)
+        device = m.read(n, OD['device_type'])
+        if device & 0xFFFF != DEVICE_TYPE_402:
+            raise Epos4Error(n, f'device type 0x{device:08X} is not a CiA 402 drive')
+        mode = MODES[c.mode]
+        if not m.read(n, OD['supported_drive_modes']) >> Mode.SUPPORTED_BIT[mode] & 1:
+            raise Epos4Error(n, f'{c.joint}.mode={c.mode!r} not supported by the drive (0x6502)')
+        pulses = m.read(n, OD['encoder_pulses'])
+        if pulses != c.encoder_pulses:
+            raise Epos4Error(n, f'{c.joint}.encoder_pulses={c.encoder_pulses} but the drive is '
+                                f'configured for {pulses} (0x3010:01)')
+        u = self.units
+        for name, value in (
+                ('producer_heartbeat_time', c.heartbeat_ms),
+                ('consumer_heartbeat_time', (m.master_id << 16) | c.master_heartbeat_timeout_ms),
+                ('profile_velocity', u.rpm_from_rad_s(c.profile_velocity_rad_s)),
+                ('profile_acceleration', u.rpm_from_rad_s(c.profile_acceleration_rad_s2)),
+                ('profile_deceleration', u.rpm_from_rad_s(c.profile_acceleration_rad_s2)),
+                ('quick_stop_deceleration', u.rpm_from_rad_s(c.quick_stop_deceleration_rad_s2)),
+                ('software_limit_min', u.to_inc(c.min_rad)),
+                ('software_limit_max', u.to_inc(c.max_rad)),
+                ('following_error_window',
+                 max(1, round(c.following_error_window_rad * u.inc_per_rad)))):
+            m.write(n, OD[name], value)
+        self._map_pdos()
+        m.write(n, OD['modes_of_operation'], mode)
+        if m.read(n, OD['modes_display']) != mode:
+            raise Epos4Error(n, f'{c.joint}: mode {c.mode} did not take (0x6061)')
+        m.nmt(f.NMT_START, n)
+        self.controlword = Cw.DISABLE_VOLTAGE
+
+    def _map_pdos(self) -> None:
+        n, m = self.config.node_id, self.master
+        pdos = (
+            ('rpdo1', f.COB.RPDO1, 1 if self.config.mode == 'csp' else 255,
+             ('controlword', 'target_position')),
+            ('tpdo1', f.COB.TPDO1, 1, ('statusword', 'position_actual')),
+            ('tpdo2', f.COB.TPDO2, self._slow_every,
+             ('velocity_actual', 'analog_input_1', 'analog_input_2')))
+        for name, cob, transmission, entries in pdos:
+            m.write(n, OD[f'{name}_cob_id'], 0x80000000 | (cob + n))      # disable
+            m.write(n, OD[f'{name}_transmission'], transmission)
+            m.write(n, OD[f'{name}_count'], 0)
+            for i, entry in enumerate(entries, 1):
+                m.write(n, OD[f'{name}_entry{i}'], mapping_entry(entry))
+            m.write(n, OD[f'{name}_count'], len(entries))
+            m.write(n, OD[f'{name}_cob_id'], cob + n)                     # enable
+
+    def wait_first_position(self, timeout_s: float = 1.0) -> float:
+        """After start: block until TPDO1 arrives (SYNC must be running); hold there."""
+        if not self._tpdo1.wait(timeout_s):
+            raise CommunicationTimeout(self.config.node_id, 'no TPDO1 after start (SYNC?)')
+        with self._lock:
+            self._target_inc = self.position_inc
+            self._demand_inc = float(self.position_inc)
+        return self.units.to_rad(self._target_inc)
+
+    # -- commands ------------------------------------------------------------------------
+    def set_target(self, angle_rad: float) -> None:
+        """New position target [rad at the output].
+
+        Raises:
+            ValueError: not finite or outside min_rad ... max_rad (names joint and value).
+        """
+        c = self.config
+        if not math.isfinite(angle_rad):
+            raise ValueError(f'{c.joint} target {angle_rad!r}: not a finite number')
+        if not c.min_rad <= angle_rad <= c.max_rad:
+            raise ValueError(f'{c.joint} target {angle_rad:.4f} rad outside {c.min_rad} ... '
+                             f'{c.max_rad} rad')
+        with self._lock:
+            target = self.units.to_inc(angle_rad)
+            if target != self._target_inc:
+                self._target_inc = target
+                self._ppm_pending = True
+
+    def hold(self) -> None:
+        """Make the measured position the target (stop where it is)."""
+        with self._lock:
+            if self.position_inc is not None:
+                self._target_inc = self.position_inc
+                self._demand_inc = float(self.position_inc)
+                self._ppm_pending = True
+
+    def _wait_state(self, wanted: set[State], timeout_s: float, *,
+                    fault_is_error: bool = True) -> State:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            state = self.state
+            if state in wanted:
+                return state
+            if state is State.FAULT and fault_is_error:
+                raise DriveFault(self.config.node_id, self.error_code, self.last_emcy)
+            time.sleep(0.002)
+        raise CommunicationTimeout(self.config.node_id, f'state {self.state} did not reach '
+                                   f'{sorted(s.value for s in wanted)} in {timeout_s} s')
+
+    def enable(self) -> None:
+        """Walk the CiA 402 machine to OPERATION ENABLED (never out of FAULT)."""
+        for _ in range(4):
+            state = self._wait_state(set(State) - {State.NOT_READY_TO_SWITCH_ON},
+                                     self.STATE_TIMEOUT_S)
+            if state is State.OPERATION_ENABLED:
+                return
+            self.hold()
+            self.controlword = next_controlword(state)
+            after = {State.SWITCH_ON_DISABLED: State.READY_TO_SWITCH_ON,
+                     State.READY_TO_SWITCH_ON: State.SWITCHED_ON,
+                     State.SWITCHED_ON: State.OPERATION_ENABLED,
+                     State.QUICK_STOP_ACTIVE: State.SWITCH_ON_DISABLED}[state]
+            self._wait_state({after}, self.STATE_TIMEOUT_S)
+        raise CommunicationTimeout(self.config.node_id, 'did not reach operation enabled')
+
+    def disable(self) -> None:
+        self.controlword = Cw.DISABLE_VOLTAGE
+
+    def quick_stop(self) -> None:
+        self.controlword = Cw.QUICK_STOP
+
+    def clear_fault(self) -> None:
+        """Fault reset, bounded: communication faults first re-boot the node.
+
+        Raises:
+            DriveFault: too many resets recently, or the fault persists after the reset.
+        """
+        now, n = time.monotonic(), self.config.node_id
+        self._reset_times = [t for t in self._reset_times if now - t < self.FAULT_RESET_WINDOW_S]
+        if len(self._reset_times) >= self.MAX_FAULT_RESETS:
+            raise DriveFault(n, self.error_code, f'{self.MAX_FAULT_RESETS} resets within '
+                             f'{self.FAULT_RESET_WINDOW_S:.0f} s: staying faulted, check the '
+                             'drive')
+        self._reset_times.append(now)
+        if self.error_code in COMMUNICATION_FAULTS or self.heartbeat_lost:
+            self.boot()
+            self.wait_first_position()
+        self.controlword = Cw.DISABLE_VOLTAGE
+        time.sleep(0.02)
+        self.controlword = Cw.FAULT_RESET
+        try:
+            self._wait_state({State.SWITCH_ON_DISABLED}, self.STATE_TIMEOUT_S,
+                             fault_is_error=False)
+        except CommunicationTimeout as exc:
+            raise DriveFault(n, self.error_code, 'still faulted after a reset: the cause '
+                             'persists') from exc
+        finally:
+            self.controlword = Cw.DISABLE_VOLTAGE
+        with self._lock:
+            self.error_code = 0
+
+    # -- cyclic ----------------------------------------------------------------------------
+    def rpdo(self, dt_s: float) -> f.Frame | None:
+        """The RPDO1 frame of this cycle (None before the first position is known)."""
+        with self._lock:
+            if self._target_inc is None:
+                return None
+            cw = self.controlword
+            if self.config.mode == 'csp':
+                limit = self.config.profile_velocity_rad_s * self.units.inc_per_rad * dt_s
+                error = self._target_inc - self._demand_inc
+                self._demand_inc += min(max(error, -limit), limit)
+                target = int(round(self._demand_inc))
+            else:
+                target = self._target_inc
+                acked = bool((self.statusword or 0) & SW_SETPOINT_ACK)
+                if self._ppm_sent is not None:
+                    if acked:                                   # handshake done: bit 4 low
+                        self._ppm_pending = self._target_inc != self._ppm_sent
+                        self._ppm_sent = None
+                    else:
+                        target = self._ppm_sent
+                        cw |= Cw.NEW_SETPOINT | Cw.CHANGE_IMMEDIATELY
+                elif cw == Cw.ENABLE_OPERATION and self._ppm_pending and not acked:
+                    cw |= Cw.NEW_SETPOINT | Cw.CHANGE_IMMEDIATELY     # 0x3F: absolute, now
+                    self._ppm_sent = target
+        return f.COB.RPDO1 + self.config.node_id, f.pack_pdo('Hi', cw, target)
+
+
+class Epos4Bus:
+    """All drives on one bus and the cycle: SYNC, then every drive's RPDO1.
+
+    Args:
+        bus: an open python-can bus (the caller shuts it down).
+        configs: one per drive.
+        cycle_hz: SYNC rate (1 kHz / 500 Hz for CSP; 100 Hz is plenty for PPM).
+        master_id: the master's node id (its heartbeat is watched by the drives).
+        master_heartbeat_ms: period of the master heartbeat.
+    """
+
+    def __init__(self, bus: can.BusABC, configs: Sequence[DriveConfig], *, cycle_hz: float = 500.0,
+                 master_id: int = 127, master_heartbeat_ms: int = 100) -> None:
+        ids = [c.node_id for c in configs]
+        if len(set(ids)) != len(ids):
+            raise ValueError(f'node ids {ids}: must differ')
+        self.master = CanopenMaster(bus, master_id)
+        self.drives = {c.joint: Epos4Drive(self.master, c) for c in configs}
+        self.cycle_hz = cycle_hz
+        self._master_heartbeat_s = master_heartbeat_ms / 1000.0
+        self._thread: threading.Thread | None = None
+        self._running = False
+        self.errors: list[Epos4Error] = []       # heartbeat losses seen by the cycle
+        self.cycle_periods_s: list[float] = []
+        self.record_timing = False
+
+    def start(self) -> dict[str, float]:
+        """Boot every drive, start heartbeat and cycle; returns the measured positions."""
+        self.master.start_heartbeat(self._master_heartbeat_s)
+        for drive in self.drives.values():
+            drive.boot()
+        self._running = True
+        self._thread = threading.Thread(target=self._cycle, name='epos4-cycle', daemon=True)
+        self._thread.start()
+        return {joint: d.wait_first_position() for joint, d in self.drives.items()}
+
+    def _cycle(self) -> None:
+        period = 1.0 / self.cycle_hz
+        next_t = last = time.monotonic()
+        while self._running:
+            now = time.monotonic()
+            if self.record_timing:
+                self.cycle_periods_s.append(now - last)
+            last = now
+            try:
+                self.master.sync()
+                for drive in self.drives.values():
+                    frame = drive.rpdo(period)
+                    if frame is not None:
+                        self.master.send(frame)
+                    try:
+                        drive.check_heartbeat(now)
+                    except HeartbeatLost as exc:
+                        self.errors.append(exc)
+            except CommunicationTimeout as exc:
+                self.errors.append(exc)
+            next_t += period
+            delay = next_t - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+            else:
+                next_t = time.monotonic()
+
+    def timing(self) -> tuple[float, float]:
+        """(mean cycle rate [Hz], p99 jitter [ms]) of the recorded cycle periods."""
+        periods = self.cycle_periods_s[1:]
+        if not periods:
+            return math.nan, math.nan
+        mean = statistics.fmean(periods)
+        jitter = sorted(abs(p - 1.0 / self.cycle_hz) for p in periods)
+        return 1.0 / mean, jitter[int(0.99 * (len(jitter) - 1))] * 1e3
+
+    def close(self) -> None:
+        """Safe state: quick stop, disable, stop the cycle and heartbeat, NMT pre-op."""
+        for drive in self.drives.values():
+            drive.quick_stop()
+        time.sleep(0.05)
+        for drive in self.drives.values():
+            drive.disable()
+        time.sleep(0.02)
+        self._running = False
+        if self._thread is not None:
+            self._thread.join(timeout=1.0)
+        try:
+            self.master.nmt(f.NMT_PRE_OPERATIONAL)
+        except CommunicationTimeout:
+            pass
+        self.master.close()

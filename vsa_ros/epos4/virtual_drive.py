@@ -1,0 +1,430 @@
+"""VirtualEpos4: an EPOS4 on a python-can bus (the ``virtual`` interface in tests and demos).
+
+It answers NMT (with boot-up after a reset), produces its heartbeat (0x1017) and watches
+the master's (0x1016), serves expedited SDO for the objects the driver uses (abort
+0x06020000 unknown object, 0x06090011 bad subindex, 0x06090030 out of range, 0x06010002
+read-only), maps RPDO/TPDO as configured over SDO (PDOs only in Operational, TPDOs every
+N-th SYNC), runs the CiA 402 state machine on the controlword, moves in profile position
+(trapezoid, set-point handshake) and cyclic synchronous position (per SYNC), checks the
+following error, and raises faults on request, with EMCY. Its thread owns all state.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import struct
+import threading
+import time
+
+import can
+
+from vsa_ros.epos4 import frames as f
+from vsa_ros.epos4.cia402 import (
+    Cw,
+    decode_state,
+    State,
+    STATUSWORD,
+    SW_FOLLOWING_ERROR,
+    SW_SETPOINT_ACK,
+    SW_TARGET_REACHED,
+)
+from vsa_ros.epos4.objects import Mode, OBJECTS
+
+__all__ = ['VirtualEpos4']
+
+
+@dataclasses.dataclass
+class _Entry:
+    fmt: str
+    value: int
+    writable: bool = True
+    low: int | None = None
+    high: int | None = None
+
+
+def _default_od(node_id: int, encoder_pulses: int, supported_modes: int) -> dict:
+    od = {(o.index, o.subindex): _Entry(o.fmt, 0) for o in OBJECTS.values()}
+    for name in ('device_type', 'error_register', 'statusword', 'modes_display',
+                 'position_actual', 'velocity_actual', 'supported_drive_modes', 'error_code',
+                 'analog_input_1', 'analog_input_2'):
+        o = OBJECTS[name]
+        od[(o.index, o.subindex)].writable = False
+
+    def put(name, value, **kw):
+        o = OBJECTS[name]
+        entry = od[(o.index, o.subindex)]
+        entry.value = value
+        for k, v in kw.items():
+            setattr(entry, k, v)
+    put('device_type', 0x00020192)
+    put('supported_drive_modes', supported_modes)
+    put('statusword', STATUSWORD[State.SWITCH_ON_DISABLED])
+    put('modes_of_operation', 1, low=-128, high=127)
+    put('modes_display', 1)
+    put('encoder_pulses', encoder_pulses, low=16, high=2_500_000)
+    put('following_error_window', 2000)
+    put('profile_velocity', 1000, low=1, high=50000)
+    put('profile_acceleration', 10000, low=1, high=4_294_967_295)
+    put('profile_deceleration', 10000, low=1, high=4_294_967_295)
+    put('quick_stop_deceleration', 10000, low=1, high=4_294_967_295)
+    put('producer_heartbeat_time', 0)
+    # factory PDO set (simplified): RPDO1 = controlword, TPDO1 = statusword
+    put('rpdo1_cob_id', 0x200 + node_id)
+    put('rpdo1_transmission', 255)
+    put('rpdo1_count', 1)
+    put('rpdo1_entry1', 0x60400010)
+    put('tpdo1_cob_id', 0x40000180 + node_id)
+    put('tpdo1_transmission', 255)
+    put('tpdo1_count', 1)
+    put('tpdo1_entry1', 0x60410010)
+    put('tpdo2_cob_id', 0xC0000280 + node_id)
+    put('tpdo2_transmission', 255)
+    return od
+
+
+class VirtualEpos4:
+    """An emulated EPOS4 (see the module docstring).
+
+    Args:
+        bus: its own python-can bus (a ``virtual`` bus on the driver's channel).
+        node_id: CANopen node id 1-127.
+        encoder_pulses: encoder lines per motor turn (the drive counts 4 per line).
+        supported_modes: 0x6502 (default: PPM, PVM, HMM, CSP, CSV, CST as in the maxon DCF).
+        max_csp_speed_inc_s: how fast the motor can follow CSP demands [inc/s].
+    """
+
+    UPDATE_PERIOD_S = 0.0005
+
+    def __init__(self, bus: can.BusABC, node_id: int, *, encoder_pulses: int = 512,
+                 supported_modes: int = 0x3A5, max_csp_speed_inc_s: float = 2.0e6) -> None:
+        if not 1 <= node_id <= 127:
+            raise ValueError(f'node_id={node_id}: must be 1-127')
+        self.bus, self.node_id = bus, node_id
+        self._encoder_pulses, self._supported = encoder_pulses, supported_modes
+        self._max_csp = max_csp_speed_inc_s
+        self._lock = threading.Lock()
+        self._thread: threading.Thread | None = None
+        self._running = False
+        self.position = 0.0           # motor position [inc], float internally
+        self.velocity = 0.0           # [inc/s]
+        self.stalled = False          # fault injection: the motor cannot move
+        self.reply_sdo = True         # fault injection: SDO server silent
+        self.send_heartbeat = True    # fault injection: heartbeat producer silent
+        self._reset_communication()
+        self._od = _default_od(node_id, encoder_pulses, supported_modes)
+        self.nmt_state = 0x00
+
+    # -- public, thread-safe ---------------------------------------------------------
+    def start(self) -> None:
+        """Power on: boot-up frame, Pre-operational, then serve the bus in a thread."""
+        self._running = True
+        self._boot()
+        self._thread = threading.Thread(target=self._run, name=f'epos4-{self.node_id}',
+                                        daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        self._running = False
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+
+    def inject_fault(self, error_code: int, error_register: int = 0x01) -> None:
+        """Raise a device error now (e.g. 0x3210 overvoltage)."""
+        with self._lock:
+            self._fault(error_code, error_register)
+
+    def set_analog_input(self, channel: int, volts: float) -> None:
+        """What the analog input `channel` (1 or 2) reads, as 0x3160:0channel [mV]."""
+        with self._lock:
+            self._od[(0x3160, channel)].value = int(round(volts * 1000))
+
+    @property
+    def state(self) -> State:
+        with self._lock:
+            return decode_state(self._sw())
+
+    def position_rad(self, gear_ratio: float) -> float:
+        """Output angle the motor is at [rad] (for a plant closing the loop)."""
+        with self._lock:
+            return self.position * 2 * math.pi / (4 * self._encoder_pulses * gear_ratio)
+
+    # -- internals (own thread, or under the lock) -------------------------------------
+    def _reset_communication(self) -> None:
+        self._last_master_hb: float | None = None
+        self._last_hb_sent = 0.0
+        self._sync_count = 0
+        self._prev_cw = 0
+        self._ppm_target: float | None = None
+
+    def _val(self, name: str) -> int:
+        o = OBJECTS[name]
+        return self._od[(o.index, o.subindex)].value
+
+    def _set(self, name: str, value: int) -> None:
+        o = OBJECTS[name]
+        self._od[(o.index, o.subindex)].value = value
+
+    def _sw(self) -> int:
+        return self._val('statusword')
+
+    def _state(self) -> State:
+        return decode_state(self._sw())
+
+    def _set_state(self, state: State, extra: int = 0) -> None:
+        self._set('statusword', STATUSWORD[state] | extra)
+
+    def _send(self, frame: f.Frame) -> None:
+        cob, data = frame
+        try:
+            self.bus.send(can.Message(arbitration_id=cob, data=data, is_extended_id=False))
+        except can.CanError:
+            pass
+
+    def _boot(self) -> None:
+        self._send(f.heartbeat(self.node_id, 0x00))
+        self.nmt_state = 0x7F
+
+    def _run(self) -> None:
+        last = time.monotonic()
+        while self._running:
+            msg = self.bus.recv(timeout=self.UPDATE_PERIOD_S)
+            now = time.monotonic()
+            with self._lock:
+                if msg is not None and not msg.is_error_frame:
+                    self._on_frame(msg.arbitration_id, bytes(msg.data), now)
+                self._update(now, now - last)
+            last = now
+
+    def _on_frame(self, cob: int, data: bytes, now: float) -> None:
+        if cob == f.COB.NMT and len(data) == 2 and data[1] in (0, self.node_id):
+            self._on_nmt(data[0])
+        elif cob == f.COB.SYNC:
+            self._on_sync()
+        elif cob == f.COB.SDO_RX + self.node_id and self.nmt_state in (0x7F, 0x05):
+            if self.reply_sdo:
+                self._on_sdo(data)
+        elif cob == (self._val('rpdo1_cob_id') & 0x7FF) and self.nmt_state == 0x05 \
+                and not self._val('rpdo1_cob_id') & 0x80000000:
+            self._on_rpdo(data)
+        elif cob == f.COB.HEARTBEAT + ((self._val('consumer_heartbeat_time') >> 16) & 0x7F):
+            self._last_master_hb = now
+
+    def _on_nmt(self, command: int) -> None:
+        if command == f.NMT_START:
+            self.nmt_state = 0x05
+        elif command == f.NMT_STOP:
+            self.nmt_state = 0x04
+        elif command == f.NMT_PRE_OPERATIONAL:
+            self.nmt_state = 0x7F
+        elif command in (f.NMT_RESET_COMMUNICATION, f.NMT_RESET_NODE):
+            keep = {k: v for k, v in self._od.items() if k[0] >= 0x2000}
+            self._od = _default_od(self.node_id, self._encoder_pulses, self._supported)
+            if command == f.NMT_RESET_COMMUNICATION:      # application objects survive
+                self._od.update(keep)
+            self._reset_communication()
+            self._boot()
+
+    # SDO server
+    def _on_sdo(self, data: bytes) -> None:
+        try:
+            req = f.decode_sdo_request(data)
+        except ValueError:
+            self._send(f.sdo_abort(self.node_id, 0, 0, 0x05040001))
+            return
+        key = (req.index, req.subindex)
+        entry = self._od.get(key)
+        if entry is None:
+            code = 0x06090011 if any(k[0] == req.index for k in self._od) else 0x06020000
+            self._send(f.sdo_abort(self.node_id, req.index, req.subindex, code))
+            return
+        size = struct.calcsize('<' + entry.fmt)
+        if req.upload:
+            self._send(f.sdo_upload_response(
+                self.node_id, req.index, req.subindex,
+                struct.pack('<' + entry.fmt, entry.value)))
+            return
+        if not entry.writable:
+            self._send(f.sdo_abort(self.node_id, req.index, req.subindex, 0x06010002))
+            return
+        if len(req.data) != size:
+            self._send(f.sdo_abort(self.node_id, req.index, req.subindex, 0x06070010))
+            return
+        value = struct.unpack('<' + entry.fmt, req.data)[0]
+        if (entry.low is not None and value < entry.low) or \
+                (entry.high is not None and value > entry.high):
+            self._send(f.sdo_abort(self.node_id, req.index, req.subindex, 0x06090030))
+            return
+        if key == (0x6060, 0) and value not in Mode.SUPPORTED_BIT:
+            self._send(f.sdo_abort(self.node_id, req.index, req.subindex, 0x06090030))
+            return
+        entry.value = value
+        self._send(f.sdo_download_response(self.node_id, req.index, req.subindex))
+        if key == (0x6040, 0):
+            self._on_controlword(value)
+        elif key == (0x6060, 0):
+            self._set('modes_display', value)
+
+    # PDOs
+    def _mapping(self, count_index: int) -> list[tuple[int, int, str]]:
+        count = self._od[(count_index, 0)].value
+        out = []
+        for sub in range(1, count + 1):
+            entry = self._od.get((count_index, sub))
+            if entry is None:
+                break
+            index, subindex = entry.value >> 16, (entry.value >> 8) & 0xFF
+            target = self._od.get((index, subindex))
+            if target is not None:
+                out.append((index, subindex, target.fmt))
+        return out
+
+    def _on_rpdo(self, data: bytes) -> None:
+        mapping = self._mapping(0x1600)
+        fmt = ''.join(m[2] for m in mapping)
+        try:
+            values = f.unpack_pdo(fmt, data)
+        except ValueError:
+            self._fault(0x8210, 0x10)              # CAN PDO length error
+            return
+        cw = None
+        for (index, subindex, _), value in zip(mapping, values, strict=True):
+            self._od[(index, subindex)].value = value
+            if (index, subindex) == (0x6040, 0):
+                cw = value
+        if cw is not None:
+            self._on_controlword(cw)
+
+    def _on_sync(self) -> None:
+        self._sync_count += 1
+        if self._val('modes_display') == Mode.CYCLIC_SYNC_POSITION and \
+                self._state() is State.OPERATION_ENABLED:
+            self._csp_demand = float(self._val('target_position'))
+        if self.nmt_state != 0x05:
+            return
+        for cob_name, trans_name, count_index in (('tpdo1_cob_id', 'tpdo1_transmission', 0x1A00),
+                                                  ('tpdo2_cob_id', 'tpdo2_transmission', 0x1A01)):
+            cob, every = self._val(cob_name), self._val(trans_name)
+            if cob & 0x80000000 or not 1 <= every <= 240 or self._sync_count % every:
+                continue
+            mapping = self._mapping(count_index)
+            self._send((cob & 0x7FF, f.pack_pdo(''.join(m[2] for m in mapping),
+                                                *(self._od[m[:2]].value for m in mapping))))
+
+    # CiA 402
+    def _on_controlword(self, cw: int) -> None:
+        state, rising = self._state(), cw & ~self._prev_cw
+        self._prev_cw = cw
+        if state is State.FAULT:
+            if rising & Cw.FAULT_RESET and not self._fault_persists():
+                self._set('error_code', 0)
+                self._set('error_register', 0)
+                self._send(f.emcy(self.node_id, 0x0000, 0x00))
+                self._set_state(State.SWITCH_ON_DISABLED)
+            return
+        if state is State.FAULT_REACTION_ACTIVE:
+            return
+        low = cw & 0x8F
+        if cw & 0x02 == 0:                                     # disable voltage
+            new = State.SWITCH_ON_DISABLED
+        elif cw & 0x06 == 0x02:                                # quick stop
+            new = State.QUICK_STOP_ACTIVE if state is State.OPERATION_ENABLED \
+                else State.SWITCH_ON_DISABLED
+        elif low & 0x0F == 0x06:                               # shutdown
+            new = State.READY_TO_SWITCH_ON if state is not State.QUICK_STOP_ACTIVE else state
+        elif low & 0x0F == 0x07:                               # switch on / disable op
+            new = {State.READY_TO_SWITCH_ON: State.SWITCHED_ON,
+                   State.OPERATION_ENABLED: State.SWITCHED_ON}.get(state, state)
+        elif low & 0x0F == 0x0F:                               # enable operation
+            new = {State.READY_TO_SWITCH_ON: State.OPERATION_ENABLED,
+                   State.SWITCHED_ON: State.OPERATION_ENABLED,
+                   State.QUICK_STOP_ACTIVE: State.OPERATION_ENABLED}.get(state, state)
+        else:
+            new = state
+        if new is State.OPERATION_ENABLED and state is not State.OPERATION_ENABLED:
+            self._csp_demand = self.position                  # hold where it is
+            self._ppm_target = None
+        extra = self._sw() & (SW_SETPOINT_ACK | SW_TARGET_REACHED)
+        self._set_state(new, extra)
+        if new is State.OPERATION_ENABLED and \
+                self._val('modes_display') == Mode.PROFILE_POSITION:
+            if rising & Cw.NEW_SETPOINT:
+                self._ppm_target = float(self._val('target_position'))
+                self._set('statusword', self._sw() | SW_SETPOINT_ACK)
+            elif not cw & Cw.NEW_SETPOINT:
+                self._set('statusword', self._sw() & ~SW_SETPOINT_ACK)
+
+    def _fault_persists(self) -> bool:
+        return self.stalled and self._val('error_code') == 0x8611
+
+    def _fault(self, code: int, register: int) -> None:
+        self._set('error_code', code)
+        self._set('error_register', register)
+        self._set_state(State.FAULT)
+        self.velocity = 0.0
+        self._send(f.emcy(self.node_id, code, register))
+
+    # time
+    def _update(self, now: float, dt: float) -> None:
+        hb = self._val('producer_heartbeat_time')
+        if hb and self.send_heartbeat and now - self._last_hb_sent >= hb / 1000.0 \
+                and self.nmt_state != 0x00:
+            self._send(f.heartbeat(self.node_id, self.nmt_state))
+            self._last_hb_sent = now
+        consumer = self._val('consumer_heartbeat_time') & 0xFFFF
+        if consumer and self._last_master_hb is not None and \
+                now - self._last_master_hb > consumer / 1000.0:
+            self._last_master_hb = None                    # one EMCY per loss
+            if self._state() is not State.FAULT:
+                self._fault(0x8130, 0x10)
+            self.nmt_state = 0x7F                          # 0x1029 default: to Pre-op
+        self._move(dt)
+        self._set('position_actual', int(round(self.position)))
+        self._set('velocity_actual', int(round(self.velocity * 60 / (4 * self._encoder_pulses))))
+
+    def _move(self, dt: float) -> None:
+        if self._state() is not State.OPERATION_ENABLED or dt <= 0:
+            self.velocity = 0.0
+            return
+        mode = self._val('modes_display')
+        if mode == Mode.PROFILE_POSITION:
+            demand = self._profile_step(dt)
+        elif mode == Mode.CYCLIC_SYNC_POSITION:
+            demand = getattr(self, '_csp_demand', self.position)
+        else:
+            demand = self.position
+        if self.stalled:
+            step = 0.0
+        elif mode == Mode.CYCLIC_SYNC_POSITION:
+            limit = self._max_csp * dt
+            step = min(max(demand - self.position, -limit), limit)
+        else:
+            step = demand - self.position
+        self.velocity = step / dt
+        self.position += step
+        if abs(demand - self.position) > self._val('following_error_window'):
+            self._set('statusword', self._sw() | SW_FOLLOWING_ERROR)
+            self._fault(0x8611, 0x80)
+            return
+        reached = mode != Mode.PROFILE_POSITION or self._ppm_target is None or \
+            abs(self._ppm_target - self.position) < 1.0
+        sw = self._sw() & ~(SW_TARGET_REACHED | SW_FOLLOWING_ERROR)
+        self._set('statusword', sw | (SW_TARGET_REACHED if reached else 0))
+
+    def _profile_step(self, dt: float) -> float:
+        """Trapezoid toward the accepted PPM target [inc]; returns the new demand."""
+        target = self._ppm_target
+        demand = getattr(self, '_ppm_demand', self.position)
+        speed = getattr(self, '_ppm_speed', 0.0)
+        if target is None:
+            self._ppm_demand, self._ppm_speed = self.position, 0.0
+            return self.position
+        inc_per_rev = 4 * self._encoder_pulses
+        vmax = self._val('profile_velocity') / 60 * inc_per_rev
+        acc = self._val('profile_acceleration') / 60 * inc_per_rev
+        error = target - demand
+        wanted = math.copysign(min(vmax, math.sqrt(2 * acc * abs(error)), abs(error) / dt), error)
+        speed += min(max(wanted - speed, -acc * dt), acc * dt)
+        demand += speed * dt
+        self._ppm_demand, self._ppm_speed = demand, speed
+        return demand

@@ -1,0 +1,79 @@
+"""The joint on a virtual CAN bus: two VirtualEpos4 move the motors, the plant does the rest.
+
+The drives' motor positions drive the sim's link physics at 1 kHz; the potentiometers are
+wired to the drives' analog inputs (as on the bench: lever_upper and finger_joint on the
+upper drive's AI1/AI2, lever_lower on the lower drive's AI1), so the epos4_driver publishes
+pot_raw/<channel> from TPDOs exactly as it would on hardware. No ROS.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import can
+
+from vsa_ros.epos4.virtual_drive import VirtualEpos4
+from vsa_ros.sim.plant import PlantParams, PlantState, PotAdc, readout, step_link
+
+__all__ = ['VirtualCanJoint']
+
+
+class VirtualCanJoint:
+    """Args: channel of the python-can virtual bus, the plant, the two node ids."""
+
+    def __init__(self, channel: str, plant: PlantParams, *, upper_node: int = 1,
+                 lower_node: int = 2, encoder_pulses: int = 512, gear_ratio: float = 150.0,
+                 seed: int = 0) -> None:
+        self.plant, self.gear_ratio = plant, gear_ratio
+        self._buses = [can.Bus(interface='virtual', channel=channel) for _ in range(2)]
+        self.upper = VirtualEpos4(self._buses[0], upper_node, encoder_pulses=encoder_pulses)
+        self.lower = VirtualEpos4(self._buses[1], lower_node, encoder_pulses=encoder_pulses)
+        self.state = PlantState()
+        self.external_torque_nm = 0.0
+        self._adc = PotAdc(plant.pots, seed=seed)
+        self._running = False
+        self._thread: threading.Thread | None = None
+        self._lock = threading.Lock()
+
+    def start(self) -> None:
+        self.upper.start()
+        self.lower.start()
+        self._running = True
+        self._thread = threading.Thread(target=self._run, name='can-joint', daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        dt, next_t, pot_every, k = self.plant.step_s, time.monotonic(), 5, 0
+        while self._running:
+            phi_u = self.upper.position_rad(self.gear_ratio)
+            phi_l = self.lower.position_rad(self.gear_ratio)
+            with self._lock:
+                q, v = step_link(self.plant, self.state.position_rad, self.state.velocity_rad_s,
+                                 phi_u, phi_l, self.external_torque_nm)
+                self.state = PlantState(self.state.time_s + dt, q, v, phi_u, phi_l)
+                state = self.state
+            k += 1
+            if k % pot_every == 0:           # ADC at 200 Hz
+                truth = readout(self.plant, state)
+                volts = self._adc.sample({'lever_upper': truth.lever_upper_rad,
+                                          'lever_lower': truth.lever_lower_rad,
+                                          'finger_joint': state.position_rad})
+                self.upper.set_analog_input(1, volts['lever_upper'])
+                self.upper.set_analog_input(2, volts['finger_joint'])
+                self.lower.set_analog_input(1, volts['lever_lower'])
+            next_t += dt
+            delay = next_t - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+            else:
+                next_t = time.monotonic()
+
+    def stop(self) -> None:
+        self._running = False
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+        self.upper.stop()
+        self.lower.stop()
+        for bus in self._buses:
+            bus.shutdown()
