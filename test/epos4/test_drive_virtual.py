@@ -8,8 +8,15 @@ import can
 import pytest
 
 from vsa_ros.epos4 import (
-    CommunicationTimeout, DriveConfig, DriveFault, Epos4Bus, Epos4Error, HeartbeatLost, SdoAbort,
-    VirtualEpos4)
+    CommunicationTimeout,
+    DriveConfig,
+    DriveFault,
+    Epos4Bus,
+    Epos4Error,
+    HeartbeatLost,
+    SdoAbort,
+    VirtualEpos4,
+)
 from vsa_ros.epos4.cia402 import State
 from vsa_ros.epos4.master import CanopenMaster
 from vsa_ros.epos4.objects import Obj, OBJECTS

@@ -328,7 +328,8 @@ class VirtualEpos4:
         if cw & 0x02 == 0:                                     # disable voltage
             new = State.SWITCH_ON_DISABLED
         elif cw & 0x06 == 0x02:                                # quick stop
-            new = State.QUICK_STOP_ACTIVE if state is State.OPERATION_ENABLED \
+            new = State.QUICK_STOP_ACTIVE if state in (State.OPERATION_ENABLED,
+                                                       State.QUICK_STOP_ACTIVE) \
                 else State.SWITCH_ON_DISABLED
         elif low & 0x0F == 0x06:                               # shutdown
             new = State.READY_TO_SWITCH_ON if state is not State.QUICK_STOP_ACTIVE else state

@@ -41,8 +41,9 @@ TOPICS = {
 
 
 def node_factories(mode: str, namespace: str, record: bool = False,
-                   bag_dir: Path | None = None, can_channel: str | None = None
-                   ) -> list[Callable[[], Node]]:
+                   bag_dir: Path | None = None, can_channel: str | None = None,
+                   context=None) -> list[Callable[[], Node]]:
+    """Constructors of the node set of `mode` (`context`: an rclpy Context, for tests)."""
     from vsa_ros.nodes.commander import CommanderNode
     from vsa_ros.nodes.epos4_driver import Epos4DriverNode
     from vsa_ros.nodes.pot_sensor import PotSensorNode
@@ -55,13 +56,13 @@ def node_factories(mode: str, namespace: str, record: bool = False,
         Parameter('can.interface', value='virtual'), Parameter('can.channel', value=can_channel)]}
     # The recorder comes first so it is destroyed last: it closes the bag after the
     # others have stopped publishing.
-    factories = [lambda cls=cls: cls(namespace=namespace,
+    factories = [lambda cls=cls: cls(namespace=namespace, context=context,
                                      parameter_overrides=overrides.get(cls, []))
                  for cls in classes]
     if record:
-        overrides = [] if bag_dir is None else [Parameter('output_dir', value=str(bag_dir))]
-        factories.insert(0, lambda: RecorderNode(namespace=namespace,
-                                                 parameter_overrides=overrides))
+        bag = [] if bag_dir is None else [Parameter('output_dir', value=str(bag_dir))]
+        factories.insert(0, lambda: RecorderNode(namespace=namespace, context=context,
+                                                 parameter_overrides=bag))
     return factories
 
 

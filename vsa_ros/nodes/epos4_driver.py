@@ -96,6 +96,8 @@ class Epos4DriverNode(Node):
 
     def _on_timer(self) -> None:
         now = time.monotonic()
+        if self._stale and now - self._last_command <= self._timeout_s:
+            self._reported.pop('watchdog', None)
         if not self._stale and now - self._last_command > self._timeout_s:
             self._stale = True
             for drive in self.drives.drives.values():
@@ -156,7 +158,9 @@ class Epos4DriverNode(Node):
 
     def _publish_diagnostics(self) -> None:
         ns = self.get_namespace().rstrip('/')
-        items = []
+        others = [m for k, m in self._reported.items() if k not in MOTORS]
+        items = [(f'{ns}/epos4_driver', 2 if others else 0, others[-1] if others else 'ok',
+                  {'commands_stale': self._stale, 'cycle_hz': self.drives.cycle_hz})]
         for joint in MOTORS:
             s = self.drives.drives[joint].status()
             bad = s.state in (State.FAULT, None) or not s.alive

@@ -1,0 +1,121 @@
+"""epos4_driver node against two VirtualEpos4 on a virtual channel, over real DDS."""
+
+import itertools
+import math
+import threading
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
+
+from vsa_ros.epos4.cia402 import State
+from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve
+from vsa_ros.nodes.epos4_driver import Epos4DriverNode
+from vsa_ros.sim.can_joint import VirtualCanJoint
+from vsa_ros.sim.plant import PlantParams
+
+_n = itertools.count()
+
+
+@pytest.fixture
+def driver():
+    channel = f'driver_test_{next(_n)}_{time.monotonic_ns()}'
+    joint = VirtualCanJoint(channel, PlantParams(AntagonisticJoint(
+        MechanismCurve.from_geometry(BUILT_LEVER))))
+    joint.start()
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    node = Epos4DriverNode(context=ctx, namespace='/drv', parameter_overrides=[
+        Parameter('can.interface', value='virtual'), Parameter('can.channel', value=channel),
+        Parameter('command_timeout_s', value=0.3)])
+    probe = rclpy.create_node('probe', namespace='/drv', context=ctx)
+    got = {'states': [], 'diag': [], 'pots': {}}
+    probe.create_subscription(JointState, 'motor_states', got['states'].append, 50)
+    probe.create_subscription(DiagnosticArray, '/diagnostics',
+                              lambda m: got['diag'].extend(m.status), 50)
+    for ch in ('lever_upper', 'lever_lower', 'finger_joint'):
+        probe.create_subscription(Float64, f'pot_raw/{ch}',
+                                  lambda m, ch=ch: got['pots'].__setitem__(ch, m.data), 10)
+    commands = probe.create_publisher(JointState, 'motor_commands', 10)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(node)
+    executor.add_node(probe)
+    threading.Thread(target=executor.spin, daemon=True).start()
+    yield node, probe, commands, got, joint
+    executor.shutdown()
+    node.shutdown()
+    node.destroy_node()
+    probe.destroy_node()
+    rclpy.shutdown(context=ctx)
+    joint.stop()
+
+
+def _wait(predicate, timeout=5.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.02)
+    return predicate()
+
+
+def _command(pub, upper, lower):
+    pub.publish(JointState(name=['motor_upper', 'motor_lower'], position=[upper, lower]))
+
+
+def test_commands_move_the_motors_and_states_and_pots_are_published(driver):
+    node, probe, commands, got, joint = driver
+    assert _wait(lambda: commands.get_subscription_count() > 0)
+    for i in range(1, 41):
+        _command(commands, 0.03 * i, 0.02 * i)
+        time.sleep(0.01)
+    assert _wait(lambda: got['states'] and abs(got['states'][-1].position[0] - 1.2) < 1e-3)
+    assert got['states'][-1].position[1] == pytest.approx(0.8, abs=1e-3)
+    assert joint.upper.position_rad(150.0) == pytest.approx(1.2, abs=1e-3)
+    assert _wait(lambda: len(got['pots']) == 3)
+    assert got['pots']['finger_joint'] == pytest.approx(2.5 + 0.955 * joint.state.position_rad,
+                                                        abs=0.02)
+
+
+def test_stale_commands_hold_and_report(driver):
+    node, probe, commands, got, joint = driver
+    assert _wait(lambda: any('motor_commands older' in s.message for s in got['diag']), 5.0)
+    status = next(s for s in got['diag'] if 'motor_commands older' in s.message)
+    assert status.level == b'\x02'
+
+
+def test_bad_targets_are_rejected_and_the_previous_kept(driver, capfd):
+    node, probe, commands, got, joint = driver
+    assert _wait(lambda: commands.get_subscription_count() > 0)
+    _command(commands, 0.5, 0.5)
+    assert _wait(lambda: got['states'] and abs(got['states'][-1].position[0] - 0.5) < 1e-3)
+    _command(commands, math.nan, 0.5)
+    _command(commands, 20.0, 0.5)
+    time.sleep(0.3)
+    err = capfd.readouterr().err
+    assert 'motor_upper target nan' in err and 'motor_upper target 20.0000 rad outside' in err
+    assert got['states'][-1].position[0] == pytest.approx(0.5, abs=1e-3)
+
+
+def test_drive_fault_is_reported_and_cleared_by_service(driver):
+    node, probe, commands, got, joint = driver
+    joint.upper.inject_fault(0x3210, 0x04)
+    ok = _wait(lambda: any('overvoltage' in s.message for s in got['diag']))
+    assert ok, [(s.name, s.message) for s in got['diag']][-6:]
+    client = probe.create_client(Trigger, 'drives/clear_faults')
+    assert client.wait_for_service(timeout_sec=5.0)
+    future = client.call_async(Trigger.Request())
+    assert _wait(future.done)
+    assert future.result().success, future.result().message
+    assert node.drives.drives['motor_upper'].state is State.OPERATION_ENABLED
+    quick = probe.create_client(Trigger, 'drives/quick_stop')
+    assert quick.wait_for_service(timeout_sec=5.0)
+    future = quick.call_async(Trigger.Request())
+    assert _wait(future.done) and future.result().success
+    assert _wait(lambda: joint.upper.state is State.QUICK_STOP_ACTIVE)

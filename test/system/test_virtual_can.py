@@ -1,0 +1,67 @@
+"""The whole joint with CAN: commander + pot_sensor + epos4_driver against two VirtualEpos4,
+the plant physics closing the loop (what `vsa-bringup virtual_can` starts)."""
+
+import itertools
+import threading
+import time
+
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+from vsa_ros.nodes.bringup import node_factories, ros_args
+from vsa_ros.params import build_joint, mechanism_values
+from vsa_ros.paths import config_file
+from vsa_ros.sim.can_joint import VirtualCanJoint
+from vsa_ros.sim.plant import PlantParams
+
+_n = itertools.count()
+
+
+def test_setpoints_reach_the_joint_through_canopen():
+    channel, ns = f'sys_can_{next(_n)}_{time.monotonic_ns()}', '/vcan'
+    plant = PlantParams(build_joint(mechanism_values(config_file('mechanism.yaml'))))
+    virtual = VirtualCanJoint(channel, plant)
+    virtual.start()
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, args=['x', *ros_args('virtual_can', None, [])])
+    nodes = []
+    try:
+        # the bringup's own node set and overrides for virtual_can, in this context
+        for factory in node_factories('virtual_can', ns, can_channel=channel,
+                                      context=ctx):
+            nodes.append(factory())
+        probe = rclpy.create_node('probe', namespace=ns, context=ctx)
+        seen = {}
+        probe.create_subscription(JointState, 'joint_states',
+                                  lambda m: seen.__setitem__('q', m.position[2]), 10)
+        probe.create_subscription(Float64, 'stiffness_estimate',
+                                  lambda m: seen.__setitem__('k', m.data), 10)
+        pubs = {t: probe.create_publisher(Float64, t, 10)
+                for t in ('stiffness_setpoint', 'position_setpoint')}
+        executor = SingleThreadedExecutor(context=ctx)
+        for node in nodes + [probe]:
+            executor.add_node(node)
+        threading.Thread(target=executor.spin, daemon=True).start()
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and (
+                'k' not in seen or any(p.get_subscription_count() == 0 for p in pubs.values())):
+            time.sleep(0.05)
+        pubs['stiffness_setpoint'].publish(Float64(data=0.5))
+        pubs['position_setpoint'].publish(Float64(data=0.3))
+        deadline = time.monotonic() + 15
+        while time.monotonic() < deadline and abs(virtual.state.position_rad - 0.3) > 2e-3:
+            time.sleep(0.05)
+        time.sleep(1.0)
+        assert virtual.state.position_rad == pytest.approx(0.3, abs=0.01)
+        assert seen['q'] == pytest.approx(0.3, abs=0.01)        # measured via the drives' AIs
+        assert seen['k'] == pytest.approx(0.5, rel=0.05)
+        executor.shutdown()
+    finally:
+        for node in nodes:
+            getattr(node, 'shutdown', lambda: None)()
+            node.destroy_node()
+        rclpy.shutdown(context=ctx)
+        virtual.stop()
