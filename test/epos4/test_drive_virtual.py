@@ -265,3 +265,34 @@ def test_duplicate_node_ids_are_refused(channel):
     with pytest.raises(ValueError, match='must differ'):
         Epos4Bus(bus, [UPPER, DriveConfig(1, 'motor_lower')])
     bus.shutdown()
+
+
+def test_bus_failure_is_reported_not_swallowed(rig):
+    bus, _ = rig(UPPER)
+    try:
+        bus.start()
+        bus.master.bus.shutdown()                    # the adapter goes away
+        assert _wait(lambda: any('CAN send' in str(e) for e in bus.errors))
+    finally:
+        bus._running = False
+        bus.master.close()
+
+
+def test_pdos_are_gated_by_nmt_state(rig):
+    bus, (v1,) = rig(UPPER)
+    try:
+        bus.start()
+        drive = bus.drives['motor_upper']
+        drive.enable()
+        from vsa_ros.epos4 import frames as f
+        bus.master.nmt(f.NMT_PRE_OPERATIONAL, 1)
+        assert _wait(lambda: v1.nmt_state == 0x7F)
+        drive._tpdo1.clear()
+        drive.set_target(1.0)                        # RPDOs now ignored by the drive
+        time.sleep(0.2)
+        assert v1.position == pytest.approx(0.0)
+        assert not drive._tpdo1.is_set()             # and it sends no TPDOs
+        bus.master.nmt(f.NMT_START, 1)
+        assert drive._tpdo1.wait(1.0)
+    finally:
+        bus.close()
