@@ -5,6 +5,8 @@
 /**:
   ros__parameters:
     mechanism:
+      kind: lever                   # lever, or slot (then path_file, or the path is generated)
+      path_file: ''
       # Thesis Table 1, constrained optimum (the prototype as built), Appendix B script values.
       motor_radius: 0.23944
       spring_radius: 0.1498

@@ -97,7 +97,12 @@ _GEOMETRY_DOC = {
     'cable_constant': ('K_c, cable stiffness (dimensionless)', 1.0, 1e7),
 }
 
-MECHANISM_PARAMS: tuple[ParamSpec, ...] = tuple(
+MECHANISM_PARAMS: tuple[ParamSpec, ...] = (
+    ParamSpec('mechanism.kind', 'lever', 'lever (constant radius) or slot (variable-radius '
+              'path)', choices=('lever', 'slot')),
+    ParamSpec('mechanism.path_file', '', 'slot: path CSV (vsa-design plot --mechanism slot); '
+              "'' = generate it from the geometry at start"),
+) + tuple(
     _f(f'mechanism.{key}', getattr(BUILT_LEVER, key), text + ' (model units)', 'unit', lo, hi)
     for key, (text, lo, hi) in _GEOMETRY_DOC.items()) + (
     _f('scale.unit_length_mm', 50.0, 'length of one model unit', 'mm', 1.0, 1000.0),
@@ -145,6 +150,8 @@ SIM_PARAMS: tuple[ParamSpec, ...] = (
     _f('dynamics.viscous_nm_s_per_rad', 1.0e-3, 'viscous joint friction', 'N*m*s/rad', 0.0, 10.0),
     _f('dynamics.coulomb_nm', 1.0e-4, 'dry joint friction', 'N*m', 0.0, 10.0),
     _f('dynamics.hard_limit_rad', 1.45, 'mechanical stop', 'rad', 0.1, 3.1),
+    _f('dynamics.slot_friction', 0.0, 'friction of the spring-pulley rollers as a fraction of '
+       'the cable tension (the slot prototype bound and jammed)', '', 0.0, 1.0),
     _f('pot.noise_std_v', 0.001, 'ADC input noise (1 sigma)', 'V', 0.0, 1.0),
     ParamSpec('pot.adc_bits', 12, 'ADC resolution', 'bit', 4, 24),
     _f('pot.adc_range_v', 5.0, 'ADC full scale', 'V', 0.1, 100.0),
@@ -303,6 +310,30 @@ def check_all(specs: tuple[ParamSpec, ...], values: Mapping[str, Value]) -> None
         spec.check(values[spec.name])
 
 
+def _slot_sweep(geometry: LeverGeometry, path_file: str):
+    """The slot's sweep from its path file or a freshly generated path, thinned so that
+    the control spline's knots are at least 1e-4 units of deflection apart."""
+    import numpy as np
+
+    from vsa_ros.model.slot import as_sweep, generate_path, load_path_csv
+    if path_file:
+        try:
+            radius, theta = load_path_csv(path_file)
+        except OSError as exc:
+            raise ModelError('path_file', path_file, f'cannot read ({exc})') from exc
+    else:
+        path = generate_path(geometry)
+        radius, theta = path.radius, path.theta_deg
+    sweep = as_sweep(geometry, radius, theta)
+    keep, last = [0], 0.0
+    for i, d in enumerate(sweep.deflection[1:], 1):
+        if d - last >= 1e-4:
+            keep.append(i)
+            last = d
+    keep = np.array(keep)
+    return as_sweep(geometry, radius[keep], theta[keep])
+
+
 def build_joint(values: Mapping[str, Value]) -> AntagonisticJoint:
     """The joint model from MECHANISM_PARAMS values.
 
@@ -313,7 +344,11 @@ def build_joint(values: Mapping[str, Value]) -> AntagonisticJoint:
         geometry = LeverGeometry(**{k: float(values[f'mechanism.{k}']) for k in GEOMETRY_KEYS})
         scale = PhysicalScale(float(values['scale.unit_length_mm']),
                               float(values['scale.spring_rate_n_per_mm']))
-        curve = MechanismCurve.from_geometry(geometry, scale)
+        if values.get('mechanism.kind', 'lever') == 'slot':
+            curve = MechanismCurve(_slot_sweep(geometry, str(values['mechanism.path_file'])),
+                                   geometry, scale)
+        else:
+            curve = MechanismCurve.from_geometry(geometry, scale)
     except ModelError as exc:
         prefix = 'scale.' if exc.field in ('unit_length_mm', 'spring_rate_n_per_mm') \
             else 'mechanism.'
@@ -357,7 +392,8 @@ def build_plant(joint: AntagonisticJoint, values: Mapping[str, Value]) -> PlantP
                            float(values['motor.profile_acceleration_rad_s2']),
                            float(values['motor.gear_ratio']),
                            int(values['motor.encoder_counts_per_rev'])),
-        pots=pots, step_s=float(values['step_s']))
+        pots=pots, step_s=float(values['step_s']),
+        slot_friction=float(values['dynamics.slot_friction']))
 
 
 def build_faults(values: Mapping[str, Value]) -> Faults:

@@ -97,3 +97,32 @@ def test_console_script_and_module_entry_points():
         run = subprocess.run(cmd + ['objective', '--params', str(BUILT), '--json'],
                              capture_output=True, text=True, timeout=60, check=True)
         assert json.loads(run.stdout)['objective'] == pytest.approx(0.5013, abs=1e-3)
+
+
+SLOT = REPO / 'config' / 'presets' / 'slot_table2.yaml'
+
+
+def test_slot_curve_objective_plot_and_compare(tmp_path, capsys):
+    data = _json(capsys, ['curve', '--params', str(SLOT), '--mechanism', 'slot', '--json'])
+    assert len(data['deflection']) > 500
+    obj = _json(capsys, ['objective', '--params', str(SLOT), '--mechanism', 'slot', '--json'])
+    assert obj['objective'] == pytest.approx(1.035, abs=0.01) and obj['band_start'] == 0.0
+    assert main(['plot', '--params', str(SLOT), '--mechanism', 'slot', '--out',
+                 str(tmp_path)]) == 0
+    path_csv = tmp_path / 'slot_table2_path.csv'
+    assert str(path_csv) in capsys.readouterr().out and path_csv.is_file()
+    again = _json(capsys, ['objective', '--params', str(SLOT), '--mechanism', 'slot',
+                           '--path', str(path_csv), '--json'])
+    assert again['objective'] == pytest.approx(obj['objective'], rel=1e-6)
+    assert main(['compare', '--out', str(tmp_path)]) == 0
+    assert (tmp_path / 'lever_vs_slot.png').read_bytes()[:4] == b'\x89PNG'
+
+
+def test_slot_optimize_runs_and_never_loses_the_start(tmp_path, capsys):
+    out = tmp_path / 'slot.yaml'
+    assert main(['optimize', '--params', str(SLOT), '--mechanism', 'slot', '--generations',
+                 '1', '--no-progress', '--out', str(out)]) == 0
+    header = out.read_text().splitlines()[1]
+    value = float(header.split('L* = ')[1].split(',')[0])
+    assert value >= 1.03
+    load_geometry(out)

@@ -28,11 +28,19 @@ def _parser() -> argparse.ArgumentParser:
                        ('objective', 'L*: longest deflection run within ±0.05 of 2δ'),
                        ('plot', 'PNG figures of tension and stiffness vs deflection'),
                        ('report', 'objective and the joint stiffness range in SI'),
-                       ('optimize', 'Chapter 2 optimisation starting from --params')):
+                       ('optimize', 'Chapter 2 optimisation starting from --params'),
+                       ('compare', 'lever (Table 1) and slot (Table 2) curves against the ideal')):
         p = sub.add_parser(name, help=text, description=text)
+        if name == 'compare':
+            p.add_argument('--out', required=True, type=Path, help='output directory')
+            continue
         p.add_argument('--params', required=True, type=Path,
                        help='geometry YAML (flat keys, or a ROS file with a mechanism: block)')
         p.add_argument('--n', type=int, default=1000, help='sweep points (default 1000)')
+        p.add_argument('--mechanism', choices=('lever', 'slot'), default='lever',
+                       help='lever (constant radius) or slot (variable-radius path)')
+        p.add_argument('--path', type=Path, help='slot: path CSV to use instead of '
+                       'generating one (radius,theta_deg,...)')
         if name in ('curve', 'objective', 'report'):
             p.add_argument('--json', action='store_true', help='print one JSON object')
         if name == 'plot':
@@ -56,8 +64,27 @@ def _finite(values) -> list[float | None]:
     return [float(v) if math.isfinite(v) else None for v in values]
 
 
+def _mechanism(args):
+    """(sweep, objective, slot path or None) for --mechanism/--path."""
+    geometry = load_geometry(args.params)
+    if args.mechanism == 'lever':
+        sweep = sweep_lever(geometry, args.n)
+        return sweep, band_objective(sweep), None
+    from vsa_ros.model.objective import BandObjective
+    from vsa_ros.model.slot import as_sweep, generate_path, load_path_csv
+    if args.path is not None:
+        radius, theta = load_path_csv(args.path)
+        path = None
+    else:
+        path = generate_path(geometry)
+        radius, theta = path.radius, path.theta_deg
+    sweep = as_sweep(geometry, radius, theta)
+    length = float(sweep.deflection[-1])
+    return sweep, BandObjective(length, 0.0, length), path
+
+
 def _curve(args) -> str:
-    sweep = sweep_lever(load_geometry(args.params), args.n)
+    sweep, _, _ = _mechanism(args)
     data = {'lever_angle_deg': _finite(sweep.lever_angle_deg),
             'deflection': _finite(sweep.deflection), 'tension': _finite(sweep.tension),
             'stiffness': _finite(sweep.stiffness)}
@@ -72,7 +99,7 @@ def _curve(args) -> str:
 
 
 def _objective(args) -> str:
-    result = band_objective(sweep_lever(load_geometry(args.params), args.n))
+    _, result, _ = _mechanism(args)
     data = {'objective': result.objective, 'band_start': result.band_start,
             'band_end': result.band_end}
     if args.json:
@@ -101,9 +128,27 @@ def _report(args) -> str:
 
 
 def _plot(args) -> str:
-    sweep = sweep_lever(load_geometry(args.params), args.n)
-    paths = plot_design_lazy(sweep, band_objective(sweep), args.out, args.params.stem)
+    sweep, objective, path = _mechanism(args)
+    paths = plot_design_lazy(sweep, objective, args.out, args.params.stem)
+    if path is not None:
+        from vsa_ros.model.slot import save_path_csv
+        csv = args.out / f'{args.params.stem}_path.csv'
+        save_path_csv(path, csv)
+        paths.append(csv)
     return '\n'.join(str(p) for p in paths)
+
+
+def _compare(args) -> str:
+    from vsa_ros.design.plots import plot_comparison
+    from vsa_ros.model.geometry import BUILT_LEVER, UNCONSTRAINED_LEVER
+    from vsa_ros.model.slot import as_sweep, generate_path
+    from vsa_ros.paths import config_file
+    slot = load_geometry(config_file('presets/slot_table2.yaml'))
+    path = generate_path(slot)
+    curves = {'lever, Table 1 built': sweep_lever(BUILT_LEVER),
+              'lever, Table 1 unconstrained': sweep_lever(UNCONSTRAINED_LEVER),
+              'slot, Table 2': as_sweep(slot, path.radius, path.theta_deg)}
+    return str(plot_comparison(curves, args.out))
 
 
 def plot_design_lazy(*args, **kwargs):
@@ -113,6 +158,8 @@ def plot_design_lazy(*args, **kwargs):
 
 def _optimize(args) -> str:
     start = load_geometry(args.params)
+    if args.mechanism == 'slot':
+        return _optimize_slot(args, start)
     bounds = dict(BUILT_BOUNDS) if args.variant == 'built' else dict(UNCONSTRAINED_BOUNDS)
     if args.variant == 'built':
         bounds['motor_radius'] = (start.motor_radius, start.motor_radius)
@@ -141,11 +188,35 @@ def _optimize(args) -> str:
     return text.rstrip()
 
 
+def _optimize_slot(args, start) -> str:
+    from vsa_ros.design.optimize import optimize_slot
+    bar = None
+    if not args.no_progress:
+        from tqdm import tqdm
+        bar = tqdm(total=args.generations, desc='optimize slot', unit='gen', file=sys.stderr)
+
+    def progress(generation: int, best: float) -> None:
+        if bar is not None:
+            bar.set_postfix(L=f'{best:.4f}')
+            bar.update(1)
+
+    best, objective, evaluations = optimize_slot(start, seed=args.seed,
+                                                 max_generations=args.generations,
+                                                 progress=progress)
+    if bar is not None:
+        bar.close()
+    text = dump_geometry(best, f'vsa-design optimize --mechanism slot (seed {args.seed})\n'
+                               f'objective L* = {objective:.5f}, {evaluations} path generations')
+    if args.out is not None:
+        args.out.write_text(text, encoding='utf-8')
+    return text.rstrip()
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the process exit code (2 for a bad geometry or file)."""
     args = _parser().parse_args(argv)
     handler = {'curve': _curve, 'objective': _objective, 'plot': _plot, 'report': _report,
-               'optimize': _optimize}[args.command]
+               'optimize': _optimize, 'compare': _compare}[args.command]
     try:
         print(handler(args))
     except (ModelError, OSError, ValueError) as exc:

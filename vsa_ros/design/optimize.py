@@ -19,8 +19,9 @@ from vsa_ros.model.geometry import GEOMETRY_KEYS, LeverGeometry
 from vsa_ros.model.lever import sweep_lever
 from vsa_ros.model.objective import band_objective, BandObjective
 
-__all__ = ['Bounds', 'BUILT_BOUNDS', 'UNCONSTRAINED_BOUNDS', 'constraint_values', 'objective',
-           'optimize_lever', 'OptimizationResult']
+__all__ = ['Bounds', 'BUILT_BOUNDS', 'UNCONSTRAINED_BOUNDS', 'SLOT_BOUNDS', 'constraint_values',
+           'objective', 'optimize_lever', 'optimize_slot', 'slot_objective',
+           'OptimizationResult']
 
 Bounds = dict[str, tuple[float, float]]
 
@@ -148,3 +149,72 @@ def _compass_search(cost: Callable[[np.ndarray], float], x: np.ndarray, fx: floa
         if not improved:
             step *= 0.5
     return x, fx
+
+
+#: Appendix A bounds of the slot optimisation (R_M, R_S, R_G, R_i, L_0, θ_i, K_s, L_i, K_c).
+SLOT_BOUNDS: Bounds = {
+    'motor_radius': (0.1, 0.4), 'spring_radius': (0.1, 0.4), 'guide_radius': (0.1, 0.4),
+    'lever_length': (0.1, 0.9), 'spring_length': (0.1, 1.5), 'theta_i_deg': (45.0, 120.0),
+    'spring_constant': (0.01, 100.0), 'pretension': (0.001, 0.1),
+    'cable_constant': (1.0, 100000.0),
+}
+
+
+def slot_objective(g: LeverGeometry, *, first_step: float = 5e-3,
+                   min_step: float = 1e-4) -> float:
+    """L* of the slot path generated for `g` (coarse steps: for the outer optimisation)."""
+    from vsa_ros.model.slot import generate_path
+    try:
+        return generate_path(g, first_step=first_step, min_step=min_step).objective
+    except ModelError:
+        return 0.0
+
+
+def optimize_slot(start: LeverGeometry, bounds: Bounds = SLOT_BOUNDS, *, seed: int = 1,
+                  max_generations: int = 3, population: int = 2,
+                  progress: Callable[[int, float], None] | None = None
+                  ) -> tuple[LeverGeometry, float, int]:
+    """The outer loop of Appendix A: maximise the slot L* over the eight parameters.
+
+    Each evaluation generates a whole path (nested optimisation), so the budget is small
+    by default; the start geometry is part of the first population and never lost.
+    Returns (geometry, L* with the default fine steps, evaluations).
+    """
+    from vsa_ros.model.slot import generate_path
+    free = [k for k in GEOMETRY_KEYS if k in bounds and bounds[k][0] < bounds[k][1]]
+    fixed = {k: getattr(start, k) for k in GEOMETRY_KEYS if k not in free}
+    evaluations = 0
+
+    def build(x):
+        try:
+            return LeverGeometry(**fixed, **dict(zip(free, map(float, x), strict=True)))
+        except ModelError:
+            return None
+
+    def cost(x):
+        nonlocal evaluations
+        evaluations += 1
+        g = build(x)
+        return 0.0 if g is None else -slot_objective(g)
+
+    def constraints(x):
+        g = build(x)
+        return np.full(3, 1.0) if g is None else constraint_values(g)
+
+    generation = 0
+
+    def callback(intermediate_result) -> None:
+        nonlocal generation
+        generation += 1
+        if progress is not None:
+            progress(generation, -float(intermediate_result.fun))
+
+    x0 = np.array([min(max(getattr(start, k), bounds[k][0]), bounds[k][1]) for k in free])
+    result = differential_evolution(
+        cost, [bounds[k] for k in free], x0=x0, seed=seed, maxiter=max_generations,
+        popsize=population, tol=0.0, polish=False, init='sobol', callback=callback,
+        constraints=NonlinearConstraint(constraints, -np.inf, 0.0))
+    best = build(result.x) or start
+    if slot_objective(best) < slot_objective(start):
+        best = start
+    return best, generate_path(best).objective, evaluations

@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 from vsa_ros.model.lever import LeverSweep  # noqa: E402
 from vsa_ros.model.objective import BAND_TOLERANCE, BandObjective  # noqa: E402
 
-__all__ = ['plot_design']
+__all__ = ['plot_design', 'plot_comparison']
 
 
 def plot_design(sweep: LeverSweep, objective: BandObjective, out_dir: str | Path,
@@ -52,3 +52,28 @@ def plot_design(sweep: LeverSweep, objective: BandObjective, out_dir: str | Path
     fig.savefig(paths[1], dpi=110)
     plt.close(fig)
     return paths
+
+
+def plot_comparison(curves: dict[str, LeverSweep], out_dir: str | Path) -> Path:
+    """Tension and stiffness vs deflection of several mechanisms against the ideal δ², 2δ."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    fig, (ax_t, ax_k) = plt.subplots(1, 2, figsize=(11, 4.5))
+    line = np.linspace(0, 1.4, 50)
+    for name, sweep in curves.items():
+        ax_t.plot(sweep.deflection, sweep.tension, label=name)
+        ax_k.plot(sweep.deflection[:-1], sweep.forward_stiffness(), label=name)
+    ax_t.plot(line, line ** 2, 'k--', label='ideal δ²')
+    ax_k.plot(line, 2 * line, 'k--', label='ideal 2δ')
+    ax_t.set(xlabel='cable deflection δ [units]', ylabel='tension', xlim=(0, 1.4), ylim=(0, 2),
+             title='tension vs deflection')
+    ax_k.set(xlabel='cable deflection δ [units]', ylabel='stiffness dT/dδ', xlim=(0, 1.4),
+             ylim=(0, 3), title='stiffness vs deflection')
+    for ax in (ax_t, ax_k):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc='upper left')
+    fig.tight_layout()
+    path = out / 'lever_vs_slot.png'
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -101,6 +101,12 @@ class PlantParams:
     motors: MotorParams = MotorParams()
     pots: PotParams = PotParams()
     step_s: float = 0.001
+    #: Roller friction of the spring pulley, as a fraction of the cable tension, opposing
+    #: the cable's motion (smoothed over ±`FRICTION_SPEED_M_S`): 0 for the lever.
+    slot_friction: float = 0.0
+
+
+FRICTION_SPEED_M_S = 1e-3
 
 
 @dataclasses.dataclass(frozen=True)
@@ -175,16 +181,21 @@ def step(params: PlantParams, state: PlantState, target_upper_rad: float,
         phi_l, w_l = state.motor_lower_rad, 0.0
 
     q, v = step_link(params, state.position_rad, state.velocity_rad_s, phi_u, phi_l,
-                     external_torque_nm)
+                     external_torque_nm, motor_rates=(w_u, w_l))
     return PlantState(state.time_s + dt, q, v, phi_u, phi_l, w_u, w_l)
 
 
 def step_link(params: PlantParams, q: float, v: float, phi_u: float, phi_l: float,
-              external_torque_nm: float = 0.0) -> tuple[float, float]:
+              external_torque_nm: float = 0.0, motor_rates: tuple[float, float] = (0.0, 0.0)
+              ) -> tuple[float, float]:
     """Advance the link alone by one step, the motors at (φ_u, φ_l): (q, q̇) after it."""
     dt, joint, dyn, r = params.step_s, params.joint, params.dynamics, params.joint.joint_radius_m
     t_u, k_u = _cable(joint, joint.motor_radius_m * phi_u - r * q)
     t_l, k_l = _cable(joint, joint.motor_radius_m * phi_l + r * q)
+    if params.slot_friction:
+        mu, r_m = params.slot_friction, joint.motor_radius_m
+        t_u *= 1.0 + mu * math.tanh((r_m * motor_rates[0] - r * v) / FRICTION_SPEED_M_S)
+        t_l *= 1.0 + mu * math.tanh((r_m * motor_rates[1] + r * v) / FRICTION_SPEED_M_S)
     weight = joint.link.mass_kg * joint.link.gravity_m_per_s2 * joint.link.com_m
     torque = r * (t_u - t_l) - weight * math.cos(q) + external_torque_nm
     stiffness = max(r * r * (k_u + k_l) - weight * math.sin(q), 0.0)
