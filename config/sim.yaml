@@ -17,7 +17,7 @@
       viscous_nm_s_per_rad: 1.0e-3
       coulomb_nm: 1.0e-4
       hard_limit_rad: 1.45             # mechanical stop
-      slot_friction: 0.0               # roller friction, fraction of the tension (slot: ~0.1)
+      slot_friction: 0.0               # roller friction, fraction of the cable tension
     pot:
       noise_std_v: 0.001
       adc_bits: 12

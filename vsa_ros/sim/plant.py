@@ -101,12 +101,9 @@ class PlantParams:
     motors: MotorParams = MotorParams()
     pots: PotParams = PotParams()
     step_s: float = 0.001
-    #: Roller friction of the spring pulley, as a fraction of the cable tension, opposing
-    #: the cable's motion (smoothed over ±`FRICTION_SPEED_M_S`): 0 for the lever.
+    #: Roller friction of the spring pulleys as a fraction of the cable tension; acts as
+    #: dry friction at the joint (r_j · μ · (T_u + T_l)): 0 for the lever.
     slot_friction: float = 0.0
-
-
-FRICTION_SPEED_M_S = 1e-3
 
 
 @dataclasses.dataclass(frozen=True)
@@ -181,21 +178,17 @@ def step(params: PlantParams, state: PlantState, target_upper_rad: float,
         phi_l, w_l = state.motor_lower_rad, 0.0
 
     q, v = step_link(params, state.position_rad, state.velocity_rad_s, phi_u, phi_l,
-                     external_torque_nm, motor_rates=(w_u, w_l))
+                     external_torque_nm)
     return PlantState(state.time_s + dt, q, v, phi_u, phi_l, w_u, w_l)
 
 
 def step_link(params: PlantParams, q: float, v: float, phi_u: float, phi_l: float,
-              external_torque_nm: float = 0.0, motor_rates: tuple[float, float] = (0.0, 0.0)
-              ) -> tuple[float, float]:
+              external_torque_nm: float = 0.0) -> tuple[float, float]:
     """Advance the link alone by one step, the motors at (φ_u, φ_l): (q, q̇) after it."""
     dt, joint, dyn, r = params.step_s, params.joint, params.dynamics, params.joint.joint_radius_m
     t_u, k_u = _cable(joint, joint.motor_radius_m * phi_u - r * q)
     t_l, k_l = _cable(joint, joint.motor_radius_m * phi_l + r * q)
-    if params.slot_friction:
-        mu, r_m = params.slot_friction, joint.motor_radius_m
-        t_u *= 1.0 + mu * math.tanh((r_m * motor_rates[0] - r * v) / FRICTION_SPEED_M_S)
-        t_l *= 1.0 + mu * math.tanh((r_m * motor_rates[1] + r * v) / FRICTION_SPEED_M_S)
+
     weight = joint.link.mass_kg * joint.link.gravity_m_per_s2 * joint.link.com_m
     torque = r * (t_u - t_l) - weight * math.cos(q) + external_torque_nm
     stiffness = max(r * r * (k_u + k_l) - weight * math.sin(q), 0.0)
@@ -203,7 +196,9 @@ def step_link(params: PlantParams, q: float, v: float, phi_u: float, phi_l: floa
     inertia = dyn.inertia_kg_m2
     effective = inertia + dt * dyn.viscous_nm_s_per_rad + dt * dt * stiffness
     impulse = inertia * v + dt * torque
-    friction = dt * dyn.coulomb_nm
+    # Dry friction: the joint's own, plus the spring-pulley rollers', which grows with the
+    # cable tensions (reflected to the joint through r_j).
+    friction = dt * (dyn.coulomb_nm + params.slot_friction * r * (t_u + t_l))
     v = 0.0 if abs(impulse) <= friction else (impulse - math.copysign(friction, impulse)) \
         / effective
     q += dt * v
