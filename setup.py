@@ -35,6 +35,7 @@ setup(
             'vsa-bag = vsa_ros.recording.cli:main',
             'vsa-experiment = vsa_ros.nodes.experiment:main',
             'vsa-analyze = vsa_ros.analysis.cli:main',
+            'vsa-zero = vsa_ros.nodes.zero:main',
         ],
     },
 )

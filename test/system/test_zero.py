@@ -1,0 +1,86 @@
+"""vsa-zero against the simulated joint: its motor zero is the true one, so it finds 0."""
+
+import re
+
+from harness import JointHarness
+
+from vsa_ros.nodes.zero import main as vsa_zero
+
+
+def test_zero_offsets_from_the_pots_match_the_sim(capsys):
+    joint = JointHarness()
+    try:
+        joint.command_setpoint(0.6, 0.15)                     # levers well deflected
+        assert vsa_zero(['--namespace', joint.namespace, '--seconds', '1.0']) == 0
+    finally:
+        joint.close()
+    out = capsys.readouterr().out
+    moves = [float(x) for x in re.findall(r'moves our 0 by ([+-][0-9.]+) rad', out)]
+    assert len(moves) == 2
+    assert all(abs(x) < 0.01 for x in moves), out
+    assert re.search(r'motor_upper: \{zero_offset_inc: -?\d+\}', out)
+
+
+def test_zero_needs_a_running_joint(capsys):
+    assert vsa_zero(['--namespace', 'nobody_here', '--seconds', '0.1', '--timeout', '1']) == 2
+    assert 'is the joint running' in capsys.readouterr().err
+
+
+def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys):
+    """virtual_can with motor_upper's zero_offset_inc off by 3000 inc: vsa-zero says so."""
+
+    import threading
+    import time
+
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from std_msgs.msg import Float64
+    import yaml
+
+    from vsa_ros.nodes.bringup import node_factories
+    from vsa_ros.params import build_joint, mechanism_values
+    from vsa_ros.paths import config_file
+    from vsa_ros.sim.can_joint import VirtualCanJoint
+    from vsa_ros.sim.plant import PlantParams
+
+    hardware = yaml.safe_load(config_file('hardware.yaml').read_text())
+    hardware['/**/epos4_driver']['ros__parameters']['motor_upper']['zero_offset_inc'] = 3000
+    (tmp_path / 'hardware.yaml').write_text(yaml.safe_dump(hardware))
+    channel, ns = f'zero_{time.monotonic_ns()}', '/zerocan'
+    virtual = VirtualCanJoint(channel, PlantParams(build_joint(mechanism_values(
+        config_file('mechanism.yaml')))))
+    virtual.upper.position = 3000.0             # the motor sits where the config says 0 is
+    virtual.start()
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, args=['x', '--ros-args', '--params-file',
+                                  str(tmp_path / 'hardware.yaml')])
+    nodes = [f() for f in node_factories('virtual_can', ns, can_channel=channel,
+                                          context=ctx)]
+    probe = rclpy.create_node('probe', namespace=ns, context=ctx)
+    pubs = [probe.create_publisher(Float64, t, 10) for t in ('stiffness_setpoint',
+                                                             'position_setpoint')]
+    executor = SingleThreadedExecutor(context=ctx)
+    for node in nodes + [probe]:
+        executor.add_node(node)
+    threading.Thread(target=executor.spin, daemon=True).start()
+    try:
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and any(p.get_subscription_count() == 0 for p in pubs):
+            time.sleep(0.05)
+        pubs[0].publish(Float64(data=0.6))
+        pubs[1].publish(Float64(data=0.0))
+        time.sleep(4.0)                         # wound in; the joint sits off 0 (wrong zero)
+        assert vsa_zero(['--namespace', ns, '--hardware', str(tmp_path / 'hardware.yaml')]) == 0
+    finally:
+        executor.shutdown()
+        for node in nodes:
+            getattr(node, 'shutdown', lambda: None)()
+            node.destroy_node()
+        probe.destroy_node()
+        rclpy.shutdown(context=ctx)
+        virtual.stop()
+    out = capsys.readouterr().out
+    upper = int(re.search(r'motor_upper: \{zero_offset_inc: (-?\d+)\}', out).group(1))
+    lower = int(re.search(r'motor_lower: \{zero_offset_inc: (-?\d+)\}', out).group(1))
+    assert abs(upper - 0) < 60 and abs(lower) < 60, out      # ±60 inc = ±5 mrad
+
