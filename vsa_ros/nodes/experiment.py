@@ -169,7 +169,7 @@ def _stiffness(args) -> int:
     client = session.client
     bags = []
     try:
-        if not client.wait_for_joint(30.0) and not args.operator:
+        if not client.wait_for_joint(30.0, sim=not args.operator):
             print('vsa-experiment: error: the joint did not come up', file=sys.stderr)
             return 1
         bar = tqdm(total=sum(len(r.steps) for r in runs), unit='step', desc='stiffness',

@@ -37,6 +37,11 @@ class JointClient(Node):
         for topic in WATCHED:
             subscription(self, Float64, topic, lambda m, t=topic: self._keep(t, m.data))
         subscription(self, JointState, 'sim/ground_truth', lambda m: self._keep('truth', m))
+        subscription(self, JointState, 'joint_states', self._on_joint_states)
+
+    def _on_joint_states(self, msg: JointState) -> None:
+        if 'finger_joint' in msg.name:
+            self._keep('measured', float(msg.position[list(msg.name).index('finger_joint')]))
 
     def _keep(self, key: str, value: object) -> None:
         with self.lock:
@@ -58,17 +63,24 @@ class JointClient(Node):
             time.sleep(period_s)
         return bool(predicate())
 
-    def wait_for_joint(self, timeout_s: float = 20.0) -> bool:
-        """Until every setpoint topic has a subscriber and estimates are flowing."""
+    def wait_for_joint(self, timeout_s: float = 20.0, *, sim: bool = True) -> bool:
+        """Until the setpoint topics have subscribers and estimates are flowing (with
+        `sim`, also sim/external_torque and the ground truth)."""
+        topics = [t for t in self.pubs if sim or not t.startswith('sim/')]
         return self.wait_until(
-            lambda: all(p.get_subscription_count() > 0 for p in self.pubs.values())
-            and self.get('stiffness_estimate') is not None and self.get('truth') is not None,
+            lambda: all(self.pubs[t].get_subscription_count() > 0 for t in topics)
+            and self.get('stiffness_estimate') is not None
+            and (self.get('truth') is not None if sim else self.get('measured') is not None),
             timeout_s)
 
     def position(self) -> float:
-        """True joint angle from sim/ground_truth [rad] (NaN before the first message)."""
+        """Joint angle [rad]: the sim's ground truth when there is one, else the measured
+        finger_joint of joint_states (hardware); NaN before the first message."""
         truth = self.get('truth')
-        return math.nan if truth is None else float(truth.position[0])
+        if truth is not None:
+            return float(truth.position[0])
+        measured = self.get('measured')
+        return math.nan if measured is None else measured
 
     def settle(self, timeout_s: float = 15.0, window_s: float = 0.5,
                tolerance_rad: float = 2e-4) -> float:
