@@ -3,6 +3,8 @@
 import builtins
 import math
 import re
+import threading
+import time
 
 from harness import JointHarness
 
@@ -12,23 +14,28 @@ from vsa_ros.nodes.experiment import main as experiment
 
 def test_operator_mode_asks_for_each_mass_and_records_the_run(tmp_path, monkeypatch):
     joint = JointHarness()
-    prompts = []
+    prompts, hung, running = [], [0.0, 0.0], [True]
+
+    def gravity():          # a hung mass pulls with m g a cos(q) wherever the link is
+        while running[0]:
+            joint.publish('sim/external_torque',
+                          -hung[0] * 9.81 * hung[1] * math.cos(joint.position()))
+            time.sleep(0.01)
 
     def operator(prompt=''):
         prompts.append(prompt)
         hang = re.match(r'Hang (\d+) g at (\d+) mm', prompt)
-        torque = 0.0
-        if hang:        # hang the mass: its torque at the joint's present angle
-            mass, arm = float(hang.group(1)) / 1000, float(hang.group(2)) / 1000
-            torque = -mass * 9.81 * arm * math.cos(joint.position())
-        joint.publish('sim/external_torque', torque)
+        hung[:] = [float(hang.group(1)) / 1000, float(hang.group(2)) / 1000] if hang \
+            else [0.0, 0.0]
         return ''
     monkeypatch.setattr(builtins, 'input', operator)
+    threading.Thread(target=gravity, daemon=True).start()
     try:
         code = experiment(['stiffness', '--operator', '--namespace', joint.namespace,
                            '--lever-angles', '30', '--joint-angles', '0', '--repeats', '1',
                            '--arms', '20,40', '--out', str(tmp_path), '--no-progress'])
     finally:
+        running[0] = False
         joint.close()
     assert code == 0
     hangs = [p for p in prompts if p.startswith('Hang')]
