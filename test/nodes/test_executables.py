@@ -62,3 +62,15 @@ def test_bringup_runs_the_joint_and_stops_cleanly_on_sigterm():
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+
+
+def test_hardware_bringup_without_a_can_adapter_fails_clearly(tmp_path):
+    hardware = (PREFIX / 'share/vsa_ros/config/hardware.yaml').read_text()
+    (tmp_path / 'hardware.yaml').write_text(hardware.replace('channel: can0',
+                                                             'channel: vsa_no_such_can'))
+    for name in ('mechanism.yaml', 'pot_sensor.yaml', 'commander.yaml'):
+        (tmp_path / name).write_text((PREFIX / 'share/vsa_ros/config' / name).read_text())
+    run = subprocess.run([str(PREFIX / 'bin/vsa-bringup'), 'hardware', '--config-dir',
+                          str(tmp_path)], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 1
+    assert "can.channel='vsa_no_such_can'" in run.stderr and 'cannot start' in run.stderr
