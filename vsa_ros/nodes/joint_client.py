@@ -14,6 +14,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
+from vsa_ros.nodes._convert import joint_positions, MalformedMessage
 from vsa_ros.nodes._ros import publisher, subscription
 
 __all__ = ['JointClient', 'NotSettled']
@@ -40,8 +41,12 @@ class JointClient(Node):
         subscription(self, JointState, 'joint_states', self._on_joint_states)
 
     def _on_joint_states(self, msg: JointState) -> None:
-        if 'finger_joint' in msg.name:
-            self._keep('measured', float(msg.position[list(msg.name).index('finger_joint')]))
+        try:
+            q = joint_positions(msg, ('finger_joint',))['finger_joint']
+        except MalformedMessage:
+            return                      # not ours to judge: the commander reports it
+        if math.isfinite(q):
+            self._keep('measured', q)
 
     def _keep(self, key: str, value: object) -> None:
         with self.lock:
