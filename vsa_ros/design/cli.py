@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 from pathlib import Path
@@ -164,20 +165,9 @@ def _optimize(args) -> str:
     if args.variant == 'built':
         bounds['motor_radius'] = (start.motor_radius, start.motor_radius)
         bounds['guide_radius'] = (start.guide_radius, start.guide_radius)
-    bar = None
-    if not args.no_progress:
-        from tqdm import tqdm
-        bar = tqdm(total=args.generations, desc='optimize', unit='gen', file=sys.stderr)
-
-    def progress(generation: int, best: float) -> None:
-        if bar is not None:
-            bar.set_postfix(L=f'{best:.4f}')
-            bar.update(1)
-
-    result = optimize_lever(start, bounds, seed=args.seed, max_generations=args.generations,
-                            progress=progress)
-    if bar is not None:
-        bar.close()
+    with _progress_bar(args, 'optimize') as progress:
+        result = optimize_lever(start, bounds, seed=args.seed, max_generations=args.generations,
+                                progress=progress)
     o = result.objective
     text = dump_geometry(result.geometry, (
         f'vsa-design optimize --variant {args.variant} (seed {args.seed})\n'
@@ -188,23 +178,31 @@ def _optimize(args) -> str:
     return text.rstrip()
 
 
-def _optimize_slot(args, start) -> str:
-    from vsa_ros.design.optimize import optimize_slot
+@contextlib.contextmanager
+def _progress_bar(args, description: str):
+    """A per-generation tqdm bar on stderr (none with --no-progress); yields the callback."""
     bar = None
     if not args.no_progress:
         from tqdm import tqdm
-        bar = tqdm(total=args.generations, desc='optimize slot', unit='gen', file=sys.stderr)
+        bar = tqdm(total=args.generations, desc=description, unit='gen', file=sys.stderr)
 
     def progress(generation: int, best: float) -> None:
         if bar is not None:
             bar.set_postfix(L=f'{best:.4f}')
             bar.update(1)
+    try:
+        yield progress
+    finally:
+        if bar is not None:
+            bar.close()
 
-    best, objective, evaluations = optimize_slot(start, seed=args.seed,
-                                                 max_generations=args.generations,
-                                                 progress=progress)
-    if bar is not None:
-        bar.close()
+
+def _optimize_slot(args, start) -> str:
+    from vsa_ros.design.optimize import optimize_slot
+    with _progress_bar(args, 'optimize slot') as progress:
+        best, objective, evaluations = optimize_slot(start, seed=args.seed,
+                                                     max_generations=args.generations,
+                                                     progress=progress)
     text = dump_geometry(best, f'vsa-design optimize --mechanism slot (seed {args.seed})\n'
                                f'objective L* = {objective:.5f}, {evaluations} path generations')
     if args.out is not None:

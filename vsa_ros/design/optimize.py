@@ -59,6 +59,44 @@ def objective(g: LeverGeometry, n: int = 1000) -> BandObjective:
         return BandObjective(0.0, float('nan'), float('nan'))
 
 
+class _Problem:
+    """A search over the free parameters of `bounds`: geometry building, cost (−score,
+    counted), the Eq. 8-10 constraints and the differential-evolution callback."""
+
+    def __init__(self, start: LeverGeometry, bounds: Bounds,
+                 score: Callable[[LeverGeometry], float],
+                 progress: Callable[[int, float], None] | None) -> None:
+        self.free = [k for k in GEOMETRY_KEYS if k in bounds and bounds[k][0] < bounds[k][1]]
+        self.fixed = {k: (bounds[k][0] if k in bounds else getattr(start, k))
+                      for k in GEOMETRY_KEYS if k not in self.free}
+        self.bounds = [bounds[k] for k in self.free]
+        self.x0 = np.array([min(max(getattr(start, k), bounds[k][0]), bounds[k][1])
+                            for k in self.free])
+        self._score, self._progress = score, progress
+        self.evaluations = self.generation = 0
+
+    def build(self, x: np.ndarray) -> LeverGeometry | None:
+        try:
+            return LeverGeometry(**self.fixed,
+                                 **dict(zip(self.free, map(float, x), strict=True)))
+        except ModelError:
+            return None
+
+    def cost(self, x: np.ndarray) -> float:
+        self.evaluations += 1
+        g = self.build(x)
+        return 0.0 if g is None else -self._score(g)
+
+    def constraints(self, x: np.ndarray) -> np.ndarray:
+        g = self.build(x)
+        return np.full(3, 1.0) if g is None else constraint_values(g)
+
+    def callback(self, intermediate_result) -> None:
+        self.generation += 1
+        if self._progress is not None:
+            self._progress(self.generation, -float(intermediate_result.fun))
+
+
 @dataclasses.dataclass(frozen=True)
 class OptimizationResult:
     geometry: LeverGeometry
@@ -80,48 +118,19 @@ def optimize_lever(start: LeverGeometry, bounds: Bounds, *, seed: int = 1,
         population: population size multiplier (scipy's ``popsize``).
         progress: called after each generation with (generation, best L*).
     """
-    free = [k for k in GEOMETRY_KEYS if k in bounds and bounds[k][0] < bounds[k][1]]
-    fixed = {k: (bounds[k][0] if k in bounds else getattr(start, k))
-             for k in GEOMETRY_KEYS if k not in free}
-    evaluations = 0
-
-    def build(x: np.ndarray) -> LeverGeometry | None:
-        try:
-            return LeverGeometry(**fixed, **dict(zip(free, map(float, x), strict=True)))
-        except ModelError:
-            return None
-
-    def cost(x: np.ndarray) -> float:
-        nonlocal evaluations
-        evaluations += 1
-        g = build(x)
-        return 0.0 if g is None else -objective(g).objective
-
-    def constraints(x: np.ndarray) -> np.ndarray:
-        g = build(x)
-        return np.full(3, 1.0) if g is None else constraint_values(g)
-
-    x0 = np.array([min(max(getattr(start, k), bounds[k][0]), bounds[k][1]) for k in free])
-    generation = 0
-
-    def callback(intermediate_result) -> None:
-        nonlocal generation
-        generation += 1
-        if progress is not None:
-            progress(generation, -float(intermediate_result.fun))
-
+    problem = _Problem(start, bounds, lambda g: objective(g).objective, progress)
     result = differential_evolution(
-        cost, [bounds[k] for k in free], x0=x0, seed=seed, maxiter=max_generations,
+        problem.cost, problem.bounds, x0=problem.x0, seed=seed, maxiter=max_generations,
         popsize=population, tol=0.0, atol=0.0, polish=False, init='sobol', mutation=(0.5, 1.0),
-        recombination=0.7, callback=callback,
-        constraints=NonlinearConstraint(constraints, -np.inf, 0.0))
-    x_best, f_best = _compass_search(cost, np.asarray(result.x), float(result.fun),
-                                     [bounds[k] for k in free], constraints)
-    best = build(x_best)
+        recombination=0.7, callback=problem.callback,
+        constraints=NonlinearConstraint(problem.constraints, -np.inf, 0.0))
+    x_best, f_best = _compass_search(problem.cost, np.asarray(result.x), float(result.fun),
+                                     problem.bounds, problem.constraints)
+    best = problem.build(x_best)
     start_value = objective(start).objective
     if best is None or -f_best < start_value:   # never hand back worse than the start
         best = start
-    return OptimizationResult(best, objective(best), evaluations, start_value)
+    return OptimizationResult(best, objective(best), problem.evaluations, start_value)
 
 
 def _compass_search(cost: Callable[[np.ndarray], float], x: np.ndarray, fx: float,
@@ -181,40 +190,12 @@ def optimize_slot(start: LeverGeometry, bounds: Bounds = SLOT_BOUNDS, *, seed: i
     Returns (geometry, L* with the default fine steps, evaluations).
     """
     from vsa_ros.model.slot import generate_path
-    free = [k for k in GEOMETRY_KEYS if k in bounds and bounds[k][0] < bounds[k][1]]
-    fixed = {k: getattr(start, k) for k in GEOMETRY_KEYS if k not in free}
-    evaluations = 0
-
-    def build(x):
-        try:
-            return LeverGeometry(**fixed, **dict(zip(free, map(float, x), strict=True)))
-        except ModelError:
-            return None
-
-    def cost(x):
-        nonlocal evaluations
-        evaluations += 1
-        g = build(x)
-        return 0.0 if g is None else -slot_objective(g)
-
-    def constraints(x):
-        g = build(x)
-        return np.full(3, 1.0) if g is None else constraint_values(g)
-
-    generation = 0
-
-    def callback(intermediate_result) -> None:
-        nonlocal generation
-        generation += 1
-        if progress is not None:
-            progress(generation, -float(intermediate_result.fun))
-
-    x0 = np.array([min(max(getattr(start, k), bounds[k][0]), bounds[k][1]) for k in free])
+    problem = _Problem(start, bounds, slot_objective, progress)
     result = differential_evolution(
-        cost, [bounds[k] for k in free], x0=x0, seed=seed, maxiter=max_generations,
-        popsize=population, tol=0.0, polish=False, init='sobol', callback=callback,
-        constraints=NonlinearConstraint(constraints, -np.inf, 0.0))
-    best = build(result.x) or start
+        problem.cost, problem.bounds, x0=problem.x0, seed=seed, maxiter=max_generations,
+        popsize=population, tol=0.0, polish=False, init='sobol', callback=problem.callback,
+        constraints=NonlinearConstraint(problem.constraints, -np.inf, 0.0))
+    best = problem.build(result.x) or start
     if slot_objective(best) < slot_objective(start):
         best = start
-    return best, generate_path(best).objective, evaluations
+    return best, generate_path(best).objective, problem.evaluations
