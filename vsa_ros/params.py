@@ -32,7 +32,7 @@ from vsa_ros.sim.plant import (
 
 __all__ = ['ParamSpec', 'ParameterError', 'MECHANISM_PARAMS', 'COMMANDER_PARAMS', 'SIM_PARAMS',
            'POT_SENSOR_PARAMS', 'RECORDER_PARAMS', 'JOINT_TOPICS', 'EPOS4_DRIVER_PARAMS',
-           'build_drive_configs', 'build_joint',
+           'build_drive_configs', 'joint_from_yaml', 'build_joint',
            'build_commander_config', 'build_plant', 'build_faults', 'build_calibrations']
 
 Value = float | int | str | bool | list[str]
@@ -304,12 +304,6 @@ def mechanism_values(path) -> dict[str, Value]:
     return values
 
 
-def check_all(specs: tuple[ParamSpec, ...], values: Mapping[str, Value]) -> None:
-    """Range/choice check of every spec (ROS does it at declare time; tests call this)."""
-    for spec in specs:
-        spec.check(values[spec.name])
-
-
 def _slot_sweep(geometry: LeverGeometry, path_file: str):
     """The slot's sweep from its path file or a freshly generated path, thinned so that
     the control spline's knots are at least 1e-4 units of deflection apart."""
@@ -366,6 +360,12 @@ def build_joint(values: Mapping[str, Value]) -> AntagonisticJoint:
                                  max_lever_angle_rad=max_lever)
     except ModelError as exc:
         raise ParameterError(f'joint.{exc.field}', exc.value, exc.reason) from exc
+
+
+def joint_from_yaml(path=None) -> AntagonisticJoint:
+    """The joint model of a mechanism parameter file (default: the installed one)."""
+    from vsa_ros.paths import config_file
+    return build_joint(mechanism_values(path or config_file('mechanism.yaml')))
 
 
 def build_commander_config(values: Mapping[str, Value]) -> CommanderConfig:

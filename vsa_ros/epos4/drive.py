@@ -32,6 +32,7 @@ from vsa_ros.epos4.errors import (
 from vsa_ros.epos4.master import CanopenMaster
 from vsa_ros.epos4.objects import DEVICE_TYPE_402, mapping_entry, Mode, OBJECTS
 from vsa_ros.epos4.units import AxisUnits
+from vsa_ros.pacing import wait_next
 
 __all__ = ['DriveConfig', 'DriveStatus', 'Epos4Drive', 'Epos4Bus']
 
@@ -433,12 +434,7 @@ class Epos4Bus:
                         self.errors.append(exc)
             except CommunicationTimeout as exc:
                 self.errors.append(exc)
-            next_t += period
-            delay = next_t - time.monotonic()
-            if delay > 0:
-                time.sleep(delay)
-            else:
-                next_t = time.monotonic()
+            next_t = wait_next(next_t, period)
 
     def timing(self) -> tuple[float, float]:
         """(mean cycle rate [Hz], p99 jitter [ms]) of the recorded cycle periods."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+import math
 
 from builtin_interfaces.msg import Time
 from sensor_msgs.msg import JointState
@@ -18,12 +19,14 @@ class MalformedMessage(ValueError):
         super().__init__(f'{field}={value!r}: {reason}')
 
 
-def joint_positions(msg: JointState, required: Sequence[str]) -> dict[str, float]:
-    """Positions of the `required` joints from a JointState (values may be NaN).
+def joint_positions(msg: JointState, required: Sequence[str], *,
+                    finite: bool = False) -> dict[str, float]:
+    """Positions of the `required` joints from a JointState (NaN allowed unless `finite`).
 
     Raises:
         MalformedMessage: names and positions of different lengths, velocity/effort neither
-            empty nor matching, a duplicated name or a required name missing.
+            empty nor matching, a duplicated name, a required name missing, or (with
+            `finite`) a position that is not a finite number.
     """
     names, positions = list(msg.name), list(msg.position)
     if len(names) != len(positions):
@@ -38,7 +41,10 @@ def joint_positions(msg: JointState, required: Sequence[str]) -> dict[str, float
     missing = [n for n in required if n not in names]
     if missing:
         raise MalformedMessage('name', names, f'missing {missing}')
-    return {n: float(positions[names.index(n)]) for n in required}
+    values = {n: float(positions[names.index(n)]) for n in required}
+    if finite and not all(math.isfinite(v) for v in values.values()):
+        raise MalformedMessage('position', values, 'non-finite position')
+    return values
 
 
 def make_joint_state(stamp: Time, names: Sequence[str], positions: Sequence[float],

@@ -112,14 +112,12 @@ def main(argv: list[str] | None = None) -> int:
     virtual = None
     channel = None
     if args.mode == 'virtual_can':
-        from vsa_ros.params import build_joint, mechanism_values
-        from vsa_ros.paths import config_file
+        from vsa_ros.params import joint_from_yaml
         from vsa_ros.sim.can_joint import VirtualCanJoint
         from vsa_ros.sim.plant import PlantParams
         channel = f'vsa_virtual_can_{os.getpid()}'
-        mechanism = (args.config_dir / 'mechanism.yaml') if args.config_dir else \
-            config_file('mechanism.yaml')
-        virtual = VirtualCanJoint(channel, PlantParams(build_joint(mechanism_values(mechanism))))
+        mechanism = (args.config_dir / 'mechanism.yaml') if args.config_dir else None
+        virtual = VirtualCanJoint(channel, PlantParams(joint_from_yaml(mechanism)))
         virtual.start()
         print(f'  virtual CAN bus {channel!r}: two VirtualEpos4 (nodes 1, 2) and the plant',
               flush=True)

@@ -89,22 +89,19 @@ class CommanderNode(Node):
         self._report(self.core.set_position(msg.data))
         self._step()
 
-    def _positions(self, msg: JointState, topic: str, names) -> dict[str, float] | None:
+    def _positions(self, msg: JointState, topic: str, names, *, finite: bool = False
+                   ) -> dict[str, float] | None:
         """Positions of `names`, or None after reporting why the message is unusable."""
         try:
-            return joint_positions(msg, names)
+            return joint_positions(msg, names, finite=finite)
         except MalformedMessage as exc:
             self._report([Event(Level.WARN, f'{topic}.{exc.field}', exc.value,
                                 f'{topic} rejected: {exc}')])
             return None
 
     def _on_motor_states(self, msg: JointState) -> None:
-        p = self._positions(msg, 'motor_states', MOTOR_NAMES)
+        p = self._positions(msg, 'motor_states', MOTOR_NAMES, finite=True)
         if p is None:
-            return
-        if not all(math.isfinite(v) for v in p.values()):
-            self._report([Event(Level.WARN, 'motor_states.position', p,
-                                f'motor_states rejected: non-finite position {p}')])
             return
         self._report(self.core.on_motor_states(p['motor_upper'], p['motor_lower'],
                                                self._now_s()))

@@ -22,6 +22,8 @@ import sys
 import threading
 import time
 
+from vsa_ros.params import joint_from_yaml
+
 __all__ = ['main']
 
 STEP_TOPIC = 'experiment/step'
@@ -109,13 +111,6 @@ class _Session:
                 self.bringup.kill()
 
 
-def _joint_from_config():
-    """The joint model from the installed mechanism.yaml (the commander's configuration)."""
-    from vsa_ros.params import build_joint, mechanism_values
-    from vsa_ros.paths import config_file
-    return build_joint(mechanism_values(config_file('mechanism.yaml')))
-
-
 def _record_run(session, run, out: Path, settle: Callable[[], float], apply_load) -> Path:
     """One run into one bag; the bag is closed whatever happens."""
     from rclpy.parameter import Parameter
@@ -164,7 +159,7 @@ def _stiffness(args) -> int:
     from tqdm import tqdm
 
     from vsa_ros.experiment import hanging_mass_torque, plan_runs
-    runs = plan_runs(_joint_from_config(), _protocol(args))
+    runs = plan_runs(joint_from_yaml(), _protocol(args))
     session = _Session(args)
     client = session.client
     bags = []
@@ -225,7 +220,7 @@ def _single_sided(args) -> int:
     import numpy as np
 
     from vsa_ros.experiment.protocol import GRAVITY
-    joint = _joint_from_config()
+    joint = joint_from_yaml()
     curve = joint.curve
     rows = []
     masses = np.arange(args.increment_g, args.max_g + 1e-9, args.increment_g) / 1000.0

@@ -76,13 +76,9 @@ class SimPlantNode(Node):
 
     def _on_commands(self, msg: JointState) -> None:
         try:
-            p = joint_positions(msg, MOTORS)
+            p = joint_positions(msg, MOTORS, finite=True)
         except MalformedMessage as exc:
             self.get_logger().warning(f'motor_commands rejected: {exc}; keeping targets')
-            return
-        if not all(math.isfinite(x) for x in p.values()):
-            self.get_logger().warning(f'motor_commands rejected: non-finite position {p}; '
-                                      'keeping targets')
             return
         self.targets = (p['motor_upper'], p['motor_lower'])
 

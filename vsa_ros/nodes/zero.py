@@ -81,9 +81,9 @@ def main(argv: list[str] | None = None) -> int:
     from vsa_ros.control.zeroing import motor_zero
     from vsa_ros.epos4.units import AxisUnits
     from vsa_ros.model.errors import ModelError
-    from vsa_ros.params import build_joint, mechanism_values
+    from vsa_ros.params import joint_from_yaml
     from vsa_ros.paths import config_file
-    joint = build_joint(mechanism_values(args.mechanism or config_file('mechanism.yaml')))
+    joint = joint_from_yaml(args.mechanism)
     hardware = yaml.safe_load((args.hardware or config_file('hardware.yaml')).read_text())
     drivers = next(iter(hardware.values()))['ros__parameters']
     try:

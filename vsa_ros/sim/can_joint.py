@@ -14,6 +14,7 @@ import time
 import can
 
 from vsa_ros.epos4.virtual_drive import VirtualEpos4
+from vsa_ros.pacing import wait_next
 from vsa_ros.sim.plant import PlantParams, PlantState, PotAdc, readout, step_link
 
 __all__ = ['VirtualCanJoint']
@@ -62,12 +63,7 @@ class VirtualCanJoint:
                 self.upper.set_analog_input(1, volts['lever_upper'])
                 self.upper.set_analog_input(2, volts['finger_joint'])
                 self.lower.set_analog_input(1, volts['lever_lower'])
-            next_t += dt
-            delay = next_t - time.monotonic()
-            if delay > 0:
-                time.sleep(delay)
-            else:
-                next_t = time.monotonic()
+            next_t = wait_next(next_t, dt)
 
     def stop(self) -> None:
         self._running = False
