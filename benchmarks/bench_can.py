@@ -1,18 +1,26 @@
 """CAN benchmark: frames and bits per cycle for 2 drives in CSP, bus load, and the cycle
-rate / jitter the driver sustains against two VirtualEpos4 in one process.
+rate / jitter the driver sustains against two VirtualEpos4 in one process; then the hand:
+18 drives at 1 kHz on the buses the plan needs, every bus cycling against its emulators.
 
-Last line: one JSON object (bus_load_1khz_pct, bus_load_500hz_pct, cycle_hz, jitter_ms_p99).
+Last line: one JSON object (bus_load_1khz_pct, bus_load_500hz_pct, cycle_hz, jitter_ms_p99,
+hand_buses, hand_cycle_hz_min, hand_emulator_cpu_pct, driver_us_per_drive_cycle).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import multiprocessing
+import threading
 import time
 
 import can
+import psutil
 
-from vsa_ros.epos4 import DriveConfig, Epos4Bus, VirtualEpos4
-from vsa_ros.epos4.busload import bus_load_pct, cycle_bits, frame_bits
+from vsa_ros.epos4 import DriveConfig, Epos4Bus, Epos4Network, VirtualEpos4, VirtualEpos4Rack
+from vsa_ros.epos4.busload import bus_load_pct, buses_needed, cycle_bits, frame_bits
+from vsa_ros.params import build_bus_configs, epos4_driver_values
+from vsa_ros.paths import config_file
 
 SECONDS = 4.0
 
@@ -51,6 +59,109 @@ def measure(cycle_hz: float) -> tuple[float, float, float]:
     return rate, jitter, frames / max(cycles, 1)
 
 
+def _thread_cpu_s() -> dict[int, float]:
+    """CPU seconds (user + system) of each thread of this process, by native id."""
+    return {t.id: t.user_time + t.system_time for t in psutil.Process().threads()}
+
+
+def run_buses(plan, seconds: float = SECONDS) -> dict[str, float]:
+    """The buses of `plan` against their emulators in this process, CSP streams on all.
+
+    Returns per-bus cycle rates as fractions of their configured rates, the CPU seconds of
+    the emulators and of the driver (its cycle, receive and heartbeat threads; emulator
+    threads excluded), wall time and drive-cycles run."""
+    tag = time.monotonic_ns()
+    racks, pairs, buses = [], [], []
+    for config in plan:
+        channel = f'bench_hand_{tag}_{config.name}'
+        device_bus, master_bus = (can.Bus(interface='virtual', channel=channel)
+                                  for _ in range(2))
+        buses += [device_bus, master_bus]
+        racks.append(VirtualEpos4Rack(device_bus, [d.node_id for d in config.drives]))
+        pairs.append((master_bus, config))
+    for rack in racks:
+        rack.start()
+    network = Epos4Network(pairs)
+    network.start()
+    for drive in network.drives.values():
+        drive.enable()
+    for bus in network.buses.values():
+        bus.record_timing = True
+    emulator_ids = {t.native_id for t in threading.enumerate() if t.name == 'epos4-rack'}
+    main_id = threading.main_thread().native_id
+    before, wall = _thread_cpu_s(), time.monotonic()
+    start = wall
+    while time.monotonic() - start < seconds:
+        t = time.monotonic() - start
+        for drive in network.drives.values():
+            drive.set_target(0.5 + 0.5 * (t % 1.0))
+        time.sleep(0.005)
+    after, wall = _thread_cpu_s(), time.monotonic() - wall
+    for bus in network.buses.values():
+        bus.record_timing = False
+    spent = {tid: after[tid] - before.get(tid, 0.0) for tid in after}
+    out = {'fractions': [bus.timing()[0] / bus.cycle_hz for bus in network.buses.values()],
+           'drive_cycles': sum(len(bus.cycle_periods_s) * len(bus.drives)
+                               for bus in network.buses.values()),
+           'emulator_cpu_s': sum(v for tid, v in spent.items() if tid in emulator_ids),
+           'driver_cpu_s': sum(v for tid, v in spent.items()
+                               if tid not in emulator_ids and tid != main_id),
+           'wall_s': wall}
+    network.close()
+    for rack in racks:
+        rack.stop()
+    for bus in buses:
+        bus.shutdown()
+    return out
+
+
+def _run_group(args):
+    names, cycle_hz = args
+    plan = _hand_plan(cycle_hz)
+    return run_buses([b for b in plan if b.name in names])
+
+
+def _hand_plan(cycle_hz: float = 1000.0):
+    plan = build_bus_configs(epos4_driver_values(config_file('presets/hand_drives.yaml')))
+    return [dataclasses.replace(b, cycle_hz=cycle_hz) for b in plan]
+
+
+def measure_hand(processes: int = 1, cycle_hz: float = 1000.0) -> dict[str, float]:
+    """presets/hand_drives.yaml (18 drives, 9 buses), the buses split over `processes`
+    processes (each finger's drivers may run in their own: DESIGN §7)."""
+    plan = _hand_plan(cycle_hz)
+    groups = [[b.name for b in plan[i::processes]] for i in range(processes)]
+    if processes == 1:
+        results = [run_buses(plan)]
+    else:
+        with multiprocessing.get_context('spawn').Pool(processes) as pool:
+            results = pool.map(_run_group, [(g, cycle_hz) for g in groups])
+    fractions = sorted(f for r in results for f in r['fractions'])
+    wall = max(r['wall_s'] for r in results)
+    driver = sum(r['driver_cpu_s'] for r in results)
+    return {'buses': len(plan), 'drives': sum(len(b.drives) for b in plan),
+            'cycle_fraction_min': fractions[0],
+            'cycle_fraction_median': fractions[len(fractions) // 2],
+            'emulator_cpu_pct': 100.0 * sum(r['emulator_cpu_s'] for r in results) / wall,
+            'driver_cpu_pct': 100.0 * driver / wall,
+            'driver_us_per_drive_cycle': 1e6 * driver / sum(r['drive_cycles'] for r in results)}
+
+
+def virtual_send_us(receivers: int = 1, n: int = 20000) -> float:
+    """CPU of one python-can virtual-bus send with `receivers` other bus objects [µs]: the
+    emulated transport's share of the driver's figure (a deep copy per receiver)."""
+    channel = f'bench_send_{time.monotonic_ns()}'
+    buses = [can.Bus(interface='virtual', channel=channel) for _ in range(receivers + 1)]
+    msg = can.Message(arbitration_id=0x201, data=bytes(6), is_extended_id=False)
+    start = time.thread_time()
+    for _ in range(n):
+        buses[0].send(msg)
+    spent = (time.thread_time() - start) / n * 1e6
+    for b in buses:
+        b.shutdown()
+    return spent
+
+
 def main() -> None:
     worst, nominal = cycle_bits(2), cycle_bits(2, worst_case=False)
     print(f'per CSP cycle, 2 drives: SYNC + 2 RPDO1 (6 B) + 2 TPDO1 (6 B) + 2 TPDO2 (8 B) every '
@@ -62,9 +173,39 @@ def main() -> None:
     rate, jitter, frames = measure(1000.0)
     print(f'driver cycle against 2 VirtualEpos4 in one process (1 kHz asked): {rate:.0f} Hz, '
           f'jitter p99 {jitter:.3f} ms, {frames:.2f} frames seen per cycle')
+    needed = buses_needed(18, 1000.0, 1e6, 70.0)
+    print(f'hand: 18 drives at 1 kHz within 70 % need {needed} buses of 1 Mbit/s '
+          '(config/presets/hand_drives.yaml)')
+    layouts = {}
+    for processes in (1, 2):
+        hand = layouts[processes] = measure_hand(processes)
+        print(f'  {hand["drives"]} drives emulated on {hand["buses"]} virtual buses, '
+              f'{processes} process(es): slowest bus at {hand["cycle_fraction_min"]:.3f} of '
+              f'1 kHz (median {hand["cycle_fraction_median"]:.3f}); emulators '
+              f'{hand["emulator_cpu_pct"]:.0f} % of a core, driver {hand["driver_cpu_pct"]:.0f} '
+              f'% = {hand["driver_us_per_drive_cycle"]:.1f} µs per drive per cycle')
+    best = max(layouts.values(), key=lambda h: h['cycle_fraction_min'])
+    held = None
+    for hz in (500.0, 400.0, 300.0, 200.0):
+        if measure_hand(2, hz)['cycle_fraction_min'] >= 0.95:
+            held = hz
+            break
+    send_us = virtual_send_us()
+    print(f'  all 18 hold >= 0.95 of their rate up to {held} Hz (2 processes); '
+          f'one python-can virtual send costs {send_us:.1f} µs (a deep copy per receiver), '
+          f'about {1.5 * send_us:.0f} µs of the driver figure per drive per cycle (its RPDO '
+          'and half a SYNC)')
     print(json.dumps({'bus_load_1khz_pct': round(load_1k, 1),
                       'bus_load_500hz_pct': round(load_500, 1),
-                      'cycle_hz': round(rate, 1), 'jitter_ms_p99': round(jitter, 3)}))
+                      'cycle_hz': round(rate, 1), 'jitter_ms_p99': round(jitter, 3),
+                      'hand_buses': needed,
+                      'hand_cycle_hz_min': round(best['cycle_fraction_min'], 3),
+                      'hand_cycle_hz_min_one_process': round(layouts[1]['cycle_fraction_min'],
+                                                             3),
+                      'hand_emulator_cpu_pct': round(best['emulator_cpu_pct'], 1),
+                      'hand_rate_hz_held_095': held,
+                      'driver_us_per_drive_cycle': round(best['driver_us_per_drive_cycle'], 1),
+                      'virtual_send_us': round(send_us, 1)}))
 
 
 if __name__ == '__main__':

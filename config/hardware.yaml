@@ -1,12 +1,22 @@
 # epos4_driver: two Maxon EPOS4 on one CAN bus (CANopen, CiA 402).
 # Positions are rad at the gearhead output; zero_offset_inc is the drive position [inc] of
 # our 0 (cable just taut at the zero-stiffness configuration), applied on our side.
+# Buses: each named in `buses` has bus.<name>.{interface, channel, bitrate, cycle_hz, drives};
+# a bus whose worst-case load exceeds bus_load_limit_pct is refused at start (the error
+# names the bus, its load and the fastest rate that fits). Many drives: presets/hand_drives.yaml.
 /**/epos4_driver:
   ros__parameters:
-    can: {interface: socketcan, channel: can0, bitrate: 1000000}
+    buses: [can0]
+    bus:
+      can0:
+        interface: socketcan
+        channel: can0
+        bitrate: 1000000               # bit/s
+        cycle_hz: 500.0                # SYNC + RPDO rate (1 kHz fits 1 Mbit/s, see bench_can)
+        drives: [motor_upper, motor_lower]
+    bus_load_limit_pct: 70.0           # worst-case bit stuffing, heartbeats included
     master_node_id: 127
     master_heartbeat_ms: 100           # drives fault (0x8130) if it stops for their timeout
-    cycle_hz: 500.0                    # SYNC + RPDO rate (1 kHz fits 1 Mbit/s, see bench_can)
     publish_rate_hz: 100.0
     command_timeout_s: 0.5             # stale motor_commands -> hold and report
     enable_on_start: true

@@ -8,7 +8,7 @@ the rules no single range can express, raising `ParameterError` naming the param
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 import dataclasses
 import math
 
@@ -32,7 +32,8 @@ from vsa_ros.sim.plant import (
 
 __all__ = ['ParamSpec', 'ParameterError', 'MECHANISM_PARAMS', 'COMMANDER_PARAMS', 'SIM_PARAMS',
            'POT_SENSOR_PARAMS', 'RECORDER_PARAMS', 'JOINT_TOPICS', 'EPOS4_DRIVER_PARAMS',
-           'build_drive_configs', 'joint_from_yaml', 'build_joint',
+           'declare_epos4_driver', 'epos4_driver_values', 'build_bus_configs', 'check_bus_plan',
+           'joint_from_yaml', 'build_joint',
            'build_commander_config', 'build_plant', 'build_faults', 'build_calibrations']
 
 Value = float | int | str | bool | list[str]
@@ -246,48 +247,153 @@ def _drive_specs(joint: str, node_id: int) -> tuple[ParamSpec, ...]:
 
 ANALOG_WIRING = {'lever_upper': 'motor_upper:1', 'finger_joint': 'motor_upper:2',
                  'lever_lower': 'motor_lower:1'}
+DEFAULT_BUS, DEFAULT_DRIVES = 'can0', ['motor_upper', 'motor_lower']
 
 EPOS4_DRIVER_PARAMS: tuple[ParamSpec, ...] = (
-    ParamSpec('can.interface', 'socketcan', 'python-can interface (socketcan, pcan, virtual...)'),
-    ParamSpec('can.channel', 'can0', 'python-can channel'),
-    ParamSpec('can.bitrate', 1000000, 'CAN bit rate', 'bit/s', 10000, 1000000),
+    ParamSpec('buses', [DEFAULT_BUS], 'names of the CAN buses; each has bus.<name>.* '
+              '(interface, channel, bitrate, cycle_hz, drives)'),
     ParamSpec('master_node_id', 127, 'node id of this master (its heartbeat)', '', 1, 127),
     ParamSpec('master_heartbeat_ms', 100, 'master heartbeat period', 'ms', 10, 10000),
-    _f('cycle_hz', 500.0, 'SYNC / RPDO cycle rate', 'Hz', 1.0, 2000.0),
+    _f('bus_load_limit_pct', 70.0, 'refuse a bus whose worst-case load exceeds this', '%',
+       1.0, 100.0),
     _f('publish_rate_hz', 100.0, 'motor_states and pot_raw rate', 'Hz', 1.0, 1000.0),
     _f('command_timeout_s', 0.5, 'motor_commands older than this: hold and report', 's',
        0.01, 60.0),
     ParamSpec('enable_on_start', True, 'enable the drives after boot (first target = where '
               'they are)'),
     ParamSpec('auto_reset_faults', False, 'try a bounded fault reset + enable by policy'),
-    *(spec for joint, node in (('motor_upper', 1), ('motor_lower', 2))
-      for spec in _drive_specs(joint, node)),
     *(ParamSpec(f'analog.{ch}', wiring, f'which drive analog input reads the {ch} pot '
-                '("<motor>:<1|2>", "" = not wired)') for ch, wiring in ANALOG_WIRING.items()),
+                '("<drive>:<1|2>", "" = not wired)') for ch, wiring in ANALOG_WIRING.items()),
 )
 
+#: Parameter groups a drive may not be named after.
+_RESERVED_NAMES = {'bus', 'buses', 'analog', 'master_node_id', 'master_heartbeat_ms',
+                   'bus_load_limit_pct', 'publish_rate_hz', 'command_timeout_s',
+                   'enable_on_start', 'auto_reset_faults', 'use_sim_time'}
 
-def build_drive_configs(values: Mapping[str, Value]):
-    """The two DriveConfigs; raises `ParameterError` naming the parameter."""
+
+def _bus_specs(bus: str) -> tuple[ParamSpec, ...]:
+    drives = list(DEFAULT_DRIVES) if bus == DEFAULT_BUS else ['']
+    return (
+        ParamSpec(f'bus.{bus}.interface', 'socketcan', f'{bus}: python-can interface '
+                  '(socketcan, pcan, virtual...)'),
+        ParamSpec(f'bus.{bus}.channel', bus, f'{bus}: python-can channel'),
+        ParamSpec(f'bus.{bus}.bitrate', 1000000, f'{bus}: CAN bit rate', 'bit/s', 10000,
+                  1000000),
+        _f(f'bus.{bus}.cycle_hz', 500.0, f'{bus}: SYNC / RPDO cycle rate', 'Hz', 1.0, 2000.0),
+        ParamSpec(f'bus.{bus}.drives', drives, f'{bus}: the drives on it, by name (the names '
+                  'of motor_commands / motor_states)'),
+    )
+
+
+def declare_epos4_driver(declare: Callable[[Sequence[ParamSpec]], dict[str, Value]]
+                         ) -> dict[str, Value]:
+    """Declare the driver's parameters in the three steps their names need: the general
+    ones (with the bus names), each bus's (with its drive names), each drive's.
+
+    `declare` takes specs and returns their values (a node's declare_parameters, or a
+    look-up in a YAML file: `epos4_driver_values`).
+
+    Raises:
+        ParameterError: a bus without drives, or a drive name that is not usable.
+    """
+    values = dict(declare(EPOS4_DRIVER_PARAMS))
+    buses = [b for b in values['buses'] if b]
+    if not buses:
+        raise ParameterError('buses', values['buses'], 'name at least one bus')
+    for bus in buses:
+        values.update(declare(_bus_specs(bus)))
+    for bus in buses:
+        drives = [d for d in values[f'bus.{bus}.drives'] if d]
+        if not drives:
+            raise ParameterError(f'bus.{bus}.drives', values[f'bus.{bus}.drives'],
+                                 'name at least one drive')
+        for i, drive in enumerate(drives):
+            if drive in _RESERVED_NAMES or not drive.replace('_', 'a').isalnum() or \
+                    drive[0].isdigit():
+                raise ParameterError(f'bus.{bus}.drives', drive, 'a drive name must be a '
+                                     'lower-case identifier and not a parameter group')
+            values.update(declare(_drive_specs(drive, i + 1)))
+    return values
+
+
+def epos4_driver_values(path) -> dict[str, Value]:
+    """The epos4_driver parameters of a ROS parameter file (config/hardware.yaml), with
+    the defaults and checks the node applies: what bringup needs before the node exists."""
+    import yaml
+    with open(path, encoding='utf-8') as stream:
+        data = yaml.safe_load(stream) or {}
+    flat: dict[str, Value] = {}
+    for key, block in data.items():
+        if key.split('/')[-1] == 'epos4_driver':
+            _flatten(block.get('ros__parameters') or {}, '', flat)
+
+    def lookup(specs: Sequence[ParamSpec]) -> dict[str, Value]:
+        out = {}
+        for spec in specs:
+            value = flat.get(spec.name, spec.default)
+            if isinstance(spec.default, float) and isinstance(value, int) and \
+                    not isinstance(value, bool):
+                value = float(value)
+            spec.check(value)
+            out[spec.name] = value
+        return out
+    return declare_epos4_driver(lookup)
+
+
+def _flatten(tree: Mapping, prefix: str, out: dict[str, Value]) -> None:
+    for key, value in tree.items():
+        if isinstance(value, Mapping):
+            _flatten(value, f'{prefix}{key}.', out)
+        else:
+            out[f'{prefix}{key}'] = value
+
+
+def build_bus_configs(values: Mapping[str, Value]):
+    """The BusConfigs (with their DriveConfigs) of declared driver values; raises
+    `ParameterError` naming the parameter."""
     from vsa_ros.epos4.drive import DriveConfig
-    configs = []
-    for joint in ('motor_upper', 'motor_lower'):
-        names = [f.name for f in dataclasses.fields(DriveConfig) if f.name != 'joint']
+    from vsa_ros.epos4.network import BusConfig
+    buses = []
+    names = [f.name for f in dataclasses.fields(DriveConfig) if f.name != 'joint']
+    for bus in (b for b in values['buses'] if b):
+        drives = []
+        for joint in (d for d in values[f'bus.{bus}.drives'] if d):
+            try:
+                drives.append(DriveConfig(joint=joint,
+                                          **{n: values[f'{joint}.{n}'] for n in names}))
+            except ValueError as exc:
+                key = str(exc).split('=')[0]
+                raise ParameterError(key, values.get(key), str(exc)) from exc
         try:
-            configs.append(DriveConfig(joint=joint, **{n: values[f'{joint}.{n}'] for n in names}))
+            buses.append(BusConfig(
+                bus, tuple(drives), str(values[f'bus.{bus}.interface']),
+                str(values[f'bus.{bus}.channel']), int(values[f'bus.{bus}.bitrate']),
+                float(values[f'bus.{bus}.cycle_hz']), int(values['master_heartbeat_ms'])))
         except ValueError as exc:
-            key = str(exc).split('=')[0]
-            raise ParameterError(key, values.get(key), str(exc)) from exc
-    if configs[0].node_id == configs[1].node_id:
-        raise ParameterError('motor_lower.node_id', configs[1].node_id,
-                             'must differ from motor_upper.node_id')
+            raise ParameterError(f'bus.{bus}.drives', values[f'bus.{bus}.drives'],
+                                 str(exc)) from exc
+    drive_names = [d.joint for b in buses for d in b.drives]
     for ch in ANALOG_WIRING:
         wiring = values[f'analog.{ch}']
         motor, _, channel = str(wiring).partition(':')
-        if wiring and (motor not in ('motor_upper', 'motor_lower') or channel not in ('1', '2')):
-            raise ParameterError(f'analog.{ch}', wiring, 'must be "<motor_upper|motor_lower>:'
-                                 '<1|2>" or ""')
-    return configs
+        if wiring and (motor not in drive_names or channel not in ('1', '2')):
+            raise ParameterError(f'analog.{ch}', wiring, f'must be "<drive>:<1|2>" with a '
+                                 f'drive of {drive_names}, or ""')
+    return buses
+
+
+def check_bus_plan(buses, values: Mapping[str, Value]) -> dict[str, float]:
+    """Worst-case load per bus [%]; raises `ParameterError` naming the bus's cycle_hz
+    (with its load and the fastest rate that fits) or the drive used twice."""
+    from vsa_ros.epos4.network import BusOverload, check_plan
+    try:
+        return check_plan(buses, float(values['bus_load_limit_pct']))
+    except BusOverload as exc:
+        name = f'bus.{exc.bus.name}.cycle_hz'
+        raise ParameterError(name, values[name], str(exc)) from exc
+    except ValueError as exc:
+        raise ParameterError('buses', values['buses'], str(exc)) from exc
 
 
 def mechanism_values(path) -> dict[str, Value]:

@@ -32,7 +32,8 @@ def driver():
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
     node = Epos4DriverNode(context=ctx, namespace='/drv', parameter_overrides=[
-        Parameter('can.interface', value='virtual'), Parameter('can.channel', value=channel),
+        Parameter('bus.can0.interface', value='virtual'),
+        Parameter('bus.can0.channel', value=channel),
         Parameter('command_timeout_s', value=0.3)])
     probe = rclpy.create_node('probe', namespace='/drv', context=ctx)
     got = {'states': [], 'diag': [], 'pots': {}}
@@ -113,7 +114,7 @@ def test_drive_fault_is_reported_and_cleared_by_service(driver):
     future = client.call_async(Trigger.Request())
     assert _wait(future.done)
     assert future.result().success, future.result().message
-    assert node.drives.drives['motor_upper'].state is State.OPERATION_ENABLED
+    assert node.drives['motor_upper'].state is State.OPERATION_ENABLED
     quick = probe.create_client(Trigger, 'drives/quick_stop')
     assert quick.wait_for_service(timeout_sec=5.0)
     future = quick.call_async(Trigger.Request())

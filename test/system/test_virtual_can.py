@@ -30,7 +30,7 @@ def test_setpoints_reach_the_joint_through_canopen():
     nodes = []
     try:
         # the bringup's own node set and overrides for virtual_can, in this context
-        for factory in node_factories('virtual_can', ns, can_channel=channel,
+        for factory in node_factories('virtual_can', ns, can_channels={'can0': channel},
                                       context=ctx):
             nodes.append(factory())
         probe = rclpy.create_node('probe', namespace=ns, context=ctx)

@@ -54,7 +54,7 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys):
     ctx = rclpy.Context()
     rclpy.init(context=ctx, args=['x', '--ros-args', '--params-file',
                                   str(tmp_path / 'hardware.yaml')])
-    nodes = [f() for f in node_factories('virtual_can', ns, can_channel=channel,
+    nodes = [f() for f in node_factories('virtual_can', ns, can_channels={'can0': channel},
                                           context=ctx)]
     probe = rclpy.create_node('probe', namespace=ns, context=ctx)
     pubs = [probe.create_publisher(Float64, t, 10) for t in ('stiffness_setpoint',

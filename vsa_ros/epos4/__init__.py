@@ -2,7 +2,8 @@
 
 Layers: `frames` (CANopen frames, byte-exact), `cia402` (state machine tables), `objects`
 (the object dictionary entries used), `master` (SDO client, NMT, SYNC, heartbeats),
-`drive` (one axis; all axes and the cycle), `virtual_drive` (the emulator).
+`drive` (one axis; all axes of one bus and its cycle), `busload` (the bit budget),
+`network` (many buses, the plan checked against the budget), `virtual_drive` (the emulator).
 """
 
 from vsa_ros.epos4.drive import DriveConfig, DriveStatus, Epos4Bus, Epos4Drive
@@ -13,7 +14,9 @@ from vsa_ros.epos4.errors import (
     HeartbeatLost,
     SdoAbort,
 )
-from vsa_ros.epos4.virtual_drive import VirtualEpos4
+from vsa_ros.epos4.network import BusConfig, BusOverload, check_plan, Epos4Network
+from vsa_ros.epos4.virtual_drive import VirtualEpos4, VirtualEpos4Rack
 
-__all__ = ['CommunicationTimeout', 'DriveConfig', 'DriveFault', 'DriveStatus', 'Epos4Bus',
-           'Epos4Drive', 'Epos4Error', 'HeartbeatLost', 'SdoAbort', 'VirtualEpos4']
+__all__ = ['BusConfig', 'BusOverload', 'check_plan', 'CommunicationTimeout', 'DriveConfig',
+           'DriveFault', 'DriveStatus', 'Epos4Bus', 'Epos4Drive', 'Epos4Error', 'Epos4Network',
+           'HeartbeatLost', 'SdoAbort', 'VirtualEpos4', 'VirtualEpos4Rack']

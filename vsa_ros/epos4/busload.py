@@ -1,8 +1,12 @@
-"""CAN bit budget (CAN 2.0A, 11-bit identifiers), worst-case bit stuffing."""
+"""CAN bit budget (CAN 2.0A, 11-bit identifiers), worst-case bit stuffing, and the bus plan
+for many drives: how many fit one bus at a rate, how fast a bus with N drives may cycle."""
 
 from __future__ import annotations
 
-__all__ = ['frame_bits', 'cycle_bits', 'bus_load_pct']
+from collections.abc import Sequence
+
+__all__ = ['frame_bits', 'cycle_bits', 'bus_load_pct', 'heartbeat_bits_per_s',
+           'fastest_cycle_hz', 'drives_per_bus', 'buses_needed']
 
 
 def frame_bits(data_bytes: int, *, worst_case: bool = True) -> int:
@@ -24,3 +28,42 @@ def cycle_bits(drives: int, *, slow_tpdo_every: int = 10, worst_case: bool = Tru
 
 def bus_load_pct(bits_per_cycle: float, cycle_hz: float, bitrate: float = 1e6) -> float:
     return 100.0 * bits_per_cycle * cycle_hz / bitrate
+
+
+def heartbeat_bits_per_s(heartbeat_periods_ms: Sequence[float]) -> float:
+    """Bits per second of heartbeat producers (1-byte frames) with these periods."""
+    return sum(frame_bits(1) * 1000.0 / p for p in heartbeat_periods_ms if p > 0)
+
+
+def fastest_cycle_hz(drives: int, bitrate: float, limit_pct: float, *,
+                     heartbeat_bits_s: float = 0.0, slow_tpdo_every: int = 10) -> float:
+    """The highest cycle rate at which `drives` stay within `limit_pct` of `bitrate`."""
+    budget = limit_pct / 100.0 * bitrate - heartbeat_bits_s
+    return max(budget, 0.0) / cycle_bits(drives, slow_tpdo_every=slow_tpdo_every)
+
+
+def drives_per_bus(cycle_hz: float, bitrate: float, limit_pct: float, *,
+                   heartbeat_ms: float = 50.0, master_heartbeat_ms: float = 100.0,
+                   slow_tpdo_every: int = 10) -> int:
+    """How many drives one bus carries at `cycle_hz` within `limit_pct` (0 if none)."""
+    n = 0
+    while True:
+        hb = heartbeat_bits_per_s([heartbeat_ms] * (n + 1) + [master_heartbeat_ms])
+        if bus_load_pct(cycle_bits(n + 1, slow_tpdo_every=slow_tpdo_every), cycle_hz,
+                        bitrate) + 100.0 * hb / bitrate > limit_pct:
+            return n
+        n += 1
+
+
+def buses_needed(drives: int, cycle_hz: float, bitrate: float, limit_pct: float,
+                 **kwargs) -> int:
+    """Buses a plan needs for `drives` at `cycle_hz` within `limit_pct` each.
+
+    Raises:
+        ValueError: not even one drive fits a bus at that rate.
+    """
+    per_bus = drives_per_bus(cycle_hz, bitrate, limit_pct, **kwargs)
+    if per_bus == 0:
+        raise ValueError(f'cycle_hz={cycle_hz}: not one drive fits {bitrate:.0f} bit/s within '
+                         f'{limit_pct} %')
+    return -(-drives // per_bus)

@@ -6,6 +6,15 @@ PDO set written at boot (in Pre-operational):
     TPDO2  velocity actual (I32) + analog input 1, 2 (I16)    every `slow_tpdo_every` SYNCs
 Positions are rad at the gearhead output; the zero offset is applied here (the drive's own
 position is never modified). The first target is the measured position: no jerk.
+
+Wire rules kept here (CiA 301 / 402; test/epos4/wire_audit.py checks them on a trace):
+- process data (RPDO1) goes to a node only after it was started (NMT) following its last
+  boot-up, and once its TPDO1 shows it Operational; a heartbeat reporting any other NMT
+  state stops the RPDOs until the node is booted and started again;
+- a PPM set-point (bit 4) is raised only while the statusword shows Operation enabled, held
+  until the drive acknowledges it (bit 12), then dropped;
+- shutdown: quick stop, disable, stop the cycle, switch off each drive's watch of the
+  master heartbeat (0x1016), NMT pre-operational, and only then stop the master heartbeat.
 """
 
 from __future__ import annotations
@@ -14,6 +23,7 @@ from collections.abc import Sequence
 import dataclasses
 import math
 import statistics
+import struct
 import threading
 import time
 
@@ -37,6 +47,10 @@ from vsa_ros.pacing import wait_next
 __all__ = ['DriveConfig', 'DriveStatus', 'Epos4Drive', 'Epos4Bus']
 
 OD = OBJECTS
+#: The PDO layouts mapped at boot (`_map_pdos`), precompiled: they are decoded every cycle.
+_RPDO1, _TPDO1, _TPDO2 = struct.Struct('<Hi'), struct.Struct('<Hi'), struct.Struct('<ihh')
+#: Heartbeat timeouts are checked every this many cycles, not every cycle.
+HEARTBEAT_CHECK_EVERY = 10
 MODES = {'ppm': Mode.PROFILE_POSITION, 'csp': Mode.CYCLIC_SYNC_POSITION}
 
 
@@ -115,6 +129,9 @@ class Epos4Drive:
         self._ppm_sent: int | None = None       # the target of a handshake in progress
         self._reset_times: list[float] = []
         self._tpdo1 = threading.Event()
+        self._started = False          # NMT start sent since the last boot-up
+        self._process_data = False     # RPDOs allowed: started and seen Operational
+        self.nmt_state: int | None = None   # from the drive's heartbeat
         master.register(f.COB.TPDO1 + n, self._on_tpdo1)
         master.register(f.COB.TPDO2 + n, self._on_tpdo2)
         master.register(f.COB.EMCY + n, self._on_emcy)
@@ -122,19 +139,20 @@ class Epos4Drive:
 
     # -- receive handlers (bus thread) ---------------------------------------------------
     def _on_tpdo1(self, _cob, data, _now):
-        try:
-            sw, pos = f.unpack_pdo('Hi', data)
-        except ValueError:
+        if len(data) != _TPDO1.size:
             return
+        sw, pos = _TPDO1.unpack(data)
         with self._lock:
             self.statusword, self.position_inc = sw, pos
-        self._tpdo1.set()
+            # TPDOs flow only in Operational: after our NMT start this is the confirmation.
+            self._process_data = self._started
+        if not self._tpdo1.is_set():
+            self._tpdo1.set()
 
     def _on_tpdo2(self, _cob, data, _now):
-        try:
-            vel, ai1, ai2 = f.unpack_pdo('ihh', data)
-        except ValueError:
+        if len(data) != _TPDO2.size:
             return
+        vel, ai1, ai2 = _TPDO2.unpack(data)
         with self._lock:
             self.velocity_rpm, self.analog_mv = vel, (ai1, ai2)
 
@@ -151,11 +169,22 @@ class Epos4Drive:
                 # A faulted drive may have left Operational (0x1029) and send no more TPDOs:
                 # the EMCY is the last word, so the cached state becomes FAULT now.
                 self.statusword = (self.statusword & ~0x4F) | 0x08
+            if e.error_code in COMMUNICATION_FAULTS:
+                # 0x1029:01 default: a communication error sends the node to Pre-operational
+                # at once; its heartbeat says so only up to one period later.
+                self._started = self._process_data = False
 
     def _on_heartbeat(self, _cob, data, now):
         with self._lock:
             self.last_heartbeat = now
             self.heartbeat_lost = False
+            if data:
+                self.nmt_state = data[0] & 0x7F
+                if self.nmt_state != f.NMT_STATE_OPERATIONAL and self._process_data:
+                    # Booted or left Operational on its own (0x1029): no process data until
+                    # it is booted and started again. (Before the first TPDO1 after our NMT
+                    # start, a pre-operational heartbeat is one sent before the start.)
+                    self._started = self._process_data = False
 
     # -- state -------------------------------------------------------------------------
     @property
@@ -198,7 +227,8 @@ class Epos4Drive:
         """
         c, n, m = self.config, self.config.node_id, self.master
         self._tpdo1.clear()
-        with self._lock:
+        with m.process_data_lock, self._lock:
+            self._started = self._process_data = False
             self.statusword = self.position_inc = None
             self.last_heartbeat, self.heartbeat_lost = None, False
         m.reset_and_wait_bootup(n)
@@ -229,8 +259,36 @@ class Epos4Drive:
         m.write(n, OD['modes_of_operation'], mode)
         if m.read(n, OD['modes_display']) != mode:
             raise Epos4Error(n, f'{c.joint}: mode {c.mode} did not take (0x6061)')
-        m.nmt(f.NMT_START, n)
+        self._read_fault_state()
         self.controlword = Cw.DISABLE_VOLTAGE
+        with self._lock:
+            self._started = True
+        m.nmt(f.NMT_START, n)
+
+    def _read_fault_state(self) -> None:
+        """A drive found in Fault (after a power cut, a crash): keep its code and say so.
+
+        The EMCY that announced it went out before we listened; 0x6041 and 0x603F survive
+        a reset communication, so they tell.
+        """
+        n = self.config.node_id
+        statusword = self.master.read(n, OD['statusword'])
+        code = self.master.read(n, OD['error_code'])
+        with self._lock:
+            self.statusword = statusword
+            if decode_state(statusword) in (State.FAULT, State.FAULT_REACTION_ACTIVE):
+                self.error_code = code
+                self.last_emcy = f'0x{code:04X} {error_text(code)} (found in fault at boot)'
+
+    @property
+    def found_faulted(self) -> bool:
+        """In Fault now (read at boot, or an EMCY since)."""
+        return self.state in (State.FAULT, State.FAULT_REACTION_ACTIVE)
+
+    def release_master_watch(self) -> None:
+        """Switch off the drive's watch of the master heartbeat (0x1016:01 = 0), so that a
+        master going away on purpose leaves it in its safe state, not in Fault 0x8130."""
+        self.master.write(self.config.node_id, OD['consumer_heartbeat_time'], 0)
 
     def _map_pdos(self) -> None:
         n, m = self.config.node_id, self.master
@@ -259,18 +317,23 @@ class Epos4Drive:
         return self.units.to_rad(self._target_inc)
 
     # -- commands ------------------------------------------------------------------------
-    def set_target(self, angle_rad: float) -> None:
-        """New position target [rad at the output].
-
-        Raises:
-            ValueError: not finite or outside min_rad ... max_rad (names joint and value).
-        """
+    def check_target(self, angle_rad: float) -> None:
+        """Raises ValueError when `angle_rad` is not finite or outside min_rad ... max_rad
+        (names joint and value)."""
         c = self.config
         if not math.isfinite(angle_rad):
             raise ValueError(f'{c.joint} target {angle_rad!r}: not a finite number')
         if not c.min_rad <= angle_rad <= c.max_rad:
             raise ValueError(f'{c.joint} target {angle_rad:.4f} rad outside {c.min_rad} ... '
                              f'{c.max_rad} rad')
+
+    def set_target(self, angle_rad: float) -> None:
+        """New position target [rad at the output].
+
+        Raises:
+            ValueError: see `check_target`.
+        """
+        self.check_target(angle_rad)
         with self._lock:
             target = self.units.to_inc(angle_rad)
             if target != self._target_inc:
@@ -299,9 +362,15 @@ class Epos4Drive:
                                    f'{sorted(s.value for s in wanted)} in {timeout_s} s')
 
     def enable(self) -> None:
-        """Walk the CiA 402 machine to OPERATION ENABLED (never out of FAULT)."""
+        """Walk the CiA 402 machine to OPERATION ENABLED (never out of FAULT).
+
+        Raises:
+            DriveFault: the drive is in Fault (reset it first: `clear_fault`).
+            CommunicationTimeout: a transition did not happen in time.
+        """
         for _ in range(4):
-            state = self._wait_state(set(State) - {State.NOT_READY_TO_SWITCH_ON},
+            state = self._wait_state(set(State) - {State.NOT_READY_TO_SWITCH_ON,
+                                                   State.FAULT_REACTION_ACTIVE, State.FAULT},
                                      self.STATE_TIMEOUT_S)
             if state is State.OPERATION_ENABLED:
                 return
@@ -352,9 +421,10 @@ class Epos4Drive:
 
     # -- cyclic ----------------------------------------------------------------------------
     def rpdo(self, dt_s: float) -> f.Frame | None:
-        """The RPDO1 frame of this cycle (None before the first position is known)."""
+        """The RPDO1 frame of this cycle (None before the first position is known, and
+        while the node is not started and Operational: no process data then)."""
         with self._lock:
-            if self._target_inc is None:
+            if self._target_inc is None or not self._process_data:
                 return None
             cw = self.controlword
             if self.config.mode == 'csp':
@@ -372,14 +442,21 @@ class Epos4Drive:
                     else:
                         target = self._ppm_sent
                         cw |= Cw.NEW_SETPOINT | Cw.CHANGE_IMMEDIATELY
-                elif cw == Cw.ENABLE_OPERATION and self._ppm_pending and not acked:
+                elif cw == Cw.ENABLE_OPERATION and self._ppm_pending and not acked and \
+                        self.statusword is not None and \
+                        decode_state(self.statusword) is State.OPERATION_ENABLED:
+                    # A set-point counts only in Operation enabled, as the drive reports it:
+                    # never in the frame that asks for it.
                     cw |= Cw.NEW_SETPOINT | Cw.CHANGE_IMMEDIATELY     # 0x3F: absolute, now
                     self._ppm_sent = target
-        return f.COB.RPDO1 + self.config.node_id, f.pack_pdo('Hi', cw, target)
+        return f.COB.RPDO1 + self.config.node_id, _RPDO1.pack(cw, target)
 
 
 class Epos4Bus:
     """All drives on one bus and the cycle: SYNC, then every drive's RPDO1.
+
+    Heartbeat timeouts are checked every HEARTBEAT_CHECK_EVERY cycles, and not for a while
+    after the cycle itself was late by more than STALL_S.
 
     Args:
         bus: an open python-can bus (the caller shuts it down).
@@ -388,6 +465,8 @@ class Epos4Bus:
         master_id: the master's node id (its heartbeat is watched by the drives).
         master_heartbeat_ms: period of the master heartbeat.
     """
+
+    STALL_S = 0.05
 
     def __init__(self, bus: can.BusABC, configs: Sequence[DriveConfig], *, cycle_hz: float = 500.0,
                  master_id: int = 127, master_heartbeat_ms: int = 100) -> None:
@@ -417,21 +496,32 @@ class Epos4Bus:
     def _cycle(self) -> None:
         period = 1.0 / self.cycle_hz
         next_t = last = time.monotonic()
+        drives = list(self.drives.values())
+        count = 0
+        check_after = 0.0
         while self._running:
             now = time.monotonic()
             if self.record_timing:
                 self.cycle_periods_s.append(now - last)
+            if now - last > self.STALL_S:
+                # This process stalled (GIL, GC, a start-up elsewhere): received heartbeats
+                # may still be queued. A gap in our own loop is not the drive's silence.
+                check_after = now + self.STALL_S + (now - last)
             last = now
+            count += 1
             try:
-                self.master.sync()
-                for drive in self.drives.values():
-                    frame = drive.rpdo(period)
-                    if frame is not None:
-                        self.master.send(frame)
-                    try:
-                        drive.check_heartbeat(now)
-                    except HeartbeatLost as exc:
-                        self.errors.append(exc)
+                with self.master.process_data_lock:
+                    self.master.sync()
+                    for drive in drives:
+                        frame = drive.rpdo(period)
+                        if frame is not None:
+                            self.master.send(frame)
+                if count % HEARTBEAT_CHECK_EVERY == 0 and now >= check_after:
+                    for drive in drives:
+                        try:
+                            drive.check_heartbeat(now)
+                        except HeartbeatLost as exc:
+                            self.errors.append(exc)
             except CommunicationTimeout as exc:
                 self.errors.append(exc)
             next_t = wait_next(next_t, period)
@@ -446,18 +536,34 @@ class Epos4Bus:
         return 1.0 / mean, jitter[int(0.99 * (len(jitter) - 1))] * 1e3
 
     def close(self) -> None:
-        """Safe state: quick stop, disable, stop the cycle and heartbeat, NMT pre-op."""
-        for drive in self.drives.values():
+        """Safe state, in the order a drive accepts (module docstring): quick stop, disable,
+        stop the cycle, release each drive's master watch, NMT pre-op, master heartbeat."""
+        drives = list(self.drives.values())
+        for drive in drives:
             drive.quick_stop()
-        time.sleep(0.05)
-        for drive in self.drives.values():
+        self._wait_all(drives, {State.QUICK_STOP_ACTIVE, State.SWITCH_ON_DISABLED}, 0.3)
+        for drive in drives:
             drive.disable()
-        time.sleep(0.02)
+        self._wait_all(drives, {State.SWITCH_ON_DISABLED}, 0.2)
         self._running = False
         if self._thread is not None:
             self._thread.join(timeout=1.0)
+        for drive in drives:
+            try:
+                drive.release_master_watch()
+            except Epos4Error:
+                pass              # gone or silent: it will fault on its own, as it should
         try:
             self.master.nmt(f.NMT_PRE_OPERATIONAL)
         except CommunicationTimeout:
             pass
         self.master.close()
+
+    @staticmethod
+    def _wait_all(drives: Sequence[Epos4Drive], states: set[State], timeout_s: float) -> None:
+        """Wait until every drive that reports a state is in `states` (or faulted)."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if all(d.state in states | {State.FAULT, None} for d in drives):
+                return
+            time.sleep(0.002)

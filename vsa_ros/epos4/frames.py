@@ -9,7 +9,8 @@ import dataclasses
 import struct
 
 __all__ = ['Frame', 'NMT_START', 'NMT_STOP', 'NMT_PRE_OPERATIONAL', 'NMT_RESET_NODE',
-           'NMT_RESET_COMMUNICATION', 'nmt', 'sync', 'heartbeat', 'decode_heartbeat',
+           'NMT_RESET_COMMUNICATION', 'NMT_STATE_OPERATIONAL', 'NMT_STATE_PRE_OPERATIONAL',
+           'nmt', 'sync', 'heartbeat', 'decode_heartbeat',
            'sdo_upload_request', 'sdo_download_request', 'SdoResponse', 'decode_sdo_response',
            'sdo_upload_response', 'sdo_download_response', 'sdo_abort', 'decode_sdo_request',
            'SdoRequest', 'emcy', 'Emcy', 'decode_emcy', 'COB']
@@ -18,6 +19,8 @@ Frame = tuple[int, bytes]
 
 NMT_START, NMT_STOP, NMT_PRE_OPERATIONAL = 0x01, 0x02, 0x80
 NMT_RESET_NODE, NMT_RESET_COMMUNICATION = 0x81, 0x82
+#: NMT states as the heartbeat reports them.
+NMT_STATE_OPERATIONAL, NMT_STATE_PRE_OPERATIONAL = 0x05, 0x7F
 HEARTBEAT_STATE = {0x00: 'boot-up', 0x04: 'stopped', 0x05: 'operational',
                    0x7F: 'pre-operational'}
 

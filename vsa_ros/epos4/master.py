@@ -41,6 +41,9 @@ class CanopenMaster:
         self._sdo_locks: dict[int, threading.Lock] = {}
         self._bootups: dict[int, threading.Event] = {}
         self._heartbeat_task = None
+        #: Held by the cycle while it sends a cycle's SYNC and RPDOs: whoever stops a node's
+        #: process data under it knows that no RPDO computed before is still on its way.
+        self.process_data_lock = threading.Lock()
         self._notifier = can.Notifier(bus, [self._on_message], timeout=0.05)
         self.frames_sent = 0
 

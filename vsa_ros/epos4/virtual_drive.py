@@ -7,6 +7,15 @@ read-only), maps RPDO/TPDO as configured over SDO (PDOs only in Operational, TPD
 N-th SYNC), runs the CiA 402 state machine on the controlword, moves in profile position
 (trapezoid, set-point handshake) and cyclic synchronous position (per SYNC), checks the
 following error, and raises faults on request, with EMCY. Its thread owns all state.
+
+It is strict where a real EPOS4 is (msg_docs/virtual_epos4.md): a new PPM set-point (rising
+bit 4) counts only in Operation enabled (otherwise ignored, no acknowledge); PDOs reach it
+only in NMT Operational and to an enabled COB-ID (otherwise ignored); a lost master
+heartbeat raises EMCY 0x8130, Fault and Pre-operational. What it ignored is counted
+(`ignored_setpoints`, `ignored_rpdos`) so tests can see it.
+
+Several emulated drives can share one bus object and one thread (`VirtualEpos4Rack`): 18
+drives in one process then cost 18 handlers, not 18 polling threads.
 """
 
 from __future__ import annotations
@@ -31,7 +40,7 @@ from vsa_ros.epos4.cia402 import (
 )
 from vsa_ros.epos4.objects import Mode, OBJECTS
 
-__all__ = ['VirtualEpos4']
+__all__ = ['VirtualEpos4', 'VirtualEpos4Rack']
 
 
 @dataclasses.dataclass
@@ -94,7 +103,7 @@ class VirtualEpos4:
         max_csp_speed_inc_s: how fast the motor can follow CSP demands [inc/s].
     """
 
-    UPDATE_PERIOD_S = 0.0005
+    UPDATE_PERIOD_S = 0.001       # motion and timers; CSP demands still latch at each SYNC
 
     def __init__(self, bus: can.BusABC, node_id: int, *, encoder_pulses: int = 512,
                  supported_modes: int = 0x3A5, max_csp_speed_inc_s: float = 2.0e6) -> None:
@@ -111,6 +120,10 @@ class VirtualEpos4:
         self.stalled = False          # fault injection: the motor cannot move
         self.reply_sdo = True         # fault injection: SDO server silent
         self.send_heartbeat = True    # fault injection: heartbeat producer silent
+        self.ignored_setpoints = 0    # PPM set-points raised outside Operation enabled
+        self.ignored_rpdos = 0        # RPDOs while not Operational or to a disabled COB-ID
+        self._last_update = time.monotonic()
+        self._mappings: dict[int, list] = {}   # cache: by 0x1600/0x1Axx, -1 the SYNC TPDOs
         self._reset_communication()
         self._od = _default_od(node_id, encoder_pulses, supported_modes)
         self.nmt_state = 0x00
@@ -119,7 +132,7 @@ class VirtualEpos4:
     def start(self) -> None:
         """Power on: boot-up frame, Pre-operational, then serve the bus in a thread."""
         self._running = True
-        self._boot()
+        self.power_on()
         self._thread = threading.Thread(target=self._run, name=f'epos4-{self.node_id}',
                                         daemon=True)
         self._thread.start()
@@ -128,6 +141,22 @@ class VirtualEpos4:
         self._running = False
         if self._thread is not None:
             self._thread.join(timeout=2.0)
+
+    def power_on(self) -> None:
+        """Boot-up frame and Pre-operational (`start` does it; a rack calls it)."""
+        with self._lock:
+            self._boot()
+
+    def handle(self, msg: can.Message | None, now: float) -> None:
+        """One frame (or none), then the motion and timers if an update period has passed
+        (what its own thread or a rack calls; frames come far more often than updates)."""
+        with self._lock:
+            if msg is not None and not msg.is_error_frame:
+                self._on_frame(msg.arbitration_id, bytes(msg.data), now)
+            dt = now - self._last_update
+            if dt >= self.UPDATE_PERIOD_S:
+                self._update(now, dt)
+                self._last_update = now
 
     def inject_fault(self, error_code: int, error_register: int = 0x01) -> None:
         """Raise a device error now (e.g. 0x3210 overvoltage)."""
@@ -186,15 +215,8 @@ class VirtualEpos4:
         self.nmt_state = 0x7F
 
     def _run(self) -> None:
-        last = time.monotonic()
         while self._running:
-            msg = self.bus.recv(timeout=self.UPDATE_PERIOD_S)
-            now = time.monotonic()
-            with self._lock:
-                if msg is not None and not msg.is_error_frame:
-                    self._on_frame(msg.arbitration_id, bytes(msg.data), now)
-                self._update(now, now - last)
-            last = now
+            self.handle(self.bus.recv(timeout=self.UPDATE_PERIOD_S), time.monotonic())
 
     def _on_frame(self, cob: int, data: bytes, now: float) -> None:
         if cob == f.COB.NMT and len(data) == 2 and data[1] in (0, self.node_id):
@@ -204,9 +226,12 @@ class VirtualEpos4:
         elif cob == f.COB.SDO_RX + self.node_id and self.nmt_state in (0x7F, 0x05):
             if self.reply_sdo:
                 self._on_sdo(data)
-        elif cob == (self._val('rpdo1_cob_id') & 0x7FF) and self.nmt_state == 0x05 \
-                and not self._val('rpdo1_cob_id') & 0x80000000:
-            self._on_rpdo(data)
+        elif cob == f.COB.RPDO1 + self.node_id or cob == self._val('rpdo1_cob_id') & 0x7FF:
+            if self.nmt_state == 0x05 and not self._val('rpdo1_cob_id') & 0x80000000 and \
+                    cob == self._val('rpdo1_cob_id') & 0x7FF:
+                self._on_rpdo(data)
+            else:
+                self.ignored_rpdos += 1                # CiA 301: no PDOs outside Operational
         elif cob == f.COB.HEARTBEAT + ((self._val('consumer_heartbeat_time') >> 16) & 0x7F):
             self._last_master_hb = now
 
@@ -222,6 +247,7 @@ class VirtualEpos4:
             self._od = _default_od(self.node_id, self._encoder_pulses, self._supported)
             if command == f.NMT_RESET_COMMUNICATION:      # application objects survive
                 self._od.update(keep)
+            self._mappings.clear()
             self._reset_communication()
             self._boot()
 
@@ -259,6 +285,8 @@ class VirtualEpos4:
             self._send(f.sdo_abort(self.node_id, req.index, req.subindex, 0x06090030))
             return
         entry.value = value
+        if 0x1400 <= req.index <= 0x1BFF:
+            self._mappings.clear()
         self._send(f.sdo_download_response(self.node_id, req.index, req.subindex))
         if key == (0x6040, 0):
             self._on_controlword(value)
@@ -267,6 +295,14 @@ class VirtualEpos4:
 
     # PDOs
     def _mapping(self, count_index: int) -> list[tuple[int, int, str]]:
+        """The objects a PDO maps (cached; SDO writes to the PDO objects clear the cache)."""
+        cached = self._mappings.get(count_index)
+        if cached is not None:
+            return cached
+        self._mappings[count_index] = out = self._read_mapping(count_index)
+        return out
+
+    def _read_mapping(self, count_index: int) -> list[tuple[int, int, str]]:
         count = self._od[(count_index, 0)].value
         out = []
         for sub in range(1, count + 1):
@@ -302,14 +338,27 @@ class VirtualEpos4:
             self._csp_demand = float(self._val('target_position'))
         if self.nmt_state != 0x05:
             return
+        for cob, every, packer, entries in self._sync_tpdos():
+            if not self._sync_count % every:
+                self._send((cob, packer.pack(*(e.value for e in entries))))
+
+    def _sync_tpdos(self) -> list[tuple[int, int, struct.Struct, list[_Entry]]]:
+        """The enabled SYNC-triggered TPDOs: (COB-ID, every N SYNCs, packer, mapped entries);
+        cached with the mappings (SDO writes to the PDO objects clear both)."""
+        cached = self._mappings.get(-1)
+        if cached is not None:
+            return cached
+        out = []
         for cob_name, trans_name, count_index in (('tpdo1_cob_id', 'tpdo1_transmission', 0x1A00),
                                                   ('tpdo2_cob_id', 'tpdo2_transmission', 0x1A01)):
             cob, every = self._val(cob_name), self._val(trans_name)
-            if cob & 0x80000000 or not 1 <= every <= 240 or self._sync_count % every:
+            if cob & 0x80000000 or not 1 <= every <= 240:
                 continue
             mapping = self._mapping(count_index)
-            self._send((cob & 0x7FF, f.pack_pdo(''.join(m[2] for m in mapping),
-                                                *(self._od[m[:2]].value for m in mapping))))
+            out.append((cob & 0x7FF, every, struct.Struct('<' + ''.join(m[2] for m in mapping)),
+                        [self._od[m[:2]] for m in mapping]))
+        self._mappings[-1] = out
+        return out
 
     # CiA 402
     def _on_controlword(self, cw: int) -> None:
@@ -347,13 +396,18 @@ class VirtualEpos4:
             self._ppm_target = None
         extra = self._sw() & (SW_SETPOINT_ACK | SW_TARGET_REACHED)
         self._set_state(new, extra)
-        if new is State.OPERATION_ENABLED and \
-                self._val('modes_display') == Mode.PROFILE_POSITION:
-            if rising & Cw.NEW_SETPOINT:
+        if self._val('modes_display') != Mode.PROFILE_POSITION:
+            return
+        if rising & Cw.NEW_SETPOINT:
+            # CiA 402: a set-point is taken only in Operation enabled, judged by the state
+            # before this controlword. A 0x3F that also enables operation is lost.
+            if state is State.OPERATION_ENABLED and new is State.OPERATION_ENABLED:
                 self._ppm_target = float(self._val('target_position'))
                 self._set('statusword', self._sw() | SW_SETPOINT_ACK)
-            elif not cw & Cw.NEW_SETPOINT:
-                self._set('statusword', self._sw() & ~SW_SETPOINT_ACK)
+            else:
+                self.ignored_setpoints += 1
+        elif not cw & Cw.NEW_SETPOINT:
+            self._set('statusword', self._sw() & ~SW_SETPOINT_ACK)
 
     def _fault_persists(self) -> bool:
         return self.stalled and self._val('error_code') == 0x8611
@@ -429,3 +483,50 @@ class VirtualEpos4:
         demand += speed * dt
         self._ppm_demand, self._ppm_speed = demand, speed
         return demand
+
+
+class VirtualEpos4Rack:
+    """Several VirtualEpos4 on one python-can bus object, served by one thread.
+
+    Args:
+        bus: the rack's own bus (a ``virtual`` bus on the driver's channel).
+        node_ids: one emulated drive per id.
+        encoder_pulses: for all drives, or node id -> lines.
+        kwargs: go to each VirtualEpos4.
+    """
+
+    def __init__(self, bus: can.BusABC, node_ids, *, encoder_pulses=512, **kwargs) -> None:
+        self.bus = bus
+        pulses = encoder_pulses if isinstance(encoder_pulses, dict) else \
+            dict.fromkeys(node_ids, encoder_pulses)
+        self.drives = {n: VirtualEpos4(bus, n, encoder_pulses=pulses[n], **kwargs)
+                       for n in node_ids}
+        self._running = False
+        self._thread: threading.Thread | None = None
+
+    def start(self) -> None:
+        self._running = True
+        for drive in self.drives.values():
+            drive.power_on()
+        self._thread = threading.Thread(target=self._run, name='epos4-rack', daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        drives = list(self.drives.values())
+        while self._running:
+            msg = self.bus.recv(timeout=VirtualEpos4.UPDATE_PERIOD_S)
+            now = time.monotonic()
+            # Frames addressed to one node go to that drive only; broadcasts (NMT, SYNC) and
+            # the master's heartbeat to all; every drive still gets its time step.
+            target = None if msg is None else self.drives.get(msg.arbitration_id & 0x7F)
+            if target is not None and msg.arbitration_id & 0x780 not in (0x000, 0x700):
+                for drive in drives:
+                    drive.handle(msg if drive is target else None, now)
+            else:
+                for drive in drives:
+                    drive.handle(msg, now)
+
+    def stop(self) -> None:
+        self._running = False
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)

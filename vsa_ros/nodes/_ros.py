@@ -114,7 +114,15 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
                 nodes.append(factory())
         except STARTUP_ERRORS as exc:
             rclpy.logging.get_logger('vsa_ros').fatal(f'cannot start: {exc}')
+            _close(nodes)
             return 1
+        except (KeyboardInterrupt, Exception):
+            # A signal while the nodes were being built shuts the context down under them:
+            # a normal stop. Anything else is a real failure.
+            _close(nodes)
+            if rclpy.ok():
+                raise
+            return 0
         executor = SingleThreadedExecutor()
         for node in nodes:
             executor.add_node(node)
@@ -127,12 +135,17 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
                 raise
         finally:
             executor.shutdown()
-            for node in reversed(nodes):
-                getattr(node, 'shutdown', lambda: None)()
-                node.destroy_node()
+            _close(nodes)
     finally:
         rclpy.try_shutdown()
     return 0
+
+
+def _close(nodes: Sequence[Node]) -> None:
+    """Each node's safe-state cleanup (``shutdown()`` where it has one), last built first."""
+    for node in reversed(nodes):
+        getattr(node, 'shutdown', lambda: None)()
+        node.destroy_node()
 
 
 def main_for(node_class: type[Node]) -> None:

@@ -2,8 +2,10 @@
 
 ``vsa-bringup sim [--namespace NS]`` starts sim_plant, pot_sensor and commander with the
 YAML files in config/; ``vsa-bringup virtual_can`` replaces sim_plant by epos4_driver
-talking CANopen to two VirtualEpos4 on a python-can virtual bus, the plant physics closing
-the loop; ``vsa-bringup hardware`` is the same against real drives (config/hardware.yaml).
+talking CANopen to VirtualEpos4s on python-can virtual buses (one per bus of the plan in
+hardware.yaml, or `--hardware FILE`), the plant physics closing the loop on the joint's
+motors; ``vsa-bringup hardware`` is the same against real drives. A plan without the
+joint's motors (presets/hand_drives.yaml: 18 drives on 9 buses) starts the driver alone.
 Ctrl-C or SIGTERM shuts everything down cleanly (drives quick-stopped and disabled). For a
 full ROS install, launch/vsa.launch.py starts the same node sets.
 """
@@ -41,9 +43,13 @@ TOPICS = {
 
 
 def node_factories(mode: str, namespace: str, record: bool = False,
-                   bag_dir: Path | None = None, can_channel: str | None = None,
-                   context=None) -> list[Callable[[], Node]]:
-    """Constructors of the node set of `mode` (`context`: an rclpy Context, for tests)."""
+                   bag_dir: Path | None = None, can_channels: dict[str, str] | None = None,
+                   context=None, drives_only: bool = False) -> list[Callable[[], Node]]:
+    """Constructors of the node set of `mode` (`context`: an rclpy Context, for tests).
+
+    `can_channels` (bus name -> virtual channel) points the driver's buses at emulators;
+    `drives_only` starts the driver alone (a plan without the single joint's motors).
+    """
     from vsa_ros.nodes.commander import CommanderNode
     from vsa_ros.nodes.epos4_driver import Epos4DriverNode
     from vsa_ros.nodes.pot_sensor import PotSensorNode
@@ -52,8 +58,12 @@ def node_factories(mode: str, namespace: str, record: bool = False,
     hardware = (Epos4DriverNode, PotSensorNode, CommanderNode)
     classes = {'sim': (SimPlantNode, PotSensorNode, CommanderNode), 'virtual_can': hardware,
                'hardware': hardware}[mode]
-    overrides = {Epos4DriverNode: [] if can_channel is None else [
-        Parameter('can.interface', value='virtual'), Parameter('can.channel', value=can_channel)]}
+    if drives_only and mode != 'sim':
+        classes = (Epos4DriverNode,)
+    overrides = {Epos4DriverNode: [
+        Parameter(f'bus.{bus}.{key}', value=value)
+        for bus, channel in (can_channels or {}).items()
+        for key, value in (('interface', 'virtual'), ('channel', channel))]}
     # The recorder comes first so it is destroyed last: it closes the bag after the
     # others have stopped publishing.
     factories = [lambda cls=cls: cls(namespace=namespace, context=context,
@@ -66,10 +76,17 @@ def node_factories(mode: str, namespace: str, record: bool = False,
     return factories
 
 
-def ros_args(mode: str, config_dir: Path | None, extra: list[str], record: bool = False
-             ) -> list[str]:
+def config_files(mode: str, config_dir: Path | None, record: bool = False,
+                 hardware: Path | None = None) -> list[Path]:
+    """The parameter files of `mode`; `hardware` replaces hardware.yaml."""
     names = CONFIG_FILES[mode] + (('recorder.yaml',) if record else ())
-    files = [(config_dir / n) if config_dir else config_file(n) for n in names]
+    return [hardware if (n == 'hardware.yaml' and hardware) else
+            (config_dir / n) if config_dir else config_file(n) for n in names]
+
+
+def ros_args(mode: str, config_dir: Path | None, extra: list[str], record: bool = False,
+             hardware: Path | None = None) -> list[str]:
+    files = config_files(mode, config_dir, record, hardware)
     args = ['--ros-args']
     for path in files:
         if not path.is_file():
@@ -88,6 +105,9 @@ def _parser() -> argparse.ArgumentParser:
                         help='with --record: where bags go (default: recorder.yaml, bags/)')
     parser.add_argument('--config-dir', type=Path,
                         help='directory with the YAML files (default: the installed config/)')
+    parser.add_argument('--hardware', type=Path,
+                        help='virtual_can/hardware: the driver parameter file (buses, drives) '
+                             'instead of hardware.yaml')
     return parser
 
 
@@ -98,35 +118,53 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(ours)
     namespace = '/' + args.namespace.strip('/')
     try:
-        rclpy_args = ros_args(args.mode, args.config_dir, extra, args.record)
-    except FileNotFoundError as exc:
+        rclpy_args = ros_args(args.mode, args.config_dir, extra, args.record, args.hardware)
+        plan = _bus_plan(args) if args.mode != 'sim' else []
+    except (FileNotFoundError, ValueError) as exc:
         print(f'vsa-bringup: error: {exc}', file=sys.stderr)
         return 2
+    drives_only = bool(plan) and not {'motor_upper', 'motor_lower'} <= {
+        d.joint for b in plan for d in b.drives}
     print(f'vsa-bringup {args.mode}: joint in namespace {namespace}', flush=True)
     shown = ('commander', 'pot_sensor', 'sim_plant' if args.mode == 'sim' else 'epos4_driver')
+    if drives_only:
+        shown = ('epos4_driver',)
+        print(f'  (no motor_upper/motor_lower in the plan: the driver alone, '
+              f'{sum(len(b.drives) for b in plan)} drives on {len(plan)} buses)', flush=True)
     for node in shown:
         print(f'  {node:11s} ' + ', '.join(f'{namespace}/{t}' for t in TOPICS[node]), flush=True)
     if args.record:
         print("  recorder    the joint's topics -> bags/ (rosbag2, MCAP)", flush=True)
     print('  diagnostics /diagnostics; Ctrl-C to stop', flush=True)
     virtual = None
-    channel = None
+    channels = None
     if args.mode == 'virtual_can':
         from vsa_ros.params import joint_from_yaml
-        from vsa_ros.sim.can_joint import VirtualCanJoint
         from vsa_ros.sim.plant import PlantParams
-        channel = f'vsa_virtual_can_{os.getpid()}'
+        from vsa_ros.sim.virtual_buses import VirtualBuses
         mechanism = (args.config_dir / 'mechanism.yaml') if args.config_dir else None
-        virtual = VirtualCanJoint(channel, PlantParams(joint_from_yaml(mechanism)))
+        virtual = VirtualBuses(plan, f'vsa_virtual_can_{os.getpid()}',
+                               None if drives_only else PlantParams(joint_from_yaml(mechanism)))
+        channels = virtual.channels
         virtual.start()
-        print(f'  virtual CAN bus {channel!r}: two VirtualEpos4 (nodes 1, 2) and the plant',
+        print(f'  virtual CAN: {virtual.drive_count} VirtualEpos4 on {len(plan)} virtual '
+              f'bus(es){"" if virtual.joint is None else ", the plant on the joint motors"}',
               flush=True)
     try:
         return run_nodes(node_factories(args.mode, namespace, args.record, args.bag_dir,
-                                        channel), args=['vsa-bringup', *rclpy_args])
+                                        channels, drives_only=drives_only),
+                         args=['vsa-bringup', *rclpy_args])
     finally:
         if virtual is not None:
             virtual.stop()
+
+
+def _bus_plan(args: argparse.Namespace):
+    """The driver's bus plan from its parameter file (what the node will declare)."""
+    from vsa_ros.params import build_bus_configs, epos4_driver_values
+    files = config_files(args.mode, args.config_dir, hardware=args.hardware)
+    path = files[CONFIG_FILES[args.mode].index('hardware.yaml')]
+    return build_bus_configs(epos4_driver_values(path))
 
 
 if __name__ == '__main__':

@@ -1,10 +1,13 @@
-"""epos4_driver: two Maxon EPOS4 drives on one CAN bus <-> motor_commands / motor_states.
+"""epos4_driver: Maxon EPOS4 drives on one or more CAN buses <-> motor_commands / motor_states.
 
-Thin over `vsa_ros.epos4` (CANopen, CiA 402, the cyclic SYNC/RPDO loop in its own thread).
+Thin over `vsa_ros.epos4` (CANopen, CiA 402, one SYNC/RPDO cycle thread per bus). The bus
+plan (`buses`, `bus.<name>.*`) is checked against the CAN bit budget before any bus opens.
 Also publishes the drives' analog inputs as pot_raw/<channel> (V) and /diagnostics per
 drive; services drives/{enable,disable,clear_faults,quick_stop} (std_srvs/Trigger).
-Stale commands hold the motors; bad targets are rejected naming joint and value; on
-shutdown the drives are quick-stopped and disabled before the bus closes.
+Stale commands hold the motors; bad targets are rejected naming drive and value; a drive
+found in fault at start is reported (a communication fault, left by an absent master, is
+reset within the recovery policy); on shutdown the drives go to their safe state in the
+order a drive accepts (Epos4Bus.close) before the buses close.
 """
 
 from __future__ import annotations
@@ -18,8 +21,9 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
-from vsa_ros.epos4 import Epos4Bus, Epos4Error
+from vsa_ros.epos4 import Epos4Error, Epos4Network
 from vsa_ros.epos4.cia402 import State
+from vsa_ros.epos4.errors import COMMUNICATION_FAULTS
 from vsa_ros.nodes._convert import joint_positions, make_joint_state, MalformedMessage
 from vsa_ros.nodes._ros import (
     declare_parameters,
@@ -28,41 +32,53 @@ from vsa_ros.nodes._ros import (
     publisher,
     subscription,
 )
-from vsa_ros.params import ANALOG_WIRING, build_drive_configs, EPOS4_DRIVER_PARAMS
-
-MOTORS = ('motor_upper', 'motor_lower')
+from vsa_ros.params import ANALOG_WIRING, build_bus_configs, check_bus_plan, declare_epos4_driver
 
 
 class Epos4DriverNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('epos4_driver', **kwargs)
-        v = declare_parameters(self, EPOS4_DRIVER_PARAMS)
-        configs = build_drive_configs(v)
+        v = declare_epos4_driver(lambda specs: declare_parameters(self, specs))
+        configs = build_bus_configs(v)
+        loads = check_bus_plan(configs, v)
+        self._buses: list[can.BusABC] = []
         try:
-            self._bus = can.Bus(interface=v['can.interface'], channel=v['can.channel'],
-                                bitrate=int(v['can.bitrate']))
-        except (can.CanError, OSError, ValueError, ImportError) as exc:
-            raise FileNotFoundError(f'can.interface={v["can.interface"]!r} '
-                                    f'can.channel={v["can.channel"]!r}: cannot open ({exc})'
-                                    ) from exc
-        self.drives = Epos4Bus(self._bus, configs, cycle_hz=float(v['cycle_hz']),
-                               master_id=int(v['master_node_id']),
-                               master_heartbeat_ms=int(v['master_heartbeat_ms']))
-        try:
-            positions = self.drives.start()
-            if v['enable_on_start']:
-                for drive in self.drives.drives.values():
-                    drive.enable()
+            for c in configs:
+                self._buses.append(self._open(c))
+            self.network = Epos4Network(zip(self._buses, configs, strict=True),
+                                        master_id=int(v['master_node_id']),
+                                        load_limit_pct=float(v['bus_load_limit_pct']))
+            positions = self.network.start()
+        except FileNotFoundError:
+            self._close_buses()
+            raise
         except Epos4Error as exc:
-            self.shutdown()
+            self._close_buses()
             raise FileNotFoundError(f'drives did not come up: {exc}') from exc
-        self.get_logger().info(f'drives up at {positions} rad; '
-                               f'{"enabled" if v["enable_on_start"] else "disabled"}')
-        self._timeout_s = float(v['command_timeout_s'])
+        try:
+            self._set_up(v, configs, loads, positions)
+        except BaseException:
+            self.shutdown()            # the drives are up: back to their safe state first
+            raise
+
+    def _set_up(self, v, configs, loads, positions) -> None:
+        self.drives = self.network.drives
+        self._motors = tuple(self.drives)
         self._auto_reset = bool(v['auto_reset_faults'])
-        self._last_command = time.monotonic()
-        self._stale = False
         self._reported: dict[str, str] = {}
+        self._recover_found_faults()
+        if v['enable_on_start']:
+            for name, drive in self.drives.items():
+                if not drive.found_faulted:
+                    self._try(f'enable {name}', drive.enable)
+        self.get_logger().info(
+            f'{len(self.drives)} drives up on {len(configs)} bus(es) '
+            f'({", ".join(f"{c.name} {c.cycle_hz:g} Hz {loads[c.name]:.0f} %" for c in configs)})'
+            f' at {positions} rad; {"enabled" if v["enable_on_start"] else "disabled"}')
+        self._timeout_s = float(v['command_timeout_s'])
+        now = time.monotonic()
+        self._last_command = dict.fromkeys(self._motors, now)
+        self._stale: set[str] = set()
         self._analog = {ch: tuple(str(v[f'analog.{ch}']).split(':')) for ch in ANALOG_WIRING
                         if v[f'analog.{ch}']}
         self._states = publisher(self, JointState, 'motor_states')
@@ -77,46 +93,84 @@ class Epos4DriverNode(Node):
         self.create_timer(1.0 / float(v['publish_rate_hz']), self._on_timer)
         self.create_timer(1.0, self._publish_diagnostics)
 
+    @staticmethod
+    def _open(config) -> can.BusABC:
+        try:
+            return can.Bus(interface=config.interface, channel=config.channel,
+                           bitrate=config.bitrate)
+        except (can.CanError, OSError, ValueError, ImportError) as exc:
+            raise FileNotFoundError(
+                f'bus.{config.name}.interface={config.interface!r} '
+                f'bus.{config.name}.channel={config.channel!r}: cannot open ({exc})') from exc
+
+    def _recover_found_faults(self) -> None:
+        """Drives in Fault at start: named; a communication fault (the master was away: a
+        power cut, a crash) is reset within the policy, others only with auto_reset_faults
+        or on request (drives/clear_faults)."""
+        for name, drive in self.drives.items():
+            if not drive.found_faulted:
+                continue
+            s = drive.status()
+            self._report(name, f'{name} (node {s.node_id}) in fault at start: {s.last_emcy}')
+            if s.error_code in COMMUNICATION_FAULTS or self._auto_reset:
+                if self._try(f'reset {name}', drive.clear_fault):
+                    self._reported.pop(name, None)
+                    self.get_logger().info(f'{name} (node {s.node_id}): fault 0x'
+                                           f'{s.error_code:04X} reset at start')
+
+    def _try(self, what: str, action) -> bool:
+        try:
+            action()
+            return True
+        except Epos4Error as exc:
+            self._report(what.split()[-1], f'{what}: {exc}')
+            return False
+
     def _on_commands(self, msg: JointState) -> None:
         try:
-            targets = joint_positions(msg, MOTORS)
-        except MalformedMessage as exc:
+            unknown = [n for n in msg.name if n not in self.drives]
+            if unknown:
+                raise MalformedMessage('name', list(msg.name), f'{unknown}: not a drive of '
+                                       f'this driver ({list(self._motors)})')
+            targets = joint_positions(msg, list(msg.name))
+            for name, target in targets.items():     # all checked before any is applied
+                self.drives[name].check_target(target)
+        except ValueError as exc:
             self.get_logger().warning(f'motor_commands rejected: {exc}; targets kept')
             return
-        for joint, target in targets.items():
-            try:
-                self.drives.drives[joint].set_target(target)
-            except ValueError as exc:
-                self.get_logger().warning(f'motor_commands rejected: {exc}; target kept')
-                return
-        self._last_command = time.monotonic()
-        if self._stale:
-            self._stale = False
-            self.get_logger().info('motor_commands fresh again')
+        now = time.monotonic()
+        for name, target in targets.items():
+            self.drives[name].set_target(target)
+            self._last_command[name] = now
+        fresh = self._stale & targets.keys()
+        if fresh:
+            self._stale -= fresh
+            self.get_logger().info(f'motor_commands fresh again for {sorted(fresh)}')
 
     def _on_timer(self) -> None:
         now = time.monotonic()
-        if self._stale and now - self._last_command <= self._timeout_s:
+        if not self._stale:
             self._reported.pop('watchdog', None)
-        if not self._stale and now - self._last_command > self._timeout_s:
-            self._stale = True
-            for drive in self.drives.drives.values():
-                drive.hold()
-            self._report('watchdog', f'motor_commands older than {self._timeout_s} s: '
-                         'motors held where they are')
-        while self.drives.errors:
-            exc = self.drives.errors.pop(0)
-            for drive in self.drives.drives.values():
+        newly = {n for n, t in self._last_command.items() if now - t > self._timeout_s} - \
+            self._stale
+        if newly:
+            self._stale |= newly
+            for name in newly:
+                self.drives[name].hold()
+            self._report('watchdog', f'motor_commands older than {self._timeout_s} s for '
+                         f'{sorted(self._stale)}: held where they are')
+        for exc in self.network.pop_errors():
+            for drive in self.drives.values():
                 drive.hold()
             self._report(f'node{exc.node_id}', f'{exc}: motors held')
-        statuses = [self.drives.drives[m].status(now) for m in MOTORS]
+        statuses = [self.drives[m].status(now) for m in self._motors]
         for s in statuses:
             if s.state is State.FAULT:
                 self._report(s.joint, f'{s.joint} (node {s.node_id}) in fault: {s.last_emcy}')
                 if self._auto_reset:
                     self._service('clear_faults', self._clear_faults, Trigger.Response())
         self._states.publish(make_joint_state(
-            self.get_clock().now().to_msg(), MOTORS, [s.position_rad for s in statuses],
+            self.get_clock().now().to_msg(), self._motors, [s.position_rad for s in statuses],
             [s.velocity_rad_s for s in statuses]))
         by_joint = {s.joint: s for s in statuses}
         for ch, (motor, channel) in self._analog.items():
@@ -126,7 +180,8 @@ class Epos4DriverNode(Node):
         if self._reported.get(key) != message:
             self._reported[key] = message
             self.get_logger().error(message)
-            self._publish_diagnostics()
+            if hasattr(self, '_diagnostics'):
+                self._publish_diagnostics()
 
     def _service(self, name: str, action, response: Trigger.Response) -> Trigger.Response:
         try:
@@ -139,49 +194,58 @@ class Epos4DriverNode(Node):
         return response
 
     def _enable(self) -> None:
-        for drive in self.drives.drives.values():
+        for drive in self.drives.values():
             drive.enable()
 
     def _disable(self) -> None:
-        for drive in self.drives.drives.values():
+        for drive in self.drives.values():
             drive.disable()
 
     def _quick_stop(self) -> None:
-        for drive in self.drives.drives.values():
+        for drive in self.drives.values():
             drive.quick_stop()
 
     def _clear_faults(self) -> None:
-        for drive in self.drives.drives.values():
+        for drive in self.drives.values():
             if drive.state is State.FAULT or drive.heartbeat_lost:
                 drive.clear_fault()
                 drive.enable()
 
     def _publish_diagnostics(self) -> None:
         ns = self.get_namespace().rstrip('/')
-        others = [m for k, m in self._reported.items() if k not in MOTORS]
+        others = [m for k, m in self._reported.items() if k not in self.drives]
         items = [(f'{ns}/epos4_driver', 2 if others else 0, others[-1] if others else 'ok',
-                  {'commands_stale': self._stale, 'cycle_hz': self.drives.cycle_hz})]
-        for joint in MOTORS:
-            s = self.drives.drives[joint].status()
+                  {'commands_stale': sorted(self._stale),
+                   **{f'{b}.cycle_hz': bus.cycle_hz for b, bus in self.network.buses.items()},
+                   **{f'{b}.load_pct': f'{load:.1f}'
+                      for b, load in self.network.loads_pct.items()}})]
+        for joint in self._motors:
+            s = self.drives[joint].status()
             bad = s.state in (State.FAULT, None) or not s.alive
             message = self._reported.get(joint) or (s.state.value if s.state else 'no status')
             if not s.alive:
                 message = f'heartbeat lost ({s.heartbeat_age_s:.2f} s)'
-            items.append((f'{ns}/epos4_driver/{joint}', 2 if bad else (1 if self._stale else 0),
+            stale = joint in self._stale
+            items.append((f'{ns}/epos4_driver/{joint}', 2 if bad else (1 if stale else 0),
                           message, {'node_id': s.node_id, 'state': s.state.value if s.state
                                     else 'unknown', 'position_rad': s.position_rad,
                                     'error_code': f'0x{s.error_code:04X}',
                                     'last_emcy': s.last_emcy,
                                     'heartbeat_age_s': f'{s.heartbeat_age_s:.3f}',
-                                    'commands_stale': self._stale}))
+                                    'commands_stale': stale}))
         self._diagnostics.publish(diagnostic_array(self, items))
 
+    def _close_buses(self) -> None:
+        for bus in self._buses:
+            bus.shutdown()
+        self._buses = []
+
     def shutdown(self) -> None:
-        """Safe state: quick stop, disable, stop the cycle, close the bus."""
+        """Safe state on every bus (Epos4Bus.close), then close the buses."""
         try:
-            self.drives.close()
+            self.network.close()
         finally:
-            self._bus.shutdown()
+            self._close_buses()
 
 
 def main() -> None:

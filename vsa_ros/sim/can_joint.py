@@ -21,13 +21,15 @@ __all__ = ['VirtualCanJoint']
 
 
 class VirtualCanJoint:
-    """Args: channel of the python-can virtual bus, the plant, the two node ids."""
+    """Args: channel of the python-can virtual bus, the plant, the two node ids;
+    `lower_channel` when the lower drive is on another bus."""
 
     def __init__(self, channel: str, plant: PlantParams, *, upper_node: int = 1,
                  lower_node: int = 2, encoder_pulses: int = 512, gear_ratio: float = 150.0,
-                 seed: int = 0) -> None:
+                 seed: int = 0, lower_channel: str | None = None) -> None:
         self.plant, self.gear_ratio = plant, gear_ratio
-        self._buses = [can.Bus(interface='virtual', channel=channel) for _ in range(2)]
+        self._buses = [can.Bus(interface='virtual', channel=c)
+                       for c in (channel, lower_channel or channel)]
         self.upper = VirtualEpos4(self._buses[0], upper_node, encoder_pulses=encoder_pulses)
         self.lower = VirtualEpos4(self._buses[1], lower_node, encoder_pulses=encoder_pulses)
         self.state = PlantState()
