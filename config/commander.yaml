@@ -10,3 +10,9 @@
     initial_stiffness_nm_per_rad: 0.3  # held until the first stiffness_setpoint [N*m/rad]
     initial_position_rad: 0.0          # held until the first position_setpoint [rad]
     diagnostics_period_s: 1.0
+    motion:                            # joint_trajectory (msg_docs/joint_trajectory.md)
+      max_motor_speed_rad_s: 3.0       # a trajectory needing more is rejected [rad/s output]
+      feedforward: true                # add the link's dynamics torque along the path
+      inertia_kg_m2: 2.0e-5            # link inertia (the sim's default link) [kg*m^2]
+      viscous_nm_s_per_rad: 1.0e-3     # viscous friction [N*m*s/rad]
+      coulomb_nm: 1.0e-4               # dry friction [N*m]

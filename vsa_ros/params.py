@@ -13,6 +13,7 @@ import dataclasses
 import math
 
 from vsa_ros.control.commander import CommanderConfig
+from vsa_ros.control.trajectory import MotionLimits
 from vsa_ros.model.antagonistic import AntagonisticJoint, LinkParams
 from vsa_ros.model.curve import MechanismCurve
 from vsa_ros.model.errors import ModelError
@@ -34,7 +35,8 @@ __all__ = ['ParamSpec', 'ParameterError', 'MECHANISM_PARAMS', 'COMMANDER_PARAMS'
            'POT_SENSOR_PARAMS', 'RECORDER_PARAMS', 'JOINT_TOPICS', 'EPOS4_DRIVER_PARAMS',
            'declare_epos4_driver', 'epos4_driver_values', 'build_bus_configs', 'check_bus_plan',
            'joint_from_yaml', 'build_joint',
-           'build_commander_config', 'build_plant', 'build_faults', 'build_calibrations']
+           'build_commander_config', 'build_motion_limits', 'build_plant', 'build_faults',
+           'build_calibrations']
 
 Value = float | int | str | bool | list[str]
 
@@ -131,6 +133,14 @@ COMMANDER_PARAMS: tuple[ParamSpec, ...] = (
        'N*m/rad', 1e-4, 100.0),
     _f('initial_position_rad', 0.0, 'position held until the first setpoint', 'rad', -1.5, 1.5),
     _f('diagnostics_period_s', 1.0, 'period of the /diagnostics status', 's', 0.05, 60.0),
+    _f('motion.max_motor_speed_rad_s', 3.0, 'a trajectory needing a faster motor is rejected',
+       'rad/s', 0.01, 100.0),
+    ParamSpec('motion.feedforward', True, "add the torque the link's dynamics need along a "
+              'trajectory (inertia, damping, dry friction)'),
+    _f('motion.inertia_kg_m2', 2.0e-5, 'link inertia for the feed-forward', 'kg*m^2', 0.0, 1.0),
+    _f('motion.viscous_nm_s_per_rad', 1.0e-3, 'viscous friction for the feed-forward',
+       'N*m*s/rad', 0.0, 10.0),
+    _f('motion.coulomb_nm', 1.0e-4, 'dry friction for the feed-forward', 'N*m', 0.0, 10.0),
 )
 
 SIM_PARAMS: tuple[ParamSpec, ...] = (
@@ -206,7 +216,8 @@ POT_SENSOR_PARAMS: tuple[ParamSpec, ...] = (
 JOINT_TOPICS = ['stiffness_setpoint', 'position_setpoint', 'motor_commands', 'motor_states',
                 'joint_states', 'stiffness_estimate', 'torque_estimate', 'pot_raw/lever_upper',
                 'pot_raw/lever_lower', 'pot_raw/finger_joint', 'sim/external_torque',
-                'sim/ground_truth', 'sim/stiffness', '/diagnostics']
+                'sim/ground_truth', 'sim/stiffness', 'joint_trajectory', 'trajectory_desired',
+                'trajectory_status', 'sim/excitation', '/diagnostics']
 
 RECORDER_PARAMS: tuple[ParamSpec, ...] = (
     ParamSpec('topics', list(JOINT_TOPICS), 'topics to record (relative names: in the namespace)'),
@@ -477,6 +488,15 @@ def joint_from_yaml(path=None) -> AntagonisticJoint:
 def build_commander_config(values: Mapping[str, Value]) -> CommanderConfig:
     names = [f.name for f in dataclasses.fields(CommanderConfig)]
     return CommanderConfig(**{n: float(values[n]) for n in names})
+
+
+def build_motion_limits(values: Mapping[str, Value]) -> MotionLimits:
+    """Trajectory sampling (at the commander rate), motor limit and feed-forward."""
+    return MotionLimits(1.0 / float(values['rate_hz']),
+                        float(values['motion.max_motor_speed_rad_s']),
+                        float(values['motion.inertia_kg_m2']),
+                        float(values['motion.viscous_nm_s_per_rad']),
+                        float(values['motion.coulomb_nm']), bool(values['motion.feedforward']))
 
 
 def build_plant(joint: AntagonisticJoint, values: Mapping[str, Value]) -> PlantParams:

@@ -296,3 +296,22 @@ def test_pdos_are_gated_by_nmt_state(rig):
         assert drive._tpdo1.wait(1.0)
     finally:
         bus.close()
+
+
+def test_csp_follows_a_streamed_velocity_between_commands_then_holds(rig):
+    bus, (v1,) = rig(UPPER)
+    try:
+        bus.start()
+        drive = bus.drives['motor_upper']
+        drive.enable()
+        drive.set_target(0.2)
+        assert _wait(lambda: abs(drive.status().position_rad - 0.2) < 1e-4)
+        drive.set_target(0.2, velocity_rad_s=0.5)          # one command, then silence
+        time.sleep(0.3)
+        from vsa_ros.epos4.drive import MAX_EXTRAPOLATION_S
+        expected = 0.2 + 0.5 * MAX_EXTRAPOLATION_S
+        assert drive.status().position_rad == pytest.approx(expected, abs=2e-3)
+        with pytest.raises(ValueError, match='velocity nan'):
+            drive.set_target(0.2, velocity_rad_s=math.nan)
+    finally:
+        bus.close()

@@ -11,7 +11,8 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import get_typestore, Stores
 import yaml
 
-__all__ = ['RunData', 'StepData', 'read_run', 'AnalysisError']
+__all__ = ['RunData', 'StepData', 'read_run', 'AnalysisError', 'Series', 'DynamicRun',
+           'read_dynamic_run', 'protocol_of']
 
 _TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
@@ -61,6 +62,14 @@ def _custom_data(bag: Path) -> dict[str, str]:
     return dict(meta['rosbag2_bagfile_information'].get('custom_data') or {})
 
 
+def protocol_of(bag: str | Path) -> str:
+    """The `protocol` setting in a bag's metadata ('' when none)."""
+    bag = Path(bag)
+    if not (bag / 'metadata.yaml').is_file():
+        return ''
+    return _custom_data(bag).get('protocol', '')
+
+
 def read_run(bag: str | Path) -> RunData:
     """Settings, load steps and measured joint angles of one stiffness run.
 
@@ -97,3 +106,85 @@ def read_run(bag: str | Path) -> RunData:
                               float(positions[window].mean()), float(positions[window].std()),
                               int(window.sum())))
     return RunData(bag, settings, tuple(steps))
+
+
+@dataclasses.dataclass(frozen=True)
+class Series:
+    """Samples of one signal: times [s] (header stamps where the message has one, else
+    the recording time) and values."""
+
+    t_s: np.ndarray
+    values: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True)
+class DynamicRun:
+    """A dynamic experiment's bag: settings, its experiment/step records, and signals."""
+
+    bag: Path
+    settings: dict[str, str]
+    steps: tuple[dict, ...]
+    signals: dict[str, Series]
+
+    def setting(self, key: str) -> float:
+        try:
+            return float(self.settings[key])
+        except (KeyError, ValueError) as exc:
+            raise AnalysisError(f'{self.bag}: metadata has no number {key!r}') from exc
+
+    def signal(self, name: str) -> Series:
+        if name not in self.signals or not self.signals[name].t_s.size:
+            raise AnalysisError(f'{self.bag}: no {name} samples')
+        return self.signals[name]
+
+
+#: signal name -> (topic suffix, joint name or None for Float64, field)
+_SIGNALS = {
+    'q_truth': ('/sim/ground_truth', 'finger_joint', 'position'),
+    'torque_applied': ('/sim/ground_truth', 'finger_joint', 'effort'),
+    'q_measured': ('/joint_states', 'finger_joint', 'position'),
+    'q_desired': ('/trajectory_desired', 'finger_joint', 'position'),
+    'k_desired': ('/trajectory_desired', 'finger_joint_stiffness', 'position'),
+    'k_truth': ('/sim/stiffness', None, 'data'),
+    'k_estimate': ('/stiffness_estimate', None, 'data'),
+}
+
+
+def read_dynamic_run(bag: str | Path) -> DynamicRun:
+    """Settings, step records and the signals of `_SIGNALS` of one dynamic run.
+
+    Raises:
+        AnalysisError: no metadata or no experiment/step records.
+    """
+    bag = Path(bag)
+    if not (bag / 'metadata.yaml').is_file():
+        raise AnalysisError(f'{bag}: no metadata.yaml (an unclosed bag? try vsa-bag repair)')
+    settings = _custom_data(bag)
+    records: list[dict] = []
+    samples: dict[str, list[tuple[float, float]]] = {name: [] for name in _SIGNALS}
+    suffixes = {s[0] for s in _SIGNALS.values()} | {'/experiment/step'}
+    with Reader(bag) as reader:
+        wanted = [c for c in reader.connections if any(c.topic.endswith(s) for s in suffixes)]
+        for connection, stamp, data in reader.messages(connections=wanted):
+            msg = _TYPESTORE.deserialize_cdr(data, connection.msgtype)
+            if connection.topic.endswith('/experiment/step'):
+                records.append(json.loads(msg.data))
+                continue
+            for name, (suffix, joint, field) in _SIGNALS.items():
+                if not connection.topic.endswith(suffix):
+                    continue
+                if joint is None:
+                    samples[name].append((stamp * 1e-9, float(msg.data)))
+                    continue
+                names, values = list(msg.name), getattr(msg, field)
+                if joint in names and len(values) == len(names):
+                    t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+                    samples[name].append((t, float(values[names.index(joint)])))
+    if not records:
+        raise AnalysisError(f'{bag}: no experiment/step messages')
+    signals = {}
+    for name, rows in samples.items():
+        rows.sort()
+        arr = np.array(rows, float).reshape(-1, 2)
+        signals[name] = Series(arr[:, 0], arr[:, 1])
+    return DynamicRun(bag, settings, tuple(records), signals)

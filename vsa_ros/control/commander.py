@@ -11,6 +11,12 @@ Reactions (documented in msg_docs/stiffness_setpoint.md and position_setpoint.md
 - A motor not following its target (tracking error over the limit for longer than the
   timeout): **fault**, targets set to the measured angles and latched until cleared.
 
+Trajectories (msg_docs/joint_trajectory.md): checked whole (`plan_trajectory`); a new one
+preempts the running one from the current desired state, a stiffness or position setpoint
+cancels it (the other quantity stays where the trajectory had it), stale sensors or a
+tracking fault abort it (hold, as above). Each change of a trajectory's execution comes
+back as a `TrajectoryStatus`.
+
 Every reaction comes back as an `Event` naming the field and the value; the node logs it
 and publishes it on /diagnostics.
 """
@@ -21,12 +27,21 @@ import dataclasses
 import enum
 import math
 
+from vsa_ros.control.trajectory import (
+    DesiredState,
+    MotionLimits,
+    Plan,
+    plan_trajectory,
+    TrajectoryRejected,
+    TrajectoryRequest,
+)
 from vsa_ros.model.antagonistic import AntagonisticJoint
 from vsa_ros.model.errors import InfeasibleRequest, ModelError
 from vsa_ros.model.solver import MotorSetpoint, solve_setpoint, stiffness_range
 from vsa_ros.model.torque_sensor import estimate_joint, JointEstimate
 
-__all__ = ['CommanderConfig', 'Commander', 'Mode', 'Event', 'Level']
+__all__ = ['CommanderConfig', 'Commander', 'Mode', 'Event', 'Level', 'TrajectoryStatus',
+           'TrajectoryState']
 
 
 class Level(enum.IntEnum):
@@ -52,6 +67,28 @@ class Event:
     message: str
 
 
+class TrajectoryState(enum.Enum):
+    ACCEPTED = 'accepted'
+    REJECTED = 'rejected'
+    EXECUTING = 'executing'
+    SUCCEEDED = 'succeeded'
+    ABORTED = 'aborted'
+    PREEMPTED = 'preempted'
+
+
+@dataclasses.dataclass(frozen=True)
+class TrajectoryStatus:
+    """A change in a trajectory's execution; `reason` says why (rejections name point,
+    field and value)."""
+
+    trajectory_id: int
+    state: TrajectoryState
+    reason: str = ''
+    index: int = -1
+    field: str = ''
+    value: object = None
+
+
 @dataclasses.dataclass(frozen=True)
 class CommanderConfig:
     """Commander behaviour (see config/commander.yaml for the units and ranges)."""
@@ -71,9 +108,17 @@ class Commander:
     Time is passed in (`now_s`), so the logic is deterministic under test.
     """
 
-    def __init__(self, joint: AntagonisticJoint, config: CommanderConfig) -> None:
+    def __init__(self, joint: AntagonisticJoint, config: CommanderConfig,
+                 limits: MotionLimits = MotionLimits()) -> None:
         self.joint = joint
         self.config = config
+        self.limits = limits
+        self.plan: Plan | None = None
+        self.trajectory_id = 0            # of the running (or last) trajectory
+        self._last_id = 0                 # of the last one received
+        self._executing = False
+        self.status_updates: list[TrajectoryStatus] = []   # drained by the node
+        self.output_velocity: tuple[float, float] | None = None   # with a trajectory
         self.requested_stiffness = config.initial_stiffness_nm_per_rad
         self.requested_position = config.initial_position_rad
         self.setpoint: MotorSetpoint | None = None
@@ -89,23 +134,99 @@ class Commander:
                              '; '.join(e.message for e in events))
 
     # -- setpoints ---------------------------------------------------------------------
-    def set_stiffness(self, value: float) -> list[Event]:
-        """A new stiffness request [N·m/rad]."""
+    def set_stiffness(self, value: float, now_s: float = 0.0) -> list[Event]:
+        """A new stiffness request [N·m/rad]; cancels a running trajectory."""
         if not math.isfinite(value) or value <= 0.0:
             return [Event(Level.WARN, 'stiffness_setpoint', value,
                           f'stiffness_setpoint={value!r} rejected: must be a finite number > 0 '
                           f'N*m/rad; holding {self.setpoint.stiffness_nm_per_rad:.4g}')]
+        self._end_plan(now_s, TrajectoryState.PREEMPTED, 'cancelled by stiffness_setpoint')
         self.requested_stiffness = value
         return self._resolve()
 
-    def set_position(self, value: float) -> list[Event]:
-        """A new equilibrium position request [rad]."""
+    def set_position(self, value: float, now_s: float = 0.0) -> list[Event]:
+        """A new equilibrium position request [rad]; cancels a running trajectory."""
         if not math.isfinite(value):
             return [Event(Level.WARN, 'position_setpoint', value,
                           f'position_setpoint={value!r} rejected: not a finite number; '
                           f'holding {self.setpoint.position_rad:.4g} rad')]
+        self._end_plan(now_s, TrajectoryState.PREEMPTED, 'cancelled by position_setpoint')
         self.requested_position = value
         return self._resolve()
+
+    # -- trajectories ------------------------------------------------------------------
+    def desired(self, now_s: float) -> DesiredState:
+        """What the joint is asked to do now: the trajectory's state, or the setpoint."""
+        if self.plan is not None:
+            return self.plan.desired(now_s - self.plan.start_s)
+        return DesiredState(self.setpoint.position_rad, self.setpoint.stiffness_nm_per_rad)
+
+    def set_trajectory(self, request: TrajectoryRequest, now_s: float) -> list[Event]:
+        """Check a trajectory whole and, if it passes, run it from the current desired
+        state (preempting a running one); otherwise the joint keeps doing what it did."""
+        self._last_id += 1
+        new_id = self._last_id
+        if self.mode is not Mode.RUNNING:
+            reason = f'the joint is not running ({self.mode.value})'
+            self.status_updates.append(TrajectoryStatus(new_id, TrajectoryState.REJECTED,
+                                                        reason))
+            return [Event(Level.WARN, 'joint_trajectory', new_id,
+                          f'joint_trajectory {new_id} rejected: {reason}')]
+        try:
+            plan = plan_trajectory(self.joint, request, self.desired(now_s), self.limits, now_s)
+        except TrajectoryRejected as exc:
+            self.status_updates.append(TrajectoryStatus(new_id, TrajectoryState.REJECTED,
+                                                        str(exc), exc.index, exc.field,
+                                                        exc.value))
+            return [Event(Level.WARN, f'joint_trajectory.{exc.field}', exc.value,
+                          f'joint_trajectory {new_id} rejected: {exc}; the joint keeps doing '
+                          'what it did')]
+        self._end_plan(now_s, TrajectoryState.PREEMPTED, f'preempted by trajectory {new_id}',
+                       keep_state=False)
+        self.plan, self.trajectory_id, self._executing = plan, new_id, False
+        self.status_updates.append(TrajectoryStatus(
+            new_id, TrajectoryState.ACCEPTED, f'{plan.duration_s:.3g} s, {len(plan.times_s)} '
+            f'samples, starting in {max(plan.start_s - now_s, 0.0):.3g} s'))
+        return [Event(Level.OK, 'joint_trajectory', new_id,
+                      f'joint_trajectory {new_id} accepted ({plan.duration_s:.3g} s)')]
+
+    def _end_plan(self, now_s: float, state: TrajectoryState, reason: str, *,
+                  keep_state: bool = True) -> None:
+        """Stop the running trajectory; with `keep_state` its current desired state becomes
+        the setpoint (the joint stays where the trajectory had it)."""
+        if self.plan is None:
+            return
+        if keep_state:
+            here = self.desired(now_s)
+            self.requested_position = here.position_rad
+            self.requested_stiffness = here.stiffness_nm_per_rad
+        self.plan = None
+        self.output_velocity = None
+        self.status_updates.append(TrajectoryStatus(self.trajectory_id, state, reason))
+        if keep_state:
+            self._resolve()
+
+    def _trajectory_step(self, now_s: float) -> bool:
+        """Advance a running trajectory; False when none runs (or it has not started)."""
+        plan = self.plan
+        if plan is None or now_s < plan.start_s:
+            return False
+        if not self._executing:
+            self._executing = True
+            self.status_updates.append(TrajectoryStatus(self.trajectory_id,
+                                                        TrajectoryState.EXECUTING))
+        t = now_s - plan.start_s
+        positions, velocities = plan.motors(t)
+        self.output, self.output_velocity = positions, velocities
+        if t >= plan.duration_s:
+            self.output_velocity = (0.0, 0.0)
+            self.requested_position = float(plan.position_rad[-1])
+            self.requested_stiffness = float(plan.stiffness_nm_per_rad[-1])
+            self._resolve()
+            self.plan = None
+            self.status_updates.append(TrajectoryStatus(self.trajectory_id,
+                                                        TrajectoryState.SUCCEEDED))
+        return True
 
     def _resolve(self) -> list[Event]:
         events = []
@@ -186,22 +307,27 @@ class Commander:
         if stale:
             if self.mode is not Mode.HOLDING:
                 self.mode = Mode.HOLDING
-                events.append(Event(Level.ERROR, stale, None,
-                                    f'{stale} stale (no valid message for longer than its '
-                                    'timeout): holding the motors where they are'))
+                message = f'{stale} stale (no valid message for longer than its timeout): ' \
+                    'holding the motors where they are'
+                events.append(Event(Level.ERROR, stale, None, message))
+                self._end_plan(now_s, TrajectoryState.ABORTED, message)
             return self.output, events
         if self.mode is Mode.HOLDING:
             self.mode = Mode.RUNNING
             events.append(Event(Level.OK, 'sensors', None, 'sensor data fresh again: resuming'))
         if self._tracking_fault(now_s):
             self.mode = Mode.FAULT
+            message = f'motors not following their targets by more than ' \
+                f'{self.config.tracking_error_limit_rad} rad for ' \
+                f'{self.config.tracking_timeout_s} s: holding at the measured angles until ' \
+                'clear_faults'
+            self._end_plan(now_s, TrajectoryState.ABORTED, message)
             self.output = self.measured_motors
-            events.append(Event(Level.ERROR, 'motor_states', self.measured_motors,
-                                f'motors not following their targets by more than '
-                                f'{self.config.tracking_error_limit_rad} rad for '
-                                f'{self.config.tracking_timeout_s} s: holding at the measured '
-                                'angles until clear_faults'))
+            events.append(Event(Level.ERROR, 'motor_states', self.measured_motors, message))
             return self.output, events
+        if self._trajectory_step(now_s):
+            return self.output, events
+        self.output_velocity = None
         limit = self.config.max_motor_speed_rad_s * dt_s
         targets = (self.setpoint.motor_upper_rad, self.setpoint.motor_lower_rad)
         self.output = tuple(o + min(max(t - o, -limit), limit)

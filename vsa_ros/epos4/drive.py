@@ -49,6 +49,8 @@ __all__ = ['DriveConfig', 'DriveStatus', 'Epos4Drive', 'Epos4Bus']
 OD = OBJECTS
 #: The PDO layouts mapped at boot (`_map_pdos`), precompiled: they are decoded every cycle.
 _RPDO1, _TPDO1, _TPDO2 = struct.Struct('<Hi'), struct.Struct('<Hi'), struct.Struct('<ihh')
+#: How long a streamed target's velocity is extrapolated before the demand holds [s].
+MAX_EXTRAPOLATION_S = 0.05
 #: Heartbeat timeouts are checked every this many cycles, not every cycle.
 HEARTBEAT_CHECK_EVERY = 10
 MODES = {'ppm': Mode.PROFILE_POSITION, 'csp': Mode.CYCLIC_SYNC_POSITION}
@@ -127,6 +129,8 @@ class Epos4Drive:
         self._demand_inc: float | None = None
         self._ppm_pending = False
         self._ppm_sent: int | None = None       # the target of a handshake in progress
+        self._target_velocity_inc_s = 0.0       # CSP: the stream's velocity at the target
+        self._target_time = 0.0
         self._reset_times: list[float] = []
         self._tpdo1 = threading.Event()
         self._started = False          # NMT start sent since the last boot-up
@@ -327,14 +331,22 @@ class Epos4Drive:
             raise ValueError(f'{c.joint} target {angle_rad:.4f} rad outside {c.min_rad} ... '
                              f'{c.max_rad} rad')
 
-    def set_target(self, angle_rad: float) -> None:
-        """New position target [rad at the output].
+    def set_target(self, angle_rad: float, velocity_rad_s: float | None = None) -> None:
+        """New position target [rad at the output]; in CSP, with the velocity the stream
+        moves at [rad/s], the cycle's demand follows target + velocity · age between
+        commands (for at most MAX_EXTRAPOLATION_S) instead of stepping at each command.
 
         Raises:
-            ValueError: see `check_target`.
+            ValueError: see `check_target`; a velocity that is not finite.
         """
         self.check_target(angle_rad)
+        if velocity_rad_s is not None and not math.isfinite(velocity_rad_s):
+            raise ValueError(f'{self.config.joint} velocity {velocity_rad_s!r}: not a finite '
+                             'number')
         with self._lock:
+            self._target_velocity_inc_s = 0.0 if velocity_rad_s is None else \
+                velocity_rad_s * self.units.inc_per_rad
+            self._target_time = time.monotonic()
             target = self.units.to_inc(angle_rad)
             if target != self._target_inc:
                 self._target_inc = target
@@ -346,6 +358,7 @@ class Epos4Drive:
             if self.position_inc is not None:
                 self._target_inc = self.position_inc
                 self._demand_inc = float(self.position_inc)
+                self._target_velocity_inc_s = 0.0
                 self._ppm_pending = True
 
     def _wait_state(self, wanted: set[State], timeout_s: float, *,
@@ -429,7 +442,8 @@ class Epos4Drive:
             cw = self.controlword
             if self.config.mode == 'csp':
                 limit = self.config.profile_velocity_rad_s * self.units.inc_per_rad * dt_s
-                error = self._target_inc - self._demand_inc
+                age = min(time.monotonic() - self._target_time, MAX_EXTRAPOLATION_S)
+                error = self._target_inc + self._target_velocity_inc_s * age - self._demand_inc
                 self._demand_inc += min(max(error, -limit), limit)
                 target = int(round(self._demand_inc))
             else:

@@ -154,6 +154,17 @@ class MechanismCurve:
         return (((c3 * h + c2) * h + c1) * h + c0, (3 * c3 * h + 2 * c2) * h + c1,
                 6 * c3 * h + 2 * c2)
 
+    def values_array(self, deflection_m: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                              np.ndarray]:
+        """`values` for an array of deflections in [0, max_deflection_m]; no checks."""
+        d = np.asarray(deflection_m, float)
+        knots = self._spline.x
+        i = np.clip(np.searchsorted(knots, d, side='right') - 1, 0, self._last)
+        c3, c2, c1, c0 = self._spline.c[:, i]
+        h = d - knots[i]
+        return ((c3 * h + c2) * h + c1) * h + c0, (3 * c3 * h + 2 * c2) * h + c1, \
+            6 * c3 * h + 2 * c2
+
     def deflection_at_tension(self, tension_n: float) -> float:
         """Inverse of T on the valid range (scalar) [m].
 

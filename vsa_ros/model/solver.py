@@ -15,13 +15,14 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
 from scipy.optimize import brentq
 
 from vsa_ros.model.antagonistic import AntagonisticJoint
 from vsa_ros.model.errors import InfeasibleRequest, ModelError
 
 __all__ = ['MotorSetpoint', 'StiffnessRange', 'stiffness_range', 'solve_setpoint',
-           'solve_ideal', 'linear_range']
+           'solve_setpoints', 'MotorSetpoints', 'solve_ideal', 'linear_range']
 
 _NEWTON_ITERATIONS = 30
 _NEWTON_TOL = 1e-12   # relative, on the residuals
@@ -238,6 +239,65 @@ def _bracketed(joint: AntagonisticJoint, d: float, s: float) -> tuple[float, flo
     if residual(low) > 0 or residual(hi) < 0:
         return None
     return split(brentq(residual, low, hi, xtol=1e-15, rtol=1e-13))
+
+
+@dataclasses.dataclass(frozen=True)
+class MotorSetpoints:
+    """Many solved setpoints (arrays, one entry per request; see `MotorSetpoint`)."""
+
+    motor_upper_rad: np.ndarray
+    motor_lower_rad: np.ndarray
+    deflection_upper_m: np.ndarray
+    deflection_lower_m: np.ndarray
+
+
+def solve_setpoints(joint: AntagonisticJoint, stiffness_nm_per_rad: np.ndarray,
+                    position_rad: np.ndarray, *, external_torque_nm: np.ndarray | float = 0.0
+                    ) -> MotorSetpoints:
+    """`solve_setpoint` for arrays of requests: one vectorised Newton iteration on all of
+    them; the few it does not settle go through the scalar solve (and its errors).
+
+    Raises:
+        InfeasibleRequest, ModelError: as `solve_setpoint`, for the first request that has
+            no answer; its `index` attribute says which.
+    """
+    k = np.asarray(stiffness_nm_per_rad, float)
+    q = np.asarray(position_rad, float)
+    tau = np.broadcast_to(np.asarray(external_torque_nm, float), q.shape)
+    r, link = joint.joint_radius_m, joint.link
+    weight = link.mass_kg * link.gravity_m_per_s2 * link.com_m
+    d = (weight * np.cos(q) - tau) / r
+    s = (k + weight * np.sin(q)) / r ** 2
+    values, hi = joint.curve.values_array, joint.max_deflection_m
+    k_ideal = joint.curve.ideal_coefficient_n_per_m2
+    total = np.maximum(s / (2.0 * k_ideal), 1e-9)
+    d_u = np.clip(0.5 * (total + d / (k_ideal * total)), 1e-9, hi)
+    d_l = np.clip(0.5 * (total - d / (k_ideal * total)), 1e-9, hi)
+    tol_t = _NEWTON_TOL * np.maximum(np.abs(d), 1e-6)
+    tol_s = _NEWTON_TOL * np.maximum(s, 1.0)
+    done = np.zeros(q.shape, bool)
+    for _ in range(_NEWTON_ITERATIONS):
+        t_u, k_u, c_u = values(d_u)
+        t_l, k_l, c_l = values(d_l)
+        f1, f2 = t_u - t_l - d, k_u + k_l - s
+        done = (np.abs(f1) <= tol_t) & (np.abs(f2) <= tol_s)
+        if done.all():
+            break
+        det = k_u * c_l + k_l * c_u
+        safe = np.where(det == 0.0, 1.0, det)
+        d_u = np.where(done, d_u, np.clip(d_u - (f1 * c_l + k_l * f2) / safe, 1e-12, hi))
+        d_l = np.where(done, d_l, np.clip(d_l - (k_u * f2 - c_u * f1) / safe, 1e-12, hi))
+    finite = np.isfinite(k) & np.isfinite(q) & (k > 0) & (np.abs(q) <= joint.joint_limit_rad)
+    for i in np.flatnonzero(~(done & finite)):
+        try:
+            one = solve_setpoint(joint, float(k[i]), float(q[i]),
+                                 external_torque_nm=float(tau[i]))
+        except (InfeasibleRequest, ModelError) as exc:
+            exc.index = int(i)
+            raise
+        d_u[i], d_l[i] = one.deflection_upper_m, one.deflection_lower_m
+    phi_u, phi_l = joint.motor_angles(d_u, d_l, q)
+    return MotorSetpoints(np.asarray(phi_u, float), np.asarray(phi_l, float), d_u, d_l)
 
 
 def linear_range(joint: AntagonisticJoint, setpoint: MotorSetpoint) -> tuple[float, float]:

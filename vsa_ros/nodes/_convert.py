@@ -5,10 +5,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 import math
 
-from builtin_interfaces.msg import Time
+from builtin_interfaces.msg import Duration, Time
 from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-__all__ = ['MalformedMessage', 'joint_positions', 'make_joint_state']
+__all__ = ['MalformedMessage', 'joint_positions', 'joint_velocities', 'make_joint_state',
+           'make_trajectory', 'stamp_s']
 
 
 class MalformedMessage(ValueError):
@@ -47,6 +49,22 @@ def joint_positions(msg: JointState, required: Sequence[str], *,
     return values
 
 
+def joint_velocities(msg: JointState, required: Sequence[str]) -> dict[str, float] | None:
+    """Velocities of the `required` joints, or None when the message carries none (call
+    after `joint_positions`, which checks names and lengths).
+
+    Raises:
+        MalformedMessage: a velocity that is not a finite number.
+    """
+    if not len(msg.velocity):
+        return None
+    names = list(msg.name)
+    values = {n: float(msg.velocity[names.index(n)]) for n in required}
+    if not all(math.isfinite(v) for v in values.values()):
+        raise MalformedMessage('velocity', values, 'non-finite velocity')
+    return values
+
+
 def make_joint_state(stamp: Time, names: Sequence[str], positions: Sequence[float],
                      velocities: Sequence[float] = (), efforts: Sequence[float] = ()
                      ) -> JointState:
@@ -56,4 +74,30 @@ def make_joint_state(stamp: Time, names: Sequence[str], positions: Sequence[floa
     msg.position = [float(v) for v in positions]
     msg.velocity = [float(v) for v in velocities]
     msg.effort = [float(v) for v in efforts]
+    return msg
+
+
+def stamp_s(stamp: Time) -> float:
+    """A header stamp in seconds."""
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def make_trajectory(times_s: Sequence[float], columns: dict[str, Sequence[float]],
+                    velocities: dict[str, Sequence[float]] | None = None,
+                    start: Time | None = None) -> JointTrajectory:
+    """A JointTrajectory: one column of positions per joint name (for this joint
+    `finger_joint` [rad] and `finger_joint_stiffness` [N·m/rad]), optional velocities,
+    times from the start [s]; `start` None = on receipt."""
+    msg = JointTrajectory()
+    if start is not None:
+        msg.header.stamp = start
+    msg.joint_names = list(columns)
+    for i, t in enumerate(times_s):
+        point = JointTrajectoryPoint()
+        point.positions = [float(columns[n][i]) for n in columns]
+        if velocities:
+            point.velocities = [float(velocities[n][i]) for n in columns]
+        sec = math.floor(t)
+        point.time_from_start = Duration(sec=int(sec), nanosec=int(round((t - sec) * 1e9)))
+        msg.points.append(point)
     return msg

@@ -1,20 +1,24 @@
-"""commander: stiffness/position setpoints -> motor_commands; torque/stiffness estimates.
+"""commander: stiffness/position setpoints and trajectories -> motor_commands; estimates.
 
 Thin over `vsa_ros.control.commander.Commander` (the logic and its reactions to bad
-input) and `vsa_ros.model` (the inverse solve and the torque sensor).
+input), `vsa_ros.control.trajectory` (trajectories checked whole, planned, sampled) and
+`vsa_ros.model` (the inverse solve and the torque sensor). A trajectory's progress goes
+out on `trajectory_desired` (JointState) and `trajectory_status` (DiagnosticStatus).
 """
 
 from __future__ import annotations
 
 import math
 
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory
 
-from vsa_ros.control.commander import Commander, Event, Level
+from vsa_ros.control.commander import Commander, Event, Level, TrajectoryState
+from vsa_ros.control.trajectory import POSITION_JOINT, STIFFNESS_JOINT, TrajectoryRequest
 from vsa_ros.model.solver import stiffness_range
 from vsa_ros.nodes._convert import joint_positions, make_joint_state, MalformedMessage
 from vsa_ros.nodes._ros import (
@@ -25,19 +29,28 @@ from vsa_ros.nodes._ros import (
     publisher,
     subscription,
 )
-from vsa_ros.params import build_commander_config, build_joint, COMMANDER_PARAMS, MECHANISM_PARAMS
+from vsa_ros.params import (
+    build_commander_config,
+    build_joint,
+    build_motion_limits,
+    COMMANDER_PARAMS,
+    MECHANISM_PARAMS,
+)
 
 MOTOR_NAMES = ('motor_upper', 'motor_lower')
 #: An identical event is logged at most once per this many seconds (diagnostics: all).
 LOG_THROTTLE_S = 2.0
 SENSOR_NAMES = ('lever_upper', 'lever_lower', 'finger_joint')
+#: trajectory_status level per state (diagnostic_msgs/DiagnosticStatus levels).
+STATUS_LEVEL = {TrajectoryState.REJECTED: 1, TrajectoryState.ABORTED: 2}
 
 
 class CommanderNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('commander', **kwargs)
         values = declare_parameters(self, MECHANISM_PARAMS + COMMANDER_PARAMS)
-        self.core = Commander(build_joint(values), build_commander_config(values))
+        self.core = Commander(build_joint(values), build_commander_config(values),
+                              build_motion_limits(values))
         self._period_s = 1.0 / float(values['rate_hz'])
         self._last_step_s: float | None = None
         self._last_event: Event | None = None
@@ -49,6 +62,9 @@ class CommanderNode(Node):
         self._stiffness_pub = publisher(self, Float64, 'stiffness_estimate')
         self._torque_pub = publisher(self, Float64, 'torque_estimate')
         self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
+        self._desired = publisher(self, JointState, 'trajectory_desired')
+        self._status = publisher(self, DiagnosticStatus, 'trajectory_status')
+        subscription(self, JointTrajectory, 'joint_trajectory', self._on_trajectory)
         subscription(self, Float64, 'stiffness_setpoint', self._on_stiffness)
         subscription(self, Float64, 'position_setpoint', self._on_position)
         subscription(self, JointState, 'joint_states', self._on_joint_states)
@@ -82,11 +98,24 @@ class CommanderNode(Node):
             self._publish_diagnostics()
 
     def _on_stiffness(self, msg: Float64) -> None:
-        self._report(self.core.set_stiffness(msg.data))
+        self._report(self.core.set_stiffness(msg.data, self._now_s()))
         self._step()        # answer a setpoint at once, not at the next tick
 
     def _on_position(self, msg: Float64) -> None:
-        self._report(self.core.set_position(msg.data))
+        self._report(self.core.set_position(msg.data, self._now_s()))
+        self._step()
+
+    def _on_trajectory(self, msg: JointTrajectory) -> None:
+        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        request = TrajectoryRequest(
+            tuple(msg.joint_names),
+            tuple(p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points),
+            tuple(tuple(p.positions) for p in msg.points),
+            tuple(tuple(p.velocities) for p in msg.points),
+            tuple(tuple(p.accelerations) for p in msg.points),
+            start_s=stamp if stamp > 0.0 else None)
+        self._report(self.core.set_trajectory(request, self._now_s()))
+        self._publish_status()
         self._step()
 
     def _positions(self, msg: JointState, topic: str, names, *, finite: bool = False
@@ -128,9 +157,30 @@ class CommanderNode(Node):
         self._last_step_s = now
         output, events = self.core.step(now, min(dt, 5 * self._period_s))
         self._report(events)
+        stamp = self.get_clock().now().to_msg()
         if output is not None:
-            self._commands.publish(make_joint_state(self.get_clock().now().to_msg(),
-                                                    MOTOR_NAMES, output))
+            self._commands.publish(make_joint_state(stamp, MOTOR_NAMES, output,
+                                                    self.core.output_velocity or ()))
+        desired = self.core.desired(now)
+        self._desired.publish(make_joint_state(
+            stamp, (POSITION_JOINT, STIFFNESS_JOINT),
+            (desired.position_rad, desired.stiffness_nm_per_rad),
+            (desired.velocity_rad_s, desired.stiffness_rate_nm_per_rad_s)))
+        self._publish_status()
+
+    def _publish_status(self) -> None:
+        """Every change of a trajectory's execution, in order."""
+        updates, self.core.status_updates = self.core.status_updates, []
+        for u in updates:
+            values = {'id': u.trajectory_id, 'state': u.state.value}
+            if u.state is TrajectoryState.REJECTED and u.field:
+                values.update(point=u.index, field=u.field, value=u.value)
+            self._status.publish(DiagnosticStatus(
+                level=bytes([STATUS_LEVEL.get(u.state, 0)]), name='joint_trajectory',
+                message=f'{u.trajectory_id} {u.state.value}' + (f': {u.reason}' if u.reason
+                                                                 else ''),
+                hardware_id=self.get_namespace().strip('/') or 'vsa',
+                values=[KeyValue(key=k, value=str(v)) for k, v in values.items()]))
 
     def _on_clear_faults(self, request: Trigger.Request, response: Trigger.Response):
         events = self.core.clear_fault()

@@ -24,7 +24,12 @@ from std_srvs.srv import Trigger
 from vsa_ros.epos4 import Epos4Error, Epos4Network
 from vsa_ros.epos4.cia402 import State
 from vsa_ros.epos4.errors import COMMUNICATION_FAULTS
-from vsa_ros.nodes._convert import joint_positions, make_joint_state, MalformedMessage
+from vsa_ros.nodes._convert import (
+    joint_positions,
+    joint_velocities,
+    make_joint_state,
+    MalformedMessage,
+)
 from vsa_ros.nodes._ros import (
     declare_parameters,
     diagnostic_array,
@@ -133,6 +138,7 @@ class Epos4DriverNode(Node):
                 raise MalformedMessage('name', list(msg.name), f'{unknown}: not a drive of '
                                        f'this driver ({list(self._motors)})')
             targets = joint_positions(msg, list(msg.name))
+            velocities = joint_velocities(msg, list(msg.name)) or {}
             for name, target in targets.items():     # all checked before any is applied
                 self.drives[name].check_target(target)
         except ValueError as exc:
@@ -140,7 +146,7 @@ class Epos4DriverNode(Node):
             return
         now = time.monotonic()
         for name, target in targets.items():
-            self.drives[name].set_target(target)
+            self.drives[name].set_target(target, velocities.get(name))
             self._last_command[name] = now
         fresh = self._stale & targets.keys()
         if fresh:

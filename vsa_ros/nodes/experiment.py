@@ -6,13 +6,16 @@ turn (in simulation: the hanging mass's torque on ``sim/external_torque``; with
 ``--operator``: it asks you to hang it and press Enter), waits for the joint to settle and
 records the run as one bag (settings in the bag's metadata, each load step as a JSON
 ``experiment/step`` message in the bag). ``vsa-experiment single-sided`` is the Figure 26/29
-test of one mechanism. Ctrl-C closes the bag of the run in progress, which stays valid.
+test of one mechanism. ``frequency-response``, ``step-load`` and ``track`` are the dynamic
+experiments (nodes/experiment_dynamic.py). Ctrl-C closes the bag of the run in progress,
+which stays valid.
 """
 
 from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
+import contextlib
 import json
 import os
 from pathlib import Path
@@ -55,15 +58,21 @@ def _parser() -> argparse.ArgumentParser:
     ss.add_argument('--resolution-mm', type=float, default=0.5,
                     help='reading resolution of the deflection (thesis: meter stick, 0.5 mm)')
     for p in (st, ss):
-        p.add_argument('--out', type=Path, default=Path('bags'), help='bag directory (bags/)')
-        p.add_argument('--namespace', default=DEFAULT_NAMESPACE)
-        p.add_argument('--connect', action='store_true',
-                       help='use a joint already running in --namespace (default: start '
-                            'vsa-bringup sim)')
+        _common(p)
         p.add_argument('--operator', action='store_true',
                        help='hardware: ask the operator to hang each mass (implies --connect)')
-        p.add_argument('--no-progress', action='store_true')
+    from vsa_ros.nodes.experiment_dynamic import add_parsers
+    add_parsers(sub, _common)
     return parser
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument('--out', type=Path, default=Path('bags'), help='bag directory (bags/)')
+    p.add_argument('--namespace', default=DEFAULT_NAMESPACE)
+    p.add_argument('--connect', action='store_true',
+                   help='use a joint already running in --namespace (default: start '
+                        'vsa-bringup sim)')
+    p.add_argument('--no-progress', action='store_true')
 
 
 def _protocol(args):
@@ -111,12 +120,39 @@ class _Session:
                 self.bringup.kill()
 
 
-def _record_run(session, run, out: Path, settle: Callable[[], float], apply_load) -> Path:
-    """One run into one bag; the bag is closed whatever happens."""
+@contextlib.contextmanager
+def recording(session, name: str, metadata: dict[str, object], out: Path,
+              wanted: tuple[str, ...] = ('joint_states', STEP_TOPIC)):
+    """A recorder for one run's bag, subscribed to everything before the run starts; the
+    bag is closed whatever happens. Yields the recorder (its `bag.path` is the bag)."""
     from rclpy.parameter import Parameter
 
     from vsa_ros.nodes.recorder import RecorderNode
     from vsa_ros.params import JOINT_TOPICS
+    recorder = RecorderNode(namespace=session.namespace, parameter_overrides=[
+        Parameter('output_dir', value=str(out)), Parameter('experiment', value=name),
+        Parameter('topics', value=JOINT_TOPICS + [STEP_TOPIC]),
+        Parameter('metadata', value=[f'{k}={v}' for k, v in metadata.items()]),
+        Parameter('discovery_period_s', value=0.1)])
+    session.executor.add_node(recorder)
+    try:
+        topics = {session.client.resolve_topic_name(t) for t in wanted}
+        session.client.wait_until(lambda: topics <= set(recorder.bag.counts), 10.0)
+        yield recorder
+        time.sleep(0.2)                              # let the last messages reach the bag
+    finally:
+        session.executor.remove_node(recorder)
+        recorder.shutdown()
+        recorder.destroy_node()
+
+
+def mark_step(session, **record) -> None:
+    """One experiment/step record (JSON) into the bag."""
+    session.step_pub.publish(session.String(data=json.dumps(record)))
+
+
+def _record_run(session, run, out: Path, settle: Callable[[], float], apply_load) -> Path:
+    """One run into one bag; the bag is closed whatever happens."""
     metadata = {
         'protocol': 'vsa-experiment stiffness', 'lever_angle_deg': run.lever_angle_deg,
         'joint_angle_deg': run.joint_angle_deg, 'repeat': run.repeat,
@@ -126,32 +162,18 @@ def _record_run(session, run, out: Path, settle: Callable[[], float], apply_load
         'mass_kg': run.steps[-1].mass_kg,
         'arms_m': ','.join(f'{s.arm_m:g}' for s in run.steps[1:]),
     }
-    recorder = RecorderNode(namespace=session.namespace, parameter_overrides=[
-        Parameter('output_dir', value=str(out)), Parameter('experiment', value=run.name),
-        Parameter('topics', value=JOINT_TOPICS + [STEP_TOPIC]),
-        Parameter('metadata', value=[f'{k}={v}' for k, v in metadata.items()]),
-        Parameter('discovery_period_s', value=0.1)])
-    session.executor.add_node(recorder)
-    try:
-        wanted = {session.client.resolve_topic_name(t) for t in
-                  ('joint_states', 'sim/external_torque', STEP_TOPIC)}
-        session.client.wait_until(lambda: wanted <= set(recorder.bag.counts), 10.0)
+    with recording(session, run.name, metadata, out,
+                   ('joint_states', 'sim/external_torque', STEP_TOPIC)) as recorder:
         session.client.command(run.stiffness_nm_per_rad, run.position_rad)
         for step in run.steps:
             torque = apply_load(step)
             q = settle()
             start = time.time_ns()
             time.sleep(WINDOW_S)
-            session.step_pub.publish(session.String(data=json.dumps({
-                'index': step.index, 'mass_kg': step.mass_kg, 'arm_m': step.arm_m,
-                'torque_nm': torque, 'position_rad': q, 'window_start_ns': start,
-                'window_end_ns': time.time_ns()})))
+            mark_step(session, index=step.index, mass_kg=step.mass_kg, arm_m=step.arm_m,
+                      torque_nm=torque, position_rad=q, window_start_ns=start,
+                      window_end_ns=time.time_ns())
         apply_load(None)
-        time.sleep(0.2)                              # let the last messages reach the bag
-    finally:
-        session.executor.remove_node(recorder)
-        recorder.shutdown()
-        recorder.destroy_node()
     return recorder.bag.path
 
 
@@ -251,9 +273,12 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     args.out.mkdir(parents=True, exist_ok=True)
+    from vsa_ros.nodes.experiment_dynamic import COMMANDS
+    args.operator = getattr(args, 'operator', False)
     try:
-        return {'stiffness': _stiffness, 'single-sided': _single_sided}[args.command](args)
-    except ValueError as exc:
+        return {'stiffness': _stiffness, 'single-sided': _single_sided,
+                **COMMANDS}[args.command](args)
+    except (ValueError, RuntimeError) as exc:
         print(f'vsa-experiment: error: {exc}', file=sys.stderr)
         return 2
 

@@ -10,11 +10,13 @@ import math
 import threading
 import time
 
+from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
+from trajectory_msgs.msg import JointTrajectory
 
-from vsa_ros.nodes._convert import joint_positions, MalformedMessage
+from vsa_ros.nodes._convert import joint_positions, MalformedMessage, stamp_s
 from vsa_ros.nodes._ros import publisher, subscription
 
 __all__ = ['JointClient', 'NotSettled']
@@ -37,8 +39,53 @@ class JointClient(Node):
         self.pubs = {t: publisher(self, Float64, t) for t in SETPOINT_TOPICS}
         for topic in WATCHED:
             subscription(self, Float64, topic, lambda m, t=topic: self._keep(t, m.data))
-        subscription(self, JointState, 'sim/ground_truth', lambda m: self._keep('truth', m))
+        subscription(self, JointState, 'sim/ground_truth', self._on_truth)
         subscription(self, JointState, 'joint_states', self._on_joint_states)
+        self.trajectories = publisher(self, JointTrajectory, 'joint_trajectory')
+        subscription(self, DiagnosticStatus, 'trajectory_status', self._on_status)
+        subscription(self, JointState, 'trajectory_desired', self._on_desired)
+        #: (stamp s, state) per trajectory id; and, while `recording`, time series.
+        self.status: dict[int, list[tuple[str, str]]] = {}
+        self.recording = False
+        self.series: dict[str, list[tuple[float, ...]]] = {'truth': [], 'desired': []}
+
+    def _on_truth(self, msg: JointState) -> None:
+        self._keep('truth', msg)
+        if self.recording:
+            with self.lock:
+                self.series['truth'].append((stamp_s(msg.header.stamp), msg.position[0],
+                                             msg.velocity[0], msg.effort[0]))
+
+    def _on_desired(self, msg: JointState) -> None:
+        self._keep('desired', msg)
+        if self.recording:
+            with self.lock:
+                self.series['desired'].append((stamp_s(msg.header.stamp), *msg.position))
+
+    def _on_status(self, msg: DiagnosticStatus) -> None:
+        values = {kv.key: kv.value for kv in msg.values}
+        with self.lock:
+            self.status.setdefault(int(values.get('id', 0)), []).append(
+                (values.get('state', ''), msg.message))
+
+    def trajectory_states(self, trajectory_id: int) -> list[str]:
+        with self.lock:
+            return [state for state, _ in self.status.get(trajectory_id, [])]
+
+    def trajectory_message(self, trajectory_id: int) -> str:
+        with self.lock:
+            entries = self.status.get(trajectory_id, [])
+            return entries[-1][1] if entries else ''
+
+    def start_recording(self) -> None:
+        with self.lock:
+            self.series = {'truth': [], 'desired': []}
+            self.recording = True
+
+    def stop_recording(self) -> dict[str, list[tuple[float, ...]]]:
+        with self.lock:
+            self.recording = False
+            return {k: list(v) for k, v in self.series.items()}
 
     def _on_joint_states(self, msg: JointState) -> None:
         try:

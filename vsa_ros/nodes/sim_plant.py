@@ -1,7 +1,9 @@
 """sim_plant: stands in for the EPOS4 drives, motors, mechanisms, joint and potentiometers.
 
 Publishes exactly what the hardware nodes publish (motor_states, pot_raw/<channel>) plus
-sim/ground_truth and sim/stiffness. Physics is `vsa_ros.sim.plant`, stepped at `step_s`;
+sim/ground_truth and sim/stiffness. `sim/excitation` (JSON) makes it apply a torque sine or
+step itself, at its physics rate, publishing the ground truth at every physics step while
+it runs (the dynamic experiments). Physics is `vsa_ros.sim.plant`, stepped at `step_s`;
 messages go out at `publish_rate_hz` of simulated time, `realtime_factor` times faster
 than the wall clock. With publish_clock the node also drives /clock (its own timer runs on
 the steady clock so it never waits for itself).
@@ -13,13 +15,19 @@ import math
 
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, String
 
-from vsa_ros.nodes._convert import joint_positions, make_joint_state, MalformedMessage
+from vsa_ros.nodes._convert import (
+    joint_positions,
+    joint_velocities,
+    make_joint_state,
+    MalformedMessage,
+)
 from vsa_ros.nodes._ros import declare_parameters, main_for, publisher, subscription
 from vsa_ros.params import (
     build_faults,
@@ -29,6 +37,7 @@ from vsa_ros.params import (
     ParameterError,
     SIM_PARAMS,
 )
+from vsa_ros.sim.excitation import Excitation, ExcitationError, parse_excitation
 from vsa_ros.sim.plant import (
     MOTORS,
     PlantState,
@@ -52,7 +61,10 @@ class SimPlantNode(Node):
         self.faults = build_faults(v)
         self.state = PlantState()
         self.targets = (0.0, 0.0)
+        self.target_velocities: tuple[float, float] | None = None   # streamed: CSP-like
+        self._command_time_s = 0.0
         self.external_torque_nm = 0.0
+        self.excitation: Excitation | None = None
         self._adc = PotAdc(self.params.pots, seed=int(v['seed']))
         rate = float(v['publish_rate_hz'])
         self._steps_per_tick = max(1, round(1.0 / (rate * self.params.step_s)))
@@ -67,8 +79,10 @@ class SimPlantNode(Node):
             if self._publish_clock else None
         subscription(self, JointState, 'motor_commands', self._on_commands)
         subscription(self, Float64, 'sim/external_torque', self._on_torque)
+        subscription(self, String, 'sim/excitation', self._on_excitation)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        period = self._steps_per_tick * self.params.step_s / float(v['realtime_factor'])
+        self._realtime_factor = float(v['realtime_factor'])
+        period = self._steps_per_tick * self.params.step_s / self._realtime_factor
         self.create_timer(period, self._on_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
             f'simulating at {1 / self.params.step_s:.0f} Hz physics, publishing at {rate:.0f} Hz, '
@@ -77,16 +91,27 @@ class SimPlantNode(Node):
     def _on_commands(self, msg: JointState) -> None:
         try:
             p = joint_positions(msg, MOTORS, finite=True)
+            v = joint_velocities(msg, MOTORS)
         except MalformedMessage as exc:
             self.get_logger().warning(f'motor_commands rejected: {exc}; keeping targets')
             return
         self.targets = (p['motor_upper'], p['motor_lower'])
+        self.target_velocities = None if v is None else (v['motor_upper'], v['motor_lower'])
+        self._command_time_s = self.state.time_s
 
     def _on_torque(self, msg: Float64) -> None:
         if not math.isfinite(msg.data):
             self.get_logger().warning(f'sim/external_torque={msg.data!r} rejected: not finite')
             return
         self.external_torque_nm = msg.data
+
+    def _on_excitation(self, msg: String) -> None:
+        try:
+            self.excitation = parse_excitation(msg.data, self.state.time_s)
+        except ExcitationError as exc:
+            self.get_logger().warning(f'{exc}; ignored')
+            return
+        self.get_logger().info(f'excitation {self.excitation}')
 
     def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
         values = dict(self._values)
@@ -111,10 +136,26 @@ class SimPlantNode(Node):
             return msg.clock
         return self.get_clock().now().to_msg()
 
+    def _sub_stamp(self, steps_before_now: int):
+        """The stamp of a physics step `steps_before_now` steps before the newest one."""
+        if self._publish_clock:
+            return self._stamp()
+        back = steps_before_now * self.params.step_s / self._realtime_factor
+        return (self.get_clock().now() - Duration(seconds=back)).to_msg()
+
     def _on_tick(self) -> None:
-        for _ in range(self._steps_per_tick):
-            self.state = step(self.params, self.state, *self.targets, self.external_torque_nm,
-                              self.faults)
+        fast = self.excitation is not None and self.excitation.active(self.state.time_s)
+        n = self._steps_per_tick
+        for j in range(n):
+            torque = self.external_torque_nm + (self.excitation.torque(self.state.time_s)
+                                                if fast else 0.0)
+            self.state = step(self.params, self.state, *self.targets, torque,
+                              self.faults, target_velocities_rad_s=self.target_velocities,
+                              command_age_s=self.state.time_s - self._command_time_s)
+            if fast:        # the steps of this tick, spread over its period
+                self._publish_truth(self._sub_stamp(n - 1 - j), torque)
+        if self.excitation is not None and self.excitation.finished(self.state.time_s):
+            self.excitation = None
         stamp = self._stamp()
         if self._clock_pub is not None:
             self._clock_pub.publish(ClockMsg(clock=stamp))
@@ -132,15 +173,22 @@ class SimPlantNode(Node):
                   'finger_joint': s.position_rad}
         for ch, volts in self._adc.sample(angles, self.faults.freeze_pot).items():
             self._pots[ch].publish(Float64(data=volts))
+        if not fast:
+            self._publish_truth(stamp, self.external_torque_nm, truth)
+        self._stiffness.publish(Float64(data=truth.stiffness_nm_per_rad))
+
+    def _publish_truth(self, stamp, torque_nm: float, truth=None) -> None:
+        """sim/ground_truth: joint, levers, motors; effort[0] = the applied external torque."""
+        s = self.state
+        truth = truth or readout(self.params, s)
+        r_m = self.params.joint.motor_radius_m
         self._truth.publish(make_joint_state(
             stamp, ('finger_joint', 'lever_upper', 'lever_lower', *MOTORS),
             [s.position_rad, truth.lever_upper_rad, truth.lever_lower_rad, s.motor_upper_rad,
              s.motor_lower_rad],
             [s.velocity_rad_s, 0.0, 0.0, s.motor_upper_rad_s, s.motor_lower_rad_s],
-            [self.external_torque_nm, truth.tension_upper_n, truth.tension_lower_n,
-             truth.tension_upper_n * self.params.joint.motor_radius_m,
-             truth.tension_lower_n * self.params.joint.motor_radius_m]))
-        self._stiffness.publish(Float64(data=truth.stiffness_nm_per_rad))
+            [torque_nm, truth.tension_upper_n, truth.tension_lower_n,
+             truth.tension_upper_n * r_m, truth.tension_lower_n * r_m]))
 
 
 def main() -> None:

@@ -143,6 +143,26 @@ def _profile(position: float, velocity: float, target: float, m: MotorParams,
     return position + velocity * dt, velocity
 
 
+#: Weight of the new state in the link integration (1 = implicit Euler, ½ = trapezoid).
+LINK_THETA = 0.6
+#: Position-loop time constant of a motor in cyclic synchronous position [s].
+CSP_SERVO_TIME_S = 0.002
+#: How long a streamed command's velocity is extrapolated before the motor holds [s].
+MAX_EXTRAPOLATION_S = 0.05
+
+
+def _track(position: float, velocity: float, demand: float, demand_velocity: float,
+           m: MotorParams, dt: float) -> tuple[float, float]:
+    """One step of a motor following a streamed (position, velocity) demand, as an EPOS4
+    does in CSP with velocity feed-forward: the demand's velocity plus a stiff position
+    loop, within the profile speed."""
+    del velocity
+    wanted = demand_velocity + (demand - position) / max(CSP_SERVO_TIME_S, dt)
+    limit = m.profile_velocity_rad_s
+    speed = min(max(wanted, -limit), limit)
+    return position + speed * dt, speed
+
+
 def _cable(joint: AntagonisticJoint, deflection_m: float) -> tuple[float, float]:
     """(T [N], T' [N/m]) with slack below 0 and the lever at its stop beyond the travel."""
     if deflection_m <= 0.0:
@@ -157,7 +177,9 @@ def _cable(joint: AntagonisticJoint, deflection_m: float) -> tuple[float, float]
 
 def step(params: PlantParams, state: PlantState, target_upper_rad: float,
          target_lower_rad: float, external_torque_nm: float = 0.0,
-         faults: Faults = Faults()) -> PlantState:
+         faults: Faults = Faults(), *,
+         target_velocities_rad_s: tuple[float, float] | None = None,
+         command_age_s: float = 0.0) -> PlantState:
     """Advance the plant by `params.step_s`.
 
     Args:
@@ -166,12 +188,26 @@ def step(params: PlantParams, state: PlantState, target_upper_rad: float,
         target_upper_rad, target_lower_rad: motor position targets [rad at the output].
         external_torque_nm: torque applied to the link, positive toward +q [N·m].
         faults: fault switches (a stalled motor keeps its position).
+        target_velocities_rad_s: with a streamed command, the motor velocities it carries:
+            the motors then follow position + velocity · age (CSP with velocity
+            feed-forward) instead of a profile move to the position.
+        command_age_s: time since that command was sent [s] (extrapolated at most
+            MAX_EXTRAPOLATION_S).
     """
     dt = params.step_s
-    phi_u, w_u = _profile(state.motor_upper_rad, state.motor_upper_rad_s, target_upper_rad,
-                          params.motors, dt)
-    phi_l, w_l = _profile(state.motor_lower_rad, state.motor_lower_rad_s, target_lower_rad,
-                          params.motors, dt)
+    if target_velocities_rad_s is None:
+        phi_u, w_u = _profile(state.motor_upper_rad, state.motor_upper_rad_s,
+                              target_upper_rad, params.motors, dt)
+        phi_l, w_l = _profile(state.motor_lower_rad, state.motor_lower_rad_s,
+                              target_lower_rad, params.motors, dt)
+    else:
+        age = min(max(command_age_s, 0.0), MAX_EXTRAPOLATION_S)
+        v_u, v_l = target_velocities_rad_s if command_age_s <= MAX_EXTRAPOLATION_S \
+            else (0.0, 0.0)
+        phi_u, w_u = _track(state.motor_upper_rad, state.motor_upper_rad_s,
+                            target_upper_rad + v_u * age, v_u, params.motors, dt)
+        phi_l, w_l = _track(state.motor_lower_rad, state.motor_lower_rad_s,
+                            target_lower_rad + v_l * age, v_l, params.motors, dt)
     if faults.stall_motor == 'motor_upper':
         phi_u, w_u = state.motor_upper_rad, 0.0
     elif faults.stall_motor == 'motor_lower':
@@ -192,16 +228,25 @@ def step_link(params: PlantParams, q: float, v: float, phi_u: float, phi_l: floa
     weight = joint.link.mass_kg * joint.link.gravity_m_per_s2 * joint.link.com_m
     torque = r * (t_u - t_l) - weight * math.cos(q) + external_torque_nm
     stiffness = max(r * r * (k_u + k_l) - weight * math.sin(q), 0.0)
-    # Linearly implicit Euler: (I + dt b + dt² k) v⁺ = I v + dt τ, with Coulomb stick-slip.
-    inertia = dyn.inertia_kg_m2
-    effective = inertia + dt * dyn.viscous_nm_s_per_rad + dt * dt * stiffness
-    impulse = inertia * v + dt * torque
+    # Linearly implicit θ-method (θ = LINK_THETA): the spring and damper are taken at
+    # θ·new + (1 − θ)·old, so (I + θ dt b + θ² dt² k) v⁺ = I v + dt τ − (1 − θ)(dt b +
+    # θ dt² k) v, with Coulomb stick-slip. θ = 1 (implicit Euler) damps the ~36 Hz link
+    # mode numerically and moves it 3 % at 1 kHz; θ a little above ½ keeps it within a
+    # fraction of a per cent and still damps the very stiff cable-at-its-stop mode.
+    theta, inertia, b = LINK_THETA, dyn.inertia_kg_m2, dyn.viscous_nm_s_per_rad
+    effective = inertia + theta * dt * b + theta * theta * dt * dt * stiffness
+    explicit = (1.0 - theta) * (dt * b + theta * dt * dt * stiffness)
+    impulse = inertia * v + dt * torque - explicit * v
     # Dry friction: the joint's own, plus the spring-pulley rollers', which grows with the
     # cable tensions (reflected to the joint through r_j).
     friction = dt * (dyn.coulomb_nm + params.slot_friction * r * (t_u + t_l))
-    v = 0.0 if abs(impulse) <= friction else (impulse - math.copysign(friction, impulse)) \
-        / effective
-    q += dt * v
+    if abs(impulse) <= friction:
+        v_new = 0.0
+        q += dt * (1.0 - theta) * v if v else 0.0
+    else:
+        v_new = (impulse - math.copysign(friction, impulse)) / effective
+        q += dt * ((1.0 - theta) * v + theta * v_new)
+    v = v_new
     if abs(q) > dyn.hard_limit_rad:
         q, v = math.copysign(dyn.hard_limit_rad, q), 0.0
     return q, v

@@ -1,0 +1,59 @@
+"""The dynamic experiments, short versions, on the simulated joint; vsa-analyze on their
+bags: natural frequency against √(k/I), step-load stiffness, tracking errors."""
+
+from pathlib import Path
+import subprocess
+import sys
+
+import pytest
+
+from vsa_ros.analysis.bags import read_dynamic_run
+from vsa_ros.analysis.dynamic_report import analyse_frequency, analyse_step, analyse_track
+
+PREFIX = Path(sys.prefix)
+
+
+def _run(tmp_path, command, namespace):
+    out = tmp_path / command
+    run = subprocess.run(
+        [str(PREFIX / 'bin/vsa-experiment'), command, '--short', '--out', str(out),
+         '--namespace', namespace, '--no-progress'], capture_output=True, text=True,
+        timeout=240)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-3000:]
+    return sorted(p for p in out.iterdir() if (p / 'metadata.yaml').is_file())
+
+
+def test_frequency_response_identifies_the_resonance(tmp_path):
+    (bag,) = _run(tmp_path, 'frequency-response', 'dyn_freq')
+    result = analyse_frequency(read_dynamic_run(bag))
+    assert result.expected_hz == pytest.approx(35.59, abs=0.01)       # k = 1, I = 2e-5
+    assert abs(result.error_pct) < 5.0, result.fit
+    assert 0.05 < result.fit.damping_ratio < 0.3
+    report = subprocess.run([str(PREFIX / 'bin/vsa-analyze'), str(bag.parent)],
+                            capture_output=True, text=True, timeout=120)
+    assert report.returncode == 0, report.stderr
+    assert '## Frequency response' in report.stdout and (bag.parent / 'bode.png').is_file()
+
+
+def test_step_load_gives_the_commanded_stiffness(tmp_path):
+    bags = _run(tmp_path, 'step-load', 'dyn_step')
+    assert len(bags) == 2
+    for bag in bags:
+        run = read_dynamic_run(bag)
+        metrics = analyse_step(run)
+        k = run.setting('stiffness_cmd_nm_per_rad')
+        assert metrics.stiffness_nm_per_rad == pytest.approx(k, rel=0.05)
+        assert metrics.overshoot_pct > 10.0             # lightly damped: it rings
+        assert 0.0 < metrics.settling_time_s < 0.8
+
+
+def test_track_follows_the_sine_and_holds_position_through_the_ramp(tmp_path):
+    bags = _run(tmp_path, 'track', 'dyn_track')
+    results = {r.motion: r for r in (analyse_track(read_dynamic_run(b)) for b in bags)}
+    assert results['sine'].position.rms < 0.01, results['sine'].position
+    assert results['ramp'].position_deviation_rad < 0.01
+    assert results['ramp'].stiffness.rms < 0.05
+    report = subprocess.run([str(PREFIX / 'bin/vsa-analyze'), str(bags[0].parent)],
+                            capture_output=True, text=True, timeout=120)
+    assert report.returncode == 0 and '## Tracking' in report.stdout, report.stderr
+    assert (bags[0].parent / 'track.png').is_file()

@@ -1,0 +1,82 @@
+"""C² interpolation through waypoints: quintic Hermite segments, vectorised.
+
+Each segment matches position, velocity and acceleration at both of its knots, so the path
+is twice continuously differentiable. Knot velocities are the caller's (a trajectory's
+`velocities`) or, when absent, those of a C² cubic spline through the positions; knot
+accelerations are those of that spline (or, with given velocities, their central
+differences), zero at both ends.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+__all__ = ['QuinticPath', 'knot_derivatives']
+
+
+def knot_derivatives(times_s: np.ndarray, positions: np.ndarray,
+                     velocities: np.ndarray | None = None, *, start_velocity: float = 0.0
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """(velocity, acceleration) at each knot; the path starts at `start_velocity` and ends
+    at rest unless `velocities` are given."""
+    t, p = np.asarray(times_s, float), np.asarray(positions, float)
+    if len(t) == 1:
+        return np.array([start_velocity if velocities is None else velocities[0]]), np.zeros(1)
+    if velocities is None:
+        spline = CubicSpline(t, p, bc_type=((1, start_velocity), (1, 0.0)))
+        v, a = spline(t, 1), spline(t, 2)
+        a[0] = a[-1] = 0.0
+        return v, a
+    v = np.asarray(velocities, float)
+    a = np.zeros_like(v)
+    if len(t) > 2:
+        a[1:-1] = (v[2:] - v[:-2]) / (t[2:] - t[:-2])
+    return v, a
+
+
+@dataclasses.dataclass(frozen=True)
+class QuinticPath:
+    """A C² path through knots (times strictly increasing) with given p, v, a at each."""
+
+    times_s: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
+    accelerations: np.ndarray
+
+    @classmethod
+    def through(cls, times_s, positions, velocities=None, *, start_velocity: float = 0.0
+                ) -> QuinticPath:
+        t, p = np.asarray(times_s, float), np.asarray(positions, float)
+        v, a = knot_derivatives(t, p, velocities, start_velocity=start_velocity)
+        return cls(t, p, v, a)
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.times_s[-1] - self.times_s[0])
+
+    def __call__(self, t_s: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(position, velocity, acceleration) at times `t_s` (held at the ends outside)."""
+        knots = self.times_s
+        t = np.clip(np.asarray(t_s, float), knots[0], knots[-1])
+        if len(knots) == 1:
+            shape = np.shape(t)
+            return (np.full(shape, self.positions[0]), np.full(shape, self.velocities[0]),
+                    np.zeros(shape))
+        i = np.clip(np.searchsorted(knots, t, side='right') - 1, 0, len(knots) - 2)
+        h = knots[i + 1] - knots[i]
+        s = (t - knots[i]) / h
+        p0, p1 = self.positions[i], self.positions[i + 1]
+        v0, v1 = self.velocities[i] * h, self.velocities[i + 1] * h
+        a0, a1 = self.accelerations[i] * h * h, self.accelerations[i + 1] * h * h
+        # Quintic in s with p(0), p'(0), p''(0), p(1), p'(1), p''(1): c0 + c1 s + ... + c5 s⁵.
+        c3 = 10 * (p1 - p0) - 6 * v0 - 4 * v1 - 1.5 * a0 + 0.5 * a1
+        c4 = -15 * (p1 - p0) + 8 * v0 + 7 * v1 + 1.5 * a0 - a1
+        c5 = 6 * (p1 - p0) - 3 * (v0 + v1) - 0.5 * (a0 - a1)
+        c2 = 0.5 * a0
+        pos = p0 + s * (v0 + s * (c2 + s * (c3 + s * (c4 + s * c5))))
+        vel = v0 + s * (2 * c2 + s * (3 * c3 + s * (4 * c4 + s * 5 * c5)))
+        acc = 2 * c2 + s * (6 * c3 + s * (12 * c4 + s * 20 * c5))
+        return pos, vel / h, acc / (h * h)

@@ -1,0 +1,236 @@
+"""The dynamic experiments of ``vsa-experiment`` (frequency-response, step-load, track).
+
+In simulation the plant applies the torque excitations itself (``sim/excitation``: sines
+and steps at its 1 kHz physics rate, ground truth at every step while one runs); with
+``--hardware`` (a running joint, no sim topics) the excitation is the equilibrium
+position, moved by ``joint_trajectory``, and the response is the measured joint_states
+(at the pot rate: a resonance above half that rate cannot be seen). One bag per stiffness
+(frequency-response, step-load) or per motion (track); each excitation is marked by an
+``experiment/step`` record with its window. ``vsa-analyze`` reads them back.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+
+import numpy as np
+
+from vsa_ros.experiment.dynamic import (
+    FrequencyProtocol,
+    natural_frequency_hz,
+    SHORT_FREQUENCY,
+    SHORT_STEP,
+    SHORT_TRACK,
+    sine_frequencies,
+    StepProtocol,
+    TrackProtocol,
+)
+
+__all__ = ['add_parsers', 'COMMANDS']
+
+POSITION, STIFFNESS = 'finger_joint', 'finger_joint_stiffness'
+
+
+def _floats(text: str) -> tuple[float, ...]:
+    return tuple(float(x) for x in text.split(',') if x.strip())
+
+
+def add_parsers(sub, common) -> None:
+    fr = sub.add_parser('frequency-response', help='stepped sines at each stiffness: Bode, '
+                        'natural frequency and damping')
+    fr.add_argument('--stiffness', type=_floats, default=FrequencyProtocol.
+                    stiffnesses_nm_per_rad, help='N*m/rad, comma separated')
+    fr.add_argument('--frequencies', type=int, default=FrequencyProtocol.frequencies)
+    fr.add_argument('--cycles', type=int, default=FrequencyProtocol.cycles)
+    sl = sub.add_parser('step-load', help='a torque step at each stiffness: overshoot, '
+                        'settling time, final deflection')
+    sl.add_argument('--stiffness', type=_floats, default=StepProtocol.stiffnesses_nm_per_rad)
+    sl.add_argument('--deflection-rad', type=float, default=StepProtocol.deflection_rad)
+    tr = sub.add_parser('track', help='a position sine at a fixed stiffness and a stiffness '
+                        'ramp at a fixed position: tracking error')
+    tr.add_argument('--amplitude-rad', type=float, default=TrackProtocol.sine_amplitude_rad)
+    tr.add_argument('--frequency-hz', type=float, default=TrackProtocol.sine_frequency_hz)
+    tr.add_argument('--periods', type=int, default=TrackProtocol.sine_periods)
+    for p in (fr, sl, tr):
+        p.add_argument('--short', action='store_true', help='the short version (make test)')
+        p.add_argument('--hardware', action='store_true',
+                       help='a running real joint: position excitation, joint_states '
+                            '(implies --connect)')
+        p.add_argument('--inertia', type=float, default=2.0e-5,
+                       help='link inertia to plan the frequencies [kg*m^2]')
+        common(p)
+
+
+def _session(args):
+    from vsa_ros.nodes.experiment import _Session
+    if args.hardware:
+        args.connect = True
+    session = _Session(args)
+    if not session.client.wait_for_joint(30.0, sim=not args.hardware):
+        session.close()
+        raise RuntimeError('the joint did not come up')
+    from std_msgs.msg import String
+
+    from vsa_ros.nodes._ros import publisher
+    session.excite_pub = publisher(session.client, String, 'sim/excitation')
+    return session
+
+
+def _excite(session, **spec) -> None:
+    session.excite_pub.publish(session.String(data=json.dumps(spec)))
+
+
+def _trajectory(session, times, columns, velocities=None) -> int:
+    """Send a trajectory and wait until it has run; returns its id (raises if rejected)."""
+    from vsa_ros.nodes._convert import make_trajectory
+    client = session.client
+    known = set(client.status)
+    client.trajectories.publish(make_trajectory(times, columns, velocities))
+    client.wait_until(lambda: set(client.status) - known, 5.0)
+    new = sorted(set(client.status) - known)
+    if not new:
+        raise RuntimeError('the commander did not answer the trajectory')
+    tid = new[0]
+    client.wait_until(lambda: {'succeeded', 'rejected', 'aborted', 'preempted'} &
+                      set(client.trajectory_states(tid)), float(times[-1]) + 10.0)
+    states = client.trajectory_states(tid)
+    if 'succeeded' not in states:
+        raise RuntimeError(f'trajectory {tid}: {client.trajectory_message(tid)}')
+    return tid
+
+
+def _frequency_response(args) -> int:
+    from tqdm import tqdm
+
+    from vsa_ros.nodes.experiment import mark_step, recording
+    protocol = SHORT_FREQUENCY if args.short else FrequencyProtocol(
+        args.stiffness, args.frequencies, cycles=args.cycles)
+    session = _session(args)
+    bags = []
+    try:
+        for k in protocol.stiffnesses_nm_per_rad:
+            fn = natural_frequency_hz(k, args.inertia)
+            freqs = sine_frequencies(fn, protocol.frequencies)
+            if args.hardware:        # the sensing rate bounds what can be seen
+                freqs = freqs[freqs <= 20.0]
+            meta = {'protocol': 'vsa-experiment frequency-response',
+                    'stiffness_cmd_nm_per_rad': k, 'position_rad': protocol.position_rad,
+                    'inertia_kg_m2': args.inertia,
+                    'excitation': 'position' if args.hardware else 'torque'}
+            with recording(session, f'freq_k{k:g}', meta, args.out,
+                           ('joint_states', 'sim/ground_truth')) as rec:
+                session.client.command(k, protocol.position_rad)
+                for f in tqdm(freqs, desc=f'k={k:g}', unit='sine', disable=args.no_progress,
+                              file=sys.stderr):
+                    total = (protocol.settle_cycles + protocol.cycles) / f
+                    start_ns = time.time_ns()
+                    if args.hardware:
+                        _position_sine(session, protocol, f, total)
+                    else:
+                        _excite(session, kind='sine', amplitude_nm=k * protocol.deflection_rad,
+                                frequency_hz=float(f), duration_s=total)
+                        time.sleep(total + 0.05)
+                    window_start = start_ns + int(protocol.settle_cycles / f * 1e9)
+                    mark_step(session, kind='sine', frequency_hz=float(f),
+                              window_start_ns=window_start,
+                              window_end_ns=start_ns + int(total * 1e9))
+                    time.sleep(0.3)
+            bags.append(rec.bag.path)
+    except KeyboardInterrupt:
+        return 130
+    finally:
+        session.close()
+        for bag in bags:
+            print(bag)
+    return 0
+
+
+def _position_sine(session, protocol: FrequencyProtocol, f: float, total: float) -> None:
+    dt = min(0.25 / f, 0.05)
+    t = np.arange(1, int(total / dt) + 1) * dt
+    a, w = protocol.deflection_rad, 2 * math.pi * f
+    _trajectory(session, t, {POSITION: protocol.position_rad + a * np.sin(w * t)},
+                {POSITION: a * w * np.cos(w * t)})
+
+
+def _step_load(args) -> int:
+    from vsa_ros.nodes.experiment import mark_step, recording
+    protocol = SHORT_STEP if args.short else StepProtocol(args.stiffness, args.deflection_rad)
+    session = _session(args)
+    bags = []
+    try:
+        for k in protocol.stiffnesses_nm_per_rad:
+            torque = k * protocol.deflection_rad
+            meta = {'protocol': 'vsa-experiment step-load', 'stiffness_cmd_nm_per_rad': k,
+                    'position_rad': protocol.position_rad, 'torque_nm': torque}
+            with recording(session, f'step_k{k:g}', meta, args.out,
+                           ('joint_states', 'sim/ground_truth')) as rec:
+                session.client.command(k, protocol.position_rad)
+                start_ns = time.time_ns() + int(0.2e9)
+                if args.hardware:
+                    input(f'Apply {torque * 1000:.1f} mN*m at once (drop a mass) and press '
+                          'Enter as you do ')
+                    start_ns = time.time_ns()
+                else:
+                    _excite(session, kind='step', amplitude_nm=torque,
+                            duration_s=protocol.hold_s, delay_s=0.2)
+                time.sleep(protocol.hold_s + 0.7)
+                mark_step(session, kind='step', torque_nm=torque, step_ns=start_ns,
+                          window_start_ns=start_ns - int(0.2e9),
+                          window_end_ns=start_ns + int(protocol.hold_s * 1e9))
+            bags.append(rec.bag.path)
+    except KeyboardInterrupt:
+        return 130
+    finally:
+        session.close()
+        for bag in bags:
+            print(bag)
+    return 0
+
+
+def _track(args) -> int:
+    from vsa_ros.nodes.experiment import mark_step, recording
+    protocol = SHORT_TRACK if args.short else TrackProtocol(
+        args.amplitude_rad, args.frequency_hz, args.periods)
+    session = _session(args)
+    bags = []
+    try:
+        motions = (
+            ('sine', protocol.sine_stiffness_nm_per_rad, 0.0, protocol.sine()),
+            ('ramp', protocol.ramp_from_nm_per_rad, protocol.ramp_position_rad,
+             protocol.ramp()))
+        for name, k0, q0, (t, values, rates) in motions:
+            meta = {'protocol': 'vsa-experiment track', 'motion': name,
+                    'stiffness_start_nm_per_rad': k0, 'position_start_rad': q0}
+            with recording(session, f'track_{name}', meta, args.out,
+                           ('joint_states', 'trajectory_desired')) as rec:
+                session.client.command(k0, q0)
+                start_ns = time.time_ns()
+                if name == 'sine':
+                    columns = {POSITION: values, STIFFNESS: np.full_like(t, k0)}
+                    velocities = {POSITION: rates, STIFFNESS: np.zeros_like(t)}
+                else:
+                    columns = {POSITION: np.full_like(t, q0), STIFFNESS: values}
+                    velocities = {POSITION: np.zeros_like(t), STIFFNESS: rates}
+                _trajectory(session, t, columns, velocities)
+                time.sleep(0.5)
+                mark_step(session, kind=name, window_start_ns=start_ns,
+                          window_end_ns=time.time_ns())
+            bags.append(rec.bag.path)
+    except RuntimeError as exc:
+        print(f'vsa-experiment: error: {exc}', file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
+    finally:
+        session.close()
+        for bag in bags:
+            print(bag)
+    return 0
+
+
+COMMANDS = {'frequency-response': _frequency_response, 'step-load': _step_load,
+            'track': _track}
