@@ -1,6 +1,5 @@
 """sim/excitation requests: parsed, checked, and the torque they give."""
 
-import math
 
 import pytest
 

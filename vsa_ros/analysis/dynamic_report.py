@@ -98,6 +98,7 @@ class TrackResult:
     position: TrackingError
     stiffness: TrackingError | None
     position_deviation_rad: float      # ramp: largest |q − q0|
+    window_s: tuple[float, float]      # the trajectory's run (stamps)
 
 
 def analyse_track(run: DynamicRun) -> TrackResult:
@@ -113,7 +114,7 @@ def analyse_track(run: DynamicRun) -> TrackResult:
         if k.t_s.size else None
     mask = (q.t_s >= t0) & (q.t_s <= t1)
     deviation = float(np.abs(q.values[mask] - run.setting('position_start_rad')).max())
-    return TrackResult(run, record['kind'], position, stiffness, deviation)
+    return TrackResult(run, record['kind'], position, stiffness, deviation, (t0, t1))
 
 
 def _bode(results: list[FrequencyResult], path: Path) -> None:
@@ -152,13 +153,18 @@ def _track_figure(results: list[TrackResult], path: Path) -> None:
         k = r.run.signals['k_truth'] if r.run.signals['k_truth'].t_s.size else \
             r.run.signals['k_estimate']
         qd, kd = r.run.signals['q_desired'], r.run.signals['k_desired']
-        t0 = qd.t_s[0] if qd.t_s.size else 0.0
-        axes[0, col].plot(qd.t_s - t0, qd.values, label='desired')
-        axes[0, col].plot(q.t_s - t0, q.values, label='actual', alpha=0.8)
+        t0, t1 = r.window_s
+
+        def shown(series):
+            mask = (series.t_s >= t0) & (series.t_s <= t1)
+            return series.t_s[mask] - t0, series.values[mask]
+        q, k, qd, kd = (shown(s) for s in (q, k, qd, kd))
+        axes[0, col].plot(*qd, label='desired')
+        axes[0, col].plot(*q, label='actual', alpha=0.8)
         axes[0, col].set(title=f'{r.motion}: position RMS error {r.position.rms * 1e3:.2f} '
                          'mrad', ylabel='q [rad]')
-        axes[1, col].plot(kd.t_s - t0, kd.values, label='desired')
-        axes[1, col].plot(k.t_s - t0, k.values, label='actual', alpha=0.8)
+        axes[1, col].plot(*kd, label='desired')
+        axes[1, col].plot(*k, label='actual', alpha=0.8)
         axes[1, col].set(xlabel='time [s]', ylabel='stiffness [N·m/rad]')
         for ax in axes[:, col]:
             ax.legend(fontsize=8)
@@ -202,9 +208,9 @@ def write_dynamic_report(frequency: list[FrequencyResult], steps: list[tuple[Dyn
                   '[mrad] | stiffness RMS [N·m/rad] |', '|---|---|---|---|---|']
         for r in tracks:
             k_rms = f'{r.stiffness.rms:.4f}' if r.stiffness else 'n/a'
+            deviation = f'{r.position_deviation_rad * 1e3:.2f}' if r.motion == 'ramp' else '—'
             lines.append(f'| {r.motion} | {r.position.rms * 1e3:.2f} | '
-                         f'{r.position.max_abs * 1e3:.2f} | {r.position_deviation_rad * 1e3:.2f}'
-                         f' | {k_rms} |')
+                         f'{r.position.max_abs * 1e3:.2f} | {deviation} | {k_rms} |')
         lines.append('')
     path = out / 'report_dynamic.md'
     path.write_text('\n'.join(lines), encoding='utf-8')

@@ -152,12 +152,13 @@ class CommanderNode(Node):
         self._step()
 
     def _step(self) -> None:
-        now = self._now_s()
+        clock_now = self.get_clock().now()
+        now = clock_now.nanoseconds * 1e-9
         dt = self._period_s if self._last_step_s is None else max(now - self._last_step_s, 0.0)
         self._last_step_s = now
         output, events = self.core.step(now, min(dt, 5 * self._period_s))
         self._report(events)
-        stamp = self.get_clock().now().to_msg()
+        stamp = clock_now.to_msg()        # the time the command and desired state are for
         if output is not None:
             self._commands.publish(make_joint_state(stamp, MOTOR_NAMES, output,
                                                     self.core.output_velocity or ()))

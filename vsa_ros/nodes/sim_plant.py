@@ -27,6 +27,7 @@ from vsa_ros.nodes._convert import (
     joint_velocities,
     make_joint_state,
     MalformedMessage,
+    stamp_s,
 )
 from vsa_ros.nodes._ros import declare_parameters, main_for, publisher, subscription
 from vsa_ros.params import (
@@ -37,6 +38,7 @@ from vsa_ros.params import (
     ParameterError,
     SIM_PARAMS,
 )
+from vsa_ros.sim.command_stream import CommandStream, MotorCommand
 from vsa_ros.sim.excitation import Excitation, ExcitationError, parse_excitation
 from vsa_ros.sim.plant import (
     MOTORS,
@@ -60,9 +62,7 @@ class SimPlantNode(Node):
         self.params = build_plant(build_joint(v), v)
         self.faults = build_faults(v)
         self.state = PlantState()
-        self.targets = (0.0, 0.0)
-        self.target_velocities: tuple[float, float] | None = None   # streamed: CSP-like
-        self._command_time_s = 0.0
+        self.commands = CommandStream()
         self.external_torque_nm = 0.0
         self.excitation: Excitation | None = None
         self._adc = PotAdc(self.params.pots, seed=int(v['seed']))
@@ -95,9 +95,10 @@ class SimPlantNode(Node):
         except MalformedMessage as exc:
             self.get_logger().warning(f'motor_commands rejected: {exc}; keeping targets')
             return
-        self.targets = (p['motor_upper'], p['motor_lower'])
-        self.target_velocities = None if v is None else (v['motor_upper'], v['motor_lower'])
-        self._command_time_s = self.state.time_s
+        made = stamp_s(msg.header.stamp) or stamp_s(self._stamp())
+        self.commands.push(MotorCommand(
+            (p['motor_upper'], p['motor_lower']),
+            None if v is None else (v['motor_upper'], v['motor_lower']), made))
 
     def _on_torque(self, msg: Float64) -> None:
         if not math.isfinite(msg.data):
@@ -146,12 +147,19 @@ class SimPlantNode(Node):
     def _on_tick(self) -> None:
         fast = self.excitation is not None and self.excitation.active(self.state.time_s)
         n = self._steps_per_tick
+        now_s = stamp_s(self._stamp())
+        step_on_clock = self.params.step_s / (1.0 if self._publish_clock else
+                                              self._realtime_factor)
         for j in range(n):
             torque = self.external_torque_nm + (self.excitation.torque(self.state.time_s)
                                                 if fast else 0.0)
-            self.state = step(self.params, self.state, *self.targets, torque,
-                              self.faults, target_velocities_rad_s=self.target_velocities,
-                              command_age_s=self.state.time_s - self._command_time_s)
+            # this step starts at now_s − (n − j) steps (sim time with publish_clock)
+            begin = self.state.time_s if self._publish_clock else now_s - (n - j) * step_on_clock
+            command, age = self.commands.at(begin)
+            self.state = step(self.params, self.state, *command.positions, torque,
+                              self.faults, target_velocities_rad_s=command.velocities,
+                              command_age_s=age * (1.0 if self._publish_clock else
+                                                   self._realtime_factor))
             if fast:        # the steps of this tick, spread over its period
                 self._publish_truth(self._sub_stamp(n - 1 - j), torque)
         if self.excitation is not None and self.excitation.finished(self.state.time_s):

@@ -191,8 +191,8 @@ def step(params: PlantParams, state: PlantState, target_upper_rad: float,
         target_velocities_rad_s: with a streamed command, the motor velocities it carries:
             the motors then follow position + velocity · age (CSP with velocity
             feed-forward) instead of a profile move to the position.
-        command_age_s: time since that command was sent [s] (extrapolated at most
-            MAX_EXTRAPOLATION_S).
+        command_age_s: time from that command to the start of this step [s]
+            (extrapolated at most MAX_EXTRAPOLATION_S).
     """
     dt = params.step_s
     if target_velocities_rad_s is None:
