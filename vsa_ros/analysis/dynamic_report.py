@@ -155,7 +155,7 @@ def _track_figure(results: list[TrackResult], path: Path) -> None:
         qd, kd = r.run.signals['q_desired'], r.run.signals['k_desired']
         t0, t1 = r.window_s
 
-        def shown(series):
+        def shown(series, t0=t0, t1=t1):
             mask = (series.t_s >= t0) & (series.t_s <= t1)
             return series.t_s[mask] - t0, series.values[mask]
         q, k, qd, kd = (shown(s) for s in (q, k, qd, kd))

@@ -108,9 +108,8 @@ def _frequency_response(args) -> int:
     from vsa_ros.nodes.experiment import mark_step, recording
     protocol = SHORT_FREQUENCY if args.short else FrequencyProtocol(
         args.stiffness, args.frequencies, cycles=args.cycles)
-    session = _session(args)
-    bags = []
-    try:
+
+    def body(session, bags):
         for k in protocol.stiffnesses_nm_per_rad:
             fn = natural_frequency_hz(k, args.inertia)
             freqs = sine_frequencies(fn, protocol.frequencies)
@@ -139,13 +138,7 @@ def _frequency_response(args) -> int:
                               window_end_ns=start_ns + int(total * 1e9))
                     time.sleep(0.3)
             bags.append(rec.bag.path)
-    except KeyboardInterrupt:
-        return 130
-    finally:
-        session.close()
-        for bag in bags:
-            print(bag)
-    return 0
+    return _with_session(args, body)
 
 
 def _position_sine(session, protocol: FrequencyProtocol, f: float, total: float) -> None:
@@ -159,9 +152,8 @@ def _position_sine(session, protocol: FrequencyProtocol, f: float, total: float)
 def _step_load(args) -> int:
     from vsa_ros.nodes.experiment import mark_step, recording
     protocol = SHORT_STEP if args.short else StepProtocol(args.stiffness, args.deflection_rad)
-    session = _session(args)
-    bags = []
-    try:
+
+    def body(session, bags):
         for k in protocol.stiffnesses_nm_per_rad:
             torque = k * protocol.deflection_rad
             meta = {'protocol': 'vsa-experiment step-load', 'stiffness_cmd_nm_per_rad': k,
@@ -182,22 +174,15 @@ def _step_load(args) -> int:
                           window_start_ns=start_ns - int(0.2e9),
                           window_end_ns=start_ns + int(protocol.hold_s * 1e9))
             bags.append(rec.bag.path)
-    except KeyboardInterrupt:
-        return 130
-    finally:
-        session.close()
-        for bag in bags:
-            print(bag)
-    return 0
+    return _with_session(args, body)
 
 
 def _track(args) -> int:
     from vsa_ros.nodes.experiment import mark_step, recording
     protocol = SHORT_TRACK if args.short else TrackProtocol(
         args.amplitude_rad, args.frequency_hz, args.periods)
-    session = _session(args)
-    bags = []
-    try:
+
+    def body(session, bags):
         motions = (
             ('sine', protocol.sine_stiffness_nm_per_rad, 0.0, protocol.sine()),
             ('ramp', protocol.ramp_from_nm_per_rad, protocol.ramp_position_rad,
@@ -220,10 +205,22 @@ def _track(args) -> int:
                 mark_step(session, kind=name, window_start_ns=start_ns,
                           window_end_ns=time.time_ns())
             bags.append(rec.bag.path)
+    return _with_session(args, body)
+
+
+def _with_session(args, body) -> int:
+    """Run `body(session, bags)` against the joint; the bags written are printed, and the
+    one in progress closed, whatever happens (a rejected trajectory, Ctrl-C)."""
+    session = _session(args)
+    bags: list = []
+    try:
+        body(session, bags)
     except RuntimeError as exc:
         print(f'vsa-experiment: error: {exc}', file=sys.stderr)
         return 1
     except KeyboardInterrupt:
+        print('\nvsa-experiment: interrupted; the bags written so far are complete',
+              file=sys.stderr)
         return 130
     finally:
         session.close()
