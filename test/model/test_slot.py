@@ -96,3 +96,65 @@ def test_a_geometry_that_cannot_start_raises():
 def test_stiffer_spring_shortens_the_exact_run(table2, table2_path):
     shorter = generate_path(table2.replace(spring_constant=table2.spring_constant * 3))
     assert 0 < shorter.objective < table2_path.objective
+
+
+def test_the_scalar_point_is_slot_state(table2):
+    from vsa_ros.model.slot import _slot_point
+    radius, theta = np.array([0.50, 0.55, 0.48]), np.array([60.0, 40.0, 10.0])
+    normals = np.array([[-0.3, 0.2, -0.9], [-0.95, -0.98, -0.43]])
+    normals /= np.hypot(*normals)
+    path, tension = slot_state(table2, radius, theta, normals)
+    for i in range(3):
+        p, t = _slot_point(table2, radius[i], theta[i], *normals[:, i])
+        assert p == pytest.approx(path[i], abs=1e-12) and t == pytest.approx(tension[i],
+                                                                             abs=1e-12)
+
+
+def test_collision_constraints_end_the_path_and_say_so(table2):
+    """At a stiff spring-to-cable ratio the exact path runs into the motor-pulley clearance
+    (Appendix A: R_M + R_S − R ≤ −0.1) unless the constraints are switched off."""
+    from vsa_ros.model.slot import radius_limits
+    soft_cable = table2.replace(cable_constant=100.0)
+    constrained = generate_path(soft_cable)
+    free = generate_path(soft_cable, constraints=False)
+    assert constrained.ended_by == 'motor-pulley clearance'
+    assert constrained.objective == pytest.approx(0.82, abs=0.01)
+    assert free.objective == pytest.approx(1.087, abs=0.01)
+    limits = np.array([radius_limits(soft_cable, t) for t in constrained.theta_deg])
+    assert np.all(constrained.radius >= limits[:, 0] - 1e-9)
+    assert np.all(constrained.radius <= limits[:, 1] + 1e-9)
+    assert np.any(free.radius < np.array([radius_limits(soft_cable, t)[0]
+                                          for t in free.theta_deg]))
+
+
+def test_the_table2_path_ends_by_losing_tracking(table2_path):
+    assert table2_path.ended_by == 'tracking lost'
+
+
+def test_a_cable_softer_than_ten_springs_is_refused(table2):
+    with pytest.raises(ModelError, match='cable_constant.*at least 10 x spring_constant'):
+        generate_path(table2.replace(cable_constant=9.0 * table2.spring_constant))
+    assert generate_path(table2.replace(cable_constant=9.0 * table2.spring_constant),
+                         constraints=False).objective > 0
+
+
+def test_the_listing_read_literally_gives_the_short_path(table2):
+    """`theta_i = x0(6) - 3`: the spring anchor 3° off the θ_i line; with the collision
+    constraints the path ends near 0.48 (msg_docs/design_presets.md)."""
+    literal = generate_path(table2, anchor_offset_deg=-3.0)
+    assert literal.objective == pytest.approx(0.48, abs=0.01)
+
+
+def test_the_slot_optimiser_improves_on_its_start_within_the_constraints():
+    from vsa_ros.design.optimize import constraint_values, optimize_slot, SLOT_START
+    from vsa_ros.model.slot import radius_limits
+    best, objective, evaluations = optimize_slot(SLOT_START, max_generations=4,
+                                                 population=6)
+    start = generate_path(SLOT_START).objective
+    assert objective > start and evaluations > 6 * 8
+    assert np.all(constraint_values(best) <= 0)
+    path = generate_path(best)
+    assert path.objective == pytest.approx(objective)
+    limits = np.array([radius_limits(best, t) for t in path.theta_deg])
+    assert np.all((path.radius >= limits[:, 0] - 1e-9) & (path.radius <= limits[:, 1] + 1e-9))
+    assert best.cable_constant == SLOT_START.cable_constant

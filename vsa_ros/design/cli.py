@@ -42,6 +42,9 @@ def _parser() -> argparse.ArgumentParser:
                        help='lever (constant radius) or slot (variable-radius path)')
         p.add_argument('--path', type=Path, help='slot: path CSV to use instead of '
                        'generating one (radius,theta_deg,...)')
+        p.add_argument('--no-collision-constraints', action='store_true',
+                       help='slot: do not enforce the Appendix A pulley clearances on the '
+                       'path points (to compare with unconstrained results)')
         if name in ('curve', 'objective', 'report'):
             p.add_argument('--json', action='store_true', help='print one JSON object')
         if name == 'plot':
@@ -77,7 +80,7 @@ def _mechanism(args):
         radius, theta = load_path_csv(args.path)
         path = None
     else:
-        path = generate_path(geometry)
+        path = generate_path(geometry, constraints=not args.no_collision_constraints)
         radius, theta = path.radius, path.theta_deg
     sweep = as_sweep(geometry, radius, theta)
     length = float(sweep.deflection[-1])
@@ -100,13 +103,17 @@ def _curve(args) -> str:
 
 
 def _objective(args) -> str:
-    _, result, _ = _mechanism(args)
+    _, result, path = _mechanism(args)
     data = {'objective': result.objective, 'band_start': result.band_start,
             'band_end': result.band_end}
     if args.json:
-        return json.dumps({k: (v if math.isfinite(v) else None) for k, v in data.items()})
+        data = {k: (v if math.isfinite(v) else None) for k, v in data.items()}
+        if path is not None:
+            data['ended_by'] = path.ended_by
+        return json.dumps(data)
     return (f'L* = {result.objective:.4f} (band {result.band_start:.4f} -> '
-            f'{result.band_end:.4f} units of deflection)')
+            f'{result.band_end:.4f} units of deflection)' +
+            (f'; the path ended by {path.ended_by}' if path is not None else ''))
 
 
 def _report(args) -> str:
@@ -200,10 +207,11 @@ def _progress_bar(args, description: str):
 def _optimize_slot(args, start) -> str:
     from vsa_ros.design.optimize import optimize_slot
     with _progress_bar(args, 'optimize slot') as progress:
-        best, objective, evaluations = optimize_slot(start, seed=args.seed,
-                                                     max_generations=args.generations,
-                                                     progress=progress)
-    text = dump_geometry(best, f'vsa-design optimize --mechanism slot (seed {args.seed})\n'
+        best, objective, evaluations = optimize_slot(
+            start, seed=args.seed, max_generations=args.generations,
+            constraints=not args.no_collision_constraints, progress=progress)
+    free = ', no collision constraints' if args.no_collision_constraints else ''
+    text = dump_geometry(best, f'vsa-design optimize --mechanism slot (seed {args.seed}{free})\n'
                                f'objective L* = {objective:.5f}, {evaluations} path generations')
     if args.out is not None:
         args.out.write_text(text, encoding='utf-8')

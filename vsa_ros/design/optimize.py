@@ -19,7 +19,8 @@ from vsa_ros.model.geometry import GEOMETRY_KEYS, LeverGeometry
 from vsa_ros.model.lever import sweep_lever
 from vsa_ros.model.objective import band_objective, BandObjective
 
-__all__ = ['Bounds', 'BUILT_BOUNDS', 'UNCONSTRAINED_BOUNDS', 'SLOT_BOUNDS', 'constraint_values',
+__all__ = ['Bounds', 'BUILT_BOUNDS', 'UNCONSTRAINED_BOUNDS', 'SLOT_BOUNDS', 'SLOT_START',
+           'constraint_values',
            'objective', 'optimize_lever', 'optimize_slot', 'slot_objective',
            'OptimizationResult']
 
@@ -169,33 +170,60 @@ SLOT_BOUNDS: Bounds = {
 }
 
 
-def slot_objective(g: LeverGeometry, *, first_step: float = 5e-3,
-                   min_step: float = 1e-4) -> float:
-    """L* of the slot path generated for `g` (coarse steps: for the outer optimisation)."""
+#: The Appendix A script's start (MechanismGeometryOptimization: x0); its pretension 0 is
+#: below the script's own lower bound 0.001 and starts there.
+SLOT_START = LeverGeometry(motor_radius=0.20, spring_radius=0.10, guide_radius=0.10,
+                           lever_length=0.50, spring_length=0.75, theta_i_deg=68.5,
+                           spring_constant=4.0, pretension=0.001, cable_constant=45000.0)
+
+
+def slot_objective(g: LeverGeometry, *, first_step: float = 1e-3,
+                   min_step: float = 1e-6, constraints: bool = True) -> float:
+    """L* of the slot path generated for `g`, with the collision constraints on every
+    path point unless switched off. The steps are the fine path's (coarser ones let the
+    path step over where tracking is lost, and the optimiser finds those artefacts: 1.50
+    coarse for a geometry whose fine path is 0.73); only the last halvings are cut."""
     from vsa_ros.model.slot import generate_path
     try:
-        return generate_path(g, first_step=first_step, min_step=min_step).objective
+        return generate_path(g, first_step=first_step, min_step=min_step,
+                             constraints=constraints).objective
     except ModelError:
         return 0.0
 
 
 def optimize_slot(start: LeverGeometry, bounds: Bounds = SLOT_BOUNDS, *, seed: int = 1,
-                  max_generations: int = 3, population: int = 2,
+                  max_generations: int = 40, population: int = 15, constraints: bool = True,
+                  fix_cable_constant: bool = True,
                   progress: Callable[[int, float], None] | None = None
                   ) -> tuple[LeverGeometry, float, int]:
     """The outer loop of Appendix A: maximise the slot L* over the eight parameters.
 
-    Each evaluation generates a whole path (nested optimisation), so the budget is small
-    by default; the start geometry is part of the first population and never lost.
-    Returns (geometry, L* with the default fine steps, evaluations).
+    Differential evolution (`population` × parameters members, `max_generations`
+    generations, the start in the first population) under the Appendix A constraints
+    (Eq. 8-10 on the geometry, the collision limits on every path point), then a compass
+    polish; the cable constant stays at the start's unless `fix_cable_constant` is off
+    (Table 2 gives none; L* hardly depends on it at high values). Never returns worse than
+    the start. Returns (geometry, L* with the default fine steps, evaluations).
     """
     from vsa_ros.model.slot import generate_path
-    problem = _Problem(start, bounds, slot_objective, progress)
+    if fix_cable_constant:
+        bounds = {**bounds, 'cable_constant': (start.cable_constant, start.cable_constant)}
+    problem = _Problem(start, bounds, lambda g: slot_objective(g, constraints=constraints),
+                       progress)
     result = differential_evolution(
         problem.cost, problem.bounds, x0=problem.x0, seed=seed, maxiter=max_generations,
-        popsize=population, tol=0.0, polish=False, init='sobol', callback=problem.callback,
+        popsize=population, tol=0.0, atol=0.0, polish=False, init='sobol',
+        mutation=(0.5, 1.0), recombination=0.7, callback=problem.callback,
         constraints=NonlinearConstraint(problem.constraints, -np.inf, 0.0))
-    best = problem.build(result.x) or start
-    if slot_objective(best) < slot_objective(start):
+    x_best, _ = _compass_search(problem.cost, np.asarray(result.x), float(result.fun),
+                                problem.bounds, problem.constraints)
+    best = problem.build(x_best) or start
+
+    def fine(g: LeverGeometry) -> float:
+        try:
+            return generate_path(g, constraints=constraints).objective
+        except ModelError:
+            return 0.0
+    if fine(best) < fine(start):
         best = start
-    return best, generate_path(best).objective, problem.evaluations
+    return best, fine(best), problem.evaluations

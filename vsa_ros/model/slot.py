@@ -19,7 +19,7 @@ from vsa_ros.model.errors import ModelError
 from vsa_ros.model.geometry import LeverGeometry
 
 __all__ = ['slot_state', 'path_normals', 'SlotPath', 'generate_path', 'slot_sweep',
-           'as_sweep', 'save_path_csv', 'load_path_csv']
+           'as_sweep', 'save_path_csv', 'load_path_csv', 'radius_limits', 'ENDINGS']
 
 
 def slot_state(g: LeverGeometry, radius, theta_deg, normal) -> tuple[np.ndarray, np.ndarray]:
@@ -100,6 +100,9 @@ class SlotPath:
         tension: cable tension at each point.
         objective: L*, the deflection tracked exactly (thesis: 1.1685 for Table 2).
         steps: accepted steps; halvings: failed attempts that halved the step.
+        ended_by: why it ended (one of ENDINGS): the solve lost T = δ² ('tracking lost'),
+            a collision constraint stopped it, the failures had mixed reasons ('step
+            floor'), or `max_points` was reached.
     """
 
     radius: np.ndarray
@@ -109,100 +112,246 @@ class SlotPath:
     objective: float
     steps: int
     halvings: int
+    ended_by: str = 'step floor'
 
 
-def _point(g: LeverGeometry, r: float, th: float, prev: tuple[float, float]):
-    """(path incl. stretch, tension) at one candidate point, normal from `prev`."""
+def _slot_point(g: LeverGeometry, radius: float, theta_deg: float, nx: float, ny: float
+                ) -> tuple[float, float] | None:
+    """`slot_state` for one point in plain floats (the path generation's hot path: numpy
+    on one-element arrays costs ten times more); None where pulleys would overlap or the
+    balance is singular. Kept equal to `slot_state` by a test."""
+    theta = math.radians(theta_deg)
+    cos_t, sin_t = math.cos(theta), math.sin(theta)
+    cx, cy = radius * cos_t, radius * sin_t
+    r_ms, r_sg = g.motor_radius + g.spring_radius, g.spring_radius + g.guide_radius
+    if radius <= r_ms:
+        return None
+    dir1 = theta - math.acos(r_ms / radius)
+    len_motor = math.sqrt(radius * radius - r_ms * r_ms)
+    ox, oy = 1.0 - cx, -(g.motor_radius - g.guide_radius) - cy
+    dist_sq = ox * ox + oy * oy
+    if dist_sq <= r_sg * r_sg:
+        return None
+    len_guide = math.sqrt(dist_sq - r_sg * r_sg)
+    n2x = (ox * r_sg - oy * len_guide) / dist_sq
+    n2y = (oy * r_sg + ox * len_guide) / dist_sq
+    dir2 = math.atan2(n2y, n2x)
+    left = dir1 + math.pi
+    wrap = left + (2 * math.pi if left < 0.0 else 0.0) - dir2
+    motor_wrap = abs((dir1 + 1.5 * math.pi) % (2 * math.pi) - math.pi)
+    guide_wrap = abs((dir2 + 0.5 * math.pi) % (2 * math.pi) - math.pi)
+    path = (g.spring_radius * wrap + len_motor + len_guide
+            + g.motor_radius * motor_wrap + g.guide_radius * guide_wrap)
+    n1x, n1y = math.cos(dir1), math.sin(dir1)
+    a11, a21 = n1y + n2y, -n1x - n2x
+    th_i = math.radians(g.theta_i_deg)
+    reach = g.lever_length + g.pretension + g.spring_length
+    sx, sy = reach * math.cos(th_i) - cx, reach * math.sin(th_i) - cy
+    spring_len = math.hypot(sx, sy)
+    force = -g.spring_constant * (spring_len - g.spring_length) / spring_len
+    det = a11 * ny - nx * a21
+    if abs(det) < 1e-12:
+        return None
+    return path, force * (sx * ny - nx * sy) / det
+
+
+def _point(g: LeverGeometry, r: float, th: float, prev: tuple[float, float]
+           ) -> tuple[float, float] | None:
+    """(path incl. stretch, tension) at one candidate point, normal from `prev`; None
+    where the statics have no answer."""
     pr, pth = prev
     px, py = pr * math.cos(math.radians(pth)), pr * math.sin(math.radians(pth))
     x, y = r * math.cos(math.radians(th)), r * math.sin(math.radians(th))
     dx, dy = x - px, y - py
     norm = math.hypot(dx, dy)
     if norm == 0.0:
-        normal = np.array([[-math.cos(math.radians(th))], [-math.sin(math.radians(th))]])
+        nx, ny = -math.cos(math.radians(th)), -math.sin(math.radians(th))
     else:
-        normal = np.array([[dy / norm], [-dx / norm]])
-    path, tension = slot_state(g, np.array([r]), np.array([th]), normal)
-    return float(path[0]) - float(tension[0]) / g.cable_constant, float(tension[0])
+        nx, ny = dy / norm, -dx / norm
+    state = _slot_point(g, r, th, nx, ny)
+    if state is None:
+        return None
+    path, tension = state
+    return path - tension / g.cable_constant, tension
+
+
+#: Why a path ended (`SlotPath.ended_by`).
+ENDINGS = ('tracking lost', 'motor-pulley clearance', 'guide-pulley clearance', 'step floor',
+           'point limit')
+#: Appendix A's collision constraints (A·x ≤ b): R_M + R_S − R ≤ −0.1 and
+#: R_S + R_G + R·cos θ ≤ 0.95, on every path point; and K_c ≥ 10 K_s.
+MOTOR_CLEARANCE, GUIDE_LIMIT, CABLE_FACTOR = 0.1, 0.95, 10.0
+
+
+def radius_limits(g: LeverGeometry, theta_deg: float) -> tuple[float, float]:
+    """(least, greatest) slot radius at θ that keeps the slot pulley clear of the motor and
+    guide pulleys (Appendix A's A·x ≤ b; the greatest is inf where cos θ ≤ 0)."""
+    low = g.motor_radius + g.spring_radius + MOTOR_CLEARANCE
+    c = math.cos(math.radians(theta_deg))
+    high = (GUIDE_LIMIT - g.spring_radius - g.guide_radius) / c if c > 0 else math.inf
+    return low, high
 
 
 def generate_path(g: LeverGeometry, *, first_step: float = 1e-3, min_step: float = 1e-10,
                   accept: float = 1e-10, max_points: int = 20000,
-                  radius_window: float = 0.02) -> SlotPath:
+                  radius_window: float = 0.02, constraints: bool = True,
+                  anchor_offset_deg: float = 0.0) -> SlotPath:
     """Grow the slot path that makes T follow δ² exactly, for as long as possible.
 
-    Each step asks for δ + step and T = (δ + step)²; the next (R, θ) is solved (bounded
-    least squares, R within ±`radius_window` of the last point, θ not increasing) with the
-    slot normal from the last point to the new one. A step whose squared error exceeds
-    `accept` is halved; the path ends when the step falls below `min_step`.
+    Each step asks for δ + step and T = (δ + step)²; the next (R, θ) is solved (Newton in a
+    box: R within ±`radius_window` of the last point and, with `constraints`, within the
+    collision limits of `radius_limits`; θ not increasing) with the slot normal from the
+    last point to the new one. A step whose squared error exceeds `accept` is halved; the
+    path ends when the step falls below `min_step`, and says why (`ended_by`).
+    `anchor_offset_deg` moves the spring anchor off the θ_i line (the Appendix A listing
+    read literally, `theta_i = x0(6) - 3`: −3), for comparison only.
 
     Raises:
-        ModelError: the zero-stiffness configuration itself is invalid.
+        ModelError: the zero-stiffness configuration itself is invalid, or (with
+            `constraints`) the cable is less than 10× as stiff as the spring.
     """
-    zero_normal = np.array([[-math.cos(math.radians(g.theta_i_deg))],
-                            [-math.sin(math.radians(g.theta_i_deg))]])
-    path0, _ = slot_state(g, np.array([g.lever_length]), np.array([g.theta_i_deg]),
+    if constraints and g.cable_constant < CABLE_FACTOR * g.spring_constant:
+        raise ModelError('cable_constant', g.cable_constant, f'must be at least '
+                         f'{CABLE_FACTOR:g} x spring_constant = '
+                         f'{CABLE_FACTOR * g.spring_constant:g} (Appendix A)')
+    start_theta = g.theta_i_deg
+    if anchor_offset_deg:
+        g = dataclasses.replace(g, theta_i_deg=g.theta_i_deg + anchor_offset_deg)
+    zero_normal = np.array([[-math.cos(math.radians(start_theta))],
+                            [-math.sin(math.radians(start_theta))]])
+    path0, _ = slot_state(g, np.array([g.lever_length]), np.array([start_theta]),
                           zero_normal)
     length0 = float(path0[0])
-    radii, thetas, deflections, tensions = [g.lever_length], [g.theta_i_deg], [0.0], [0.0]
+    radii, thetas, deflections, tensions = [g.lever_length], [start_theta], [0.0], [0.0]
     step, deflection, halvings = first_step, 0.0, 0
-    guess = (g.lever_length, g.theta_i_deg - 0.5)
-    while step > min_step and len(radii) < max_points:
+    guess = (g.lever_length, start_theta - 0.5)
+    ended_by, jac = 'step floor', None
+    if constraints:
+        low, high = radius_limits(g, start_theta)
+        if not low <= g.lever_length <= high:
+            ended_by = 'motor-pulley clearance' if g.lever_length < low else \
+                'guide-pulley clearance'
+            step = 0.0
+    reasons: list[str] = []
+    while step > min_step:
+        if len(radii) >= max_points:
+            ended_by = 'point limit'
+            break
         want = deflection + step
         prev = (radii[-1], thetas[-1])
-
-        def residual(x, want=want, prev=prev):
-            try:
-                length, tension = _point(g, x[0], x[1], prev)
-            except ModelError:
-                return np.array([1e3, 1e3])
-            return np.array([tension - want * want, (length0 - length) - want])
-
-        low = (prev[0] - radius_window, -89.0)
-        high = (prev[0] + radius_window, prev[1] - 1e-9)
-        x, good = _newton(residual, guess, low, high, accept)
-        if good:
-            r, th = x
+        window = ((prev[0] - radius_window, -89.0), (prev[0] + radius_window, prev[1] - 1e-9))
+        clear = radius_limits(g, prev[1]) if constraints else (-math.inf, math.inf)
+        box = ((max(window[0][0], clear[0]), -89.0), (min(window[1][0], clear[1]),
+                                                       prev[1] - 1e-9))
+        solved = _solve_point(g, want, prev, length0, guess, box, accept, jac)
+        if solved.ok:
+            r, th = solved.x
             guess = (2 * r - prev[0], 2 * th - prev[1])      # extrapolate the next point
+            jac = solved.jacobian                            # reused at the next point
             radii.append(r)
             thetas.append(th)
             deflection = want
             deflections.append(deflection)
-            tensions.append(_point(g, r, th, prev)[1])
+            tensions.append(solved.tension)
+            reasons.clear()
         else:
             step *= 0.5
             halvings += 1
             guess = (prev[0], prev[1] - 1e-3)
+            jac = None
+            reasons.append(_why_not(g, want, prev, length0, guess, window, box, clear,
+                                    accept))
+    if reasons:
+        # the failures since the last accepted point ended it: one reason, or several
+        ended_by = reasons[-1] if len(set(reasons[-4:])) == 1 else 'step floor'
     return SlotPath(np.array(radii), np.array(thetas), np.array(deflections),
-                    np.array(tensions), deflection, len(radii) - 1, halvings)
+                    np.array(tensions), deflection, len(radii) - 1, halvings, ended_by)
 
 
-def _newton(residual, guess, low, high, accept: float, iterations: int = 25,
-            h: float = 1e-7) -> tuple[tuple[float, float], bool]:
-    """2-D Newton with forward-difference Jacobian, kept inside the box [low, high]."""
-    x = np.clip(np.asarray(guess, dtype=float), low, high)
-    f = residual(x)
+def _why_not(g: LeverGeometry, want: float, prev, length0: float, guess, window, box,
+             clear: tuple[float, float], accept: float) -> str:
+    """Why a point was not found: a collision limit (without it the solve heads beyond
+    the limit) or 'tracking lost' (T = δ² cannot be met within the step's window)."""
+    if box == window:
+        return 'tracking lost'
+    r = _solve_point(g, want, prev, length0, guess, window, accept, None).x[0]
+    return 'motor-pulley clearance' if r < clear[0] else \
+        'guide-pulley clearance' if r > clear[1] else 'tracking lost'
+
+
+@dataclasses.dataclass(frozen=True)
+class _Solved:
+    ok: bool
+    x: tuple[float, float]
+    tension: float
+    jacobian: tuple[float, float, float, float] | None
+
+
+def _solve_point(g: LeverGeometry, want: float, prev: tuple[float, float], length0: float,
+                 guess: tuple[float, float], box, accept: float,
+                 jac: tuple[float, float, float, float] | None, iterations: int = 25,
+                 h: float = 1e-7) -> _Solved:
+    """2-D Newton for (R, θ) with T = want² and travel = want, in plain floats, kept in
+    `box`; the Jacobian (forward differences) is reused from the last point while it
+    makes progress, and rebuilt when it stops doing so."""
+    (r_lo, t_lo), (r_hi, t_hi) = box
+
+    def residual(r: float, t: float):
+        state = _point(g, r, t, prev)
+        if state is None:
+            return None
+        length, tension = state
+        return tension - want * want, (length0 - length) - want, tension
+
+    def fd_jacobian(r: float, t: float, f):
+        cols = []
+        for dr, dt in ((h if r + h <= r_hi else -h, 0.0), (0.0, h if t + h <= t_hi else -h)):
+            g2 = residual(r + dr, t + dt)
+            if g2 is None:
+                return None
+            d = dr or dt
+            cols.append(((g2[0] - f[0]) / d, (g2[1] - f[1]) / d))
+        return cols[0][0], cols[1][0], cols[0][1], cols[1][1]
+
+    r = min(max(guess[0], r_lo), r_hi)
+    t = min(max(guess[1], t_lo), t_hi)
+    f = residual(r, t)
+    if f is None:
+        return _Solved(False, (r, t), 0.0, None)
+    fresh = jac is None
+    if fresh:
+        jac = fd_jacobian(r, t, f)
     for _ in range(iterations):
-        if float(f @ f) <= accept:
-            return (float(x[0]), float(x[1])), True
-        jac = np.empty((2, 2))
-        for k in range(2):
-            step = np.zeros(2)
-            step[k] = h if x[k] + h <= high[k] else -h
-            jac[:, k] = (residual(x + step) - f) / step[k]
-        try:
-            dx = np.linalg.solve(jac, -f)
-        except np.linalg.LinAlgError:
-            return (float(x[0]), float(x[1])), False
-        x_new = np.clip(x + dx, low, high)
-        f_new = residual(x_new)
-        if float(f_new @ f_new) >= float(f @ f):           # no progress: damp once
-            x_new = np.clip(x + 0.5 * dx, low, high)
-            f_new = residual(x_new)
-            if float(f_new @ f_new) >= float(f @ f):
-                return (float(x[0]), float(x[1])), False
-        x, f = x_new, f_new
-    return (float(x[0]), float(x[1])), float(f @ f) <= accept
+        err = f[0] * f[0] + f[1] * f[1]
+        if err <= accept:
+            return _Solved(True, (r, t), f[2], jac)
+        if jac is None:
+            break
+        a, b, c, d = jac
+        det = a * d - b * c
+        if det == 0.0:
+            break
+        dr = -(d * f[0] - b * f[1]) / det
+        dt = -(-c * f[0] + a * f[1]) / det
+        moved = None
+        for scale in (1.0, 0.5):
+            r_new = min(max(r + scale * dr, r_lo), r_hi)
+            t_new = min(max(t + scale * dt, t_lo), t_hi)
+            f_new = residual(r_new, t_new)
+            if f_new is not None and f_new[0] ** 2 + f_new[1] ** 2 < err:
+                moved = r_new, t_new, f_new
+                break
+        if moved is None:
+            if fresh:
+                break
+            jac, fresh = fd_jacobian(r, t, f), True        # stale Jacobian: rebuild it
+            continue
+        r, t, f = moved
+        if f[0] * f[0] + f[1] * f[1] > 1e-4 * err:         # converging slowly: rebuild
+            jac, fresh = fd_jacobian(r, t, f), True
+        else:
+            fresh = False
+    return _Solved(f[0] * f[0] + f[1] * f[1] <= accept, (r, t), f[2], jac)
 
 
 def slot_sweep(g: LeverGeometry, radius: np.ndarray, theta_deg: np.ndarray,
