@@ -44,7 +44,7 @@ def test_step_load_gives_the_commanded_stiffness(tmp_path):
         k = run.setting('stiffness_cmd_nm_per_rad')
         assert metrics.stiffness_nm_per_rad == pytest.approx(k, rel=0.05)
         assert metrics.overshoot_pct > 10.0             # lightly damped: it rings
-        assert 0.0 < metrics.settling_time_s < 0.8
+        assert 0.0 < metrics.settling_time_s < 0.4
 
 
 def test_track_follows_the_sine_and_holds_position_through_the_ramp(tmp_path):

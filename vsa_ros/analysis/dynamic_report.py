@@ -86,9 +86,16 @@ def analyse_step(run: DynamicRun) -> StepMetrics:
     if record is None:
         raise AnalysisError(f'{run.bag}: no step record')
     q = run.signals['q_truth'] if run.signals['q_truth'].t_s.size else run.signal('q_measured')
-    mask = _window(q, record)
-    return step_metrics(q.t_s[mask], q.values[mask], record['step_ns'] * 1e-9,
-                        record['torque_nm'])
+    torque = run.signals['torque_applied']
+    on = np.flatnonzero(torque.values != 0.0) if torque.t_s.size else np.array([], int)
+    if on.size:
+        # The sim records the torque it applied: the step's own start and end, whatever
+        # the mapping between its clock and the experiment's.
+        t_on, t_off = torque.t_s[on[0]], torque.t_s[on[-1]]
+        mask = (q.t_s >= t_on - 0.2) & (q.t_s <= t_off)
+    else:
+        t_on, mask = record['step_ns'] * 1e-9, _window(q, record)
+    return step_metrics(q.t_s[mask], q.values[mask], t_on, record['torque_nm'])
 
 
 @dataclasses.dataclass(frozen=True)

@@ -182,13 +182,9 @@ def _stiffness(args) -> int:
 
     from vsa_ros.experiment import hanging_mass_torque, plan_runs
     runs = plan_runs(joint_from_yaml(), _protocol(args))
-    session = _Session(args)
-    client = session.client
-    bags = []
-    try:
-        if not client.wait_for_joint(30.0, sim=not args.operator):
-            print('vsa-experiment: error: the joint did not come up', file=sys.stderr)
-            return 1
+
+    def body(session, bags):
+        client = session.client
         bar = tqdm(total=sum(len(r.steps) for r in runs), unit='step', desc='stiffness',
                    disable=args.no_progress, file=sys.stderr)
 
@@ -220,6 +216,23 @@ def _stiffness(args) -> int:
         for run in runs:
             bags.append(_record_run(session, run, args.out, settle, apply_load))
         bar.close()
+    return run_with_session(args, body, sim=not args.operator)
+
+
+def run_with_session(args, body: Callable, *, sim: bool) -> int:
+    """Start (or connect to) the joint, run `body(session, bags)`, and whatever happens
+    (the joint not coming up, a rejected trajectory, Ctrl-C) close the session and print
+    the bags written; the one in progress is closed by its `recording`. Exit code."""
+    session = _Session(args)
+    bags: list[Path] = []
+    try:
+        if not session.client.wait_for_joint(30.0, sim=sim):
+            print('vsa-experiment: error: the joint did not come up', file=sys.stderr)
+            return 1
+        body(session, bags)
+    except RuntimeError as exc:
+        print(f'vsa-experiment: error: {exc}', file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print('\nvsa-experiment: interrupted; the bags written so far are complete',
               file=sys.stderr)

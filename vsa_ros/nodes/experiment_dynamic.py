@@ -64,21 +64,6 @@ def add_parsers(sub, common) -> None:
         common(p)
 
 
-def _session(args):
-    from vsa_ros.nodes.experiment import _Session
-    if args.hardware:
-        args.connect = True
-    session = _Session(args)
-    if not session.client.wait_for_joint(30.0, sim=not args.hardware):
-        session.close()
-        raise RuntimeError('the joint did not come up')
-    from std_msgs.msg import String
-
-    from vsa_ros.nodes._ros import publisher
-    session.excite_pub = publisher(session.client, String, 'sim/excitation')
-    return session
-
-
 def _excite(session, **spec) -> None:
     session.excite_pub.publish(session.String(data=json.dumps(spec)))
 
@@ -209,24 +194,18 @@ def _track(args) -> int:
 
 
 def _with_session(args, body) -> int:
-    """Run `body(session, bags)` against the joint; the bags written are printed, and the
-    one in progress closed, whatever happens (a rejected trajectory, Ctrl-C)."""
-    session = _session(args)
-    bags: list = []
-    try:
+    """`run_with_session` with the excitation publisher; --hardware implies --connect."""
+    from std_msgs.msg import String
+
+    from vsa_ros.nodes._ros import publisher
+    from vsa_ros.nodes.experiment import run_with_session
+    if args.hardware:
+        args.connect = True
+
+    def prepared(session, bags):
+        session.excite_pub = publisher(session.client, String, 'sim/excitation')
         body(session, bags)
-    except RuntimeError as exc:
-        print(f'vsa-experiment: error: {exc}', file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print('\nvsa-experiment: interrupted; the bags written so far are complete',
-              file=sys.stderr)
-        return 130
-    finally:
-        session.close()
-        for bag in bags:
-            print(bag)
-    return 0
+    return run_with_session(args, prepared, sim=not args.hardware)
 
 
 COMMANDS = {'frequency-response': _frequency_response, 'step-load': _step_load,

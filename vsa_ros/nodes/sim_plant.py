@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import math
 
+from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
-from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -137,12 +137,14 @@ class SimPlantNode(Node):
             return msg.clock
         return self.get_clock().now().to_msg()
 
-    def _sub_stamp(self, steps_before_now: int):
-        """The stamp of a physics step `steps_before_now` steps before the newest one."""
+    def _sub_stamp(self, tick_s: float, steps_before_end: int):
+        """The stamp of a physics step of the tick that ends at `tick_s` (one time for the
+        whole tick, so the stamps stay in order from tick to tick)."""
         if self._publish_clock:
             return self._stamp()
-        back = steps_before_now * self.params.step_s / self._realtime_factor
-        return (self.get_clock().now() - Duration(seconds=back)).to_msg()
+        t = tick_s - steps_before_end * self.params.step_s / self._realtime_factor
+        sec = math.floor(t)
+        return Time(sec=int(sec), nanosec=int((t - sec) * 1e9))
 
     def _on_tick(self) -> None:
         fast = self.excitation is not None and self.excitation.active(self.state.time_s)
@@ -161,7 +163,7 @@ class SimPlantNode(Node):
                               command_age_s=age * (1.0 if self._publish_clock else
                                                    self._realtime_factor))
             if fast:        # the steps of this tick, spread over its period
-                self._publish_truth(self._sub_stamp(n - 1 - j), torque)
+                self._publish_truth(self._sub_stamp(now_s, n - 1 - j), torque)
         if self.excitation is not None and self.excitation.finished(self.state.time_s):
             self.excitation = None
         stamp = self._stamp()
