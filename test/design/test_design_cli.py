@@ -107,6 +107,14 @@ def test_slot_curve_objective_plot_and_compare(tmp_path, capsys):
     assert len(data['deflection']) > 500
     obj = _json(capsys, ['objective', '--params', str(SLOT), '--mechanism', 'slot', '--json'])
     assert obj['objective'] == pytest.approx(1.035, abs=0.01) and obj['band_start'] == 0.0
+    assert obj['ended_by'] == 'tracking lost'
+    soft = tmp_path / 'soft_cable.yaml'
+    soft.write_text(SLOT.read_text().replace('cable_constant: 45000.0', 'cable_constant: 100.0'))
+    on = _json(capsys, ['objective', '--params', str(soft), '--mechanism', 'slot', '--json'])
+    off = _json(capsys, ['objective', '--params', str(soft), '--mechanism', 'slot', '--json',
+                         '--no-collision-constraints'])
+    assert on['ended_by'] == 'motor-pulley clearance' and off['ended_by'] == 'tracking lost'
+    assert on['objective'] < off['objective'] - 0.2
     assert main(['plot', '--params', str(SLOT), '--mechanism', 'slot', '--out',
                  str(tmp_path)]) == 0
     path_csv = tmp_path / 'slot_table2_path.csv'
