@@ -30,12 +30,12 @@ setup(
     entry_points={
         'console_scripts': [
             'vsa-design = vsa_ros.design.cli:main',
-            'vsa-bringup = vsa_ros.nodes.bringup:main',
-            'vsa-demo = vsa_ros.nodes.demo:main',
-            'vsa-bag = vsa_ros.recording.cli:main',
-            'vsa-experiment = vsa_ros.nodes.experiment:main',
+            'vsa-bringup = vsa_ros.nodes.entry:bringup',
+            'vsa-demo = vsa_ros.nodes.entry:demo',
+            'vsa-bag = vsa_ros.nodes.entry:bag',
+            'vsa-experiment = vsa_ros.nodes.entry:experiment',
             'vsa-analyze = vsa_ros.analysis.cli:main',
-            'vsa-zero = vsa_ros.nodes.zero:main',
+            'vsa-zero = vsa_ros.nodes.entry:zero',
         ],
     },
 )

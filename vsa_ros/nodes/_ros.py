@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Sequence
 import sys
+import warnings
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -17,7 +18,7 @@ from vsa_ros.params import ParameterError, ParamSpec
 from vsa_ros.recording.bag import BagError
 
 __all__ = ['declare_parameters', 'diagnostic_array', 'run_nodes', 'QUEUE_DEPTH',
-           'log_event', 'STARTUP_ERRORS', 'publisher', 'subscription']
+           'log_event', 'quiet_logger', 'STARTUP_ERRORS', 'publisher', 'subscription']
 
 #: History depth of every publisher and subscription (reliable, volatile).
 QUEUE_DEPTH = 10
@@ -88,6 +89,14 @@ def diagnostic_array(node: Node, statuses: Iterable[tuple[str, int, str, dict]]
     return msg
 
 
+def quiet_logger(node: Node):
+    """A logger for shutdown paths: same output, but not bound to the node's rosout
+    publisher, which a signal has already invalidated (rcl would print "Failed to publish
+    log message to rosout" for each line)."""
+    return rclpy.logging.get_logger(f'{node.get_namespace().strip("/") or "vsa"}.'
+                                    f'{node.get_name()}.shutdown')
+
+
 def log_event(node: Node, level: int, message: str) -> None:
     """Log at the severity of a diagnostic level (0 OK -> info, 1 -> warn, 2 -> error)."""
     logger = node.get_logger()
@@ -106,6 +115,11 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
     Each node may define ``shutdown()`` (its safe-state cleanup), called before it is
     destroyed. Returns the process exit code: 1 for a configuration error.
     """
+    # A signal while rclpy creates a node makes rclpy warn that it could not finish the
+    # half-made node's rosout publisher: the interrupted start is handled below, the line
+    # would only alarm.
+    warnings.filterwarnings('ignore', message='Failed to fini rosout publisher',
+                            category=RuntimeWarning)
     rclpy.init(args=args)
     nodes: list[Node] = []
     try:

@@ -4,7 +4,13 @@ Subscribes with raw=True, so what lands in the bag is byte for byte what went ov
 Topics that do not exist yet are looked for every `discovery_period_s`. The bag is closed
 in `shutdown()` (SIGINT/SIGTERM); after a SIGKILL, ``vsa-bag repair`` rebuilds it from its
 journal. A failing write (disk full, directory gone) stops the recording with an ERROR
-naming the bag; the node stays up and says so on /diagnostics.
+naming the bag; the node stays up and says so on /diagnostics. Interrupted while it is
+being built, it leaves its bag complete (empty) or none at all.
+
+Services (std_srvs): ``recorder/pause`` (SetBool: true pauses, false resumes; messages
+that arrive while paused are counted, not written) and ``recorder/split`` (Trigger: the
+bag is closed complete and the next one, ``<name>_part<N>``, takes the following message;
+none is lost, as the executor runs the split between two messages).
 """
 
 from __future__ import annotations
@@ -14,12 +20,14 @@ from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
+from std_srvs.srv import SetBool, Trigger
 
 from vsa_ros.nodes._ros import (
     declare_parameters,
     diagnostic_array,
     main_for,
     publisher,
+    quiet_logger,
     subscription,
 )
 from vsa_ros.params import RECORDER_PARAMS
@@ -40,23 +48,39 @@ class RecorderNode(Node):
         super().__init__('recorder', **kwargs)
         v = declare_parameters(self, RECORDER_PARAMS)
         self._wanted = {self.resolve_topic_name(t) for t in v['topics']}
-        path = new_bag_path(Path(str(v['output_dir'])), str(v['experiment']))
+        self._dir, self._experiment = Path(str(v['output_dir'])), str(v['experiment'])
+        self._storage = str(v['storage'])
         custom = dict(item.split('=', 1) for item in v['metadata'] if '=' in item)
-        self.bag = BagRecorder(path, str(v['storage']), {
-            'experiment': str(v['experiment']), 'namespace': self.get_namespace(),
-            'topics': ','.join(sorted(self._wanted)), **custom})
+        self._custom = {'experiment': self._experiment, 'namespace': self.get_namespace(),
+                        'topics': ','.join(sorted(self._wanted)), **custom}
+        self.bag = BagRecorder(new_bag_path(self._dir, self._experiment), self._storage,
+                               self._custom)
+        try:
+            self._set_up(float(v['discovery_period_s']))
+        except BaseException:
+            self.bag.close()        # interrupted while starting: the bag stays readable
+            raise
+
+    def _set_up(self, discovery_period_s: float) -> None:
         self._subscriptions_by_topic = {}
+        self._types: dict[str, str] = {}
         self._error = ''
+        self.paused = False
+        self.skipped_while_paused = 0
+        self.parts: list[Path] = [self.bag.path]
         self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
+        self.create_service(SetBool, 'recorder/pause', self._on_pause)
+        self.create_service(Trigger, 'recorder/split', self._on_split)
         self._discover()
-        self._discovery = self.create_timer(float(v['discovery_period_s']), self._discover)
+        self._discovery = self.create_timer(discovery_period_s, self._discover)
         self.create_timer(1.0, self._publish_diagnostics)
-        self.get_logger().info(f'recording {len(self._wanted)} topics into {path}')
+        self.get_logger().info(f'recording {len(self._wanted)} topics into {self.bag.path}')
 
     def _discover(self) -> None:
         for topic, types in self.get_topic_names_and_types():
             if topic in self._wanted and topic not in self._subscriptions_by_topic and types:
                 self.bag.add_topic(topic, types[0])
+                self._types[topic] = types[0]
                 self._subscriptions_by_topic[topic] = subscription(
                     self, message_class(types[0]), topic,
                     lambda data, t=topic: self._write(t, data), RECORDER_QUEUE_DEPTH, raw=True)
@@ -64,6 +88,9 @@ class RecorderNode(Node):
 
     def _write(self, topic: str, data: bytes) -> None:
         if self._error:
+            return
+        if self.paused:
+            self.skipped_while_paused += 1
             return
         try:
             self.bag.write(topic, self.get_clock().now().nanoseconds, data)
@@ -78,21 +105,63 @@ class RecorderNode(Node):
         self._discovery.cancel()
         self._publish_diagnostics()
 
+    def _on_pause(self, request: SetBool.Request, response: SetBool.Response):
+        if self._error:
+            response.success, response.message = False, self._error
+            return response
+        self.paused = bool(request.data)
+        response.success = True
+        response.message = f'{"paused" if self.paused else "recording"}: {self.bag.path}'
+        self.get_logger().info(f'recorder {response.message}')
+        self._publish_diagnostics()
+        return response
+
+    def _on_split(self, request: Trigger.Request, response: Trigger.Response):
+        """Close this bag complete and go on in the next part, with the same topics."""
+        if self._error:
+            response.success, response.message = False, self._error
+            return response
+        old = self.bag
+        name = f'{self._experiment}_part{len(self.parts) + 1}'
+        try:
+            new = BagRecorder(new_bag_path(self._dir, name), self._storage,
+                              {**self._custom, 'part': str(len(self.parts) + 1),
+                               'previous_part': old.path.name})
+            for topic, msgtype in self._types.items():
+                new.add_topic(topic, msgtype)
+            old.close()
+        except BagError as exc:
+            response.success, response.message = False, f'split failed: {exc}'
+            self.get_logger().error(response.message)
+            return response
+        self.bag = new
+        self.parts.append(new.path)
+        response.success = True
+        response.message = f'{old.path} closed ({sum(old.counts.values())} messages); ' \
+            f'recording into {new.path}'
+        self.get_logger().info(response.message)
+        self._publish_diagnostics()
+        return response
+
     def _publish_diagnostics(self) -> None:
         counts = dict(self.bag.counts)
+        state = 'paused' if self.paused else 'recording'
         self._diagnostics.publish(diagnostic_array(self, [(
-            f'{self.get_namespace().rstrip("/")}/recorder', 2 if self._error else 0,
-            self._error or f'recording into {self.bag.path}',
-            {'bag': self.bag.path, 'messages': sum(counts.values()), **counts})]))
+            f'{self.get_namespace().rstrip("/")}/recorder', 2 if self._error else
+            (1 if self.paused else 0), self._error or f'{state} into {self.bag.path}',
+            {'bag': self.bag.path, 'state': state, 'part': len(self.parts),
+             'skipped_while_paused': self.skipped_while_paused,
+             'messages': sum(counts.values()), **counts})]))
 
     def shutdown(self) -> None:
-        """Close the bag: every message received is in it."""
+        """Close the bag: every message received is in it. (Logged past rosout: after a
+        signal the context is gone.)"""
+        log = quiet_logger(self)
         try:
             self.bag.close()
-            self.get_logger().info(f'bag closed: {self.bag.path} ({sum(self.bag.counts.values())} '
-                                   'messages)')
+            log.info(f'bag closed: {self.bag.path} ({sum(self.bag.counts.values())} messages)')
         except BagError as exc:
-            self.get_logger().error(str(exc))
+            log.error(str(exc))
 
 
 def main() -> None:

@@ -86,7 +86,11 @@ class BagRecorder:
             self._writer.open()
             self._journal = JournalWriter(self.path / JOURNAL_NAME)
         except (OSError, WriterError) as exc:
+            self._discard()
             raise BagError(f'{self.path}: cannot open the bag ({exc})') from exc
+        except BaseException:          # interrupted while opening: leave no half bag
+            self._discard()
+            raise
         self._connections: dict[str, object] = {}
         self.counts: dict[str, int] = {}
         self.closed = False
@@ -114,6 +118,11 @@ class BagRecorder:
         except (OSError, WriterError) as exc:
             raise BagError(f'{self.path}: write to {topic} failed ({exc})') from exc
         self.counts[topic] += 1
+
+    def _discard(self) -> None:
+        """Remove a bag that never held a message (its opening failed or was interrupted)."""
+        import shutil
+        shutil.rmtree(self.path, ignore_errors=True)
 
     def close(self) -> None:
         """Finish the bag (metadata.yaml) and drop the journal. Idempotent."""

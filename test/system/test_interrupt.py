@@ -1,0 +1,76 @@
+"""SIGINT or SIGTERM at any moment of the start-up ends cleanly: exit 0, no traceback, no
+rosout error lines, and every bag either complete (readable, metadata.yaml) or not there."""
+
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from rosbags.rosbag2 import Reader
+
+PREFIX = Path(sys.prefix)
+MOMENTS_S = (0.05, 0.2, 0.4, 0.6, 0.8, 1.0, 1.3, 1.7, 2.5)
+
+
+def _interrupt(command, delay_s, sig):
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+    time.sleep(delay_s)
+    proc.send_signal(sig)
+    try:
+        out, _ = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    return proc.returncode, out
+
+
+def _check_bags(folder: Path):
+    if not folder.exists():
+        return 0
+    bags = [p for p in folder.iterdir() if p.is_dir()]
+    for bag in bags:
+        assert (bag / 'metadata.yaml').is_file(), f'{bag}: no metadata.yaml ({list(bag.iterdir())})'
+        with Reader(bag) as reader:             # readable as it is, no repair needed
+            assert reader.message_count >= 0
+    return len(bags)
+
+
+def _assert_clean(code, out):
+    assert code == 0, out[-3000:]
+    assert 'Traceback' not in out, out[-3000:]
+    assert 'Failed to publish log message' not in out, out[-3000:]
+    assert 'Warning' not in out and 'ERROR' not in out, out[-3000:]
+
+
+@pytest.mark.parametrize('delay_s', MOMENTS_S)
+def test_bringup_with_recorder_interrupted_at_any_moment(tmp_path, delay_s):
+    bags = tmp_path / 'bags'
+    code, out = _interrupt([str(PREFIX / 'bin/vsa-bringup'), 'sim', '--record', '--bag-dir',
+                            str(bags), '--namespace', f'int{int(delay_s * 100)}'],
+                           delay_s, signal.SIGINT)
+    _assert_clean(code, out)
+    _check_bags(bags)
+
+
+@pytest.mark.parametrize('delay_s', (0.3, 0.7, 1.5))
+def test_the_recorder_alone_interrupted_by_sigterm(tmp_path, delay_s):
+    bags = tmp_path / 'bags'
+    code, out = _interrupt([str(PREFIX / 'lib/vsa_ros/recorder'), '--ros-args', '-p',
+                            f'output_dir:={bags}', '-r', '__ns:=/intrec'], delay_s,
+                           signal.SIGTERM)
+    _assert_clean(code, out)
+    _check_bags(bags)
+
+
+def test_a_late_interrupt_leaves_a_complete_bag_with_messages(tmp_path):
+    bags = tmp_path / 'bags'
+    code, out = _interrupt([str(PREFIX / 'bin/vsa-bringup'), 'sim', '--record', '--bag-dir',
+                            str(bags), '--namespace', 'intlate'], 5.0, signal.SIGINT)
+    _assert_clean(code, out)
+    assert _check_bags(bags) == 1
+    (bag,) = list(bags.iterdir())
+    with Reader(bag) as reader:
+        assert reader.message_count > 100
