@@ -32,7 +32,7 @@ def _check_bags(folder: Path):
         return 0
     bags = [p for p in folder.iterdir() if p.is_dir()]
     for bag in bags:
-        assert (bag / 'metadata.yaml').is_file(), f'{bag}: no metadata.yaml ({list(bag.iterdir())})'
+        assert (bag / 'metadata.yaml').is_file(), f'{bag}: {list(bag.iterdir())}'
         with Reader(bag) as reader:             # readable as it is, no repair needed
             assert reader.message_count >= 0
     return len(bags)
