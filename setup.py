@@ -36,6 +36,7 @@ setup(
             'vsa-experiment = vsa_ros.nodes.entry:experiment',
             'vsa-analyze = vsa_ros.analysis.cli:main',
             'vsa-zero = vsa_ros.nodes.entry:zero',
+            'vsa-ctl = vsa_ros.nodes.entry:ctl',
         ],
     },
 )

@@ -23,8 +23,11 @@ def _commander_status(joint, text, timeout=3.0):
     found = []
 
     def seen():
-        found[:] = [s for s in joint.statuses('commander') if text in s.message
-                    or text in joint.diag_value(s, 'last_event')]
+        # The status that reported it names it in its message; the periodic ones after it
+        # (level back to OK) still carry it as last_event: prefer the former.
+        statuses = joint.statuses('commander')
+        found[:] = [s for s in statuses if text in s.message] or \
+            [s for s in statuses if text in joint.diag_value(s, 'last_event')]
         return bool(found)
     assert joint.wait_until(seen, timeout), f'no commander diagnostic mentioning {text!r}'
     return found[-1]

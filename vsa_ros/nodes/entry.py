@@ -13,7 +13,7 @@ import os
 import signal
 import sys
 
-__all__ = ['run', 'bringup', 'demo', 'experiment', 'zero', 'bag']
+__all__ = ['run', 'bringup', 'demo', 'experiment', 'zero', 'bag', 'ctl']
 
 
 def _stop(signum, frame):
@@ -71,6 +71,10 @@ def zero() -> int:
 
 def bag() -> int:
     return run('vsa_ros.recording.cli')
+
+
+def ctl() -> int:
+    return run('vsa_ros.nodes.ctl')
 
 
 def _node_main() -> int:

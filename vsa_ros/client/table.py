@@ -1,0 +1,49 @@
+"""Text for ``vsa-ctl watch`` and ``vsa-ctl status`` from plain values."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+import math
+
+__all__ = ['watch_table', 'status_lines', 'LEVELS']
+
+LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
+
+
+def _number(value: object, digits: int = 4) -> str:
+    if value is None:
+        return '—'
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        return str(value)
+    return 'nan' if math.isnan(x) else f'{x:.{digits}f}'
+
+
+def watch_table(namespace: str, values: Mapping[str, object]) -> str:
+    """The live table: mode, setpoints, estimates, lever/joint angles, motor angles."""
+    rows = [
+        ('mode', values.get('mode', '—')),
+        ('stiffness applied / estimated [N*m/rad]',
+         f'{_number(values.get("stiffness_applied"))} / '
+         f'{_number(values.get("stiffness_estimate"))}'),
+        ('position applied / measured [rad]',
+         f'{_number(values.get("position_applied"))} / {_number(values.get("finger_joint"))}'),
+        ('torque estimate [N*m]', _number(values.get('torque_estimate'), 5)),
+        ('lever upper / lower [rad]',
+         f'{_number(values.get("lever_upper"))} / {_number(values.get("lever_lower"))}'),
+        ('motor upper / lower [rad]',
+         f'{_number(values.get("motor_upper"))} / {_number(values.get("motor_lower"))}'),
+        ('trajectory', values.get('trajectory', '—')),
+    ]
+    width = max(len(r[0]) for r in rows)
+    return '\n'.join([f'joint {namespace}'] + [f'  {k:<{width}}  {v}' for k, v in rows])
+
+
+def status_lines(statuses: Iterable[tuple[str, int, str]]) -> tuple[list[str], int]:
+    """One line per diagnostic status (name, level, message), worst level first; and the
+    worst level (the exit code of ``vsa-ctl status``)."""
+    items = sorted(statuses, key=lambda s: (-s[1], s[0]))
+    lines = [f'{LEVELS.get(level, str(level)):5s} {name}: {message}'
+             for name, level, message in items]
+    return lines, max((s[1] for s in items), default=0)

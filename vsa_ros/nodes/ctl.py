@@ -1,0 +1,277 @@
+"""``vsa-ctl``: command and watch a joint from the venv, no ROS install needed.
+
+    vsa-ctl set [--stiffness K] [--position Q]   both at once as one change
+    vsa-ctl trajectory FILE.csv                  time_s, position_rad, stiffness_nm_per_rad
+    vsa-ctl watch [--count N]                    live table; Ctrl-C ends
+    vsa-ctl status                               the /diagnostics summary
+    vsa-ctl clear-faults                         commander (and drives, if there are)
+    vsa-ctl record pause|resume|split            the recorder's services
+
+``set`` sends a one-point ``joint_trajectory`` (the stiffness as the virtual joint
+``finger_joint_stiffness``), so a new stiffness and position change together, never the
+stiffness at the old position first; its duration is the shortest of 0.5, 1, 2, 4, 8 s
+that the motors can follow (or ``--duration``).
+
+Exit codes: 0 done; 1 rejected or failed (the node's reason is printed); 2 bad arguments
+or file; 3 no answer (the joint or the service is not there). ``status``: 0 all OK,
+1 a warning, 2 an error, 3 no diagnostics at all.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import threading
+import time
+
+__all__ = ['main']
+
+OK, REJECTED, USAGE, NO_ANSWER = 0, 1, 2, 3
+DURATIONS_S = (0.5, 1.0, 2.0, 4.0, 8.0)
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog='vsa-ctl', description=__doc__.split('\n')[0])
+    parser.add_argument('--namespace', default='vsa', help='the joint (vsa)')
+    parser.add_argument('--timeout', type=float, default=10.0,
+                        help='how long to wait for the joint to answer [s]')
+    sub = parser.add_subparsers(dest='command', required=True)
+    st = sub.add_parser('set', help='stiffness and/or position, as one change')
+    st.add_argument('--stiffness', type=float, help='N*m/rad')
+    st.add_argument('--position', type=float, help='rad')
+    st.add_argument('--duration', type=float, help='s (default: the shortest that fits)')
+    st.add_argument('--no-wait', action='store_true', help='return once accepted')
+    tr = sub.add_parser('trajectory', help='run a trajectory from a CSV file')
+    tr.add_argument('file')
+    tr.add_argument('--no-wait', action='store_true', help='return once accepted')
+    wa = sub.add_parser('watch', help='live table of the joint')
+    wa.add_argument('--count', type=int, default=0, help='refreshes, then stop (0: until Ctrl-C)')
+    wa.add_argument('--period', type=float, default=0.5, help='refresh period [s]')
+    sub.add_parser('status', help='the /diagnostics summary')
+    sub.add_parser('clear-faults', help="clear the commander's (and drives') faults")
+    rec = sub.add_parser('record', help='pause, resume or split the recording')
+    rec.add_argument('action', choices=('pause', 'resume', 'split'))
+    return parser
+
+
+class _Client:
+    """A JointClient spinning in a thread, plus what vsa-ctl looks at."""
+
+    def __init__(self, namespace: str) -> None:
+        from diagnostic_msgs.msg import DiagnosticArray
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from sensor_msgs.msg import JointState
+
+        from vsa_ros.nodes._convert import joint_positions, MalformedMessage
+        from vsa_ros.nodes.joint_client import JointClient
+        self.rclpy = rclpy
+        rclpy.init()
+        self.namespace = '/' + namespace.strip('/')
+        self.node = JointClient(self.namespace, name=f'vsa_ctl_{os.getpid()}')
+        self.lock = threading.Lock()
+        self.diagnostics: dict[str, tuple[int, str, dict]] = {}
+        self.angles: dict[str, float] = {}
+
+        def keep_angles(msg, names):
+            try:
+                values = joint_positions(msg, names)
+            except MalformedMessage:
+                return
+            with self.lock:
+                self.angles.update(values)
+        self.node.create_subscription(
+            JointState, 'joint_states',
+            lambda m: keep_angles(m, ('lever_upper', 'lever_lower', 'finger_joint')), 10)
+        self.node.create_subscription(
+            JointState, 'motor_states', lambda m: keep_angles(m, ('motor_upper', 'motor_lower')),
+            10)
+        self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.node)
+        self._spin = threading.Thread(target=self._spin_until_shutdown, daemon=True)
+        self._spin.start()
+
+    def _spin_until_shutdown(self) -> None:
+        from rclpy.executors import ExternalShutdownException
+        try:
+            self.executor.spin()
+        except (ExternalShutdownException, KeyboardInterrupt):
+            pass
+
+    def _on_diagnostics(self, msg) -> None:
+        with self.lock:
+            for s in msg.status:
+                if s.name.startswith(self.namespace + '/') or s.name == self.namespace:
+                    self.diagnostics[s.name] = (s.level[0] if isinstance(s.level, bytes)
+                                                else int(s.level), s.message,
+                                                {kv.key: kv.value for kv in s.values})
+
+    def call(self, service_type, name: str, request, timeout: float):
+        client = self.node.create_client(service_type, name)
+        if not client.wait_for_service(timeout_sec=timeout):
+            return None
+        future = client.call_async(request)
+        deadline = time.monotonic() + timeout
+        while not future.done() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        return future.result() if future.done() else None
+
+    def close(self) -> None:
+        """Stop spinning and wait for it, then tear down (a spin thread still inside rcl at
+        interpreter exit aborts the process)."""
+        self.executor.shutdown()
+        self._spin.join(timeout=5.0)
+        self.node.destroy_node()
+        self.rclpy.try_shutdown()
+
+
+def _send_trajectory(c: _Client, times, columns, velocities, timeout: float,
+                     wait: bool) -> tuple[int, str]:
+    """(exit code, message) of one trajectory: accepted/succeeded, or the node's reason."""
+    from vsa_ros.nodes._convert import make_trajectory
+    node = c.node
+    if not node.wait_until(lambda: node.trajectories.get_subscription_count() > 0, timeout):
+        return NO_ANSWER, f'no commander is listening on {c.namespace}/joint_trajectory'
+    known = set(node.status)
+    node.trajectories.publish(make_trajectory(times, columns, velocities))
+    if not node.wait_until(lambda: set(node.status) - known, timeout):
+        return NO_ANSWER, 'the commander did not answer the trajectory'
+    tid = min(set(node.status) - known)
+    final = {'succeeded', 'rejected', 'aborted', 'preempted'} if wait else \
+        {'accepted', 'rejected'}
+    node.wait_until(lambda: final & set(node.trajectory_states(tid)),
+                    float(times[-1]) + timeout)
+    states = node.trajectory_states(tid)
+    message = node.trajectory_message(tid)
+    if 'rejected' in states or 'aborted' in states or 'preempted' in states:
+        return REJECTED, message
+    if not final & set(states):
+        return NO_ANSWER, f'trajectory {tid}: no end seen ({states})'
+    return OK, message
+
+
+def _set(c: _Client, args) -> tuple[int, str]:
+    if args.stiffness is None and args.position is None:
+        return USAGE, 'give --stiffness and/or --position'
+    columns = {}
+    if args.position is not None:
+        columns['finger_joint'] = [args.position]
+    if args.stiffness is not None:
+        columns['finger_joint_stiffness'] = [args.stiffness]
+    durations = (args.duration,) if args.duration else DURATIONS_S
+    code, message = NO_ANSWER, ''
+    for duration in durations:
+        code, message = _send_trajectory(c, [duration], columns, None, args.timeout,
+                                         not args.no_wait)
+        if code != REJECTED or 'too fast' not in message:
+            break
+    return code, message
+
+
+def _trajectory(c: _Client, args) -> tuple[int, str]:
+    from vsa_ros.client.trajectory_csv import read_trajectory_csv, TrajectoryFileError
+    try:
+        traj = read_trajectory_csv(args.file)
+    except TrajectoryFileError as exc:
+        return USAGE, str(exc)
+    return _send_trajectory(c, traj.times_s, traj.positions, traj.velocities, args.timeout,
+                            not args.no_wait)
+
+
+def _values(c: _Client) -> dict[str, object]:
+    node = c.node
+    with c.lock:
+        values: dict[str, object] = dict(c.angles)
+        commander = c.diagnostics.get(f'{c.namespace}/commander')
+    if commander is not None:
+        kv = commander[2]
+        values.update(mode=kv.get('mode', commander[1]),
+                      stiffness_applied=kv.get('stiffness_applied_nm_per_rad'),
+                      position_applied=kv.get('position_applied_rad'))
+    values.update(stiffness_estimate=node.get('stiffness_estimate'),
+                  torque_estimate=node.get('torque_estimate'))
+    with node.lock:
+        last = max(node.status) if node.status else None
+        values['trajectory'] = node.status[last][-1][1] if last else '—'
+    return values
+
+
+def _watch(c: _Client, args) -> tuple[int, str]:
+    from vsa_ros.client.table import watch_table
+    def ready():
+        with c.lock:
+            commander = f'{c.namespace}/commander' in c.diagnostics
+        return commander and c.node.get('stiffness_estimate') is not None
+    c.node.wait_until(ready, args.timeout)        # diagnostics come once a second
+    tty = sys.stdout.isatty()
+    shown = 0
+    try:
+        while args.count <= 0 or shown < args.count:
+            text = watch_table(c.namespace, _values(c))
+            print(('\x1b[H\x1b[J' if tty else '') + text + ('' if tty else '\n'), flush=True)
+            shown += 1
+            time.sleep(args.period)
+    except KeyboardInterrupt:
+        pass
+    return OK, ''
+
+
+def _status(c: _Client, args) -> tuple[int, str]:
+    from vsa_ros.client.table import status_lines
+    c.node.wait_until(lambda: False, min(args.timeout, 2.5))      # diagnostics come at 1 Hz
+    with c.lock:
+        items = [(name, level, message) for name, (level, message, _) in
+                 c.diagnostics.items()]
+    if not items:
+        return NO_ANSWER, f'no /diagnostics from {c.namespace}'
+    lines, worst = status_lines(items)
+    return min(worst, 2), '\n'.join(lines)
+
+
+def _clear_faults(c: _Client, args) -> tuple[int, str]:
+    from std_srvs.srv import Trigger
+    answer = c.call(Trigger, 'clear_faults', Trigger.Request(), args.timeout)
+    if answer is None:
+        return NO_ANSWER, f'no {c.namespace}/clear_faults service (is the commander up?)'
+    lines = [f'commander: {answer.message}']
+    code = OK if answer.success or 'no fault' in answer.message else REJECTED
+    drives = c.call(Trigger, 'drives/clear_faults', Trigger.Request(), 1.0)
+    if drives is not None:
+        lines.append(f'drives: {drives.message}')
+        code = code if drives.success else REJECTED
+    return code, '\n'.join(lines)
+
+
+def _record(c: _Client, args) -> tuple[int, str]:
+    from std_srvs.srv import SetBool, Trigger
+    if args.action == 'split':
+        answer = c.call(Trigger, 'recorder/split', Trigger.Request(), args.timeout)
+    else:
+        answer = c.call(SetBool, 'recorder/pause',
+                        SetBool.Request(data=args.action == 'pause'), args.timeout)
+    if answer is None:
+        return NO_ANSWER, f'no recorder in {c.namespace} (started with --record?)'
+    return (OK if answer.success else REJECTED), answer.message
+
+
+COMMANDS = {'set': _set, 'trajectory': _trajectory, 'watch': _watch, 'status': _status,
+            'clear-faults': _clear_faults, 'record': _record}
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    client = _Client(args.namespace)
+    try:
+        code, message = COMMANDS[args.command](client, args)
+    finally:
+        client.close()
+    if message:
+        print(message, file=sys.stdout if code == OK else sys.stderr)
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())
