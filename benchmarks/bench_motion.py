@@ -43,7 +43,6 @@ from vsa_ros.control.trajectory import (  # noqa: E402
     TrajectoryRequest,
 )
 from vsa_ros.experiment.dynamic import sine_frequencies, TrackProtocol  # noqa: E402
-from vsa_ros.nodes._convert import make_trajectory  # noqa: E402
 from vsa_ros.nodes.joint_client import JointClient  # noqa: E402
 from vsa_ros.params import joint_from_yaml  # noqa: E402
 from vsa_ros.paths import config_file  # noqa: E402
@@ -104,15 +103,10 @@ class Joint:
 
     def run(self, times, columns, velocities) -> dict:
         c = self.client
-        known = set(c.status)
         c.start_recording()
-        c.trajectories.publish(make_trajectory(times, columns, velocities))
-        c.wait_until(lambda: set(c.status) - known, 5.0)
-        tid = min(set(c.status) - known)
-        c.wait_until(lambda: 'succeeded' in c.trajectory_states(tid) or
-                     'rejected' in c.trajectory_states(tid), float(times[-1]) + 10)
-        if 'succeeded' not in c.trajectory_states(tid):
-            raise RuntimeError(c.trajectory_message(tid))
+        _, states, message = c.run_trajectory(times, columns, velocities)
+        if 'succeeded' not in states:
+            raise RuntimeError(message)
         time.sleep(1.0)
         return {k: np.array(v) for k, v in c.stop_recording().items()}
 

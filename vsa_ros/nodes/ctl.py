@@ -130,21 +130,15 @@ class _Client:
 def _send_trajectory(c: _Client, times, columns, velocities, timeout: float,
                      wait: bool) -> tuple[int, str]:
     """(exit code, message) of one trajectory: accepted/succeeded, or the node's reason."""
-    from vsa_ros.nodes._convert import make_trajectory
     node = c.node
     if not node.wait_until(lambda: node.trajectories.get_subscription_count() > 0, timeout):
         return NO_ANSWER, f'no commander is listening on {c.namespace}/joint_trajectory'
-    known = set(node.status)
-    node.trajectories.publish(make_trajectory(times, columns, velocities))
-    if not node.wait_until(lambda: set(node.status) - known, timeout):
-        return NO_ANSWER, 'the commander did not answer the trajectory'
-    tid = min(set(node.status) - known)
-    final = {'succeeded', 'rejected', 'aborted', 'preempted'} if wait else \
-        {'accepted', 'rejected'}
-    node.wait_until(lambda: final & set(node.trajectory_states(tid)),
-                    float(times[-1]) + timeout)
-    states = node.trajectory_states(tid)
-    message = node.trajectory_message(tid)
+    final = frozenset({'succeeded', 'rejected', 'aborted', 'preempted'} if wait else
+                      {'accepted', 'rejected'})
+    tid, states, message = node.run_trajectory(times, columns, velocities,
+                                               timeout_s=timeout, until=final)
+    if tid is None:
+        return NO_ANSWER, message
     if 'rejected' in states or 'aborted' in states or 'preempted' in states:
         return REJECTED, message
     if not final & set(states):

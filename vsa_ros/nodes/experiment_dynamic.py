@@ -69,21 +69,10 @@ def _excite(session, **spec) -> None:
 
 
 def _trajectory(session, times, columns, velocities=None) -> int:
-    """Send a trajectory and wait until it has run; returns its id (raises if rejected)."""
-    from vsa_ros.nodes._convert import make_trajectory
-    client = session.client
-    known = set(client.status)
-    client.trajectories.publish(make_trajectory(times, columns, velocities))
-    client.wait_until(lambda: set(client.status) - known, 5.0)
-    new = sorted(set(client.status) - known)
-    if not new:
-        raise RuntimeError('the commander did not answer the trajectory')
-    tid = new[0]
-    client.wait_until(lambda: {'succeeded', 'rejected', 'aborted', 'preempted'} &
-                      set(client.trajectory_states(tid)), float(times[-1]) + 10.0)
-    states = client.trajectory_states(tid)
+    """Send a trajectory and wait until it has run; returns its id (raises if not)."""
+    tid, states, message = session.client.run_trajectory(times, columns, velocities)
     if 'succeeded' not in states:
-        raise RuntimeError(f'trajectory {tid}: {client.trajectory_message(tid)}')
+        raise RuntimeError(f'trajectory {tid}: {message}')
     return tid
 
 

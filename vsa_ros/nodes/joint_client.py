@@ -77,6 +77,23 @@ class JointClient(Node):
             entries = self.status.get(trajectory_id, [])
             return entries[-1][1] if entries else ''
 
+    def run_trajectory(self, times_s, columns, velocities=None, *, timeout_s: float = 5.0,
+                       until: frozenset[str] = frozenset({'succeeded', 'rejected',
+                                                          'aborted', 'preempted'})
+                       ) -> tuple[int | None, list[str], str]:
+        """Publish a trajectory (`make_trajectory` arguments) and wait for one of the
+        states in `until`: (its id or None if the commander never answered, the states
+        seen, the last status message)."""
+        from vsa_ros.nodes._convert import make_trajectory
+        known = set(self.status)
+        self.trajectories.publish(make_trajectory(times_s, columns, velocities))
+        if not self.wait_until(lambda: set(self.status) - known, timeout_s):
+            return None, [], 'the commander did not answer the trajectory'
+        tid = min(set(self.status) - known)
+        self.wait_until(lambda: until & set(self.trajectory_states(tid)),
+                        float(times_s[-1]) + timeout_s + 5.0)
+        return tid, self.trajectory_states(tid), self.trajectory_message(tid)
+
     def start_recording(self) -> None:
         with self.lock:
             self.series = {'truth': [], 'desired': []}
