@@ -81,11 +81,23 @@ def analyse_frequency(run: DynamicRun) -> FrequencyResult:
     return FrequencyResult(run, k, f_arr, h, fit, math.sqrt(k / inertia) / (2 * math.pi))
 
 
+def _joint_angle(run: DynamicRun):
+    """The sim's true joint angle where there is one, else the measured one (hardware)."""
+    truth = run.signals['q_truth']
+    return truth if truth.t_s.size else run.signal('q_measured')
+
+
+def _stiffness(run: DynamicRun):
+    """The sim's true stiffness where there is one, else the commander's estimate."""
+    truth = run.signals['k_truth']
+    return truth if truth.t_s.size else run.signals['k_estimate']
+
+
 def analyse_step(run: DynamicRun) -> StepMetrics:
     record = next((r for r in run.steps if r.get('kind') == 'step'), None)
     if record is None:
         raise AnalysisError(f'{run.bag}: no step record')
-    q = run.signals['q_truth'] if run.signals['q_truth'].t_s.size else run.signal('q_measured')
+    q = _joint_angle(run)
     torque = run.signals['torque_applied']
     on = np.flatnonzero(torque.values != 0.0) if torque.t_s.size else np.array([], int)
     if on.size:
@@ -112,11 +124,11 @@ def analyse_track(run: DynamicRun) -> TrackResult:
     record = next((r for r in run.steps if r.get('kind') in ('sine', 'ramp')), None)
     if record is None:
         raise AnalysisError(f'{run.bag}: no track record')
-    q = run.signals['q_truth'] if run.signals['q_truth'].t_s.size else run.signal('q_measured')
+    q = _joint_angle(run)
     qd, kd = run.signal('q_desired'), run.signal('k_desired')
     t0, t1 = record['window_start_ns'] * 1e-9, record['window_end_ns'] * 1e-9
     position = tracking_error(qd.t_s, qd.values, q.t_s, q.values, t0, t1)
-    k = run.signals['k_truth'] if run.signals['k_truth'].t_s.size else run.signals['k_estimate']
+    k = _stiffness(run)
     stiffness = tracking_error(kd.t_s, kd.values, k.t_s, k.values, t0, t1) \
         if k.t_s.size else None
     mask = (q.t_s >= t0) & (q.t_s <= t1)
@@ -155,10 +167,7 @@ def _bode(results: list[FrequencyResult], path: Path) -> None:
 def _track_figure(results: list[TrackResult], path: Path) -> None:
     fig, axes = plt.subplots(2, len(results), figsize=(5.5 * len(results), 6), squeeze=False)
     for col, r in enumerate(results):
-        q = r.run.signals['q_truth'] if r.run.signals['q_truth'].t_s.size else \
-            r.run.signals['q_measured']
-        k = r.run.signals['k_truth'] if r.run.signals['k_truth'].t_s.size else \
-            r.run.signals['k_estimate']
+        q, k = _joint_angle(r.run), _stiffness(r.run)
         qd, kd = r.run.signals['q_desired'], r.run.signals['k_desired']
         t0, t1 = r.window_s
 

@@ -14,7 +14,6 @@ the path instead of lagging it) and carries the motor velocities the path needs.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 import dataclasses
 import math
 
@@ -23,7 +22,7 @@ import numpy as np
 from vsa_ros.control.interpolation import QuinticPath
 from vsa_ros.model.antagonistic import AntagonisticJoint
 from vsa_ros.model.errors import InfeasibleRequest, ModelError
-from vsa_ros.model.solver import solve_setpoints, stiffness_range
+from vsa_ros.model.solver import solve_setpoints
 
 __all__ = ['POSITION_JOINT', 'STIFFNESS_JOINT', 'TrajectoryRequest', 'TrajectoryRejected',
            'DesiredState', 'MotionLimits', 'Plan', 'plan_trajectory', 'feedforward_torque']
@@ -244,8 +243,10 @@ def plan_trajectory(joint: AntagonisticJoint, request: TrajectoryRequest,
     times = np.linspace(0.0, duration, count + 1)
     q, qd, qdd = q_path(times)
     k, kd, _ = k_path(times)
-    _check_samples(joint, request, times, q, k)
+    _check_range(joint, request, times, q)
     tau = feedforward_torque(limits, qd, qdd)
+    # The solve is the reachability check: a sample outside the stiffness band (which
+    # depends on q and on the torque the path needs) has no answer, and says so.
     try:
         solved = solve_setpoints(joint, k, q, external_torque_nm=-tau)
     except (InfeasibleRequest, ModelError) as exc:
@@ -267,26 +268,12 @@ def plan_trajectory(joint: AntagonisticJoint, request: TrajectoryRequest,
     return Plan(begin, times, q, qd, k, kd, tau, motors, rates)
 
 
-def _check_samples(joint: AntagonisticJoint, request: TrajectoryRequest, times: np.ndarray,
-                   q: np.ndarray, k: np.ndarray) -> None:
-    """Between points: the interpolation may overshoot the joint range or leave the
-    reachable stiffness band, which depends on q."""
+def _check_range(joint: AntagonisticJoint, request: TrajectoryRequest, times: np.ndarray,
+                 q: np.ndarray) -> None:
+    """Between points: the interpolation may overshoot the joint range."""
     outside = np.flatnonzero(np.abs(q) > joint.joint_limit_rad)
     if outside.size:
         i = int(outside[0])
         raise TrajectoryRejected(_segment(request, times[i]), f'positions[{POSITION_JOINT}]',
                                  round(float(q[i]), 6), f'the path passes the joint range '
                                  f'+-{joint.joint_limit_rad:.4g} rad at t={times[i]:.3f} s')
-    # The band at a handful of positions per segment bounds the check's cost.
-    for i in _spread(len(times), 200):
-        span = stiffness_range(joint, float(q[i]))
-        if not span.contains(float(k[i])):
-            raise TrajectoryRejected(
-                _segment(request, times[i]), f'positions[{STIFFNESS_JOINT}]',
-                round(float(k[i]), 6), f'outside the reachable {span.minimum_nm_per_rad:.4g} '
-                f'... {span.maximum_nm_per_rad:.4g} N*m/rad at q={q[i]:.4f} rad '
-                f'(t={times[i]:.3f} s)')
-
-
-def _spread(n: int, most: int) -> Sequence[int]:
-    return range(n) if n <= most else np.unique(np.linspace(0, n - 1, most).astype(int))
