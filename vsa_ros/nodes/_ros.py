@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Sequence
+import signal
 import sys
 import warnings
 
@@ -120,6 +121,11 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
     # would only alarm.
     warnings.filterwarnings('ignore', message='Failed to fini rosout publisher',
                             category=RuntimeWarning)
+    # SIGINT/SIGTERM wait while rclpy starts and the nodes are built (drives booted, bags
+    # opened): a stop then comes as a whole one, once there is something whole to stop,
+    # instead of shutting the context down under a half-built node (whose next log line
+    # would fail on rosout). Delivered as soon as the spin starts.
+    deferred = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
     rclpy.init(args=args)
     nodes: list[Node] = []
     try:
@@ -127,12 +133,14 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
             for factory in factories:
                 nodes.append(factory())
         except STARTUP_ERRORS as exc:
+            signal.pthread_sigmask(signal.SIG_SETMASK, deferred)
             rclpy.logging.get_logger('vsa_ros').fatal(f'cannot start: {exc}')
             _close(nodes)
             return 1
         except (KeyboardInterrupt, Exception):
-            # A signal while the nodes were being built shuts the context down under them:
-            # a normal stop. Anything else is a real failure.
+            # A signal that still got through shuts the context down under them: a normal
+            # stop. Anything else is a real failure.
+            signal.pthread_sigmask(signal.SIG_SETMASK, deferred)
             _close(nodes)
             if rclpy.ok():
                 raise
@@ -141,6 +149,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
         for node in nodes:
             executor.add_node(node)
         try:
+            signal.pthread_sigmask(signal.SIG_SETMASK, deferred)    # a waiting stop: now
             executor.spin()
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
@@ -153,6 +162,9 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
     finally:
         rclpy.try_shutdown()
     return 0
+
+
+_STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
 def _close(nodes: Sequence[Node]) -> None:
