@@ -121,11 +121,17 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
     # would only alarm.
     warnings.filterwarnings('ignore', message='Failed to fini rosout publisher',
                             category=RuntimeWarning)
+    # Likewise a stop that lands while the executor dispatches leaves the callback it had
+    # prepared unrun; Python says so at exit. Nothing is lost: the nodes are closed after.
+    warnings.filterwarnings('ignore', message="coroutine 'Executor._make_handler",
+                            category=RuntimeWarning)
     # SIGINT/SIGTERM wait while rclpy starts and the nodes are built (drives booted, bags
     # opened): a stop then comes as a whole one, once there is something whole to stop,
     # instead of shutting the context down under a half-built node (whose next log line
     # would fail on rosout). Delivered as soon as the spin starts.
-    deferred = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+    # (Blocked in this thread, and so in every thread started from here on; the entry
+    # points block them before the first import, so no thread is left to take them.)
+    signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
     rclpy.init(args=args)
     nodes: list[Node] = []
     try:
@@ -133,14 +139,14 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
             for factory in factories:
                 nodes.append(factory())
         except STARTUP_ERRORS as exc:
-            signal.pthread_sigmask(signal.SIG_SETMASK, deferred)
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
             rclpy.logging.get_logger('vsa_ros').fatal(f'cannot start: {exc}')
             _close(nodes)
             return 1
         except (KeyboardInterrupt, Exception):
             # A signal that still got through shuts the context down under them: a normal
             # stop. Anything else is a real failure.
-            signal.pthread_sigmask(signal.SIG_SETMASK, deferred)
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
             _close(nodes)
             if rclpy.ok():
                 raise
@@ -149,7 +155,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
         for node in nodes:
             executor.add_node(node)
         try:
-            signal.pthread_sigmask(signal.SIG_SETMASK, deferred)    # a waiting stop: now
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)   # a waiting stop: now
             executor.spin()
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
@@ -168,7 +174,14 @@ _STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
 def _close(nodes: Sequence[Node]) -> None:
-    """Each node's safe-state cleanup (``shutdown()`` where it has one), last built first."""
+    """Each node's safe-state cleanup (``shutdown()`` where it has one), last built first.
+
+    Not to be interrupted: the stop has been asked for already, and a KeyboardInterrupt
+    still pending from it (or a second Ctrl-C) must not leave a drive enabled or a bag
+    open, so SIGINT and SIGTERM are ignored from here on.
+    """
+    for sig in _STOP_SIGNALS:
+        signal.signal(sig, signal.SIG_IGN)
     for node in reversed(nodes):
         getattr(node, 'shutdown', lambda: None)()
         node.destroy_node()

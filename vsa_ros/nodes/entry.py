@@ -1,52 +1,39 @@
 """Entry points that stop quietly on Ctrl-C at any moment of the start-up, imports included.
 
 The console scripts and the node executables (``python -m vsa_ros.nodes.entry <node>``)
-come in here before anything heavy is imported: a SIGINT while rclpy is still loading is a
-stop that was asked for, not an error, so it ends with exit code 0 and no traceback. Once
-nodes exist, `run_nodes` takes over (safe-state cleanup, bags closed).
+come in here before anything heavy is imported. SIGINT and SIGTERM are held from the very
+start, before any thread exists: every thread started later (BLAS, DDS, CAN) inherits the
+hold, so a stop always reaches the main thread. A stop that arrived while the modules
+loaded ends the process at once with exit code 0 (nothing was started); for the node
+programs `run_nodes` lets the signals through once its nodes are built (a stop then is a
+whole one: drives to their safe state, bags closed); the other tools take them as usual
+right after the imports.
 """
 
 from __future__ import annotations
 
 import importlib
-import os
 import signal
 import sys
 
 __all__ = ['run', 'bringup', 'demo', 'experiment', 'zero', 'bag', 'ctl']
 
-
-def _stop(signum, frame):
-    # Still importing: nothing has been opened or started, so there is nothing to close.
-    os._exit(0)
+_STOP = {signal.SIGINT, signal.SIGTERM}
 
 
-_SIGNALS = (signal.SIGINT, signal.SIGTERM)
-_previous: dict[int, object] = {}
+def run(module: str, function: str = 'main', *, runs_nodes: bool = True) -> int:
+    """Import `module` and call its `function`; exit code (0 when interrupted).
 
-
-def _stop_quietly_while_importing() -> None:
-    """SIGINT and SIGTERM end the process at once, quietly, while the modules load (the
-    defaults would print a traceback or die by the signal); an ignored signal stays
-    ignored. The previous handlers come back before anything is started: rclpy's own,
-    installed at rclpy.init, chain to whatever is set then."""
-    for sig in _SIGNALS:
-        _previous[sig] = signal.getsignal(sig)
-        if _previous[sig] is not signal.SIG_IGN:
-            signal.signal(sig, _stop)
-
-
-def _imported() -> None:
-    for sig, handler in _previous.items():
-        signal.signal(sig, handler)
-
-
-def run(module: str, function: str = 'main') -> int:
-    """Import `module` and call its `function`; exit code (0 when interrupted)."""
-    _stop_quietly_while_importing()
+    With `runs_nodes` the signals stay held until `run_nodes` has built its nodes;
+    otherwise they are let through once the imports are done.
+    """
+    signal.pthread_sigmask(signal.SIG_BLOCK, _STOP)
     try:
         main = getattr(importlib.import_module(module), function)
-        _imported()
+        if signal.sigpending() & _STOP:
+            return 0
+        if not runs_nodes:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP)
         code = main()
     except KeyboardInterrupt:
         return 0
@@ -58,23 +45,23 @@ def bringup() -> int:
 
 
 def demo() -> int:
-    return run('vsa_ros.nodes.demo')
+    return run('vsa_ros.nodes.demo', runs_nodes=False)
 
 
 def experiment() -> int:
-    return run('vsa_ros.nodes.experiment')
+    return run('vsa_ros.nodes.experiment', runs_nodes=False)
 
 
 def zero() -> int:
-    return run('vsa_ros.nodes.zero')
+    return run('vsa_ros.nodes.zero', runs_nodes=False)
 
 
 def bag() -> int:
-    return run('vsa_ros.recording.cli')
+    return run('vsa_ros.recording.cli', runs_nodes=False)
 
 
 def ctl() -> int:
-    return run('vsa_ros.nodes.ctl')
+    return run('vsa_ros.nodes.ctl', runs_nodes=False)
 
 
 def _node_main() -> int:
@@ -83,14 +70,7 @@ def _node_main() -> int:
         print('usage: python -m vsa_ros.nodes.entry <node> [--ros-args ...]', file=sys.stderr)
         return 2
     name = sys.argv.pop(1)
-    _stop_quietly_while_importing()
-    try:
-        module = importlib.import_module(f'vsa_ros.nodes.{name}')
-        _imported()
-        module.main()
-    except KeyboardInterrupt:
-        return 0
-    return 0
+    return run(f'vsa_ros.nodes.{name}')
 
 
 if __name__ == '__main__':
