@@ -103,8 +103,10 @@ def analyse_step(run: DynamicRun) -> StepMetrics:
     if on.size:
         # The sim records the torque it applied: the step's own start and end, whatever
         # the mapping between its clock and the experiment's.
+        # (The last 20 ms are left out: the removal of the load and the change back to
+        # 100 Hz ground truth happen there.)
         t_on, t_off = torque.t_s[on[0]], torque.t_s[on[-1]]
-        mask = (q.t_s >= t_on - 0.2) & (q.t_s <= t_off)
+        mask = (q.t_s >= t_on - 0.2) & (q.t_s <= t_off - 0.02)
     else:
         t_on, mask = record['step_ns'] * 1e-9, _window(q, record)
     return step_metrics(q.t_s[mask], q.values[mask], t_on, record['torque_nm'])
