@@ -2,7 +2,8 @@
 
 The same node set as ``vsa-bringup`` (which this environment uses, having no launch_ros):
 use_sim:=true starts sim_plant in place of the drives; commander and pot_sensor are the
-same either way. ``namespace`` puts the joint's topics under /<namespace>.
+same either way. ``namespace`` puts the joint's topics under /<namespace>; foxglove:=true
+adds the Foxglove WebSocket bridge (127.0.0.1:8765).
 """
 
 import os
@@ -31,8 +32,12 @@ def generate_launch_description():
                               description='true: simulated plant; false: EPOS4 hardware'),
         DeclareLaunchArgument('namespace', default_value='vsa',
                               description='namespace of this joint'),
+        DeclareLaunchArgument('foxglove', default_value='false',
+                              description='true: also serve the joint to Foxglove'),
         node('sim_plant', ['sim.yaml'], condition=IfCondition(use_sim)),
         node('epos4_driver', ['hardware.yaml'], condition=UnlessCondition(use_sim)),
         node('pot_sensor', ['pot_sensor.yaml']),
         node('commander', ['commander.yaml']),
+        node('foxglove_bridge', ['foxglove_bridge.yaml'],
+             condition=IfCondition(LaunchConfiguration('foxglove'))),
     ])

@@ -32,7 +32,8 @@ from vsa_ros.sim.plant import (
 )
 
 __all__ = ['ParamSpec', 'ParameterError', 'MECHANISM_PARAMS', 'COMMANDER_PARAMS', 'SIM_PARAMS',
-           'POT_SENSOR_PARAMS', 'RECORDER_PARAMS', 'JOINT_TOPICS', 'EPOS4_DRIVER_PARAMS',
+           'POT_SENSOR_PARAMS', 'RECORDER_PARAMS', 'FOXGLOVE_BRIDGE_PARAMS', 'JOINT_TOPICS',
+           'EPOS4_DRIVER_PARAMS',
            'declare_epos4_driver', 'epos4_driver_values', 'build_bus_configs', 'check_bus_plan',
            'joint_from_yaml', 'build_joint',
            'build_commander_config', 'build_motion_limits', 'build_plant', 'build_faults',
@@ -228,6 +229,24 @@ RECORDER_PARAMS: tuple[ParamSpec, ...] = (
     _f('discovery_period_s', 0.5, 'how often to look for topics not seen yet', 's', 0.05, 60.0),
 )
 
+
+FOXGLOVE_BRIDGE_PARAMS: tuple[ParamSpec, ...] = (
+    ParamSpec('host', '127.0.0.1', 'interface the Foxglove WebSocket server binds; anything '
+              'but loopback exposes the joint to the network (a warning is logged)'),
+    ParamSpec('port', 8765, 'WebSocket port (0: any free port, logged)', '', 0, 65535),
+    ParamSpec('topics', list(JOINT_TOPICS), 'topics served to clients (relative names: in '
+              'the namespace)'),
+    ParamSpec('publish_topics', ['stiffness_setpoint', 'position_setpoint', 'joint_trajectory'],
+              'topics clients may publish to (checked as the commander checks them)'),
+    ParamSpec('services', ['clear_faults', 'drives/enable', 'drives/disable',
+                           'drives/clear_faults', 'drives/quick_stop', 'recorder/pause',
+                           'recorder/split'],
+              'services clients may call, once a node offers them (relative names)'),
+    _f('discovery_period_s', 0.5, 'how often to look for topics and services not seen yet',
+       's', 0.05, 60.0),
+    _f('service_timeout_s', 5.0, 'how long a client service call may wait for the node', 's',
+       0.1, 120.0),
+)
 
 def _drive_specs(joint: str, node_id: int) -> tuple[ParamSpec, ...]:
     return (

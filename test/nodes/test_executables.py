@@ -10,14 +10,15 @@ import time
 import pytest
 
 PREFIX = Path(sys.prefix)
-NODES = ('commander', 'sim_plant', 'pot_sensor', 'recorder', 'epos4_driver')
+NODES = ('commander', 'sim_plant', 'pot_sensor', 'recorder', 'epos4_driver', 'foxglove_bridge')
 
 
 def test_ament_index_layout_under_the_prefix():
     assert (PREFIX / 'share/ament_index/resource_index/packages/vsa_ros').is_file()
     assert (PREFIX / 'share/vsa_ros/package.xml').is_file()
     for name in ('mechanism.yaml', 'sim.yaml', 'commander.yaml', 'pot_sensor.yaml',
-                 'hardware.yaml', 'recorder.yaml'):
+                 'hardware.yaml', 'recorder.yaml', 'foxglove_bridge.yaml',
+                 'foxglove/vsa_joint.json'):
         assert (PREFIX / 'share/vsa_ros/config' / name).is_file()
     for node in NODES:
         exe = PREFIX / 'lib/vsa_ros' / node
@@ -34,7 +35,8 @@ def test_ament_index_finds_the_package(monkeypatch):
 @pytest.mark.parametrize('node, param', [('commander', 'joint.radius_m:=-1.0'),
                                          ('sim_plant', 'step_s:=1.0'),
                                          ('pot_sensor', 'rate_hz:=0.0'),
-                                         ('epos4_driver', 'motor_upper.node_id:=0')])
+                                         ('epos4_driver', 'motor_upper.node_id:=0'),
+                                         ('foxglove_bridge', 'port:=70000')])
 def test_node_executable_runs_and_rejects_bad_parameters(node, param):
     run = subprocess.run([str(PREFIX / 'lib/vsa_ros' / node), '--ros-args', '-p', param],
                          capture_output=True, text=True, timeout=60)

@@ -11,6 +11,7 @@ import pytest
 
 from vsa_ros.client.table import status_lines, watch_table
 from vsa_ros.client.trajectory_csv import read_trajectory_csv, TrajectoryFileError
+from vsa_ros.recording.mcap_check import check_bag
 
 PREFIX = Path(sys.prefix)
 NS = 'ctltest'
@@ -88,6 +89,14 @@ def test_clear_faults_and_recorder_control(joint):
     assert code == 0 and 'closed' in out and '_part2' in out
     parts = sorted(p for p in joint.iterdir() if p.is_dir())
     assert (parts[0] / 'metadata.yaml').is_file()       # the first part is complete
+    # What Foxglove needs, read from the file alone: cdr, ros2msg schemas that decode.
+    channels, problems = check_bag(parts[0])
+    assert not problems, problems
+    assert {f'/{NS}/joint_states', f'/{NS}/stiffness_estimate', '/diagnostics'} <= \
+        {c.topic for c in channels if c.messages}
+    run = subprocess.run([str(PREFIX / 'bin/vsa-bag'), 'check', str(parts[0])],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0 and 'Foxglove can decode every topic' in run.stdout
 
 
 def test_no_joint_is_a_clear_no_answer():

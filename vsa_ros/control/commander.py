@@ -27,6 +27,7 @@ import dataclasses
 import enum
 import math
 
+from vsa_ros.control.setpoints import position_setpoint_error, stiffness_setpoint_error
 from vsa_ros.control.trajectory import (
     DesiredState,
     MotionLimits,
@@ -136,20 +137,20 @@ class Commander:
     # -- setpoints ---------------------------------------------------------------------
     def set_stiffness(self, value: float, now_s: float = 0.0) -> list[Event]:
         """A new stiffness request [N·m/rad]; cancels a running trajectory."""
-        if not math.isfinite(value) or value <= 0.0:
+        error = stiffness_setpoint_error(value)
+        if error:
             return [Event(Level.WARN, 'stiffness_setpoint', value,
-                          f'stiffness_setpoint={value!r} rejected: must be a finite number > 0 '
-                          f'N*m/rad; holding {self.setpoint.stiffness_nm_per_rad:.4g}')]
+                          f'{error}; holding {self.setpoint.stiffness_nm_per_rad:.4g}')]
         self._end_plan(now_s, TrajectoryState.PREEMPTED, 'cancelled by stiffness_setpoint')
         self.requested_stiffness = value
         return self._resolve()
 
     def set_position(self, value: float, now_s: float = 0.0) -> list[Event]:
         """A new equilibrium position request [rad]; cancels a running trajectory."""
-        if not math.isfinite(value):
+        error = position_setpoint_error(value)
+        if error:
             return [Event(Level.WARN, 'position_setpoint', value,
-                          f'position_setpoint={value!r} rejected: not a finite number; '
-                          f'holding {self.setpoint.position_rad:.4g} rad')]
+                          f'{error}; holding {self.setpoint.position_rad:.4g} rad')]
         self._end_plan(now_s, TrajectoryState.PREEMPTED, 'cancelled by position_setpoint')
         self.requested_position = value
         return self._resolve()

@@ -6,6 +6,7 @@ talking CANopen to VirtualEpos4s on python-can virtual buses (one per bus of the
 hardware.yaml, or `--hardware FILE`), the plant physics closing the loop on the joint's
 motors; ``vsa-bringup hardware`` is the same against real drives. A plan without the
 joint's motors (presets/hand_drives.yaml: 18 drives on 9 buses) starts the driver alone.
+``--foxglove [--foxglove-port N]`` adds the Foxglove WebSocket bridge (127.0.0.1 only).
 Ctrl-C or SIGTERM shuts everything down cleanly (drives quick-stopped and disabled). For a
 full ROS install, launch/vsa.launch.py starts the same node sets.
 """
@@ -44,14 +45,17 @@ TOPICS = {
 
 def node_factories(mode: str, namespace: str, record: bool = False,
                    bag_dir: Path | None = None, can_channels: dict[str, str] | None = None,
-                   context=None, drives_only: bool = False) -> list[Callable[[], Node]]:
+                   context=None, drives_only: bool = False, foxglove: bool = False,
+                   foxglove_port: int | None = None) -> list[Callable[[], Node]]:
     """Constructors of the node set of `mode` (`context`: an rclpy Context, for tests).
 
     `can_channels` (bus name -> virtual channel) points the driver's buses at emulators;
-    `drives_only` starts the driver alone (a plan without the single joint's motors).
+    `drives_only` starts the driver alone (a plan without the single joint's motors);
+    `foxglove` adds the bridge (on `foxglove_port` instead of foxglove_bridge.yaml's).
     """
     from vsa_ros.nodes.commander import CommanderNode
     from vsa_ros.nodes.epos4_driver import Epos4DriverNode
+    from vsa_ros.nodes.foxglove_bridge import FoxgloveBridgeNode
     from vsa_ros.nodes.pot_sensor import PotSensorNode
     from vsa_ros.nodes.recorder import RecorderNode
     from vsa_ros.nodes.sim_plant import SimPlantNode
@@ -69,6 +73,10 @@ def node_factories(mode: str, namespace: str, record: bool = False,
     factories = [lambda cls=cls: cls(namespace=namespace, context=context,
                                      parameter_overrides=overrides.get(cls, []))
                  for cls in classes]
+    if foxglove:
+        port = [] if foxglove_port is None else [Parameter('port', value=int(foxglove_port))]
+        factories.append(lambda: FoxgloveBridgeNode(namespace=namespace, context=context,
+                                                    parameter_overrides=port))
     if record:
         bag = [] if bag_dir is None else [Parameter('output_dir', value=str(bag_dir))]
         factories.insert(0, lambda: RecorderNode(namespace=namespace, context=context,
@@ -77,16 +85,17 @@ def node_factories(mode: str, namespace: str, record: bool = False,
 
 
 def config_files(mode: str, config_dir: Path | None, record: bool = False,
-                 hardware: Path | None = None) -> list[Path]:
+                 hardware: Path | None = None, foxglove: bool = False) -> list[Path]:
     """The parameter files of `mode`; `hardware` replaces hardware.yaml."""
-    names = CONFIG_FILES[mode] + (('recorder.yaml',) if record else ())
+    names = CONFIG_FILES[mode] + (('recorder.yaml',) if record else ()) + \
+        (('foxglove_bridge.yaml',) if foxglove else ())
     return [hardware if (n == 'hardware.yaml' and hardware) else
             (config_dir / n) if config_dir else config_file(n) for n in names]
 
 
 def ros_args(mode: str, config_dir: Path | None, extra: list[str], record: bool = False,
-             hardware: Path | None = None) -> list[str]:
-    files = config_files(mode, config_dir, record, hardware)
+             hardware: Path | None = None, foxglove: bool = False) -> list[str]:
+    files = config_files(mode, config_dir, record, hardware, foxglove)
     args = ['--ros-args']
     for path in files:
         if not path.is_file():
@@ -103,6 +112,10 @@ def _parser() -> argparse.ArgumentParser:
                         help="also record the joint's topics into a bag under bags/")
     parser.add_argument('--bag-dir', type=Path,
                         help='with --record: where bags go (default: recorder.yaml, bags/)')
+    parser.add_argument('--foxglove', action='store_true',
+                        help='also serve the joint over the Foxglove WebSocket protocol')
+    parser.add_argument('--foxglove-port', type=int, metavar='N',
+                        help='with --foxglove: the port (default: foxglove_bridge.yaml, 8765)')
     parser.add_argument('--config-dir', type=Path,
                         help='directory with the YAML files (default: the installed config/)')
     parser.add_argument('--hardware', type=Path,
@@ -118,7 +131,10 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(ours)
     namespace = '/' + args.namespace.strip('/')
     try:
-        rclpy_args = ros_args(args.mode, args.config_dir, extra, args.record, args.hardware)
+        if args.foxglove_port is not None and not args.foxglove:
+            raise ValueError('--foxglove-port needs --foxglove')
+        rclpy_args = ros_args(args.mode, args.config_dir, extra, args.record, args.hardware,
+                              args.foxglove)
         plan = _bus_plan(args) if args.mode != 'sim' else []
     except (FileNotFoundError, ValueError) as exc:
         print(f'vsa-bringup: error: {exc}', file=sys.stderr)
@@ -135,6 +151,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f'  {node:11s} ' + ', '.join(f'{namespace}/{t}' for t in TOPICS[node]), flush=True)
     if args.record:
         print("  recorder    the joint's topics -> bags/ (rosbag2, MCAP)", flush=True)
+    if args.foxglove:
+        port = args.foxglove_port if args.foxglove_port is not None else \
+            'port of foxglove_bridge.yaml (8765)'
+        print(f'  foxglove    ws://127.0.0.1:{port}: Foxglove WebSocket, layout '
+              'config/foxglove/vsa_joint.json', flush=True)
     print('  diagnostics /diagnostics; Ctrl-C to stop', flush=True)
     virtual = None
     channels = None
@@ -152,7 +173,9 @@ def main(argv: list[str] | None = None) -> int:
               flush=True)
     try:
         return run_nodes(node_factories(args.mode, namespace, args.record, args.bag_dir,
-                                        channels, drives_only=drives_only),
+                                        channels, drives_only=drives_only,
+                                        foxglove=args.foxglove,
+                                        foxglove_port=args.foxglove_port),
                          args=['vsa-bringup', *rclpy_args])
     finally:
         if virtual is not None:

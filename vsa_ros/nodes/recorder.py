@@ -15,7 +15,6 @@ none is lost, as the executor runs the split between two messages).
 
 from __future__ import annotations
 
-import importlib
 from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -28,6 +27,7 @@ from vsa_ros.nodes._ros import (
     main_for,
     publisher,
     quiet_logger,
+    ros_class,
     subscription,
 )
 from vsa_ros.params import RECORDER_PARAMS
@@ -35,12 +35,6 @@ from vsa_ros.recording.bag import BagError, BagRecorder, new_bag_path
 
 #: Subscription history: bursts are absorbed here while the bag is being written.
 RECORDER_QUEUE_DEPTH = 1000
-
-
-def message_class(type_name: str):
-    """``sensor_msgs/msg/JointState`` -> the generated Python class."""
-    package, kind, name = type_name.split('/')
-    return getattr(importlib.import_module(f'{package}.{kind}'), name)
 
 
 class RecorderNode(Node):
@@ -82,7 +76,7 @@ class RecorderNode(Node):
                 self.bag.add_topic(topic, types[0])
                 self._types[topic] = types[0]
                 self._subscriptions_by_topic[topic] = subscription(
-                    self, message_class(types[0]), topic,
+                    self, ros_class(types[0]), topic,
                     lambda data, t=topic: self._write(t, data), RECORDER_QUEUE_DEPTH, raw=True)
                 self.get_logger().info(f'recording {topic} [{types[0]}]')
 

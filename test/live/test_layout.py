@@ -1,0 +1,62 @@
+"""The shipped Foxglove layout is the generated one, and every plotted path exists."""
+
+import json
+from pathlib import Path
+import re
+
+import pytest
+
+from vsa_ros.live.layout import joint_layout, layout_json, PLOTS, PUBLISH
+from vsa_ros.live.schemas import TYPESTORE
+from vsa_ros.params import JOINT_TOPICS
+
+SHIPPED = Path(__file__).resolve().parents[2] / 'config' / 'foxglove' / 'vsa_joint.json'
+TOPIC_TYPES = {'stiffness_estimate': 'std_msgs/msg/Float64',
+               'torque_estimate': 'std_msgs/msg/Float64',
+               'sim/stiffness': 'std_msgs/msg/Float64',
+               'joint_states': 'sensor_msgs/msg/JointState',
+               'trajectory_desired': 'sensor_msgs/msg/JointState',
+               'sim/ground_truth': 'sensor_msgs/msg/JointState'}
+
+
+def test_shipped_layout_is_current():
+    assert SHIPPED.read_text(encoding='utf-8') == layout_json('vsa'), \
+        'regenerate: python -m vsa_ros.live.layout > config/foxglove/vsa_joint.json'
+
+
+def _field_kind(msgtype: str, path: str):
+    """Walk `path` (``position[1]``, ``data``) through the type; the final field's kind."""
+    name, index = re.fullmatch(r'(\w+)(\[\d+\])?', path).groups()
+    fields = dict(TYPESTORE.fielddefs[msgtype][1])
+    assert name in fields, f'{msgtype} has no field {name}'
+    kind, detail = fields[name]
+    if index:
+        assert int(kind) in (3, 4), f'{msgtype}.{name} is not an array'
+        kind, detail = detail[0]
+    return int(kind), detail
+
+
+@pytest.mark.parametrize('title', list(PLOTS))
+def test_every_series_is_a_number_on_a_joint_topic(title):
+    for _label, topic, path in PLOTS[title]:
+        assert topic in JOINT_TOPICS
+        kind, detail = _field_kind(TOPIC_TYPES[topic], path)
+        assert kind == 1 and detail[0] == 'float64'
+
+
+def test_layout_panels_and_namespace():
+    text = joint_layout('hand/index_1').to_json()
+    data = json.loads(text)
+    panels = []
+
+    def walk(node):
+        if node.get('type') == 'panel':
+            panels.append(node)
+        for item in node.get('items', []):
+            walk(item['content'])
+    walk(data['content'])
+    kinds = [p['panelType'] for p in panels]
+    assert kinds.count('Plot') == len(PLOTS) and kinds.count('Publish') == len(PUBLISH)
+    assert 'DiagnosticSummary' in kinds or any('Diagnostic' in k for k in kinds)
+    assert '/hand/index_1/stiffness_estimate.data' in text
+    assert '/hand/index_1/clear_faults' in text
