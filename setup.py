@@ -38,6 +38,7 @@ setup(
             'vsa-analyze = vsa_ros.analysis.cli:main',
             'vsa-zero = vsa_ros.nodes.entry:zero',
             'vsa-ctl = vsa_ros.nodes.entry:ctl',
+            'vsa-calibrate = vsa_ros.calibration.cli:main',
         ],
     },
 )

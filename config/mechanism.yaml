@@ -28,3 +28,7 @@
       mass_kg: 0.02
       com_m: 0.025
       gravity_m_per_s2: 9.81
+    friction:                       # the believed model's (vsa-calibrate fits them)
+      coulomb_nm: 0.0               # dry friction at the joint: the static torque band
+      tension_ratio: 0.0            # pivot / roller dry friction per N of cable tension
+      viscous_nm_s_per_rad: 0.0     # at the joint (dynamic only)

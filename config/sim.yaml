@@ -7,6 +7,12 @@
     realtime_factor: 1.0               # sim seconds per wall second
     publish_clock: false               # drive /clock (then run the others with use_sim_time)
     seed: 0                            # noise seed
+    truth_file: ''                     # a mechanism file of the true mechanism ('' = believed)
+    truth:                             # changes on top of it (model error)
+      spring_rate_scale: 1.0           # true spring rate / believed
+      pretension_offset_mm: 0.0        # true pretension - believed [mm]
+      cable_constant_scale: 1.0
+      joint_radius_scale: 1.0
     motor:
       profile_velocity_rad_s: 3.0      # EPOS4 PPM profile velocity [rad/s at the output]
       profile_acceleration_rad_s2: 30.0

@@ -11,12 +11,14 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 import dataclasses
 import math
+from pathlib import Path
 
 from vsa_ros.control.commander import CommanderConfig
 from vsa_ros.control.trajectory import MotionLimits
 from vsa_ros.model.antagonistic import AntagonisticJoint, LinkParams
 from vsa_ros.model.curve import MechanismCurve
 from vsa_ros.model.errors import ModelError
+from vsa_ros.model.friction import Friction
 from vsa_ros.model.geometry import BUILT_LEVER, GEOMETRY_KEYS, LeverGeometry
 from vsa_ros.model.scaling import PhysicalScale
 from vsa_ros.sensing.potentiometer import Calibration
@@ -35,7 +37,9 @@ __all__ = ['ParamSpec', 'ParameterError', 'MECHANISM_PARAMS', 'COMMANDER_PARAMS'
            'POT_SENSOR_PARAMS', 'RECORDER_PARAMS', 'FOXGLOVE_BRIDGE_PARAMS', 'JOINT_TOPICS',
            'EPOS4_DRIVER_PARAMS',
            'declare_epos4_driver', 'epos4_driver_values', 'build_bus_configs', 'check_bus_plan',
-           'joint_from_yaml', 'build_joint',
+           'joint_from_yaml', 'build_joint', 'mechanism_values', 'true_mechanism_values',
+           'sim_truth_values',
+           'TRUTH_PARAMS',
            'build_commander_config', 'build_motion_limits', 'build_plant', 'build_faults',
            'build_calibrations']
 
@@ -119,6 +123,24 @@ MECHANISM_PARAMS: tuple[ParamSpec, ...] = (
     _f('link.mass_kg', 0.02, 'finger link mass', 'kg', 0.0, 10.0),
     _f('link.com_m', 0.025, 'joint axis to the link centre of mass', 'm', 0.0, 1.0),
     _f('link.gravity_m_per_s2', 9.81, 'gravity (0 for a horizontal joint)', 'm/s^2', 0.0, 20.0),
+    _f('friction.coulomb_nm', 0.0, 'dry friction at the joint (static torque band)', 'N*m',
+       0.0, 1.0),
+    _f('friction.tension_ratio', 0.0, 'dry friction of the lever pivots / slot rollers per N '
+       'of cable tension, reflected to the joint', '', 0.0, 0.5),
+    _f('friction.viscous_nm_s_per_rad', 0.0, 'viscous friction at the joint', 'N*m*s/rad',
+       0.0, 1.0),
+)
+
+#: sim_plant's "true" mechanism, relative to the one mechanism.yaml describes (the one the
+#: commander and the analysis believe): how model error is simulated (truth.* neutral: the
+#: same). Friction and potentiometers have their own sim keys (dynamics.*, pot.*).
+TRUTH_PARAMS: tuple[ParamSpec, ...] = (
+    ParamSpec('truth_file', '', "a mechanism file (like mechanism.yaml) of the true "
+              "mechanism; '' = the believed one. The truth.* changes apply on top"),
+    _f('truth.spring_rate_scale', 1.0, 'true spring rate / believed', '', 0.2, 5.0),
+    _f('truth.pretension_offset_mm', 0.0, 'true pretension - believed', 'mm', -20.0, 20.0),
+    _f('truth.cable_constant_scale', 1.0, 'true cable constant / believed', '', 0.05, 20.0),
+    _f('truth.joint_radius_scale', 1.0, 'true joint cable radius / believed', '', 0.2, 5.0),
 )
 
 COMMANDER_PARAMS: tuple[ParamSpec, ...] = (
@@ -144,7 +166,7 @@ COMMANDER_PARAMS: tuple[ParamSpec, ...] = (
     _f('motion.coulomb_nm', 1.0e-4, 'dry friction for the feed-forward', 'N*m', 0.0, 10.0),
 )
 
-SIM_PARAMS: tuple[ParamSpec, ...] = (
+SIM_PARAMS: tuple[ParamSpec, ...] = TRUTH_PARAMS + (
     _f('step_s', 0.001, 'physics step', 's', 1e-4, 0.01),
     _f('publish_rate_hz', 100.0, 'rate of motor_states, pot_raw and ground truth', 'Hz', 1.0,
        1000.0),
@@ -215,7 +237,8 @@ POT_SENSOR_PARAMS: tuple[ParamSpec, ...] = (
 
 #: The joint's topics, relative to its namespace (what `vsa-bringup --record` records).
 JOINT_TOPICS = ['stiffness_setpoint', 'position_setpoint', 'motor_commands', 'motor_states',
-                'joint_states', 'stiffness_estimate', 'torque_estimate', 'pot_raw/lever_upper',
+                'joint_states', 'stiffness_estimate', 'torque_estimate', 'torque_estimate_band',
+                'pot_raw/lever_upper',
                 'pot_raw/lever_lower', 'pot_raw/finger_joint', 'sim/external_torque',
                 'sim/ground_truth', 'sim/stiffness', 'joint_trajectory', 'trajectory_desired',
                 'trajectory_status', 'sim/excitation', '/diagnostics']
@@ -426,18 +449,60 @@ def check_bus_plan(buses, values: Mapping[str, Value]) -> dict[str, float]:
         raise ParameterError('buses', values['buses'], str(exc)) from exc
 
 
-def mechanism_values(path) -> dict[str, Value]:
-    """MECHANISM_PARAMS values from a ROS parameter file like config/mechanism.yaml."""
+def mechanism_values(path, *overlays) -> dict[str, Value]:
+    """MECHANISM_PARAMS values from a ROS parameter file like config/mechanism.yaml, then
+    each overlay (e.g. a calibrated.yaml) in turn, as ``--params-file`` would apply them."""
     import yaml
-    with open(path, encoding='utf-8') as stream:
-        data = yaml.safe_load(stream)
     values = {s.name: s.default for s in MECHANISM_PARAMS}
-    for block in data.values():
-        for group, entries in (block.get('ros__parameters') or {}).items():
-            for key, value in (entries or {}).items():
-                if f'{group}.{key}' in values:
-                    values[f'{group}.{key}'] = value
+    for file in (path, *overlays):
+        with open(file, encoding='utf-8') as stream:
+            data = yaml.safe_load(stream) or {}
+        for block in data.values():
+            for group, entries in (block.get('ros__parameters') or {}).items():
+                for key, value in (entries or {}).items() if isinstance(entries, dict) else ():
+                    if f'{group}.{key}' in values:
+                        values[f'{group}.{key}'] = value
     return values
+
+
+def true_mechanism_values(values: Mapping[str, Value], truth: Mapping[str, Value]
+                          ) -> dict[str, Value]:
+    """The sim's true mechanism: `values` (believed), or truth_file's when it names one,
+    with the truth.* changes applied."""
+    out = dict(values)
+    if truth.get('truth_file'):
+        try:
+            out = mechanism_values(str(truth['truth_file']))
+        except OSError as exc:
+            raise ParameterError('truth_file', truth['truth_file'], str(exc)) from exc
+    values = dict(out)
+    out['scale.spring_rate_n_per_mm'] = float(values['scale.spring_rate_n_per_mm']) * \
+        float(truth['truth.spring_rate_scale'])
+    out['mechanism.pretension'] = float(values['mechanism.pretension']) + \
+        float(truth['truth.pretension_offset_mm']) / float(values['scale.unit_length_mm'])
+    out['mechanism.cable_constant'] = float(values['mechanism.cable_constant']) * \
+        float(truth['truth.cable_constant_scale'])
+    out['joint.radius_m'] = float(values['joint.radius_m']) * \
+        float(truth['truth.joint_radius_scale'])
+    return out
+
+
+def sim_truth_values(*param_files) -> dict[str, Value]:
+    """The sim's true mechanism as sim_plant would build it from the installed
+    mechanism.yaml and sim.yaml followed by `param_files` (``--params-file`` order)."""
+    import yaml
+
+    from vsa_ros.paths import config_file
+    files = [config_file('mechanism.yaml'), config_file('sim.yaml'), *param_files]
+    truth: dict[str, Value] = {s.name: s.default for s in TRUTH_PARAMS}
+    for file in files:
+        data = yaml.safe_load(Path(file).read_text(encoding='utf-8')) or {}
+        for key, block in data.items():
+            if key.split('/')[-1] in ('**', 'sim_plant'):
+                flat: dict[str, Value] = {}
+                _flatten((block or {}).get('ros__parameters') or {}, '', flat)
+                truth.update({k: v for k, v in flat.items() if k in truth})
+    return true_mechanism_values(mechanism_values(*files), truth)
 
 
 def _slot_sweep(geometry: LeverGeometry, path_file: str):
@@ -485,6 +550,9 @@ def build_joint(values: Mapping[str, Value]) -> AntagonisticJoint:
         raise ParameterError(prefix + exc.field, exc.value, exc.reason) from exc
     link = LinkParams(float(values['link.mass_kg']), float(values['link.com_m']),
                       float(values['link.gravity_m_per_s2']))
+    friction = Friction(float(values['friction.coulomb_nm']),
+                        float(values['friction.tension_ratio']),
+                        float(values['friction.viscous_nm_s_per_rad']))
     max_lever = math.radians(float(values['joint.max_lever_angle_deg']))
     if max_lever > curve.max_lever_angle_rad:
         raise ParameterError('joint.max_lever_angle_deg', values['joint.max_lever_angle_deg'],
@@ -493,7 +561,7 @@ def build_joint(values: Mapping[str, Value]) -> AntagonisticJoint:
     try:
         return AntagonisticJoint(curve, joint_radius_m=float(values['joint.radius_m']),
                                  link=link, joint_limit_rad=float(values['joint.limit_rad']),
-                                 max_lever_angle_rad=max_lever)
+                                 max_lever_angle_rad=max_lever, friction=friction)
     except ModelError as exc:
         raise ParameterError(f'joint.{exc.field}', exc.value, exc.reason) from exc
 

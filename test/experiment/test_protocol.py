@@ -44,10 +44,15 @@ def test_thesis_protocol_plan(joint):
     stiff = [r.stiffness_nm_per_rad for r in runs if r.joint_angle_deg == 0 and r.repeat == 1]
     assert stiff == sorted(stiff)                       # higher lever angle, stiffer
     for r in runs:
-        assert [s.arm_m for s in r.steps] == [0.0, 0.01, 0.02, 0.03, 0.04]
+        # Loading hole by hole, then the load back in reverse order and off.
+        assert [s.arm_m for s in r.steps] == [0.0, 0.01, 0.02, 0.03, 0.04, 0.03, 0.02, 0.01,
+                                              0.0]
+        assert [s.branch for s in r.steps] == ['loading'] * 5 + ['unloading'] * 4
+        assert [s.index for s in r.steps] == list(range(9))
+        assert r.steps[-1].mass_kg == 0.0 and r.steps[5].mass_kg == r.steps[4].mass_kg
         low, high = r.linear_range_rad
         assert low < r.position_rad < high
-        biggest = -hanging_mass_torque(r.steps[-1].mass_kg, 0.04, r.position_rad)
+        biggest = -hanging_mass_torque(r.steps[4].mass_kg, 0.04, r.position_rad)
         assert biggest / r.stiffness_nm_per_rad == pytest.approx(
             0.3 * min(r.position_rad - low, high - r.position_rad), rel=1e-9)
 
@@ -58,6 +63,9 @@ def test_fixed_mass_and_names(joint):
     assert run.steps[1].mass_kg == pytest.approx(0.2)
     assert run.name == 'stiffness_lever20deg_jointm20deg_r1'
     assert len(plan_runs(joint, SHORT_PROTOCOL)) == 6
+    only_loading = plan_runs(joint, Protocol(lever_angles_deg=(20,), joint_angles_deg=(0,),
+                                             repeats=1, unload=False))[0]
+    assert [s.branch for s in only_loading.steps] == ['loading'] * 5
 
 
 def test_hanging_mass_pulls_down():

@@ -13,6 +13,7 @@ from vsa_ros.params import JOINT_TOPICS
 SHIPPED = Path(__file__).resolve().parents[2] / 'config' / 'foxglove' / 'vsa_joint.json'
 TOPIC_TYPES = {'stiffness_estimate': 'std_msgs/msg/Float64',
                'torque_estimate': 'std_msgs/msg/Float64',
+               'torque_estimate_band': 'std_msgs/msg/Float64',
                'sim/stiffness': 'std_msgs/msg/Float64',
                'joint_states': 'sensor_msgs/msg/JointState',
                'trajectory_desired': 'sensor_msgs/msg/JointState',

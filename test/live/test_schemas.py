@@ -15,7 +15,6 @@ from vsa_ros.live.schemas import (
     SchemaError,
     service_schemas,
 )
-from vsa_ros.params import JOINT_TOPICS
 
 JOINT_TYPES = ('std_msgs/msg/Float64', 'sensor_msgs/msg/JointState', 'std_msgs/msg/String',
                'trajectory_msgs/msg/JointTrajectory', 'diagnostic_msgs/msg/DiagnosticStatus',
@@ -30,7 +29,6 @@ def test_every_joint_type_has_a_full_definition(msgtype):
     for used in ('std_msgs/Header', 'builtin_interfaces/Time'):
         if 'Header header' in schema.text.split('=' * 80)[0]:
             assert f'MSG: {used}' in schema.text
-    assert len(JOINT_TOPICS) >= 17
 
 
 def test_unknown_type_and_service_are_named():

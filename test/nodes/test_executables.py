@@ -36,7 +36,8 @@ def test_ament_index_finds_the_package(monkeypatch):
                                          ('sim_plant', 'step_s:=1.0'),
                                          ('pot_sensor', 'rate_hz:=0.0'),
                                          ('epos4_driver', 'motor_upper.node_id:=0'),
-                                         ('foxglove_bridge', 'port:=70000')])
+                                         ('foxglove_bridge', 'port:=70000'),
+                                         ('sim_plant', 'truth_file:=/no/such/truth.yaml')])
 def test_node_executable_runs_and_rejects_bad_parameters(node, param):
     run = subprocess.run([str(PREFIX / 'lib/vsa_ros' / node), '--ros-args', '-p', param],
                          capture_output=True, text=True, timeout=60)

@@ -24,7 +24,7 @@ def test_operator_mode_asks_for_each_mass_and_records_the_run(tmp_path, monkeypa
 
     def operator(prompt=''):
         prompts.append(prompt)
-        hang = re.match(r'Hang (\d+) g at (\d+) mm', prompt)
+        hang = re.match(r'(?:Hang|Move the) (\d+) g (?:mass back to|at) (\d+) mm', prompt)
         hung[:] = [float(hang.group(1)) / 1000, float(hang.group(2)) / 1000] if hang \
             else [0.0, 0.0]
         return ''
@@ -41,8 +41,11 @@ def test_operator_mode_asks_for_each_mass_and_records_the_run(tmp_path, monkeypa
     hangs = [p for p in prompts if p.startswith('Hang')]
     assert len(hangs) == 2 and 'at 20 mm' in hangs[0] and 'at 40 mm' in hangs[1]
     assert prompts[0].startswith('Unload')             # the unloaded reference step first
+    moves = [p for p in prompts if p.startswith('Move the')]
+    assert len(moves) == 1 and 'back to 20 mm' in moves[0]   # then off in reverse order
+    assert prompts[-1].startswith('Unload')
     (bag,) = [p for p in tmp_path.iterdir() if (p / 'metadata.yaml').is_file()]
     result = analyse_run(read_run(bag))
-    assert result.in_linear_range == 3
+    assert result.in_linear_range == 5
     assert math.isfinite(result.stiffness_nm_per_rad)
     assert abs(result.error_pct) < 5.0

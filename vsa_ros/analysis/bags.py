@@ -23,15 +23,21 @@ class AnalysisError(ValueError):
 
 @dataclasses.dataclass(frozen=True)
 class StepData:
-    """One load step: the hung load and the joint angle measured while it hung."""
+    """One load step: the hung load and what was measured while it hung (means over the
+    step's window; NaN where the bag has no such signal)."""
 
     index: int
     mass_kg: float
     arm_m: float
     torque_nm: float
-    position_rad: float          # mean joint_states finger_joint over the window
+    position_rad: float          # joint_states finger_joint
     position_std_rad: float
     samples: int
+    branch: str = 'loading'      # or 'unloading': the load shrank into this step
+    lever_upper_rad: float = float('nan')     # joint_states
+    lever_lower_rad: float = float('nan')
+    motor_upper_rad: float = float('nan')     # motor_states (encoders)
+    motor_lower_rad: float = float('nan')
 
 
 @dataclasses.dataclass(frozen=True)
@@ -57,6 +63,10 @@ class RunData:
         return t - t[0]
 
 
+#: Signals averaged per load step (joint_states and motor_states names), in StepData order.
+_STEP_SIGNALS = ('finger_joint', 'lever_upper', 'lever_lower', 'motor_upper', 'motor_lower')
+
+
 def _custom_data(bag: Path) -> dict[str, str]:
     meta = yaml.safe_load((bag / 'metadata.yaml').read_text(encoding='utf-8'))
     return dict(meta['rosbag2_bagfile_information'].get('custom_data') or {})
@@ -80,31 +90,41 @@ def read_run(bag: str | Path) -> RunData:
     if not (bag / 'metadata.yaml').is_file():
         raise AnalysisError(f'{bag}: no metadata.yaml (an unclosed bag? try vsa-bag repair)')
     settings = _custom_data(bag)
-    records, angles = [], []
+    records: list[dict] = []
+    columns: dict[str, list[tuple[int, float]]] = {name: [] for name in _STEP_SIGNALS}
     with Reader(bag) as reader:
-        wanted = [c for c in reader.connections
-                  if c.topic.endswith('/experiment/step') or c.topic.endswith('/joint_states')]
+        wanted = [c for c in reader.connections if c.topic.endswith(
+            ('/experiment/step', '/joint_states', '/motor_states'))]
         for connection, stamp, data in reader.messages(connections=wanted):
             msg = _TYPESTORE.deserialize_cdr(data, connection.msgtype)
             if connection.topic.endswith('/experiment/step'):
                 records.append(json.loads(msg.data))
-            elif 'finger_joint' in msg.name:
-                angles.append((stamp, msg.position[list(msg.name).index('finger_joint')]))
+                continue
+            names = list(msg.name)
+            for name in names:
+                if name in columns and len(msg.position) == len(names):
+                    columns[name].append((stamp, float(msg.position[names.index(name)])))
     if not records:
         raise AnalysisError(f'{bag}: no experiment/step messages (not a stiffness run)')
-    if not angles:
+    if not columns['finger_joint']:
         raise AnalysisError(f'{bag}: no joint_states messages')
-    stamps = np.array([a[0] for a in angles])
-    positions = np.array([a[1] for a in angles])
+    series = {name: (np.array([r[0] for r in rows]), np.array([r[1] for r in rows]))
+              for name, rows in columns.items()}
     steps = []
     for rec in sorted(records, key=lambda r: r['index']):
-        window = (stamps >= rec['window_start_ns']) & (stamps <= rec['window_end_ns']) \
-            & np.isfinite(positions)
-        if not window.any():
+        means = {}
+        for name, (stamps, values) in series.items():
+            window = (stamps >= rec['window_start_ns']) & (stamps <= rec['window_end_ns']) \
+                & np.isfinite(values)
+            means[name] = (float(values[window].mean()) if window.any() else float('nan'),
+                           float(values[window].std()) if window.any() else float('nan'),
+                           int(window.sum()))
+        q_mean, q_std, count = means['finger_joint']
+        if count == 0:
             raise AnalysisError(f'{bag}: no valid joint angle during step {rec["index"]}')
         steps.append(StepData(rec['index'], rec['mass_kg'], rec['arm_m'], rec['torque_nm'],
-                              float(positions[window].mean()), float(positions[window].std()),
-                              int(window.sum())))
+                              q_mean, q_std, count, rec.get('branch', 'loading'),
+                              *(means[n][0] for n in _STEP_SIGNALS if n != 'finger_joint')))
     return RunData(bag, settings, tuple(steps))
 
 

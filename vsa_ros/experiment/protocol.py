@@ -2,7 +2,9 @@
 
 A run sets both levers to one pretension angle at one initial joint angle, then hangs a
 mass at the link's load holes one after the other (10, 20, 30, 40 mm), recording the
-joint angle at each. Runs repeat for duplicates. Pure: no ROS, no time.
+joint angle at each, then (`unload`) takes it back hole by hole in reverse order and off:
+friction makes the unloading branch differ from the loading one, and the difference is
+the band the calibration measures. Runs repeat for duplicates. Pure: no ROS, no time.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ class Protocol:
             joint by `fill` of its linear range.
         repeats: duplicate runs of each setting.
         fill: fraction of the linear range the largest load may use (mass_g = 0).
+        unload: after the largest load, take the load back in reverse order, then off.
     """
 
     lever_angles_deg: tuple[float, ...] = (10.0, 20.0, 30.0, 40.0, 50.0)
@@ -40,6 +43,7 @@ class Protocol:
     mass_g: float = 0.0
     repeats: int = 2
     fill: float = 0.3
+    unload: bool = True
 
     def __post_init__(self) -> None:
         if not self.lever_angles_deg or not self.joint_angles_deg or not self.arms_mm:
@@ -62,11 +66,13 @@ SHORT_PROTOCOL = Protocol(lever_angles_deg=(10.0, 30.0, 50.0), joint_angles_deg=
 
 @dataclasses.dataclass(frozen=True)
 class LoadStep:
-    """One hung mass: `index` 0 is the unloaded reference."""
+    """One hung mass: `index` 0 is the unloaded reference; `branch` says whether the load
+    grew into this step ('loading') or shrank ('unloading')."""
 
     index: int
     mass_kg: float
     arm_m: float
+    branch: str = 'loading'
 
 
 @dataclasses.dataclass(frozen=True)
@@ -129,8 +135,13 @@ def plan_runs(joint: AntagonisticJoint, protocol: Protocol) -> list[Run]:
             if mass == 0.0:          # largest load uses `fill` of the downward range
                 reach = min(q0 - low, high - q0) * protocol.fill
                 mass = k * reach / (GRAVITY * max(protocol.arms_mm) / 1000.0 * math.cos(q0))
+            arms = [arm / 1000.0 for arm in protocol.arms_mm]
             steps = (LoadStep(0, 0.0, 0.0),) + tuple(
-                LoadStep(i + 1, mass, arm / 1000.0) for i, arm in enumerate(protocol.arms_mm))
+                LoadStep(i + 1, mass, arm) for i, arm in enumerate(arms))
+            if protocol.unload:
+                back = [(mass, arm) for arm in reversed(arms[:-1])] + [(0.0, 0.0)]
+                steps += tuple(LoadStep(len(steps) + i, m, a, 'unloading')
+                               for i, (m, a) in enumerate(back))
             for repeat in range(1, protocol.repeats + 1):
                 runs.append(Run(lever_deg, q_deg, repeat, k, (low, high), steps))
     return runs

@@ -31,6 +31,7 @@ PLOTS: dict[str, tuple[tuple[str, str, str], ...]] = {
         ('true (sim)', 'sim/ground_truth', 'position[0]')),
     'External torque [N·m]': (
         ('estimated', 'torque_estimate', 'data'),
+        ('friction band (half-width)', 'torque_estimate_band', 'data'),
         ('true (sim)', 'sim/ground_truth', 'effort[0]')),
     'Lever angles [rad]': (
         ('upper', 'joint_states', 'position[0]'),

@@ -3,12 +3,13 @@
 Layers, bottom up: `geometry` (design parameters and presets), `lever` (statics of one
 mechanism along a sweep), `objective` (design objective L*), `scaling` and `curve`
 (smooth SI force-deflection curve), `antagonistic` (the joint), `solver` (setpoint
-inverse), `torque_sensor` (lever angles -> torque).
+inverse), `torque_sensor` (lever angles -> torque), `friction` (the static band).
 """
 
 from vsa_ros.model.antagonistic import AntagonisticJoint, JointForces, LinkParams
 from vsa_ros.model.curve import MechanismCurve
 from vsa_ros.model.errors import InfeasibleRequest, ModelError
+from vsa_ros.model.friction import Friction, NO_FRICTION
 from vsa_ros.model.geometry import BUILT_LEVER, LeverGeometry, UNCONSTRAINED_LEVER
 from vsa_ros.model.lever import LeverSweep, sweep_lever
 from vsa_ros.model.objective import band_objective, BandObjective
@@ -24,7 +25,8 @@ from vsa_ros.model.solver import (
 from vsa_ros.model.torque_sensor import estimate_joint, JointEstimate
 
 __all__ = [
-    'AntagonisticJoint', 'BandObjective', 'BUILT_LEVER', 'InfeasibleRequest', 'JointEstimate',
+    'AntagonisticJoint', 'BandObjective', 'BUILT_LEVER', 'Friction', 'NO_FRICTION',
+    'InfeasibleRequest', 'JointEstimate',
     'JointForces', 'LeverGeometry', 'LeverSweep', 'LinkParams', 'MechanismCurve', 'ModelError',
     'MotorSetpoint', 'PhysicalScale', 'PROTOTYPE_SCALE', 'StiffnessRange', 'UNCONSTRAINED_LEVER',
     'band_objective', 'estimate_joint', 'linear_range', 'solve_ideal', 'solve_setpoint',

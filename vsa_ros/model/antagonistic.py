@@ -19,6 +19,7 @@ from scipy.optimize import brentq
 
 from vsa_ros.model.curve import MechanismCurve
 from vsa_ros.model.errors import ModelError
+from vsa_ros.model.friction import Friction, NO_FRICTION
 
 __all__ = ['LinkParams', 'JointForces', 'AntagonisticJoint']
 
@@ -80,11 +81,14 @@ class AntagonisticJoint:
         joint_limit_rad: |q| allowed for setpoints (the cable meets its screw near 75°).
         max_lever_angle_rad: lever angle the commander never asks beyond (the thesis found
             stiffness too sensitive to control above about 80°).
+        friction: dry and viscous friction (`vsa_ros.model.friction`): the static torque
+            band of the estimate and of `static_band`.
     """
 
     def __init__(self, curve: MechanismCurve, *, joint_radius_m: float = 0.02,
                  link: LinkParams = LinkParams(), joint_limit_rad: float = math.radians(75.0),
-                 max_lever_angle_rad: float = math.radians(80.0)) -> None:
+                 max_lever_angle_rad: float = math.radians(80.0),
+                 friction: Friction = NO_FRICTION) -> None:
         if not (math.isfinite(joint_radius_m) and joint_radius_m > 0):
             raise ModelError('joint_radius_m', joint_radius_m, 'must be a finite number > 0')
         if not (math.isfinite(joint_limit_rad) and 0 < joint_limit_rad < math.pi / 2):
@@ -99,6 +103,7 @@ class AntagonisticJoint:
         self.link = link
         self.joint_limit_rad = float(joint_limit_rad)
         self.max_lever_angle_rad = float(max_lever_angle_rad)
+        self.friction = friction
         #: Deflection at `max_lever_angle_rad`: the commander's per-cable limit [m].
         self.max_deflection_m = curve.deflection_at_lever_angle(max_lever_angle_rad)
 
@@ -136,6 +141,32 @@ class AntagonisticJoint:
         """Cables + gravity + external torque on the link [N·m]."""
         f = self.forces(motor_upper_rad, motor_lower_rad, position_rad)
         return f.cable_torque_nm + f.gravity_torque_nm + external_torque_nm
+
+    def static_band(self, motor_upper_rad: float, motor_lower_rad: float,
+                    external_torque_nm: float = 0.0) -> tuple[float, float]:
+        """Joint angles where a load comes to rest [rad]: (loading, unloading).
+
+        Loading (the load put on, the joint moving toward it) stops where the spring torque
+        is one friction band short of the load; unloading stops one band past it. Without
+        friction both are `equilibrium`. The sign follows the load: for a positive load the
+        loading angle is the smaller one.
+        """
+        def net(q: float, side: float) -> float:
+            f = self.forces(motor_upper_rad, motor_lower_rad, q)
+            band = self.friction.band_nm(self.joint_radius_m, f.tension_upper_n,
+                                         f.tension_lower_n)
+            return float(f.cable_torque_nm + f.gravity_torque_nm + external_torque_nm
+                         - side * band)
+        direction = 1.0 if external_torque_nm >= 0.0 else -1.0
+        return (self._root(lambda q: net(q, direction), external_torque_nm),
+                self._root(lambda q: net(q, -direction), external_torque_nm))
+
+    def _root(self, net, external_torque_nm: float) -> float:
+        lo, hi = -math.pi / 2, math.pi / 2
+        if net(lo) * net(hi) > 0:
+            raise ModelError('external_torque_nm', external_torque_nm,
+                             'no static equilibrium within +-90 deg for these motor angles')
+        return float(brentq(net, lo, hi, xtol=1e-12))
 
     def equilibrium(self, motor_upper_rad: float, motor_lower_rad: float,
                     external_torque_nm: float = 0.0) -> float:

@@ -20,12 +20,16 @@ class JointEstimate:
             (at rest it balances cables and gravity) [N·m].
         stiffness_nm_per_rad: total joint stiffness at this state [N·m/rad].
         tension_upper_n, tension_lower_n: cable tensions [N].
+        torque_band_nm: half-width of the band friction leaves around the torque: at rest
+            the true external torque lies in ``external_torque_nm ± torque_band_nm``
+            (0 without friction in the model) [N·m].
     """
 
     external_torque_nm: np.ndarray
     stiffness_nm_per_rad: np.ndarray
     tension_upper_n: np.ndarray
     tension_lower_n: np.ndarray
+    torque_band_nm: np.ndarray = 0.0
 
 
 def estimate_joint(joint: AntagonisticJoint, lever_upper_rad, lever_lower_rad,
@@ -42,4 +46,5 @@ def estimate_joint(joint: AntagonisticJoint, lever_upper_rad, lever_lower_rad,
     q = np.asarray(position_rad, dtype=float)
     torque = -(r * (t_u - t_l) + joint.link.torque(q))
     stiffness = r ** 2 * (curve.stiffness(d_u) + curve.stiffness(d_l)) + joint.link.stiffness(q)
-    return JointEstimate(torque, stiffness, t_u, t_l)
+    band = joint.friction.band_nm(r, t_u, t_l)
+    return JointEstimate(torque, stiffness, t_u, t_l, band)

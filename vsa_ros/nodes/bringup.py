@@ -55,7 +55,6 @@ def node_factories(mode: str, namespace: str, record: bool = False,
     """
     from vsa_ros.nodes.commander import CommanderNode
     from vsa_ros.nodes.epos4_driver import Epos4DriverNode
-    from vsa_ros.nodes.foxglove_bridge import FoxgloveBridgeNode
     from vsa_ros.nodes.pot_sensor import PotSensorNode
     from vsa_ros.nodes.recorder import RecorderNode
     from vsa_ros.nodes.sim_plant import SimPlantNode
@@ -73,7 +72,8 @@ def node_factories(mode: str, namespace: str, record: bool = False,
     factories = [lambda cls=cls: cls(namespace=namespace, context=context,
                                      parameter_overrides=overrides.get(cls, []))
                  for cls in classes]
-    if foxglove:
+    if foxglove:            # (imported only when asked for: the SDK starts its own runtime)
+        from vsa_ros.nodes.foxglove_bridge import FoxgloveBridgeNode
         port = [] if foxglove_port is None else [Parameter('port', value=int(foxglove_port))]
         factories.append(lambda: FoxgloveBridgeNode(namespace=namespace, context=context,
                                                     parameter_overrides=port))

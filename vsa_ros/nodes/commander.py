@@ -61,6 +61,7 @@ class CommanderNode(Node):
         self._commands = publisher(self, JointState, 'motor_commands')
         self._stiffness_pub = publisher(self, Float64, 'stiffness_estimate')
         self._torque_pub = publisher(self, Float64, 'torque_estimate')
+        self._band_pub = publisher(self, Float64, 'torque_estimate_band')
         self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
         self._desired = publisher(self, JointState, 'trajectory_desired')
         self._status = publisher(self, DiagnosticStatus, 'trajectory_status')
@@ -147,6 +148,7 @@ class CommanderNode(Node):
                               float(estimate.external_torque_nm))
             self._stiffness_pub.publish(Float64(data=self._estimate[0]))
             self._torque_pub.publish(Float64(data=self._estimate[1]))
+            self._band_pub.publish(Float64(data=float(estimate.torque_band_nm)))
 
     def _on_timer(self) -> None:
         self._step()

@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable
 import contextlib
+import dataclasses
 import json
 import os
 from pathlib import Path
@@ -25,12 +26,13 @@ import sys
 import threading
 import time
 
-from vsa_ros.params import joint_from_yaml
+from vsa_ros.params import build_joint, mechanism_values, sim_truth_values
 
 __all__ = ['main']
 
 STEP_TOPIC = 'experiment/step'
 WINDOW_S = 0.5          # the measurement window after the joint has settled
+LOAD_RAMP_STEPS = 20    # increments of a gently hung load (sim)
 DEFAULT_NAMESPACE = 'vsa'
 
 
@@ -51,6 +53,12 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument('--mass-g', type=float, default=0.0,
                     help='mass hung at each hole [g]; 0 = sized per run to the linear range')
     st.add_argument('--repeats', type=int, default=2, help='duplicate runs per setting')
+    st.add_argument('--no-unload', action='store_true',
+                    help='loading steps only (default: the load also comes off, in reverse '
+                         'order, so that the friction band is measured)')
+    st.add_argument('--load-ramp-s', type=float, default=1.0,
+                    help='sim: put each load on over this time, as a careful hand does (the '
+                         'joint then comes to rest at the edge of its friction band)')
     st.add_argument('--short', action='store_true', help='the demo protocol (overrides above)')
     ss = sub.add_parser('single-sided', help='one mechanism: cable force vs deflection')
     ss.add_argument('--increment-g', type=float, default=50.0)
@@ -73,14 +81,19 @@ def _common(p: argparse.ArgumentParser) -> None:
                    help='use a joint already running in --namespace (default: start '
                         'vsa-bringup sim)')
     p.add_argument('--no-progress', action='store_true')
+    p.add_argument('--params', type=Path, action='append', default=[], metavar='FILE',
+                   help='parameter file loaded after the defaults, by the sim joint it '
+                        'starts and for the believed model (e.g. calibrated.yaml; a sim '
+                        'truth file); repeatable')
 
 
 def _protocol(args):
     from vsa_ros.experiment import Protocol, SHORT_PROTOCOL
     if args.short:
-        return SHORT_PROTOCOL
+        return dataclasses.replace(SHORT_PROTOCOL, unload=not args.no_unload)
     return Protocol(lever_angles_deg=args.lever_angles, joint_angles_deg=args.joint_angles,
-                    arms_mm=args.arms, mass_g=args.mass_g, repeats=args.repeats)
+                    arms_mm=args.arms, mass_g=args.mass_g, repeats=args.repeats,
+                    unload=not args.no_unload)
 
 
 class _Session:
@@ -97,9 +110,11 @@ class _Session:
         self.bringup = None
         if not (args.connect or args.operator):
             log = open(args.out / f'bringup_{os.getpid()}.log', 'w')
+            extra = [a for f in args.params for a in ('--params-file', str(f))]
             self.bringup = subprocess.Popen(
                 [sys.executable, '-m', 'vsa_ros.nodes.bringup', 'sim', '--namespace',
-                 args.namespace], stdout=log, stderr=subprocess.STDOUT)
+                 args.namespace, *(['--ros-args', *extra] if extra else [])],
+                stdout=log, stderr=subprocess.STDOUT)
         rclpy.init()
         self.client = JointClient(self.namespace, name='experiment')
         self.step_pub = publisher(self.client, String, STEP_TOPIC)
@@ -159,8 +174,9 @@ def _record_run(session, run, out: Path, settle: Callable[[], float], apply_load
         'stiffness_cmd_nm_per_rad': run.stiffness_nm_per_rad,
         'linear_range_low_rad': run.linear_range_rad[0],
         'linear_range_high_rad': run.linear_range_rad[1],
-        'mass_kg': run.steps[-1].mass_kg,
-        'arms_m': ','.join(f'{s.arm_m:g}' for s in run.steps[1:]),
+        'mass_kg': max(s.mass_kg for s in run.steps),
+        'arms_m': ','.join(f'{s.arm_m:g}' for s in run.steps[1:] if s.branch == 'loading'),
+        'unload': any(s.branch == 'unloading' for s in run.steps),
     }
     with recording(session, run.name, metadata, out,
                    ('joint_states', 'sim/external_torque', STEP_TOPIC)) as recorder:
@@ -171,7 +187,8 @@ def _record_run(session, run, out: Path, settle: Callable[[], float], apply_load
             start = time.time_ns()
             time.sleep(WINDOW_S)
             mark_step(session, index=step.index, mass_kg=step.mass_kg, arm_m=step.arm_m,
-                      torque_nm=torque, position_rad=q, window_start_ns=start,
+                      branch=step.branch, torque_nm=torque, position_rad=q,
+                      window_start_ns=start,
                       window_end_ns=time.time_ns())
         apply_load(None)
     return recorder.bag.path
@@ -181,7 +198,7 @@ def _stiffness(args) -> int:
     from tqdm import tqdm
 
     from vsa_ros.experiment import hanging_mass_torque, plan_runs
-    runs = plan_runs(joint_from_yaml(), _protocol(args))
+    runs = plan_runs(believed_joint(args), _protocol(args))
 
     def body(session, bags):
         client = session.client
@@ -194,19 +211,32 @@ def _stiffness(args) -> int:
                     if step is not None:
                         input('Unload the link and press Enter ')
                 else:
-                    client.publish('sim/external_torque', 0.0)
+                    _ramp_off(client, applied, args.load_ramp_s)
                 return 0.0
             if args.operator:
-                input(f'Hang {step.mass_kg * 1000:.0f} g at {step.arm_m * 1000:.0f} mm, '
-                      'then press Enter ')
+                if step.branch == 'unloading':
+                    input(f'Move the {step.mass_kg * 1000:.0f} g mass back to '
+                          f'{step.arm_m * 1000:.0f} mm, then press Enter ')
+                else:
+                    input(f'Hang {step.mass_kg * 1000:.0f} g at {step.arm_m * 1000:.0f} mm, '
+                          'then press Enter ')
                 return hanging_mass_torque(step.mass_kg, step.arm_m, client.settle())
             torque = hanging_mass_torque(step.mass_kg, step.arm_m, client.position())
+            ramp = max(args.load_ramp_s, 0.0)
+            previous = applied[0]
+            for i in range(1, LOAD_RAMP_STEPS + 1) if ramp > 0 else ():
+                client.publish('sim/external_torque',
+                               previous + (torque - previous) * i / LOAD_RAMP_STEPS)
+                time.sleep(ramp / LOAD_RAMP_STEPS)
             for _ in range(2):         # the load's torque follows the link's angle
                 client.publish('sim/external_torque', torque)
                 time.sleep(0.2)
                 torque = hanging_mass_torque(step.mass_kg, step.arm_m, client.settle())
             client.publish('sim/external_torque', torque)
+            applied[0] = torque
             return torque
+
+        applied = [0.0]                # the torque on the link now (the ramp starts there)
 
         def settle():
             q = client.settle()
@@ -217,6 +247,21 @@ def _stiffness(args) -> int:
             bags.append(_record_run(session, run, args.out, settle, apply_load))
         bar.close()
     return run_with_session(args, body, sim=not args.operator)
+
+
+def _ramp_off(client, applied: list[float], ramp_s: float) -> None:
+    """Take the load off the sim's link (gently, like it went on)."""
+    for i in range(1, LOAD_RAMP_STEPS + 1) if ramp_s > 0 and applied[0] else ():
+        client.publish('sim/external_torque', applied[0] * (1 - i / LOAD_RAMP_STEPS))
+        time.sleep(ramp_s / LOAD_RAMP_STEPS)
+    client.publish('sim/external_torque', 0.0)
+    applied[0] = 0.0
+
+
+def believed_joint(args):
+    """The joint the experiment plans with: mechanism.yaml, then each --params file."""
+    from vsa_ros.paths import config_file
+    return build_joint(mechanism_values(config_file('mechanism.yaml'), *args.params))
 
 
 def run_with_session(args, body: Callable, *, sim: bool) -> int:
@@ -247,19 +292,21 @@ def run_with_session(args, body: Callable, *, sim: bool) -> int:
 def _single_sided(args) -> int:
     """Figure 26/29: hang masses on one cable, read its deflection, compare with the model.
 
-    In simulation the cable end is the lever model itself (no joint), read to the stated
-    resolution; with --operator you type the deflection you read for each mass.
+    In simulation the cable end is the sim's true mechanism (no joint), read to the stated
+    resolution; with --operator you type the deflection you read for each mass. The model
+    column is the believed mechanism's.
     """
     import csv
 
     import numpy as np
 
     from vsa_ros.experiment.protocol import GRAVITY
-    joint = joint_from_yaml()
-    curve = joint.curve
+    curve = believed_joint(args).curve
+    # In simulation the cable end is the true mechanism (sim.yaml's truth, --params files).
+    truth = curve if args.operator else build_joint(sim_truth_values(*args.params)).curve
     rows = []
     masses = np.arange(args.increment_g, args.max_g + 1e-9, args.increment_g) / 1000.0
-    t_max = curve.point(curve.max_deflection_m).tension_n
+    t_max = min(c.point(c.max_deflection_m).tension_n for c in (curve, truth))
     for mass in masses:
         force = mass * GRAVITY
         if force > t_max:
@@ -268,7 +315,8 @@ def _single_sided(args) -> int:
         if args.operator:
             measured_mm = float(input(f'Hang {mass * 1000:.0f} g; deflection read [mm]: '))
         else:
-            measured_mm = round(model_mm / args.resolution_mm) * args.resolution_mm
+            true_mm = truth.deflection_at_tension(force) * 1000
+            measured_mm = round(true_mm / args.resolution_mm) * args.resolution_mm
         rows.append((mass * 1000, force, measured_mm, model_mm))
     args.out.mkdir(parents=True, exist_ok=True)
     path = args.out / f'single_sided_{time.strftime("%Y%m%d-%H%M%S")}.csv'

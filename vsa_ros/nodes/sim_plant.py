@@ -37,6 +37,8 @@ from vsa_ros.params import (
     MECHANISM_PARAMS,
     ParameterError,
     SIM_PARAMS,
+    true_mechanism_values,
+    TRUTH_PARAMS,
 )
 from vsa_ros.sim.command_stream import CommandStream, MotorCommand
 from vsa_ros.sim.excitation import Excitation, ExcitationError, parse_excitation
@@ -59,7 +61,13 @@ class SimPlantNode(Node):
         self._values = declare_parameters(self, MECHANISM_PARAMS + SIM_PARAMS,
                                           mutable=FAULT_PARAMS)
         v = self._values
-        self.params = build_plant(build_joint(v), v)
+        # The plant runs the true mechanism: mechanism.yaml with the truth.* changes.
+        self.params = build_plant(build_joint(true_mechanism_values(v, v)), v)
+        changed = {s.name: v[s.name] for s in TRUTH_PARAMS if v[s.name] != s.default}
+        if changed:
+            self.get_logger().warning(
+                'the simulated mechanism differs from the believed one (model error): '
+                + ', '.join(f'{k}={val}' for k, val in changed.items()))
         self.faults = build_faults(v)
         self.state = PlantState()
         self.commands = CommandStream()

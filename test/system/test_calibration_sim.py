@@ -1,0 +1,95 @@
+"""Calibration end to end on the simulated joint: a perturbed plant (spring +8 %,
+pretension +1 mm, joint radius -5 %, friction on), vsa-experiment records a small
+protocol, vsa-calibrate fits it, and the commander with calibrated.yaml reaches its
+commanded stiffness (the sim's true one) within 3 % where the uncalibrated one misses."""
+
+import json
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+
+from vsa_ros.nodes.joint_client import JointClient
+from vsa_ros.params import mechanism_values, sim_truth_values
+from vsa_ros.sim.truth import write_truth_files
+
+PREFIX = Path(sys.prefix)
+NS = 'calsim'
+SETTINGS = ((0.075, 0.0), (0.5, 0.2))            # (N*m/rad, rad): low stiffness, and not
+
+
+@pytest.fixture(scope='module')
+def calibrated(tmp_path_factory):
+    work = tmp_path_factory.mktemp('calsim')
+    truth = write_truth_files(work, spring_rate_scale=1.08, pretension_offset_mm=1.0,
+                              joint_radius_scale=0.95, coulomb_nm=5e-4, tension_ratio=0.002)
+    bags = work / 'bags'
+    bags.mkdir()
+    run = subprocess.run([str(PREFIX / 'bin/vsa-experiment'), 'stiffness', '--out', str(bags),
+                          '--namespace', NS, '--no-progress', '--lever-angles', '10,40',
+                          '--joint-angles', '0,20', '--arms', '20,40', '--repeats', '1',
+                          '--params', str(truth)], capture_output=True, text=True, timeout=400)
+    assert run.returncode == 0, run.stdout + run.stderr
+    out = work / 'calibrated.yaml'
+    fit = subprocess.run([str(PREFIX / 'bin/vsa-calibrate'), str(bags), '--out', str(out),
+                          '--json', '--bootstrap', '5'], capture_output=True, text=True,
+                         timeout=120)
+    assert fit.returncode == 0, fit.stderr
+    return truth, out, json.loads(fit.stdout.strip().splitlines()[-1])
+
+
+def test_the_fit_finds_the_true_mechanism(calibrated):
+    truth_file, _, summary = calibrated
+    true = sim_truth_values(truth_file)
+    for key, tolerance in (('scale.spring_rate_n_per_mm', 0.01), ('joint.radius_m', 0.01)):
+        fitted = summary[key]
+        assert fitted['value'] == pytest.approx(true[key], rel=tolerance), key
+        assert abs(fitted['value'] - true[key]) <= 3 * fitted['std'] + tolerance * true[key]
+    pretension = summary['mechanism.pretension']['value']
+    assert abs(pretension - true['mechanism.pretension']) * 50.0 < 0.2        # mm
+    assert summary['rms_residual_after'] < 0.3 * summary['rms_residual_before']
+    assert 'friction.viscous_nm_s_per_rad' in summary['unidentifiable']
+
+
+def _true_stiffness_errors_pct(params):
+    args = [a for f in params for a in ('--params-file', str(f))]
+    proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'sim', '--namespace', NS,
+                             '--ros-args', *args],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    client = JointClient('/' + NS, name='calsim_probe', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(client)
+    threading.Thread(target=executor.spin, daemon=True).start()
+    try:
+        assert client.wait_for_joint(30.0)
+        errors = []
+        for k, q in SETTINGS:
+            client.command(k, q)
+            time.sleep(0.5)
+            errors.append(100.0 * abs(client.get('sim/stiffness') - k) / k)
+        return errors
+    finally:
+        executor.shutdown()
+        client.destroy_node()
+        rclpy.try_shutdown(context=context)
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=30)
+
+
+def test_the_calibrated_commander_reaches_its_stiffness(calibrated):
+    truth, overlay, _ = calibrated
+    before = _true_stiffness_errors_pct([truth])
+    after = _true_stiffness_errors_pct([truth, overlay])
+    assert max(before) > 3.0, before
+    assert max(after) <= 3.0, after
+    # What the commander believed changed; what the plant is did not.
+    assert mechanism_values(PREFIX / 'share/vsa_ros/config/mechanism.yaml', overlay)[
+        'scale.spring_rate_n_per_mm'] != 1.892

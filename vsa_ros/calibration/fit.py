@@ -1,0 +1,312 @@
+"""Fit the mechanism parameters to measurements: nonlinear least squares on the full lever
+model, uncertainties from the Jacobian (checked by a bootstrap over runs), and the
+parameters the data cannot identify named instead of estimated.
+
+Residuals (each divided by its noise level, re-estimated from the fit's own residuals):
+
+- torque balance of every load step but a run's first: cables + gravity + external
+  torque. Where the joint moved into the step (by more than `MOVED_RAD`) friction holds it
+  at the edge of its band, so the balance is one band short in the direction the load
+  moved; where it did not move (a load reversal smaller than the band's width) the balance
+  only has to lie inside the band, and what lies outside is the residual
+  (`vsa_ros.model.friction`);
+- both lever angles of every step: potentiometer (minus its offset) vs the lever angle the
+  model gives for the cable deflection the encoders and the joint angle imply;
+- single-sided runs: measured deflection vs the model's deflection at that force.
+
+A parameter is not identifiable when the data do not move the residuals (a zero column of
+the Jacobian: viscous friction from static runs), when its standard deviation exceeds its
+natural scale, or when it is correlated above `MAX_CORRELATION` with another one (only
+their combination is seen); such parameters are held at their prior values and the rest
+refitted. Pure numpy/scipy; no ROS.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+import dataclasses
+import math
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from vsa_ros.calibration.observations import (
+    CalibrationError,
+    coverage_problems,
+    SingleSided,
+    StepObservations,
+)
+from vsa_ros.model.antagonistic import AntagonisticJoint, LinkParams
+from vsa_ros.model.curve import MechanismCurve
+from vsa_ros.model.errors import ModelError
+from vsa_ros.model.friction import Friction
+from vsa_ros.model.geometry import GEOMETRY_KEYS, LeverGeometry
+from vsa_ros.model.scaling import PhysicalScale
+
+__all__ = ['FitParameter', 'FIT_PARAMETERS', 'Calibration', 'calibrate', 'joint_for',
+           'NOISE', 'MAX_CORRELATION']
+
+#: Sweep density while fitting (the curve is rebuilt at every evaluation).
+FIT_SWEEP_POINTS = 600
+MAX_CORRELATION = 0.98
+#: A joint angle change above this says the joint moved into the step [rad].
+MOVED_RAD = 5e-4
+#: Initial noise levels of the residual groups (re-estimated after a first fit).
+NOISE = {'torque': 5e-4, 'lever': 2e-3, 'single_sided': 0.5e-3 / math.sqrt(12.0)}
+
+
+@dataclasses.dataclass(frozen=True)
+class FitParameter:
+    """A parameter the calibration may fit: its key, natural scale and bounds."""
+
+    key: str
+    scale: float
+    low: float
+    high: float
+    unit: str
+
+
+#: Everything the calibration can fit. `pot.*` are angle offsets of the potentiometers
+#: (measured = true + offset), written into the pot_sensor section of the overlay.
+FIT_PARAMETERS = (
+    FitParameter('scale.spring_rate_n_per_mm', 0.1, 0.05, 50.0, 'N/mm'),
+    FitParameter('mechanism.pretension', 0.02, 0.0, 0.5, 'model units (1 = unit_length_mm)'),
+    FitParameter('mechanism.cable_constant', 50.0, 5.0, 1e5, ''),
+    FitParameter('joint.radius_m', 1e-3, 1e-3, 0.2, 'm'),
+    FitParameter('friction.coulomb_nm', 1e-3, 0.0, 1.0, 'N*m'),
+    FitParameter('friction.tension_ratio', 1e-2, 0.0, 0.5, ''),
+    FitParameter('friction.viscous_nm_s_per_rad', 1e-3, 0.0, 1.0, 'N*m*s/rad'),
+    FitParameter('pot.lever_upper_offset_rad', 1e-2, -0.5, 0.5, 'rad'),
+    FitParameter('pot.lever_lower_offset_rad', 1e-2, -0.5, 0.5, 'rad'),
+    FitParameter('pot.finger_joint_offset_rad', 1e-2, -0.5, 0.5, 'rad'),
+)
+_BY_KEY = {p.key: p for p in FIT_PARAMETERS}
+
+
+def joint_for(values: Mapping[str, float], n: int = FIT_SWEEP_POINTS) -> AntagonisticJoint:
+    """The joint of mechanism values (MECHANISM_PARAMS keys; others ignored)."""
+    geometry = LeverGeometry(**{k: float(values[f'mechanism.{k}']) for k in GEOMETRY_KEYS})
+    scale = PhysicalScale(float(values['scale.unit_length_mm']),
+                          float(values['scale.spring_rate_n_per_mm']))
+    curve = MechanismCurve.from_geometry(geometry, scale, n=n)
+    return AntagonisticJoint(
+        curve, joint_radius_m=float(values['joint.radius_m']),
+        link=LinkParams(float(values['link.mass_kg']), float(values['link.com_m']),
+                        float(values['link.gravity_m_per_s2'])),
+        joint_limit_rad=float(values['joint.limit_rad']),
+        max_lever_angle_rad=min(math.radians(float(values['joint.max_lever_angle_deg'])),
+                                curve.max_lever_angle_rad),
+        friction=Friction(float(values['friction.coulomb_nm']),
+                          float(values['friction.tension_ratio']),
+                          float(values['friction.viscous_nm_s_per_rad'])))
+
+
+def _moved(steps: StepObservations) -> np.ndarray:
+    """Per step: the joint angle changed from the run's previous step."""
+    dq = np.abs(np.diff(steps.position_rad, prepend=np.nan))
+    same_run = np.concatenate([[False], steps.run[1:] == steps.run[:-1]])
+    return same_run & (dq > MOVED_RAD)
+
+
+def _offsets(values: Mapping[str, float]) -> tuple[float, float, float]:
+    return tuple(float(values.get(f'pot.{ch}_offset_rad', 0.0))
+                 for ch in ('lever_upper', 'lever_lower', 'finger_joint'))
+
+
+def residual_groups(values: Mapping[str, float], steps: StepObservations,
+                    single: Sequence[SingleSided]) -> dict[str, np.ndarray]:
+    """Unscaled residuals by group: torque [N·m], lever [rad], single_sided [m]."""
+    joint = joint_for(values)
+    off_u, off_l, off_q = _offsets(values)
+    out = {}
+    if len(steps):
+        q = steps.position_rad - off_q
+        f = joint.forces(steps.motor_upper_rad, steps.motor_lower_rad, q, extrapolate=True)
+        band = joint.friction.band_nm(joint.joint_radius_m, f.tension_upper_n,
+                                      f.tension_lower_n)
+        net = f.cable_torque_nm + f.gravity_torque_nm + steps.torque_nm
+        loaded = steps.direction != 0.0
+        moved = _moved(steps)
+        residual = np.where(moved, net - steps.direction * band,
+                            net - np.clip(net, -band, band))
+        out['torque'] = residual[loaded]
+        curve = joint.curve
+        psi_u = curve.lever_angle(np.minimum(f.deflection_upper_m, curve.max_deflection_m))
+        psi_l = curve.lever_angle(np.minimum(f.deflection_lower_m, curve.max_deflection_m))
+        out['lever'] = np.concatenate([steps.lever_upper_rad - off_u - psi_u,
+                                       steps.lever_lower_rad - off_l - psi_l])
+    if single:
+        grid = np.linspace(0.0, joint.curve.max_deflection_m, 400)
+        tension = joint.curve.tension(grid)
+        out['single_sided'] = np.concatenate([
+            s.deflection_m - np.interp(s.force_n, tension, grid) for s in single])
+    return out
+
+
+@dataclasses.dataclass
+class Calibration:
+    """The result of `calibrate`.
+
+    Attributes:
+        values: prior values with the identified parameters replaced by their estimates.
+        fitted: key -> (estimate, standard deviation from the Jacobian).
+        bootstrap_std: key -> standard deviation over bootstrap resamples of the runs
+            (NaN where there were too few runs).
+        unidentifiable: key -> why the data cannot identify it (held at the prior).
+        correlation: correlation matrix of `fitted` (keys in `fitted` order).
+        condition_number: of the scaled Jacobian of the identified parameters.
+        rms_before, rms_after: per residual group, RMS residual with the prior values and
+            with the fit (torque in N·m, lever in rad, single_sided in m).
+        noise: the noise level of each group the fit settled on.
+    """
+
+    values: dict[str, float]
+    prior: dict[str, float]
+    fitted: dict[str, tuple[float, float]]
+    bootstrap_std: dict[str, float]
+    unidentifiable: dict[str, str]
+    correlation: np.ndarray
+    condition_number: float
+    rms_before: dict[str, float]
+    rms_after: dict[str, float]
+    noise: dict[str, float]
+
+
+def calibrate(prior: Mapping[str, float], steps: StepObservations,
+              single: Sequence[SingleSided] = (), keys: Sequence[str] | None = None,
+              bootstrap: int = 20, seed: int = 0) -> Calibration:
+    """Fit `keys` (default: every FIT_PARAMETERS key) to the observations.
+
+    Args:
+        prior: mechanism values (MECHANISM_PARAMS keys, plus optional pot.* offsets): the
+            starting point and the values of whatever is not fitted.
+
+    Raises:
+        CalibrationError: the data cannot support a fit (says what is missing).
+    """
+    problems = coverage_problems(steps, single)
+    if problems:
+        raise CalibrationError('nothing to fit: ' + '; '.join(problems))
+    base = {k: float(v) for k, v in prior.items() if isinstance(v, (int, float))}
+    for p in FIT_PARAMETERS:
+        base.setdefault(p.key, 0.0)
+    keys = [k for k in (keys or [p.key for p in FIT_PARAMETERS])
+            if not k.startswith('pot.') or len(steps)]       # offsets need the pots
+    noise = dict(NOISE)
+    rms_before = _rms(residual_groups(base, steps, single))
+    free, unidentifiable = list(keys), {}
+    x, jac, cond = _solve(base, free, steps, single, noise)
+    noise = _settle_noise(_values(base, free, x), steps, single, noise)
+    while True:
+        x, jac, cond = _solve(base, free, steps, single, noise, x)
+        drop = _unidentified(free, jac)
+        if not drop:
+            break
+        key, why = drop
+        unidentifiable[key] = why
+        x = np.delete(x, free.index(key))
+        free.remove(key)
+        if not free:
+            break
+    values = _values(base, free, x)
+    cov = _covariance(jac) if free else np.zeros((0, 0))
+    scales = np.array([_BY_KEY[k].scale for k in free])
+    std = np.sqrt(np.diag(cov)) * scales if free else np.array([])
+    sd = np.sqrt(np.diag(cov)) if free else np.array([])
+    corr = cov / np.outer(sd, sd) if free else cov
+    fitted = {k: (values[k], float(s)) for k, s in zip(free, std, strict=True)}
+    boot = _bootstrap(base, free, x, steps, single, noise, bootstrap, seed)
+    return Calibration(values, dict(base), fitted, boot, unidentifiable, corr,
+                       float(cond), rms_before,
+                       _rms(residual_groups(values, steps, single)), noise)
+
+
+def _values(base: Mapping[str, float], free: Sequence[str], x: np.ndarray) -> dict[str, float]:
+    values = dict(base)
+    for key, xi in zip(free, x, strict=True):
+        values[key] = base[key] + xi * _BY_KEY[key].scale
+    return values
+
+
+def _scaled_residuals(base, free, steps, single, noise) -> Callable[[np.ndarray], np.ndarray]:
+    def fun(x: np.ndarray) -> np.ndarray:
+        try:
+            groups = residual_groups(_values(base, free, x), steps, single)
+        except (ModelError, ValueError):
+            return np.full(_count(steps, single), 1e3)    # outside the model's domain
+        return np.concatenate([groups[g] / noise[g] for g in sorted(groups)])
+    return fun
+
+
+def _count(steps: StepObservations, single: Sequence[SingleSided]) -> int:
+    n = int(np.count_nonzero(steps.direction)) + 2 * len(steps) if len(steps) else 0
+    return n + sum(s.force_n.size for s in single)
+
+
+def _solve(base, free, steps, single, noise, x0=None):
+    lows = np.array([(_BY_KEY[k].low - base[k]) / _BY_KEY[k].scale for k in free])
+    highs = np.array([(_BY_KEY[k].high - base[k]) / _BY_KEY[k].scale for k in free])
+    if x0 is None:      # a prior on its bound (friction 0) starts inside: a gradient there
+        x0 = np.array([0.5 if lo >= 0.0 else 0.0 for lo in lows])
+    x0 = np.clip(x0, lows + 1e-9, highs - 1e-9)
+    result = least_squares(_scaled_residuals(base, free, steps, single, noise), x0,
+                           bounds=(lows, highs), x_scale='jac', diff_step=1e-4, method='trf')
+    jac = result.jac
+    s = np.linalg.svd(jac, compute_uv=False) if jac.size else np.array([1.0])
+    cond = float(s[0] / s[-1]) if s[-1] > 0 else math.inf
+    return result.x, jac, cond
+
+
+def _settle_noise(values, steps, single, noise) -> dict[str, float]:
+    """Each group's noise level from the residuals of a first fit (never below a floor)."""
+    rms = _rms(residual_groups(values, steps, single))
+    return {g: max(rms.get(g, noise[g]), noise[g] * 0.05) for g in noise}
+
+
+def _covariance(jac: np.ndarray) -> np.ndarray:
+    return np.linalg.pinv(jac.T @ jac)
+
+
+def _unidentified(free: Sequence[str], jac: np.ndarray) -> tuple[str, str] | None:
+    """The worst parameter the data do not pin down, with the reason, or None."""
+    norms = np.linalg.norm(jac, axis=0)
+    if norms.size and norms.min() < 1e-6 * max(norms.max(), 1e-12):
+        i = int(norms.argmin())
+        return free[i], 'the data do not depend on it (no run moves it)'
+    cov = _covariance(jac)
+    sd = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    if sd.size and sd.max() > 1.0:
+        i = int(sd.argmax())
+        return free[i], (f'standard deviation {sd[i] * _BY_KEY[free[i]].scale:.3g} '
+                         f'{_BY_KEY[free[i]].unit} is larger than its natural scale '
+                         f'{_BY_KEY[free[i]].scale:g}')
+    corr = cov / np.outer(sd, sd)
+    np.fill_diagonal(corr, 0.0)
+    if corr.size and np.abs(corr).max() > MAX_CORRELATION:
+        i, j = np.unravel_index(np.abs(corr).argmax(), corr.shape)
+        worse = i if sd[i] >= sd[j] else j
+        other = j if worse == i else i
+        return free[worse], (f'correlated {corr[i, j]:+.3f} with {free[other]}: the data '
+                             'see only their combination')
+    return None
+
+
+def _bootstrap(base, free, x, steps, single, noise, count, seed) -> dict[str, float]:
+    runs = steps.runs if len(steps) else np.array([])
+    if count <= 0 or runs.size < 3 or not free:
+        return {k: math.nan for k in free}
+    rng = np.random.default_rng(seed)
+    estimates = []
+    for _ in range(count):
+        pick = rng.choice(runs, size=runs.size, replace=True)
+        index = np.concatenate([np.flatnonzero(steps.run == r) for r in pick])
+        sample = steps.subset(index)
+        xb, _, _ = _solve(base, free, sample, single, noise, x)
+        estimates.append(xb)
+    spread = np.std(np.array(estimates), axis=0, ddof=1)
+    return {k: float(s * _BY_KEY[k].scale) for k, s in zip(free, spread, strict=True)}
+
+
+def _rms(groups: Mapping[str, np.ndarray]) -> dict[str, float]:
+    return {g: float(np.sqrt(np.mean(r ** 2))) if r.size else math.nan
+            for g, r in groups.items()}

@@ -1,0 +1,44 @@
+"""Parameter files that make the simulated joint differ from what is believed (model error).
+
+`write_truth_files` writes a true mechanism file (config/mechanism.yaml changed by amounts
+a user would meet) and a sim_plant parameter file pointing at it, with the true friction.
+Pass the latter with ``--params-file`` (vsa-bringup) or ``--params`` (vsa-experiment): the
+plant then runs the changed mechanism while the commander and the analysis keep believing
+mechanism.yaml (or whatever calibrated.yaml is loaded after it). No ROS.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+
+from vsa_ros.paths import config_file
+
+__all__ = ['write_truth_files']
+
+
+def write_truth_files(directory: Path, *, spring_rate_scale: float = 1.0,
+                      pretension_offset_mm: float = 0.0, joint_radius_scale: float = 1.0,
+                      cable_constant_scale: float = 1.0, coulomb_nm: float | None = None,
+                      tension_ratio: float | None = None) -> Path:
+    """(true_mechanism.yaml, sim_truth.yaml) in `directory`; returns sim_truth.yaml."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    mechanism = yaml.safe_load(config_file('mechanism.yaml').read_text(encoding='utf-8'))
+    p = mechanism['/**']['ros__parameters']
+    p['scale']['spring_rate_n_per_mm'] *= spring_rate_scale
+    p['mechanism']['pretension'] += pretension_offset_mm / p['scale']['unit_length_mm']
+    p['mechanism']['cable_constant'] *= cable_constant_scale
+    p['joint']['radius_m'] *= joint_radius_scale
+    true_mechanism = directory / 'true_mechanism.yaml'
+    true_mechanism.write_text(yaml.safe_dump(mechanism), encoding='utf-8')
+    sim: dict = {'truth_file': str(true_mechanism)}
+    dynamics = {k: v for k, v in (('coulomb_nm', coulomb_nm), ('slot_friction', tension_ratio))
+                if v is not None}
+    if dynamics:
+        sim['dynamics'] = dynamics
+    path = directory / 'sim_truth.yaml'
+    path.write_text(yaml.safe_dump({'/**/sim_plant': {'ros__parameters': sim}}),
+                    encoding='utf-8')
+    return path
