@@ -17,17 +17,16 @@ import json
 import math
 import os
 from pathlib import Path
-import signal
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(60 + os.getpid() % 40))
 
 from vsa_ros.experiment import plan_runs, SHORT_PROTOCOL  # noqa: E402
+from vsa_ros.nodes.calibration_check import true_stiffness_errors_pct  # noqa: E402
 from vsa_ros.params import build_joint, mechanism_values  # noqa: E402
 from vsa_ros.paths import config_file  # noqa: E402
 from vsa_ros.sim.truth import write_truth_files  # noqa: E402
@@ -36,41 +35,6 @@ PREFIX = Path(sys.prefix)
 NS = 'bench_cal'
 TRUTH = {'spring': 1.08, 'pretension_mm': 1.0, 'radius': 0.95,
          'coulomb_nm': 5e-4, 'tension_ratio': 0.002}
-
-
-def stiffness_errors_pct(params: list[Path], settings) -> list[float]:
-    """Start the sim joint with `params`, command each (k, q), read the true stiffness."""
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-
-    from vsa_ros.nodes.joint_client import JointClient
-    args = [a for f in params for a in ('--params-file', str(f))]
-    proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'sim', '--namespace', NS,
-                             '--ros-args', *args],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    client = JointClient('/' + NS, name='bench_cal', context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(client)
-    spin = threading.Thread(target=executor.spin, daemon=True)
-    spin.start()
-    errors = []
-    try:
-        if not client.wait_for_joint(30.0):
-            raise RuntimeError('the joint did not come up')
-        for k, q in settings:
-            client.command(k, q)
-            time.sleep(0.5)
-            true = client.get('sim/stiffness')
-            errors.append(100.0 * abs(true - k) / k)
-    finally:
-        executor.shutdown()
-        client.destroy_node()
-        rclpy.try_shutdown(context=context)
-        proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=30)
-    return errors
 
 
 def main() -> None:
@@ -100,8 +64,8 @@ def main() -> None:
     joint = build_joint(mechanism_values(config_file('mechanism.yaml')))
     settings = [(r.stiffness_nm_per_rad, r.position_rad) for r in plan_runs(joint,
                                                                            SHORT_PROTOCOL)]
-    before = stiffness_errors_pct([sim_truth], settings)
-    after = stiffness_errors_pct([sim_truth, calibrated], settings)
+    before = true_stiffness_errors_pct([sim_truth], settings, NS)
+    after = true_stiffness_errors_pct([sim_truth, calibrated], settings, NS)
     print('settings (k, q):', [(round(k, 4), round(q, 3)) for k, q in settings])
     print('error before [%]:', [round(e, 2) for e in before])
     print('error after  [%]:', [round(e, 2) for e in after])

@@ -5,17 +5,12 @@ commanded stiffness (the sim's true one) within 3 % where the uncalibrated one m
 
 import json
 from pathlib import Path
-import signal
 import subprocess
 import sys
-import threading
-import time
 
 import pytest
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
 
-from vsa_ros.nodes.joint_client import JointClient
+from vsa_ros.nodes.calibration_check import true_stiffness_errors_pct
 from vsa_ros.params import mechanism_values, sim_truth_values
 from vsa_ros.sim.truth import write_truth_files
 
@@ -57,37 +52,10 @@ def test_the_fit_finds_the_true_mechanism(calibrated):
     assert 'friction.viscous_nm_s_per_rad' in summary['unidentifiable']
 
 
-def _true_stiffness_errors_pct(params):
-    args = [a for f in params for a in ('--params-file', str(f))]
-    proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'sim', '--namespace', NS,
-                             '--ros-args', *args],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    client = JointClient('/' + NS, name='calsim_probe', context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(client)
-    threading.Thread(target=executor.spin, daemon=True).start()
-    try:
-        assert client.wait_for_joint(30.0)
-        errors = []
-        for k, q in SETTINGS:
-            client.command(k, q)
-            time.sleep(0.5)
-            errors.append(100.0 * abs(client.get('sim/stiffness') - k) / k)
-        return errors
-    finally:
-        executor.shutdown()
-        client.destroy_node()
-        rclpy.try_shutdown(context=context)
-        proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=30)
-
-
 def test_the_calibrated_commander_reaches_its_stiffness(calibrated):
     truth, overlay, _ = calibrated
-    before = _true_stiffness_errors_pct([truth])
-    after = _true_stiffness_errors_pct([truth, overlay])
+    before = true_stiffness_errors_pct([truth], SETTINGS, NS)
+    after = true_stiffness_errors_pct([truth, overlay], SETTINGS, NS)
     assert max(before) > 3.0, before
     assert max(after) <= 3.0, after
     # What the commander believed changed; what the plant is did not.

@@ -24,21 +24,22 @@ def _experiment(tmp_path, *args, namespace):
 
 def test_short_experiment_recovers_the_commanded_stiffness(tmp_path):
     proc = _experiment(tmp_path, '--lever-angles', '20,40', '--joint-angles', '0',
-                       '--repeats', '1', namespace='exp_full')
+                       '--arms', '20,40', '--repeats', '1', namespace='exp_full')
     out, _ = proc.communicate(timeout=240)
     assert proc.returncode == 0, out
     bags = sorted(p for p in tmp_path.iterdir() if (p / 'metadata.yaml').is_file())
     assert len(bags) == 2
     for bag in bags:
         result = analyse_run(read_run(bag))
-        assert result.in_linear_range == 9          # 4 loads on, then off in reverse
+        assert result.in_linear_range == 5          # 2 loads on, then off in reverse
         assert result.stiffness_nm_per_rad == pytest.approx(result.stiffness_cmd_nm_per_rad,
                                                             rel=0.05)
         assert result.fit.r_squared >= 0.99
     run = read_run(bags[0])
     assert run.settings['lever_angle_deg'] == '20.0'
-    assert [s.index for s in run.steps] == list(range(9))
-    assert [s.branch for s in run.steps] == ['loading'] * 5 + ['unloading'] * 4
+    assert [s.index for s in run.steps] == list(range(5))
+    assert [s.arm_m for s in run.steps] == [0.0, 0.02, 0.04, 0.02, 0.0]
+    assert [s.branch for s in run.steps] == ['loading'] * 3 + ['unloading'] * 2
     assert run.steps[-1].torque_nm == 0.0
     # The unloading branch comes back to where loading started, within the friction band.
     assert abs(run.steps[-1].position_rad - run.steps[0].position_rad) < 2e-3
