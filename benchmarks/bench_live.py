@@ -6,8 +6,8 @@ foxglove_bridge``) in another, so its CPU is its own; this process is the client
 `websockets`, the protocol by hand) subscribed to every channel. Latency = arrival time at
 the client − header.stamp of joint_states (pot_sensor stamps it just before publishing;
 same machine, same clock). Goals: latency median ≤ 5 ms, CPU ≤ 15 % of one core. The
-bridge paces its executor (BatchingExecutor, 4 ms): the latency that adds buys fewer
-wait-set rebuilds.
+bridge takes the messages in a forwarder thread of its own (nodes/_forwarder.py), not
+through the executor.
 Last line: one JSON object (bridge_latency_ms_median, bridge_latency_ms_p99,
 bridge_cpu_pct, bridge_messages_per_s).
 """
@@ -50,7 +50,7 @@ class _Client:
         deadline = time.monotonic() + 30
         while True:
             try:
-                self.ws = connect(url, subprotocols=['foxglove.sdk.v1'])
+                self.ws = connect(url, subprotocols=['foxglove.sdk.v1']).__enter__()
                 break
             except OSError:
                 if time.monotonic() > deadline:

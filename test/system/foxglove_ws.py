@@ -22,7 +22,8 @@ SUBPROTOCOL = 'foxglove.sdk.v1'
 
 class FoxgloveClient:
     def __init__(self, url: str, timeout: float = 10.0) -> None:
-        self.ws = connect(url, subprotocols=[SUBPROTOCOL], open_timeout=timeout)
+        # Entered by hand: the connection lives as long as this client.
+        self.ws = connect(url, subprotocols=[SUBPROTOCOL], open_timeout=timeout).__enter__()
         self.server_info: dict | None = None
         self.channels: dict[str, dict] = {}          # topic -> advertised channel
         self.services: dict[str, dict] = {}          # name -> advertised service

@@ -6,7 +6,6 @@ from collections.abc import Callable, Iterable, Sequence
 import importlib
 import signal
 import sys
-import time
 import warnings
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -20,9 +19,8 @@ from rclpy.node import Node
 from vsa_ros.params import ParameterError, ParamSpec
 from vsa_ros.recording.bag import BagError
 
-__all__ = ['BatchingExecutor', 'declare_parameters', 'diagnostic_array', 'run_nodes',
-           'QUEUE_DEPTH',
-           'log_event', 'quiet_logger', 'ros_class', 'STARTUP_ERRORS', 'publisher', 'subscription']
+__all__ = ['declare_parameters', 'diagnostic_array', 'run_nodes', 'QUEUE_DEPTH', 'log_event',
+           'quiet_logger', 'ros_class', 'STARTUP_ERRORS', 'publisher', 'subscription']
 
 #: History depth of every publisher and subscription (reliable, volatile).
 QUEUE_DEPTH = 10
@@ -119,40 +117,7 @@ def log_event(node: Node, level: int, message: str) -> None:
         logger.info(message)
 
 
-class BatchingExecutor(SingleThreadedExecutor):
-    """A SingleThreadedExecutor that starts a new wait at most every `period_s`.
-
-    rclpy rebuilds the whole wait set for every wait (about 3 µs per entity), and a node
-    that only forwards messages waits once per message: the foxglove bridge, 30 entities
-    at 1.6k messages/s, spent a quarter of a core on it. Pacing the waits lets the
-    messages of one publishing burst be taken from one wait, for at most `period_s` of
-    added latency. Only for nodes without fast timers. (The loop is rclpy 7.1's
-    `wait_for_ready_callbacks` with the pause added; rclpy is pinned.)
-    """
-
-    def __init__(self, period_s: float, **kwargs) -> None:
-        super().__init__(**kwargs)
-        self.period_s = period_s
-        self._next_wait = 0.0
-
-    def wait_for_ready_callbacks(self, *args, **kwargs):
-        while True:
-            if self._cb_iter is None or self._last_args != args or self._last_kwargs != kwargs:
-                delay = self._next_wait - time.monotonic()
-                if delay > 0.0:
-                    time.sleep(delay)
-                self._next_wait = time.monotonic() + self.period_s
-                self._last_args, self._last_kwargs = args, kwargs
-                self._cb_iter = self._wait_for_ready_callbacks(*args, **kwargs)
-            try:
-                return next(self._cb_iter)
-            except StopIteration:
-                self._cb_iter = None
-
-
-def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = None,
-              executor_factory: Callable[[], SingleThreadedExecutor] = SingleThreadedExecutor
-              ) -> int:
+def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = None) -> int:
     """The standard main: init, build nodes, spin one executor, clean up in finally.
 
     Each node may define ``shutdown()`` (its safe-state cleanup), called before it is
@@ -193,7 +158,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
             if rclpy.ok():
                 raise
             return 0
-        executor = executor_factory()
+        executor = SingleThreadedExecutor()
         for node in nodes:
             executor.add_node(node)
         try:
@@ -229,8 +194,6 @@ def _close(nodes: Sequence[Node]) -> None:
         node.destroy_node()
 
 
-def main_for(node_class: type[Node],
-             executor_factory: Callable[[], SingleThreadedExecutor] = SingleThreadedExecutor
-             ) -> None:
+def main_for(node_class: type[Node]) -> None:
     """``main()`` of a one-node executable."""
-    sys.exit(run_nodes([node_class], args=sys.argv, executor_factory=executor_factory))
+    sys.exit(run_nodes([node_class], args=sys.argv))

@@ -2,7 +2,8 @@
 
 One channel per joint topic (and /diagnostics), with the ``ros2msg`` schema of its type;
 the CDR bytes go through unchanged (raw subscriptions, as the recorder: nothing decoded on
-the way), and a topic is subscribed on DDS only while a client is subscribed to it.
+the way, taken by a forwarder thread of its own, `_forwarder`), and a topic is subscribed
+on DDS only while a client is subscribed to it.
 Clients may publish to the setpoint topics and joint_trajectory (Foxglove's Publish panel):
 each message is checked first (`vsa_ros.live.client_publish`: the commander's own rules)
 and a refused one is answered with an error status naming the field and the value, and is
@@ -16,7 +17,6 @@ Layout: config/foxglove/vsa_joint.json; page: msg_docs/foxglove.md.
 
 from __future__ import annotations
 
-from collections import deque
 import threading
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -37,8 +37,8 @@ from rclpy.serialization import deserialize_message, serialize_message
 from vsa_ros.control.setpoints import SETPOINT_RULES
 from vsa_ros.live.client_publish import ClientPublishGate, ClientPublishRejected, ENCODINGS
 from vsa_ros.live.schemas import message_schema, service_schemas
+from vsa_ros.nodes._forwarder import Forwarder
 from vsa_ros.nodes._ros import (
-    BatchingExecutor,
     declare_parameters,
     diagnostic_array,
     main_for,
@@ -52,10 +52,8 @@ from vsa_ros.params import FOXGLOVE_BRIDGE_PARAMS, ParameterError
 #: Subscription history of a forwarded topic (as the recorder's: bursts wait here).
 BRIDGE_QUEUE_DEPTH = 100
 LOOPBACK = ('127.0.0.1', 'localhost', '::1')
-#: How often client (un)subscriptions are carried out on DDS [s].
-SUBSCRIBE_PERIOD_S = 0.05
-#: Standalone: the longest a message waits for the next batch [s] (latency goal 5 ms).
-BATCH_PERIOD_S = 0.004
+#: The forwarder waits at most this often: a burst's messages share one wait [s].
+FORWARD_PACE_S = 0.002
 
 
 class _Listener:
@@ -82,20 +80,15 @@ class _Listener:
 
 class FoxgloveBridgeNode(Node):
     def __init__(self, **kwargs) -> None:
-        # Its parameters are start-up settings (read-only); without the six parameter
-        # services each wait of the executor has six entities fewer to build (bench_live).
-        kwargs.setdefault('start_parameter_services', False)
         super().__init__('foxglove_bridge', **kwargs)
         v = declare_parameters(self, FOXGLOVE_BRIDGE_PARAMS)
         self._wanted = {self.resolve_topic_name(t) for t in v['topics']}
         self._wanted_services = {self.resolve_topic_name(s) for s in v['services']}
         self._service_timeout_s = float(v['service_timeout_s'])
         self._lock = threading.Lock()
-        self._pending: deque = deque()
         self._channels: dict[str, Channel] = {}
         self._types: dict[str, str] = {}
         self._subscribers: dict[str, int] = {}          # topic -> clients subscribed
-        self._ros_subscriptions: dict = {}
         self._offered_services: set[str] = set()
         self.forwarded = self.refused = 0
         self.last_refusal = ''
@@ -104,6 +97,9 @@ class FoxgloveBridgeNode(Node):
         self._forward_publishers = {topic: publisher(self, ros_class(msgtype), topic)
                             for topic, msgtype in self.gate.targets.items()}
         self._sdk_context = Context()
+        self.forwarder = Forwarder('foxglove_bridge_forwarder', self.get_namespace(),
+                                   self.context, self._make_sink(), BRIDGE_QUEUE_DEPTH,
+                                   FORWARD_PACE_S)
         host, port = str(v['host']), int(v['port'])
         try:
             self.server = foxglove.start_server(
@@ -112,11 +108,13 @@ class FoxgloveBridgeNode(Node):
                 server_listener=_Listener(self), supported_encodings=list(ENCODINGS),
                 context=self._sdk_context)
         except Exception as exc:            # the SDK reports a busy port as its own error
+            self.forwarder.close()
             raise ParameterError('port', port, f'cannot serve on {host}:{port} ({exc})') from exc
         try:
             self._set_up(host, float(v['discovery_period_s']))
         except BaseException:
             self.server.stop()
+            self.forwarder.close()
             raise
 
     def _set_up(self, host: str, discovery_period_s: float) -> None:
@@ -128,7 +126,6 @@ class FoxgloveBridgeNode(Node):
         subscription(self, DiagnosticStatus, 'trajectory_status', self._on_trajectory_status)
         self._discover()
         self.create_timer(discovery_period_s, self._discover)
-        self.create_timer(SUBSCRIBE_PERIOD_S, self._apply_requests)
         self.create_timer(1.0, self._publish_diagnostics)
         self.get_logger().info(f'Foxglove WebSocket on ws://{host}:{self.server.port} '
                                f'(open it in Foxglove: "Foxglove WebSocket" connection)')
@@ -177,30 +174,29 @@ class FoxgloveBridgeNode(Node):
         self._offered_services.add(name)
         self.get_logger().info(f'offering service {name} [{srvtype}]')
 
-    # -- subscriptions on demand --------------------------------------------------------
+    # -- subscriptions on demand (SDK thread) --------------------------------------------
     def request(self, item: tuple[str, str]) -> None:
-        """Queue a (un)subscribe from the SDK's thread for the executor to carry out."""
-        self._pending.append(item)
-
-    def _apply_requests(self) -> None:
-        while self._pending:
-            action, topic = self._pending.popleft()
+        """A client (un)subscribed: forward the topic while anyone is subscribed to it."""
+        action, topic = item
+        with self._lock:
             count = self._subscribers.get(topic, 0) + (1 if action == 'subscribe' else -1)
             self._subscribers[topic] = max(count, 0)
-            if count > 0 and topic not in self._ros_subscriptions and topic in self._types:
-                self._ros_subscriptions[topic] = subscription(
-                    self, ros_class(self._types[topic]), topic,
-                    self._forwarder(self._channels[topic].base), BRIDGE_QUEUE_DEPTH, raw=True)
-            elif count <= 0 and topic in self._ros_subscriptions:
-                self.destroy_subscription(self._ros_subscriptions.pop(topic))
+            msgtype = self._types.get(topic)
+        if msgtype is None:
+            return
+        if action == 'subscribe' and count == 1:
+            self.forwarder.add(topic, ros_class(msgtype))
+        elif action == 'unsubscribe' and count <= 0:
+            self.forwarder.remove(topic)
 
-    def _forwarder(self, channel):
-        """The raw callback of a topic: its CDR to the channel, stamped with ROS time
-        under use_sim_time (the SDK stamps with the system clock otherwise, cheaper)."""
+    def _make_sink(self):
+        """(topic, CDR) -> its channel, stamped with ROS time under use_sim_time (the SDK
+        stamps with the system clock otherwise)."""
+        channels = self._channels
         if self.get_parameter('use_sim_time').value:
             clock = self.get_clock()
-            return lambda data: channel.log(data, clock.now().nanoseconds)
-        return channel.log
+            return lambda topic, data: channels[topic].base.log(data, clock.now().nanoseconds)
+        return lambda topic, data: channels[topic].base.log(data)
 
     # -- client publish (SDK thread) ----------------------------------------------------
     def client_advertise(self, client_id: int, channel) -> None:
@@ -270,12 +266,14 @@ class FoxgloveBridgeNode(Node):
             f'{self.get_namespace().rstrip("/")}/foxglove_bridge', 1 if fresh else 0,
             last if fresh else f'serving on port {self.server.port}',
             {'port': self.server.port, 'channels': len(self._channels),
-             'topics_subscribed': sorted(t for t in self._ros_subscriptions),
+             'topics_subscribed': self.forwarder.topics,
+             'messages_forwarded': self.forwarder.forwarded,
              'services': len(self._offered_services), 'client_messages_forwarded': forwarded,
              'client_messages_refused': refused, 'last_refusal': last})]))
 
     def shutdown(self) -> None:
-        """Stop serving: clients are disconnected, channels closed."""
+        """Stop forwarding and serving: clients are disconnected, channels closed."""
+        self.forwarder.close()
         self.server.stop()
         for channel in self._channels.values():
             channel.close()
@@ -283,8 +281,7 @@ class FoxgloveBridgeNode(Node):
 
 
 def main() -> None:
-    # Alone in its process the bridge takes its messages in batches (see BatchingExecutor).
-    main_for(FoxgloveBridgeNode, lambda: BatchingExecutor(BATCH_PERIOD_S))
+    main_for(FoxgloveBridgeNode)
 
 
 if __name__ == '__main__':
