@@ -16,7 +16,7 @@ from pathlib import Path
 from vsa_ros.control.commander import CommanderConfig
 from vsa_ros.control.trajectory import MotionLimits
 from vsa_ros.model.antagonistic import AntagonisticJoint, LinkParams
-from vsa_ros.model.curve import MechanismCurve
+from vsa_ros.model.curve import CONTROL_SWEEP_POINTS, MechanismCurve
 from vsa_ros.model.errors import ModelError
 from vsa_ros.model.friction import Friction
 from vsa_ros.model.geometry import BUILT_LEVER, GEOMETRY_KEYS, LeverGeometry
@@ -475,15 +475,12 @@ def true_mechanism_values(values: Mapping[str, Value], truth: Mapping[str, Value
             out = mechanism_values(str(truth['truth_file']))
         except OSError as exc:
             raise ParameterError('truth_file', truth['truth_file'], str(exc)) from exc
-    values = dict(out)
-    out['scale.spring_rate_n_per_mm'] = float(values['scale.spring_rate_n_per_mm']) * \
-        float(truth['truth.spring_rate_scale'])
-    out['mechanism.pretension'] = float(values['mechanism.pretension']) + \
-        float(truth['truth.pretension_offset_mm']) / float(values['scale.unit_length_mm'])
-    out['mechanism.cable_constant'] = float(values['mechanism.cable_constant']) * \
-        float(truth['truth.cable_constant_scale'])
-    out['joint.radius_m'] = float(values['joint.radius_m']) * \
-        float(truth['truth.joint_radius_scale'])
+    for key, factor in (('scale.spring_rate_n_per_mm', 'truth.spring_rate_scale'),
+                        ('mechanism.cable_constant', 'truth.cable_constant_scale'),
+                        ('joint.radius_m', 'truth.joint_radius_scale')):
+        out[key] = float(out[key]) * float(truth[factor])
+    out['mechanism.pretension'] = float(out['mechanism.pretension']) + \
+        float(truth['truth.pretension_offset_mm']) / float(out['scale.unit_length_mm'])
     return out
 
 
@@ -529,8 +526,10 @@ def _slot_sweep(geometry: LeverGeometry, path_file: str):
     return as_sweep(geometry, radius[keep], theta[keep])
 
 
-def build_joint(values: Mapping[str, Value]) -> AntagonisticJoint:
-    """The joint model from MECHANISM_PARAMS values.
+def build_joint(values: Mapping[str, Value],
+                sweep_points: int = CONTROL_SWEEP_POINTS) -> AntagonisticJoint:
+    """The joint model from MECHANISM_PARAMS values (a lever curve from a sweep of
+    `sweep_points`; the calibration uses fewer, rebuilding it at every evaluation).
 
     Raises:
         ParameterError: the geometry or joint is inconsistent (names the parameter).
@@ -543,7 +542,7 @@ def build_joint(values: Mapping[str, Value]) -> AntagonisticJoint:
             curve = MechanismCurve(_slot_sweep(geometry, str(values['mechanism.path_file'])),
                                    geometry, scale)
         else:
-            curve = MechanismCurve.from_geometry(geometry, scale)
+            curve = MechanismCurve.from_geometry(geometry, scale, n=sweep_points)
     except ModelError as exc:
         prefix = 'scale.' if exc.field in ('unit_length_mm', 'spring_rate_n_per_mm') \
             else 'mechanism.'

@@ -36,14 +36,12 @@ from vsa_ros.calibration.observations import (
     SingleSided,
     StepObservations,
 )
-from vsa_ros.model.antagonistic import AntagonisticJoint, LinkParams
-from vsa_ros.model.curve import MechanismCurve
+from vsa_ros.model.antagonistic import AntagonisticJoint, JointForces
 from vsa_ros.model.errors import ModelError
-from vsa_ros.model.friction import Friction
-from vsa_ros.model.geometry import GEOMETRY_KEYS, LeverGeometry
-from vsa_ros.model.scaling import PhysicalScale
+from vsa_ros.params import build_joint
 
 __all__ = ['FitParameter', 'FIT_PARAMETERS', 'Calibration', 'calibrate', 'joint_for',
+           'residual_groups', 'step_balance',
            'NOISE', 'MAX_CORRELATION']
 
 #: Sweep density while fitting (the curve is rebuilt at every evaluation).
@@ -85,20 +83,7 @@ _BY_KEY = {p.key: p for p in FIT_PARAMETERS}
 
 def joint_for(values: Mapping[str, float], n: int = FIT_SWEEP_POINTS) -> AntagonisticJoint:
     """The joint of mechanism values (MECHANISM_PARAMS keys; others ignored)."""
-    geometry = LeverGeometry(**{k: float(values[f'mechanism.{k}']) for k in GEOMETRY_KEYS})
-    scale = PhysicalScale(float(values['scale.unit_length_mm']),
-                          float(values['scale.spring_rate_n_per_mm']))
-    curve = MechanismCurve.from_geometry(geometry, scale, n=n)
-    return AntagonisticJoint(
-        curve, joint_radius_m=float(values['joint.radius_m']),
-        link=LinkParams(float(values['link.mass_kg']), float(values['link.com_m']),
-                        float(values['link.gravity_m_per_s2'])),
-        joint_limit_rad=float(values['joint.limit_rad']),
-        max_lever_angle_rad=min(math.radians(float(values['joint.max_lever_angle_deg'])),
-                                curve.max_lever_angle_rad),
-        friction=Friction(float(values['friction.coulomb_nm']),
-                          float(values['friction.tension_ratio']),
-                          float(values['friction.viscous_nm_s_per_rad'])))
+    return build_joint(values, sweep_points=n)
 
 
 def _moved(steps: StepObservations) -> np.ndarray:
@@ -113,17 +98,24 @@ def _offsets(values: Mapping[str, float]) -> tuple[float, float, float]:
                  for ch in ('lever_upper', 'lever_lower', 'finger_joint'))
 
 
+def step_balance(joint: AntagonisticJoint, values: Mapping[str, float],
+                 steps: StepObservations) -> tuple[JointForces, np.ndarray]:
+    """The model's forces at each measured step (joint angle corrected for its pot's
+    offset) and the friction band there [N·m]."""
+    q = steps.position_rad - _offsets(values)[2]
+    f = joint.forces(steps.motor_upper_rad, steps.motor_lower_rad, q, extrapolate=True)
+    return f, joint.friction.band_nm(joint.joint_radius_m, f.tension_upper_n,
+                                     f.tension_lower_n)
+
+
 def residual_groups(values: Mapping[str, float], steps: StepObservations,
                     single: Sequence[SingleSided]) -> dict[str, np.ndarray]:
     """Unscaled residuals by group: torque [N·m], lever [rad], single_sided [m]."""
     joint = joint_for(values)
-    off_u, off_l, off_q = _offsets(values)
+    off_u, off_l, _ = _offsets(values)
     out = {}
     if len(steps):
-        q = steps.position_rad - off_q
-        f = joint.forces(steps.motor_upper_rad, steps.motor_lower_rad, q, extrapolate=True)
-        band = joint.friction.band_nm(joint.joint_radius_m, f.tension_upper_n,
-                                      f.tension_lower_n)
+        f, band = step_balance(joint, values, steps)
         net = f.cable_torque_nm + f.gravity_torque_nm + steps.torque_nm
         loaded = steps.direction != 0.0
         moved = _moved(steps)
@@ -210,9 +202,8 @@ def calibrate(prior: Mapping[str, float], steps: StepObservations,
             break
     values = _values(base, free, x)
     cov = _covariance(jac) if free else np.zeros((0, 0))
-    scales = np.array([_BY_KEY[k].scale for k in free])
-    std = np.sqrt(np.diag(cov)) * scales if free else np.array([])
-    sd = np.sqrt(np.diag(cov)) if free else np.array([])
+    sd = np.sqrt(np.diag(cov))                       # in units of each natural scale
+    std = sd * np.array([_BY_KEY[k].scale for k in free])
     corr = cov / np.outer(sd, sd) if free else cov
     fitted = {k: (values[k], float(s)) for k, s in zip(free, std, strict=True)}
     boot = _bootstrap(base, free, x, steps, single, noise, bootstrap, seed)

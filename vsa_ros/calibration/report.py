@@ -20,7 +20,12 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from vsa_ros.calibration.fit import Calibration, joint_for, residual_groups  # noqa: E402
+from vsa_ros.calibration.fit import (  # noqa: E402
+    Calibration,
+    joint_for,
+    residual_groups,
+    step_balance,
+)
 from vsa_ros.calibration.observations import SingleSided, StepObservations  # noqa: E402
 
 __all__ = ['write_report']
@@ -65,10 +70,7 @@ def _figure_curve(cal: Calibration, single: Sequence[SingleSided], path: Path) -
 
 def _explained_torque(values: dict, steps: StepObservations) -> tuple[np.ndarray, np.ndarray]:
     """External torque the model says holds each measured state, and its friction band."""
-    joint = joint_for(values)
-    q = steps.position_rad - float(values.get('pot.finger_joint_offset_rad', 0.0))
-    f = joint.forces(steps.motor_upper_rad, steps.motor_lower_rad, q, extrapolate=True)
-    band = joint.friction.band_nm(joint.joint_radius_m, f.tension_upper_n, f.tension_lower_n)
+    f, band = step_balance(joint_for(values), values, steps)
     return -(f.cable_torque_nm + f.gravity_torque_nm), band
 
 

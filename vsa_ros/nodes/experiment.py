@@ -211,7 +211,7 @@ def _stiffness(args) -> int:
                     if step is not None:
                         input('Unload the link and press Enter ')
                 else:
-                    _ramp_off(client, applied, args.load_ramp_s)
+                    applied[0] = _ramp_torque(client, applied[0], 0.0, args.load_ramp_s)
                 return 0.0
             if args.operator:
                 if step.branch == 'unloading':
@@ -222,12 +222,7 @@ def _stiffness(args) -> int:
                           'then press Enter ')
                 return hanging_mass_torque(step.mass_kg, step.arm_m, client.settle())
             torque = hanging_mass_torque(step.mass_kg, step.arm_m, client.position())
-            ramp = max(args.load_ramp_s, 0.0)
-            previous = applied[0]
-            for i in range(1, LOAD_RAMP_STEPS + 1) if ramp > 0 else ():
-                client.publish('sim/external_torque',
-                               previous + (torque - previous) * i / LOAD_RAMP_STEPS)
-                time.sleep(ramp / LOAD_RAMP_STEPS)
+            _ramp_torque(client, applied[0], torque, args.load_ramp_s)
             for _ in range(2):         # the load's torque follows the link's angle
                 client.publish('sim/external_torque', torque)
                 time.sleep(0.2)
@@ -249,13 +244,16 @@ def _stiffness(args) -> int:
     return run_with_session(args, body, sim=not args.operator)
 
 
-def _ramp_off(client, applied: list[float], ramp_s: float) -> None:
-    """Take the load off the sim's link (gently, like it went on)."""
-    for i in range(1, LOAD_RAMP_STEPS + 1) if ramp_s > 0 and applied[0] else ():
-        client.publish('sim/external_torque', applied[0] * (1 - i / LOAD_RAMP_STEPS))
-        time.sleep(ramp_s / LOAD_RAMP_STEPS)
-    client.publish('sim/external_torque', 0.0)
-    applied[0] = 0.0
+def _ramp_torque(client, start_nm: float, target_nm: float, ramp_s: float) -> float:
+    """Change the sim's load from `start_nm` to `target_nm` over `ramp_s` (gently, as a
+    careful hand hangs or takes off a mass); returns the torque now on the link."""
+    if ramp_s > 0.0 and target_nm != start_nm:
+        for i in range(1, LOAD_RAMP_STEPS + 1):
+            client.publish('sim/external_torque',
+                           start_nm + (target_nm - start_nm) * i / LOAD_RAMP_STEPS)
+            time.sleep(ramp_s / LOAD_RAMP_STEPS)
+    client.publish('sim/external_torque', target_nm)
+    return target_nm
 
 
 def believed_joint(args):

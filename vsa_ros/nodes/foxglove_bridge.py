@@ -36,7 +36,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 
 from vsa_ros.control.setpoints import SETPOINT_RULES
 from vsa_ros.live.client_publish import ClientPublishGate, ClientPublishRejected, ENCODINGS
-from vsa_ros.live.schemas import message_schema, service_schemas
+from vsa_ros.live.schemas import message_schema, MessageSchemaText, service_schemas
 from vsa_ros.nodes._forwarder import Forwarder
 from vsa_ros.nodes._ros import (
     declare_parameters,
@@ -56,6 +56,10 @@ LOOPBACK = ('127.0.0.1', 'localhost', '::1')
 FORWARD_PACE_S = 0.002
 
 
+def _sdk_schema(schema: MessageSchemaText) -> Schema:
+    return Schema(name=schema.name, encoding=schema.encoding, data=schema.text.encode())
+
+
 class _Listener:
     """Foxglove server callbacks (run in the SDK's threads): hand over to the node."""
 
@@ -63,10 +67,10 @@ class _Listener:
         self.node = node
 
     def on_subscribe(self, client, channel) -> None:
-        self.node.request(('subscribe', channel.topic))
+        self.node.client_subscribed(channel.topic, +1)
 
     def on_unsubscribe(self, client, channel) -> None:
-        self.node.request(('unsubscribe', channel.topic))
+        self.node.client_subscribed(channel.topic, -1)
 
     def on_client_advertise(self, client, channel) -> None:
         self.node.client_advertise(client.id, channel)
@@ -90,7 +94,7 @@ class FoxgloveBridgeNode(Node):
         self._types: dict[str, str] = {}
         self._subscribers: dict[str, int] = {}          # topic -> clients subscribed
         self._offered_services: set[str] = set()
-        self.forwarded = self.refused = 0
+        self.client_forwarded = self.refused = 0
         self.last_refusal = ''
         self._refused_reported = 0
         self.gate = self._make_gate(list(v['publish_topics']))
@@ -153,21 +157,16 @@ class FoxgloveBridgeNode(Node):
             self._add_service(name, srvtype)
 
     def _add_channel(self, topic: str, msgtype: str) -> None:
-        schema = message_schema(msgtype)
         self._types[topic] = msgtype
-        self._channels[topic] = Channel(
-            topic, message_encoding='cdr', context=self._sdk_context,
-            schema=Schema(name=schema.name, encoding=schema.encoding,
-                          data=schema.text.encode()))
+        self._channels[topic] = Channel(topic, message_encoding='cdr', context=self._sdk_context,
+                                        schema=_sdk_schema(message_schema(msgtype)))
         self.get_logger().info(f'serving {topic} [{msgtype}]')
 
     def _add_service(self, name: str, srvtype: str) -> None:
         request, response = service_schemas(srvtype)
-        schemas = ServiceSchema(srvtype, request=MessageSchema(encoding='cdr', schema=Schema(
-            name=request.name, encoding=request.encoding, data=request.text.encode())),
-            response=MessageSchema(encoding='cdr', schema=Schema(
-                name=response.name, encoding=response.encoding,
-                data=response.text.encode())))
+        schemas = ServiceSchema(
+            srvtype, request=MessageSchema(encoding='cdr', schema=_sdk_schema(request)),
+            response=MessageSchema(encoding='cdr', schema=_sdk_schema(response)))
         client = self.create_client(ros_class(srvtype), name)
         self.server.add_services([Service(name, schema=schemas, handler=lambda req, c=client:
                                           self._call(c, req))])
@@ -175,18 +174,17 @@ class FoxgloveBridgeNode(Node):
         self.get_logger().info(f'offering service {name} [{srvtype}]')
 
     # -- subscriptions on demand (SDK thread) --------------------------------------------
-    def request(self, item: tuple[str, str]) -> None:
-        """A client (un)subscribed: forward the topic while anyone is subscribed to it."""
-        action, topic = item
+    def client_subscribed(self, topic: str, change: int) -> None:
+        """A client (un)subscribed (`change` +1 / −1): forward the topic while anyone is."""
         with self._lock:
-            count = self._subscribers.get(topic, 0) + (1 if action == 'subscribe' else -1)
-            self._subscribers[topic] = max(count, 0)
+            count = max(self._subscribers.get(topic, 0) + change, 0)
+            self._subscribers[topic] = count
             msgtype = self._types.get(topic)
         if msgtype is None:
             return
-        if action == 'subscribe' and count == 1:
+        if change > 0 and count == 1:
             self.forwarder.add(topic, ros_class(msgtype))
-        elif action == 'unsubscribe' and count <= 0:
+        elif change < 0 and count == 0:
             self.forwarder.remove(topic)
 
     def _make_sink(self):
@@ -214,7 +212,7 @@ class FoxgloveBridgeNode(Node):
             return
         self._forward_publishers[topic].publish(cdr)
         with self._lock:
-            self.forwarded += 1
+            self.client_forwarded += 1
 
     def _refuse(self, reason: str) -> None:
         with self._lock:
@@ -259,7 +257,7 @@ class FoxgloveBridgeNode(Node):
     # -- diagnostics --------------------------------------------------------------------
     def _publish_diagnostics(self) -> None:
         with self._lock:
-            forwarded, refused, last = self.forwarded, self.refused, self.last_refusal
+            forwarded, refused, last = self.client_forwarded, self.refused, self.last_refusal
         fresh = refused > self._refused_reported        # a refusal since the last report
         self._refused_reported = refused
         self._diagnostics.publish(diagnostic_array(self, [(
