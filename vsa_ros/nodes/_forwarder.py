@@ -41,7 +41,7 @@ class Forwarder:
     """
 
     def __init__(self, name: str, namespace: str, context, sink: Callable[[str, bytes], None],
-                 depth: int = 100, pace_s: float = 0.002) -> None:
+                 depth: int = 100, pace_s: float = 0.004) -> None:
         self.node = Node(name, namespace=namespace, context=context,
                          start_parameter_services=False)
         self._sink, self._pace_s = sink, pace_s

@@ -53,7 +53,7 @@ from vsa_ros.params import FOXGLOVE_BRIDGE_PARAMS, ParameterError
 BRIDGE_QUEUE_DEPTH = 100
 LOOPBACK = ('127.0.0.1', 'localhost', '::1')
 #: The forwarder waits at most this often: a burst's messages share one wait [s].
-FORWARD_PACE_S = 0.002
+FORWARD_PACE_S = 0.004
 
 
 def _sdk_schema(schema: MessageSchemaText) -> Schema:
