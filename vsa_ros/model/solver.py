@@ -22,7 +22,8 @@ from vsa_ros.model.antagonistic import AntagonisticJoint
 from vsa_ros.model.errors import InfeasibleRequest, ModelError
 
 __all__ = ['MotorSetpoint', 'StiffnessRange', 'stiffness_range', 'solve_setpoint',
-           'solve_setpoints', 'MotorSetpoints', 'solve_ideal', 'linear_range']
+           'solve_setpoints', 'MotorSetpoints', 'solve_ideal', 'linear_range',
+           'newton_arrays', 'solve_balance', 'cable_stiffness_range']
 
 _NEWTON_ITERATIONS = 30
 _NEWTON_TOL = 1e-12   # relative, on the residuals
@@ -111,19 +112,33 @@ def stiffness_range(joint: AntagonisticJoint, position_rad: float,
     """
     _check_position(joint, position_rad)
     d, _ = _balance(joint, position_rad, external_torque_nm)
-    curve, r = joint.curve, joint.joint_radius_m
+    curve = joint.curve
     k_g = float(joint.link.stiffness(position_rad))
     t_max = curve.point(joint.max_deflection_m).tension_n
     if abs(d) > t_max:
         raise InfeasibleRequest('external_torque', external_torque_nm,
                                 f'needs {abs(d):.4g} N of cable tension, more than the '
                                 f'{t_max:.4g} N at the lever-angle limit')
+    low, high = cable_stiffness_range(joint, d)
+    return StiffnessRange(low + k_g, high + k_g)
+
+
+def cable_stiffness_range(joint: AntagonisticJoint, d: float) -> tuple[float, float]:
+    """Least and greatest r_j² (T'_u + T'_l) [N·m/rad] of the joint's two cables holding
+    the tension difference `d` = T_u − T_l [N] (|d| within the lever-limit tension)."""
+    curve, r = joint.curve, joint.joint_radius_m
+    t_max = curve.point(joint.max_deflection_m).tension_n
     loaded_min = _inverse_tension(joint, abs(d))
     loaded_max, unloaded_max = joint.max_deflection_m, _inverse_tension(joint, t_max - abs(d))
-    k_min = r ** 2 * curve.point(loaded_min).stiffness_n_per_m + k_g
-    k_max = r ** 2 * (curve.point(loaded_max).stiffness_n_per_m
-                      + curve.point(unloaded_max).stiffness_n_per_m) + k_g
-    return StiffnessRange(k_min, k_max)
+    return (r ** 2 * curve.point(loaded_min).stiffness_n_per_m,
+            r ** 2 * (curve.point(loaded_max).stiffness_n_per_m
+                      + curve.point(unloaded_max).stiffness_n_per_m))
+
+
+def solve_balance(joint: AntagonisticJoint, d: float, s: float) -> tuple[float, float] | None:
+    """(δ_u, δ_l) [m] of the two cables with T_u − T_l = d [N] and T'_u + T'_l = s [N/m]
+    (module docstring), both in (0, limit]; None where there is none."""
+    return _newton(joint, d, s) or _bracketed(joint, d, s)
 
 
 def _check_stiffness(stiffness_nm_per_rad: float) -> None:
@@ -177,7 +192,7 @@ def solve_setpoint(joint: AntagonisticJoint, stiffness_nm_per_rad: float, positi
     _check_stiffness(stiffness_nm_per_rad)
     _check_position(joint, position_rad)
     d, s = _balance(joint, position_rad, external_torque_nm, stiffness_nm_per_rad)
-    solved = _newton(joint, d, s) or _bracketed(joint, d, s)
+    solved = solve_balance(joint, d, s)
     if solved is None:
         # No solution with both cables in 0 ... limit: say which bound was crossed.
         span = stiffness_range(joint, position_rad, external_torque_nm)
@@ -268,25 +283,7 @@ def solve_setpoints(joint: AntagonisticJoint, stiffness_nm_per_rad: np.ndarray,
     weight = link.mass_kg * link.gravity_m_per_s2 * link.com_m
     d = (weight * np.cos(q) - tau) / r
     s = (k + weight * np.sin(q)) / r ** 2
-    values, hi = joint.curve.values_array, joint.max_deflection_m
-    k_ideal = joint.curve.ideal_coefficient_n_per_m2
-    total = np.maximum(s / (2.0 * k_ideal), 1e-9)
-    d_u = np.clip(0.5 * (total + d / (k_ideal * total)), 1e-9, hi)
-    d_l = np.clip(0.5 * (total - d / (k_ideal * total)), 1e-9, hi)
-    tol_t = _NEWTON_TOL * np.maximum(np.abs(d), 1e-6)
-    tol_s = _NEWTON_TOL * np.maximum(s, 1.0)
-    done = np.zeros(q.shape, bool)
-    for _ in range(_NEWTON_ITERATIONS):
-        t_u, k_u, c_u = values(d_u)
-        t_l, k_l, c_l = values(d_l)
-        f1, f2 = t_u - t_l - d, k_u + k_l - s
-        done = (np.abs(f1) <= tol_t) & (np.abs(f2) <= tol_s)
-        if done.all():
-            break
-        det = k_u * c_l + k_l * c_u
-        safe = np.where(det == 0.0, 1.0, det)
-        d_u = np.where(done, d_u, np.clip(d_u - (f1 * c_l + k_l * f2) / safe, 1e-12, hi))
-        d_l = np.where(done, d_l, np.clip(d_l - (k_u * f2 - c_u * f1) / safe, 1e-12, hi))
+    d_u, d_l, done = newton_arrays(joint, d, s)
     finite = np.isfinite(k) & np.isfinite(q) & (k > 0) & (np.abs(q) <= joint.joint_limit_rad)
     for i in np.flatnonzero(~(done & finite)):
         try:
@@ -298,6 +295,32 @@ def solve_setpoints(joint: AntagonisticJoint, stiffness_nm_per_rad: np.ndarray,
         d_u[i], d_l[i] = one.deflection_upper_m, one.deflection_lower_m
     phi_u, phi_l = joint.motor_angles(d_u, d_l, q)
     return MotorSetpoints(np.asarray(phi_u, float), np.asarray(phi_l, float), d_u, d_l)
+
+
+def newton_arrays(joint: AntagonisticJoint, d: np.ndarray, s: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`_newton` on arrays of balances (D [N], S [N/m], module docstring) at once:
+    (δ_u, δ_l, converged) — entries not converged are left for the scalar solve."""
+    values, hi = joint.curve.values_array, joint.max_deflection_m
+    k_ideal = joint.curve.ideal_coefficient_n_per_m2
+    total = np.maximum(s / (2.0 * k_ideal), 1e-9)
+    d_u = np.clip(0.5 * (total + d / (k_ideal * total)), 1e-9, hi)
+    d_l = np.clip(0.5 * (total - d / (k_ideal * total)), 1e-9, hi)
+    tol_t = _NEWTON_TOL * np.maximum(np.abs(d), 1e-6)
+    tol_s = _NEWTON_TOL * np.maximum(s, 1.0)
+    done = np.zeros(np.shape(d), bool)
+    for _ in range(_NEWTON_ITERATIONS):
+        t_u, k_u, c_u = values(d_u)
+        t_l, k_l, c_l = values(d_l)
+        f1, f2 = t_u - t_l - d, k_u + k_l - s
+        done = (np.abs(f1) <= tol_t) & (np.abs(f2) <= tol_s)
+        if done.all():
+            break
+        det = k_u * c_l + k_l * c_u
+        safe = np.where(det == 0.0, 1.0, det)
+        d_u = np.where(done, d_u, np.clip(d_u - (f1 * c_l + k_l * f2) / safe, 1e-12, hi))
+        d_l = np.where(done, d_l, np.clip(d_l - (k_u * f2 - c_u * f1) / safe, 1e-12, hi))
+    return d_u, d_l, done
 
 
 def linear_range(joint: AntagonisticJoint, setpoint: MotorSetpoint) -> tuple[float, float]:

@@ -6,6 +6,7 @@ from collections.abc import Callable, Iterable, Sequence
 import importlib
 import signal
 import sys
+import threading
 import warnings
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -15,6 +16,7 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from vsa_ros.params import ParameterError, ParamSpec
 from vsa_ros.recording.bag import BagError
@@ -118,57 +120,48 @@ def log_event(node: Node, level: int, message: str) -> None:
 
 
 def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = None) -> int:
-    """The standard main: init, build nodes, spin one executor, clean up in finally.
+    """The standard main: init, build nodes, spin one executor until SIGINT/SIGTERM, close
+    the nodes, shut down.
 
     Each node may define ``shutdown()`` (its safe-state cleanup), called before it is
     destroyed. Returns the process exit code: 1 for a configuration error.
+
+    SIGINT and SIGTERM stay held in every thread (the entry points hold them before the
+    first import) and one waiter thread takes them (`_StopWaiter`). rclpy's own handlers are
+    not installed: they shut the context down from a thread of theirs the moment a signal
+    lands, under whatever the nodes are doing at that instant (a node being built, a drive
+    being disabled, a log line on its way to rosout; a crash in rcl, seen in the Foxglove
+    bridge). Here a stop ends the spin between two callbacks, the nodes are closed with the
+    context still up, and only then does rclpy shut down. A stop asked for while the nodes
+    are built (drives booted, bags opened) is taken once they are whole.
     """
-    # A signal while rclpy creates a node makes rclpy warn that it could not finish the
-    # half-made node's rosout publisher: the interrupted start is handled below, the line
-    # would only alarm.
-    warnings.filterwarnings('ignore', message='Failed to fini rosout publisher',
-                            category=RuntimeWarning)
-    # Likewise a stop that lands while the executor dispatches leaves the callback it had
-    # prepared unrun; Python says so at exit. Nothing is lost: the nodes are closed after.
+    # A stop that lands while the executor dispatches leaves the callback it had prepared
+    # unrun; Python says so at exit. Nothing is lost: the nodes are closed after.
     warnings.filterwarnings('ignore', message="coroutine 'Executor._make_handler",
                             category=RuntimeWarning)
-    # SIGINT/SIGTERM wait while rclpy starts and the nodes are built (drives booted, bags
-    # opened): a stop then comes as a whole one, once there is something whole to stop,
-    # instead of shutting the context down under a half-built node (whose next log line
-    # would fail on rosout). Delivered as soon as the spin starts.
-    # (Blocked in this thread, and so in every thread started from here on; the entry
-    # points block them before the first import, so no thread is left to take them.)
     signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
-    rclpy.init(args=args)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     nodes: list[Node] = []
     try:
         try:
             for factory in factories:
                 nodes.append(factory())
         except STARTUP_ERRORS as exc:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
             rclpy.logging.get_logger('vsa_ros').fatal(f'cannot start: {exc}')
             _close(nodes)
             return 1
-        except (KeyboardInterrupt, Exception):
-            # A signal that still got through shuts the context down under them: a normal
-            # stop. Anything else is a real failure.
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
+        except Exception:
             _close(nodes)
-            if rclpy.ok():
-                raise
-            return 0
+            raise
         executor = SingleThreadedExecutor()
         for node in nodes:
             executor.add_node(node)
+        stop = _StopWaiter(executor)
         try:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)   # a waiting stop: now
-            executor.spin()
+            while not stop.is_set() and rclpy.ok():
+                executor.spin_once(timeout_sec=1.0)
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
-        except Exception:
-            if rclpy.ok():          # a real failure, not a signal racing the wait set
-                raise
         finally:
             executor.shutdown()
             _close(nodes)
@@ -177,18 +170,30 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
     return 0
 
 
+class _StopWaiter(threading.Event):
+    """Set by the first SIGINT or SIGTERM (taken with sigwait: the signals are held in every
+    thread), waking the executor so that its spin ends between two callbacks."""
+
+    def __init__(self, executor: SingleThreadedExecutor) -> None:
+        super().__init__()
+        self._executor = executor
+        threading.Thread(target=self._wait, name='stop_waiter', daemon=True).start()
+
+    def _wait(self) -> None:
+        signal.sigwait(_STOP_SIGNALS)
+        self.set()
+        self._executor.wake()
+
+
 _STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
 def _close(nodes: Sequence[Node]) -> None:
     """Each node's safe-state cleanup (``shutdown()`` where it has one), last built first.
 
-    Not to be interrupted: the stop has been asked for already, and a KeyboardInterrupt
-    still pending from it (or a second Ctrl-C) must not leave a drive enabled or a bag
-    open, so SIGINT and SIGTERM are ignored from here on.
+    Not to be interrupted: a second Ctrl-C stays held (and is dropped at exit), so it
+    cannot leave a drive enabled or a bag open.
     """
-    for sig in _STOP_SIGNALS:
-        signal.signal(sig, signal.SIG_IGN)
     for node in reversed(nodes):
         getattr(node, 'shutdown', lambda: None)()
         node.destroy_node()

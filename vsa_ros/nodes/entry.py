@@ -4,10 +4,10 @@ The console scripts and the node executables (``python -m vsa_ros.nodes.entry <n
 come in here before anything heavy is imported. SIGINT and SIGTERM are held from the very
 start, before any thread exists: every thread started later (BLAS, DDS, CAN) inherits the
 hold, so a stop always reaches the main thread. A stop that arrived while the modules
-loaded ends the process at once with exit code 0 (nothing was started); for the node
-programs `run_nodes` lets the signals through once its nodes are built (a stop then is a
-whole one: drives to their safe state, bags closed); the other tools take them as usual
-right after the imports.
+loaded ends the process at once with exit code 0 (nothing was started); the node
+programs keep them held and `run_nodes` takes them in a thread of its own once its nodes
+are built (a stop then is a whole one: drives to their safe state, bags closed); the other
+tools take them as usual right after the imports.
 """
 
 from __future__ import annotations

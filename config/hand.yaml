@@ -1,0 +1,76 @@
+# The hand of the thesis' next step (§5.3): three fingers of three antagonistic joints,
+# nine lever mechanisms, 18 motors. One description feeds the coupled model
+# (vsa_ros.hand.finger), the MuJoCo model generated from it (vsa_ros.hand.mjcf) and the
+# nodes (parameter hand_file). Lengths in m, masses in kg, angles in rad.
+#
+# Joint convention as the single joint (DESIGN §3): q = 0 with the link straight along its
+# finger, positive q toward the upper cable (flexion, up), gravity along -z.
+# Each finger's base frame: origin at its first joint axis, x along the straight finger,
+# joint axes along -y (so positive q lifts the link), placed by xyz and a yaw about z.
+
+# Which routing below the fingers use (vsa-bringup hand ... --routing NAME overrides).
+routing: serial
+
+mechanisms:
+  # name -> a mechanism parameter file under config/ (its geometry, scale and lever limit;
+  # the joint radius, limit and link of each hand joint are given below instead).
+  lever_built: mechanism.yaml
+
+fingers:
+  index:
+    base: {xyz: [-0.085, 0.03, 0.0], yaw: 0.0}
+    joints: &finger_joints
+      - {name: mcp, length_m: 0.045, mass_kg: 0.020, com_m: 0.0225, radius_m: 0.020,
+         limit_rad: 1.309, mechanism: lever_built}
+      - {name: pip, length_m: 0.030, mass_kg: 0.012, com_m: 0.015, radius_m: 0.015,
+         limit_rad: 1.309, mechanism: lever_built}
+      - {name: dip, length_m: 0.025, mass_kg: 0.008, com_m: 0.0125, radius_m: 0.012,
+         limit_rad: 1.309, mechanism: lever_built}
+  middle:
+    base: {xyz: [-0.085, -0.03, 0.0], yaw: 0.0}
+    joints: *finger_joints
+  thumb:
+    base: {xyz: [0.085, 0.0, 0.0], yaw: 3.141592653589793}
+    joints: *finger_joints
+
+# Cable routings. A routing lists, for each joint of a finger, its two cables (upper: pulls
+# q positive; lower: negative) and, for each proximal joint a cable crosses on its way from
+# the motor, the side it passes on and the radius of the idler pulley there (m). A cable
+# acts on its own joint on its own side with that joint's radius_m. Every finger of the
+# hand uses the chosen routing.
+routings:
+  # The thesis' picture: a distal joint's cables run over an idler on each proximal joint,
+  # each on its own side. Turning a proximal joint lengthens one distal cable and shortens
+  # the other, so the distal joint's springs also stiffen the proximal joints, and the
+  # stiffness matrix has off-diagonal terms r_idler * r_j * (T'_upper + T'_lower).
+  serial:
+    pip:
+      upper: [{joint: mcp, side: upper, radius_m: 0.010}]
+      lower: [{joint: mcp, side: lower, radius_m: 0.010}]
+    dip:
+      upper: [{joint: mcp, side: upper, radius_m: 0.010},
+              {joint: pip, side: upper, radius_m: 0.008}]
+      lower: [{joint: mcp, side: lower, radius_m: 0.010},
+              {joint: pip, side: lower, radius_m: 0.008}]
+  # The rework that cancels the coupling: distal cables cross each proximal joint through
+  # its axis (a hollow axle, radius 0), so a proximal joint's motion leaves their length
+  # alone. R is then diagonal per joint: K = diag, and a distal cable's tension no longer
+  # loads the proximal joints. Costs: a guide on each axle, friction where the cable bends.
+  through_axis:
+    pip:
+      upper: [{joint: mcp, side: axis, radius_m: 0.0}]
+      lower: [{joint: mcp, side: axis, radius_m: 0.0}]
+    dip:
+      upper: [{joint: mcp, side: axis, radius_m: 0.0}, {joint: pip, side: axis, radius_m: 0.0}]
+      lower: [{joint: mcp, side: axis, radius_m: 0.0}, {joint: pip, side: axis, radius_m: 0.0}]
+
+# MuJoCo model (vsa_ros.hand.mjcf): joint damping and dry friction as the single joint's
+# sim (config/sim.yaml dynamics), link inertia about the axis, the object to grasp.
+sim:
+  timestep_s: 0.001
+  damping_nm_s_per_rad: 0.001
+  frictionloss_nm: 0.0001
+  armature_kg_m2: 0.0
+  link_width_m: 0.016
+  object: {radius_m: 0.03, length_m: 0.09, mass_kg: 0.05, xyz: [0.0, 0.0, 0.045],
+           stand_height_m: 0.015, friction: 1.0}
