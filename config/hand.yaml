@@ -71,6 +71,7 @@ sim:
   damping_nm_s_per_rad: 0.001
   frictionloss_nm: 0.0001
   armature_kg_m2: 0.0
+  hard_limit_rad: 1.45              # mechanical stop of every joint
   link_width_m: 0.016
   object: {radius_m: 0.03, length_m: 0.09, mass_kg: 0.05, xyz: [0.0, 0.0, 0.045],
            stand_height_m: 0.015, friction: 1.0}

@@ -34,6 +34,14 @@ class JointDescription:
     radius_m: float
     limit_rad: float
     mechanism: str
+    #: Link (and pulley) inertia about the joint axis [kg·m²]; None: a uniform rod's.
+    inertia_kg_m2: float | None = None
+
+    @property
+    def axis_inertia_kg_m2(self) -> float:
+        if self.inertia_kg_m2 is not None:
+            return self.inertia_kg_m2
+        return self.mass_kg * (self.length_m ** 2 / 12.0 + self.com_m ** 2)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -106,6 +114,7 @@ class SimDescription:
     damping_nm_s_per_rad: float = 0.001
     frictionloss_nm: float = 0.0001
     armature_kg_m2: float = 0.0
+    hard_limit_rad: float = 1.45
     link_width_m: float = 0.016
     object: ObjectDescription | None = ObjectDescription()
 
@@ -208,8 +217,16 @@ def _joint(spec: Mapping, field: str, mechanisms: Mapping[str, str]) -> JointDes
     com = _number(spec, 'com_m', f'{field}.com_m', strict=False)
     if com > length:
         raise ModelError(f'{field}.com_m', com, f'beyond the link length {length:g} m')
-    return JointDescription(name, length, _number(spec, 'mass_kg', f'{field}.mass_kg'), com,
-                            _number(spec, 'radius_m', f'{field}.radius_m'), limit, mechanism)
+    mass = _number(spec, 'mass_kg', f'{field}.mass_kg')
+    inertia = None
+    if spec.get('inertia_kg_m2') is not None:
+        inertia = _number(spec, 'inertia_kg_m2', f'{field}.inertia_kg_m2')
+        if inertia < mass * com ** 2:
+            raise ModelError(f'{field}.inertia_kg_m2', inertia, f'below m*com^2 = '
+                             f'{mass * com ** 2:.3g}: no body has that')
+    return JointDescription(name, length, mass, com,
+                            _number(spec, 'radius_m', f'{field}.radius_m'), limit, mechanism,
+                            inertia)
 
 
 def _finger(name: str, spec: Mapping, routing: Mapping, routing_name: str,
@@ -282,7 +299,7 @@ def _sim(spec: Mapping) -> SimDescription:
     for f in dataclasses.fields(SimDescription):
         if f.name == 'object' or f.name not in spec:
             continue
-        strict = f.name in ('timestep_s', 'link_width_m')
+        strict = f.name in ('timestep_s', 'link_width_m', 'hard_limit_rad')
         values[f.name] = _number(spec, f.name, f'sim.{f.name}', strict=strict)
     obj = spec.get('object', {}) if 'object' in spec else {}
     if obj is None:

@@ -71,6 +71,8 @@ class MechanismCurve:
         self._knots = deflection.tolist()
         self._coeffs = self._spline.c.T.tolist()
         self._last = len(self._coeffs) - 1
+        self._knot_array = np.ascontiguousarray(self._spline.x)
+        self._coeff_rows = np.ascontiguousarray(self._spline.c.T)
         self._end = CurvePoint(*self.values(self.max_deflection_m))
 
     @classmethod
@@ -158,9 +160,10 @@ class MechanismCurve:
                                                               np.ndarray]:
         """`values` for an array of deflections in [0, max_deflection_m]; no checks."""
         d = np.asarray(deflection_m, float)
-        knots = self._spline.x
-        i = np.clip(np.searchsorted(knots, d, side='right') - 1, 0, self._last)
-        c3, c2, c1, c0 = self._spline.c[:, i]
+        knots = self._knot_array
+        i = np.searchsorted(knots, d, side='right') - 1
+        np.minimum(np.maximum(i, 0, out=i), self._last, out=i)
+        c3, c2, c1, c0 = self._coeff_rows[i].T          # one gather of (m, 4) rows
         h = d - knots[i]
         return ((c3 * h + c2) * h + c1) * h + c0, (3 * c3 * h + 2 * c2) * h + c1, \
             6 * c3 * h + 2 * c2

@@ -309,9 +309,12 @@ def newton_arrays(joint: AntagonisticJoint, d: np.ndarray, s: np.ndarray
     tol_t = _NEWTON_TOL * np.maximum(np.abs(d), 1e-6)
     tol_s = _NEWTON_TOL * np.maximum(s, 1.0)
     done = np.zeros(np.shape(d), bool)
+    n = done.size
     for _ in range(_NEWTON_ITERATIONS):
-        t_u, k_u, c_u = values(d_u)
-        t_l, k_l, c_l = values(d_l)
+        t, k, c = values(np.concatenate([np.ravel(d_u), np.ravel(d_l)]))   # one call for both
+        t_u, t_l = t[:n].reshape(done.shape), t[n:].reshape(done.shape)
+        k_u, k_l = k[:n].reshape(done.shape), k[n:].reshape(done.shape)
+        c_u, c_l = c[:n].reshape(done.shape), c[n:].reshape(done.shape)
         f1, f2 = t_u - t_l - d, k_u + k_l - s
         done = (np.abs(f1) <= tol_t) & (np.abs(f2) <= tol_s)
         if done.all():

@@ -1,0 +1,19 @@
+import pytest
+
+from vsa_ros.hand import hand_from_file
+from vsa_ros.paths import config_file
+
+
+@pytest.fixture(scope='session')
+def hand_file():
+    return config_file('hand.yaml')
+
+
+@pytest.fixture(scope='session')
+def serial_hand(hand_file):
+    return hand_from_file(hand_file, 'serial')
+
+
+@pytest.fixture(scope='session')
+def axis_hand(hand_file):
+    return hand_from_file(hand_file, 'through_axis')

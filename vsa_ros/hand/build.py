@@ -1,0 +1,56 @@
+"""The coupled hand model from its description: one mechanism curve per mechanism file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from vsa_ros.hand.coupled import CoupledHand
+from vsa_ros.hand.description import HandDescription, load_hand
+from vsa_ros.model.antagonistic import AntagonisticJoint, LinkParams
+from vsa_ros.model.errors import ModelError
+
+__all__ = ['build_hand', 'hand_from_file', 'mechanism_path']
+
+
+def mechanism_path(description: HandDescription, mechanism: str) -> Path:
+    """The parameter file of a named mechanism: absolute, beside the hand file, or under
+    the installed config/."""
+    from vsa_ros.paths import config_file
+    name = Path(description.mechanisms[mechanism])
+    if name.is_absolute():
+        return name
+    if description.source and (Path(description.source).parent / name).is_file():
+        return Path(description.source).parent / name
+    try:
+        return config_file(str(name))
+    except FileNotFoundError as exc:
+        raise ModelError(f'mechanisms.{mechanism}', str(name), str(exc)) from exc
+
+
+def build_hand(description: HandDescription, gravity_m_per_s2: float = 9.81) -> CoupledHand:
+    """Each hand joint gets its mechanism's curve and lever limit with its own radius,
+    range and link.
+
+    Raises:
+        ModelError / ParameterError: a mechanism file is missing or inconsistent.
+    """
+    from vsa_ros.params import build_joint, mechanism_values
+    base: dict[str, AntagonisticJoint] = {}
+    joints = []
+    for finger in description.fingers:
+        for j in finger.joints:
+            if j.mechanism not in base:
+                base[j.mechanism] = build_joint(mechanism_values(
+                    mechanism_path(description, j.mechanism)))
+            model = base[j.mechanism]
+            joints.append(AntagonisticJoint(
+                model.curve, joint_radius_m=j.radius_m,
+                link=LinkParams(j.mass_kg, j.com_m, gravity_m_per_s2),
+                joint_limit_rad=j.limit_rad, max_lever_angle_rad=model.max_lever_angle_rad,
+                friction=model.friction))
+    return CoupledHand(description, joints, gravity_m_per_s2)
+
+
+def hand_from_file(path, routing: str = '', fingers: list[str] | None = None) -> CoupledHand:
+    """`build_hand(load_hand(path, routing, fingers=fingers))`."""
+    return build_hand(load_hand(path, routing, fingers=fingers))

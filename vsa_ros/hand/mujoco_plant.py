@@ -1,0 +1,221 @@
+"""The simulated hand: MuJoCo for the links, cables and contacts; the lever curves, motors
+and sensors as the single joint's sim has them.
+
+Each step: the motors move toward their targets with the EPOS4-like profile (or follow a
+streamed CSP demand), MuJoCo computes every cable's length L at the current pose, the
+cable deflection is δ = R_M φ + (L − L₀) (L₀ at q = 0, R = −∂L/∂q), the mechanism curve
+gives its tension T(δ) (slack below 0, the cable alone past the lever's travel), which is
+applied as the tendon's force, and MuJoCo advances the links, the object and the
+contacts. Lever angles (what the potentiometers read) follow from δ.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from vsa_ros.hand.coupled import CoupledHand
+from vsa_ros.hand.mjcf import hand_mjcf, OBJECT_BODY
+from vsa_ros.sim.plant import CSP_SERVO_TIME_S, MAX_EXTRAPOLATION_S, MotorParams
+
+__all__ = ['HandPlant', 'HandReadout', 'profile_step', 'moment_arms']
+
+
+def profile_step(position: np.ndarray, velocity: np.ndarray, target: np.ndarray,
+                 motors: MotorParams, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """One step of trapezoidal moves toward `target` landing without overshoot (the single
+    joint's `_profile`, for all motors at once)."""
+    error = target - position
+    a = motors.profile_acceleration_rad_s2
+    wanted = np.sign(error) * np.minimum(np.minimum(motors.profile_velocity_rad_s,
+                                                    np.sqrt(2.0 * a * np.abs(error))),
+                                         np.abs(error) / dt)
+    velocity = velocity + np.clip(wanted - velocity, -a * dt, a * dt)
+    still = (error == 0.0) & (velocity == 0.0)
+    return np.where(still, position, position + velocity * dt), np.where(still, 0.0, velocity)
+
+
+def track_step(position: np.ndarray, demand: np.ndarray, demand_velocity: np.ndarray,
+               motors: MotorParams, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """One step of CSP with velocity feed-forward (the single joint's `_track`)."""
+    wanted = demand_velocity + (demand - position) / max(CSP_SERVO_TIME_S, dt)
+    speed = np.clip(wanted, -motors.profile_velocity_rad_s, motors.profile_velocity_rad_s)
+    return position + speed * dt, speed
+
+
+def moment_arms(model, data) -> np.ndarray:
+    """∂L/∂q of every tendon (ntendon × nv), dense, at the pose of the last forward."""
+    import mujoco
+    if data.ten_J.size == model.ntendon * model.nv:
+        return np.array(data.ten_J).reshape(model.ntendon, model.nv)
+    dense = np.zeros((model.ntendon, model.nv))
+    mujoco.mju_sparse2dense(dense, data.ten_J, model.ten_J_rownnz, model.ten_J_rowadr,
+                            model.ten_J_colind)
+    return dense
+
+
+@dataclasses.dataclass(frozen=True)
+class HandReadout:
+    """True values of the simulated hand (sensors and ground truth), in hand order.
+
+    Attributes:
+        time_s: sim time. position_rad, velocity_rad_s: per joint.
+        motor_rad, motor_rad_s: per cable's motor (gearhead output).
+        deflection_m, tension_n, lever_rad: per cable.
+        object_xyz_m: where the object is ([] without one).
+        contact_force_n: normal force of each finger on the object (per finger).
+    """
+
+    time_s: float
+    position_rad: np.ndarray
+    velocity_rad_s: np.ndarray
+    motor_rad: np.ndarray
+    motor_rad_s: np.ndarray
+    deflection_m: np.ndarray
+    tension_n: np.ndarray
+    lever_rad: np.ndarray
+    object_xyz_m: np.ndarray
+    contact_force_n: np.ndarray
+
+
+class HandPlant:
+    """The hand in MuJoCo, driven by motor targets.
+
+    Args:
+        hand: the coupled model (its description generates the MJCF; its curves give T).
+        motors: EPOS4 profile and encoders (as the single joint's sim).
+        with_object: put the object on its stand.
+        substeps: MuJoCo steps per `step` (the description's timestep each).
+    """
+
+    def __init__(self, hand: CoupledHand, motors: MotorParams = MotorParams(), *,
+                 with_object: bool = True, substeps: int = 1) -> None:
+        import mujoco
+        self._mujoco = mujoco
+        self.hand = hand
+        self.motors = motors
+        self.substeps = int(substeps)
+        self.model = mujoco.MjModel.from_xml_string(hand_mjcf(hand.description,
+                                                              with_object=with_object))
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        n = hand.size
+        self.joint_qpos = np.array([m.joint(name).qposadr[0] for name in hand.joint_names])
+        self.joint_dof = np.array([m.joint(name).dofadr[0] for name in hand.joint_names])
+        self.tendon = np.array([m.tendon(name).id for name in hand.cable_names])
+        self.actuator = np.array([m.actuator(name).id for name in hand.cable_names])
+        mujoco.mj_forward(m, self.data)
+        self.rest_length_m = np.array(self.data.ten_length[self.tendon])    # at q = 0
+        self.dt = m.opt.timestep * self.substeps
+        self.motor_rad = np.zeros(2 * n)
+        self.motor_rad_s = np.zeros(2 * n)
+        self.stalled = np.zeros(2 * n, bool)
+        self._tension = np.zeros(2 * n)
+        self._deflection = np.zeros(2 * n)
+        self._object = m.body(OBJECT_BODY).id if with_object and hand.description.sim.object \
+            else -1
+        self._finger_geoms = self._geoms_by_finger()
+
+    def _geoms_by_finger(self) -> list[set[int]]:
+        m = self.model
+        out = []
+        for finger in self.hand.description.fingers:
+            out.append({g for g in range(m.ngeom)
+                        if m.geom(g).name.startswith(f'{finger.name}_')})
+        return out
+
+    # -- state --------------------------------------------------------------------------
+    def set_state(self, position_rad: np.ndarray, motor_rad: np.ndarray) -> None:
+        """Place the joints and motors (at rest) and recompute the pose."""
+        self.data.qpos[self.joint_qpos] = position_rad
+        self.data.qvel[:] = 0.0
+        self.motor_rad = np.array(motor_rad, float)
+        self.motor_rad_s = np.zeros_like(self.motor_rad)
+        self._mujoco.mj_forward(self.model, self.data)
+
+    @property
+    def time_s(self) -> float:
+        return float(self.data.time)
+
+    def step(self, target_rad: np.ndarray, *, target_velocity_rad_s: np.ndarray | None = None,
+             command_age_s: float = 0.0, joint_torque_nm: np.ndarray | None = None,
+             object_force_n: np.ndarray | None = None) -> None:
+        """Advance by `dt`: motors toward `target_rad` (or streamed demands), cable forces,
+        MuJoCo.
+
+        Args:
+            target_rad: motor targets per cable [rad at the output].
+            target_velocity_rad_s: with a streamed (CSP) command, its motor velocities.
+            command_age_s: age of that command at the start of the step.
+            joint_torque_nm: external torque on each joint [N·m] (+ toward +q).
+            object_force_n: external force on the object's centre (world x, y, z) [N].
+        """
+        dt = self.dt
+        target = np.asarray(target_rad, float)
+        if target_velocity_rad_s is None:
+            if np.array_equal(target, self.motor_rad) and not self.motor_rad_s.any():
+                phi, rate = self.motor_rad, self.motor_rad_s     # holding: nothing moves
+            else:
+                phi, rate = profile_step(self.motor_rad, self.motor_rad_s, target,
+                                         self.motors, dt)
+        else:
+            age = min(max(command_age_s, 0.0), MAX_EXTRAPOLATION_S)
+            v = np.asarray(target_velocity_rad_s, float) if command_age_s <= \
+                MAX_EXTRAPOLATION_S else np.zeros_like(self.motor_rad)
+            phi, rate = track_step(self.motor_rad, target + v * age, v,
+                                   self.motors, dt)
+        self.motor_rad = np.where(self.stalled, self.motor_rad, phi)
+        self.motor_rad_s = np.where(self.stalled, 0.0, rate)
+        data = self.data
+        data.qfrc_applied[:] = 0.0
+        if joint_torque_nm is not None:
+            data.qfrc_applied[self.joint_dof] = joint_torque_nm
+        data.xfrc_applied[:] = 0.0
+        if object_force_n is not None and self._object >= 0:
+            data.xfrc_applied[self._object, :3] = object_force_n
+        mj = self._mujoco
+        for _ in range(self.substeps):
+            mj.mj_step1(self.model, data)           # lengths at the current pose
+            self._deflection = self.hand.motor_radius_m * self.motor_rad \
+                + (data.ten_length[self.tendon] - self.rest_length_m)
+            self._tension = self.hand.cable_tensions(self._deflection)
+            data.ctrl[self.actuator] = self._tension
+            mj.mj_step2(self.model, data)
+
+    # -- readout ------------------------------------------------------------------------
+    def readout(self) -> HandReadout:
+        data = self.data
+        deflection = self.hand.motor_radius_m * self.motor_rad \
+            + (data.ten_length[self.tendon] - self.rest_length_m)
+        tension = self.hand.tensions(deflection)[0]
+        obj = np.array(data.xpos[self._object]) if self._object >= 0 else np.zeros(0)
+        return HandReadout(
+            float(data.time), np.array(data.qpos[self.joint_qpos]),
+            np.array(data.qvel[self.joint_dof]), self.motor_rad.copy(),
+            self.motor_rad_s.copy(), deflection, tension, self.hand.lever_angles(deflection),
+            obj, self.contact_forces())
+
+    def contact_forces(self) -> np.ndarray:
+        """Normal force [N] each finger presses on the object with (0 without one)."""
+        out = np.zeros(len(self._finger_geoms))
+        if self._object < 0:
+            return out
+        m, data, mj = self.model, self.data, self._mujoco
+        force = np.zeros(6)
+        for i in range(data.ncon):
+            contact = data.contact[i]
+            bodies = (m.geom_bodyid[contact.geom1], m.geom_bodyid[contact.geom2])
+            if self._object not in bodies:
+                continue
+            other = contact.geom2 if bodies[0] == self._object else contact.geom1
+            for f, geoms in enumerate(self._finger_geoms):
+                if other in geoms:
+                    mj.mj_contactForce(m, data, i, force)
+                    out[f] += abs(force[0])
+        return out
+
+    def moment_arms(self) -> np.ndarray:
+        """R measured by MuJoCo at the current pose: −∂L/∂q (cables × joints) [m]."""
+        self._mujoco.mj_forward(self.model, self.data)
+        return -moment_arms(self.model, self.data)[np.ix_(self.tendon, self.joint_dof)]
