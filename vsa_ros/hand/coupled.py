@@ -36,8 +36,11 @@ class HandInfeasible(InfeasibleRequest):
 
     The field is ``<joint>.<what>`` (e.g. ``index_pip.stiffness``)."""
 
-    def __init__(self, joint: str, what: str, value: object, reason: str) -> None:
-        self.joint = joint
+    def __init__(self, joint: str, what: str, value: object, reason: str,
+                 reachable: tuple[float, float] | None = None) -> None:
+        self.joint, self.what = joint, what
+        #: For a stiffness outside its band: the band there [N·m/rad].
+        self.reachable = reachable
         super().__init__(f'{joint}.{what}', value, reason)
 
 
@@ -301,7 +304,7 @@ class CoupledHand:
                 if extra > 0 else ''
             return HandInfeasible(name, 'stiffness', float(k[joint]),
                                   f'outside the reachable {low:.4g} ... {high:.4g} N*m/rad '
-                                  f'at position {q[joint]:.4g} rad{distal}')
+                                  f'at position {q[joint]:.4g} rad{distal}', (low, high))
         return ModelError(f'{name}.stiffness', float(k[joint]),
                           'the lever-curve solve did not converge')
 

@@ -1,0 +1,167 @@
+"""The hand commander's logic: coupled targets, per-joint reactions, per-finger holds and
+faults, hand trajectories."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vsa_ros.control.commander import CommanderConfig, Level, Mode
+from vsa_ros.control.trajectory import MotionLimits, TrajectoryRequest
+from vsa_ros.hand.commander import HandCommander
+
+CONFIG = CommanderConfig(initial_stiffness_nm_per_rad=0.6)
+
+
+def running(hand, now=0.0):
+    c = HandCommander(hand, CONFIG, MotionLimits())
+    feed(c, c.setpoint.motor_rad, now)
+    c.step(now, 0.01)
+    assert all(f.mode is Mode.RUNNING for f in c.fingers)
+    return c
+
+
+def feed(c, motors, now, fingers=None):
+    names = c.motor_names
+    keep = [i for i, n in enumerate(names) if fingers is None or n.split('_')[0] in fingers]
+    c.on_motor_states({names[i]: motors[i] for i in keep}, now)
+    q = c.setpoint.position_rad
+    c.on_joint_states({n: q[j] for j, n in enumerate(c.hand.joint_names)
+                       if fingers is None or n.split('_')[0] in fingers}, now)
+
+
+def settle(c, t0, seconds, dt=0.01, fingers=None):
+    t = t0
+    out = None
+    while t < t0 + seconds:
+        t += dt
+        out, _ = c.step(t, dt)
+        feed(c, out, t, fingers)
+    return out, t
+
+
+def test_the_output_goes_to_the_coupled_solve_of_the_requests(serial_hand):
+    c = running(serial_hand)
+    c.set_position('index_pip', 0.5)
+    c.set_stiffness('index_dip', 0.25)
+    out, _ = settle(c, 0.0, 5.0)
+    q = np.zeros(9)
+    q[1] = 0.5
+    k = c.requested_stiffness.copy()
+    assert k[2] == 0.25
+    want = serial_hand.solve(q, c.setpoint.stiffness_nm_per_rad).motor_rad
+    assert np.allclose(out, want, atol=1e-12)
+    assert c.setpoint.position_rad[1] == 0.5
+
+
+@pytest.mark.parametrize('value, reason', [(math.nan, 'stiffness_setpoint=nan rejected'),
+                                           (-1.0, '=-1.0 rejected'), (math.inf, '=inf rejected')])
+def test_a_bad_stiffness_of_one_joint_is_rejected_naming_it(serial_hand, value, reason):
+    c = running(serial_hand)
+    before = c.setpoint.motor_rad.copy()
+    events = c.set_stiffness('thumb_pip', value)
+    assert events[0].level is Level.WARN and events[0].field == 'thumb_pip/stiffness_setpoint'
+    assert reason in events[0].message and 'thumb_pip' in events[0].message
+    assert np.array_equal(c.setpoint.motor_rad, before)
+
+
+def test_an_unreachable_stiffness_is_clamped_into_the_coupled_band(serial_hand):
+    c = running(serial_hand)
+    events = c.set_stiffness('middle_mcp', 0.05)
+    assert any(e.field == 'middle_mcp/stiffness_setpoint' and 'clamped' in e.message
+               and 'distal cables' in e.message for e in events)
+    assert c.setpoint.stiffness_nm_per_rad[3] > 0.05
+
+
+def test_a_position_beyond_the_range_is_clamped(serial_hand):
+    c = running(serial_hand)
+    events = c.set_position('index_dip', 2.0)
+    assert events[0].field == 'index_dip/position_setpoint' and 'clamped' in events[0].message
+    assert c.setpoint.position_rad[2] == pytest.approx(serial_hand.limit_rad[2])
+
+
+def test_a_finger_with_stale_states_holds_and_the_others_go_on(serial_hand):
+    c = running(serial_hand)
+    _, t = settle(c, 0.0, 0.2)
+    c.set_position('thumb_mcp', 0.4)
+    events, frozen = [], None
+    for _ in range(150):                     # the thumb's states stop coming
+        t += 0.01
+        out, ev = c.step(t, 0.01)
+        events += ev
+        if frozen is None and c.fingers[2].mode is Mode.HOLDING:
+            frozen, index_then = out[c.fingers[2].motors], out[c.fingers[0].motors]
+            c.set_position('index_mcp', 0.4)     # the index still moves
+        feed(c, out, t, fingers=['index', 'middle'])
+    assert c.fingers[2].mode is Mode.HOLDING and c.fingers[0].mode is Mode.RUNNING
+    assert any(e.field == 'thumb/motor_states' and e.level is Level.ERROR for e in events)
+    assert np.array_equal(c.output[c.fingers[2].motors], frozen)
+    assert not np.allclose(c.output[c.fingers[0].motors], index_then)
+
+
+def test_a_stalled_motor_faults_its_finger_only(serial_hand):
+    c = running(serial_hand)
+    t = 0.0
+    c.set_position('middle_pip', 0.6)
+    c.set_position('index_pip', 0.6)
+    stalled = c.motor_names.index('middle_pip_upper')
+    stuck = c.output[stalled]
+    events = []
+    for _ in range(400):
+        t += 0.01
+        out, ev = c.step(t, 0.01)
+        events += ev
+        measured = out.copy()
+        measured[stalled] = stuck
+        feed(c, measured, t)
+    assert c.fingers[1].mode is Mode.FAULT
+    assert c.fingers[0].mode is Mode.RUNNING and c.fingers[2].mode is Mode.RUNNING
+    fault = [e for e in events if e.field == 'middle/motor_states']
+    assert fault and 'middle_pip_upper' in fault[0].message
+    assert c.clear_faults()[0].field == 'middle/fault'
+
+
+def _request(names, times, rows):
+    return TrajectoryRequest(tuple(names), tuple(times), tuple(tuple(r) for r in rows),
+                             tuple(() for _ in rows), tuple(() for _ in rows))
+
+
+def test_a_hand_trajectory_runs_and_ends_on_its_last_point(serial_hand):
+    c = running(serial_hand)
+    names = ['index_mcp', 'index_pip', 'index_dip_stiffness', 'thumb_mcp']
+    events = c.set_trajectory(_request(names, [2.0, 4.0], [[0.2, 0.3, 0.25, 0.1],
+                                                           [0.4, 0.5, 0.3, 0.2]]), 0.0)
+    assert 'accepted' in events[0].message
+    t, seen = 0.0, []
+    while t < 4.5:
+        t += 0.01
+        out, ev = c.step(t, 0.01)
+        seen += ev
+        feed(c, out, t)
+    assert any('succeeded' in e.message for e in seen)
+    assert c.setpoint.position_rad[[0, 1, 6]] == pytest.approx([0.4, 0.5, 0.2])
+    assert c.setpoint.stiffness_nm_per_rad[2] == pytest.approx(0.3)
+    assert np.allclose(c.output, c.setpoint.motor_rad, atol=1e-6)
+
+
+@pytest.mark.parametrize('names, rows, field', [
+    (['index_knuckle'], [[0.1]], 'joint_names'),
+    (['index_pip'], [[math.nan]], 'positions[index_pip]'),
+    (['index_pip_stiffness'], [[-0.2]], 'positions[index_pip_stiffness]'),
+    (['middle_mcp_stiffness'], [[0.05]], 'positions[middle_mcp_stiffness]'),
+    (['thumb_dip'], [[1.4]], 'positions[thumb_dip]'),
+])
+def test_a_bad_hand_trajectory_is_rejected_naming_the_field(serial_hand, names, rows, field):
+    c = running(serial_hand)
+    before = c.setpoint.motor_rad.copy()
+    events = c.set_trajectory(_request(names, [1.0], rows), 0.0)
+    assert events[0].level is Level.WARN and 'rejected' in events[0].message
+    assert events[0].field == f'joint_trajectory.{field}'
+    assert c.plan is None and np.array_equal(c.setpoint.motor_rad, before)
+
+
+def test_a_too_fast_trajectory_is_rejected(serial_hand):
+    c = running(serial_hand)
+    events = c.set_trajectory(_request(['index_mcp'], [0.05], [[1.0]]), 0.0)
+    assert events[0].field == 'joint_trajectory.time_from_start' and 'too fast' in \
+        events[0].message

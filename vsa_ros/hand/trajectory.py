@@ -1,0 +1,187 @@
+"""Hand trajectories: every joint's position and stiffness along one time line, checked
+whole, solved coupled at every sample. No ROS.
+
+A request (`vsa_ros.control.trajectory.TrajectoryRequest`, i.e. a JointTrajectory) names
+columns `<joint>` (position, rad) and `<joint>_stiffness` (stiffness in `positions`,
+N·m/rad), as the single joint's `finger_joint` / `finger_joint_stiffness`; a joint or a
+stiffness it omits is held where it is. Each column is interpolated C² (quintic Hermite)
+from the current desired state, the hand is solved at every sample (the coupled inverse:
+a proximal joint's reachable stiffness depends on its distal joints' along the path), and
+the motors follow the samples with velocity feed-forward. The first problem found rejects
+the whole request, naming the point, the field and the value.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from vsa_ros.control.interpolation import QuinticPath
+from vsa_ros.control.trajectory import MotionLimits, TrajectoryRequest
+from vsa_ros.hand.coupled import CoupledHand, HandInfeasible
+from vsa_ros.model.errors import ModelError
+
+__all__ = ['HandPlan', 'HandTrajectoryRejected', 'plan_hand_trajectory', 'STIFFNESS_SUFFIX']
+
+STIFFNESS_SUFFIX = '_stiffness'
+
+
+class HandTrajectoryRejected(ValueError):
+    """A trajectory that will not run; names the point (−1: the whole), field, value."""
+
+    def __init__(self, index: int, field: str, value: object, reason: str) -> None:
+        self.index, self.field, self.value, self.reason = index, field, value, reason
+        where = f'point {index} ' if index >= 0 else ''
+        super().__init__(f'{where}{field}={value!r}: {reason}')
+
+
+@dataclasses.dataclass(frozen=True)
+class HandPlan:
+    """A checked hand trajectory sampled from its start (relative times).
+
+    Attributes:
+        position_rad, stiffness_nm_per_rad: (samples, joints).
+        motor_rad, motor_rad_s: (samples, motors).
+    """
+
+    start_s: float
+    times_s: np.ndarray
+    position_rad: np.ndarray
+    stiffness_nm_per_rad: np.ndarray
+    motor_rad: np.ndarray
+    motor_rad_s: np.ndarray
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.times_s[-1])
+
+    def _interp(self, t_rel: float) -> tuple[int, float, float]:
+        t = min(max(t_rel, 0.0), self.duration_s)
+        i = max(min(int(np.searchsorted(self.times_s, t, side='right')) - 1,
+                    len(self.times_s) - 2), 0)
+        h = float(self.times_s[i + 1] - self.times_s[i])
+        return i, (t - float(self.times_s[i])) / h, h
+
+    def desired(self, t_rel: float) -> tuple[np.ndarray, np.ndarray]:
+        """(positions, stiffnesses) at `t_rel` s after the start (linear between samples)."""
+        i, s, _ = self._interp(t_rel)
+        q, k = self.position_rad, self.stiffness_nm_per_rad
+        return q[i] + s * (q[i + 1] - q[i]), k[i] + s * (k[i + 1] - k[i])
+
+    def motors(self, t_rel: float) -> tuple[np.ndarray, np.ndarray]:
+        """(angles [rad], velocities [rad/s]) of every motor: cubic Hermite between samples."""
+        i, s, h = self._interp(t_rel)
+        p0, p1 = self.motor_rad[i], self.motor_rad[i + 1]
+        m0, m1 = self.motor_rad_s[i] * h, self.motor_rad_s[i + 1] * h
+        s2, s3 = s * s, s * s * s
+        pos = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 \
+            + (s3 - s2) * m1
+        vel = ((6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * p1
+               + (3 * s2 - 2 * s) * m1) / h
+        return pos, vel
+
+
+def _columns(hand: CoupledHand, request: TrajectoryRequest) -> dict[str, int]:
+    names = list(request.names)
+    known = set(hand.joint_names) | {n + STIFFNESS_SUFFIX for n in hand.joint_names}
+    if not names:
+        raise HandTrajectoryRejected(-1, 'joint_names', names, 'name at least one joint '
+                                     f'(e.g. {hand.joint_names[0]}, '
+                                     f'{hand.joint_names[0]}{STIFFNESS_SUFFIX})')
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise HandTrajectoryRejected(-1, 'joint_names', names, f'{unknown} unknown: the '
+                                     f'hand has {hand.joint_names} (and their '
+                                     f'{STIFFNESS_SUFFIX})')
+    if len(set(names)) != len(names):
+        raise HandTrajectoryRejected(-1, 'joint_names', names, 'a name repeats')
+    return {n: i for i, n in enumerate(names)}
+
+
+def _check_points(hand: CoupledHand, request: TrajectoryRequest,
+                  columns: dict[str, int]) -> None:
+    if not request.times_s:
+        raise HandTrajectoryRejected(-1, 'points', 0, 'no points')
+    last = 0.0
+    for i, (t, row) in enumerate(zip(request.times_s, request.positions, strict=True)):
+        if not (math.isfinite(t) and t > last):
+            raise HandTrajectoryRejected(i, 'time_from_start', t, 'times must rise strictly '
+                                         f'from 0 (previous {last:g} s)')
+        last = t
+        if len(row) != len(columns):
+            raise HandTrajectoryRejected(i, 'positions', len(row),
+                                         f'{len(columns)} joint names: lengths differ')
+        for name, c in columns.items():
+            value = row[c]
+            if not math.isfinite(value):
+                raise HandTrajectoryRejected(i, f'positions[{name}]', value,
+                                             'not a finite number')
+            if name.endswith(STIFFNESS_SUFFIX):
+                if value <= 0.0:
+                    raise HandTrajectoryRejected(i, f'positions[{name}]', value,
+                                                 'a stiffness must be > 0 N*m/rad')
+            else:
+                limit = hand.limit_rad[hand.joint_names.index(name)]
+                if abs(value) > limit:
+                    raise HandTrajectoryRejected(i, f'positions[{name}]', value, f'beyond '
+                                                 f'the joint range +-{limit:.4g} rad')
+
+
+def _samples(request: TrajectoryRequest, columns: dict[str, int], name: str,
+             start: float, times: np.ndarray) -> np.ndarray:
+    if name not in columns:
+        return np.full(times.size, start)
+    knots = np.concatenate([[0.0], request.times_s])
+    values = np.concatenate([[start], [row[columns[name]] for row in request.positions]])
+    return QuinticPath.through(knots, values)(times)[0]
+
+
+def plan_hand_trajectory(hand: CoupledHand, request: TrajectoryRequest,
+                         start_position_rad: np.ndarray, start_stiffness_nm_per_rad: np.ndarray,
+                         limits: MotionLimits, now_s: float) -> HandPlan:
+    """Check `request` whole and sample it from the current desired state.
+
+    Raises:
+        HandTrajectoryRejected: names, numbers, times, ranges, a stiffness the coupled hand
+            cannot give on the way, or a motor speed above the limit.
+    """
+    columns = _columns(hand, request)
+    _check_points(hand, request, columns)
+    duration = float(request.times_s[-1])
+    count = max(int(math.ceil(duration / limits.sample_dt_s - 1e-9)), 1)
+    times = np.linspace(0.0, duration, count + 1)
+    names = hand.joint_names
+    q = np.column_stack([_samples(request, columns, n, start_position_rad[j], times)
+                         for j, n in enumerate(names)])
+    k = np.column_stack([_samples(request, columns, n + STIFFNESS_SUFFIX,
+                                  start_stiffness_nm_per_rad[j], times)
+                         for j, n in enumerate(names)])
+    segment = np.minimum(np.searchsorted(np.asarray(request.times_s), times, side='left'),
+                         len(request.times_s) - 1)
+    motors = np.empty((times.size, 2 * hand.size))
+    for s in range(times.size):             # one coupled solve per sample (~1 ms each)
+        try:
+            motors[s] = hand.solve(q[s], k[s]).motor_rad
+        except HandInfeasible as exc:
+            field = exc.joint + (STIFFNESS_SUFFIX if exc.what == 'stiffness' else '')
+            value = k[s, names.index(exc.joint)] if exc.what == 'stiffness' \
+                else q[s, names.index(exc.joint)]
+            raise HandTrajectoryRejected(int(segment[s]), f'positions[{field}]',
+                                         round(float(value), 6), f'at t={times[s]:.3f} s on '
+                                         f'the way: {exc.reason}') from exc
+        except ModelError as exc:
+            raise HandTrajectoryRejected(int(segment[s]), exc.field, exc.value,
+                                         f'at t={times[s]:.3f} s: {exc.reason}') from exc
+    rates = np.gradient(motors, times, axis=0)
+    speed = np.abs(rates).max(axis=1)
+    if speed.max() > limits.max_motor_speed_rad_s:
+        s = int(speed.argmax())
+        raise HandTrajectoryRejected(int(segment[s]), 'time_from_start',
+                                     request.times_s[int(segment[s])],
+                                     f'too fast: needs a motor speed of {speed[s]:.3g} rad/s '
+                                     f'at t={times[s]:.3f} s, above the '
+                                     f'{limits.max_motor_speed_rad_s:g} rad/s limit')
+    begin = now_s if request.start_s is None else max(request.start_s, now_s)
+    return HandPlan(begin, times, q, k, motors, rates)
