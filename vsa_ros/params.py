@@ -271,6 +271,70 @@ FOXGLOVE_BRIDGE_PARAMS: tuple[ParamSpec, ...] = (
        0.1, 120.0),
 )
 
+#: Which hand the hand nodes build (config/hand.yaml; msg_docs/hand.md).
+HAND_PARAMS: tuple[ParamSpec, ...] = (
+    ParamSpec('hand_file', '', "the hand description ('': the installed config/hand.yaml)"),
+    ParamSpec('routing', '', "cable routing of hand_file to use ('': the file's own)"),
+)
+
+HAND_SIM_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + (
+    _f('publish_rate_hz', 100.0, 'rate of motor_states, joint_states and ground truth', 'Hz',
+       1.0, 1000.0),
+    _f('realtime_factor', 1.0, 'simulated seconds per wall second', '', 0.1, 100.0),
+    ParamSpec('with_object', True, 'put the object to grasp on its stand'),
+    ParamSpec('seed', 0, 'sensor noise seed', '', 0, 2 ** 31 - 1),
+    _f('motor.profile_velocity_rad_s', 3.0, 'EPOS4 profile velocity at the output', 'rad/s',
+       0.01, 50.0),
+    _f('motor.profile_acceleration_rad_s2', 30.0, 'EPOS4 profile acceleration at the output',
+       'rad/s^2', 0.1, 1e4),
+    _f('motor.gear_ratio', 150.0, 'planetary gearhead ratio', '', 1.0, 1e4),
+    ParamSpec('motor.encoder_counts_per_rev', 2048, 'quadrature counts per motor turn', '', 4,
+              10 ** 7),
+    _f('pot.noise_std_v', 0.001, 'ADC input noise of every pot (1 sigma)', 'V', 0.0, 1.0),
+    ParamSpec('pot.adc_bits', 12, 'ADC resolution', 'bit', 4, 24),
+    _f('pot.volts_per_rad', 5.0 / math.radians(300.0), 'gain of every pot', 'V/rad', 0.01,
+       100.0),
+    _f('stiffness_probe_nm', 0.005, 'torque of the sim/measure_stiffness perturbations', 'N*m',
+       1e-5, 1.0),
+    ParamSpec('fault.stall_motor', '', "motor that stops following ('' = none; a motor name "
+              "such as index_pip_upper)"),
+    ParamSpec('fault.drop_finger', '', "finger whose motor_states and joint_states stop "
+              "('' = none)"),
+)
+
+#: The single commander's, without the link feed-forward (not modelled for the hand yet).
+HAND_COMMANDER_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + COMMANDER_PARAMS[:-4]
+
+
+def hand_file_values(values: Mapping[str, Value]) -> tuple[Path, str]:
+    """(hand description path, routing) of HAND_PARAMS values.
+
+    Raises:
+        ParameterError: hand_file does not exist.
+    """
+    from vsa_ros.paths import config_file
+    name = str(values['hand_file'])
+    path = Path(name) if name else config_file('hand.yaml')
+    if not path.is_file():
+        raise ParameterError('hand_file', name, 'no such file')
+    return path, str(values['routing'])
+
+
+def build_coupled_hand(values: Mapping[str, Value]):
+    """The coupled hand model of HAND_PARAMS values.
+
+    Raises:
+        ParameterError: naming hand_file/routing and the entry that is wrong.
+    """
+    from vsa_ros.hand import hand_from_file
+    path, routing = hand_file_values(values)
+    try:
+        return hand_from_file(path, routing)
+    except ModelError as exc:
+        name = 'routing' if exc.field == 'routing' else 'hand_file'
+        raise ParameterError(name, values[name] or str(path), str(exc)) from exc
+
+
 def _drive_specs(joint: str, node_id: int) -> tuple[ParamSpec, ...]:
     return (
         ParamSpec(f'{joint}.node_id', node_id, f'{joint} CANopen node id', '', 1, 127),

@@ -56,3 +56,16 @@ def test_a_stalled_motor_stays_where_it_was(serial_hand):
         plant.step(target)
     assert plant.motor_rad[4] == solved.motor_rad[4]
     assert plant.motor_rad[5] == pytest.approx(target[5])
+
+
+def test_probing_the_sim_gives_the_models_stiffness_matrix(serial_hand):
+    """What a tester measures (±torque on each joint, motors held) is K of the model,
+    off-diagonals included."""
+    solved = serial_hand.solve(Q, K)
+    plant = HandPlant(serial_hand, with_object=False)
+    plant.set_state(Q, solved.motor_rad)
+    measured = plant.measure_stiffness(0.005)
+    model = solved.stiffness_matrix_nm_per_rad
+    assert np.diag(measured) == pytest.approx(K, rel=0.01)
+    assert np.abs(measured - model).max() < 0.002
+    assert measured[0, 1] > 0.2                  # the coupling is really there

@@ -223,6 +223,27 @@ class CoupledHand:
         return r.T @ (np.asarray(tension_slope_n_per_m)[:, None] * r) \
             + self.chain.stiffness(position_rad)
 
+    def estimate(self, lever_rad: np.ndarray, position_rad: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray]:
+        """The hand as a torque and stiffness sensor: (external torque per joint [N·m],
+        K [N·m/rad]) from every lever angle (cable order) and joint angle.
+
+        Raises:
+            ModelError: a lever angle not finite or outside its travel (names the cable).
+        """
+        angles = np.asarray(lever_rad, float)
+        q = np.asarray(position_rad, float)
+        d = np.empty_like(angles)
+        for curve, cables in self._curve_groups:
+            try:
+                d[cables] = curve.deflection_from_lever_angle(angles[cables])
+            except ModelError as exc:
+                bad = cables[np.argmax(angles[cables] == exc.value)]
+                raise ModelError(f'{self.cable_names[bad]}.lever_angle', exc.value,
+                                 exc.reason) from exc
+        t, k = self.tensions(d, extrapolate=False)
+        return -(self.routing.T @ t + self.chain.torque(q)), self.stiffness_matrix(k, q)
+
     # -- inverse --------------------------------------------------------------------------
     def solve(self, position_rad, stiffness_nm_per_rad, external_torque_nm=0.0
               ) -> HandSetpoint:

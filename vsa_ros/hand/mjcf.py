@@ -49,12 +49,12 @@ def hand_mjcf(description: HandDescription, *, with_object: bool = True,
     sim = description.sim
     root = ET.Element('mujoco', model='vsa_hand')
     ET.SubElement(root, 'compiler', angle='radian', autolimits='true')
-    # Semi-implicit Euler with the joint damping explicit: MuJoCo's implicit damping adds
-    # dt·b to the inertia, which for these light links (b·dt/I = 0.05 at the single joint,
-    # 0.6 at a fingertip) lowers every natural frequency by a few per cent.
-    option = ET.SubElement(root, 'option', timestep=_f(sim.timestep_s), integrator='Euler',
-                           gravity=_f(0, 0, -gravity_m_per_s2), cone='elliptic')
-    ET.SubElement(option, 'flag', eulerdamp='disable')
+    # Joint damping implicit (implicitfast): explicit damping of the light distal links is
+    # unstable at 1 kHz once the joint's dry friction is off (b·dt/I = 0.6 at a fingertip,
+    # more in the chain's fast modes). It adds dt·b to the inertia: the single joint's
+    # natural frequency comes out 1.3 % below the single-joint sim's.
+    ET.SubElement(root, 'option', timestep=_f(sim.timestep_s), integrator='implicitfast',
+                  gravity=_f(0, 0, -gravity_m_per_s2), cone='elliptic')
     visual = ET.SubElement(root, 'visual')
     ET.SubElement(visual, 'global', offwidth='960', offheight='720')
     asset = ET.SubElement(root, 'asset')

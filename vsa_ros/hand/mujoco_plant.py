@@ -215,6 +215,42 @@ class HandPlant:
                     out[f] += abs(force[0])
         return out
 
+    def measure_stiffness(self, probe_nm: float = 0.005, max_settle_steps: int = 3000
+                          ) -> np.ndarray:
+        """K [N·m/rad] (joints × joints) as a tester would measure it: push each joint with
+        ±`probe_nm`, motors held, let it settle (every joint slower than 1e-6 rad/s, or
+        `max_settle_steps`), K = C⁻¹ with C[:, i] = Δq / (2·probe).
+
+        Runs on copies of the state with the joints' dry friction off (it would bias a
+        small probe by its band); the running sim is not touched.
+        """
+        mj, model = self._mujoco, self.model
+        friction = model.dof_frictionloss.copy()
+        model.dof_frictionloss[:] = 0.0
+        n = self.hand.size
+        compliance = np.zeros((n, n))
+        try:
+            for i in range(n):
+                ends = []
+                for sign in (1.0, -1.0):
+                    data = mj.MjData(model)
+                    data.qpos[:] = self.data.qpos
+                    data.qvel[:] = 0.0
+                    data.qfrc_applied[self.joint_dof[i]] = sign * probe_nm
+                    for step in range(max_settle_steps):
+                        if step % 50 == 49 and np.abs(data.qvel).max() < 1e-6:
+                            break
+                        mj.mj_step1(model, data)
+                        deflection = self.hand.motor_radius_m * self.motor_rad \
+                            + (data.ten_length[self.tendon] - self.rest_length_m)
+                        data.ctrl[self.actuator] = self.hand.cable_tensions(deflection)
+                        mj.mj_step2(model, data)
+                    ends.append(np.array(data.qpos[self.joint_qpos]))
+                compliance[:, i] = (ends[0] - ends[1]) / (2.0 * probe_nm)
+        finally:
+            model.dof_frictionloss[:] = friction
+        return np.linalg.inv(compliance)
+
     def moment_arms(self) -> np.ndarray:
         """R measured by MuJoCo at the current pose: −∂L/∂q (cables × joints) [m]."""
         self._mujoco.mj_forward(self.model, self.data)

@@ -7,6 +7,7 @@ hardware.yaml, or `--hardware FILE`), the plant physics closing the loop on the 
 motors; ``vsa-bringup hardware`` is the same against real drives. A plan without the
 joint's motors (presets/hand_drives.yaml: 18 drives on 9 buses) starts the driver alone.
 ``--foxglove [--foxglove-port N]`` adds the Foxglove WebSocket bridge (127.0.0.1 only).
+``vsa-bringup hand sim`` starts the hand instead (`vsa_ros.nodes.hand_bringup`).
 Ctrl-C or SIGTERM shuts everything down cleanly (drives quick-stopped and disabled). For a
 full ROS install, launch/vsa.launch.py starts the same node sets.
 """
@@ -106,7 +107,8 @@ def ros_args(mode: str, config_dir: Path | None, extra: list[str], record: bool 
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog='vsa-bringup', description=__doc__.split('\n')[0])
-    parser.add_argument('mode', choices=sorted(CONFIG_FILES), help='which node set to start')
+    parser.add_argument('mode', choices=sorted(CONFIG_FILES), help='which node set to start '
+                        "(and 'vsa-bringup hand sim ...': the hand, see vsa-bringup hand -h)")
     parser.add_argument('--namespace', default='vsa', help='namespace of the joint (vsa)')
     parser.add_argument('--record', action='store_true',
                         help="also record the joint's topics into a bag under bags/")
@@ -126,6 +128,9 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ['hand']:
+        from vsa_ros.nodes import hand_bringup
+        return hand_bringup.main(argv[1:])
     ours, extra = (argv[:argv.index('--ros-args')], argv[argv.index('--ros-args') + 1:]) \
         if '--ros-args' in argv else (argv, [])
     args = _parser().parse_args(ours)

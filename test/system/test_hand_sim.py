@@ -1,0 +1,185 @@
+"""The simulated hand over DDS, the plant (MuJoCo) and the commander in processes of their
+own (vsa-bringup hand sim --only plant / --only commander): every joint reaches its
+position under the coupling with the requested stiffness (measured by probing the sim),
+off-diagonals as the model predicts, bad input per joint, a stalled motor faults its
+finger only."""
+
+import json
+import math
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+import numpy as np
+import pytest
+import rclpy
+from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, Float64MultiArray
+from std_srvs.srv import Trigger
+
+PREFIX = Path(sys.prefix)
+NS = 'handtest'
+JOINTS = [f'{f}_{j}' for f in ('index', 'middle', 'thumb') for j in ('mcp', 'pip', 'dip')]
+Q = dict(zip(JOINTS, np.tile([0.2, 0.4, 0.3], 3), strict=True))
+K = dict(zip(JOINTS, np.tile([0.6, 0.3, 0.2], 3), strict=True))
+
+
+class HandProbe(Node):
+    def __init__(self, context):
+        super().__init__('hand_probe', namespace=NS, context=context)
+        self.lock = threading.Lock()
+        self.truth: dict[str, float] = {}
+        self.matrix: np.ndarray | None = None
+        self.statuses: list = []
+        self._pubs = {}
+        self.create_subscription(JointState, 'sim/ground_truth', self._on_truth, 10)
+        self.create_subscription(Float64MultiArray, 'stiffness_matrix', self._on_matrix, 10)
+        self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 50)
+        self.measure = self.create_client(Trigger, 'sim/measure_stiffness')
+        self.set_sim_params = self.create_client(SetParameters, 'hand_sim/set_parameters')
+
+    def _on_truth(self, msg):
+        with self.lock:
+            self.truth = dict(zip(msg.name, msg.position, strict=True))
+
+    def _on_matrix(self, msg):
+        n = msg.layout.dim[0].size
+        with self.lock:
+            self.matrix = np.array(msg.data).reshape(n, n)
+
+    def _on_diag(self, msg):
+        with self.lock:
+            self.statuses.extend(s for s in msg.status if 'hand_commander' in s.name)
+
+    def publish(self, topic, value):
+        if topic not in self._pubs:
+            self._pubs[topic] = self.create_publisher(Float64, topic, 10)
+            time.sleep(0.3)
+        self._pubs[topic].publish(Float64(data=float(value)))
+
+    def positions(self):
+        with self.lock:
+            return np.array([self.truth.get(j, math.nan) for j in JOINTS])
+
+    def wait(self, predicate, timeout):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if predicate():
+                return True
+            time.sleep(0.05)
+        return False
+
+    def call(self, client, request, timeout=30.0):
+        assert client.wait_for_service(timeout_sec=20.0), client.srv_name
+        future = client.call_async(request)
+        assert self.wait(future.done, timeout), f'{client.srv_name}: no answer'
+        return future.result()
+
+    def finger_status(self, finger, since):
+        with self.lock:
+            mine = [s for s in self.statuses[since:] if s.name.endswith(f'/{finger}')]
+        return mine[-1] if mine else None
+
+
+@pytest.fixture(scope='module')
+def hand():
+    bringup = str(PREFIX / 'bin/vsa-bringup')
+    plant = subprocess.Popen([bringup, 'hand', 'sim', '--only', 'plant', '--no-object',
+                              '--namespace', NS, '--ros-args', '-p',
+                              'motor.profile_velocity_rad_s:=8.0', '-p',
+                              'motor.profile_acceleration_rad_s2:=80.0'],
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    commander = subprocess.Popen([bringup, 'hand', 'sim', '--only', 'commander', '--namespace',
+                                  NS, '--ros-args', '-p', 'max_motor_speed_rad_s:=6.0'],
+                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    probe = HandProbe(context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(probe)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    assert probe.wait(lambda: not np.isnan(probe.positions()).any(), 30.0)
+    yield probe, plant, commander
+    for proc in (commander, plant):
+        proc.send_signal(signal.SIGINT)
+    outputs = [proc.communicate(timeout=30)[0] for proc in (commander, plant)]
+    executor.shutdown(timeout_sec=2.0)
+    probe.destroy_node()
+    rclpy.shutdown(context=context)
+    for proc, out in zip((commander, plant), outputs, strict=True):
+        assert proc.returncode == 0, out
+        assert 'Traceback' not in out, out
+
+
+def command_all(probe):
+    for j in JOINTS:
+        probe.publish(f'{j}/stiffness_setpoint', K[j])
+        probe.publish(f'{j}/position_setpoint', Q[j])
+    want = np.array([Q[j] for j in JOINTS])
+    probe.wait(lambda: np.abs(probe.positions() - want).max() < 0.005, 20.0)
+    time.sleep(1.0)
+    return want
+
+
+def test_every_joint_reaches_its_position_with_its_stiffness_under_the_coupling(hand):
+    probe, _, _ = hand
+    want = command_all(probe)
+    assert np.abs(probe.positions() - want).max() < 0.01
+    answer = probe.call(probe.measure, Trigger.Request())
+    measured = np.array(json.loads(answer.message)['stiffness_nm_per_rad'])
+    requested = np.array([K[j] for j in JOINTS])
+    assert np.diag(measured) == pytest.approx(requested, rel=0.05)
+    with probe.lock:
+        model = probe.matrix.copy()
+    assert np.diag(model) == pytest.approx(requested, rel=1e-6)
+    off = ~np.eye(9, dtype=bool)
+    assert np.abs(measured - model)[off].max() < 0.02
+    assert measured[0, 1] > 0.15 and model[0, 1] > 0.15     # the serial routing couples
+    assert np.abs(measured[:3, 3:]).max() < 0.01            # fingers do not
+
+
+@pytest.mark.parametrize('joint, topic, value', [('index_pip', 'stiffness_setpoint', math.nan),
+                                                  ('thumb_dip', 'stiffness_setpoint', -1.0),
+                                                  ('middle_mcp', 'position_setpoint', math.inf)])
+def test_bad_input_to_one_joint_is_rejected_naming_it(hand, joint, topic, value):
+    probe, _, _ = hand
+    want = command_all(probe)
+    finger = joint.split('_')[0]
+    with probe.lock:
+        since = len(probe.statuses)
+    probe.publish(f'{joint}/{topic}', value)
+    assert probe.wait(lambda: (s := probe.finger_status(finger, since)) is not None
+                      and s.level == b'\x01', 10.0)
+    status = probe.finger_status(finger, since)
+    assert joint in status.message and 'rejected' in status.message
+    time.sleep(0.5)
+    assert np.abs(probe.positions() - want).max() < 0.01
+
+
+def test_a_stalled_motor_faults_its_finger_not_the_hand(hand):
+    probe, _, _ = hand
+    command_all(probe)
+    request = SetParameters.Request(parameters=[ParameterMsg(
+        name='fault.stall_motor', value=ParameterValue(type=ParameterType.PARAMETER_STRING,
+                                                       string_value='middle_pip_upper'))])
+    assert probe.call(probe.set_sim_params, request).results[0].successful
+    with probe.lock:
+        since = len(probe.statuses)
+    probe.publish('middle_pip/position_setpoint', -0.4)
+    probe.publish('index_pip/position_setpoint', -0.4)
+    assert probe.wait(lambda: (s := probe.finger_status('middle', since)) is not None
+                      and s.level == b'\x02' and 'fault' in s.message, 20.0)
+    for finger in ('index', 'thumb'):
+        status = probe.finger_status(finger, since)
+        assert status.level == b'\x00' and status.message == 'running', status
+    index_pip = JOINTS.index('index_pip')
+    assert probe.positions()[index_pip] == pytest.approx(-0.4, abs=0.01)

@@ -1,0 +1,218 @@
+"""hand_commander: every joint's stiffness/position setpoints and hand trajectories ->
+the 18 motors' motor_commands, solved coupled; estimates per joint.
+
+Thin over `vsa_ros.hand.commander.HandCommander` (the logic and its reactions) and
+`vsa_ros.hand.coupled` (the coupled inverse and the estimate). Per joint, under the hand's
+namespace: `<joint>/stiffness_setpoint`, `<joint>/position_setpoint` (Float64, as the
+single joint's), `<joint>/stiffness_estimate`, `<joint>/torque_estimate` (Float64). For
+the hand: `joint_trajectory` (columns `<joint>` and `<joint>_stiffness`), `motor_commands`
+(JointState, all 18 motors, velocities along a trajectory), `stiffness_matrix` (the
+model's K at the current setpoint, Float64MultiArray row-major), `/diagnostics` (one status
+per finger), service `clear_faults`.
+"""
+
+from __future__ import annotations
+
+import math
+
+from diagnostic_msgs.msg import DiagnosticArray
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, Float64MultiArray
+from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory
+
+from vsa_ros.control.commander import Event, Level, Mode
+from vsa_ros.control.trajectory import MotionLimits, TrajectoryRequest
+from vsa_ros.hand.commander import HandCommander
+from vsa_ros.model.errors import ModelError
+from vsa_ros.nodes._convert import make_joint_state, MalformedMessage
+from vsa_ros.nodes._ros import (
+    declare_parameters,
+    diagnostic_array,
+    log_event,
+    main_for,
+    publisher,
+    subscription,
+)
+from vsa_ros.nodes.hand_sim import matrix_message
+from vsa_ros.params import build_commander_config, build_coupled_hand, HAND_COMMANDER_PARAMS
+
+#: An identical event is logged at most once per this many seconds (diagnostics: all).
+LOG_THROTTLE_S = 2.0
+
+
+class HandCommanderNode(Node):
+    def __init__(self, **kwargs) -> None:
+        super().__init__('hand_commander', **kwargs)
+        v = declare_parameters(self, HAND_COMMANDER_PARAMS)
+        hand = build_coupled_hand(v)
+        limits = MotionLimits(max_motor_speed_rad_s=float(v['motion.max_motor_speed_rad_s']))
+        self.core = HandCommander(hand, build_commander_config(v), limits)
+        self._period_s = 1.0 / float(v['rate_hz'])
+        self._last_step_s: float | None = None
+        self._logged_at: dict[tuple[str, str], float] = {}
+        self._last_events: dict[str, Event] = {}          # finger -> its last event
+        self._worst: dict[str, Level] = {}                 # finger -> worst since the report
+        names = hand.joint_names
+        self._lever_names = [f'{c.rsplit("_", 1)[0]}_lever_{c.rsplit("_", 1)[1]}'
+                             for c in hand.cable_names]
+        self._commands = publisher(self, JointState, 'motor_commands')
+        self._matrix = publisher(self, Float64MultiArray, 'stiffness_matrix')
+        self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
+        self._stiffness_pub = {n: publisher(self, Float64, f'{n}/stiffness_estimate')
+                               for n in names}
+        self._torque_pub = {n: publisher(self, Float64, f'{n}/torque_estimate') for n in names}
+        for n in names:
+            subscription(self, Float64, f'{n}/stiffness_setpoint',
+                         lambda msg, joint=n: self._on_stiffness(joint, msg))
+            subscription(self, Float64, f'{n}/position_setpoint',
+                         lambda msg, joint=n: self._on_position(joint, msg))
+        subscription(self, JointTrajectory, 'joint_trajectory', self._on_trajectory)
+        subscription(self, JointState, 'motor_states', self._on_motor_states)
+        subscription(self, JointState, 'joint_states', self._on_joint_states)
+        self.create_service(Trigger, 'clear_faults', self._on_clear_faults)
+        self.create_timer(self._period_s, self._step)
+        self.create_timer(float(v['diagnostics_period_s']), self._publish_diagnostics)
+        sp = self.core.setpoint
+        self.get_logger().info(
+            f'hand of {len(names)} joints ({hand.description.routing_name} routing): holding '
+            + ', '.join(f'{n} {k:.3g} N*m/rad' for n, k in zip(names, sp.stiffness_nm_per_rad,
+                                                                 strict=True))
+            + ' until setpoints arrive')
+
+    def _now_s(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _report(self, events: list[Event]) -> None:
+        now = self._now_s()
+        for event in events:
+            key = (event.field, event.message)
+            if now - self._logged_at.get(key, -math.inf) >= LOG_THROTTLE_S:
+                log_event(self, event.level, event.message)
+                self._logged_at[key] = now
+            finger = event.field.split('/')[0].split('_')[0]
+            self._last_events[finger] = event
+            self._worst[finger] = max(self._worst.get(finger, Level.OK), event.level)
+        if any(e.level > Level.OK for e in events):
+            self._publish_diagnostics()
+
+    def _on_stiffness(self, joint: str, msg: Float64) -> None:
+        self._report(self.core.set_stiffness(joint, msg.data, self._now_s()))
+        self._publish_matrix()
+
+    def _on_position(self, joint: str, msg: Float64) -> None:
+        self._report(self.core.set_position(joint, msg.data, self._now_s()))
+        self._publish_matrix()
+
+    def _on_trajectory(self, msg: JointTrajectory) -> None:
+        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        request = TrajectoryRequest(
+            tuple(msg.joint_names),
+            tuple(p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points),
+            tuple(tuple(p.positions) for p in msg.points),
+            tuple(tuple(p.velocities) for p in msg.points),
+            tuple(tuple(p.accelerations) for p in msg.points),
+            start_s=stamp if stamp > 0.0 else None)
+        self._report(self.core.set_trajectory(request, self._now_s()))
+
+    def _states(self, msg: JointState, topic: str) -> dict[str, float] | None:
+        names, positions = list(msg.name), list(msg.position)
+        try:
+            if len(names) != len(positions):
+                raise MalformedMessage('position', f'{len(positions)} values',
+                                       f'{len(names)} names: lengths differ')
+            if len(set(names)) != len(names):
+                raise MalformedMessage('name', names, 'duplicated joint name')
+        except MalformedMessage as exc:
+            self._report([Event(Level.WARN, f'{topic}.{exc.field}', exc.value,
+                                f'{topic} rejected: {exc}')])
+            return None
+        return dict(zip(names, (float(p) for p in positions), strict=True))
+
+    def _on_motor_states(self, msg: JointState) -> None:
+        values = self._states(msg, 'motor_states')
+        if values is not None:
+            self._report(self.core.on_motor_states(values, self._now_s()))
+
+    def _on_joint_states(self, msg: JointState) -> None:
+        values = self._states(msg, 'joint_states')
+        if values is None:
+            return
+        self._report(self.core.on_joint_states(values, self._now_s()))
+        names = self.core.hand.joint_names
+        if all(n in values for n in (*names, *self._lever_names)):
+            self._publish_estimates(values)
+
+    def _publish_estimates(self, values: dict[str, float]) -> None:
+        names = self.core.hand.joint_names
+        try:
+            torque, stiffness = self.core.hand.estimate(
+                np.array([values[n] for n in self._lever_names]),
+                np.array([values[n] for n in names]))
+        except ModelError as exc:
+            self._report([Event(Level.WARN, f'joint_states.{exc.field}', exc.value,
+                                f'joint_states: no estimate: {exc}')])
+            return
+        for i, n in enumerate(names):
+            self._stiffness_pub[n].publish(Float64(data=float(stiffness[i, i])))
+            self._torque_pub[n].publish(Float64(data=float(torque[i])))
+
+    def _step(self) -> None:
+        clock_now = self.get_clock().now()
+        now = clock_now.nanoseconds * 1e-9
+        dt = self._period_s if self._last_step_s is None else max(now - self._last_step_s, 0.0)
+        self._last_step_s = now
+        output, events = self.core.step(now, min(dt, 5 * self._period_s))
+        self._report(events)
+        if output is None:
+            return
+        known = ~np.isnan(output)
+        names = [n for n, k in zip(self.core.motor_names, known, strict=True) if k]
+        velocity = self.core.output_velocity
+        self._commands.publish(make_joint_state(
+            clock_now.to_msg(), names, output[known],
+            velocity[known] if velocity is not None else ()))
+
+    def _publish_matrix(self) -> None:
+        self._matrix.publish(matrix_message(self.core.setpoint.stiffness_matrix_nm_per_rad,
+                                            'joint'))
+
+    def _on_clear_faults(self, request: Trigger.Request, response: Trigger.Response):
+        events = self.core.clear_faults()
+        self._report(events)
+        response.success = bool(events)
+        response.message = '; '.join(e.message for e in events) if events else 'no fault'
+        return response
+
+    def _publish_diagnostics(self) -> None:
+        core, sp = self.core, self.core.setpoint
+        statuses = []
+        for finger in core.fingers:
+            j = finger.joints
+            names = [core.hand.joint_names[i] for i in j]
+            last = self._last_events.get(finger.name)
+            level = Level.ERROR if finger.mode in (Mode.HOLDING, Mode.FAULT) else \
+                self._worst.pop(finger.name, Level.OK)
+            values = {'mode': finger.mode.value}
+            for i, n in zip(j, names, strict=True):
+                values[f'{n}.stiffness_requested_nm_per_rad'] = core.requested_stiffness[i]
+                values[f'{n}.stiffness_applied_nm_per_rad'] = sp.stiffness_nm_per_rad[i]
+                values[f'{n}.position_applied_rad'] = sp.position_rad[i]
+            off = sp.off_diagonal_nm_per_rad[np.ix_(j, j)]
+            values['off_diagonal_max_nm_per_rad'] = float(np.abs(off).max())
+            values['last_event'] = last.message if last else ''
+            message = last.message if level == Level.WARN and last else finger.mode.value
+            statuses.append((f'{self.get_namespace().rstrip("/")}/hand_commander/{finger.name}',
+                             level, message, values))
+        self._diagnostics.publish(diagnostic_array(self, statuses))
+        self._publish_matrix()
+
+
+def main() -> None:
+    main_for(HandCommanderNode)
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,242 @@
+"""hand_sim: the simulated hand (MuJoCo): 18 EPOS4-like motors, nine lever pairs, the
+fingers, the object, the potentiometers.
+
+Thin over `vsa_ros.hand.mujoco_plant` (the physics) and `vsa_ros.hand` (the model).
+Subscribes `motor_commands` (any subset of the hand's motor names: each finger's commands
+may come from a publisher of their own), `sim/joint_torque` (JointState: effort = an
+external torque on each named joint) and `sim/object_force` (Vector3, world frame, N).
+Publishes `motor_states` (encoder-quantised angles, velocities, cable torque at the
+motor), `joint_states` (every joint and both of its levers, as the pots and their ADC read
+them: `<joint>`, `<joint>_lever_upper`, `<joint>_lever_lower`), `sim/ground_truth`,
+`sim/contact_forces` and `sim/object_pose`. The service `sim/measure_stiffness` probes
+every joint with a small torque (on a copy of the state) and returns the measured
+stiffness matrix as JSON (also published on `sim/stiffness`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+from geometry_msgs.msg import PoseStamped, Vector3
+import numpy as np
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_srvs.srv import Trigger
+
+from vsa_ros.hand.mujoco_plant import HandPlant
+from vsa_ros.nodes._convert import joint_positions, make_joint_state, MalformedMessage
+from vsa_ros.nodes._ros import declare_parameters, main_for, publisher, subscription
+from vsa_ros.params import build_coupled_hand, HAND_SIM_PARAMS, ParameterError
+from vsa_ros.sim.plant import MotorParams
+
+FAULT_PARAMS = ('fault.stall_motor', 'fault.drop_finger')
+
+
+def matrix_message(matrix: np.ndarray, label: str) -> Float64MultiArray:
+    """A square matrix as Float64MultiArray, row-major, both dimensions labelled."""
+    n = matrix.shape[0]
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label=label, size=n, stride=n * n),
+                      MultiArrayDimension(label=label, size=n, stride=n)]
+    msg.data = [float(v) for v in matrix.ravel()]
+    return msg
+
+
+class HandSimNode(Node):
+    def __init__(self, **kwargs) -> None:
+        super().__init__('hand_sim', **kwargs)
+        v = declare_parameters(self, HAND_SIM_PARAMS, mutable=FAULT_PARAMS)
+        self.hand = build_coupled_hand(v)
+        motors = MotorParams(float(v['motor.profile_velocity_rad_s']),
+                             float(v['motor.profile_acceleration_rad_s2']),
+                             float(v['motor.gear_ratio']), int(v['motor.encoder_counts_per_rev']))
+        self.plant = HandPlant(self.hand, motors, with_object=bool(v['with_object']))
+        self.motor_names = self.hand.cable_names
+        self.joint_names = self.hand.joint_names
+        self._finger_names = [f.name for f in self.hand.description.fingers]
+        self._check_faults(v)
+        self._values = v
+        self._apply_faults(v)
+        self._targets = np.zeros(len(self.motor_names))
+        self._target_velocity: np.ndarray | None = None
+        self._joint_torque = np.zeros(len(self.joint_names))
+        self._object_force = np.zeros(3)
+        self._probe_nm = float(v['stiffness_probe_nm'])
+        self._rng = np.random.default_rng(int(v['seed']))
+        self._gain = float(v['pot.volts_per_rad'])
+        self._noise_v = float(v['pot.noise_std_v'])
+        self._lsb_v = 5.0 / (2 ** int(v['pot.adc_bits']) - 1)
+        counts = motors.encoder_counts_per_rev * motors.gear_ratio / (2 * math.pi)
+        self._counts_per_rad = counts
+        rate = float(v['publish_rate_hz'])
+        self._steps_per_tick = max(1, round(1.0 / (rate * self.plant.dt)))
+        sensed = [*self.joint_names, *(f'{c.rsplit("_", 1)[0]}_lever_{c.rsplit("_", 1)[1]}'
+                                      for c in self.motor_names)]
+        self._sensed_names = sensed
+
+        self._motor_states = publisher(self, JointState, 'motor_states')
+        self._joint_states = publisher(self, JointState, 'joint_states')
+        self._truth = publisher(self, JointState, 'sim/ground_truth')
+        self._contacts = publisher(self, JointState, 'sim/contact_forces')
+        self._object_pose = publisher(self, PoseStamped, 'sim/object_pose')
+        self._stiffness = publisher(self, Float64MultiArray, 'sim/stiffness')
+        subscription(self, JointState, 'motor_commands', self._on_commands)
+        subscription(self, JointState, 'sim/joint_torque', self._on_joint_torque)
+        subscription(self, Vector3, 'sim/object_force', self._on_object_force)
+        self.create_service(Trigger, 'sim/measure_stiffness', self._on_measure)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        period = self._steps_per_tick * self.plant.dt / float(v['realtime_factor'])
+        self.create_timer(period, self._on_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(
+            f'hand of {len(self._finger_names)} fingers, {len(self.joint_names)} joints, '
+            f'{len(self.motor_names)} motors ({self.hand.description.routing_name} routing) in '
+            f'MuJoCo at {1 / self.plant.dt:.0f} Hz, publishing at {rate:.0f} Hz, '
+            f'{v["realtime_factor"]}x real time'
+            + ('' if v['with_object'] else ', no object'))
+
+    # -- faults --------------------------------------------------------------------------
+    def _check_faults(self, values) -> None:
+        if values['fault.stall_motor'] not in ('', *self.motor_names):
+            raise ParameterError('fault.stall_motor', values['fault.stall_motor'],
+                                 f'not one of the motors {self.motor_names}')
+        if values['fault.drop_finger'] not in ('', *self._finger_names):
+            raise ParameterError('fault.drop_finger', values['fault.drop_finger'],
+                                 f'not one of the fingers {self._finger_names}')
+
+    def _apply_faults(self, values) -> None:
+        stall = values['fault.stall_motor']
+        self.plant.stalled[:] = [name == stall for name in self.motor_names]
+        dropped = values['fault.drop_finger']
+        self._silent_joints = {n for n in self.joint_names if n.split('_')[0] == dropped} \
+            if dropped else set()
+
+    def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        values = dict(self._values)
+        for p in params:
+            values[p.name] = p.value
+        try:
+            self._check_faults(values)
+        except ParameterError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        self._values = values
+        self._apply_faults(values)
+        self.get_logger().warning(f'fault switches now stall_motor='
+                                  f'{values["fault.stall_motor"]!r}, drop_finger='
+                                  f'{values["fault.drop_finger"]!r}')
+        return SetParametersResult(successful=True)
+
+    # -- inputs --------------------------------------------------------------------------
+    def _on_commands(self, msg: JointState) -> None:
+        names = [n for n in msg.name if n in self.motor_names]
+        try:
+            p = joint_positions(msg, names, finite=True)
+        except MalformedMessage as exc:
+            self.get_logger().warning(f'motor_commands rejected: {exc}; keeping targets')
+            return
+        unknown = [n for n in msg.name if n not in self.motor_names]
+        if unknown:
+            self.get_logger().warning(f'motor_commands name={unknown}: not motors of this '
+                                      'hand; ignored', throttle_duration_sec=2.0)
+        index = [self.motor_names.index(n) for n in names]
+        self._targets[index] = [p[n] for n in names]
+        if len(msg.velocity):
+            velocity = np.array([msg.velocity[list(msg.name).index(n)] for n in names])
+            if not np.all(np.isfinite(velocity)):
+                self.get_logger().warning('motor_commands velocity not finite; position only')
+                return
+            if self._target_velocity is None:
+                self._target_velocity = np.zeros(len(self.motor_names))
+            self._target_velocity[index] = velocity
+        else:
+            self._target_velocity = None
+
+    def _on_joint_torque(self, msg: JointState) -> None:
+        names = list(msg.name)
+        if len(msg.effort) != len(names) or not all(math.isfinite(e) for e in msg.effort):
+            self.get_logger().warning(f'sim/joint_torque effort={list(msg.effort)} rejected: '
+                                      f'one finite torque per name ({len(names)} names)')
+            return
+        unknown = [n for n in names if n not in self.joint_names]
+        if unknown:
+            self.get_logger().warning(f'sim/joint_torque name={unknown}: no such joints')
+            return
+        self._joint_torque[:] = 0.0
+        for name, effort in zip(names, msg.effort, strict=True):
+            self._joint_torque[self.joint_names.index(name)] = effort
+
+    def _on_object_force(self, msg: Vector3) -> None:
+        force = np.array([msg.x, msg.y, msg.z])
+        if not np.all(np.isfinite(force)):
+            self.get_logger().warning(f'sim/object_force={force.tolist()} rejected: not finite')
+            return
+        self._object_force = force
+
+    def _on_measure(self, request: Trigger.Request, response: Trigger.Response):
+        stiffness = self.plant.measure_stiffness(self._probe_nm)
+        self._stiffness.publish(matrix_message(stiffness, 'joint'))
+        response.success = True
+        response.message = json.dumps({'joints': self.joint_names,
+                                       'probe_nm': self._probe_nm,
+                                       'stiffness_nm_per_rad': stiffness.round(6).tolist()})
+        return response
+
+    # -- the loop ------------------------------------------------------------------------
+    def _on_tick(self) -> None:
+        for _ in range(self._steps_per_tick):
+            self.plant.step(self._targets, target_velocity_rad_s=self._target_velocity,
+                            joint_torque_nm=self._joint_torque,
+                            object_force_n=self._object_force)
+        stamp = self.get_clock().now().to_msg()
+        out = self.plant.readout()
+        motor_names = self.motor_names
+        silent = self._silent_joints
+        live_m = [i for i, n in enumerate(motor_names) if n.rsplit('_', 1)[0] not in silent]
+        encoder = np.round(out.motor_rad * self._counts_per_rad) / self._counts_per_rad
+        torque_at_motor = out.tension_n * self.hand.motor_radius_m
+        self._motor_states.publish(make_joint_state(
+            stamp, [motor_names[i] for i in live_m], encoder[live_m], out.motor_rad_s[live_m],
+            torque_at_motor[live_m]))
+        angles = np.concatenate([out.position_rad, out.lever_rad])
+        sensed = self._pot_read(angles)
+        live_s = [i for i, n in enumerate(self._sensed_names)
+                  if n.rsplit('_lever', 1)[0] not in silent]
+        self._joint_states.publish(make_joint_state(
+            stamp, [self._sensed_names[i] for i in live_s], sensed[live_s]))
+        self._truth.publish(make_joint_state(
+            stamp, [*self.joint_names, *motor_names],
+            np.concatenate([out.position_rad, out.motor_rad]),
+            np.concatenate([out.velocity_rad_s, out.motor_rad_s]),
+            np.concatenate([self._joint_torque, out.tension_n])))
+        self._contacts.publish(make_joint_state(stamp, self._finger_names,
+                                                np.zeros(len(self._finger_names)), (),
+                                                out.contact_force_n))
+        if out.object_xyz_m.size:
+            pose = PoseStamped()
+            pose.header.stamp, pose.header.frame_id = stamp, 'world'
+            pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = \
+                (float(c) for c in out.object_xyz_m)
+            quat = self.plant.data.xquat[self.plant._object]
+            pose.pose.orientation.w, pose.pose.orientation.x, pose.pose.orientation.y, \
+                pose.pose.orientation.z = (float(c) for c in quat)
+            self._object_pose.publish(pose)
+
+    def _pot_read(self, angles: np.ndarray) -> np.ndarray:
+        """Angles as pots (gain, 1 V offset) and a 12-bit 0-5 V ADC read them, back in rad."""
+        volts = 2.5 + self._gain * angles
+        if self._noise_v > 0:
+            volts = volts + self._rng.normal(0.0, self._noise_v, angles.size)
+        volts = np.round(np.clip(volts, 0.0, 5.0) / self._lsb_v) * self._lsb_v
+        return (volts - 2.5) / self._gain
+
+
+def main() -> None:
+    main_for(HandSimNode)
+
+
+if __name__ == '__main__':
+    main()
