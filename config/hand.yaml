@@ -4,9 +4,13 @@
 # nodes (parameter hand_file). Lengths in m, masses in kg, angles in rad.
 #
 # Joint convention as the single joint (DESIGN §3): q = 0 with the link straight along its
-# finger, positive q toward the upper cable (flexion, up), gravity along -z.
-# Each finger's base frame: origin at its first joint axis, x along the straight finger,
-# joint axes along -y (so positive q lifts the link), placed by xyz and a yaw about z.
+# finger, positive q toward the upper cable (flexion). Each finger's base: origin at its
+# first joint axis, x along the straight finger, placed by xyz and a yaw about z, moving in
+# a vertical plane (joint axes horizontal, positive q lifts the link, the links' weight
+# loads the joints as the single joint's) or a horizontal one (joint axes vertical, positive
+# q turns the finger clockwise seen from above, no gravity torque). This hand is the
+# thesis' three fingers closing around a standing cylinder in a horizontal plane: two
+# fingers on one side (index above middle), the thumb opposite.
 
 # Which routing below the fingers use (vsa-bringup hand ... --routing NAME overrides).
 routing: serial
@@ -18,7 +22,7 @@ mechanisms:
 
 fingers:
   index:
-    base: {xyz: [-0.085, 0.03, 0.0], yaw: 0.0}
+    base: {xyz: [-0.085, 0.055, 0.09], yaw: 0.0, plane: horizontal}
     joints: &finger_joints
       - {name: mcp, length_m: 0.045, mass_kg: 0.020, com_m: 0.0225, radius_m: 0.020,
          limit_rad: 1.309, mechanism: lever_built}
@@ -27,10 +31,10 @@ fingers:
       - {name: dip, length_m: 0.025, mass_kg: 0.008, com_m: 0.0125, radius_m: 0.012,
          limit_rad: 1.309, mechanism: lever_built}
   middle:
-    base: {xyz: [-0.085, -0.03, 0.0], yaw: 0.0}
+    base: {xyz: [-0.085, 0.055, 0.05], yaw: 0.0, plane: horizontal}
     joints: *finger_joints
   thumb:
-    base: {xyz: [0.085, 0.0, 0.0], yaw: 3.141592653589793}
+    base: {xyz: [0.085, -0.055, 0.07], yaw: 3.141592653589793, plane: horizontal}
     joints: *finger_joints
 
 # Cable routings. A routing lists, for each joint of a finger, its two cables (upper: pulls
@@ -73,5 +77,7 @@ sim:
   armature_kg_m2: 0.0
   hard_limit_rad: 1.45              # mechanical stop of every joint
   link_width_m: 0.016
-  object: {radius_m: 0.03, length_m: 0.09, mass_kg: 0.05, xyz: [0.0, 0.0, 0.045],
-           stand_height_m: 0.015, friction: 1.0}
+  # The object: a cylinder standing upright (axis z) on a stand (a box from the floor, z = 0,
+  # up to the cylinder's bottom), xyz its centre.
+  object: {radius_m: 0.03, length_m: 0.09, mass_kg: 0.4, xyz: [0.0, 0.0, 0.06],
+           friction: 1.0}

@@ -27,7 +27,7 @@ def test_the_model_has_what_the_description_says(serial_hand):
     assert model.ntendon == 18 and model.nu == 18
     assert [model.tendon(i).name for i in range(18)] == serial_hand.cable_names
     assert model.njnt == 9 + 1                  # the hinges and the object's free joint
-    assert model.body('object').mass[0] == pytest.approx(0.05)
+    assert model.body('object').mass[0] == pytest.approx(0.4)
     index_mcp = model.joint('index_mcp')
     assert model.jnt_range[index_mcp.id].tolist() == pytest.approx([-1.45, 1.45])
 

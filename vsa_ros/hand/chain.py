@@ -24,11 +24,12 @@ class Chain:
         finger_of_joint: finger index of each joint (joints of a finger contiguous,
             proximal first).
         length_m, mass_kg, com_m: per joint, its link's.
-        gravity_m_per_s2: g.
+        gravity_m_per_s2: g in each joint's plane of motion (one value, or one per joint:
+            0 for a finger moving in a horizontal plane).
     """
 
     def __init__(self, finger_of_joint: np.ndarray, length_m: np.ndarray, mass_kg: np.ndarray,
-                 com_m: np.ndarray, gravity_m_per_s2: float = 9.81) -> None:
+                 com_m: np.ndarray, gravity_m_per_s2: float | np.ndarray = 9.81) -> None:
         f = np.asarray(finger_of_joint)
         n = f.size
         same = f[:, None] == f[None, :]
@@ -41,7 +42,7 @@ class Chain:
         self.length_m = np.asarray(length_m, float)
         self.mass_kg = np.asarray(mass_kg, float)
         self.com_m = np.asarray(com_m, float)
-        self.gravity_m_per_s2 = float(gravity_m_per_s2)
+        self.gravity_m_per_s2 = np.broadcast_to(np.asarray(gravity_m_per_s2, float), (n,))
 
     def _points(self, position_rad: np.ndarray):
         theta = self._upto @ position_rad
@@ -61,4 +62,4 @@ class Chain:
         _, axis_z, _, com_z = self._points(np.asarray(position_rad, float))
         m = self.mass_kg
         h = self._outward @ (m * com_z) - axis_z * (self._outward @ m)
-        return np.where(self._same, -self.gravity_m_per_s2 * h[self._pivot], 0.0)
+        return np.where(self._same, -(self.gravity_m_per_s2 * h)[self._pivot], 0.0)

@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from vsa_ros.hand.chain import Chain
-from vsa_ros.hand.description import HandDescription
+from vsa_ros.hand.description import HandDescription, PLANES
 from vsa_ros.model.antagonistic import AntagonisticJoint
 from vsa_ros.model.errors import InfeasibleRequest, ModelError
 from vsa_ros.model.solver import cable_stiffness_range, newton_arrays, solve_balance
@@ -124,9 +124,10 @@ class CoupledHand:
         self.max_deflection_m = np.array([joints[j].max_deflection_m
                                           for j in self.cable_joint])
         links = [j for f in description.fingers for j in f.joints]
+        in_plane = [PLANES[f.plane] * gravity_m_per_s2 for f in description.fingers
+                    for _ in f.joints]
         self.chain = Chain(self.finger_of_joint, [j.length_m for j in links],
-                           [j.mass_kg for j in links], [j.com_m for j in links],
-                           gravity_m_per_s2)
+                           [j.mass_kg for j in links], [j.com_m for j in links], in_plane)
         # Cables grouped by curve, so that each curve is evaluated once per call.
         groups: dict[int, list[int]] = {}
         for c, j in enumerate(self.cable_joint):

@@ -16,11 +16,13 @@ import numpy as np
 from vsa_ros.model.errors import ModelError
 
 __all__ = ['HandDescription', 'FingerDescription', 'JointDescription', 'Crossing',
-           'CableRoute', 'SimDescription', 'ObjectDescription', 'load_hand', 'SIDES']
+           'CableRoute', 'SimDescription', 'ObjectDescription', 'load_hand', 'SIDES', 'PLANES']
 
 #: Signed moment-arm factor of a cable passing a joint on this side (DESIGN §3: the
 #: upper cable pulls q positive, δ_u = R_M φ_u − r q).
 SIDES = {'upper': 1.0, 'lower': -1.0, 'axis': 0.0}
+#: How a finger's plane of motion lies; the factor on g in that plane.
+PLANES = {'vertical': 1.0, 'horizontal': 0.0}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -75,6 +77,8 @@ class FingerDescription:
 
     Attributes:
         base_xyz_m, base_yaw_rad: where the first joint axis sits in the hand frame.
+        plane: 'vertical' (joint axes horizontal: the links' weight loads the joints, as
+            the single joint's) or 'horizontal' (joint axes vertical: no gravity torque).
         routing: R (2N × N) [m], rows in `cables` order (per joint: upper, lower).
     """
 
@@ -84,6 +88,7 @@ class FingerDescription:
     joints: tuple[JointDescription, ...]
     cables: tuple[CableRoute, ...]
     routing: np.ndarray
+    plane: str = 'vertical'
 
     @property
     def joint_names(self) -> list[str]:
@@ -96,13 +101,13 @@ class FingerDescription:
 
 @dataclasses.dataclass(frozen=True)
 class ObjectDescription:
-    """The cylinder to grasp (axis along y) on its stand."""
+    """The cylinder to grasp, standing upright (axis z) on a stand from the floor (z = 0)
+    up to its bottom; `xyz_m` its centre."""
 
     radius_m: float = 0.03
     length_m: float = 0.09
-    mass_kg: float = 0.05
-    xyz_m: tuple[float, float, float] = (0.0, 0.0, 0.045)
-    stand_height_m: float = 0.015
+    mass_kg: float = 0.1
+    xyz_m: tuple[float, float, float] = (0.0, 0.0, 0.06)
     friction: float = 1.0
 
 
@@ -246,13 +251,17 @@ def _finger(name: str, spec: Mapping, routing: Mapping, routing_name: str,
             and all(isinstance(v, (int, float)) and math.isfinite(v) for v in xyz)):
         raise ModelError(f'{field}.base.xyz', xyz, 'must be three finite numbers [m]')
     yaw = float(base.get('yaw', 0.0))
+    plane = str(base.get('plane', 'vertical'))
+    if plane not in PLANES:
+        raise ModelError(f'{field}.base.plane', plane, f'not one of {list(PLANES)}')
     cables = _cables(joints, routing, f'routings.{routing_name}')
     index = {j: i for i, j in enumerate(names)}
     matrix = np.zeros((len(cables), len(joints)))
     for row, cable in enumerate(cables):
         for crossing in cable.crossings:
             matrix[row, index[crossing.joint]] = crossing.moment_arm_m
-    return FingerDescription(name, tuple(float(v) for v in xyz), yaw, joints, cables, matrix)
+    return FingerDescription(name, tuple(float(v) for v in xyz), yaw, joints, cables, matrix,
+                             plane)
 
 
 def _cables(joints: tuple[JointDescription, ...], routing: Mapping,
@@ -306,10 +315,9 @@ def _sim(spec: Mapping) -> SimDescription:
         return dataclasses.replace(default, object=None, **values)
     o = ObjectDescription()
     fields = {}
-    for key in ('radius_m', 'length_m', 'mass_kg', 'stand_height_m', 'friction'):
+    for key in ('radius_m', 'length_m', 'mass_kg', 'friction'):
         if key in obj:
-            fields[key] = _number(obj, key, f'sim.object.{key}',
-                                  strict=key != 'stand_height_m')
+            fields[key] = _number(obj, key, f'sim.object.{key}')
     if 'xyz' in obj:
         fields['xyz_m'] = tuple(float(v) for v in obj['xyz'])
     return dataclasses.replace(default, object=dataclasses.replace(o, **fields), **values)

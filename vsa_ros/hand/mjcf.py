@@ -8,7 +8,7 @@ crosses (through a site on the axis where the routing says 'axis'), ending on it
 link. MuJoCo then computes the lengths L(q) and moment arms ∂L/∂q of the cables
 (R = −∂L/∂q: a cable that shortens as q rises pulls q positive). Each tendon has a motor
 actuator of gear −1 whose control is the cable tension [N] (`vsa_ros.hand.mujoco_plant`).
-An object to grasp (a cylinder, axis along y, on two posts) and a floor complete it.
+An object to grasp (a cylinder standing on a stand) and a floor complete it.
 """
 
 from __future__ import annotations
@@ -73,9 +73,10 @@ def hand_mjcf(description: HandDescription, *, with_object: bool = True,
     world = ET.SubElement(root, 'worldbody')
     ET.SubElement(world, 'light', pos='0 -0.3 0.5', dir='0 0.5 -1', directional='true')
     ET.SubElement(world, 'geom', name='floor', type='plane', size='0.3 0.3 0.01',
-                  pos=_f(0, 0, -0.06), material='floor', **_SUPPORT_CONTACT)
-    ET.SubElement(world, 'camera', name='overview', pos='0.0 -0.32 0.2',
-                  xyaxes='1 0 0 0 0.5 0.866')
+                  material='floor', **_SUPPORT_CONTACT)
+    ET.SubElement(world, 'camera', name='overview', pos='0.0 -0.3 0.3',
+                  xyaxes='1 0 0 0 0.7 0.714')
+    ET.SubElement(world, 'camera', name='top', pos='0 0 0.4', xyaxes='1 0 0 0 1 0')
     tendons = ET.SubElement(root, 'tendon')
     actuators = ET.SubElement(root, 'actuator')
     for finger in description.fingers:
@@ -88,9 +89,8 @@ def hand_mjcf(description: HandDescription, *, with_object: bool = True,
 
 def _finger(world: ET.Element, tendons: ET.Element, actuators: ET.Element,
             finger: FingerDescription, width: float) -> None:
-    yaw = finger.base_yaw_rad
     base = ET.SubElement(world, 'body', name=f'{finger.name}_base', pos=_f(*finger.base_xyz_m),
-                         quat=_f(math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)))
+                         quat=_f(*_base_quat(finger)))
     ET.SubElement(base, 'geom', type='box', size=_f(0.012, width / 2, 0.012),
                   pos=_f(-0.014, 0, 0), material='link', contype='0', conaffinity='0')
     # Where each cable leaves the palm toward the first joint.
@@ -111,6 +111,17 @@ def _finger(world: ET.Element, tendons: ET.Element, actuators: ET.Element,
         parent = body
     for c, cable in enumerate(finger.cables):
         _tendon(finger, c, cable, [base, *bodies], tendons, actuators)
+
+
+def _base_quat(finger: FingerDescription) -> tuple[float, float, float, float]:
+    """Yaw about z, after (for a horizontal finger) a quarter turn about the finger's x:
+    its joint axes (−y) then point down, positive q turning it clockwise seen from above."""
+    yaw = finger.base_yaw_rad
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    if finger.plane == 'vertical':
+        return cy, 0.0, 0.0, sy
+    c, s = math.cos(math.pi / 4), math.sin(math.pi / 4)
+    return cy * c, cy * s, sy * s, sy * c          # (cy, 0, 0, sy) ⊗ (c, s, 0, 0)
 
 
 def _tendon(finger: FingerDescription, c: int, cable, bodies: list[ET.Element],
@@ -152,14 +163,10 @@ def _object(world: ET.Element, obj) -> None:
     body = ET.SubElement(world, 'body', name=OBJECT_BODY, pos=_f(x, y, z))
     ET.SubElement(body, 'freejoint', name=f'{OBJECT_BODY}_free')
     ET.SubElement(body, 'geom', name=f'{OBJECT_BODY}_geom', type='cylinder',
-                  size=_f(obj.radius_m, obj.length_m / 2), euler=_f(math.pi / 2, 0, 0),
-                  mass=_f(obj.mass_kg), material='object',
-                  friction=_f(obj.friction, 0.01, 0.001), **_OBJECT_CONTACT)
-    post = obj.stand_height_m
-    if post > 0:
-        for side in (-1, 1):
-            top = z - obj.radius_m
-            ET.SubElement(world, 'geom', name=f'stand_{"left" if side < 0 else "right"}',
-                          type='box', size=_f(0.008, 0.004, (top + 0.06) / 2),
-                          pos=_f(x, y + side * (obj.length_m / 2 - 0.004), (top - 0.06) / 2),
-                          rgba='0.4 0.4 0.4 1', **_SUPPORT_CONTACT)
+                  size=_f(obj.radius_m, obj.length_m / 2), mass=_f(obj.mass_kg),
+                  material='object', friction=_f(obj.friction, 0.01, 0.001), **_OBJECT_CONTACT)
+    bottom = z - obj.length_m / 2
+    if bottom > 0:
+        ET.SubElement(world, 'geom', name='stand', type='box',
+                      size=_f(obj.radius_m * 0.8, obj.radius_m * 0.8, bottom / 2),
+                      pos=_f(x, y, bottom / 2), rgba='0.4 0.4 0.4 1', **_SUPPORT_CONTACT)
