@@ -102,7 +102,7 @@ def test_through_axis_routing_leaves_only_the_chains_gravity(axis_hand):
 
 def test_distal_cables_raise_the_least_proximal_stiffness(serial_hand, axis_hand):
     k = K.copy()
-    k[0] = 0.3
+    k[0] = 0.2
     axis_hand.solve(Q, k)                    # reachable when the cables pass the axis
     with pytest.raises(HandInfeasible) as caught:
         serial_hand.solve(Q, k)
