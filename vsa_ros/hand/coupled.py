@@ -186,9 +186,7 @@ class CoupledHand:
 
     @staticmethod
     def _tension_of(curve, d: np.ndarray) -> np.ndarray:
-        end = curve.max_deflection_m
-        t, k, _ = curve.values_array(np.clip(d, 0.0, end))
-        return np.where(d > 0.0, t + k * np.maximum(d - end, 0.0), 0.0)
+        return curve.tension_unchecked(d)
 
     def _values(self, cables: np.ndarray, deflection_m: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray]:

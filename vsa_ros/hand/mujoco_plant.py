@@ -116,6 +116,17 @@ class HandPlant:
         self._object = m.body(OBJECT_BODY).id if with_object and hand.description.sim.object \
             else -1
         self._finger_geoms = self._geoms_by_finger()
+        self._loads: tuple = (None, None)
+        # Views into MjData (kept: building them costs more than the arithmetic); the
+        # tendons and actuators are in cable order, so no fancy indexing on the hot path.
+        ten_length, ctrl = self.data.ten_length, self.data.ctrl
+        in_order = np.arange(2 * n)
+        self._lengths = (lambda: ten_length) if np.array_equal(self.tendon, in_order) and \
+            m.ntendon == 2 * n else (lambda: ten_length[self.tendon])
+        if np.array_equal(self.actuator, in_order) and m.nu == 2 * n:
+            self._set_ctrl = lambda values: ctrl.__setitem__(slice(None), values)
+        else:
+            self._set_ctrl = lambda values: ctrl.__setitem__(self.actuator, values)
 
     def _geoms_by_finger(self) -> list[set[int]]:
         m = self.model
@@ -154,7 +165,7 @@ class HandPlant:
         dt = self.dt
         target = np.asarray(target_rad, float)
         if target_velocity_rad_s is None:
-            if np.array_equal(target, self.motor_rad) and not self.motor_rad_s.any():
+            if not self.motor_rad_s.any() and np.array_equal(target, self.motor_rad):
                 phi, rate = self.motor_rad, self.motor_rad_s     # holding: nothing moves
             else:
                 phi, rate = profile_step(self.motor_rad, self.motor_rad_s, target,
@@ -165,23 +176,34 @@ class HandPlant:
                 MAX_EXTRAPOLATION_S else np.zeros_like(self.motor_rad)
             phi, rate = track_step(self.motor_rad, target + v * age, v,
                                    self.motors, dt)
-        self.motor_rad = np.where(self.stalled, self.motor_rad, phi)
-        self.motor_rad_s = np.where(self.stalled, 0.0, rate)
+        if self.stalled.any():
+            phi, rate = np.where(self.stalled, self.motor_rad, phi), \
+                np.where(self.stalled, 0.0, rate)
+        self.motor_rad, self.motor_rad_s = phi, rate
+        self._apply_loads(joint_torque_nm, object_force_n)
+        mj, model, data = self._mujoco, self.model, self.data
+        offset = self.hand.motor_radius_m * phi - self.rest_length_m
+        for _ in range(self.substeps):
+            mj.mj_step1(model, data)           # lengths at the current pose
+            self._deflection = offset + self._lengths()
+            self._tension = self.hand.cable_tensions(self._deflection)
+            self._set_ctrl(self._tension)
+            mj.mj_step2(model, data)
+
+    def _apply_loads(self, joint_torque_nm, object_force_n) -> None:
+        """External loads, written only when they change (MjData keeps them)."""
+        loads = (None if joint_torque_nm is None else tuple(joint_torque_nm),
+                 None if object_force_n is None else tuple(object_force_n))
+        if loads == self._loads:
+            return
+        self._loads = loads
         data = self.data
         data.qfrc_applied[:] = 0.0
-        if joint_torque_nm is not None:
-            data.qfrc_applied[self.joint_dof] = joint_torque_nm
+        if loads[0] is not None:
+            data.qfrc_applied[self.joint_dof] = loads[0]
         data.xfrc_applied[:] = 0.0
-        if object_force_n is not None and self._object >= 0:
-            data.xfrc_applied[self._object, :3] = object_force_n
-        mj = self._mujoco
-        for _ in range(self.substeps):
-            mj.mj_step1(self.model, data)           # lengths at the current pose
-            self._deflection = self.hand.motor_radius_m * self.motor_rad \
-                + (data.ten_length[self.tendon] - self.rest_length_m)
-            self._tension = self.hand.cable_tensions(self._deflection)
-            data.ctrl[self.actuator] = self._tension
-            mj.mj_step2(self.model, data)
+        if loads[1] is not None and self._object >= 0:
+            data.xfrc_applied[self._object, :3] = loads[1]
 
     # -- readout ------------------------------------------------------------------------
     def readout(self) -> HandReadout:

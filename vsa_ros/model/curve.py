@@ -24,6 +24,8 @@ __all__ = ['MechanismCurve', 'CurvePoint']
 
 #: Sweep density used for control curves (the thesis uses 1000 for design).
 CONTROL_SWEEP_POINTS = 2000
+#: Points of the tension table of `tension_unchecked`.
+TABLE_POINTS = 20001
 #: Lever angles down to this much below 0 [rad] are read as 0 (sensor noise at the stop).
 NEGATIVE_ANGLE_TOLERANCE_RAD = 0.05
 
@@ -74,6 +76,7 @@ class MechanismCurve:
         self._knot_array = np.ascontiguousarray(self._spline.x)
         self._coeff_rows = np.ascontiguousarray(self._spline.c.T)
         self._end = CurvePoint(*self.values(self.max_deflection_m))
+        self._table: tuple[np.ndarray, np.ndarray] | None = None
 
     @classmethod
     def from_geometry(cls, geometry: LeverGeometry, scale: PhysicalScale = PROTOTYPE_SCALE,
@@ -167,6 +170,18 @@ class MechanismCurve:
         h = d - knots[i]
         return ((c3 * h + c2) * h + c1) * h + c0, (3 * c3 * h + 2 * c2) * h + c1, \
             6 * c3 * h + 2 * c2
+
+    def tension_unchecked(self, deflection_m: np.ndarray) -> np.ndarray:
+        """T(δ) [N] for finite δ in a handful of numpy calls (the hand simulator's per-step
+        path): linear in a table of `TABLE_POINTS` spline values over the travel (within
+        1e-6 of the spline's tension at the end of travel), slack below 0, past the travel
+        the cable alone stretching with the end slope."""
+        if self._table is None:
+            grid = np.linspace(0.0, self.max_deflection_m, TABLE_POINTS)
+            self._table = (grid, self._spline(grid))
+        d = np.asarray(deflection_m, float)
+        t = np.interp(d, *self._table, left=0.0)
+        return t + self._end.stiffness_n_per_m * np.maximum(d - self.max_deflection_m, 0.0)
 
     def deflection_at_tension(self, tension_n: float) -> float:
         """Inverse of T on the valid range (scalar) [m].

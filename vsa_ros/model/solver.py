@@ -214,7 +214,7 @@ def _newton(joint: AntagonisticJoint, d: float, s: float) -> tuple[float, float]
     total = max(s / (2.0 * k_ideal), 1e-9)
     d_u = min(max(0.5 * (total + d / (k_ideal * total)), 1e-9), hi)
     d_l = min(max(0.5 * (total - d / (k_ideal * total)), 1e-9), hi)
-    tol_t = _NEWTON_TOL * max(abs(d), 1e-6)
+    tol_t = _NEWTON_TOL * max(abs(d), 1.0)     # 1 N: a balance of D = 0 still converges
     tol_s = _NEWTON_TOL * max(s, 1.0)
     for _ in range(_NEWTON_ITERATIONS):
         t_u, k_u, c_u = values(d_u)
@@ -306,7 +306,7 @@ def newton_arrays(joint: AntagonisticJoint, d: np.ndarray, s: np.ndarray
     total = np.maximum(s / (2.0 * k_ideal), 1e-9)
     d_u = np.clip(0.5 * (total + d / (k_ideal * total)), 1e-9, hi)
     d_l = np.clip(0.5 * (total - d / (k_ideal * total)), 1e-9, hi)
-    tol_t = _NEWTON_TOL * np.maximum(np.abs(d), 1e-6)
+    tol_t = _NEWTON_TOL * np.maximum(np.abs(d), 1.0)
     tol_s = _NEWTON_TOL * np.maximum(s, 1.0)
     done = np.zeros(np.shape(d), bool)
     n = done.size
