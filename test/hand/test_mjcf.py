@@ -69,3 +69,13 @@ def test_probing_the_sim_gives_the_models_stiffness_matrix(serial_hand):
     assert np.diag(measured) == pytest.approx(K, rel=0.01)
     assert np.abs(measured - model).max() < 0.002
     assert measured[0, 1] > 0.2                  # the coupling is really there
+
+
+@pytest.mark.parametrize('routing', ['serial_hand', 'axis_hand'])
+def test_mujocos_restoring_torques_give_the_models_stiffness_matrix(request, routing):
+    hand = request.getfixturevalue(routing)
+    solved = hand.solve(Q, K)
+    plant = HandPlant(hand, with_object=False)
+    plant.set_state(Q, solved.motor_rad)
+    measured = plant.restoring_stiffness(1e-3)
+    assert np.abs(measured - solved.stiffness_matrix_nm_per_rad).max() < 1e-5

@@ -29,3 +29,12 @@ def grasp_stiffness(hand: CoupledHand, *, low: bool) -> np.ndarray:
     per_finger = np.array(_LOW if low else _HIGH)
     return np.concatenate([per_finger * (2.0 if f.name == THUMB else 1.0)
                            for f in hand.description.fingers])
+
+
+def move_duration_s(hand: CoupledHand, from_q: np.ndarray, from_k: np.ndarray,
+                    to_q: np.ndarray, to_k: np.ndarray, motor_speed_rad_s: float) -> float:
+    """A trajectory time that keeps every motor within `motor_speed_rad_s`: the largest
+    motor travel over that speed, times 3.5 (a quintic's peak speed is 1.9× its mean, and a
+    motor's path in a stiffness change is not straight)."""
+    travel = np.abs(hand.solve(to_q, to_k).motor_rad - hand.solve(from_q, from_k).motor_rad)
+    return max(1.0, 3.5 * float(travel.max()) / motor_speed_rad_s)

@@ -237,6 +237,34 @@ class HandPlant:
                     out[f] += abs(force[0])
         return out
 
+    def restoring_stiffness(self, displacement_rad: float = 1e-3) -> np.ndarray:
+        """K [N·m/rad] from MuJoCo's own forces: each joint displaced by ±`displacement_rad`
+        with the motors held, K[:, i] = −Δτ / (2·displacement), τ the generalized force of
+        the cables (MuJoCo's tendon lengths and moment arms, the lever curves) and gravity.
+        Static, on a copy of the state: a few milliseconds, the sim does not pause."""
+        mj, model = self._mujoco, self.model
+        data = mj.MjData(model)
+        n = self.hand.size
+        stiffness = np.zeros((n, n))
+
+        def torque(q: np.ndarray) -> np.ndarray:
+            data.qpos[:] = self.data.qpos
+            data.qpos[self.joint_qpos] = q
+            data.qvel[:] = 0.0
+            mj.mj_forward(model, data)
+            deflection = self.hand.motor_radius_m * self.motor_rad \
+                + (data.ten_length[self.tendon] - self.rest_length_m)
+            data.ctrl[self.actuator] = self.hand.cable_tensions(deflection)
+            mj.mj_forward(model, data)
+            return (data.qfrc_actuator - data.qfrc_bias)[self.joint_dof]
+
+        q0 = np.array(self.data.qpos[self.joint_qpos])
+        for i in range(n):
+            step = np.zeros(n)
+            step[i] = displacement_rad
+            stiffness[:, i] = -(torque(q0 + step) - torque(q0 - step)) / (2 * displacement_rad)
+        return stiffness
+
     def measure_stiffness(self, probe_nm: float = 0.005, max_settle_steps: int = 3000
                           ) -> np.ndarray:
         """K [N·m/rad] (joints × joints) as a tester would measure it: push each joint with

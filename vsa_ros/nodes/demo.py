@@ -7,7 +7,8 @@
    the load step) and the torque estimate vs the true load.
 3. Runs the shortened thesis stiffness experiment (``vsa-experiment stiffness --short``),
    one bag per run, and analyses the bags (``vsa-analyze``): report, CSV and figures.
-Finishes by itself in about two minutes.
+Finishes by itself in about two minutes. ``vsa-demo hand``: the hand grasps the cylinder
+(`vsa_ros.nodes.hand_demo`).
 """
 
 from __future__ import annotations
@@ -105,6 +106,10 @@ def _experiment(out: Path, namespace: str) -> list[Path]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ['hand']:
+        from vsa_ros.nodes import hand_demo
+        return hand_demo.main(argv[1:])
     parser = argparse.ArgumentParser(prog='vsa-demo', description=__doc__.split('\n')[0])
     parser.add_argument('--out', type=Path, default=Path('demo_output'),
                         help='where bags, reports and figures go (demo_output/)')

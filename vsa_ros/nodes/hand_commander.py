@@ -5,17 +5,18 @@ Thin over `vsa_ros.hand.commander.HandCommander` (the logic and its reactions) a
 `vsa_ros.hand.coupled` (the coupled inverse and the estimate). Per joint, under the hand's
 namespace: `<joint>/stiffness_setpoint`, `<joint>/position_setpoint` (Float64, as the
 single joint's), `<joint>/stiffness_estimate`, `<joint>/torque_estimate` (Float64). For
-the hand: `joint_trajectory` (columns `<joint>` and `<joint>_stiffness`), `motor_commands`
-(JointState, all 18 motors, velocities along a trajectory), `stiffness_matrix` (the
-model's K at the current setpoint, Float64MultiArray row-major), `/diagnostics` (one status
-per finger), service `clear_faults`.
+the hand: `joint_trajectory` (columns `<joint>` and `<joint>_stiffness`; accepted,
+rejected with the reason, succeeded, aborted come back on `trajectory_status`),
+`motor_commands` (JointState, all 18 motors, velocities along a trajectory),
+`stiffness_matrix` (the model's K at the current setpoint, Float64MultiArray row-major),
+`/diagnostics` (one status per finger), service `clear_faults`.
 """
 
 from __future__ import annotations
 
 import math
 
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -61,6 +62,7 @@ class HandCommanderNode(Node):
         self._commands = publisher(self, JointState, 'motor_commands')
         self._matrix = publisher(self, Float64MultiArray, 'stiffness_matrix')
         self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
+        self._status = publisher(self, DiagnosticStatus, 'trajectory_status')
         self._stiffness_pub = {n: publisher(self, Float64, f'{n}/stiffness_estimate')
                                for n in names}
         self._torque_pub = {n: publisher(self, Float64, f'{n}/torque_estimate') for n in names}
@@ -92,6 +94,10 @@ class HandCommanderNode(Node):
             if now - self._logged_at.get(key, -math.inf) >= LOG_THROTTLE_S:
                 log_event(self, event.level, event.message)
                 self._logged_at[key] = now
+            if event.field.startswith('joint_trajectory'):
+                self._status.publish(DiagnosticStatus(
+                    level=bytes([int(event.level)]), name='joint_trajectory',
+                    message=event.message, hardware_id=self.get_namespace().strip('/')))
             finger = event.field.split('/')[0].split('_')[0]
             self._last_events[finger] = event
             self._worst[finger] = max(self._worst.get(finger, Level.OK), event.level)

@@ -8,9 +8,9 @@ external torque on each named joint) and `sim/object_force` (Vector3, world fram
 Publishes `motor_states` (encoder-quantised angles, velocities, cable torque at the
 motor), `joint_states` (every joint and both of its levers, as the pots and their ADC read
 them: `<joint>`, `<joint>_lever_upper`, `<joint>_lever_lower`), `sim/ground_truth`,
-`sim/contact_forces` and `sim/object_pose`. The service `sim/measure_stiffness` probes
-every joint with a small torque (on a copy of the state) and returns the measured
-stiffness matrix as JSON (also published on `sim/stiffness`).
+`sim/contact_forces` and `sim/object_pose`. The service `sim/measure_stiffness` displaces
+each joint by ±`stiffness_probe_rad` (on a copy of the state, motors held) and returns the
+stiffness matrix MuJoCo's restoring torques give, as JSON (also on `sim/stiffness`).
 """
 
 from __future__ import annotations
@@ -66,7 +66,7 @@ class HandSimNode(Node):
         self._target_velocity: np.ndarray | None = None
         self._joint_torque = np.zeros(len(self.joint_names))
         self._object_force = np.zeros(3)
-        self._probe_nm = float(v['stiffness_probe_nm'])
+        self._probe_rad = float(v['stiffness_probe_rad'])
         self._rng = np.random.default_rng(int(v['seed']))
         self._gain = float(v['pot.volts_per_rad'])
         self._noise_v = float(v['pot.noise_std_v'])
@@ -177,11 +177,11 @@ class HandSimNode(Node):
         self._object_force = force
 
     def _on_measure(self, request: Trigger.Request, response: Trigger.Response):
-        stiffness = self.plant.measure_stiffness(self._probe_nm)
+        stiffness = self.plant.restoring_stiffness(self._probe_rad)
         self._stiffness.publish(matrix_message(stiffness, 'joint'))
         response.success = True
         response.message = json.dumps({'joints': self.joint_names,
-                                       'probe_nm': self._probe_nm,
+                                       'probe_rad': self._probe_rad,
                                        'stiffness_nm_per_rad': stiffness.round(6).tolist()})
         return response
 

@@ -1,0 +1,382 @@
+"""``vsa-demo hand``: the simulated hand grasps the cylinder, recorded and reported.
+
+Starts ``vsa-bringup hand sim --record`` as its own process and drives it over DDS like a
+user would:
+
+1. open hand, compliant then firm: every joint's stiffness requested vs measured (the sim
+   probes each joint with a small torque, `sim/measure_stiffness`), off-diagonals included;
+2. the fingers close on the cylinder at low stiffness (one hand `joint_trajectory`): the
+   contact is compliant, the object does not move;
+3. a push on the object (`sim/object_force`) while compliant, then the stiffness rises
+   (a trajectory in stiffness only) and the same push again: it moves less;
+4. the hand opens and the object stays on its stand.
+
+The report (`<out>/hand/hand_report.md`) has the tables, the contact forces over time and
+offscreen MuJoCo pictures of each phase (EGL; where the machine cannot render it says so
+and goes on without them). About a minute.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+
+PUSH_N = (0.0, 1.5, 0.0)      # on the object, toward the index/middle side [N]
+#: Below hand_commander's motion.max_motor_speed_rad_s (3): trajectories are not refused.
+MOTOR_SPEED_RAD_S = 2.5
+
+
+class HandClient:
+    """The demo's view of the hand over DDS (publishers, subscriptions, the probe service)."""
+
+    def __init__(self, namespace: str) -> None:
+        from diagnostic_msgs.msg import DiagnosticStatus
+        from geometry_msgs.msg import PoseStamped, Vector3
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import Float64
+        from std_srvs.srv import Trigger
+        from trajectory_msgs.msg import JointTrajectory
+        self._rclpy, self._float, self._vector = rclpy, Float64, Vector3
+        self._trigger = Trigger
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node('hand_demo', namespace=namespace, context=self.context)
+        self.lock = threading.Lock()
+        self.truth: dict[str, float] = {}
+        self.contacts: dict[str, float] = {}
+        self.object_xyz = np.full(3, math.nan)
+        self.object_quat = np.array([1.0, 0.0, 0.0, 0.0])
+        self.history: list[tuple[float, dict[str, float]]] = []
+        self._pubs: dict[str, object] = {}
+        n = self.node
+        n.create_subscription(JointState, 'sim/ground_truth', self._on_truth, 10)
+        n.create_subscription(JointState, 'sim/contact_forces', self._on_contacts, 10)
+        n.create_subscription(PoseStamped, 'sim/object_pose', self._on_pose, 10)
+        n.create_subscription(DiagnosticStatus, 'trajectory_status', self._on_status, 10)
+        self.refusals: list[str] = []
+        self.trajectory = n.create_publisher(JointTrajectory, 'joint_trajectory', 10)
+        self.force = n.create_publisher(Vector3, 'sim/object_force', 10)
+        self.measure = n.create_client(Trigger, 'sim/measure_stiffness')
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(n)
+        self._spin = threading.Thread(target=self.executor.spin, daemon=True)
+        self._spin.start()
+        self._start = time.monotonic()
+
+    def _on_truth(self, msg) -> None:
+        with self.lock:
+            self.truth = dict(zip(msg.name, msg.position, strict=True))
+
+    def _on_contacts(self, msg) -> None:
+        with self.lock:
+            self.contacts = dict(zip(msg.name, msg.effort, strict=True))
+            self.history.append((time.monotonic() - self._start, dict(self.contacts)))
+
+    def _on_status(self, msg) -> None:
+        if msg.level[0] >= 1:
+            with self.lock:
+                self.refusals.append(msg.message)
+
+    def _on_pose(self, msg) -> None:
+        p, o = msg.pose.position, msg.pose.orientation
+        with self.lock:
+            self.object_xyz = np.array([p.x, p.y, p.z])
+            self.object_quat = np.array([o.w, o.x, o.y, o.z])
+
+    def positions(self, names: list[str]) -> np.ndarray:
+        with self.lock:
+            return np.array([self.truth.get(n, math.nan) for n in names])
+
+    def publish(self, topic: str, value: float) -> None:
+        if topic not in self._pubs:
+            self._pubs[topic] = self.node.create_publisher(self._float, topic, 10)
+            time.sleep(0.2)
+        self._pubs[topic].publish(self._float(data=float(value)))
+
+    def push(self, force) -> None:
+        self.force.publish(self._vector(x=float(force[0]), y=float(force[1]),
+                                        z=float(force[2])))
+
+    def measure_stiffness(self) -> np.ndarray:
+        if not self.measure.wait_for_service(timeout_sec=20.0):
+            raise RuntimeError('sim/measure_stiffness not offered')
+        future = self.measure.call_async(self._trigger.Request())
+        deadline = time.monotonic() + 60
+        while not future.done() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        return np.array(json.loads(future.result().message)['stiffness_nm_per_rad'])
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self._rclpy.try_shutdown(context=self.context)
+
+
+def _trajectory(names, seconds: float, positions: dict[str, float]):
+    from vsa_ros.nodes._convert import make_trajectory
+    return make_trajectory([seconds], {n: [positions[n]] for n in names})
+
+
+def _columns(hand, q, k) -> dict[str, float]:
+    out = {}
+    for i, name in enumerate(hand.joint_names):
+        if q is not None:
+            out[name] = float(q[i])
+        if k is not None:
+            out[f'{name}_stiffness'] = float(k[i])
+    return out
+
+
+class Pictures:
+    """Offscreen MuJoCo pictures of the hand in the states the demo reports (EGL)."""
+
+    def __init__(self, hand, out: Path) -> None:
+        self.out, self.files, self.reason = out, [], ''
+        os.environ.setdefault('MUJOCO_GL', 'egl')
+        try:
+            import mujoco
+
+            from vsa_ros.hand.mjcf import hand_mjcf
+            self._mujoco = mujoco
+            self.model = mujoco.MjModel.from_xml_string(hand_mjcf(hand.description))
+            self.data = mujoco.MjData(self.model)
+            self.renderer = mujoco.Renderer(self.model, 480, 640)
+            self._joints = [self.model.joint(n).qposadr[0] for n in hand.joint_names]
+            self._free = self.model.joint('object_free').qposadr[0]
+        except Exception as exc:            # no EGL / no display: say so, go on
+            self.renderer, self.reason = None, f'{type(exc).__name__}: {exc}'
+
+    def take(self, name: str, q: np.ndarray, xyz: np.ndarray, quat: np.ndarray) -> None:
+        if self.renderer is None:
+            return
+        import matplotlib
+        matplotlib.use('Agg')
+        import matplotlib.pyplot as plt
+        self.data.qpos[self._joints] = q
+        if np.isfinite(xyz).all():
+            self.data.qpos[self._free:self._free + 3] = xyz
+            self.data.qpos[self._free + 3:self._free + 7] = quat
+        self._mujoco.mj_forward(self.model, self.data)
+        views = []
+        for camera in ('overview', 'top'):
+            self.renderer.update_scene(self.data, camera=camera)
+            views.append(self.renderer.render())
+        path = self.out / f'hand_{name}.png'
+        plt.imsave(path, np.concatenate(views, axis=1))
+        self.files.append(path)
+
+
+def _stiffness_table(hand, requested: np.ndarray, measured: np.ndarray, solved) -> str:
+    lines = ['| joint | requested [N·m/rad] | measured | error % | model K row (off-diagonal'
+             ' within the finger) | measured row |', '|---|---|---|---|---|---|']
+    model = solved.stiffness_matrix_nm_per_rad
+    for i, name in enumerate(hand.joint_names):
+        f = hand.finger_of_joint == hand.finger_of_joint[i]
+        lines.append(f'| {name} | {requested[i]:.3f} | {measured[i, i]:.4f} | '
+                     f'{100 * (measured[i, i] / requested[i] - 1):+.2f} | '
+                     f'{np.round(model[i, f], 4).tolist()} | '
+                     f'{np.round(measured[i, f], 4).tolist()} |')
+    return '\n'.join(lines)
+
+
+def _plot_contacts(history, marks, path: Path) -> None:
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    if not history:
+        return
+    times = np.array([t for t, _ in history])
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    for finger in history[-1][1]:
+        ax.plot(times - times[0], [c.get(finger, 0.0) for _, c in history], label=finger)
+    for label, t in marks:
+        ax.axvline(t - times[0], color='0.6', lw=0.8)
+        ax.text(t - times[0], ax.get_ylim()[1] * 0.95, label, fontsize=7, rotation=90,
+                va='top')
+    ax.set_xlabel('time [s]')
+    ax.set_ylabel('normal force on the object [N]')
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog='vsa-demo hand', description=__doc__.split('\n')[0])
+    parser.add_argument('--out', type=Path, default=Path('demo_output'),
+                        help='where the bag, report and pictures go (<out>/hand/)')
+    parser.add_argument('--namespace', default='demo_hand')
+    args = parser.parse_args(argv)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    out = args.out / 'hand'
+    out.mkdir(parents=True, exist_ok=True)
+    started = time.monotonic()
+    from vsa_ros.hand import hand_from_file
+    from vsa_ros.hand.demo import GRASP_POSITION_RAD, grasp_stiffness, move_duration_s
+    from vsa_ros.paths import config_file
+    hand = hand_from_file(config_file('hand.yaml'))
+    names = hand.joint_names
+    fingers = len(hand.description.fingers)
+    open_q, grasp_q = np.zeros(hand.size), np.tile(GRASP_POSITION_RAD, fingers)
+    low, high = grasp_stiffness(hand, low=True), grasp_stiffness(hand, low=False)
+    print(f'== the hand: vsa-bringup hand sim --record --namespace {args.namespace} ==',
+          flush=True)
+    bringup = subprocess.Popen(
+        [sys.executable, '-m', 'vsa_ros.nodes.bringup', 'hand', 'sim', '--namespace',
+         args.namespace, '--record', '--bag-dir', str(out / 'bags')],
+        stdout=open(out / 'bringup.log', 'w'), stderr=subprocess.STDOUT)
+    client = HandClient('/' + args.namespace)
+    pictures = Pictures(hand, out)
+    report: dict[str, object] = {}
+    marks: list[tuple[str, float]] = []
+
+    def mark(label: str) -> None:
+        marks.append((label, time.monotonic() - client._start))
+
+    def snapshot(label: str) -> None:
+        with client.lock:
+            xyz, quat = client.object_xyz.copy(), client.object_quat.copy()
+        pictures.take(label, client.positions(names), xyz, quat)
+
+    try:
+        deadline = time.monotonic() + 60
+        while np.isnan(client.positions(names)).any() or np.isnan(client.object_xyz).any():
+            if time.monotonic() > deadline:
+                print('vsa-demo hand: error: the hand did not come up (see bringup.log)',
+                      file=sys.stderr)
+                return 1
+            time.sleep(0.2)
+        time.sleep(2.0)
+        with client.lock:
+            rest = client.object_xyz.copy()
+        state = {'q': open_q, 'k': np.full(hand.size, 0.3)}
+
+        def move(q, k, settle_s: float = 1.5) -> None:
+            """One hand trajectory from the last request to (q, k), slow enough for the
+            motors; waits until it has run and the hand has settled."""
+            seconds = move_duration_s(hand, state['q'], state['k'], q, k, MOTOR_SPEED_RAD_S)
+            columns = _columns(hand, q, k)
+            client.trajectory.publish(_trajectory(list(columns), seconds, columns))
+            state['q'], state['k'] = q, k
+            time.sleep(seconds + settle_s)
+
+        tables = {}
+        for label, k in (('compliant', low), ('firm', high)):
+            print(f'  open hand, {label}: requesting and probing each joint', flush=True)
+            move(open_q, k)
+            measured = client.measure_stiffness()
+            tables[label] = _stiffness_table(hand, k, measured, hand.solve(open_q, k))
+            report[f'stiffness_{label}'] = {'requested': k.tolist(),
+                                            'measured': measured.round(6).tolist()}
+        move(open_q, low)
+        snapshot('open')
+        print('  closing on the cylinder at low stiffness', flush=True)
+        mark('close')
+        move(grasp_q, low, 2.5)
+        snapshot('grasp_compliant')
+        with client.lock:
+            grasped, contacts_low = client.object_xyz.copy(), dict(client.contacts)
+        pushes = {}
+        for label, k in (('compliant', None), ('firm', high)):
+            if k is not None:
+                print('  raising the stiffness', flush=True)
+                mark('stiffen')
+                move(grasp_q, k)
+            with client.lock:
+                before, contacts = client.object_xyz.copy(), dict(client.contacts)
+            print(f'  pushing the object with {PUSH_N[1]} N ({label} grasp)', flush=True)
+            mark(f'push ({label})')
+            client.push(PUSH_N)
+            time.sleep(1.5)
+            with client.lock:
+                pushed = client.object_xyz.copy()
+            snapshot(f'push_{label}')
+            client.push((0.0, 0.0, 0.0))
+            mark('release')
+            time.sleep(1.5)
+            pushes[label] = {'contact_forces_n': contacts,
+                             'object_moved_mm': float(1e3 * np.linalg.norm(pushed - before))}
+        snapshot('grasp_firm')
+        print('  opening the hand', flush=True)
+        mark('open')
+        move(open_q, low, 2.0)
+        snapshot('released')
+        with client.lock:
+            final = client.object_xyz.copy()
+        history = list(client.history)
+    finally:
+        client.close()
+        bringup.send_signal(signal.SIGINT)
+        try:
+            bringup.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            bringup.kill()
+    report.update({
+        'object_rest_xyz_m': rest.tolist(),
+        'object_moved_by_the_grasp_mm': float(1e3 * np.linalg.norm(grasped - rest)),
+        'contact_forces_compliant_n': contacts_low,
+        'push_n': list(PUSH_N), 'pushes': pushes,
+        'object_after_release_moved_mm': float(1e3 * np.linalg.norm(final - rest)),
+        'trajectories_refused': list(client.refusals),
+        'pictures': [p.name for p in pictures.files],
+        'pictures_missing_because': pictures.reason})
+    _plot_contacts(history, marks, out / 'hand_contact_forces.png')
+    text = _report_text(report, tables, pictures)
+    (out / 'hand_report.md').write_text(text, encoding='utf-8')
+    (out / 'hand_report.json').write_text(json.dumps(report, indent=1), encoding='utf-8')
+    print('\n' + text)
+    print(f'\n{time.monotonic() - started:.0f} s. Report: {out}/hand_report.md')
+    for reason in report['trajectories_refused']:
+        print(f'vsa-demo hand: a trajectory was refused: {reason}', file=sys.stderr)
+    ok = report['object_moved_by_the_grasp_mm'] < 5.0 and all(
+        v > 0 for v in contacts_low.values()) and not report['trajectories_refused']
+    return 0 if ok else 1
+
+
+def _report_text(report: dict, tables: dict[str, str], pictures: Pictures) -> str:
+    pushes = report['pushes']
+    lines = ['# vsa-demo hand: the simulated hand grasps the cylinder', '',
+             'Three fingers of three cable-coupled antagonistic joints (config/hand.yaml, '
+             'serial routing), in MuJoCo, commanded over DDS by hand_commander.', '',
+             '## Joint stiffness, open hand: requested vs measured',
+             'Measured in the sim: each joint displaced by ±1 mrad in turn, motors held, '
+             "K = −Δτ/Δq from MuJoCo's cable (tendon) and gravity forces. The rows give the "
+             "finger's part of K: the serial routing's coupling is real and as the model "
+             'says.', '']
+    for label, table in tables.items():
+        lines += [f'### {label}', '', table, '']
+    contacts = report['contact_forces_compliant_n']
+    lines += ['## The grasp', '',
+              f'- closing at low stiffness moved the object by '
+              f'{report["object_moved_by_the_grasp_mm"]:.2f} mm; contact forces '
+              + ', '.join(f'{f} {v:.2f} N' for f, v in contacts.items()) + '.',
+              f'- a push of {report["push_n"][1]} N on the object moved it '
+              f'{pushes["compliant"]["object_moved_mm"]:.2f} mm in the compliant grasp and '
+              f'{pushes["firm"]["object_moved_mm"]:.2f} mm in the firm one (contact forces '
+              + ', '.join(f'{f} {v:.2f} N' for f, v in
+                          pushes['firm']['contact_forces_n'].items()) + ').',
+              f'- after the hand opened the object was '
+              f'{report["object_after_release_moved_mm"]:.2f} mm from where it stood.', '',
+              '![contact forces](hand_contact_forces.png)', '']
+    if pictures.files:
+        lines += ['## Pictures (MuJoCo, offscreen)', '']
+        lines += [f'![{p.stem}]({p.name})' for p in pictures.files]
+    else:
+        lines += [f'No pictures: this machine cannot render offscreen ({pictures.reason}).']
+    return '\n'.join(lines) + '\n'
+
+
+if __name__ == '__main__':
+    sys.exit(main())
