@@ -379,6 +379,8 @@ EPOS4_DRIVER_PARAMS: tuple[ParamSpec, ...] = (
     ParamSpec('enable_on_start', True, 'enable the drives after boot (first target = where '
               'they are)'),
     ParamSpec('auto_reset_faults', False, 'try a bounded fault reset + enable by policy'),
+    ParamSpec('ignore_other_motors', False, 'a driver of part of a hand: motor_commands names '
+              'that are not its drives are ignored (otherwise the command is rejected)'),
     *(ParamSpec(f'analog.{ch}', wiring, f'which drive analog input reads the {ch} pot '
                 '("<drive>:<1|2>", "" = not wired)') for ch, wiring in ANALOG_WIRING.items()),
 )
@@ -386,7 +388,8 @@ EPOS4_DRIVER_PARAMS: tuple[ParamSpec, ...] = (
 #: Parameter groups a drive may not be named after.
 _RESERVED_NAMES = {'bus', 'buses', 'analog', 'master_node_id', 'master_heartbeat_ms',
                    'bus_load_limit_pct', 'publish_rate_hz', 'command_timeout_s',
-                   'enable_on_start', 'auto_reset_faults', 'use_sim_time'}
+                   'enable_on_start', 'auto_reset_faults', 'use_sim_time',
+                   'ignore_other_motors'}
 
 
 def _bus_specs(bus: str) -> tuple[ParamSpec, ...]:

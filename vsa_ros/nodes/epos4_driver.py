@@ -41,8 +41,8 @@ from vsa_ros.params import ANALOG_WIRING, build_bus_configs, check_bus_plan, dec
 
 
 class Epos4DriverNode(Node):
-    def __init__(self, **kwargs) -> None:
-        super().__init__('epos4_driver', **kwargs)
+    def __init__(self, node_name: str = 'epos4_driver', **kwargs) -> None:
+        super().__init__(node_name, **kwargs)
         v = declare_epos4_driver(lambda specs: declare_parameters(self, specs))
         configs = build_bus_configs(v)
         loads = check_bus_plan(configs, v)
@@ -84,6 +84,7 @@ class Epos4DriverNode(Node):
         now = time.monotonic()
         self._last_command = dict.fromkeys(self._motors, now)
         self._stale: set[str] = set()
+        self._ignore_others = bool(v['ignore_other_motors'])
         self._analog = {ch: tuple(str(v[f'analog.{ch}']).split(':')) for ch in ANALOG_WIRING
                         if v[f'analog.{ch}']}
         self._states = publisher(self, JointState, 'motor_states')
@@ -133,12 +134,16 @@ class Epos4DriverNode(Node):
 
     def _on_commands(self, msg: JointState) -> None:
         try:
-            unknown = [n for n in msg.name if n not in self.drives]
-            if unknown:
-                raise MalformedMessage('name', list(msg.name), f'{unknown}: not a drive of '
+            names = list(msg.name)
+            unknown = [n for n in names if n not in self.drives]
+            if unknown and not self._ignore_others:
+                raise MalformedMessage('name', names, f'{unknown}: not a drive of '
                                        f'this driver ({list(self._motors)})')
-            targets = joint_positions(msg, list(msg.name))
-            velocities = joint_velocities(msg, list(msg.name)) or {}
+            mine = [n for n in names if n in self.drives]
+            if not mine:
+                return
+            targets = joint_positions(msg, mine)
+            velocities = joint_velocities(msg, mine) or {}
             for name, target in targets.items():     # all checked before any is applied
                 self.drives[name].check_target(target)
         except ValueError as exc:

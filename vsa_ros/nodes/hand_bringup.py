@@ -1,35 +1,54 @@
-"""``vsa-bringup hand sim``: the hand's nodes (hand_sim in MuJoCo, hand_commander) in one
-process, or each in its own (``--only plant`` / ``--only commander``: the hand is
-DDS-distributed, any machine on the same domain may run either part).
+"""``vsa-bringup hand sim|virtual_can|hardware``: the hand's nodes.
 
+- ``sim``: hand_sim (MuJoCo, the motors with the EPOS4 profile) and hand_commander.
+- ``virtual_can``: the epos4_driver talking CANopen to 18 VirtualEpos4 on the 9 buses of
+  `--hardware` (default config/presets/hand_drives.yaml), hand_sim closing the loop on the
+  emulated drives' positions (MuJoCo, the pots), and hand_commander.
+- ``hardware``: the epos4_driver on real buses and hand_commander; joint_states (every
+  joint and lever angle, msg_docs/hand.md) come from the hand's potentiometer front end.
+
+``--only plant|drivers|commander`` starts one part (the hand is DDS-distributed: run the
+others in other processes, or on other machines of the same ROS domain); in virtual_can the
+plant and the drivers share the in-process virtual buses and run together. ``--fingers
+index,thumb`` gives the drivers only those fingers' buses (one driver process per finger;
+commands for the other fingers' motors are then ignored, not refused).
 Options as the joint's bringup (`--namespace`, default hand; `--record`, `--bag-dir`,
-`--config-dir`, extra ``--ros-args``) plus `--routing NAME` and `--hand-file FILE` (given
-to both nodes) and `--no-object`. Ctrl-C or SIGTERM stops everything cleanly.
+`--config-dir`, extra ``--ros-args``) plus `--routing NAME`, `--hand-file FILE` and
+`--no-object`. Ctrl-C or SIGTERM stops everything cleanly (drives disabled).
 """
 
 from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
+import os
 from pathlib import Path
 import sys
 
+import numpy as np
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from vsa_ros.nodes._ros import run_nodes
 from vsa_ros.paths import config_file
 
-PARTS = {'plant': 'hand_sim.yaml', 'commander': 'hand_commander.yaml'}
+PARTS = {'plant': 'hand_sim.yaml', 'commander': 'hand_commander.yaml', 'drivers': None}
+MODE_PARTS = {'sim': ('plant', 'commander'), 'virtual_can': ('plant', 'drivers', 'commander'),
+              'hardware': ('drivers', 'commander')}
+HAND_DRIVES = 'presets/hand_drives.yaml'
 
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog='vsa-bringup hand',
                                      description=__doc__.split('\n')[0])
-    parser.add_argument('mode', choices=['sim'], help='which node set to start')
+    parser.add_argument('mode', choices=sorted(MODE_PARTS), help='which node set to start')
     parser.add_argument('--namespace', default='hand', help='namespace of the hand (hand)')
     parser.add_argument('--only', choices=sorted(PARTS),
-                        help='start only this part (the other runs in another process)')
+                        help='start only this part (the others run in other processes)')
+    parser.add_argument('--fingers', default='',
+                        help="drivers: only these fingers' buses (comma-separated)")
+    parser.add_argument('--hardware', type=Path, help='virtual_can/hardware: the driver '
+                        'parameter file (default: config/presets/hand_drives.yaml)')
     parser.add_argument('--routing', default='', help="cable routing of the hand file "
                         "(default: the file's own; config/hand.yaml has serial, through_axis)")
     parser.add_argument('--hand-file', type=Path, help='hand description (default: the '
@@ -43,18 +62,81 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def node_factories(args: argparse.Namespace, context=None) -> list[Callable[[], Node]]:
-    """Constructors of the chosen node set (`context`: an rclpy Context, for tests)."""
-    from vsa_ros.nodes.hand_commander import HandCommanderNode
-    from vsa_ros.nodes.hand_sim import HandSimNode
+def parts_of(args: argparse.Namespace) -> list[str]:
+    """The parts this process runs (virtual_can: the plant and the drivers together).
+
+    Raises:
+        ValueError: a part the mode does not have, or --fingers where it cannot apply.
+    """
+    parts = list(MODE_PARTS[args.mode])
+    if args.only:
+        if args.only not in parts:
+            raise ValueError(f'{args.mode} has no {args.only} (it has {parts})')
+        parts = [args.only]
+        if args.mode == 'virtual_can' and args.only in ('plant', 'drivers'):
+            parts = ['plant', 'drivers']
+    if args.fingers and (args.mode != 'hardware' or 'drivers' not in parts):
+        raise ValueError('--fingers applies to the drivers of hardware mode (virtual_can '
+                         'emulates the whole hand in one process)')
+    return parts
+
+
+def _finger_buses(plan, fingers: list[str]) -> list[str]:
+    """The buses carrying only drives of these fingers.
+
+    Raises:
+        ValueError: a finger with no bus, or a bus shared with another finger.
+    """
+    chosen = []
+    for bus in plan:
+        owners = {d.joint.split('_')[0] for d in bus.drives}
+        if owners & set(fingers):
+            if not owners <= set(fingers):
+                raise ValueError(f'bus {bus.name} also carries {sorted(owners - set(fingers))}')
+            chosen.append(bus.name)
+    carried = {d.joint.split('_')[0] for b in plan if b.name in chosen for d in b.drives}
+    missing = [f for f in fingers if f not in carried]
+    if missing:
+        raise ValueError(f'no bus of the plan carries {missing or fingers}')
+    return chosen
+
+
+def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtual=None,
+                   context=None) -> list[Callable[[], Node]]:
+    """Constructors of the chosen parts (`virtual`: the emulated buses of virtual_can;
+    `context`: an rclpy Context, for tests)."""
     shared = [Parameter('routing', value=args.routing)]
     if args.hand_file:
         shared.append(Parameter('hand_file', value=str(args.hand_file)))
-    plant = shared + ([Parameter('with_object', value=False)] if args.no_object else [])
-    classes = {'plant': (HandSimNode, plant), 'commander': (HandCommanderNode, shared)}
-    parts = [args.only] if args.only else ['plant', 'commander']
-    factories = [lambda cls=classes[p][0], o=classes[p][1]: cls(
-        namespace=args.namespace, context=context, parameter_overrides=o) for p in parts]
+    factories: list[Callable[[], Node]] = []
+    if 'plant' in parts:
+        from vsa_ros.nodes.hand_sim import HandSimNode
+        plant = shared + ([Parameter('with_object', value=False)] if args.no_object else [])
+        source = _drive_positions(args, virtual) if virtual is not None else None
+        factories.append(lambda: HandSimNode(source, namespace=args.namespace,
+                                             context=context, parameter_overrides=plant))
+    if 'drivers' in parts:
+        from vsa_ros.nodes.epos4_driver import Epos4DriverNode
+        from vsa_ros.params import epos4_driver_values
+        # The driver file's values as overrides (not --params-file): a finger's driver has
+        # a name of its own (epos4_driver_index), which the file's /**/epos4_driver misses.
+        values = epos4_driver_values(args.hardware or _config(args, HAND_DRIVES))
+        values.update({f'bus.{bus}.{key}': value
+                       for bus, channel in (virtual.channels if virtual else {}).items()
+                       for key, value in (('interface', 'virtual'), ('channel', channel))})
+        name = 'epos4_driver'
+        if args.fingers:
+            values['buses'] = _finger_buses(plan, args.fingers.split(','))
+            values['ignore_other_motors'] = True
+            name += '_' + '_'.join(args.fingers.split(','))
+        overrides = [Parameter(k, value=v) for k, v in values.items()]
+        factories.append(lambda: Epos4DriverNode(name, namespace=args.namespace,
+                                                 context=context,
+                                                 parameter_overrides=overrides))
+    if 'commander' in parts:
+        from vsa_ros.nodes.hand_commander import HandCommanderNode
+        factories.append(lambda: HandCommanderNode(namespace=args.namespace, context=context,
+                                                   parameter_overrides=shared))
     if args.record:
         from vsa_ros.hand import load_hand
         from vsa_ros.hand.topics import hand_topics
@@ -69,17 +151,29 @@ def node_factories(args: argparse.Namespace, context=None) -> list[Callable[[], 
     return factories
 
 
-def ros_args(args: argparse.Namespace, extra: list[str]) -> list[str]:
-    names = [PARTS[args.only]] if args.only else list(PARTS.values())
+def _drive_positions(args: argparse.Namespace, virtual) -> Callable[[], np.ndarray]:
+    """Where the emulated drives have the hand's motors [rad at the output]."""
+    from vsa_ros.hand import load_hand
+    hand = load_hand(args.hand_file or config_file('hand.yaml'), args.routing)
+    drives = [virtual.drive(name) for name in hand.cable_names]
+    gears = [virtual.gear_ratio(name) for name in hand.cable_names]
+    return lambda: np.array([d.position_rad(g) for d, g in zip(drives, gears, strict=True)])
+
+
+def ros_args(args: argparse.Namespace, parts: list[str], extra: list[str]) -> list[str]:
+    paths = [_config(args, PARTS[p]) for p in parts if PARTS[p]]
     if args.record:
-        names.append('recorder.yaml')
+        paths.append(_config(args, 'recorder.yaml'))
     out = ['--ros-args']
-    for name in names:
-        path = (args.config_dir / name) if args.config_dir else config_file(name)
+    for path in paths:
         if not path.is_file():
             raise FileNotFoundError(f'{path}: no such configuration file')
         out += ['--params-file', str(path)]
     return out + extra
+
+
+def _config(args: argparse.Namespace, name: str) -> Path:
+    return (args.config_dir / name) if args.config_dir else config_file(name)
 
 
 def main(argv: list[str]) -> int:
@@ -90,21 +184,50 @@ def main(argv: list[str]) -> int:
     try:
         if args.hand_file and not args.hand_file.is_file():
             raise FileNotFoundError(f'{args.hand_file}: no such hand file')
-        rclpy_args = ros_args(args, extra)
-    except FileNotFoundError as exc:
+        parts = parts_of(args)
+        rclpy_args = ros_args(args, parts, extra)
+        plan = None
+        if 'drivers' in parts:
+            from vsa_ros.params import build_bus_configs, epos4_driver_values
+            plan = build_bus_configs(epos4_driver_values(args.hardware
+                                                         or _config(args, HAND_DRIVES)))
+            if args.fingers:
+                _finger_buses(plan, args.fingers.split(','))
+    except (FileNotFoundError, ValueError) as exc:
         print(f'vsa-bringup hand: error: {exc}', file=sys.stderr)
         return 2
-    parts = [args.only] if args.only else sorted(PARTS)
     ns = args.namespace
-    print(f'vsa-bringup hand {args.mode}: {" and ".join(parts)} in namespace {ns}', flush=True)
+    print(f'vsa-bringup hand {args.mode}: {", ".join(parts)} in namespace {ns}', flush=True)
     if 'commander' in parts:
         print(f'  hand_commander {ns}/<joint>/{{stiffness,position}}_setpoint, '
               f'{ns}/joint_trajectory, {ns}/motor_commands, {ns}/<joint>/stiffness_estimate, '
               f'{ns}/stiffness_matrix, {ns}/clear_faults (service)', flush=True)
     if 'plant' in parts:
-        print(f'  hand_sim       {ns}/motor_states, {ns}/joint_states, {ns}/sim/ground_truth, '
-              f'{ns}/sim/contact_forces, {ns}/sim/measure_stiffness (service)', flush=True)
+        print(f'  hand_sim       {ns}/joint_states, {ns}/sim/ground_truth, '
+              f'{ns}/sim/contact_forces, {ns}/sim/measure_stiffness (service)'
+              + ('' if 'drivers' in parts else f', {ns}/motor_states'), flush=True)
+    if 'drivers' in parts:
+        buses = _finger_buses(plan, args.fingers.split(',')) if args.fingers else \
+            [b.name for b in plan]
+        print(f'  epos4_driver   {ns}/motor_states, {ns}/drives/* (services): '
+              f'{sum(len(b.drives) for b in plan if b.name in buses)} drives on '
+              f'{len(buses)} bus(es)', flush=True)
+    if args.mode == 'hardware' and 'commander' in parts:
+        print(f"  (joint_states: {ns}/joint_states from the hand's potentiometer front end; "
+              'the commander waits for them)', flush=True)
     if args.record:
         print("  recorder       the hand's topics -> bags/ (rosbag2, MCAP)", flush=True)
     print('  diagnostics /diagnostics; Ctrl-C to stop', flush=True)
-    return run_nodes(node_factories(args), args=['vsa-bringup', *rclpy_args])
+    virtual = None
+    if args.mode == 'virtual_can' and 'drivers' in parts:
+        from vsa_ros.sim.virtual_buses import VirtualBuses
+        virtual = VirtualBuses(plan, f'vsa_hand_can_{os.getpid()}')
+        virtual.start()
+        print(f'  virtual CAN: {virtual.drive_count} VirtualEpos4 on {len(plan)} virtual '
+              'buses, MuJoCo on their motors', flush=True)
+    try:
+        return run_nodes(node_factories(args, parts, plan, virtual),
+                         args=['vsa-bringup', *rclpy_args])
+    finally:
+        if virtual is not None:
+            virtual.stop()

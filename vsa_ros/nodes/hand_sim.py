@@ -15,6 +15,7 @@ stiffness matrix MuJoCo's restoring torques give, as JSON (also on `sim/stiffnes
 
 from __future__ import annotations
 
+from collections.abc import Callable
 import json
 import math
 
@@ -48,8 +49,15 @@ def matrix_message(matrix: np.ndarray, label: str) -> Float64MultiArray:
 
 
 class HandSimNode(Node):
-    def __init__(self, **kwargs) -> None:
+    """Args: `motor_source` (not a ROS parameter: `vsa-bringup hand virtual_can`): where
+    the motors are, per hand motor [rad at the output], read once per tick — the
+    VirtualEpos4s the epos4_driver talks CANopen to. The node then neither takes
+    motor_commands nor publishes motor_states (the driver does)."""
+
+    def __init__(self, motor_source: Callable[[], np.ndarray] | None = None,
+                 **kwargs) -> None:
         super().__init__('hand_sim', **kwargs)
+        self._motor_source = motor_source
         v = declare_parameters(self, HAND_SIM_PARAMS, mutable=FAULT_PARAMS)
         self.hand = build_coupled_hand(v)
         motors = MotorParams(float(v['motor.profile_velocity_rad_s']),
@@ -79,13 +87,15 @@ class HandSimNode(Node):
                                       for c in self.motor_names)]
         self._sensed_names = sensed
 
-        self._motor_states = publisher(self, JointState, 'motor_states')
+        self._motor_states = publisher(self, JointState, 'motor_states') \
+            if motor_source is None else None
         self._joint_states = publisher(self, JointState, 'joint_states')
         self._truth = publisher(self, JointState, 'sim/ground_truth')
         self._contacts = publisher(self, JointState, 'sim/contact_forces')
         self._object_pose = publisher(self, PoseStamped, 'sim/object_pose')
         self._stiffness = publisher(self, Float64MultiArray, 'sim/stiffness')
-        subscription(self, JointState, 'motor_commands', self._on_commands)
+        if motor_source is None:
+            subscription(self, JointState, 'motor_commands', self._on_commands)
         subscription(self, JointState, 'sim/joint_torque', self._on_joint_torque)
         subscription(self, Vector3, 'sim/object_force', self._on_object_force)
         self.create_service(Trigger, 'sim/measure_stiffness', self._on_measure)
@@ -187,6 +197,10 @@ class HandSimNode(Node):
 
     # -- the loop ------------------------------------------------------------------------
     def _on_tick(self) -> None:
+        if self._motor_source is not None:         # the drives moved the motors
+            self.plant.motor_rad = np.asarray(self._motor_source(), float)
+            self.plant.motor_rad_s = np.zeros_like(self.plant.motor_rad)
+            self._targets = self.plant.motor_rad
         for _ in range(self._steps_per_tick):
             self.plant.step(self._targets, target_velocity_rad_s=self._target_velocity,
                             joint_torque_nm=self._joint_torque,
@@ -196,11 +210,12 @@ class HandSimNode(Node):
         motor_names = self.motor_names
         silent = self._silent_joints
         live_m = [i for i, n in enumerate(motor_names) if n.rsplit('_', 1)[0] not in silent]
-        encoder = np.round(out.motor_rad * self._counts_per_rad) / self._counts_per_rad
-        torque_at_motor = out.tension_n * self.hand.motor_radius_m
-        self._motor_states.publish(make_joint_state(
-            stamp, [motor_names[i] for i in live_m], encoder[live_m], out.motor_rad_s[live_m],
-            torque_at_motor[live_m]))
+        if self._motor_states is not None:
+            encoder = np.round(out.motor_rad * self._counts_per_rad) / self._counts_per_rad
+            torque_at_motor = out.tension_n * self.hand.motor_radius_m
+            self._motor_states.publish(make_joint_state(
+                stamp, [motor_names[i] for i in live_m], encoder[live_m],
+                out.motor_rad_s[live_m], torque_at_motor[live_m]))
         angles = np.concatenate([out.position_rad, out.lever_rad])
         sensed = self._pot_read(angles)
         live_s = [i for i, n in enumerate(self._sensed_names)

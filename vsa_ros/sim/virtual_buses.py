@@ -35,6 +35,7 @@ class VirtualBuses:
                 gear_ratio=upper.gear_ratio, lower_channel=self.channels[lb.name])
         self._buses: list[can.BusABC] = []
         self.racks: dict[str, VirtualEpos4Rack] = {}
+        self._where = {d.joint: (b.name, d) for b in buses for d in b.drives}
         for b in buses:
             bare = [d for d in b.drives if self.joint is None or d.joint not in MOTORS]
             if not bare:
@@ -43,6 +44,19 @@ class VirtualBuses:
             self.racks[b.name] = VirtualEpos4Rack(self._buses[-1], [d.node_id for d in bare],
                                                   encoder_pulses={d.node_id: d.encoder_pulses
                                                                   for d in bare})
+
+    def drive(self, name: str):
+        """The emulated drive of a bare drive name (one of the racks').
+
+        Raises:
+            KeyError: no bare drive of that name.
+        """
+        bus, drive = self._where[name]
+        return self.racks[bus].drives[drive.node_id]
+
+    def gear_ratio(self, name: str) -> float:
+        """The gearhead ratio the plan gives a drive."""
+        return self._where[name][1].gear_ratio
 
     @property
     def drive_count(self) -> int:

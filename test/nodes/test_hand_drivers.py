@@ -1,0 +1,78 @@
+"""One epos4_driver per finger (vsa-bringup hand hardware --only drivers --fingers F, here on
+emulated buses): each takes its finger's motors out of the hand's 18-name motor_commands
+and publishes only its own motor_states."""
+
+import os
+import threading
+import time
+
+import numpy as np
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from sensor_msgs.msg import JointState
+
+from vsa_ros.nodes import hand_bringup
+from vsa_ros.params import build_bus_configs, epos4_driver_values
+from vsa_ros.paths import config_file
+from vsa_ros.sim.virtual_buses import VirtualBuses
+
+MOTORS = [f'{f}_{j}_{s}' for f in ('index', 'middle', 'thumb') for j in ('mcp', 'pip', 'dip')
+          for s in ('upper', 'lower')]
+
+
+def test_finger_drivers_take_their_own_motors_from_the_hands_commands():
+    plan = build_bus_configs(epos4_driver_values(config_file('presets/hand_drives.yaml')))
+    virtual = VirtualBuses(plan, f'hand_drivers_{os.getpid()}_{time.monotonic_ns()}')
+    virtual.start()
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    nodes = []
+    for finger in ('index', 'thumb'):
+        args = hand_bringup._parser().parse_args(['hardware', '--only', 'drivers', '--fingers',
+                                                  finger, '--namespace', '/fingers'])
+        parts = hand_bringup.parts_of(args)
+        (factory,) = hand_bringup.node_factories(args, parts, plan, virtual, context)
+        nodes.append(factory())
+    probe = rclpy.create_node('probe', namespace='/fingers', context=context)
+    states: dict[str, set] = {}
+    probe.create_subscription(
+        JointState, 'motor_states',
+        lambda m: states.setdefault(tuple(sorted(m.name))[0].split('_')[0], set()).update(
+            m.name), 20)
+    commands = probe.create_publisher(JointState, 'motor_commands', 10)
+    executor = SingleThreadedExecutor(context=context)
+    for node in (*nodes, probe):
+        executor.add_node(node)
+    threading.Thread(target=executor.spin, daemon=True).start()
+    try:
+        assert [n.get_name() for n in nodes] == ['epos4_driver_index', 'epos4_driver_thumb']
+        targets = np.linspace(0.1, 0.6, len(MOTORS))
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline:
+            msg = JointState(name=MOTORS, position=targets.tolist())
+            commands.publish(msg)
+            moved = [abs(virtual.drive(m).position_rad(150.0) - t) < 1e-3
+                     for m, t in zip(MOTORS, targets, strict=True)]
+            if all(moved[:6]) and all(moved[12:]):
+                break
+            time.sleep(0.05)
+        assert all(moved[:6]) and all(moved[12:]), moved
+        assert not any(moved[6:12])              # no driver for the middle finger here
+        assert states['index'] == set(MOTORS[:6]) and states['thumb'] == set(MOTORS[12:])
+    finally:
+        executor.shutdown()
+        for node in nodes:
+            node.shutdown()
+            node.destroy_node()
+        probe.destroy_node()
+        rclpy.shutdown(context=context)
+        virtual.stop()
+
+
+def test_bringup_refuses_parts_a_mode_does_not_have(capsys):
+    assert hand_bringup.main(['sim', '--fingers', 'index']) == 2
+    assert '--fingers applies to the drivers of hardware mode' in capsys.readouterr().err
+    assert hand_bringup.main(['hardware', '--only', 'plant']) == 2
+    assert 'hardware has no plant' in capsys.readouterr().err
+    assert hand_bringup.main(['hardware', '--only', 'drivers', '--fingers', 'pinky']) == 2
+    assert "no bus of the plan carries ['pinky']" in capsys.readouterr().err
