@@ -46,6 +46,7 @@ class HandProbe(Node):
         self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 50)
         self.measure = self.create_client(Trigger, 'sim/measure_stiffness')
         self.set_sim_params = self.create_client(SetParameters, 'hand_sim/set_parameters')
+        self.clear_faults = self.create_client(Trigger, 'clear_faults')
 
     def _on_truth(self, msg):
         with self.lock:
@@ -184,6 +185,13 @@ def test_a_stalled_motor_faults_its_finger_not_the_hand(hand):
         assert status.level == b'\x00' and status.message == 'running', status
     index_pip = JOINTS.index('index_pip')
     assert probe.positions()[index_pip] == pytest.approx(-0.4, abs=0.01)
+    request.parameters[0].value.string_value = ''            # the motor runs again ...
+    assert probe.call(probe.set_sim_params, request).results[0].successful
+    answer = probe.call(probe.clear_faults, Trigger.Request())    # ... and the finger
+    assert answer.success and 'middle' in answer.message
+    command_all(probe)
+    assert probe.positions()[JOINTS.index('middle_pip')] == pytest.approx(Q['middle_pip'],
+                                                                          abs=0.01)
 
 
 def test_virtual_can_hand_reaches_its_positions_over_canopen():
@@ -227,3 +235,20 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen():
         out = proc.communicate(timeout=30)[0]
     assert proc.returncode == 0, out
     assert '18 drives up on 9 bus(es)' in out and 'Traceback' not in out, out
+
+
+def test_a_malformed_joint_states_is_rejected_and_the_hand_goes_on(hand):
+    probe, _, _ = hand
+    want = command_all(probe)
+    with probe.lock:
+        since = len(probe.statuses)
+    bad = probe.create_publisher(JointState, 'joint_states', 10)
+    time.sleep(0.5)
+    bad.publish(JointState(name=['index_mcp', 'index_pip'], position=[0.1]))
+    assert probe.wait(lambda: (s := probe.finger_status('thumb', since)) is not None
+                      and s.level == b'\x01' and 'joint_states rejected' in s.message, 10.0)
+    status = probe.finger_status('thumb', since)
+    assert 'position' in status.message and '1 values' in status.message
+    time.sleep(0.5)
+    assert np.abs(probe.positions() - want).max() < 0.01
+    probe.destroy_publisher(bad)

@@ -56,6 +56,7 @@ class HandCommanderNode(Node):
         self._logged_at: dict[tuple[str, str], float] = {}
         self._last_events: dict[str, Event] = {}          # finger -> its last event
         self._worst: dict[str, Level] = {}                 # finger -> worst since the report
+        self._fingers = [f.name for f in hand.description.fingers]
         names = hand.joint_names
         self._lever_names = [f'{c.rsplit("_", 1)[0]}_lever_{c.rsplit("_", 1)[1]}'
                              for c in hand.cable_names]
@@ -99,8 +100,10 @@ class HandCommanderNode(Node):
                     level=bytes([int(event.level)]), name='joint_trajectory',
                     message=event.message, hardware_id=self.get_namespace().strip('/')))
             finger = event.field.split('/')[0].split('_')[0]
-            self._last_events[finger] = event
-            self._worst[finger] = max(self._worst.get(finger, Level.OK), event.level)
+            # An event of no one finger (a malformed message, a trajectory) is every one's.
+            for name in [finger] if finger in self._fingers else self._fingers:
+                self._last_events[name] = event
+                self._worst[name] = max(self._worst.get(name, Level.OK), event.level)
         if any(e.level > Level.OK for e in events):
             self._publish_diagnostics()
 
