@@ -166,13 +166,8 @@ COMMANDER_PARAMS: tuple[ParamSpec, ...] = (
     _f('motion.coulomb_nm', 1.0e-4, 'dry friction for the feed-forward', 'N*m', 0.0, 10.0),
 )
 
-SIM_PARAMS: tuple[ParamSpec, ...] = TRUTH_PARAMS + (
-    _f('step_s', 0.001, 'physics step', 's', 1e-4, 0.01),
-    _f('publish_rate_hz', 100.0, 'rate of motor_states, pot_raw and ground truth', 'Hz', 1.0,
-       1000.0),
-    _f('realtime_factor', 1.0, 'simulated seconds per wall second', '', 0.1, 100.0),
-    ParamSpec('publish_clock', False, 'publish /clock (run the others with use_sim_time)'),
-    ParamSpec('seed', 0, 'noise seed', '', 0, 2 ** 31 - 1),
+#: The simulated EPOS4s' motors (the joint's sim and the hand's).
+MOTOR_PARAMS: tuple[ParamSpec, ...] = (
     _f('motor.profile_velocity_rad_s', 3.0, 'EPOS4 profile velocity at the output', 'rad/s',
        0.01, 50.0),
     _f('motor.profile_acceleration_rad_s2', 30.0, 'EPOS4 profile acceleration at the output',
@@ -180,6 +175,16 @@ SIM_PARAMS: tuple[ParamSpec, ...] = TRUTH_PARAMS + (
     _f('motor.gear_ratio', 150.0, 'planetary gearhead ratio', '', 1.0, 1e4),
     ParamSpec('motor.encoder_counts_per_rev', 2048, 'quadrature counts per motor turn', '', 4,
               10 ** 7),
+)
+
+SIM_PARAMS: tuple[ParamSpec, ...] = TRUTH_PARAMS + (
+    _f('step_s', 0.001, 'physics step', 's', 1e-4, 0.01),
+    _f('publish_rate_hz', 100.0, 'rate of motor_states, pot_raw and ground truth', 'Hz', 1.0,
+       1000.0),
+    _f('realtime_factor', 1.0, 'simulated seconds per wall second', '', 0.1, 100.0),
+    ParamSpec('publish_clock', False, 'publish /clock (run the others with use_sim_time)'),
+    ParamSpec('seed', 0, 'noise seed', '', 0, 2 ** 31 - 1),
+    *MOTOR_PARAMS,
     _f('dynamics.inertia_kg_m2', 2.0e-5, 'link and joint pulley inertia', 'kg*m^2', 1e-8, 1.0),
     _f('dynamics.viscous_nm_s_per_rad', 1.0e-3, 'viscous joint friction', 'N*m*s/rad', 0.0, 10.0),
     _f('dynamics.coulomb_nm', 1.0e-4, 'dry joint friction', 'N*m', 0.0, 10.0),
@@ -283,13 +288,7 @@ HAND_SIM_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + (
     _f('realtime_factor', 1.0, 'simulated seconds per wall second', '', 0.1, 100.0),
     ParamSpec('with_object', True, 'put the object to grasp on its stand'),
     ParamSpec('seed', 0, 'sensor noise seed', '', 0, 2 ** 31 - 1),
-    _f('motor.profile_velocity_rad_s', 3.0, 'EPOS4 profile velocity at the output', 'rad/s',
-       0.01, 50.0),
-    _f('motor.profile_acceleration_rad_s2', 30.0, 'EPOS4 profile acceleration at the output',
-       'rad/s^2', 0.1, 1e4),
-    _f('motor.gear_ratio', 150.0, 'planetary gearhead ratio', '', 1.0, 1e4),
-    ParamSpec('motor.encoder_counts_per_rev', 2048, 'quadrature counts per motor turn', '', 4,
-              10 ** 7),
+    *MOTOR_PARAMS,
     _f('pot.noise_std_v', 0.001, 'ADC input noise of every pot (1 sigma)', 'V', 0.0, 1.0),
     ParamSpec('pot.adc_bits', 12, 'ADC resolution', 'bit', 4, 24),
     _f('pot.volts_per_rad', 5.0 / math.radians(300.0), 'gain of every pot', 'V/rad', 0.01,
@@ -652,6 +651,14 @@ def build_motion_limits(values: Mapping[str, Value]) -> MotionLimits:
                         float(values['motion.coulomb_nm']), bool(values['motion.feedforward']))
 
 
+def build_motor_params(values: Mapping[str, Value]) -> MotorParams:
+    """The simulated motors of MOTOR_PARAMS values."""
+    return MotorParams(float(values['motor.profile_velocity_rad_s']),
+                       float(values['motor.profile_acceleration_rad_s2']),
+                       float(values['motor.gear_ratio']),
+                       int(values['motor.encoder_counts_per_rev']))
+
+
 def build_plant(joint: AntagonisticJoint, values: Mapping[str, Value]) -> PlantParams:
     if values['dynamics.hard_limit_rad'] < joint.joint_limit_rad:
         raise ParameterError('dynamics.hard_limit_rad', values['dynamics.hard_limit_rad'],
@@ -667,10 +674,7 @@ def build_plant(joint: AntagonisticJoint, values: Mapping[str, Value]) -> PlantP
                                float(values['dynamics.viscous_nm_s_per_rad']),
                                float(values['dynamics.coulomb_nm']),
                                float(values['dynamics.hard_limit_rad'])),
-        motors=MotorParams(float(values['motor.profile_velocity_rad_s']),
-                           float(values['motor.profile_acceleration_rad_s2']),
-                           float(values['motor.gear_ratio']),
-                           int(values['motor.encoder_counts_per_rev'])),
+        motors=build_motor_params(values),
         pots=pots, step_s=float(values['step_s']),
         slot_friction=float(values['dynamics.slot_friction']))
 

@@ -123,11 +123,16 @@ def hand():
 
 
 def command_all(probe):
-    for j in JOINTS:
-        probe.publish(f'{j}/stiffness_setpoint', K[j])
-        probe.publish(f'{j}/position_setpoint', Q[j])
+    """Every joint's setpoints, sent again every 2 s (a setpoint is idempotent; a loaded
+    machine may take long to match 18 new publishers) until the hand is there."""
     want = np.array([Q[j] for j in JOINTS])
-    probe.wait(lambda: np.abs(probe.positions() - want).max() < 0.005, 20.0)
+    deadline = time.monotonic() + 30.0
+    while time.monotonic() < deadline:
+        for j in JOINTS:
+            probe.publish(f'{j}/stiffness_setpoint', K[j])
+            probe.publish(f'{j}/position_setpoint', Q[j])
+        if probe.wait(lambda: np.abs(probe.positions() - want).max() < 0.005, 2.0):
+            break
     time.sleep(1.0)
     return want
 
@@ -192,49 +197,6 @@ def test_a_stalled_motor_faults_its_finger_not_the_hand(hand):
     command_all(probe)
     assert probe.positions()[JOINTS.index('middle_pip')] == pytest.approx(Q['middle_pip'],
                                                                           abs=0.01)
-
-
-def test_virtual_can_hand_reaches_its_positions_over_canopen():
-    """vsa-bringup hand virtual_can: 18 VirtualEpos4 on 9 virtual buses, the driver over
-    CANopen, MuJoCo on the emulated drives' motors; a clean stop disables the drives."""
-    ns = 'handcan'
-    proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'hand', 'virtual_can',
-                             '--no-object', '--namespace', ns],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node('can_probe', namespace=ns, context=context)
-    truth: dict[str, float] = {}
-    node.create_subscription(JointState, 'sim/ground_truth',
-                             lambda m: truth.update(zip(m.name, m.position, strict=True)), 10)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
-    try:
-        deadline = time.monotonic() + 30
-        while not all(j in truth for j in JOINTS) and time.monotonic() < deadline:
-            time.sleep(0.1)
-        time.sleep(1.0)
-        pubs = {j: node.create_publisher(Float64, f'{j}/position_setpoint', 10) for j in JOINTS}
-        time.sleep(0.5)
-        for j in JOINTS:
-            pubs[j].publish(Float64(data=float(Q[j])))
-        want = np.array([Q[j] for j in JOINTS])
-        deadline = time.monotonic() + 20
-        while time.monotonic() < deadline:
-            if np.abs(np.array([truth[j] for j in JOINTS]) - want).max() < 0.01:
-                break
-            time.sleep(0.1)
-        assert np.abs(np.array([truth[j] for j in JOINTS]) - want).max() < 0.01
-    finally:
-        executor.shutdown(timeout_sec=2.0)
-        node.destroy_node()
-        rclpy.shutdown(context=context)
-        proc.send_signal(signal.SIGINT)
-        out = proc.communicate(timeout=30)[0]
-    assert proc.returncode == 0, out
-    assert '18 drives up on 9 bus(es)' in out and 'Traceback' not in out, out
 
 
 def test_a_malformed_joint_states_is_rejected_and_the_hand_goes_on(hand):

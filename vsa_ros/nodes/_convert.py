@@ -9,8 +9,10 @@ from builtin_interfaces.msg import Duration, Time
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from vsa_ros.control.trajectory import TrajectoryRequest
+
 __all__ = ['MalformedMessage', 'joint_positions', 'joint_velocities', 'make_joint_state',
-           'make_trajectory', 'stamp_s']
+           'make_trajectory', 'stamp_s', 'trajectory_request']
 
 
 class MalformedMessage(ValueError):
@@ -77,9 +79,21 @@ def make_joint_state(stamp: Time, names: Sequence[str], positions: Sequence[floa
     return msg
 
 
-def stamp_s(stamp: Time) -> float:
-    """A header stamp in seconds."""
+def stamp_s(stamp: Time | Duration) -> float:
+    """A header stamp (or a Duration) in seconds."""
     return stamp.sec + stamp.nanosec * 1e-9
+
+
+def trajectory_request(msg: JointTrajectory) -> TrajectoryRequest:
+    """The plain values of a JointTrajectory; a zero header stamp means "on receipt"."""
+    stamp = stamp_s(msg.header.stamp)
+    return TrajectoryRequest(
+        tuple(msg.joint_names),
+        tuple(stamp_s(p.time_from_start) for p in msg.points),
+        tuple(tuple(p.positions) for p in msg.points),
+        tuple(tuple(p.velocities) for p in msg.points),
+        tuple(tuple(p.accelerations) for p in msg.points),
+        start_s=stamp if stamp > 0.0 else None)
 
 
 def make_trajectory(times_s: Sequence[float], columns: dict[str, Sequence[float]],

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Sequence
 import importlib
+import math
 import signal
 import sys
 import threading
@@ -22,6 +23,7 @@ from vsa_ros.params import ParameterError, ParamSpec
 from vsa_ros.recording.bag import BagError
 
 __all__ = ['declare_parameters', 'diagnostic_array', 'run_nodes', 'QUEUE_DEPTH', 'log_event',
+           'ThrottledEventLog',
            'quiet_logger', 'ros_class', 'STARTUP_ERRORS', 'publisher', 'subscription']
 
 #: History depth of every publisher and subscription (reliable, volatile).
@@ -105,6 +107,22 @@ def quiet_logger(node: Node):
     log message to rosout" for each line)."""
     return rclpy.logging.get_logger(f'{node.get_namespace().strip("/") or "vsa"}.'
                                     f'{node.get_name()}.shutdown')
+
+
+class ThrottledEventLog:
+    """Logs commander events (`vsa_ros.control.commander.Event`): an identical one (same
+    field and message) at most once per `period_s`; diagnostics carry them all."""
+
+    def __init__(self, node: Node, period_s: float) -> None:
+        self._node, self._period_s = node, period_s
+        self._logged_at: dict[tuple[str, str], float] = {}
+
+    def __call__(self, events, now_s: float) -> None:
+        for event in events:
+            key = (event.field, event.message)
+            if now_s - self._logged_at.get(key, -math.inf) >= self._period_s:
+                log_event(self._node, event.level, event.message)
+                self._logged_at[key] = now_s
 
 
 def log_event(node: Node, level: int, message: str) -> None:

@@ -18,16 +18,21 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from vsa_ros.control.commander import Commander, Event, Level, TrajectoryState
-from vsa_ros.control.trajectory import POSITION_JOINT, STIFFNESS_JOINT, TrajectoryRequest
+from vsa_ros.control.trajectory import POSITION_JOINT, STIFFNESS_JOINT
 from vsa_ros.model.solver import stiffness_range
-from vsa_ros.nodes._convert import joint_positions, make_joint_state, MalformedMessage
+from vsa_ros.nodes._convert import (
+    joint_positions,
+    make_joint_state,
+    MalformedMessage,
+    trajectory_request,
+)
 from vsa_ros.nodes._ros import (
     declare_parameters,
     diagnostic_array,
-    log_event,
     main_for,
     publisher,
     subscription,
+    ThrottledEventLog,
 )
 from vsa_ros.params import (
     build_commander_config,
@@ -55,7 +60,7 @@ class CommanderNode(Node):
         self._last_step_s: float | None = None
         self._last_event: Event | None = None
         self._worst_since_report = Level.OK     # worst event level since the last status
-        self._logged_at: dict[tuple[str, str], float] = {}   # throttles repeated lines
+        self._log = ThrottledEventLog(self, LOG_THROTTLE_S)
         self._estimate = (math.nan, math.nan)
 
         self._commands = publisher(self, JointState, 'motor_commands')
@@ -87,12 +92,8 @@ class CommanderNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _report(self, events: list[Event]) -> None:
-        now = self._now_s()
+        self._log(events, self._now_s())
         for event in events:
-            key = (event.field, event.message)
-            if now - self._logged_at.get(key, -math.inf) >= LOG_THROTTLE_S:
-                log_event(self, event.level, event.message)
-                self._logged_at[key] = now
             self._last_event = event
             self._worst_since_report = max(self._worst_since_report, event.level)
         if any(e.level > Level.OK for e in events):
@@ -107,15 +108,7 @@ class CommanderNode(Node):
         self._step()
 
     def _on_trajectory(self, msg: JointTrajectory) -> None:
-        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-        request = TrajectoryRequest(
-            tuple(msg.joint_names),
-            tuple(p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points),
-            tuple(tuple(p.positions) for p in msg.points),
-            tuple(tuple(p.velocities) for p in msg.points),
-            tuple(tuple(p.accelerations) for p in msg.points),
-            start_s=stamp if stamp > 0.0 else None)
-        self._report(self.core.set_trajectory(request, self._now_s()))
+        self._report(self.core.set_trajectory(trajectory_request(msg), self._now_s()))
         self._publish_status()
         self._step()
 

@@ -49,6 +49,9 @@ def _parser() -> argparse.ArgumentParser:
                         help="drivers: only these fingers' buses (comma-separated)")
     parser.add_argument('--hardware', type=Path, help='virtual_can/hardware: the driver '
                         'parameter file (default: config/presets/hand_drives.yaml)')
+    parser.add_argument('--cycle-hz', type=float, help="drivers: every bus's SYNC cycle "
+                        "instead of the file's (an emulated hand on a small machine: 18 "
+                        'emulated drives at 1 kHz, MuJoCo and the nodes want more than 2 cores)')
     parser.add_argument('--routing', default='', help="cable routing of the hand file "
                         "(default: the file's own; config/hand.yaml has serial, through_axis)")
     parser.add_argument('--hand-file', type=Path, help='hand description (default: the '
@@ -124,6 +127,8 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
         values.update({f'bus.{bus}.{key}': value
                        for bus, channel in (virtual.channels if virtual else {}).items()
                        for key, value in (('interface', 'virtual'), ('channel', channel))})
+        if args.cycle_hz:
+            values.update({f'bus.{b.name}.cycle_hz': float(args.cycle_hz) for b in plan})
         name = 'epos4_driver'
         if args.fingers:
             values['buses'] = _finger_buses(plan, args.fingers.split(','))

@@ -14,8 +14,6 @@ rejected with the reason, succeeded, aborted come back on `trajectory_status`),
 
 from __future__ import annotations
 
-import math
-
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
 from rclpy.node import Node
@@ -25,17 +23,17 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from vsa_ros.control.commander import Event, Level, Mode
-from vsa_ros.control.trajectory import MotionLimits, TrajectoryRequest
+from vsa_ros.control.trajectory import MotionLimits
 from vsa_ros.hand.commander import HandCommander
 from vsa_ros.model.errors import ModelError
-from vsa_ros.nodes._convert import make_joint_state, MalformedMessage
+from vsa_ros.nodes._convert import make_joint_state, MalformedMessage, trajectory_request
 from vsa_ros.nodes._ros import (
     declare_parameters,
     diagnostic_array,
-    log_event,
     main_for,
     publisher,
     subscription,
+    ThrottledEventLog,
 )
 from vsa_ros.nodes.hand_sim import matrix_message
 from vsa_ros.params import build_commander_config, build_coupled_hand, HAND_COMMANDER_PARAMS
@@ -53,7 +51,7 @@ class HandCommanderNode(Node):
         self.core = HandCommander(hand, build_commander_config(v), limits)
         self._period_s = 1.0 / float(v['rate_hz'])
         self._last_step_s: float | None = None
-        self._logged_at: dict[tuple[str, str], float] = {}
+        self._log = ThrottledEventLog(self, LOG_THROTTLE_S)
         self._last_events: dict[str, Event] = {}          # finger -> its last event
         self._worst: dict[str, Level] = {}                 # finger -> worst since the report
         self._fingers = [f.name for f in hand.description.fingers]
@@ -89,12 +87,8 @@ class HandCommanderNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _report(self, events: list[Event]) -> None:
-        now = self._now_s()
+        self._log(events, self._now_s())
         for event in events:
-            key = (event.field, event.message)
-            if now - self._logged_at.get(key, -math.inf) >= LOG_THROTTLE_S:
-                log_event(self, event.level, event.message)
-                self._logged_at[key] = now
             if event.field.startswith('joint_trajectory'):
                 self._status.publish(DiagnosticStatus(
                     level=bytes([int(event.level)]), name='joint_trajectory',
@@ -116,15 +110,7 @@ class HandCommanderNode(Node):
         self._publish_matrix()
 
     def _on_trajectory(self, msg: JointTrajectory) -> None:
-        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-        request = TrajectoryRequest(
-            tuple(msg.joint_names),
-            tuple(p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points),
-            tuple(tuple(p.positions) for p in msg.points),
-            tuple(tuple(p.velocities) for p in msg.points),
-            tuple(tuple(p.accelerations) for p in msg.points),
-            start_s=stamp if stamp > 0.0 else None)
-        self._report(self.core.set_trajectory(request, self._now_s()))
+        self._report(self.core.set_trajectory(trajectory_request(msg), self._now_s()))
 
     def _states(self, msg: JointState, topic: str) -> dict[str, float] | None:
         names, positions = list(msg.name), list(msg.position)

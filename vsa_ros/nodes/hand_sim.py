@@ -32,8 +32,12 @@ from std_srvs.srv import Trigger
 from vsa_ros.hand.mujoco_plant import HandPlant
 from vsa_ros.nodes._convert import joint_positions, make_joint_state, MalformedMessage
 from vsa_ros.nodes._ros import declare_parameters, main_for, publisher, subscription
-from vsa_ros.params import build_coupled_hand, HAND_SIM_PARAMS, ParameterError
-from vsa_ros.sim.plant import MotorParams
+from vsa_ros.params import (
+    build_coupled_hand,
+    build_motor_params,
+    HAND_SIM_PARAMS,
+    ParameterError,
+)
 
 FAULT_PARAMS = ('fault.stall_motor', 'fault.drop_finger')
 
@@ -60,9 +64,7 @@ class HandSimNode(Node):
         self._motor_source = motor_source
         v = declare_parameters(self, HAND_SIM_PARAMS, mutable=FAULT_PARAMS)
         self.hand = build_coupled_hand(v)
-        motors = MotorParams(float(v['motor.profile_velocity_rad_s']),
-                             float(v['motor.profile_acceleration_rad_s2']),
-                             float(v['motor.gear_ratio']), int(v['motor.encoder_counts_per_rev']))
+        motors = build_motor_params(v)
         self.plant = HandPlant(self.hand, motors, with_object=bool(v['with_object']))
         self.motor_names = self.hand.cable_names
         self.joint_names = self.hand.joint_names

@@ -1,0 +1,66 @@
+"""vsa-bringup hand virtual_can as its own process: 18 VirtualEpos4 on 9 virtual buses,
+the driver over CANopen, MuJoCo on the emulated drives' motors. (A module of its own: the
+sim hand of test_hand_sim is stopped by then; both at once overload two cores.)"""
+
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+PREFIX = Path(sys.prefix)
+JOINTS = [f'{f}_{j}' for f in ('index', 'middle', 'thumb') for j in ('mcp', 'pip', 'dip')]
+Q = dict(zip(JOINTS, np.tile([0.2, 0.4, 0.3], 3), strict=True))
+
+
+def test_virtual_can_hand_reaches_its_positions_over_canopen():
+    """vsa-bringup hand virtual_can: 18 VirtualEpos4 on 9 virtual buses, the driver over
+    CANopen, MuJoCo on the emulated drives' motors; a clean stop disables the drives."""
+    ns = 'handcan'
+    # 250 Hz SYNC: 18 emulated drives at 1 kHz, MuJoCo and three nodes on two cores fall
+    # behind (bench_can: the hand's buses hold ~0.9 of 1 kHz with nothing else running).
+    proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'hand', 'virtual_can',
+                             '--no-object', '--namespace', ns, '--cycle-hz', '250'],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node('can_probe', namespace=ns, context=context)
+    truth: dict[str, float] = {}
+    node.create_subscription(JointState, 'sim/ground_truth',
+                             lambda m: truth.update(zip(m.name, m.position, strict=True)), 10)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    try:
+        deadline = time.monotonic() + 30
+        while not all(j in truth for j in JOINTS) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(1.0)
+        pubs = {j: node.create_publisher(Float64, f'{j}/position_setpoint', 10) for j in JOINTS}
+        want = np.array([Q[j] for j in JOINTS])
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:           # sent again until the hand is there
+            for j in JOINTS:
+                pubs[j].publish(Float64(data=float(Q[j])))
+            time.sleep(0.5)
+            if np.abs(np.array([truth[j] for j in JOINTS]) - want).max() < 0.01:
+                break
+        reached = np.abs(np.array([truth[j] for j in JOINTS]) - want).max() < 0.01
+    finally:
+        executor.shutdown(timeout_sec=2.0)
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+        proc.send_signal(signal.SIGINT)
+        out = proc.communicate(timeout=30)[0]
+    assert reached, out
+    assert proc.returncode == 0, out
+    assert '18 drives up on 9 bus(es)' in out and 'Traceback' not in out, out
+
