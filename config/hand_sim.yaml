@@ -17,7 +17,8 @@
       noise_std_v: 0.001               # ADC input noise [V]
       adc_bits: 12                     # 0 ... 5 V
       volts_per_rad: 0.9549            # 5 V over 300 deg
-    stiffness_probe_rad: 0.001         # sim/measure_stiffness: +-this on each joint [rad]
+    stiffness_probe_nm: 0.005          # sim/measure_stiffness: +-this torque on each joint
+    stiffness_probe_rad: 0.001         # sim/restoring_stiffness: +-this displacement [rad]
     fault:                             # switchable at run time (ros2 param set)
       stall_motor: ''                  # e.g. index_pip_upper
       drop_finger: ''                  # e.g. thumb: its motor_states and joint_states stop

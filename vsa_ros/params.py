@@ -293,7 +293,9 @@ HAND_SIM_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + (
     ParamSpec('pot.adc_bits', 12, 'ADC resolution', 'bit', 4, 24),
     _f('pot.volts_per_rad', 5.0 / math.radians(300.0), 'gain of every pot', 'V/rad', 0.01,
        100.0),
-    _f('stiffness_probe_rad', 0.001, 'joint displacement of the sim/measure_stiffness probe',
+    _f('stiffness_probe_nm', 0.005, 'torque of the sim/measure_stiffness pushes', 'N*m', 1e-5,
+       1.0),
+    _f('stiffness_probe_rad', 0.001, 'joint displacement of the sim/restoring_stiffness probe',
        'rad', 1e-6, 0.05),
     ParamSpec('fault.stall_motor', '', "motor that stops following ('' = none; a motor name "
               "such as index_pip_upper)"),

@@ -4,7 +4,6 @@ position under the coupling with the requested stiffness (measured by probing th
 off-diagonals as the model predicts, bad input per joint, a stalled motor faults its
 finger only."""
 
-import json
 import math
 from pathlib import Path
 import signal
@@ -43,6 +42,8 @@ class HandProbe(Node):
         self._pubs = {}
         self.create_subscription(JointState, 'sim/ground_truth', self._on_truth, 10)
         self.create_subscription(Float64MultiArray, 'stiffness_matrix', self._on_matrix, 10)
+        self.probed: list[np.ndarray] = []
+        self.create_subscription(Float64MultiArray, 'sim/stiffness', self._on_probed, 10)
         self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 50)
         self.measure = self.create_client(Trigger, 'sim/measure_stiffness')
         self.set_sim_params = self.create_client(SetParameters, 'hand_sim/set_parameters')
@@ -56,6 +57,11 @@ class HandProbe(Node):
         n = msg.layout.dim[0].size
         with self.lock:
             self.matrix = np.array(msg.data).reshape(n, n)
+
+    def _on_probed(self, msg):
+        n = msg.layout.dim[0].size
+        with self.lock:
+            self.probed.append(np.array(msg.data).reshape(n, n))
 
     def _on_diag(self, msg):
         with self.lock:
@@ -141,8 +147,12 @@ def test_every_joint_reaches_its_position_with_its_stiffness_under_the_coupling(
     probe, _, _ = hand
     want = command_all(probe)
     assert np.abs(probe.positions() - want).max() < 0.01
-    answer = probe.call(probe.measure, Trigger.Request())
-    measured = np.array(json.loads(answer.message)['stiffness_nm_per_rad'])
+    with probe.lock:
+        before = len(probe.probed)
+    assert probe.call(probe.measure, Trigger.Request()).success   # ±5 mN*m on each joint
+    assert probe.wait(lambda: len(probe.probed) > before, 30.0)
+    with probe.lock:
+        measured = probe.probed[-1]
     requested = np.array([K[j] for j in JOINTS])
     assert np.diag(measured) == pytest.approx(requested, rel=0.05)
     with probe.lock:

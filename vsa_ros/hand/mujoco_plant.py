@@ -11,6 +11,7 @@ contacts. Lever angles (what the potentiometers read) follow from δ.
 
 from __future__ import annotations
 
+from collections.abc import Generator
 import dataclasses
 
 import numpy as np
@@ -271,34 +272,50 @@ class HandPlant:
         ±`probe_nm`, motors held, let it settle (every joint slower than 1e-6 rad/s, or
         `max_settle_steps`), K = C⁻¹ with C[:, i] = Δq / (2·probe).
 
-        Runs on copies of the state with the joints' dry friction off (it would bias a
-        small probe by its band); the running sim is not touched.
+        Runs on copies of the model and the state with the joints' dry friction off (it
+        would bias a small probe by its band); the running sim is not touched. In one go:
+        `stiffness_probe` is the same in slices.
         """
-        mj, model = self._mujoco, self.model
-        friction = model.dof_frictionloss.copy()
+        probe = self.stiffness_probe(probe_nm, max_settle_steps)
+        while True:
+            try:
+                next(probe)
+            except StopIteration as done:
+                return done.value
+
+    def stiffness_probe(self, probe_nm: float = 0.005, max_settle_steps: int = 3000,
+                        slice_steps: int = 200) -> Generator[int, None, np.ndarray]:
+        """`measure_stiffness` as a generator: it yields after every `slice_steps` probe
+        steps (a node runs a slice per tick, so the sim goes on meanwhile) and returns K.
+        The state probed is the one at the first `next`."""
+        import copy
+        mj = self._mujoco
+        model = copy.deepcopy(self.model)
         model.dof_frictionloss[:] = 0.0
+        qpos, motors = np.array(self.data.qpos), self.motor_rad.copy()
+        offset = self.hand.motor_radius_m * motors - self.rest_length_m
         n = self.hand.size
         compliance = np.zeros((n, n))
-        try:
-            for i in range(n):
-                ends = []
-                for sign in (1.0, -1.0):
-                    data = mj.MjData(model)
-                    data.qpos[:] = self.data.qpos
-                    data.qvel[:] = 0.0
-                    data.qfrc_applied[self.joint_dof[i]] = sign * probe_nm
-                    for step in range(max_settle_steps):
-                        if step % 50 == 49 and np.abs(data.qvel).max() < 1e-6:
-                            break
-                        mj.mj_step1(model, data)
-                        deflection = self.hand.motor_radius_m * self.motor_rad \
-                            + (data.ten_length[self.tendon] - self.rest_length_m)
-                        data.ctrl[self.actuator] = self.hand.cable_tensions(deflection)
-                        mj.mj_step2(model, data)
-                    ends.append(np.array(data.qpos[self.joint_qpos]))
-                compliance[:, i] = (ends[0] - ends[1]) / (2.0 * probe_nm)
-        finally:
-            model.dof_frictionloss[:] = friction
+        budget = slice_steps
+        for i in range(n):
+            ends = []
+            for sign in (1.0, -1.0):
+                data = mj.MjData(model)
+                data.qpos[:] = qpos
+                data.qfrc_applied[self.joint_dof[i]] = sign * probe_nm
+                for step in range(max_settle_steps):
+                    if step % 50 == 49 and np.abs(data.qvel).max() < 1e-6:
+                        break
+                    mj.mj_step1(model, data)
+                    data.ctrl[self.actuator] = self.hand.cable_tensions(
+                        offset + data.ten_length[self.tendon])
+                    mj.mj_step2(model, data)
+                    budget -= 1
+                    if budget == 0:
+                        yield i
+                        budget = slice_steps
+                ends.append(np.array(data.qpos[self.joint_qpos]))
+            compliance[:, i] = (ends[0] - ends[1]) / (2.0 * probe_nm)
         return np.linalg.inv(compliance)
 
     def moment_arms(self) -> np.ndarray:

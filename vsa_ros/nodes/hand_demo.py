@@ -45,7 +45,7 @@ class HandClient:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         from sensor_msgs.msg import JointState
-        from std_msgs.msg import Float64
+        from std_msgs.msg import Float64, Float64MultiArray
         from std_srvs.srv import Trigger
         from trajectory_msgs.msg import JointTrajectory
         self._rclpy, self._float, self._vector = rclpy, Float64, Vector3
@@ -65,6 +65,8 @@ class HandClient:
         n.create_subscription(JointState, 'sim/contact_forces', self._on_contacts, 10)
         n.create_subscription(PoseStamped, 'sim/object_pose', self._on_pose, 10)
         n.create_subscription(DiagnosticStatus, 'trajectory_status', self._on_status, 10)
+        self.probed: list[np.ndarray] = []
+        n.create_subscription(Float64MultiArray, 'sim/stiffness', self._on_probed, 10)
         self.refusals: list[str] = []
         self.trajectory = n.create_publisher(JointTrajectory, 'joint_trajectory', 10)
         self.force = n.create_publisher(Vector3, 'sim/object_force', 10)
@@ -83,6 +85,11 @@ class HandClient:
         with self.lock:
             self.contacts = dict(zip(msg.name, msg.effort, strict=True))
             self.history.append((time.monotonic() - self._start, dict(self.contacts)))
+
+    def _on_probed(self, msg) -> None:
+        size = msg.layout.dim[0].size
+        with self.lock:
+            self.probed.append(np.array(msg.data).reshape(size, size))
 
     def _on_status(self, msg) -> None:
         if msg.level[0] >= 1:
@@ -110,13 +117,19 @@ class HandClient:
                                         z=float(force[2])))
 
     def measure_stiffness(self) -> np.ndarray:
+        """K as the sim measures it: each joint pushed with ±5 mN·m, motors held."""
         if not self.measure.wait_for_service(timeout_sec=20.0):
             raise RuntimeError('sim/measure_stiffness not offered')
+        with self.lock:
+            before = len(self.probed)
         future = self.measure.call_async(self._trigger.Request())
         deadline = time.monotonic() + 60
-        while not future.done() and time.monotonic() < deadline:
+        while time.monotonic() < deadline:
+            with self.lock:
+                if future.done() and len(self.probed) > before:
+                    return self.probed[-1]
             time.sleep(0.05)
-        return np.array(json.loads(future.result().message)['stiffness_nm_per_rad'])
+        raise RuntimeError('no sim/stiffness after sim/measure_stiffness')
 
     def close(self) -> None:
         self.executor.shutdown()
@@ -224,19 +237,31 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     started = time.monotonic()
     from vsa_ros.hand import hand_from_file
-    from vsa_ros.hand.demo import GRASP_POSITION_RAD, grasp_stiffness, move_duration_s
     from vsa_ros.paths import config_file
     hand = hand_from_file(config_file('hand.yaml'))
-    names = hand.joint_names
-    fingers = len(hand.description.fingers)
-    open_q, grasp_q = np.zeros(hand.size), np.tile(GRASP_POSITION_RAD, fingers)
-    low, high = grasp_stiffness(hand, low=True), grasp_stiffness(hand, low=False)
     print(f'== the hand: vsa-bringup hand sim --record --namespace {args.namespace} ==',
           flush=True)
     bringup = subprocess.Popen(
         [sys.executable, '-m', 'vsa_ros.nodes.bringup', 'hand', 'sim', '--namespace',
          args.namespace, '--record', '--bag-dir', str(out / 'bags')],
         stdout=open(out / 'bringup.log', 'w'), stderr=subprocess.STDOUT)
+    try:
+        return _drive(args, out, hand, started)
+    finally:                      # whatever happened: the hand's processes stop
+        bringup.send_signal(signal.SIGINT)
+        try:
+            bringup.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            bringup.kill()
+
+
+def _drive(args: argparse.Namespace, out: Path, hand, started: float) -> int:
+    """The demo proper, against the running hand: drives it, writes the report."""
+    from vsa_ros.hand.demo import GRASP_POSITION_RAD, grasp_stiffness, move_duration_s
+    names = hand.joint_names
+    fingers = len(hand.description.fingers)
+    open_q, grasp_q = np.zeros(hand.size), np.tile(GRASP_POSITION_RAD, fingers)
+    low, high = grasp_stiffness(hand, low=True), grasp_stiffness(hand, low=False)
     client = HandClient('/' + args.namespace)
     pictures = Pictures(hand, out)
     report: dict[str, object] = {}
@@ -318,11 +343,6 @@ def main(argv: list[str] | None = None) -> int:
         history = list(client.history)
     finally:
         client.close()
-        bringup.send_signal(signal.SIGINT)
-        try:
-            bringup.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            bringup.kill()
     report.update({
         'object_rest_xyz_m': rest.tolist(),
         'object_moved_by_the_grasp_mm': float(1e3 * np.linalg.norm(grasped - rest)),
@@ -351,10 +371,10 @@ def _report_text(report: dict, tables: dict[str, str], pictures: Pictures) -> st
              'Three fingers of three cable-coupled antagonistic joints (config/hand.yaml, '
              'serial routing), in MuJoCo, commanded over DDS by hand_commander.', '',
              '## Joint stiffness, open hand: requested vs measured',
-             'Measured in the sim: each joint displaced by ±1 mrad in turn, motors held, '
-             "K = −Δτ/Δq from MuJoCo's cable (tendon) and gravity forces. The rows give the "
-             "finger's part of K: the serial routing's coupling is real and as the model "
-             'says.', '']
+             'Measured in the sim as on a bench: each joint pushed with ±5 mN·m in turn, '
+             'motors held, until it settles; K = C⁻¹ of the compliance the pushes show. The '
+             "rows give the finger's part of K: the serial routing's coupling is real and as "
+             'the model says.', '']
     for label, table in tables.items():
         lines += [f'### {label}', '', table, '']
     contacts = report['contact_forces_compliant_n']

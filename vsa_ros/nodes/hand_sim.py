@@ -8,9 +8,12 @@ external torque on each named joint) and `sim/object_force` (Vector3, world fram
 Publishes `motor_states` (encoder-quantised angles, velocities, cable torque at the
 motor), `joint_states` (every joint and both of its levers, as the pots and their ADC read
 them: `<joint>`, `<joint>_lever_upper`, `<joint>_lever_lower`), `sim/ground_truth`,
-`sim/contact_forces` and `sim/object_pose`. The service `sim/measure_stiffness` displaces
-each joint by ±`stiffness_probe_rad` (on a copy of the state, motors held) and returns the
-stiffness matrix MuJoCo's restoring torques give, as JSON (also on `sim/stiffness`).
+`sim/contact_forces` and `sim/object_pose`. Stiffness, measured as on a bench (motors
+held, on a copy of the state so the sim goes on): the service `sim/measure_stiffness`
+starts pushing each joint in turn with ±`stiffness_probe_nm` until it settles and puts
+K = C⁻¹ on `sim/stiffness` when done (about a second, a slice per tick);
+`sim/restoring_stiffness` displaces each joint by ±`stiffness_probe_rad` and answers at
+once with K = −Δτ/Δq from MuJoCo's restoring torques, as JSON (also on `sim/stiffness`).
 """
 
 from __future__ import annotations
@@ -77,6 +80,8 @@ class HandSimNode(Node):
         self._joint_torque = np.zeros(len(self.joint_names))
         self._object_force = np.zeros(3)
         self._probe_rad = float(v['stiffness_probe_rad'])
+        self._probe_nm = float(v['stiffness_probe_nm'])
+        self._probe = None            # a running sim/measure_stiffness (a generator)
         self._rng = np.random.default_rng(int(v['seed']))
         self._gain = float(v['pot.volts_per_rad'])
         self._noise_v = float(v['pot.noise_std_v'])
@@ -101,6 +106,7 @@ class HandSimNode(Node):
         subscription(self, JointState, 'sim/joint_torque', self._on_joint_torque)
         subscription(self, Vector3, 'sim/object_force', self._on_object_force)
         self.create_service(Trigger, 'sim/measure_stiffness', self._on_measure)
+        self.create_service(Trigger, 'sim/restoring_stiffness', self._on_restoring)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         period = self._steps_per_tick * self.plant.dt / float(v['realtime_factor'])
         self.create_timer(period, self._on_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -189,6 +195,16 @@ class HandSimNode(Node):
         self._object_force = force
 
     def _on_measure(self, request: Trigger.Request, response: Trigger.Response):
+        if self._probe is not None:
+            response.success, response.message = False, 'a stiffness probe is running already'
+            return response
+        self._probe = self.plant.stiffness_probe(self._probe_nm)
+        response.success = True
+        response.message = (f'pushing each joint with +-{self._probe_nm:g} N*m, motors held, '
+                            'on a copy of the state: K on sim/stiffness when done')
+        return response
+
+    def _on_restoring(self, request: Trigger.Request, response: Trigger.Response):
         stiffness = self.plant.restoring_stiffness(self._probe_rad)
         self._stiffness.publish(matrix_message(stiffness, 'joint'))
         response.success = True
@@ -196,6 +212,16 @@ class HandSimNode(Node):
                                        'probe_rad': self._probe_rad,
                                        'stiffness_nm_per_rad': stiffness.round(6).tolist()})
         return response
+
+    def _advance_probe(self) -> None:
+        try:
+            next(self._probe)
+        except StopIteration as done:
+            self._probe = None
+            self._stiffness.publish(matrix_message(done.value, 'joint'))
+            self.get_logger().info('stiffness probe done: diagonal ' + ', '.join(
+                f'{n} {k:.4g}' for n, k in zip(self.joint_names, np.diag(done.value),
+                                              strict=True)) + ' N*m/rad')
 
     # -- the loop ------------------------------------------------------------------------
     def _on_tick(self) -> None:
@@ -207,6 +233,8 @@ class HandSimNode(Node):
             self.plant.step(self._targets, target_velocity_rad_s=self._target_velocity,
                             joint_torque_nm=self._joint_torque,
                             object_force_n=self._object_force)
+        if self._probe is not None:
+            self._advance_probe()
         stamp = self.get_clock().now().to_msg()
         out = self.plant.readout()
         motor_names = self.motor_names
