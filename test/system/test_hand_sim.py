@@ -173,10 +173,13 @@ def test_bad_input_to_one_joint_is_rejected_naming_it(hand, joint, topic, value)
     finger = joint.split('_')[0]
     with probe.lock:
         since = len(probe.statuses)
-    probe.publish(f'{joint}/{topic}', value)
-    assert probe.wait(lambda: (s := probe.finger_status(finger, since)) is not None
-                      and s.level == b'\x01', 10.0)
+    for _ in range(10):          # sent again until seen (a new publisher may match late)
+        probe.publish(f'{joint}/{topic}', value)
+        if probe.wait(lambda: (s := probe.finger_status(finger, since)) is not None
+                      and s.level == b'\x01', 1.0):
+            break
     status = probe.finger_status(finger, since)
+    assert status is not None and status.level == b'\x01', status
     assert joint in status.message and 'rejected' in status.message
     time.sleep(0.5)
     assert np.abs(probe.positions() - want).max() < 0.01
@@ -216,10 +219,13 @@ def test_a_malformed_joint_states_is_rejected_and_the_hand_goes_on(hand):
         since = len(probe.statuses)
     bad = probe.create_publisher(JointState, 'joint_states', 10)
     time.sleep(0.5)
-    bad.publish(JointState(name=['index_mcp', 'index_pip'], position=[0.1]))
-    assert probe.wait(lambda: (s := probe.finger_status('thumb', since)) is not None
-                      and s.level == b'\x01' and 'joint_states rejected' in s.message, 10.0)
+    for _ in range(10):
+        bad.publish(JointState(name=['index_mcp', 'index_pip'], position=[0.1]))
+        if probe.wait(lambda: (s := probe.finger_status('thumb', since)) is not None
+                      and s.level == b'\x01' and 'joint_states rejected' in s.message, 1.0):
+            break
     status = probe.finger_status('thumb', since)
+    assert status is not None and 'joint_states rejected' in status.message, status
     assert 'position' in status.message and '1 values' in status.message
     time.sleep(0.5)
     assert np.abs(probe.positions() - want).max() < 0.01
