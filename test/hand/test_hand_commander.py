@@ -165,3 +165,19 @@ def test_a_too_fast_trajectory_is_rejected(serial_hand):
     events = c.set_trajectory(_request(['index_mcp'], [0.05], [[1.0]]), 0.0)
     assert events[0].field == 'joint_trajectory.time_from_start' and 'too fast' in \
         events[0].message
+
+
+def test_joint_states_may_come_per_joint_and_the_oldest_joint_counts(serial_hand):
+    c = HandCommander(serial_hand, CONFIG, MotionLimits())
+    c.on_motor_states(dict(zip(c.motor_names, c.setpoint.motor_rad, strict=True)), 0.0)
+    for j, name in enumerate(serial_hand.joint_names):      # one message per joint
+        c.on_joint_states({name: 0.0}, 0.01 * j)
+    c.step(0.1, 0.01)
+    assert all(f.mode is Mode.RUNNING for f in c.fingers)
+    t = 0.1
+    for _ in range(80):             # index_dip alone stops coming: the index finger holds
+        t += 0.01
+        c.on_motor_states(dict(zip(c.motor_names, c.output, strict=True)), t)
+        c.on_joint_states({n: 0.0 for n in serial_hand.joint_names if n != 'index_dip'}, t)
+        c.step(t, 0.01)
+    assert [f.mode for f in c.fingers] == [Mode.HOLDING, Mode.RUNNING, Mode.RUNNING]

@@ -68,6 +68,7 @@ class HandCommander:
         self.output_velocity: np.ndarray | None = None
         self.measured_motors = np.full(2 * n, math.nan)
         self.measured_positions = np.full(n, math.nan)
+        self.joint_time_s = np.full(n, math.nan)         # when each joint was last seen
         self.plan: HandPlan | None = None
         self.trajectory_id = 0
         self.fingers: list[FingerState] = []
@@ -209,20 +210,24 @@ class HandCommander:
         return events
 
     def on_joint_states(self, positions: dict[str, float], now_s: float) -> list[Event]:
-        """Measured joint angles (any subset of the hand's joints)."""
+        """Measured joint angles (any subset of the hand's joints: a front end may publish
+        each joint, or each finger, on its own). A finger's joint_states are as old as its
+        oldest joint's."""
         events = []
+        for name, value in positions.items():
+            j = self._joint_index.get(name)
+            if j is None:
+                continue
+            if not math.isfinite(value):
+                events.append(Event(Level.WARN, f'joint_states.{name}', value,
+                                    f'joint_states {name} position={value!r}: channel '
+                                    'invalid, sample ignored'))
+                continue
+            self.measured_positions[j] = value
+            self.joint_time_s[j] = now_s
         for finger in self.fingers:
-            names = [self.hand.joint_names[j] for j in finger.joints]
-            if not all(n in positions for n in names):
-                continue
-            bad = [n for n in names if not math.isfinite(positions[n])]
-            if bad:
-                events.append(Event(Level.WARN, f'joint_states.{bad[0]}', positions[bad[0]],
-                                    f'joint_states {bad[0]} position={positions[bad[0]]!r}: '
-                                    'channel invalid, sample ignored'))
-                continue
-            self.measured_positions[finger.joints] = [positions[n] for n in names]
-            finger.joint_time_s = now_s
+            times = self.joint_time_s[finger.joints]
+            finger.joint_time_s = None if np.isnan(times).any() else float(times.min())
         return events
 
     def clear_faults(self) -> list[Event]:

@@ -55,6 +55,7 @@ class HandCommanderNode(Node):
         self._last_events: dict[str, Event] = {}          # finger -> its last event
         self._worst: dict[str, Level] = {}                 # finger -> worst since the report
         self._fingers = [f.name for f in hand.description.fingers]
+        self._latest: dict[str, float] = {}                # newest angle of every name
         names = hand.joint_names
         self._lever_names = [f'{c.rsplit("_", 1)[0]}_lever_{c.rsplit("_", 1)[1]}'
                              for c in hand.cable_names]
@@ -136,9 +137,11 @@ class HandCommanderNode(Node):
         if values is None:
             return
         self._report(self.core.on_joint_states(values, self._now_s()))
+        # The estimate needs every angle; a front end may send them in several messages.
+        self._latest.update(values)
         names = self.core.hand.joint_names
-        if all(n in values for n in (*names, *self._lever_names)):
-            self._publish_estimates(values)
+        if all(n in self._latest for n in (*names, *self._lever_names)):
+            self._publish_estimates(self._latest)
 
     def _publish_estimates(self, values: dict[str, float]) -> None:
         names = self.core.hand.joint_names
