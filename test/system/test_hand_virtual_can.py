@@ -24,10 +24,11 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen():
     """vsa-bringup hand virtual_can: 18 VirtualEpos4 on 9 virtual buses, the driver over
     CANopen, MuJoCo on the emulated drives' motors; a clean stop disables the drives."""
     ns = 'handcan'
-    # 250 Hz SYNC: 18 emulated drives at 1 kHz, MuJoCo and three nodes on two cores fall
-    # behind (bench_can: the hand's buses hold ~0.9 of 1 kHz with nothing else running).
+    # virtual_can cycles its buses at 250 Hz by default: 18 emulated drives at 1 kHz, MuJoCo
+    # and three nodes on two cores fall behind (bench_can: the hand's buses hold ~0.9 of
+    # 1 kHz with nothing else running).
     proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'hand', 'virtual_can',
-                             '--no-object', '--namespace', ns, '--cycle-hz', '250'],
+                             '--no-object', '--namespace', ns],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     context = rclpy.Context()
     rclpy.init(context=context)
@@ -63,4 +64,5 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen():
     assert reached, out
     assert proc.returncode == 0, out
     assert '18 drives up on 9 bus(es)' in out and 'Traceback' not in out, out
+    assert 'index_mcp 250 Hz' in out, out
 

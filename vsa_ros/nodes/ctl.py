@@ -214,7 +214,13 @@ def _watch(c: _Client, args) -> tuple[int, str]:
 
 def _status(c: _Client, args) -> tuple[int, str]:
     from vsa_ros.client.table import status_lines
-    c.node.wait_until(lambda: False, min(args.timeout, 2.5))      # diagnostics come at 1 Hz
+    # The first status may take a while (a new participant is discovered first); after
+    # it, one more period of the 1 Hz diagnostics brings every node's.
+    def any_status() -> bool:
+        with c.lock:
+            return bool(c.diagnostics)
+    if c.node.wait_until(any_status, args.timeout):
+        c.node.wait_until(lambda: False, 1.2)
     with c.lock:
         items = [(name, level, message) for name, (level, message, _) in
                  c.diagnostics.items()]

@@ -2,8 +2,9 @@
 
 - ``sim``: hand_sim (MuJoCo, the motors with the EPOS4 profile) and hand_commander.
 - ``virtual_can``: the epos4_driver talking CANopen to 18 VirtualEpos4 on the 9 buses of
-  `--hardware` (default config/presets/hand_drives.yaml), hand_sim closing the loop on the
-  emulated drives' positions (MuJoCo, the pots), and hand_commander.
+  `--hardware` (default config/presets/hand_drives.yaml; cycled at 250 Hz unless
+  `--cycle-hz`), hand_sim closing the loop on the emulated drives' positions (MuJoCo, the
+  pots), and hand_commander.
 - ``hardware``: the epos4_driver on real buses and hand_commander; joint_states (every
   joint and lever angle, msg_docs/hand.md) come from the hand's potentiometer front end.
 
@@ -36,6 +37,10 @@ PARTS = {'plant': 'hand_sim.yaml', 'commander': 'hand_commander.yaml', 'drivers'
 MODE_PARTS = {'sim': ('plant', 'commander'), 'virtual_can': ('plant', 'drivers', 'commander'),
               'hardware': ('drivers', 'commander')}
 HAND_DRIVES = 'presets/hand_drives.yaml'
+#: The emulated buses' cycle unless --cycle-hz says otherwise: on two cores the 18
+#: emulated drives at the plan's 1 kHz fall behind their commands (a tracking fault in
+#: about half the starts, measured); at 250 Hz they keep up.
+VIRTUAL_CYCLE_HZ = 250.0
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -50,8 +55,9 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument('--hardware', type=Path, help='virtual_can/hardware: the driver '
                         'parameter file (default: config/presets/hand_drives.yaml)')
     parser.add_argument('--cycle-hz', type=float, help="drivers: every bus's SYNC cycle "
-                        "instead of the file's (an emulated hand on a small machine: 18 "
-                        'emulated drives at 1 kHz, MuJoCo and the nodes want more than 2 cores)')
+                        "instead of the file's; virtual_can's default is "
+                        f'{VIRTUAL_CYCLE_HZ:g} Hz (18 emulated drives at 1 kHz, MuJoCo and the '
+                        'nodes want more than 2 cores)')
     parser.add_argument('--routing', default='', help="cable routing of the hand file "
                         "(default: the file's own; config/hand.yaml has serial, through_axis)")
     parser.add_argument('--hand-file', type=Path, help='hand description (default: the '
@@ -186,6 +192,8 @@ def main(argv: list[str]) -> int:
         if '--ros-args' in argv else (argv, [])
     args = _parser().parse_args(ours)
     args.namespace = '/' + args.namespace.strip('/')
+    if args.mode == 'virtual_can' and args.cycle_hz is None:
+        args.cycle_hz = VIRTUAL_CYCLE_HZ
     try:
         if args.hand_file and not args.hand_file.is_file():
             raise FileNotFoundError(f'{args.hand_file}: no such hand file')
@@ -229,7 +237,8 @@ def main(argv: list[str]) -> int:
         virtual = VirtualBuses(plan, f'vsa_hand_can_{os.getpid()}')
         virtual.start()
         print(f'  virtual CAN: {virtual.drive_count} VirtualEpos4 on {len(plan)} virtual '
-              'buses, MuJoCo on their motors', flush=True)
+              f'buses at {args.cycle_hz:g} Hz (--cycle-hz), MuJoCo on their motors',
+              flush=True)
     try:
         return run_nodes(node_factories(args, parts, plan, virtual),
                          args=['vsa-bringup', *rclpy_args])
