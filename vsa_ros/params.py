@@ -304,7 +304,9 @@ HAND_SIM_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + (
 )
 
 #: The single commander's, without the link feed-forward (not modelled for the hand yet).
-HAND_COMMANDER_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + COMMANDER_PARAMS[:-4]
+HAND_COMMANDER_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + tuple(
+    s for s in COMMANDER_PARAMS if s.name == 'motion.max_motor_speed_rad_s'
+    or not s.name.startswith('motion.'))
 
 
 def hand_file_values(values: Mapping[str, Value]) -> tuple[Path, str]:

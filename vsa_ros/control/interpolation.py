@@ -14,7 +14,7 @@ import dataclasses
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-__all__ = ['QuinticPath', 'knot_derivatives']
+__all__ = ['QuinticPath', 'knot_derivatives', 'hermite_between']
 
 
 def knot_derivatives(times_s: np.ndarray, positions: np.ndarray,
@@ -80,3 +80,15 @@ class QuinticPath:
         vel = v0 + s * (2 * c2 + s * (3 * c3 + s * (4 * c4 + s * 5 * c5)))
         acc = 2 * c2 + s * (6 * c3 + s * (12 * c4 + s * 20 * c5))
         return pos, vel / h, acc / (h * h)
+
+
+def hermite_between(p0, p1, v0, v1, s: float, h: float):
+    """Cubic Hermite between two samples h apart (values p, rates v; arrays allowed) at the
+    fraction s of the way: (value, rate)."""
+    m0, m1 = v0 * h, v1 * h
+    s2, s3 = s * s, s * s * s
+    pos = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 + \
+        (s3 - s2) * m1
+    vel = ((6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * p1 +
+           (3 * s2 - 2 * s) * m1) / h
+    return pos, vel

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from vsa_ros.control.interpolation import QuinticPath
+from vsa_ros.control.interpolation import hermite_between, QuinticPath
 from vsa_ros.model.antagonistic import AntagonisticJoint
 from vsa_ros.model.errors import InfeasibleRequest, ModelError
 from vsa_ros.model.solver import solve_setpoints
@@ -140,13 +140,8 @@ class Plan:
             return tuple(self.motor_rad[0]), (0.0, 0.0)
         i, s = self._interp(t_rel)
         h = float(self.times_s[i + 1] - self.times_s[i])
-        p0, p1 = self.motor_rad[i], self.motor_rad[i + 1]
-        m0, m1 = self.motor_rad_s[i] * h, self.motor_rad_s[i + 1] * h
-        s2, s3 = s * s, s * s * s
-        pos = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 + \
-            (s3 - s2) * m1
-        vel = ((6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * p1 +
-               (3 * s2 - 2 * s) * m1) / h
+        pos, vel = hermite_between(self.motor_rad[i], self.motor_rad[i + 1],
+                                   self.motor_rad_s[i], self.motor_rad_s[i + 1], s, h)
         return (float(pos[0]), float(pos[1])), (float(vel[0]), float(vel[1]))
 
 

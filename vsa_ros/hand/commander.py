@@ -28,9 +28,9 @@ import numpy as np
 
 from vsa_ros.control.commander import CommanderConfig, Event, Level, Mode
 from vsa_ros.control.setpoints import position_setpoint_error, stiffness_setpoint_error
-from vsa_ros.control.trajectory import MotionLimits, TrajectoryRequest
+from vsa_ros.control.trajectory import MotionLimits, TrajectoryRejected, TrajectoryRequest
 from vsa_ros.hand.coupled import CoupledHand, HandInfeasible, HandSetpoint
-from vsa_ros.hand.trajectory import HandPlan, HandTrajectoryRejected, plan_hand_trajectory
+from vsa_ros.hand.trajectory import HandPlan, plan_hand_trajectory
 from vsa_ros.model.errors import ModelError
 
 __all__ = ['HandCommander', 'FingerState']
@@ -45,7 +45,6 @@ class FingerState:
     motors: np.ndarray
     mode: Mode = Mode.WAITING
     motor_time_s: float | None = None
-    joint_time_s: float | None = None
     tracking_since_s: float | None = None
 
 
@@ -165,7 +164,7 @@ class HandCommander:
         q, k = self.desired(now_s)
         try:
             plan = plan_hand_trajectory(self.hand, request, q, k, self.limits, now_s)
-        except HandTrajectoryRejected as exc:
+        except TrajectoryRejected as exc:
             return [Event(Level.WARN, f'joint_trajectory.{exc.field}', exc.value,
                           f'joint_trajectory {tid} rejected: {exc}; the hand keeps doing '
                           'what it did')]
@@ -225,10 +224,12 @@ class HandCommander:
                 continue
             self.measured_positions[j] = value
             self.joint_time_s[j] = now_s
-        for finger in self.fingers:
-            times = self.joint_time_s[finger.joints]
-            finger.joint_time_s = None if np.isnan(times).any() else float(times.min())
         return events
+
+    def _joints_seen_s(self, finger: FingerState) -> float | None:
+        """When the finger's oldest joint was last seen (None: one never was)."""
+        times = self.joint_time_s[finger.joints]
+        return None if np.isnan(times).any() else float(times.min())
 
     def clear_faults(self) -> list[Event]:
         """Leave the tracking fault of every faulted finger."""
@@ -280,7 +281,7 @@ class HandCommander:
     def _finger_step(self, finger: FingerState, now_s: float) -> list[Event]:
         c, name = self.config, finger.name
         if finger.mode is Mode.WAITING:
-            if finger.joint_time_s is None or finger.motor_time_s is None:
+            if self._joints_seen_s(finger) is None or finger.motor_time_s is None:
                 return []
             finger.mode = Mode.RUNNING
             return [Event(Level.OK, f'{name}/joint_states', None, f'{name}: sensors up: running')]
@@ -289,8 +290,8 @@ class HandCommander:
         stale = ''
         if finger.motor_time_s is None or now_s - finger.motor_time_s > c.motor_state_timeout_s:
             stale = 'motor_states'
-        elif finger.joint_time_s is None or now_s - finger.joint_time_s > \
-                c.joint_state_timeout_s:
+        elif (seen := self._joints_seen_s(finger)) is None or \
+                now_s - seen > c.joint_state_timeout_s:
             stale = 'joint_states'
         if stale:
             if finger.mode is not Mode.HOLDING:

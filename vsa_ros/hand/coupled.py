@@ -178,15 +178,11 @@ class CoupledHand:
         0, past the lever's travel the cable alone stretching with the end slope."""
         d = np.asarray(deflection_m, float)
         if len(self._curve_groups) == 1:
-            return self._tension_of(self._curve_groups[0][0], d)
+            return self._curve_groups[0][0].tension_unchecked(d)
         out = np.empty_like(d)
         for curve, cables in self._curve_groups:
-            out[cables] = self._tension_of(curve, d[cables])
+            out[cables] = curve.tension_unchecked(d[cables])
         return out
-
-    @staticmethod
-    def _tension_of(curve, d: np.ndarray) -> np.ndarray:
-        return curve.tension_unchecked(d)
 
     def _values(self, cables: np.ndarray, deflection_m: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray]:

@@ -8,7 +8,8 @@ stiffness it omits is held where it is. Each column is interpolated C² (quintic
 from the current desired state, the hand is solved at every sample (the coupled inverse:
 a proximal joint's reachable stiffness depends on its distal joints' along the path), and
 the motors follow the samples with velocity feed-forward. The first problem found rejects
-the whole request, naming the point, the field and the value.
+the whole request (`TrajectoryRejected`, as the single joint's), naming the point, the field
+and the value.
 """
 
 from __future__ import annotations
@@ -18,23 +19,14 @@ import math
 
 import numpy as np
 
-from vsa_ros.control.interpolation import QuinticPath
-from vsa_ros.control.trajectory import MotionLimits, TrajectoryRequest
+from vsa_ros.control.interpolation import hermite_between, QuinticPath
+from vsa_ros.control.trajectory import MotionLimits, TrajectoryRejected, TrajectoryRequest
 from vsa_ros.hand.coupled import CoupledHand, HandInfeasible
 from vsa_ros.model.errors import ModelError
 
-__all__ = ['HandPlan', 'HandTrajectoryRejected', 'plan_hand_trajectory', 'STIFFNESS_SUFFIX']
+__all__ = ['HandPlan', 'plan_hand_trajectory', 'STIFFNESS_SUFFIX']
 
 STIFFNESS_SUFFIX = '_stiffness'
-
-
-class HandTrajectoryRejected(ValueError):
-    """A trajectory that will not run; names the point (−1: the whole), field, value."""
-
-    def __init__(self, index: int, field: str, value: object, reason: str) -> None:
-        self.index, self.field, self.value, self.reason = index, field, value, reason
-        where = f'point {index} ' if index >= 0 else ''
-        super().__init__(f'{where}{field}={value!r}: {reason}')
 
 
 @dataclasses.dataclass(frozen=True)
@@ -73,59 +65,53 @@ class HandPlan:
     def motors(self, t_rel: float) -> tuple[np.ndarray, np.ndarray]:
         """(angles [rad], velocities [rad/s]) of every motor: cubic Hermite between samples."""
         i, s, h = self._interp(t_rel)
-        p0, p1 = self.motor_rad[i], self.motor_rad[i + 1]
-        m0, m1 = self.motor_rad_s[i] * h, self.motor_rad_s[i + 1] * h
-        s2, s3 = s * s, s * s * s
-        pos = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 \
-            + (s3 - s2) * m1
-        vel = ((6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * p1
-               + (3 * s2 - 2 * s) * m1) / h
-        return pos, vel
+        return hermite_between(self.motor_rad[i], self.motor_rad[i + 1], self.motor_rad_s[i],
+                               self.motor_rad_s[i + 1], s, h)
 
 
 def _columns(hand: CoupledHand, request: TrajectoryRequest) -> dict[str, int]:
     names = list(request.names)
     known = set(hand.joint_names) | {n + STIFFNESS_SUFFIX for n in hand.joint_names}
     if not names:
-        raise HandTrajectoryRejected(-1, 'joint_names', names, 'name at least one joint '
+        raise TrajectoryRejected(-1, 'joint_names', names, 'name at least one joint '
                                      f'(e.g. {hand.joint_names[0]}, '
                                      f'{hand.joint_names[0]}{STIFFNESS_SUFFIX})')
     unknown = [n for n in names if n not in known]
     if unknown:
-        raise HandTrajectoryRejected(-1, 'joint_names', names, f'{unknown} unknown: the '
+        raise TrajectoryRejected(-1, 'joint_names', names, f'{unknown} unknown: the '
                                      f'hand has {hand.joint_names} (and their '
                                      f'{STIFFNESS_SUFFIX})')
     if len(set(names)) != len(names):
-        raise HandTrajectoryRejected(-1, 'joint_names', names, 'a name repeats')
+        raise TrajectoryRejected(-1, 'joint_names', names, 'a name repeats')
     return {n: i for i, n in enumerate(names)}
 
 
 def _check_points(hand: CoupledHand, request: TrajectoryRequest,
                   columns: dict[str, int]) -> None:
     if not request.times_s:
-        raise HandTrajectoryRejected(-1, 'points', 0, 'no points')
+        raise TrajectoryRejected(-1, 'points', 0, 'no points')
     last = 0.0
     for i, (t, row) in enumerate(zip(request.times_s, request.positions, strict=True)):
         if not (math.isfinite(t) and t > last):
-            raise HandTrajectoryRejected(i, 'time_from_start', t, 'times must rise strictly '
+            raise TrajectoryRejected(i, 'time_from_start', t, 'times must rise strictly '
                                          f'from 0 (previous {last:g} s)')
         last = t
         if len(row) != len(columns):
-            raise HandTrajectoryRejected(i, 'positions', len(row),
+            raise TrajectoryRejected(i, 'positions', len(row),
                                          f'{len(columns)} joint names: lengths differ')
         for name, c in columns.items():
             value = row[c]
             if not math.isfinite(value):
-                raise HandTrajectoryRejected(i, f'positions[{name}]', value,
+                raise TrajectoryRejected(i, f'positions[{name}]', value,
                                              'not a finite number')
             if name.endswith(STIFFNESS_SUFFIX):
                 if value <= 0.0:
-                    raise HandTrajectoryRejected(i, f'positions[{name}]', value,
+                    raise TrajectoryRejected(i, f'positions[{name}]', value,
                                                  'a stiffness must be > 0 N*m/rad')
             else:
                 limit = hand.limit_rad[hand.joint_names.index(name)]
                 if abs(value) > limit:
-                    raise HandTrajectoryRejected(i, f'positions[{name}]', value, f'beyond '
+                    raise TrajectoryRejected(i, f'positions[{name}]', value, f'beyond '
                                                  f'the joint range +-{limit:.4g} rad')
 
 
@@ -144,7 +130,7 @@ def plan_hand_trajectory(hand: CoupledHand, request: TrajectoryRequest,
     """Check `request` whole and sample it from the current desired state.
 
     Raises:
-        HandTrajectoryRejected: names, numbers, times, ranges, a stiffness the coupled hand
+        TrajectoryRejected: names, numbers, times, ranges, a stiffness the coupled hand
             cannot give on the way, or a motor speed above the limit.
     """
     columns = _columns(hand, request)
@@ -168,17 +154,17 @@ def plan_hand_trajectory(hand: CoupledHand, request: TrajectoryRequest,
             field = exc.joint + (STIFFNESS_SUFFIX if exc.what == 'stiffness' else '')
             value = k[s, names.index(exc.joint)] if exc.what == 'stiffness' \
                 else q[s, names.index(exc.joint)]
-            raise HandTrajectoryRejected(int(segment[s]), f'positions[{field}]',
+            raise TrajectoryRejected(int(segment[s]), f'positions[{field}]',
                                          round(float(value), 6), f'at t={times[s]:.3f} s on '
                                          f'the way: {exc.reason}') from exc
         except ModelError as exc:
-            raise HandTrajectoryRejected(int(segment[s]), exc.field, exc.value,
+            raise TrajectoryRejected(int(segment[s]), exc.field, exc.value,
                                          f'at t={times[s]:.3f} s: {exc.reason}') from exc
     rates = np.gradient(motors, times, axis=0)
     speed = np.abs(rates).max(axis=1)
     if speed.max() > limits.max_motor_speed_rad_s:
         s = int(speed.argmax())
-        raise HandTrajectoryRejected(int(segment[s]), 'time_from_start',
+        raise TrajectoryRejected(int(segment[s]), 'time_from_start',
                                      request.times_s[int(segment[s])],
                                      f'too fast: needs a motor speed of {speed[s]:.3g} rad/s '
                                      f'at t={times[s]:.3f} s, above the '

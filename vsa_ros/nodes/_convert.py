@@ -6,13 +6,15 @@ from collections.abc import Sequence
 import math
 
 from builtin_interfaces.msg import Duration, Time
+import numpy as np
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from vsa_ros.control.trajectory import TrajectoryRequest
 
 __all__ = ['MalformedMessage', 'joint_positions', 'joint_velocities', 'make_joint_state',
-           'make_trajectory', 'stamp_s', 'trajectory_request']
+           'make_trajectory', 'matrix_message', 'stamp_s', 'trajectory_request']
 
 
 class MalformedMessage(ValueError):
@@ -82,6 +84,16 @@ def make_joint_state(stamp: Time, names: Sequence[str], positions: Sequence[floa
 def stamp_s(stamp: Time | Duration) -> float:
     """A header stamp (or a Duration) in seconds."""
     return stamp.sec + stamp.nanosec * 1e-9
+
+
+def matrix_message(matrix: np.ndarray, label: str) -> Float64MultiArray:
+    """A square matrix as Float64MultiArray, row-major, both dimensions labelled."""
+    n = matrix.shape[0]
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label=label, size=n, stride=n * n),
+                      MultiArrayDimension(label=label, size=n, stride=n)]
+    msg.data = [float(v) for v in matrix.ravel()]
+    return msg
 
 
 def trajectory_request(msg: JointTrajectory) -> TrajectoryRequest:

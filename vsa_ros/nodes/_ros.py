@@ -23,7 +23,7 @@ from vsa_ros.params import ParameterError, ParamSpec
 from vsa_ros.recording.bag import BagError
 
 __all__ = ['declare_parameters', 'diagnostic_array', 'run_nodes', 'QUEUE_DEPTH', 'log_event',
-           'ThrottledEventLog',
+           'ThrottledEventLog', 'ControlClock',
            'quiet_logger', 'ros_class', 'STARTUP_ERRORS', 'publisher', 'subscription']
 
 #: History depth of every publisher and subscription (reliable, volatile).
@@ -107,6 +107,22 @@ def quiet_logger(node: Node):
     log message to rosout" for each line)."""
     return rclpy.logging.get_logger(f'{node.get_namespace().strip("/") or "vsa"}.'
                                     f'{node.get_name()}.shutdown')
+
+
+class ControlClock:
+    """The control loop's time: each `tick` gives (now as rclpy Time, now [s], the step since
+    the last tick [s], one period at the first and at most five)."""
+
+    def __init__(self, node: Node, period_s: float) -> None:
+        self._node, self.period_s = node, period_s
+        self._last_s: float | None = None
+
+    def tick(self):
+        clock_now = self._node.get_clock().now()
+        now = clock_now.nanoseconds * 1e-9
+        dt = self.period_s if self._last_s is None else max(now - self._last_s, 0.0)
+        self._last_s = now
+        return clock_now, now, min(dt, 5 * self.period_s)
 
 
 class ThrottledEventLog:

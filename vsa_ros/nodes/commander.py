@@ -27,6 +27,7 @@ from vsa_ros.nodes._convert import (
     trajectory_request,
 )
 from vsa_ros.nodes._ros import (
+    ControlClock,
     declare_parameters,
     diagnostic_array,
     main_for,
@@ -56,8 +57,7 @@ class CommanderNode(Node):
         values = declare_parameters(self, MECHANISM_PARAMS + COMMANDER_PARAMS)
         self.core = Commander(build_joint(values), build_commander_config(values),
                               build_motion_limits(values))
-        self._period_s = 1.0 / float(values['rate_hz'])
-        self._last_step_s: float | None = None
+        self._clock = ControlClock(self, 1.0 / float(values['rate_hz']))
         self._last_event: Event | None = None
         self._worst_since_report = Level.OK     # worst event level since the last status
         self._log = ThrottledEventLog(self, LOG_THROTTLE_S)
@@ -76,7 +76,7 @@ class CommanderNode(Node):
         subscription(self, JointState, 'joint_states', self._on_joint_states)
         subscription(self, JointState, 'motor_states', self._on_motor_states)
         self.create_service(Trigger, 'clear_faults', self._on_clear_faults)
-        self.create_timer(self._period_s, self._on_timer)
+        self.create_timer(self._clock.period_s, self._on_timer)
         self.create_timer(float(values['diagnostics_period_s']), self._publish_diagnostics)
 
         span = stiffness_range(self.core.joint, 0.0)
@@ -147,11 +147,8 @@ class CommanderNode(Node):
         self._step()
 
     def _step(self) -> None:
-        clock_now = self.get_clock().now()
-        now = clock_now.nanoseconds * 1e-9
-        dt = self._period_s if self._last_step_s is None else max(now - self._last_step_s, 0.0)
-        self._last_step_s = now
-        output, events = self.core.step(now, min(dt, 5 * self._period_s))
+        clock_now, now, dt = self._clock.tick()
+        output, events = self.core.step(now, dt)
         self._report(events)
         stamp = clock_now.to_msg()        # the time the command and desired state are for
         if output is not None:

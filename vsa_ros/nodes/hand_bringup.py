@@ -114,6 +114,8 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
                    context=None) -> list[Callable[[], Node]]:
     """Constructors of the chosen parts (`virtual`: the emulated buses of virtual_can;
     `context`: an rclpy Context, for tests)."""
+    from vsa_ros.hand import load_hand
+    hand = load_hand(args.hand_file or config_file('hand.yaml'), args.routing)
     shared = [Parameter('routing', value=args.routing)]
     if args.hand_file:
         shared.append(Parameter('hand_file', value=str(args.hand_file)))
@@ -121,7 +123,7 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
     if 'plant' in parts:
         from vsa_ros.nodes.hand_sim import HandSimNode
         plant = shared + ([Parameter('with_object', value=False)] if args.no_object else [])
-        source = _drive_positions(args, virtual) if virtual is not None else None
+        source = _drive_positions(hand, virtual) if virtual is not None else None
         factories.append(lambda: HandSimNode(source, namespace=args.namespace,
                                              context=context, parameter_overrides=plant))
     if 'drivers' in parts:
@@ -149,10 +151,8 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
         factories.append(lambda: HandCommanderNode(namespace=args.namespace, context=context,
                                                    parameter_overrides=shared))
     if args.record:
-        from vsa_ros.hand import load_hand
         from vsa_ros.hand.topics import hand_topics
         from vsa_ros.nodes.recorder import RecorderNode
-        hand = load_hand(args.hand_file or config_file('hand.yaml'), args.routing)
         recorder = [Parameter('topics', value=hand_topics(hand.joint_names)),
                     Parameter('experiment', value='hand')]
         if args.bag_dir:
@@ -162,10 +162,8 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
     return factories
 
 
-def _drive_positions(args: argparse.Namespace, virtual) -> Callable[[], np.ndarray]:
+def _drive_positions(hand, virtual) -> Callable[[], np.ndarray]:
     """Where the emulated drives have the hand's motors [rad at the output]."""
-    from vsa_ros.hand import load_hand
-    hand = load_hand(args.hand_file or config_file('hand.yaml'), args.routing)
     drives = [virtual.drive(name) for name in hand.cable_names]
     gears = [virtual.gear_ratio(name) for name in hand.cable_names]
     return lambda: np.array([d.position_rad(g) for d, g in zip(drives, gears, strict=True)])

@@ -26,8 +26,15 @@ from vsa_ros.control.commander import Event, Level, Mode
 from vsa_ros.control.trajectory import MotionLimits
 from vsa_ros.hand.commander import HandCommander
 from vsa_ros.model.errors import ModelError
-from vsa_ros.nodes._convert import make_joint_state, MalformedMessage, trajectory_request
+from vsa_ros.nodes._convert import (
+    joint_positions,
+    make_joint_state,
+    MalformedMessage,
+    matrix_message,
+    trajectory_request,
+)
 from vsa_ros.nodes._ros import (
+    ControlClock,
     declare_parameters,
     diagnostic_array,
     main_for,
@@ -35,7 +42,6 @@ from vsa_ros.nodes._ros import (
     subscription,
     ThrottledEventLog,
 )
-from vsa_ros.nodes.hand_sim import matrix_message
 from vsa_ros.params import build_commander_config, build_coupled_hand, HAND_COMMANDER_PARAMS
 
 #: An identical event is logged at most once per this many seconds (diagnostics: all).
@@ -49,8 +55,7 @@ class HandCommanderNode(Node):
         hand = build_coupled_hand(v)
         limits = MotionLimits(max_motor_speed_rad_s=float(v['motion.max_motor_speed_rad_s']))
         self.core = HandCommander(hand, build_commander_config(v), limits)
-        self._period_s = 1.0 / float(v['rate_hz'])
-        self._last_step_s: float | None = None
+        self._clock = ControlClock(self, 1.0 / float(v['rate_hz']))
         self._log = ThrottledEventLog(self, LOG_THROTTLE_S)
         self._last_events: dict[str, Event] = {}          # finger -> its last event
         self._worst: dict[str, Level] = {}                 # finger -> worst since the report
@@ -75,7 +80,7 @@ class HandCommanderNode(Node):
         subscription(self, JointState, 'motor_states', self._on_motor_states)
         subscription(self, JointState, 'joint_states', self._on_joint_states)
         self.create_service(Trigger, 'clear_faults', self._on_clear_faults)
-        self.create_timer(self._period_s, self._step)
+        self.create_timer(self._clock.period_s, self._step)
         self.create_timer(float(v['diagnostics_period_s']), self._publish_diagnostics)
         sp = self.core.setpoint
         self.get_logger().info(
@@ -114,18 +119,12 @@ class HandCommanderNode(Node):
         self._report(self.core.set_trajectory(trajectory_request(msg), self._now_s()))
 
     def _states(self, msg: JointState, topic: str) -> dict[str, float] | None:
-        names, positions = list(msg.name), list(msg.position)
-        try:
-            if len(names) != len(positions):
-                raise MalformedMessage('position', f'{len(positions)} values',
-                                       f'{len(names)} names: lengths differ')
-            if len(set(names)) != len(names):
-                raise MalformedMessage('name', names, 'duplicated joint name')
+        try:          # the single joint's checks (lengths, duplicates); every name taken
+            return joint_positions(msg, list(msg.name))
         except MalformedMessage as exc:
             self._report([Event(Level.WARN, f'{topic}.{exc.field}', exc.value,
                                 f'{topic} rejected: {exc}')])
             return None
-        return dict(zip(names, (float(p) for p in positions), strict=True))
 
     def _on_motor_states(self, msg: JointState) -> None:
         values = self._states(msg, 'motor_states')
@@ -158,11 +157,8 @@ class HandCommanderNode(Node):
             self._torque_pub[n].publish(Float64(data=float(torque[i])))
 
     def _step(self) -> None:
-        clock_now = self.get_clock().now()
-        now = clock_now.nanoseconds * 1e-9
-        dt = self._period_s if self._last_step_s is None else max(now - self._last_step_s, 0.0)
-        self._last_step_s = now
-        output, events = self.core.step(now, min(dt, 5 * self._period_s))
+        clock_now, now, dt = self._clock.tick()
+        output, events = self.core.step(now, dt)
         self._report(events)
         if output is None:
             return

@@ -29,11 +29,16 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
 from vsa_ros.hand.mujoco_plant import HandPlant
-from vsa_ros.nodes._convert import joint_positions, make_joint_state, MalformedMessage
+from vsa_ros.nodes._convert import (
+    joint_positions,
+    make_joint_state,
+    MalformedMessage,
+    matrix_message,
+)
 from vsa_ros.nodes._ros import declare_parameters, main_for, publisher, subscription
 from vsa_ros.params import (
     build_coupled_hand,
@@ -43,16 +48,6 @@ from vsa_ros.params import (
 )
 
 FAULT_PARAMS = ('fault.stall_motor', 'fault.drop_finger')
-
-
-def matrix_message(matrix: np.ndarray, label: str) -> Float64MultiArray:
-    """A square matrix as Float64MultiArray, row-major, both dimensions labelled."""
-    n = matrix.shape[0]
-    msg = Float64MultiArray()
-    msg.layout.dim = [MultiArrayDimension(label=label, size=n, stride=n * n),
-                      MultiArrayDimension(label=label, size=n, stride=n)]
-    msg.data = [float(v) for v in matrix.ravel()]
-    return msg
 
 
 class HandSimNode(Node):
