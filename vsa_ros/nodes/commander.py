@@ -57,7 +57,7 @@ class CommanderNode(Node):
         values = declare_parameters(self, MECHANISM_PARAMS + COMMANDER_PARAMS)
         self.core = Commander(build_joint(values), build_commander_config(values),
                               build_motion_limits(values))
-        self._clock = ControlClock(self, 1.0 / float(values['rate_hz']))
+        self._control_clock = ControlClock(self, 1.0 / float(values['rate_hz']))
         self._last_event: Event | None = None
         self._worst_since_report = Level.OK     # worst event level since the last status
         self._log = ThrottledEventLog(self, LOG_THROTTLE_S)
@@ -76,7 +76,7 @@ class CommanderNode(Node):
         subscription(self, JointState, 'joint_states', self._on_joint_states)
         subscription(self, JointState, 'motor_states', self._on_motor_states)
         self.create_service(Trigger, 'clear_faults', self._on_clear_faults)
-        self.create_timer(self._clock.period_s, self._on_timer)
+        self.create_timer(self._control_clock.period_s, self._on_timer)
         self.create_timer(float(values['diagnostics_period_s']), self._publish_diagnostics)
 
         span = stiffness_range(self.core.joint, 0.0)
@@ -147,7 +147,7 @@ class CommanderNode(Node):
         self._step()
 
     def _step(self) -> None:
-        clock_now, now, dt = self._clock.tick()
+        clock_now, now, dt = self._control_clock.tick()
         output, events = self.core.step(now, dt)
         self._report(events)
         stamp = clock_now.to_msg()        # the time the command and desired state are for

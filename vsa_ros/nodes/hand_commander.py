@@ -55,7 +55,7 @@ class HandCommanderNode(Node):
         hand = build_coupled_hand(v)
         limits = MotionLimits(max_motor_speed_rad_s=float(v['motion.max_motor_speed_rad_s']))
         self.core = HandCommander(hand, build_commander_config(v), limits)
-        self._clock = ControlClock(self, 1.0 / float(v['rate_hz']))
+        self._control_clock = ControlClock(self, 1.0 / float(v['rate_hz']))
         self._log = ThrottledEventLog(self, LOG_THROTTLE_S)
         self._last_events: dict[str, Event] = {}          # finger -> its last event
         self._worst: dict[str, Level] = {}                 # finger -> worst since the report
@@ -80,7 +80,7 @@ class HandCommanderNode(Node):
         subscription(self, JointState, 'motor_states', self._on_motor_states)
         subscription(self, JointState, 'joint_states', self._on_joint_states)
         self.create_service(Trigger, 'clear_faults', self._on_clear_faults)
-        self.create_timer(self._clock.period_s, self._step)
+        self.create_timer(self._control_clock.period_s, self._step)
         self.create_timer(float(v['diagnostics_period_s']), self._publish_diagnostics)
         sp = self.core.setpoint
         self.get_logger().info(
@@ -157,7 +157,7 @@ class HandCommanderNode(Node):
             self._torque_pub[n].publish(Float64(data=float(torque[i])))
 
     def _step(self) -> None:
-        clock_now, now, dt = self._clock.tick()
+        clock_now, now, dt = self._control_clock.tick()
         output, events = self.core.step(now, dt)
         self._report(events)
         if output is None:

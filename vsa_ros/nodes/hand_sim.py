@@ -35,6 +35,7 @@ from std_srvs.srv import Trigger
 from vsa_ros.hand.mujoco_plant import HandPlant
 from vsa_ros.nodes._convert import (
     joint_positions,
+    joint_velocities,
     make_joint_state,
     MalformedMessage,
     matrix_message,
@@ -148,6 +149,7 @@ class HandSimNode(Node):
         names = [n for n in msg.name if n in self.motor_names]
         try:
             p = joint_positions(msg, names, finite=True)
+            v = joint_velocities(msg, names)
         except MalformedMessage as exc:
             self.get_logger().warning(f'motor_commands rejected: {exc}; keeping targets')
             return
@@ -157,16 +159,12 @@ class HandSimNode(Node):
                                       'hand; ignored', throttle_duration_sec=2.0)
         index = [self.motor_names.index(n) for n in names]
         self._targets[index] = [p[n] for n in names]
-        if len(msg.velocity):
-            velocity = np.array([msg.velocity[list(msg.name).index(n)] for n in names])
-            if not np.all(np.isfinite(velocity)):
-                self.get_logger().warning('motor_commands velocity not finite; position only')
-                return
+        if v is None:
+            self._target_velocity = None
+        else:
             if self._target_velocity is None:
                 self._target_velocity = np.zeros(len(self.motor_names))
-            self._target_velocity[index] = velocity
-        else:
-            self._target_velocity = None
+            self._target_velocity[index] = [v[n] for n in names]
 
     def _on_joint_torque(self, msg: JointState) -> None:
         names = list(msg.name)
