@@ -184,6 +184,9 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
             rclpy.logging.get_logger('vsa_ros').fatal(f'cannot start: {exc}')
             _close(nodes)
             return 1
+        except KeyboardInterrupt:     # a stop that reached a thread started before the hold
+            _close(nodes)
+            return 0
         except Exception:
             _close(nodes)
             raise
@@ -205,16 +208,24 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
 
 
 class _StopWaiter(threading.Event):
-    """Set by the first SIGINT or SIGTERM (taken with sigwait: the signals are held in every
-    thread), waking the executor so that its spin ends between two callbacks."""
+    """Set by the first SIGINT or SIGTERM, waking the executor so that its spin ends between
+    two callbacks. Taken with sigwait (the signals are held in every thread the entry points
+    started); a program started another way (``python -m vsa_ros.nodes.bringup``) may have
+    threads from its imports that do not hold them, and there Python's own handler takes
+    the signal, in the main thread, and does the same."""
 
     def __init__(self, executor: SingleThreadedExecutor) -> None:
         super().__init__()
         self._executor = executor
+        for sig in _STOP_SIGNALS:
+            signal.signal(sig, lambda *_: self._stop())
         threading.Thread(target=self._wait, name='stop_waiter', daemon=True).start()
 
     def _wait(self) -> None:
         signal.sigwait(_STOP_SIGNALS)
+        self._stop()
+
+    def _stop(self) -> None:
         self.set()
         self._executor.wake()
 
