@@ -35,13 +35,13 @@ from vsa_ros.sim.plant import (
 
 __all__ = ['ParamSpec', 'ParameterError', 'MECHANISM_PARAMS', 'COMMANDER_PARAMS', 'SIM_PARAMS',
            'POT_SENSOR_PARAMS', 'RECORDER_PARAMS', 'FOXGLOVE_BRIDGE_PARAMS', 'JOINT_TOPICS',
-           'EPOS4_DRIVER_PARAMS',
+           'EPOS4_DRIVER_PARAMS', 'analog_wiring',
            'declare_epos4_driver', 'epos4_driver_values', 'build_bus_configs', 'check_bus_plan',
            'joint_from_yaml', 'build_joint', 'mechanism_values', 'true_mechanism_values',
            'sim_truth_values',
            'TRUTH_PARAMS',
            'build_commander_config', 'build_motion_limits', 'build_plant', 'build_faults',
-           'build_calibrations']
+           'build_calibrations', 'HAND_POTS_PARAMS', 'hand_pot_channel_specs']
 
 Value = float | int | str | bool | list[str]
 
@@ -207,10 +207,21 @@ SIM_PARAMS: tuple[ParamSpec, ...] = TRUTH_PARAMS + (
 
 
 
-def _calibration_specs(ch: str) -> tuple[ParamSpec, ...]:
-    gain = 5.0 / math.radians(300.0)
-    v0 = 2.5 if ch == 'finger_joint' else 0.5
-    low, high = (-1.5, 1.5) if ch == 'finger_joint' else (-0.05, 2.0)
+#: A 300° pot across 5 V.
+POT_VOLTS_PER_RAD = 5.0 / math.radians(300.0)
+
+
+def _calibration_specs(ch: str, v0: float | None = None, low: float | None = None,
+                       high: float | None = None, iio_index: int | None = None
+                       ) -> tuple[ParamSpec, ...]:
+    """A channel's calibration (defaults: the single joint's pots; v0 [V] at 0 rad, the
+    angle band low ... high [rad])."""
+    gain = POT_VOLTS_PER_RAD
+    joint = ch == 'finger_joint'
+    v0 = (2.5 if joint else 0.5) if v0 is None else v0
+    low = (-1.5 if joint else -0.05) if low is None else low
+    high = (1.5 if joint else 2.0) if high is None else high
+    iio_index = POT_CHANNELS.index(ch) if iio_index is None else iio_index
     return (
         _f(f'{ch}.volts_a', v0, f'{ch} calibration: reading at angle_a_rad', 'V', -100, 100),
         _f(f'{ch}.angle_a_rad', 0.0, f'{ch} calibration: first known angle', 'rad', -7, 7),
@@ -221,8 +232,7 @@ def _calibration_specs(ch: str) -> tuple[ParamSpec, ...]:
         _f(f'{ch}.max_v', 4.95, f'{ch} highest plausible reading', 'V', -100, 100),
         _f(f'{ch}.min_rad', low, f'{ch} lowest plausible angle', 'rad', -7, 7),
         _f(f'{ch}.max_rad', high, f'{ch} highest plausible angle', 'rad', -7, 7),
-        ParamSpec(f'{ch}.iio_index', POT_CHANNELS.index(ch), f'{ch} IIO channel number', '',
-                  0, 63),
+        ParamSpec(f'{ch}.iio_index', iio_index, f'{ch} IIO channel number', '', 0, 63),
     )
 
 
@@ -302,6 +312,24 @@ HAND_SIM_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + (
     ParamSpec('fault.drop_finger', '', "finger whose motor_states and joint_states stop "
               "('' = none)"),
 )
+
+#: hand_pots without its channels' calibrations (`hand_pot_channel_specs`).
+HAND_POTS_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + tuple(
+    s for s in POT_SENSOR_PARAMS if '.' not in s.name)
+
+
+def hand_pot_channel_specs(channels: Sequence[str], joints: Sequence[str],
+                           joint_limit_rad: Sequence[float]) -> tuple[ParamSpec, ...]:
+    """Every channel's calibration (`<channel>.volts_a` ...; pot_sensor's), with the
+    defaults of the hand sim's pots (2.5 V at 0 rad, 300° across 5 V); a joint's angle band
+    is its limit plus 0.1 rad, a lever's -0.05 ... 2 rad; IIO channel numbers in order."""
+    limits = dict(zip(joints, joint_limit_rad, strict=True))
+    specs: list[ParamSpec] = []
+    for index, ch in enumerate(channels):
+        band = (-limits[ch] - 0.1, limits[ch] + 0.1) if ch in limits else (-0.05, 2.0)
+        specs += _calibration_specs(ch, 2.5, *band, iio_index=index)
+    return tuple(specs)
+
 
 #: The single commander's, without the link feed-forward (not modelled for the hand yet).
 HAND_COMMANDER_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + tuple(
@@ -384,14 +412,20 @@ EPOS4_DRIVER_PARAMS: tuple[ParamSpec, ...] = (
     ParamSpec('auto_reset_faults', False, 'try a bounded fault reset + enable by policy'),
     ParamSpec('ignore_other_motors', False, 'a driver of part of a hand: motor_commands names '
               'that are not its drives are ignored (otherwise the command is rejected)'),
-    *(ParamSpec(f'analog.{ch}', wiring, f'which drive analog input reads the {ch} pot '
-                '("<drive>:<1|2>", "" = not wired)') for ch, wiring in ANALOG_WIRING.items()),
+    ParamSpec('analog_channels', list(ANALOG_WIRING), 'names of the pots wired to drive '
+              'analog inputs (each has analog.<name>; published as pot_raw/<name>)'),
 )
 
+
+def _analog_spec(channel: str) -> ParamSpec:
+    return ParamSpec(f'analog.{channel}', ANALOG_WIRING.get(channel, ''),
+                     f'which drive analog input reads the {channel} pot ("<drive>:<1|2>", '
+                     '"" = not wired)')
+
 #: Parameter groups a drive may not be named after.
-_RESERVED_NAMES = {'bus', 'buses', 'analog', 'master_node_id', 'master_heartbeat_ms',
-                   'bus_load_limit_pct', 'publish_rate_hz', 'command_timeout_s',
-                   'enable_on_start', 'auto_reset_faults', 'use_sim_time',
+_RESERVED_NAMES = {'bus', 'buses', 'analog', 'analog_channels', 'master_node_id',
+                   'master_heartbeat_ms', 'bus_load_limit_pct', 'publish_rate_hz',
+                   'command_timeout_s', 'enable_on_start', 'auto_reset_faults', 'use_sim_time',
                    'ignore_other_motors'}
 
 
@@ -411,8 +445,9 @@ def _bus_specs(bus: str) -> tuple[ParamSpec, ...]:
 
 def declare_epos4_driver(declare: Callable[[Sequence[ParamSpec]], dict[str, Value]]
                          ) -> dict[str, Value]:
-    """Declare the driver's parameters in the three steps their names need: the general
-    ones (with the bus names), each bus's (with its drive names), each drive's.
+    """Declare the driver's parameters in the steps their names need: the general ones
+    (with the bus and analog channel names), each bus's (with its drive names), each
+    drive's, each analog channel's wiring.
 
     `declare` takes specs and returns their values (a node's declare_parameters, or a
     look-up in a YAML file: `epos4_driver_values`).
@@ -437,7 +472,27 @@ def declare_epos4_driver(declare: Callable[[Sequence[ParamSpec]], dict[str, Valu
                 raise ParameterError(f'bus.{bus}.drives', drive, 'a drive name must be a '
                                      'lower-case identifier and not a parameter group')
             values.update(declare(_drive_specs(drive, i + 1)))
+    channels = [c for c in values['analog_channels'] if c]
+    for channel in channels:
+        if not channel.replace('_', 'a').isalnum() or channel[0].isdigit():
+            raise ParameterError('analog_channels', channel, 'a channel name must be a '
+                                 'lower-case identifier (it names the pot_raw/<name> topic)')
+    if len(set(channels)) != len(channels):
+        raise ParameterError('analog_channels', values['analog_channels'], 'a name twice')
+    values.update(declare([_analog_spec(c) for c in channels]))
     return values
+
+
+def analog_wiring(values: Mapping[str, Value]) -> dict[str, tuple[str, int]]:
+    """{pot channel: (drive, analog input 1|2)} of the wired channels of declared driver
+    values (build_bus_configs has checked them)."""
+    out = {}
+    for channel in (c for c in values['analog_channels'] if c):
+        wiring = str(values[f'analog.{channel}'])
+        if wiring:
+            drive, _, number = wiring.partition(':')
+            out[channel] = (drive, int(number))
+    return out
 
 
 def epos4_driver_values(path) -> dict[str, Value]:
@@ -497,12 +552,18 @@ def build_bus_configs(values: Mapping[str, Value]):
             raise ParameterError(f'bus.{bus}.drives', values[f'bus.{bus}.drives'],
                                  str(exc)) from exc
     drive_names = [d.joint for b in buses for d in b.drives]
-    for ch in ANALOG_WIRING:
+    used: dict[str, str] = {}
+    for ch in (c for c in values['analog_channels'] if c):
         wiring = values[f'analog.{ch}']
         motor, _, channel = str(wiring).partition(':')
         if wiring and (motor not in drive_names or channel not in ('1', '2')):
             raise ParameterError(f'analog.{ch}', wiring, f'must be "<drive>:<1|2>" with a '
                                  f'drive of {drive_names}, or ""')
+        if wiring and wiring in used:
+            raise ParameterError(f'analog.{ch}', wiring, f'that input reads {used[wiring]} '
+                                 'already')
+        if wiring:
+            used[str(wiring)] = ch
     return buses
 
 
@@ -688,10 +749,11 @@ def build_faults(values: Mapping[str, Value]) -> Faults:
                   str(values['fault.stall_motor']))
 
 
-def build_calibrations(values: Mapping[str, Value]) -> dict[str, Calibration]:
+def build_calibrations(values: Mapping[str, Value], channels: Sequence[str] = POT_CHANNELS
+                       ) -> dict[str, Calibration]:
     """Per-channel calibrations; raises `ParameterError` naming the bad one."""
     out = {}
-    for ch in POT_CHANNELS:
+    for ch in channels:
         try:
             out[ch] = Calibration(*(float(values[f'{ch}.{k}']) for k in (
                 'volts_a', 'angle_a_rad', 'volts_b', 'angle_b_rad', 'min_v', 'max_v', 'min_rad',

@@ -24,7 +24,38 @@
     command_timeout_s: 0.5
     enable_on_start: true
     auto_reset_faults: false
-    analog: {lever_upper: '', finger_joint: '', lever_lower: ''}   # pots: not on the drives' AIs
+    # The 27 pots on the drives' analog inputs, as the single joint's: per joint, the upper
+    # drive reads its lever (AI1) and the joint (AI2), the lower drive its lever (AI1).
+    # pot_raw/<channel> [V] -> hand_pots -> joint_states.
+    analog_channels: [index_mcp, index_pip, index_dip, middle_mcp, middle_pip, middle_dip, thumb_mcp, thumb_pip, thumb_dip, index_mcp_lever_upper, index_mcp_lever_lower, index_pip_lever_upper, index_pip_lever_lower, index_dip_lever_upper, index_dip_lever_lower, middle_mcp_lever_upper, middle_mcp_lever_lower, middle_pip_lever_upper, middle_pip_lever_lower, middle_dip_lever_upper, middle_dip_lever_lower, thumb_mcp_lever_upper, thumb_mcp_lever_lower, thumb_pip_lever_upper, thumb_pip_lever_lower, thumb_dip_lever_upper, thumb_dip_lever_lower]
+    analog:
+      index_mcp_lever_upper: 'index_mcp_upper:1'
+      index_mcp: 'index_mcp_upper:2'
+      index_mcp_lever_lower: 'index_mcp_lower:1'
+      index_pip_lever_upper: 'index_pip_upper:1'
+      index_pip: 'index_pip_upper:2'
+      index_pip_lever_lower: 'index_pip_lower:1'
+      index_dip_lever_upper: 'index_dip_upper:1'
+      index_dip: 'index_dip_upper:2'
+      index_dip_lever_lower: 'index_dip_lower:1'
+      middle_mcp_lever_upper: 'middle_mcp_upper:1'
+      middle_mcp: 'middle_mcp_upper:2'
+      middle_mcp_lever_lower: 'middle_mcp_lower:1'
+      middle_pip_lever_upper: 'middle_pip_upper:1'
+      middle_pip: 'middle_pip_upper:2'
+      middle_pip_lever_lower: 'middle_pip_lower:1'
+      middle_dip_lever_upper: 'middle_dip_upper:1'
+      middle_dip: 'middle_dip_upper:2'
+      middle_dip_lever_lower: 'middle_dip_lower:1'
+      thumb_mcp_lever_upper: 'thumb_mcp_upper:1'
+      thumb_mcp: 'thumb_mcp_upper:2'
+      thumb_mcp_lever_lower: 'thumb_mcp_lower:1'
+      thumb_pip_lever_upper: 'thumb_pip_upper:1'
+      thumb_pip: 'thumb_pip_upper:2'
+      thumb_pip_lever_lower: 'thumb_pip_lower:1'
+      thumb_dip_lever_upper: 'thumb_dip_upper:1'
+      thumb_dip: 'thumb_dip_upper:2'
+      thumb_dip_lever_lower: 'thumb_dip_lower:1'
     index_mcp_upper: {node_id: 1, mode: csp, encoder_pulses: 512, gear_ratio: 150.0, zero_offset_inc: 0}
     index_mcp_lower: {node_id: 2, mode: csp, encoder_pulses: 512, gear_ratio: 150.0, zero_offset_inc: 0}
     index_pip_upper: {node_id: 1, mode: csp, encoder_pulses: 512, gear_ratio: 150.0, zero_offset_inc: 0}

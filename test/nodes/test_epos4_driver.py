@@ -80,8 +80,10 @@ def test_commands_move_the_motors_and_states_and_pots_are_published(driver):
     assert got['states'][-1].position[1] == pytest.approx(0.8, abs=1e-3)
     assert joint.upper.position_rad(150.0) == pytest.approx(1.2, abs=1e-3)
     assert _wait(lambda: len(got['pots']) == 3)
-    assert got['pots']['finger_joint'] == pytest.approx(2.5 + 0.955 * joint.state.position_rad,
-                                                        abs=0.02)
+    # The joint is still settling when the motors arrive: wait for the pot to follow it.
+    assert _wait(lambda: abs(got['pots']['finger_joint']
+                             - (2.5 + 0.955 * joint.state.position_rad)) < 0.02), \
+        (got['pots'], joint.state.position_rad)
 
 
 def test_stale_commands_hold_and_report(driver):

@@ -216,3 +216,37 @@ def test_bad_bus_plans_name_the_parameter(tmp_path, key, value, text):
     with pytest.raises(ParameterError, match=text) as info:
         build_bus_configs(epos4_driver_values(_hardware_with(tmp_path, **{key: value})))
     assert 'bus.can0.drives' in str(info.value)
+
+
+def test_the_hands_27_pots_are_wired_to_its_drives_analog_inputs():
+    from vsa_ros.params import analog_wiring, build_bus_configs
+    from vsa_ros.paths import config_file
+    values = epos4_driver_values(config_file('presets/hand_drives.yaml'))
+    build_bus_configs(values)
+    wiring = analog_wiring(values)
+    assert len(wiring) == 27 and len(set(wiring.values())) == 27
+    assert wiring['index_pip'] == ('index_pip_upper', 2)
+    assert wiring['thumb_dip_lever_lower'] == ('thumb_dip_lower', 1)
+
+
+@pytest.mark.parametrize('changes, text', [
+    ({'analog_channels': ['lever_upper', 'lever_upper']}, 'analog_channels=.*a name twice'),
+    ({'analog_channels': ['9lives']}, 'analog_channels=.9lives.*identifier'),
+    ({'analog': {'lever_upper': 'motor_upper:3'}}, 'analog.lever_upper=.motor_upper:3'),
+    ({'analog': {'lever_upper': 'motor_middle:1'}}, 'analog.lever_upper=.motor_middle:1'),
+    ({'analog': {'lever_lower': 'motor_upper:1'}},
+     'analog.lever_lower=.motor_upper:1.: that input reads lever_upper already'),
+])
+def test_bad_analog_wiring_names_the_parameter(tmp_path, changes, text):
+    from vsa_ros.params import build_bus_configs
+    data = yaml.safe_load(config_file('hardware.yaml').read_text())
+    params = data['/**/epos4_driver']['ros__parameters']
+    for key, value in changes.items():
+        if isinstance(value, dict):
+            params[key].update(value)
+        else:
+            params[key] = value
+    path = tmp_path / 'hardware.yaml'
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ParameterError, match=text):
+        build_bus_configs(epos4_driver_values(path))

@@ -11,7 +11,7 @@ import pytest
 
 PREFIX = Path(sys.prefix)
 NODES = ('commander', 'sim_plant', 'pot_sensor', 'recorder', 'epos4_driver', 'foxglove_bridge',
-         'hand_sim', 'hand_commander')
+         'hand_sim', 'hand_commander', 'hand_pots')
 
 
 def test_ament_index_layout_under_the_prefix():
@@ -19,7 +19,7 @@ def test_ament_index_layout_under_the_prefix():
     assert (PREFIX / 'share/vsa_ros/package.xml').is_file()
     for name in ('mechanism.yaml', 'sim.yaml', 'commander.yaml', 'pot_sensor.yaml',
                  'hardware.yaml', 'recorder.yaml', 'foxglove_bridge.yaml',
-                 'foxglove/vsa_joint.json', 'hand.yaml'):
+                 'foxglove/vsa_joint.json', 'hand.yaml', 'hand_pots.yaml'):
         assert (PREFIX / 'share/vsa_ros/config' / name).is_file()
     for node in NODES:
         exe = PREFIX / 'lib/vsa_ros' / node
@@ -41,7 +41,8 @@ def test_ament_index_finds_the_package(monkeypatch):
                                          ('sim_plant', 'truth_file:=/no/such/truth.yaml'),
                                          ('hand_sim', 'routing:=crossed'),
                                          ('hand_sim', 'fault.stall_motor:=index_pip_sideways'),
-                                         ('hand_commander', 'hand_file:=/no/such/hand.yaml')])
+                                         ('hand_commander', 'hand_file:=/no/such/hand.yaml'),
+                                         ('hand_pots', 'thumb_dip_lever_lower.max_v:=0.0')])
 def test_node_executable_runs_and_rejects_bad_parameters(node, param):
     run = subprocess.run([str(PREFIX / 'lib/vsa_ros' / node), '--ros-args', '-p', param],
                          capture_output=True, text=True, timeout=60)

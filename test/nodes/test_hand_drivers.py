@@ -58,6 +58,13 @@ def test_finger_drivers_take_their_own_motors_from_the_hands_commands():
             time.sleep(0.05)
         assert all(moved[:6]) and all(moved[12:]), moved
         assert not any(moved[6:12])              # no driver for the middle finger here
+        # Each driver publishes the pots on its own drives' analog inputs, no others.
+        for node, finger in zip(nodes, ('index', 'thumb'), strict=True):
+            pots = sorted(t.rsplit('/', 1)[1] for t, _ in
+                          probe.get_publisher_names_and_types_by_node(node.get_name(),
+                                                                      '/fingers')
+                          if '/pot_raw/' in t)
+            assert len(pots) == 9 and all(p.startswith(f'{finger}_') for p in pots), pots
         assert states['index'] == set(MOTORS[:6]) and states['thumb'] == set(MOTORS[12:])
     finally:
         executor.shutdown()

@@ -1,6 +1,8 @@
 """vsa-bringup hand virtual_can as its own process: 18 VirtualEpos4 on 9 virtual buses,
-the driver over CANopen, MuJoCo on the emulated drives' motors. (A module of its own: the
-sim hand of test_hand_sim is stopped by then; both at once overload two cores.)"""
+the driver over CANopen, MuJoCo on the emulated drives' motors, the 27 pots on the drives'
+analog inputs and hand_pots turning their volts into joint_states (the hardware's chain).
+(A module of its own: the sim hand of test_hand_sim is stopped by then; both at once
+overload two cores.)"""
 
 from pathlib import Path
 import signal
@@ -34,8 +36,11 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen():
     rclpy.init(context=context)
     node = rclpy.create_node('can_probe', namespace=ns, context=context)
     truth: dict[str, float] = {}
+    sensed: dict[str, float] = {}
     node.create_subscription(JointState, 'sim/ground_truth',
                              lambda m: truth.update(zip(m.name, m.position, strict=True)), 10)
+    node.create_subscription(JointState, 'joint_states',
+                             lambda m: sensed.update(zip(m.name, m.position, strict=True)), 10)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     thread = threading.Thread(target=executor.spin, daemon=True)
@@ -55,6 +60,8 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen():
             if np.abs(np.array([truth[j] for j in JOINTS]) - want).max() < 0.01:
                 break
         reached = np.abs(np.array([truth[j] for j in JOINTS]) - want).max() < 0.01
+        time.sleep(0.5)                              # settled: the pots agree with the truth
+        pots_error = np.abs(np.array([sensed.get(j, np.nan) - truth[j] for j in JOINTS]))
     finally:
         executor.shutdown(timeout_sec=2.0)
         node.destroy_node()
@@ -62,6 +69,10 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen():
         proc.send_signal(signal.SIGINT)
         out = proc.communicate(timeout=30)[0]
     assert reached, out
+    levers = [f'{j}_lever_{side}' for j in JOINTS for side in ('upper', 'lower')]
+    assert sorted(sensed) == sorted(JOINTS + levers), sorted(sensed)
+    assert np.all(pots_error < 0.01), pots_error       # volts -> AI (mV) -> hand_pots
+    assert all(0.0 < sensed[lever] < 1.6 for lever in levers), sensed
     assert proc.returncode == 0, out
     assert '18 drives up on 9 bus(es)' in out and 'Traceback' not in out, out
     assert 'index_mcp 250 Hz' in out, out

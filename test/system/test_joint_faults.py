@@ -50,12 +50,14 @@ def test_stale_joint_states_hold_the_motors_and_recover(joint):
     assert joint.probe.get('sim/stiffness') == pytest.approx(2.0, rel=0.03)
 
 
-def test_frozen_pot_is_reported_and_the_commander_holds(joint):
+def test_frozen_pot_is_reported_and_the_commander_holds(joint, capfd):
     joint.nodes['sim_plant'].set_parameters([Parameter('fault.freeze_pot', value='lever_upper')])
     status = _error_status(joint, 'pot_sensor/lever_upper', 'frozen')
     assert 'lever_upper' in status.message
     _wait_mode(joint, Mode.HOLDING)
     assert _commands_hold(joint, 0.5)
+    # Logged once, though the frozen time in the reason grows at every sample.
+    assert capfd.readouterr().err.count('channel invalid: lever_upper: reading frozen') == 1
 
 
 def test_dropped_motor_feedback_holds(joint):

@@ -95,7 +95,7 @@ class DriveStatus:
     state: State | None
     position_rad: float
     velocity_rad_s: float
-    analog_v: tuple[float, float]
+    analog_v: tuple[float, float]        # [V]; NaN until the drive has sent them
     error_code: int
     last_emcy: str
     heartbeat_age_s: float
@@ -119,7 +119,7 @@ class Epos4Drive:
         self.statusword: int | None = None
         self.position_inc: int | None = None
         self.velocity_rpm = 0
-        self.analog_mv = (0, 0)
+        self.analog_mv: tuple[int, int] | None = None     # None until the first TPDO2
         self.error_code = 0
         self.last_emcy = ''
         self.last_heartbeat: float | None = None
@@ -204,8 +204,9 @@ class Epos4Drive:
             state = None if self.statusword is None else decode_state(self.statusword)
             return DriveStatus(
                 self.config.joint, self.config.node_id, state, pos,
-                self.units.rad_s_from_rpm(self.velocity_rpm), (self.analog_mv[0] / 1000.0,
-                                                               self.analog_mv[1] / 1000.0),
+                self.units.rad_s_from_rpm(self.velocity_rpm),
+                (math.nan, math.nan) if self.analog_mv is None else
+                (self.analog_mv[0] / 1000.0, self.analog_mv[1] / 1000.0),
                 self.error_code, self.last_emcy, age, not self.heartbeat_lost)
 
     def check_heartbeat(self, now: float) -> None:

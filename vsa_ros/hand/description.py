@@ -16,7 +16,8 @@ import numpy as np
 from vsa_ros.model.errors import ModelError
 
 __all__ = ['HandDescription', 'FingerDescription', 'JointDescription', 'Crossing',
-           'CableRoute', 'SimDescription', 'ObjectDescription', 'load_hand', 'SIDES', 'PLANES']
+           'CableRoute', 'SimDescription', 'ObjectDescription', 'load_hand', 'lever_name',
+           'SIDES', 'PLANES']
 
 #: Signed moment-arm factor of a cable passing a joint on this side (DESIGN §3: the
 #: upper cable pulls q positive, δ_u = R_M φ_u − r q).
@@ -142,11 +143,27 @@ class HandDescription:
     def cable_names(self) -> list[str]:
         return [n for f in self.fingers for n in f.cable_names]
 
+    @property
+    def lever_names(self) -> list[str]:
+        """The lever pots, in cable_names order: `<joint>_lever_<side>`."""
+        return [lever_name(c) for c in self.cable_names]
+
+    @property
+    def pot_channels(self) -> list[str]:
+        """Every potentiometer of the hand: each joint's, then each lever's (joint_states)."""
+        return [*self.joint_names, *self.lever_names]
+
     def finger(self, name: str) -> FingerDescription:
         for finger in self.fingers:
             if finger.name == name:
                 return finger
         raise ModelError('finger', name, f'not one of {[f.name for f in self.fingers]}')
+
+
+def lever_name(cable: str) -> str:
+    """The pot on a cable's lever: index_mcp_upper -> index_mcp_lever_upper."""
+    joint, side = cable.rsplit('_', 1)
+    return f'{joint}_lever_{side}'
 
 
 def load_hand(path: str | Path, routing: str = '', *, fingers: list[str] | None = None

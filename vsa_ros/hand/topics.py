@@ -17,7 +17,8 @@ HAND_WIDE_TOPICS = ('joint_trajectory', 'motor_commands', 'motor_states', 'joint
                     '/diagnostics')
 
 
-def hand_topics(joint_names: Sequence[str]) -> list[str]:
-    """Every topic of a hand with these joints (relative names)."""
+def hand_topics(joint_names: Sequence[str], pot_channels: Sequence[str] = ()) -> list[str]:
+    """Every topic of a hand with these joints and pots (relative names; the pots' raw
+    volts are pot_raw/<channel>)."""
     return [f'{j}/{t}' for j in joint_names for t in JOINT_TOPICS_PER_JOINT] + \
-        list(HAND_WIDE_TOPICS)
+        list(HAND_WIDE_TOPICS) + [f'pot_raw/{ch}' for ch in pot_channels]

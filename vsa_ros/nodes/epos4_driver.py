@@ -12,6 +12,7 @@ order a drive accepts (Epos4Bus.close) before the buses close.
 
 from __future__ import annotations
 
+import math
 import time
 
 import can
@@ -37,7 +38,12 @@ from vsa_ros.nodes._ros import (
     publisher,
     subscription,
 )
-from vsa_ros.params import ANALOG_WIRING, build_bus_configs, check_bus_plan, declare_epos4_driver
+from vsa_ros.params import (
+    analog_wiring,
+    build_bus_configs,
+    check_bus_plan,
+    declare_epos4_driver,
+)
 
 
 class Epos4DriverNode(Node):
@@ -85,8 +91,7 @@ class Epos4DriverNode(Node):
         self._last_command = dict.fromkeys(self._motors, now)
         self._stale: set[str] = set()
         self._ignore_others = bool(v['ignore_other_motors'])
-        self._analog = {ch: tuple(str(v[f'analog.{ch}']).split(':')) for ch in ANALOG_WIRING
-                        if v[f'analog.{ch}']}
+        self._analog = analog_wiring(v)
         self._states = publisher(self, JointState, 'motor_states')
         self._pots = {ch: publisher(self, Float64, f'pot_raw/{ch}') for ch in self._analog}
         self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
@@ -185,7 +190,9 @@ class Epos4DriverNode(Node):
             [s.velocity_rad_s for s in statuses]))
         by_joint = {s.joint: s for s in statuses}
         for ch, (motor, channel) in self._analog.items():
-            self._pots[ch].publish(Float64(data=by_joint[motor].analog_v[int(channel) - 1]))
+            volts = by_joint[motor].analog_v[channel - 1]
+            if not math.isnan(volts):        # nothing before the drive's first TPDO2
+                self._pots[ch].publish(Float64(data=volts))
 
     def _report(self, key: str, message: str) -> None:
         if self._reported.get(key) != message:

@@ -3,12 +3,14 @@
 - ``sim``: hand_sim (MuJoCo, the motors with the EPOS4 profile) and hand_commander.
 - ``virtual_can``: the epos4_driver talking CANopen to 18 VirtualEpos4 on the 9 buses of
   `--hardware` (default config/presets/hand_drives.yaml; cycled at 250 Hz unless
-  `--cycle-hz`), hand_sim closing the loop on the emulated drives' positions (MuJoCo, the
-  pots), and hand_commander.
-- ``hardware``: the epos4_driver on real buses and hand_commander; joint_states (every
-  joint and lever angle, msg_docs/hand.md) come from the hand's potentiometer front end.
+  `--cycle-hz`), hand_sim closing the loop on the emulated drives' positions (MuJoCo) and
+  feeding the pots' volts to their analog inputs, hand_pots and hand_commander: the
+  hardware's chain, drives and pots included.
+- ``hardware``: the epos4_driver on real buses (the pots on the drives' analog inputs,
+  published as pot_raw/<channel>), hand_pots (volts -> joint_states, msg_docs/hand.md)
+  and hand_commander.
 
-``--only plant|drivers|commander`` starts one part (the hand is DDS-distributed: run the
+``--only plant|drivers|pots|commander`` starts one part (the hand is DDS-distributed: run the
 others in other processes, or on other machines of the same ROS domain); in virtual_can the
 plant and the drivers share the in-process virtual buses and run together. ``--fingers
 index,thumb`` gives the drivers only those fingers' buses (one driver process per finger;
@@ -33,9 +35,11 @@ from rclpy.parameter import Parameter
 from vsa_ros.nodes._ros import run_nodes
 from vsa_ros.paths import config_file
 
-PARTS = {'plant': 'hand_sim.yaml', 'commander': 'hand_commander.yaml', 'drivers': None}
-MODE_PARTS = {'sim': ('plant', 'commander'), 'virtual_can': ('plant', 'drivers', 'commander'),
-              'hardware': ('drivers', 'commander')}
+PARTS = {'plant': 'hand_sim.yaml', 'commander': 'hand_commander.yaml', 'drivers': None,
+         'pots': 'hand_pots.yaml'}
+MODE_PARTS = {'sim': ('plant', 'commander'),
+              'virtual_can': ('plant', 'drivers', 'pots', 'commander'),
+              'hardware': ('drivers', 'pots', 'commander')}
 HAND_DRIVES = 'presets/hand_drives.yaml'
 #: The emulated buses' cycle unless --cycle-hz says otherwise: on two cores the 18
 #: emulated drives at the plan's 1 kHz fall behind their commands (a tracking fault in
@@ -123,8 +127,13 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
     if 'plant' in parts:
         from vsa_ros.nodes.hand_sim import HandSimNode
         plant = shared + ([Parameter('with_object', value=False)] if args.no_object else [])
-        source = _drive_positions(hand, virtual) if virtual is not None else None
-        factories.append(lambda: HandSimNode(source, namespace=args.namespace,
+        source = sink = None
+        if virtual is not None:
+            from vsa_ros.params import epos4_driver_values
+            source = _drive_positions(hand, virtual)
+            sink = _analog_inputs(virtual, epos4_driver_values(
+                args.hardware or _config(args, HAND_DRIVES)))
+        factories.append(lambda: HandSimNode(source, sink, namespace=args.namespace,
                                              context=context, parameter_overrides=plant))
     if 'drivers' in parts:
         from vsa_ros.nodes.epos4_driver import Epos4DriverNode
@@ -139,13 +148,21 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
             values.update({f'bus.{b.name}.cycle_hz': float(args.cycle_hz) for b in plan})
         name = 'epos4_driver'
         if args.fingers:
+            from vsa_ros.params import analog_wiring
             values['buses'] = _finger_buses(plan, args.fingers.split(','))
+            mine = {d.joint for b in plan if b.name in values['buses'] for d in b.drives}
+            values['analog_channels'] = [ch for ch, (drive, _) in analog_wiring(values).items()
+                                         if drive in mine] or ['']
             values['ignore_other_motors'] = True
             name += '_' + '_'.join(args.fingers.split(','))
         overrides = [Parameter(k, value=v) for k, v in values.items()]
         factories.append(lambda: Epos4DriverNode(name, namespace=args.namespace,
                                                  context=context,
                                                  parameter_overrides=overrides))
+    if 'pots' in parts:
+        from vsa_ros.nodes.hand_pots import HandPotsNode
+        factories.append(lambda: HandPotsNode(namespace=args.namespace, context=context,
+                                              parameter_overrides=shared))
     if 'commander' in parts:
         from vsa_ros.nodes.hand_commander import HandCommanderNode
         factories.append(lambda: HandCommanderNode(namespace=args.namespace, context=context,
@@ -153,7 +170,8 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
     if args.record:
         from vsa_ros.hand.topics import hand_topics
         from vsa_ros.nodes.recorder import RecorderNode
-        recorder = [Parameter('topics', value=hand_topics(hand.joint_names)),
+        recorder = [Parameter('topics', value=hand_topics(hand.joint_names,
+                                                                hand.pot_channels)),
                     Parameter('experiment', value='hand')]
         if args.bag_dir:
             recorder.append(Parameter('output_dir', value=str(args.bag_dir)))
@@ -167,6 +185,21 @@ def _drive_positions(hand, virtual) -> Callable[[], np.ndarray]:
     drives = [virtual.drive(name) for name in hand.cable_names]
     gears = [virtual.gear_ratio(name) for name in hand.cable_names]
     return lambda: np.array([d.position_rad(g) for d, g in zip(drives, gears, strict=True)])
+
+
+def _analog_inputs(virtual, driver_values) -> Callable[[dict[str, float]], None]:
+    """Where the sim's pot volts go: the emulated drives' analog inputs they are wired to
+    (the driver file's `analog.<channel>`; an unwired pot is not read)."""
+    from vsa_ros.params import analog_wiring
+    inputs = {ch: (virtual.drive(drive), number)
+              for ch, (drive, number) in analog_wiring(driver_values).items()}
+
+    def sink(volts: dict[str, float]) -> None:
+        for ch, value in volts.items():
+            if ch in inputs:
+                drive, number = inputs[ch]
+                drive.set_analog_input(number, value)
+    return sink
 
 
 def ros_args(args: argparse.Namespace, parts: list[str], extra: list[str]) -> list[str]:
@@ -214,18 +247,19 @@ def main(argv: list[str]) -> int:
               f'{ns}/joint_trajectory, {ns}/motor_commands, {ns}/<joint>/stiffness_estimate, '
               f'{ns}/stiffness_matrix, {ns}/clear_faults (service)', flush=True)
     if 'plant' in parts:
-        print(f'  hand_sim       {ns}/joint_states, {ns}/sim/ground_truth, '
-              f'{ns}/sim/contact_forces, {ns}/sim/measure_stiffness (service)'
-              + ('' if 'drivers' in parts else f', {ns}/motor_states'), flush=True)
+        sensed = "the drives' analog inputs" if 'drivers' in parts else \
+            f'{ns}/joint_states, {ns}/motor_states'
+        print(f'  hand_sim       {sensed}, {ns}/sim/ground_truth, '
+              f'{ns}/sim/contact_forces, {ns}/sim/measure_stiffness (service)', flush=True)
     if 'drivers' in parts:
         buses = _finger_buses(plan, args.fingers.split(',')) if args.fingers else \
             [b.name for b in plan]
-        print(f'  epos4_driver   {ns}/motor_states, {ns}/drives/* (services): '
+        print(f'  epos4_driver   {ns}/motor_states, {ns}/pot_raw/<channel>, {ns}/drives/* '
+              '(services): '
               f'{sum(len(b.drives) for b in plan if b.name in buses)} drives on '
               f'{len(buses)} bus(es)', flush=True)
-    if args.mode == 'hardware' and 'commander' in parts:
-        print(f"  (joint_states: {ns}/joint_states from the hand's potentiometer front end; "
-              'the commander waits for them)', flush=True)
+    if 'pots' in parts:
+        print(f'  hand_pots      {ns}/pot_raw/<channel> (V) -> {ns}/joint_states', flush=True)
     if args.record:
         print("  recorder       the hand's topics -> bags/ (rosbag2, MCAP)", flush=True)
     print('  diagnostics /diagnostics; Ctrl-C to stop', flush=True)

@@ -62,8 +62,7 @@ class HandCommanderNode(Node):
         self._fingers = [f.name for f in hand.description.fingers]
         self._latest: dict[str, float] = {}                # newest angle of every name
         names = hand.joint_names
-        self._lever_names = [f'{c.rsplit("_", 1)[0]}_lever_{c.rsplit("_", 1)[1]}'
-                             for c in hand.cable_names]
+        self._lever_names = hand.description.lever_names
         self._commands = publisher(self, JointState, 'motor_commands')
         self._matrix = publisher(self, Float64MultiArray, 'stiffness_matrix')
         self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')

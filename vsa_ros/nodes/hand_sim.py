@@ -8,10 +8,12 @@ external torque on each named joint) and `sim/object_force` (Vector3, world fram
 Publishes `motor_states` (encoder-quantised angles, velocities, cable torque at the
 motor), `joint_states` (every joint and both of its levers, as the pots and their ADC read
 them: `<joint>`, `<joint>_lever_upper`, `<joint>_lever_lower`), `sim/ground_truth`,
-`sim/contact_forces` and `sim/object_pose`. Stiffness, measured as on a bench (motors
-held, on a copy of the state so the sim goes on): the service `sim/measure_stiffness`
-starts pushing each joint in turn with ±`stiffness_probe_nm` until it settles and puts
-K = C⁻¹ on `sim/stiffness` when done (about a second, a slice per tick);
+`sim/contact_forces` and `sim/object_pose`. In virtual_can the drives' positions move the
+motors (`motor_source`) and the pots' volts go to the drives' analog inputs (`pot_sink`),
+so joint_states come from the driver and hand_pots, as on hardware. Stiffness, measured
+as on a bench (motors held, on a copy of the state so the sim goes on): the service
+`sim/measure_stiffness` starts pushing each joint in turn with ±`stiffness_probe_nm` until
+it settles and puts K = C⁻¹ on `sim/stiffness` when done (about a second, a slice per tick);
 `sim/restoring_stiffness` displaces each joint by ±`stiffness_probe_rad` and answers at
 once with K = −Δτ/Δq from MuJoCo's restoring torques, as JSON (also on `sim/stiffness`).
 """
@@ -51,6 +53,10 @@ from vsa_ros.params import (
 FAULT_PARAMS = ('fault.stall_motor', 'fault.drop_finger')
 
 
+#: Every pot of the sim reads this at 0 rad (hand_pots' default calibration).
+POT_OFFSET_V = 2.5
+
+
 class HandSimNode(Node):
     """Args: `motor_source` (not a ROS parameter: `vsa-bringup hand virtual_can`): where
     the motors are, per hand motor [rad at the output], read once per tick — the
@@ -58,9 +64,11 @@ class HandSimNode(Node):
     motor_commands nor publishes motor_states (the driver does)."""
 
     def __init__(self, motor_source: Callable[[], np.ndarray] | None = None,
+                 pot_sink: Callable[[dict[str, float]], None] | None = None,
                  **kwargs) -> None:
         super().__init__('hand_sim', **kwargs)
         self._motor_source = motor_source
+        self._pot_sink = pot_sink
         v = declare_parameters(self, HAND_SIM_PARAMS, mutable=FAULT_PARAMS)
         self.hand = build_coupled_hand(v)
         motors = build_motor_params(v)
@@ -86,13 +94,12 @@ class HandSimNode(Node):
         self._counts_per_rad = counts
         rate = float(v['publish_rate_hz'])
         self._steps_per_tick = max(1, round(1.0 / (rate * self.plant.dt)))
-        sensed = [*self.joint_names, *(f'{c.rsplit("_", 1)[0]}_lever_{c.rsplit("_", 1)[1]}'
-                                      for c in self.motor_names)]
-        self._sensed_names = sensed
+        self._sensed_names = self.hand.description.pot_channels
 
         self._motor_states = publisher(self, JointState, 'motor_states') \
             if motor_source is None else None
-        self._joint_states = publisher(self, JointState, 'joint_states')
+        self._joint_states = publisher(self, JointState, 'joint_states') \
+            if pot_sink is None else None
         self._truth = publisher(self, JointState, 'sim/ground_truth')
         self._contacts = publisher(self, JointState, 'sim/contact_forces')
         self._object_pose = publisher(self, PoseStamped, 'sim/object_pose')
@@ -106,6 +113,10 @@ class HandSimNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         period = self._steps_per_tick * self.plant.dt / float(v['realtime_factor'])
         self.create_timer(period, self._on_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        if pot_sink is not None:       # the analog inputs read the pots from power-on
+            out = self.plant.readout()
+            pot_sink(dict(zip(self._sensed_names, self._pot_volts(
+                np.concatenate([out.position_rad, out.lever_rad])).tolist(), strict=True)))
         self.get_logger().info(
             f'hand of {len(self._finger_names)} fingers, {len(self.joint_names)} joints, '
             f'{len(self.motor_names)} motors ({self.hand.description.routing_name} routing) in '
@@ -239,12 +250,15 @@ class HandSimNode(Node):
             self._motor_states.publish(make_joint_state(
                 stamp, [motor_names[i] for i in live_m], encoder[live_m],
                 out.motor_rad_s[live_m], torque_at_motor[live_m]))
-        angles = np.concatenate([out.position_rad, out.lever_rad])
-        sensed = self._pot_read(angles)
+        volts = self._pot_volts(np.concatenate([out.position_rad, out.lever_rad]))
         live_s = [i for i, n in enumerate(self._sensed_names)
                   if n.rsplit('_lever', 1)[0] not in silent]
-        self._joint_states.publish(make_joint_state(
-            stamp, [self._sensed_names[i] for i in live_s], sensed[live_s]))
+        if self._pot_sink is not None:          # the drives' analog inputs read them
+            self._pot_sink({self._sensed_names[i]: float(volts[i]) for i in live_s})
+        else:
+            self._joint_states.publish(make_joint_state(
+                stamp, [self._sensed_names[i] for i in live_s],
+                (volts[live_s] - POT_OFFSET_V) / self._gain))
         self._truth.publish(make_joint_state(
             stamp, [*self.joint_names, *motor_names],
             np.concatenate([out.position_rad, out.motor_rad]),
@@ -263,13 +277,12 @@ class HandSimNode(Node):
                 pose.pose.orientation.z = (float(c) for c in quat)
             self._object_pose.publish(pose)
 
-    def _pot_read(self, angles: np.ndarray) -> np.ndarray:
-        """Angles as pots (gain, 1 V offset) and a 12-bit 0-5 V ADC read them, back in rad."""
-        volts = 2.5 + self._gain * angles
+    def _pot_volts(self, angles: np.ndarray) -> np.ndarray:
+        """Angles as the pots (gain, 2.5 V at 0 rad) and a 12-bit 0-5 V ADC read them [V]."""
+        volts = POT_OFFSET_V + self._gain * angles
         if self._noise_v > 0:
             volts = volts + self._rng.normal(0.0, self._noise_v, angles.size)
-        volts = np.round(np.clip(volts, 0.0, 5.0) / self._lsb_v) * self._lsb_v
-        return (volts - 2.5) / self._gain
+        return np.round(np.clip(volts, 0.0, 5.0) / self._lsb_v) * self._lsb_v
 
 
 def main() -> None:

@@ -24,6 +24,7 @@ from vsa_ros.nodes._ros import (
     subscription,
 )
 from vsa_ros.params import build_calibrations, POT_SENSOR_PARAMS
+from vsa_ros.sensing.pot_array import reason_kind
 from vsa_ros.sensing.potentiometer import ChannelReading, PotChannelFilter
 from vsa_ros.sensing.sources import IioChannel, SensorReadError
 from vsa_ros.sim.plant import POT_CHANNELS
@@ -98,13 +99,14 @@ class PotSensorNode(Node):
     def _note(self, ch: str, reading: ChannelReading) -> None:
         """Log a channel's change of health once, not at every sample."""
         reason = '' if reading.valid else reading.reason
-        if self._reported.get(ch, None) == reason:
-            return
+        before = self._reported.get(ch, None)
+        self._reported[ch] = reason
+        if before is not None and reason_kind(before) == reason_kind(reason):
+            return                        # the same fault, only its figures changed
         if reason:
             self.get_logger().error(f'channel invalid: {reason}')
         else:
             self.get_logger().info(f'{ch}: valid')
-        self._reported[ch] = reason
         self._publish_diagnostics()
 
     def _publish_diagnostics(self) -> None:

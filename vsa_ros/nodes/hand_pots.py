@@ -1,0 +1,162 @@
+"""hand_pots: the hand's potentiometer volts -> joint_states (every joint and lever angle).
+
+The hand's pot_sensor, for its 27 channels (msg_docs/hand.md): `<joint>`,
+`<joint>_lever_upper`, `<joint>_lever_lower`. Sources: ``topic`` (pot_raw/<channel> Float64
+[V], as the epos4_driver publishes the drives' analog inputs, or an ADC node) or ``iio``
+(Linux IIO sysfs, one device, `<channel>.iio_index`). Each tick takes the newest reading of
+every channel through `vsa_ros.sensing.pot_array` (calibration, checks, filters: all
+channels in one pass) and publishes one joint_states with the channels of every finger
+heard from in full; an invalid or silent channel is published as NaN (the commander then
+holds that finger alone) and reported on /diagnostics, never clamped to a plausible angle.
+"""
+
+from __future__ import annotations
+
+from diagnostic_msgs.msg import DiagnosticArray
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+from vsa_ros.hand.description import lever_name
+from vsa_ros.nodes._convert import make_joint_state
+from vsa_ros.nodes._ros import (
+    declare_parameters,
+    diagnostic_array,
+    main_for,
+    publisher,
+    subscription,
+)
+from vsa_ros.params import (
+    build_calibrations,
+    build_coupled_hand,
+    hand_pot_channel_specs,
+    HAND_POTS_PARAMS,
+)
+from vsa_ros.sensing.pot_array import PotArrayFilter, reason_kind
+from vsa_ros.sensing.sources import IioChannel, SensorReadError
+
+DIAGNOSTICS_PERIOD_S = 1.0
+
+
+class HandPotsNode(Node):
+    def __init__(self, **kwargs) -> None:
+        super().__init__('hand_pots', **kwargs)
+        v = declare_parameters(self, HAND_POTS_PARAMS)
+        description = build_coupled_hand(v).description
+        channels = description.pot_channels
+        joints = description.joint_names
+        limits = [j.limit_rad for f in description.fingers for j in f.joints]
+        v.update(declare_parameters(self, hand_pot_channel_specs(channels, joints, limits)))
+        self.channels = channels
+        self._filter = PotArrayFilter(
+            channels, [build_calibrations(v, channels)[ch] for ch in channels],
+            median_window=int(v['median_window']),
+            lowpass_cutoff_hz=float(v['lowpass_cutoff_hz']),
+            freeze_timeout_s=float(v['freeze_timeout_s']),
+            sample_timeout_s=float(v['sample_timeout_s']))
+        n = len(channels)
+        self._volts = np.full(n, np.nan)
+        self._sampled_at = np.full(n, np.nan)
+        # A finger is published once all of its channels have been heard from.
+        owner = {ch: i for i, f in enumerate(description.fingers)
+                 for ch in (*f.joint_names, *map(lever_name, f.cable_names))}
+        self._finger_of = np.array([owner[ch] for ch in channels])
+        self._finger_names = [f.name for f in description.fingers]
+        self._last_reasons: tuple[str, ...] = tuple(f'{ch}: no reading yet' for ch in channels)
+        # What each finger's health was last logged as (start: not heard from, unlogged).
+        self._reported = [reason_kind(m) for m in self._finger_messages(self._last_reasons)]
+
+        self._joint_states = publisher(self, JointState, 'joint_states')
+        self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
+        self._iio: list[IioChannel] = []
+        if v['source'] == 'topic':
+            for i, ch in enumerate(channels):
+                subscription(self, Float64, f'pot_raw/{ch}',
+                             lambda msg, i=i: self._sample(i, msg.data))
+        else:
+            try:
+                self._iio = [IioChannel(v['iio_device'], int(v[f'{ch}.iio_index']))
+                             for ch in channels]
+            except SensorReadError as exc:
+                raise FileNotFoundError(f'iio_device: {exc}') from exc
+        self.create_timer(1.0 / float(v['rate_hz']), self._on_timer)
+        self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics)
+        self.get_logger().info(f'hand_pots: source {v["source"]}, {n} channels of '
+                               f'{len(self._finger_names)} fingers at {v["rate_hz"]:g} Hz')
+
+    def _now_s(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _sample(self, index: int, volts: float) -> None:
+        self._volts[index] = volts
+        self._sampled_at[index] = self._now_s()
+
+    def _read_iio(self, now: float) -> None:
+        for i, source in enumerate(self._iio):
+            try:
+                self._volts[i] = source.read()
+            except SensorReadError as exc:
+                self._volts[i] = np.nan
+                self.get_logger().error(str(exc), throttle_duration_sec=5.0)
+            self._sampled_at[i] = now
+
+    def _on_timer(self) -> None:
+        now = self._now_s()
+        if self._iio:
+            self._read_iio(now)
+        reading = self._filter.update(self._volts, self._sampled_at, now)
+        self._last_reasons = reading.reasons
+        self._note(reading.reasons)
+        heard = np.isfinite(self._sampled_at)
+        silent_fingers = np.unique(self._finger_of[~heard])
+        shown = ~np.isin(self._finger_of, silent_fingers)
+        if not shown.any():
+            return
+        self._joint_states.publish(make_joint_state(
+            self.get_clock().now().to_msg(), [c for c, s in zip(self.channels, shown,
+                                                                strict=True) if s],
+            reading.position_rad[shown], reading.velocity_rad_s[shown]))
+
+    def _finger_messages(self, reasons: tuple[str, ...]) -> list[str]:
+        """Each finger's invalid channels, joined ('' when all of them are valid)."""
+        return ['; '.join(r for r, owner in zip(reasons, self._finger_of, strict=True)
+                          if r and owner == f) for f in range(len(self._finger_names))]
+
+    def _note(self, reasons: tuple[str, ...]) -> None:
+        """Log a finger's change of health once, not at every tick."""
+        messages = self._finger_messages(reasons)
+        kinds = [reason_kind(m) for m in messages]
+        if kinds == self._reported:
+            return
+        for finger, message, kind, before in zip(self._finger_names, messages, kinds,
+                                                 self._reported, strict=True):
+            if kind == before:
+                continue
+            if message:
+                self.get_logger().error(f'{finger}: channel invalid: {message}')
+            else:
+                self.get_logger().info(f'{finger}: all channels valid')
+        self._reported = kinds
+        self._publish_diagnostics()
+
+    def _publish_diagnostics(self) -> None:
+        ns = self.get_namespace().rstrip('/')
+        messages = self._finger_messages(self._last_reasons)
+        fingers = len(self._finger_names)
+        invalid = np.bincount(self._finger_of[np.array(self._last_reasons, object) != ''],
+                              minlength=fingers)
+        channels = np.bincount(self._finger_of, minlength=fingers)
+        statuses = [(f'{ns}/hand_pots/{finger}', 2 if message else 0, message or 'ok',
+                     {'invalid_channels': int(invalid[f]), 'channels': int(channels[f])})
+                    for f, (finger, message) in enumerate(zip(self._finger_names, messages,
+                                                              strict=True))]
+        self._diagnostics.publish(diagnostic_array(self, statuses))
+
+
+def main() -> None:
+    main_for(HandPotsNode)
+
+
+if __name__ == '__main__':
+    main()
