@@ -7,6 +7,12 @@
   demo's grasp): simulated / wall time. Goal ≥ 10.
 - hand_cpu_pct: ``vsa-bringup hand sim`` (plant, sensing, commander in one process) at 1×
   real time holding the grasp, % of one core over 10 s. Goal ≤ 100.
+- hand_pots_update_us_median: one `PotArrayFilter.update` of the hand's 27 pots (what
+  hand_pots does every tick, 100 Hz).
+- hand_virtual_can_cpu_pct: ``vsa-bringup hand virtual_can`` (18 emulated EPOS4 on 9 buses
+  at 250 Hz, the driver, the 27 pots through pot_raw and hand_pots, MuJoCo, the commander,
+  one process) holding still, % of one core over 10 s. No goal: the emulated drives are
+  most of it.
 Also prints the stiffness matrix of one finger for both routings of hand.yaml.
 Last line: one JSON object.
 """
@@ -64,13 +70,31 @@ def sim_realtime_factor(hand) -> float:
     return steps * plant.dt / wall
 
 
-def bringup_cpu_pct(hand) -> float:
-    ns = 'bench_hand'
-    proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'hand', 'sim', '--namespace', ns],
+def pots_update_us(hand) -> float:
+    from vsa_ros.sensing.pot_array import PotArrayFilter
+    from vsa_ros.sensing.potentiometer import Calibration
+    channels = hand.description.pot_channels
+    pots = PotArrayFilter(channels, [Calibration(2.5, 0.0, 3.4549, 1.0)] * len(channels))
+    rng = np.random.default_rng(1)
+    times = []
+    for tick in range(2000):
+        volts = 2.8 + rng.normal(0.0, 0.002, len(channels))
+        now = 0.01 * tick
+        start = time.perf_counter()
+        pots.update(volts, np.full(len(channels), now), now)
+        times.append(time.perf_counter() - start)
+    return 1e6 * float(np.median(times))
+
+
+def bringup_cpu_pct(hand, mode: str = 'sim') -> float:
+    ns = f'bench_hand_{mode}'
+    proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'hand', mode, '--namespace', ns]
+                            + (['--no-object'] if mode == 'virtual_can' else []),
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         time.sleep(6.0)
-        _command_grasp(ns, hand)
+        if mode == 'sim':
+            _command_grasp(ns, hand)
         time.sleep(4.0)
         process = psutil.Process(proc.pid)
         process.cpu_percent()
@@ -111,7 +135,9 @@ def main() -> None:
         print(solved.stiffness_matrix_nm_per_rad[:3, :3])
     figures = {'hand_solve_ms_median': round(solve_ms(hand), 3),
                'hand_sim_realtime_factor': round(sim_realtime_factor(hand), 1),
-               'hand_cpu_pct': round(bringup_cpu_pct(hand), 1)}
+               'hand_cpu_pct': round(bringup_cpu_pct(hand), 1),
+               'hand_pots_update_us_median': round(pots_update_us(hand), 1),
+               'hand_virtual_can_cpu_pct': round(bringup_cpu_pct(hand, 'virtual_can'), 1)}
     print(f'coupled solve {figures["hand_solve_ms_median"]} ms median (goal <= 2), MuJoCo '
           f'hand {figures["hand_sim_realtime_factor"]}x real time (goal >= 10), whole '
           f'simulated hand {figures["hand_cpu_pct"]} % of one core (goal <= 100)')

@@ -24,3 +24,27 @@ def test_launch_starts_the_bringup_node_set_with_a_use_sim_switch():
     assert sim_files == set(CONFIG_FILES['sim'])
     for files in (started['sim_plant'], started['pot_sensor'], started['commander']):
         assert all((CONFIG / f).is_file() for f in files)
+
+
+HAND_LAUNCH = LAUNCH.parent / 'hand.launch.py'
+
+
+def test_hand_launch_starts_the_hand_bringup_node_sets():
+    from vsa_ros.nodes.hand_bringup import HAND_DRIVES, MODE_PARTS, PARTS
+    text = HAND_LAUNCH.read_text(encoding='utf-8')
+    for argument in ('use_sim', 'namespace', 'routing', 'drivers'):
+        assert f"DeclareLaunchArgument('{argument}'" in text
+    tree = ast.parse(text)
+    calls = [n for n in ast.walk(tree) if isinstance(n, ast.Call)
+             and getattr(n.func, 'id', '') == 'node']
+    started = {c.args[0].value: [e.value for e in c.args[1].elts] for c in calls}
+    node_of = {'plant': 'hand_sim', 'commander': 'hand_commander', 'pots': 'hand_pots',
+               'drivers': 'epos4_driver'}
+    for mode in ('sim', 'hardware'):
+        nodes = {node_of[p] for p in MODE_PARTS[mode]}
+        assert nodes <= set(started), (mode, nodes)
+        for part in MODE_PARTS[mode]:
+            want = [PARTS[part] or HAND_DRIVES]
+            assert started[node_of[part]] == want, (part, started[node_of[part]])
+    for files in started.values():
+        assert all((CONFIG / f).is_file() for f in files)
