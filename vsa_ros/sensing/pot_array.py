@@ -95,36 +95,43 @@ class PotArrayFilter:
         never); returns every channel's state at `now_s` [s]."""
         volts = np.asarray(volts, float)
         sampled_at_s = np.asarray(sampled_at_s, float)
-        new = np.isfinite(sampled_at_s) & (sampled_at_s > self._fed_at)
-        if new.any():
-            self._feed(np.flatnonzero(new), volts[new], sampled_at_s[new])
+        with np.errstate(invalid='ignore'):
+            new = sampled_at_s > self._fed_at             # NaN (never) compares False
+            if new.any():
+                self._feed(new, volts, sampled_at_s)
+            age = now_s - sampled_at_s
+            silent = ~(age <= self._sample_timeout_s)      # never heard, or too long ago
         reasons = self._reasons.copy()
-        age = now_s - sampled_at_s
-        for i in np.flatnonzero(~np.isfinite(sampled_at_s) | (age > self._sample_timeout_s)):
-            reasons[i] = f'{self.names[i]}: no reading yet' if not np.isfinite(age[i]) else \
-                f'{self.names[i]}: no sample for {age[i]:.2f} s'
-            self._reset(np.array([i]))
-        bad = reasons != ''
+        if silent.any():
+            for i in np.flatnonzero(silent):
+                reasons[i] = f'{self.names[i]}: no reading yet' if np.isnan(age[i]) else \
+                    f'{self.names[i]}: no sample for {age[i]:.2f} s'
+            self._reset(silent)
+        bad = silent | (self._reasons != '')
         return PotArrayReading(np.where(bad, np.nan, self._filtered),
                                np.where(bad, np.nan, self._velocity), tuple(reasons.tolist()))
 
-    def _feed(self, idx: np.ndarray, volts: np.ndarray, t: np.ndarray) -> None:
-        self._fed_at[idx] = t
-        finite = np.isfinite(volts)
-        changed = finite & ((volts != self._last_raw[idx]) | np.isnan(self._raw_changed_at[idx]))
-        self._last_raw[idx[changed]] = volts[changed]
-        self._raw_changed_at[idx[changed]] = t[changed]
+    def _feed(self, new: np.ndarray, volts: np.ndarray, t: np.ndarray) -> None:
+        """Every array full length; `new` marks the channels with a reading to take."""
+        self._fed_at = np.where(new, t, self._fed_at)
+        finite = new & np.isfinite(volts)
+        changed = finite & ((volts != self._last_raw) | np.isnan(self._raw_changed_at))
+        self._last_raw = np.where(changed, volts, self._last_raw)
+        self._raw_changed_at = np.where(changed, t, self._raw_changed_at)
         frozen = finite & ~changed & (self._freeze_timeout_s > 0) & \
-            (t - self._raw_changed_at[idx] > self._freeze_timeout_s)
-        in_band = finite & (volts >= self._min_v[idx]) & (volts <= self._max_v[idx])
-        angle = self._angle_a[idx] + (volts - self._volts_a[idx]) * self._rad_per_volt[idx]
-        in_range = in_band & (angle >= self._min_rad[idx]) & (angle <= self._max_rad[idx])
+            (t - self._raw_changed_at > self._freeze_timeout_s)
+        angle = self._angle_a + (volts - self._volts_a) * self._rad_per_volt
+        with np.errstate(invalid='ignore'):
+            in_range = (volts >= self._min_v) & (volts <= self._max_v) & \
+                (angle >= self._min_rad) & (angle <= self._max_rad)
         good = finite & ~frozen & in_range
-        for k in np.flatnonzero(~good):
-            self._reasons[idx[k]] = self._why(int(idx[k]), volts[k], angle[k], t[k],
-                                              bool(frozen[k]))
-        self._reset(idx[~good])
-        self._advance(idx[good], angle[good], t[good])
+        bad = new & ~good
+        if bad.any():
+            for i in np.flatnonzero(bad):
+                self._reasons[i] = self._why(int(i), volts[i], angle[i], t[i], bool(frozen[i]))
+            self._reset(bad)
+        if good.any():
+            self._advance(good, angle, t)
 
     def _why(self, i: int, volts: float, angle: float, t: float, frozen: bool) -> str:
         name = self.names[i]
@@ -139,29 +146,41 @@ class PotArrayFilter:
         return (f'{name}: {angle:.4f} rad outside {self._min_rad[i]:.4g} ... '
                 f'{self._max_rad[i]:.4g} rad')
 
-    def _advance(self, idx: np.ndarray, angle: np.ndarray, t: np.ndarray) -> None:
-        if not idx.size:
-            return
-        self._window[idx, self._slot[idx]] = angle
-        self._slot[idx] = (self._slot[idx] + 1) % self._window.shape[1]
-        median = np.nanmedian(self._window[idx], axis=1)
-        first = np.isnan(self._filtered[idx])
-        dt = t - np.where(first, t, self._last_time[idx])
+    def _advance(self, good: np.ndarray, angle: np.ndarray, t: np.ndarray) -> None:
+        """Median, low-pass and derivative of the `good` channels' new angles [rad]."""
+        rows = np.flatnonzero(good)
+        self._window[rows, self._slot[rows]] = angle[rows]
+        self._slot[rows] = (self._slot[rows] + 1) % self._window.shape[1]
+        median = _median_of_filled(self._window)
+        first = np.isnan(self._filtered)
+        dt = np.where(first, 0.0, t - self._last_time)
         alpha = np.ones_like(dt) if self._cutoff_hz <= 0 else \
             1.0 - np.exp(-2 * np.pi * self._cutoff_hz * dt)
-        previous = np.where(first, median, self._filtered[idx])
+        previous = np.where(first, median, self._filtered)
         filtered = np.where(first, median, previous + alpha * (median - previous))
-        with np.errstate(invalid='ignore', divide='ignore'):
-            rate = np.where(dt > 0, (filtered - previous) / np.where(dt > 0, dt, 1.0), 0.0)
+        moved = dt > 0
+        rate = (filtered - previous) / np.where(moved, dt, 1.0)
         velocity = np.where(first, 0.0, np.where(
-            dt > 0, self._velocity[idx] + alpha * (rate - self._velocity[idx]),
-            self._velocity[idx]))
-        self._filtered[idx], self._velocity[idx], self._last_time[idx] = filtered, velocity, t
-        self._reasons[idx] = ''
+            moved, self._velocity + alpha * (rate - self._velocity), self._velocity))
+        self._filtered = np.where(good, filtered, self._filtered)
+        self._velocity = np.where(good, velocity, self._velocity)
+        self._last_time = np.where(good, t, self._last_time)
+        self._reasons[good] = ''
 
-    def _reset(self, idx: np.ndarray) -> None:
-        self._window[idx] = np.nan
-        self._slot[idx] = 0
-        self._filtered[idx] = np.nan
-        self._velocity[idx] = np.nan
-        self._last_time[idx] = np.nan
+    def _reset(self, channels: np.ndarray) -> None:
+        """Forget the filter state of the channels marked True."""
+        self._window[channels] = np.nan
+        self._slot[channels] = 0
+        self._filtered[channels] = np.nan
+        self._velocity[channels] = np.nan
+        self._last_time[channels] = np.nan
+
+
+def _median_of_filled(window: np.ndarray) -> np.ndarray:
+    """Median of each row's non-NaN entries (NaN for an empty row): np.sort puts NaN last,
+    so the k filled values lead. (np.nanmedian takes masked arrays: ten times slower
+    for the hand's 27 rows of 5.)"""
+    ordered = np.sort(window, axis=1)
+    count = np.maximum(np.count_nonzero(~np.isnan(window), axis=1), 1)
+    rows = np.arange(window.shape[0])
+    return 0.5 * (ordered[rows, (count - 1) // 2] + ordered[rows, count // 2])
