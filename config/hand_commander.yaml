@@ -16,3 +16,7 @@
     diagnostics_period_s: 1.0
     motion:
       max_motor_speed_rad_s: 3.0       # a hand trajectory needing more is rejected
+      feedforward: true                # trajectories: add the torque the fingers' dynamics
+                                       # need (links' inertia from hand.yaml) ...
+      viscous_nm_s_per_rad: 0.001      # ... plus joint damping [N*m*s/rad]
+      coulomb_nm: 0.0001               # ... and dry friction [N*m]

@@ -331,10 +331,9 @@ def hand_pot_channel_specs(channels: Sequence[str], joints: Sequence[str],
     return tuple(specs)
 
 
-#: The single commander's, without the link feed-forward (not modelled for the hand yet).
+#: The single commander's; the links' inertia comes from the hand file.
 HAND_COMMANDER_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + tuple(
-    s for s in COMMANDER_PARAMS if s.name == 'motion.max_motor_speed_rad_s'
-    or not s.name.startswith('motion.'))
+    s for s in COMMANDER_PARAMS if s.name != 'motion.inertia_kg_m2')
 
 
 def hand_file_values(values: Mapping[str, Value]) -> tuple[Path, str]:

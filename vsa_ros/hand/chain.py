@@ -1,4 +1,4 @@
-"""Gravity of planar finger chains, for all fingers of a hand at once.
+"""Gravity and inverse dynamics of planar finger chains, for all fingers of a hand at once.
 
 Joint i of a finger carries every link from i outward. With q = 0 straight and
 horizontal, positive q lifting (DESIGN §3), and absolute link angles θ_j = Σ_{k≤j} q_k:
@@ -8,6 +8,14 @@ horizontal, positive q lifting (DESIGN §3), and absolute link angles θ_j = Σ_
 
 (X, Z: joint axis positions; rotating about joint l moves a point by dx = −(z − Z_l) dq.)
 For one joint these are the single link's −m g l_c cos q and −m g l_c sin q.
+
+The torque that moves the chain along q(t) without gravity (what a trajectory feeds
+forward), from the links' centre-of-mass accelerations a_j and angular ones α_j = Σ_{k≤j} q̈_k:
+
+    τ_i = Σ_{j≥i} [ (p_j − P_i) × m_j a_j + I_c,j α_j ]
+
+(p_j: centre of mass, P_i: axis i, × the planar cross product, I_c the central inertia):
+M(q)·q̈ plus the velocity-product terms, exactly; for one joint I·q̈.
 """
 
 from __future__ import annotations
@@ -26,10 +34,13 @@ class Chain:
         length_m, mass_kg, com_m: per joint, its link's.
         gravity_m_per_s2: g in each joint's plane of motion (one value, or one per joint:
             0 for a finger moving in a horizontal plane).
+        axis_inertia_kg_m2: per joint, its link's inertia about the joint axis (None: a
+            uniform rod's).
     """
 
     def __init__(self, finger_of_joint: np.ndarray, length_m: np.ndarray, mass_kg: np.ndarray,
-                 com_m: np.ndarray, gravity_m_per_s2: float | np.ndarray = 9.81) -> None:
+                 com_m: np.ndarray, gravity_m_per_s2: float | np.ndarray = 9.81,
+                 axis_inertia_kg_m2: np.ndarray | None = None) -> None:
         f = np.asarray(finger_of_joint)
         n = f.size
         same = f[:, None] == f[None, :]
@@ -43,6 +54,9 @@ class Chain:
         self.mass_kg = np.asarray(mass_kg, float)
         self.com_m = np.asarray(com_m, float)
         self.gravity_m_per_s2 = np.broadcast_to(np.asarray(gravity_m_per_s2, float), (n,))
+        axis = self.mass_kg * (self.length_m ** 2 / 12.0 + self.com_m ** 2) \
+            if axis_inertia_kg_m2 is None else np.asarray(axis_inertia_kg_m2, float)
+        self.central_inertia_kg_m2 = axis - self.mass_kg * self.com_m ** 2
 
     def _points(self, position_rad: np.ndarray):
         theta = self._upto @ position_rad
@@ -63,3 +77,27 @@ class Chain:
         m = self.mass_kg
         h = self._outward @ (m * com_z) - axis_z * (self._outward @ m)
         return np.where(self._same, -(self.gravity_m_per_s2 * h)[self._pivot], 0.0)
+
+    def inverse_dynamics(self, position_rad: np.ndarray, velocity_rad_s: np.ndarray,
+                         acceleration_rad_s2: np.ndarray) -> np.ndarray:
+        """Joint torques [N·m] that give the chain these accelerations at this state, with
+        no gravity (`torque` is gravity's) and no joint friction. Rows of a (samples, N)
+        input are samples (a whole trajectory at once)."""
+        q, qd, qdd = (np.atleast_2d(np.asarray(x, float)) for x in
+                      (position_rad, velocity_rad_s, acceleration_rad_s2))
+        theta, omega, alpha = q @ self._upto.T, qd @ self._upto.T, qdd @ self._upto.T
+        c, s = np.cos(theta), np.sin(theta)
+        # d²/dt² of r·(cos θ, sin θ): r·(−α sin θ − ω² cos θ, α cos θ − ω² sin θ).
+        ax_seg = -alpha * s - omega ** 2 * c
+        az_seg = alpha * c - omega ** 2 * s
+        length, com = self.length_m, self.com_m
+        axis_x, axis_z = (length * c) @ self._before.T, (length * s) @ self._before.T
+        axis_ax, axis_az = (length * ax_seg) @ self._before.T, (length * az_seg) @ self._before.T
+        com_x, com_z = axis_x + com * c, axis_z + com * s
+        m = self.mass_kg
+        fx, fz = m * (axis_ax + com * ax_seg), m * (axis_az + com * az_seg)
+        # Σ_{j≥i} (p_j − P_i) × f_j = Σ_j (p_j × f_j) − P_i × Σ_j f_j, over j outward of i.
+        own = com_x * fz - com_z * fx + self.central_inertia_kg_m2 * alpha
+        out = self._outward.T
+        torque = own @ out - (axis_x * (fz @ out) - axis_z * (fx @ out))
+        return torque.reshape(np.shape(position_rad))

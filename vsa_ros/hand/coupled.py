@@ -127,7 +127,8 @@ class CoupledHand:
         in_plane = [PLANES[f.plane] * gravity_m_per_s2 for f in description.fingers
                     for _ in f.joints]
         self.chain = Chain(self.finger_of_joint, [j.length_m for j in links],
-                           [j.mass_kg for j in links], [j.com_m for j in links], in_plane)
+                           [j.mass_kg for j in links], [j.com_m for j in links], in_plane,
+                           [j.axis_inertia_kg_m2 for j in links])
         # Cables grouped by curve, so that each curve is evaluated once per call.
         groups: dict[int, list[int]] = {}
         for c, j in enumerate(self.cable_joint):

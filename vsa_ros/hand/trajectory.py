@@ -6,7 +6,9 @@ columns `<joint>` (position, rad) and `<joint>_stiffness` (stiffness in `positio
 N·m/rad), as the single joint's `finger_joint` / `finger_joint_stiffness`; a joint or a
 stiffness it omits is held where it is. Each column is interpolated C² (quintic Hermite)
 from the current desired state, the hand is solved at every sample (the coupled inverse:
-a proximal joint's reachable stiffness depends on its distal joints' along the path), and
+a proximal joint's reachable stiffness depends on its distal joints' along the path) with
+the torque the chain's dynamics need there as a known load (feed-forward: the links'
+inverse dynamics, exact for the planar chains, plus joint damping and dry friction), and
 the motors follow the samples with velocity feed-forward. The first problem found rejects
 the whole request (`TrajectoryRejected`, as the single joint's), naming the point, the field
 and the value.
@@ -20,11 +22,16 @@ import math
 import numpy as np
 
 from vsa_ros.control.interpolation import hermite_between, QuinticPath
-from vsa_ros.control.trajectory import MotionLimits, TrajectoryRejected, TrajectoryRequest
+from vsa_ros.control.trajectory import (
+    feedforward_torque,
+    MotionLimits,
+    TrajectoryRejected,
+    TrajectoryRequest,
+)
 from vsa_ros.hand.coupled import CoupledHand, HandInfeasible
 from vsa_ros.model.errors import ModelError
 
-__all__ = ['HandPlan', 'plan_hand_trajectory', 'STIFFNESS_SUFFIX']
+__all__ = ['HandPlan', 'plan_hand_trajectory', 'hand_feedforward_torque', 'STIFFNESS_SUFFIX']
 
 STIFFNESS_SUFFIX = '_stiffness'
 
@@ -34,7 +41,7 @@ class HandPlan:
     """A checked hand trajectory sampled from its start (relative times).
 
     Attributes:
-        position_rad, stiffness_nm_per_rad: (samples, joints).
+        position_rad, stiffness_nm_per_rad, feedforward_torque_nm: (samples, joints).
         motor_rad, motor_rad_s: (samples, motors).
     """
 
@@ -44,6 +51,7 @@ class HandPlan:
     stiffness_nm_per_rad: np.ndarray
     motor_rad: np.ndarray
     motor_rad_s: np.ndarray
+    feedforward_torque_nm: np.ndarray
 
     @property
     def duration_s(self) -> float:
@@ -116,12 +124,36 @@ def _check_points(hand: CoupledHand, request: TrajectoryRequest,
 
 
 def _samples(request: TrajectoryRequest, columns: dict[str, int], name: str,
-             start: float, times: np.ndarray) -> np.ndarray:
+             start: float, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(value, rate, second rate) of one column at the sample times."""
     if name not in columns:
-        return np.full(times.size, start)
+        return np.full(times.size, start), np.zeros(times.size), np.zeros(times.size)
     knots = np.concatenate([[0.0], request.times_s])
     values = np.concatenate([[start], [row[columns[name]] for row in request.positions]])
-    return QuinticPath.through(knots, values)(times)[0]
+    return QuinticPath.through(knots, values)(times)
+
+
+def hand_feedforward_torque(hand: CoupledHand, limits: MotionLimits, position_rad: np.ndarray,
+                            velocity_rad_s: np.ndarray, acceleration_rad_s2: np.ndarray
+                            ) -> np.ndarray:
+    """Torque the cables must add per joint to move the fingers along the path [N·m]
+    ((samples, joints); 0 when off): the chains' inverse dynamics (links from hand.yaml)
+    plus joint damping and dry friction (limits'). Gravity is the solver's own term."""
+    if not limits.feedforward:
+        return np.zeros_like(np.asarray(position_rad, float))
+    friction = feedforward_torque(dataclasses.replace(limits, inertia_kg_m2=0.0),
+                                  velocity_rad_s, acceleration_rad_s2)
+    return hand.chain.inverse_dynamics(position_rad, velocity_rad_s,
+                                       acceleration_rad_s2) + friction
+
+
+def _solvable(hand: CoupledHand, position_rad: np.ndarray, stiffness: np.ndarray) -> bool:
+    """Whether the hand can hold this still (a motion it cannot follow is too fast)."""
+    try:
+        hand.solve(position_rad, stiffness)
+    except (HandInfeasible, ModelError):
+        return False
+    return True
 
 
 def plan_hand_trajectory(hand: CoupledHand, request: TrajectoryRequest,
@@ -139,18 +171,27 @@ def plan_hand_trajectory(hand: CoupledHand, request: TrajectoryRequest,
     count = max(int(math.ceil(duration / limits.sample_dt_s - 1e-9)), 1)
     times = np.linspace(0.0, duration, count + 1)
     names = hand.joint_names
-    q = np.column_stack([_samples(request, columns, n, start_position_rad[j], times)
-                         for j, n in enumerate(names)])
+    q, qd, qdd = (np.column_stack(c) for c in zip(*(
+        _samples(request, columns, n, start_position_rad[j], times)
+        for j, n in enumerate(names)), strict=True))
     k = np.column_stack([_samples(request, columns, n + STIFFNESS_SUFFIX,
-                                  start_stiffness_nm_per_rad[j], times)
+                                  start_stiffness_nm_per_rad[j], times)[0]
                          for j, n in enumerate(names)])
+    tau = hand_feedforward_torque(hand, limits, q, qd, qdd)
     segment = np.minimum(np.searchsorted(np.asarray(request.times_s), times, side='left'),
                          len(request.times_s) - 1)
     motors = np.empty((times.size, 2 * hand.size))
     for s in range(times.size):             # one coupled solve per sample (~1 ms each)
         try:
-            motors[s] = hand.solve(q[s], k[s]).motor_rad
+            motors[s] = hand.solve(q[s], k[s], external_torque_nm=-tau[s]).motor_rad
         except HandInfeasible as exc:
+            if tau[s].any() and _solvable(hand, q[s], k[s]):
+                j = names.index(exc.joint)
+                raise TrajectoryRejected(
+                    int(segment[s]), 'time_from_start', request.times_s[int(segment[s])],
+                    f"too fast: at t={times[s]:.3f} s the fingers' dynamics need "
+                    f'{tau[s, j]:.3g} N*m at {exc.joint}, more than its cables can add '
+                    f'there ({exc.reason})') from exc
             field = exc.joint + (STIFFNESS_SUFFIX if exc.what == 'stiffness' else '')
             value = k[s, names.index(exc.joint)] if exc.what == 'stiffness' \
                 else q[s, names.index(exc.joint)]
@@ -170,4 +211,4 @@ def plan_hand_trajectory(hand: CoupledHand, request: TrajectoryRequest,
                                      f'at t={times[s]:.3f} s, above the '
                                      f'{limits.max_motor_speed_rad_s:g} rad/s limit')
     begin = now_s if request.start_s is None else max(request.start_s, now_s)
-    return HandPlan(begin, times, q, k, motors, rates)
+    return HandPlan(begin, times, q, k, motors, rates, tau)

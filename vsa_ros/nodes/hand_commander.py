@@ -53,7 +53,10 @@ class HandCommanderNode(Node):
         super().__init__('hand_commander', **kwargs)
         v = declare_parameters(self, HAND_COMMANDER_PARAMS)
         hand = build_coupled_hand(v)
-        limits = MotionLimits(max_motor_speed_rad_s=float(v['motion.max_motor_speed_rad_s']))
+        limits = MotionLimits(max_motor_speed_rad_s=float(v['motion.max_motor_speed_rad_s']),
+                              viscous_nm_s_per_rad=float(v['motion.viscous_nm_s_per_rad']),
+                              coulomb_nm=float(v['motion.coulomb_nm']),
+                              feedforward=bool(v['motion.feedforward']))
         self.core = HandCommander(hand, build_commander_config(v), limits)
         self._control_clock = ControlClock(self, 1.0 / float(v['rate_hz']))
         self._log = ThrottledEventLog(self, LOG_THROTTLE_S)
