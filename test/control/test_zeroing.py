@@ -28,3 +28,13 @@ def test_slack_lever_cannot_zero(joint):
         motor_zero(joint, 'upper', 0.0, math.radians(1.0), 0.0)
     with pytest.raises(ValueError, match='side'):
         motor_zero(joint, 'middle', 0.0, 0.5, 0.0)
+
+
+def test_a_reading_that_moved_while_averaged_is_named():
+    from vsa_ros.control.zeroing import check_still
+    steady = {'motor_upper': [1.0, 1.0005], 'lever_upper': [0.3, 0.31]}
+    check_still(steady, ['motor_upper'])
+    with pytest.raises(ModelError, match='motor_upper=0.003: moved 0.0030 rad'):
+        check_still({**steady, 'motor_upper': [1.0, 1.003]}, ['motor_upper'])
+    with pytest.raises(ModelError, match='lever_upper=0.05: moved'):
+        check_still({**steady, 'lever_upper': [0.3, 0.35]}, ['motor_upper'])

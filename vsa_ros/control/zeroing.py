@@ -8,15 +8,35 @@ own position. The drive's position is never modified: the offset is applied on o
 
 from __future__ import annotations
 
+from collections.abc import Collection, Mapping, Sequence
 import math
+
+import numpy as np
 
 from vsa_ros.model.antagonistic import AntagonisticJoint
 from vsa_ros.model.errors import ModelError
 
-__all__ = ['motor_zero', 'MIN_LEVER_ANGLE_RAD']
+__all__ = ['motor_zero', 'check_still', 'MIN_LEVER_ANGLE_RAD', 'STILL_MOTOR_RAD',
+           'STILL_POT_RAD']
 
 #: Below this lever angle the cable may be slack and the lever says nothing about it.
 MIN_LEVER_ANGLE_RAD = math.radians(3.0)
+#: The largest spread of a motor (encoder) / a pot reading over the averaging that a zero
+#: accepts [rad]: more means the joint was moving, and the average pairs angles that did
+#: not belong together. (A pot's noise is about 1 mrad.)
+STILL_MOTOR_RAD = 0.002
+STILL_POT_RAD = 0.02
+
+
+def check_still(samples: Mapping[str, Sequence[float]], motors: Collection[str]) -> None:
+    """Raise ModelError naming the first reading that moved more than it may (motors:
+    STILL_MOTOR_RAD, the others: STILL_POT_RAD) during the averaging."""
+    for name, values in samples.items():
+        spread = float(np.ptp(values)) if len(values) else 0.0
+        limit = STILL_MOTOR_RAD if name in motors else STILL_POT_RAD
+        if spread > limit:
+            raise ModelError(name, round(spread, 6), f'moved {spread:.4f} rad while averaged '
+                             f'(more than {limit:g} rad): let it settle, then zero')
 
 
 def motor_zero(joint: AntagonisticJoint, side: str, raw_motor_rad: float,

@@ -204,6 +204,23 @@ class CoupledHand:
             out[cables] = curve.lever_angle(d[cables], extrapolate=True)
         return out
 
+    def deflections_from_levers(self, lever_rad: np.ndarray) -> np.ndarray:
+        """δ per cable [m] from its lever angle (cable order).
+
+        Raises:
+            ModelError: a lever angle not finite or outside its travel (names the cable).
+        """
+        angles = np.asarray(lever_rad, float)
+        d = np.empty_like(angles)
+        for curve, cables in self._curve_groups:
+            try:
+                d[cables] = curve.deflection_from_lever_angle(angles[cables])
+            except ModelError as exc:
+                bad = cables[np.argmax(angles[cables] == exc.value)]
+                raise ModelError(f'{self.cable_names[bad]}.lever_angle', exc.value,
+                                 exc.reason) from exc
+        return d
+
     def forces(self, motor_rad: np.ndarray, position_rad: np.ndarray) -> HandForces:
         """Forward model at motor angles and joint positions."""
         q = np.asarray(position_rad, float)
@@ -227,17 +244,8 @@ class CoupledHand:
         Raises:
             ModelError: a lever angle not finite or outside its travel (names the cable).
         """
-        angles = np.asarray(lever_rad, float)
         q = np.asarray(position_rad, float)
-        d = np.empty_like(angles)
-        for curve, cables in self._curve_groups:
-            try:
-                d[cables] = curve.deflection_from_lever_angle(angles[cables])
-            except ModelError as exc:
-                bad = cables[np.argmax(angles[cables] == exc.value)]
-                raise ModelError(f'{self.cable_names[bad]}.lever_angle', exc.value,
-                                 exc.reason) from exc
-        t, k = self.tensions(d, extrapolate=False)
+        t, k = self.tensions(self.deflections_from_levers(lever_rad), extrapolate=False)
         return -(self.routing.T @ t + self.chain.torque(q)), self.stiffness_matrix(k, q)
 
     # -- inverse --------------------------------------------------------------------------

@@ -5,6 +5,10 @@ this against the running joint. It averages joint_states (lever and joint angles
 motor_states for a second and prints, per motor, the ``zero_offset_inc`` that puts our 0
 ("cable just taut at the zero-stiffness configuration") where the levers say it is. The
 drives' own positions are not touched. Pure computation: `vsa_ros.control.zeroing`.
+
+``vsa-zero hand`` does the same for the hand's 18 motors from its 27 pots (every cable's
+deflection from its lever, through the routing: `vsa_ros.hand.zeroing`), for
+config/presets/hand_drives.yaml.
 """
 
 from __future__ import annotations
@@ -22,14 +26,25 @@ import numpy as np
 __all__ = ['main']
 
 
-def _average(namespace: str, seconds: float, timeout_s: float) -> dict[str, float]:
+JOINT_NAMES = ('lever_upper', 'lever_lower', 'finger_joint', 'motor_upper', 'motor_lower')
+
+
+def _average(namespace: str, seconds: float, timeout_s: float,
+             names: tuple[str, ...] = JOINT_NAMES,
+             motors: tuple[str, ...] = ('motor_upper', 'motor_lower')) -> dict[str, float]:
+    """Mean of each name's joint_states / motor_states positions over `seconds`.
+
+    Raises:
+        TimeoutError: a name never came.
+        ModelError: a reading moved while averaged (`check_still`).
+    """
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from sensor_msgs.msg import JointState
 
+    from vsa_ros.control.zeroing import check_still
     from vsa_ros.nodes._ros import subscription
-    samples: dict[str, list[float]] = {k: [] for k in (
-        'lever_upper', 'lever_lower', 'finger_joint', 'motor_upper', 'motor_lower')}
+    samples: dict[str, list[float]] = {k: [] for k in names}
     context = rclpy.Context()
     rclpy.init(context=context)
     node = rclpy.create_node('vsa_zero', namespace=namespace, context=context)
@@ -61,11 +76,74 @@ def _average(namespace: str, seconds: float, timeout_s: float) -> dict[str, floa
     missing = [k for k, v in samples.items() if not v]
     if missing:
         raise TimeoutError(f'no {missing} from {namespace} (is the joint running?)')
+    check_still(samples, motors)
     return {k: float(np.mean(v)) for k, v in samples.items()}
 
 
+def hand_main(argv: list[str]) -> int:
+    """``vsa-zero hand``: every drive's zero_offset_inc from the hand's 27 pots."""
+    parser = argparse.ArgumentParser(
+        prog='vsa-zero hand', description="the hand's motor zero offsets from its pots, for "
+        'the driver file (config/presets/hand_drives.yaml). Wind every cable in until its '
+        'lever moves (a stiffness setpoint on every joint does it), then run this.')
+    parser.add_argument('--namespace', default='hand')
+    parser.add_argument('--seconds', type=float, default=1.0, help='averaging time')
+    parser.add_argument('--timeout', type=float, default=10.0,
+                        help="how long to wait for the hand's topics [s]")
+    parser.add_argument('--hand-file', type=Path, help='hand description (default: installed)')
+    parser.add_argument('--routing', default='', help="cable routing ('': the file's own)")
+    parser.add_argument('--hardware', type=Path, help='driver file (encoder lines, gear '
+                        'ratios, current offsets; default: installed hand_drives.yaml)')
+    args = parser.parse_args(argv)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+
+    from vsa_ros.epos4.units import AxisUnits
+    from vsa_ros.hand import hand_from_file
+    from vsa_ros.hand.zeroing import hand_motor_zero
+    from vsa_ros.model.errors import ModelError
+    from vsa_ros.params import epos4_driver_values, ParameterError
+    from vsa_ros.paths import config_file
+    try:
+        hand = hand_from_file(args.hand_file or config_file('hand.yaml'), args.routing)
+        drives = epos4_driver_values(args.hardware or config_file('presets/hand_drives.yaml'))
+    except (OSError, ModelError, ParameterError) as exc:
+        print(f'vsa-zero hand: error: {exc}', file=sys.stderr)
+        return 2
+    levers = hand.description.lever_names
+    missing = [c for c in hand.cable_names if f'{c}.encoder_pulses' not in drives]
+    if missing:
+        print(f'vsa-zero hand: error: the driver file has no drives {missing}', file=sys.stderr)
+        return 2
+    try:
+        m = _average('/' + args.namespace.strip('/'), args.seconds, args.timeout,
+                     (*hand.joint_names, *levers, *hand.cable_names),
+                     tuple(hand.cable_names))
+    except (TimeoutError, ModelError) as exc:
+        print(f'vsa-zero hand: error: {exc}'.replace('the joint', 'the hand'), file=sys.stderr)
+        return 2
+    try:
+        zero = hand_motor_zero(hand, [m[c] for c in hand.cable_names], [m[n] for n in levers],
+                               [m[j] for j in hand.joint_names])
+    except ModelError as exc:
+        print(f'vsa-zero hand: error: {exc}', file=sys.stderr)
+        return 2
+    joints = ', '.join(f'{j} {math.degrees(m[j]):.1f}°' for j in hand.joint_names)
+    print(f'# vsa-zero hand: joints {joints}')
+    for cable, zero_rad in zip(hand.cable_names, zero, strict=True):
+        units = AxisUnits(int(drives[f'{cable}.encoder_pulses']),
+                          float(drives[f'{cable}.gear_ratio']),
+                          int(drives[f'{cable}.zero_offset_inc']))
+        offset = units.zero_offset_inc + round(zero_rad * units.inc_per_rad)
+        print(f'{cable}: {{zero_offset_inc: {offset}}}   # moves our 0 by {zero_rad:+.4f} rad')
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog='vsa-zero', description=__doc__.split('\n')[0])
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ['hand']:
+        return hand_main(argv[1:])
+    parser = argparse.ArgumentParser(prog='vsa-zero', description=__doc__.split('\n')[0]
+                                     + " (vsa-zero hand: the hand's)")
     parser.add_argument('--namespace', default='vsa')
     parser.add_argument('--seconds', type=float, default=1.0, help='averaging time')
     parser.add_argument('--timeout', type=float, default=10.0,
@@ -88,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
     drivers = next(iter(hardware.values()))['ros__parameters']
     try:
         m = _average('/' + args.namespace.strip('/'), args.seconds, args.timeout)
-    except TimeoutError as exc:
+    except (TimeoutError, ModelError) as exc:
         print(f'vsa-zero: error: {exc}', file=sys.stderr)
         return 2
     print(f'# vsa-zero: levers {math.degrees(m["lever_upper"]):.1f}°, '

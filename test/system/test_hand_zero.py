@@ -1,0 +1,105 @@
+"""vsa-zero hand against `vsa-bringup hand virtual_can` (its own process): the driver file
+puts one drive's 0 3000 inc away from the emulated drive's own; the 27 pots, read through
+the drives' analog inputs and hand_pots, say where every motor's 0 really is."""
+
+from collections import deque
+from pathlib import Path
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+import yaml
+
+from vsa_ros.hand import hand_from_file
+from vsa_ros.hand.demo import grasp_stiffness
+from vsa_ros.nodes.zero import main as vsa_zero
+from vsa_ros.paths import config_file
+
+PREFIX = Path(sys.prefix)
+WRONG = 'index_pip_upper'
+
+
+def _wrong_offset_file(tmp_path):
+    data = yaml.safe_load(config_file('presets/hand_drives.yaml').read_text())
+    data['/**/epos4_driver']['ros__parameters'][WRONG]['zero_offset_inc'] = 3000
+    path = tmp_path / 'hand_drives.yaml'
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _wait_still(motors: deque, seconds: float = 1.0, timeout_s: float = 30.0) -> bool:
+    """True once every motor has stayed within 1e-4 rad for `seconds`."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        now = time.monotonic()
+        recent = [p for t, p in list(motors) if now - t <= seconds]
+        if len(recent) > 20 and motors[0][0] < now - seconds and \
+                np.ptp(np.array(recent), axis=0).max() < 1e-4:
+            return True
+        time.sleep(0.1)
+    return False
+
+
+def test_zero_finds_a_wrong_offset_of_the_hand_over_canopen(tmp_path, capsys):
+    drives = _wrong_offset_file(tmp_path)
+    ns = 'handzero'
+    proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'hand', 'virtual_can',
+                             '--no-object', '--namespace', ns, '--hardware', str(drives)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    hand = hand_from_file(config_file('hand.yaml'))
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    probe = rclpy.create_node('probe', namespace=ns, context=context)
+    motors: deque = deque(maxlen=500)
+    probe.create_subscription(JointState, 'motor_states', lambda m: motors.append(
+        (time.monotonic(), list(m.position))) if len(m.name) == 18 else None, 10)
+    pubs = {j: probe.create_publisher(Float64, f'{j}/stiffness_setpoint', 10)
+            for j in hand.joint_names}
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(probe)
+    spin = threading.Thread(target=executor.spin, daemon=True)
+    spin.start()
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and any(p.get_subscription_count() == 0
+                                                  for p in pubs.values()):
+            time.sleep(0.1)
+        # Every joint at 0 rad, firm (the demo's firm grasp): every lever well deflected.
+        for joint, k in zip(hand.joint_names, grasp_stiffness(hand, low=False), strict=True):
+            pubs[joint].publish(Float64(data=float(k)))
+        time.sleep(1.0)
+        still = _wait_still(motors)
+        code = vsa_zero(['hand', '--namespace', ns, '--hardware', str(drives)]) if still \
+            else None
+    finally:
+        executor.shutdown()
+        spin.join(timeout=5.0)
+        probe.destroy_node()
+        rclpy.shutdown(context=context)
+        proc.send_signal(signal.SIGINT)
+        log = proc.communicate(timeout=30)[0]
+    captured = capsys.readouterr()
+    assert still, log
+    assert code == 0, captured.err + log
+    offsets = {m: int(v) for m, v in re.findall(r'^(\w+): \{zero_offset_inc: (-?\d+)\}',
+                                                captured.out, re.M)}
+    assert len(offsets) == 18, captured.out
+    # Every true zero is 0 inc (the emulated drives' own): the 3000 inc error is found, and
+    # nothing is invented for the others. ±300 inc = ±6 mrad of motor angle: the 12-bit
+    # pots' quantisation through the levers and the routing (seen up to 188 inc).
+    assert all(abs(v) < 300 for v in offsets.values()), captured.out
+    print(captured.out)                            # the figures, with pytest -rP
+
+
+def test_zero_hand_needs_a_running_hand(capsys):
+    assert vsa_zero(['hand', '--namespace', 'nobody', '--seconds', '0.1', '--timeout',
+                     '1']) == 2
+    assert 'is the hand running' in capsys.readouterr().err
