@@ -167,6 +167,28 @@ def test_a_too_fast_trajectory_is_rejected(serial_hand):
         events[0].message
 
 
+def test_trajectory_status_follows_the_single_joints_states(serial_hand):
+    from vsa_ros.control.commander import TrajectoryState as S
+    c = running(serial_hand)
+    c.set_trajectory(_request(['index_pip'], [1.0], [[math.nan]]), 0.0)
+    c.set_trajectory(_request(['index_pip'], [0.5], [[0.3]]), 0.0)
+    t = 0.0
+    while t < 0.7:
+        t += 0.01
+        out, _ = c.step(t, 0.01)
+        feed(c, out, t)
+    c.set_trajectory(_request(['index_pip'], [2.0], [[0.1]]), t)
+    c.step(t + 0.01, 0.01)
+    c.set_position('index_pip', 0.2, t + 0.02)
+    updates = [(u.trajectory_id, u.state) for u in c.status_updates]
+    assert updates == [(1, S.REJECTED), (2, S.ACCEPTED), (2, S.EXECUTING), (2, S.SUCCEEDED),
+                       (3, S.ACCEPTED), (3, S.EXECUTING), (3, S.PREEMPTED)]
+    rejected = c.status_updates[0]
+    assert (rejected.index, rejected.field) == (0, 'positions[index_pip]')
+    assert math.isnan(rejected.value)
+    assert c.status_updates[-1].reason == 'by a position_setpoint'
+
+
 def test_joint_states_may_come_per_joint_and_the_oldest_joint_counts(serial_hand):
     c = HandCommander(serial_hand, CONFIG, MotionLimits())
     c.on_motor_states(dict(zip(c.motor_names, c.setpoint.motor_rad, strict=True)), 0.0)

@@ -164,6 +164,38 @@ def test_every_joint_reaches_its_position_with_its_stiffness_under_the_coupling(
     assert np.abs(measured[:3, 3:]).max() < 0.01            # fingers do not
 
 
+def test_a_hand_trajectory_moves_the_index_finger_and_reports_its_progress(hand):
+    """One joint_trajectory for the index finger (position and stiffness), fed forward
+    with the fingers' dynamics: accepted, executing, succeeded on trajectory_status;
+    trajectory_desired carries every joint and ends at the goal; the finger gets there."""
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+    probe, _, _ = hand
+    command_all(probe)
+    statuses, desired = [], []
+    probe.create_subscription(DiagnosticStatus, 'trajectory_status', statuses.append, 10)
+    probe.create_subscription(JointState, 'trajectory_desired', desired.append, 10)
+    publisher = probe.create_publisher(JointTrajectory, 'joint_trajectory', 10)
+    assert probe.wait(lambda: publisher.get_subscription_count() > 0 and desired, 10.0)
+    goal = {'index_mcp': 0.5, 'index_pip': 0.6, 'index_dip': 0.5, 'index_pip_stiffness': 0.4}
+    point = JointTrajectoryPoint(positions=list(goal.values()))
+    point.time_from_start.sec = 2
+    publisher.publish(JointTrajectory(joint_names=list(goal), points=[point]))
+    assert probe.wait(lambda: any('succeeded' in s.message for s in statuses), 15.0), \
+        [s.message for s in statuses]
+    states = [s.message.split(':')[0].split()[-1] for s in statuses]
+    assert states[:3] == ['accepted', 'executing', 'succeeded'], states
+    last = dict(zip(desired[-1].name, desired[-1].position, strict=True))
+    assert len(last) == 18 and last['index_pip_stiffness'] == pytest.approx(0.4)
+    assert last['middle_pip'] == pytest.approx(Q['middle_pip'])       # held
+    moving = [m for m in desired if any(abs(v) > 1e-3 for v in m.velocity)]
+    assert moving, 'no rates while the trajectory ran'
+    want = np.array([goal.get(j, Q[j]) for j in JOINTS])
+    assert probe.wait(lambda: np.abs(probe.positions() - want).max() < 0.01, 5.0), \
+        probe.positions() - want
+    command_all(probe)                           # back to the setpoints of the others
+
+
 @pytest.mark.parametrize('joint, topic, value', [('index_pip', 'stiffness_setpoint', math.nan),
                                                   ('thumb_dip', 'stiffness_setpoint', -1.0),
                                                   ('middle_mcp', 'position_setpoint', math.inf)])

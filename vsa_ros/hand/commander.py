@@ -26,7 +26,14 @@ import math
 
 import numpy as np
 
-from vsa_ros.control.commander import CommanderConfig, Event, Level, Mode
+from vsa_ros.control.commander import (
+    CommanderConfig,
+    Event,
+    Level,
+    Mode,
+    TrajectoryState,
+    TrajectoryStatus,
+)
 from vsa_ros.control.setpoints import position_setpoint_error, stiffness_setpoint_error
 from vsa_ros.control.trajectory import MotionLimits, TrajectoryRejected, TrajectoryRequest
 from vsa_ros.hand.coupled import CoupledHand, HandInfeasible, HandSetpoint
@@ -70,6 +77,8 @@ class HandCommander:
         self.joint_time_s = np.full(n, math.nan)         # when each joint was last seen
         self.plan: HandPlan | None = None
         self.trajectory_id = 0
+        self.status_updates: list[TrajectoryStatus] = []   # drained by the node
+        self._executing = False
         self.fingers: list[FingerState] = []
         for f in range(len(hand.description.fingers)):
             joints = np.flatnonzero(hand.finger_of_joint == f)
@@ -95,7 +104,7 @@ class HandCommander:
             return [Event(Level.WARN, f'{joint}/stiffness_setpoint', value,
                           f'{joint}: {error}; holding '
                           f'{self.setpoint.stiffness_nm_per_rad[i]:.4g}')]
-        events = self._cancel_plan('cancelled by a stiffness_setpoint', now_s)
+        events = self._cancel_plan(TrajectoryState.PREEMPTED, 'by a stiffness_setpoint', now_s)
         self.requested_stiffness[i] = value
         return events + self._resolve()
 
@@ -106,7 +115,7 @@ class HandCommander:
         if error:
             return [Event(Level.WARN, f'{joint}/position_setpoint', value,
                           f'{joint}: {error}; holding {self.setpoint.position_rad[i]:.4g} rad')]
-        events = self._cancel_plan('cancelled by a position_setpoint', now_s)
+        events = self._cancel_plan(TrajectoryState.PREEMPTED, 'by a position_setpoint', now_s)
         self.requested_position[i] = value
         return events + self._resolve()
 
@@ -153,39 +162,58 @@ class HandCommander:
             return self.plan.desired(now_s - self.plan.start_s)
         return self.setpoint.position_rad.copy(), self.setpoint.stiffness_nm_per_rad.copy()
 
+    def desired_rates(self, now_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """(position rates [rad/s], stiffness rates [N·m/rad/s]) asked for now (0 without
+        a trajectory)."""
+        if self.plan is not None:
+            return self.plan.rates(now_s - self.plan.start_s)
+        zero = np.zeros(self.hand.size)
+        return zero, zero.copy()
+
     def set_trajectory(self, request: TrajectoryRequest, now_s: float) -> list[Event]:
         """Check a hand trajectory whole and run it from the current desired state."""
         self.trajectory_id += 1
         tid = self.trajectory_id
         waiting = [f.name for f in self.fingers if f.mode is not Mode.RUNNING]
         if waiting:
+            reason = f'fingers {waiting} are not running'
+            self.status_updates.append(TrajectoryStatus(tid, TrajectoryState.REJECTED, reason))
             return [Event(Level.WARN, 'joint_trajectory', tid, f'joint_trajectory {tid} '
-                          f'rejected: fingers {waiting} are not running')]
+                          f'rejected: {reason}')]
         q, k = self.desired(now_s)
         try:
             plan = plan_hand_trajectory(self.hand, request, q, k, self.limits, now_s)
         except TrajectoryRejected as exc:
+            self.status_updates.append(TrajectoryStatus(tid, TrajectoryState.REJECTED, str(exc),
+                                                        exc.index, exc.field, exc.value))
             return [Event(Level.WARN, f'joint_trajectory.{exc.field}', exc.value,
                           f'joint_trajectory {tid} rejected: {exc}; the hand keeps doing '
                           'what it did')]
-        self._cancel_plan(f'preempted by trajectory {tid}', now_s, keep_state=False)
-        self.plan = plan
+        self._cancel_plan(TrajectoryState.PREEMPTED, f'by trajectory {tid}', now_s,
+                          keep_state=False)
+        self.plan, self._executing = plan, False
+        self.status_updates.append(TrajectoryStatus(
+            tid, TrajectoryState.ACCEPTED, f'{plan.duration_s:.3g} s, {len(plan.times_s)} '
+            f'samples, starting in {max(plan.start_s - now_s, 0.0):.3g} s'))
         return [Event(Level.OK, 'joint_trajectory', tid,
                       f'joint_trajectory {tid} accepted ({plan.duration_s:.3g} s)')]
 
-    def _cancel_plan(self, reason: str, now_s: float, *, keep_state: bool = True
-                     ) -> list[Event]:
-        """Stop the running trajectory; with `keep_state` the joints' requests become its
-        desired state now (they stay where the trajectory had them)."""
+    def _cancel_plan(self, state: TrajectoryState, reason: str, now_s: float, *,
+                     keep_state: bool = True) -> list[Event]:
+        """Stop the running trajectory (preempted or aborted, and why); with `keep_state`
+        the joints' requests become its desired state now (they stay where the trajectory
+        had them)."""
         if self.plan is None:
             return []
+        self.status_updates.append(TrajectoryStatus(self.trajectory_id, state, reason))
         if keep_state:
             q, k = self.plan.desired(now_s - self.plan.start_s)
             self.requested_position, self.requested_stiffness = q.copy(), k.copy()
         self.plan = None
         self.output_velocity = None
-        events = [Event(Level.OK, 'joint_trajectory', self.trajectory_id,
-                        f'joint_trajectory {self.trajectory_id} {reason}')]
+        level = Level.ERROR if state is TrajectoryState.ABORTED else Level.OK
+        events = [Event(level, 'joint_trajectory', self.trajectory_id,
+                        f'joint_trajectory {self.trajectory_id} {state.value}: {reason}')]
         return events + (self._resolve() if keep_state else [])
 
     # -- measurements ------------------------------------------------------------------
@@ -267,11 +295,17 @@ class HandCommander:
         if plan is None or now_s < plan.start_s:
             return self.setpoint.motor_rad, None
         t = now_s - plan.start_s
+        if not self._executing:
+            self._executing = True
+            self.status_updates.append(TrajectoryStatus(self.trajectory_id,
+                                                        TrajectoryState.EXECUTING))
         positions, velocities = plan.motors(t)
         if t >= plan.duration_s:
             q, k = plan.desired(plan.duration_s)
             self.requested_position, self.requested_stiffness = q.copy(), k.copy()
             self.plan = None
+            self.status_updates.append(TrajectoryStatus(self.trajectory_id,
+                                                        TrajectoryState.SUCCEEDED))
             events.append(Event(Level.OK, 'joint_trajectory', self.trajectory_id,
                                 f'joint_trajectory {self.trajectory_id} succeeded'))
             events += self._resolve()
@@ -299,7 +333,8 @@ class HandCommander:
                 events = [Event(Level.ERROR, f'{name}/{stale}', None,
                                 f'{name}: {stale} stale (no valid message for longer than '
                                 'its timeout): holding its motors where they are')]
-                return events + self._cancel_plan(f'aborted: {name} {stale} stale', now_s)
+                return events + self._cancel_plan(TrajectoryState.ABORTED,
+                                                  f'{name} {stale} stale', now_s)
             return []
         events = []
         if finger.mode is Mode.HOLDING:
@@ -322,5 +357,5 @@ class HandCommander:
                                 f'{name}: motor {worst} not following its target by more than '
                                 f'{c.tracking_error_limit_rad} rad for {c.tracking_timeout_s} '
                                 's: the finger holds at the measured angles until clear_faults'))
-            events += self._cancel_plan(f'aborted: {name} faulted', now_s)
+            events += self._cancel_plan(TrajectoryState.ABORTED, f'{name} faulted', now_s)
         return events

@@ -11,7 +11,8 @@ __all__ = ['hand_topics', 'JOINT_TOPICS_PER_JOINT', 'HAND_WIDE_TOPICS']
 JOINT_TOPICS_PER_JOINT = ('stiffness_setpoint', 'position_setpoint', 'stiffness_estimate',
                           'torque_estimate')
 #: Under <namespace>/ (and /diagnostics).
-HAND_WIDE_TOPICS = ('joint_trajectory', 'motor_commands', 'motor_states', 'joint_states',
+HAND_WIDE_TOPICS = ('joint_trajectory', 'trajectory_desired', 'trajectory_status',
+                    'motor_commands', 'motor_states', 'joint_states',
                     'stiffness_matrix', 'sim/ground_truth', 'sim/contact_forces',
                     'sim/object_pose', 'sim/stiffness', 'sim/joint_torque', 'sim/object_force',
                     '/diagnostics')

@@ -70,6 +70,16 @@ class HandPlan:
         q, k = self.position_rad, self.stiffness_nm_per_rad
         return q[i] + s * (q[i + 1] - q[i]), k[i] + s * (k[i + 1] - k[i])
 
+    def rates(self, t_rel: float) -> tuple[np.ndarray, np.ndarray]:
+        """(position, stiffness) rates at `t_rel` (of the segment between samples; 0 once
+        the plan is done)."""
+        if t_rel >= self.duration_s:
+            zero = np.zeros(self.position_rad.shape[1])
+            return zero, zero.copy()
+        i, _, h = self._interp(t_rel)
+        q, k = self.position_rad, self.stiffness_nm_per_rad
+        return (q[i + 1] - q[i]) / h, (k[i + 1] - k[i]) / h
+
     def motors(self, t_rel: float) -> tuple[np.ndarray, np.ndarray]:
         """(angles [rad], velocities [rad/s]) of every motor: cubic Hermite between samples."""
         i, s, h = self._interp(t_rel)

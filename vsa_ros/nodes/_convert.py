@@ -6,11 +6,13 @@ from collections.abc import Sequence
 import math
 
 from builtin_interfaces.msg import Duration, Time
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 import numpy as np
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from vsa_ros.control.commander import TrajectoryState, TrajectoryStatus
 from vsa_ros.control.trajectory import TrajectoryRequest
 
 __all__ = ['MalformedMessage', 'joint_positions', 'joint_velocities', 'make_joint_state',
@@ -127,3 +129,20 @@ def make_trajectory(times_s: Sequence[float], columns: dict[str, Sequence[float]
         point.time_from_start = Duration(sec=int(sec), nanosec=int(round((t - sec) * 1e9)))
         msg.points.append(point)
     return msg
+
+
+#: trajectory_status levels: rejected WARN, aborted ERROR, the rest OK.
+STATUS_LEVEL = {TrajectoryState.REJECTED: 1, TrajectoryState.ABORTED: 2}
+
+
+def trajectory_status_message(update: TrajectoryStatus, hardware_id: str) -> DiagnosticStatus:
+    """One trajectory_status message (msg_docs/joint_trajectory.md): `<id> <state>: <reason>`,
+    values id, state and, for a rejection, point, field, value."""
+    values = {'id': update.trajectory_id, 'state': update.state.value}
+    if update.state is TrajectoryState.REJECTED and update.field:
+        values.update(point=update.index, field=update.field, value=update.value)
+    return DiagnosticStatus(
+        level=bytes([STATUS_LEVEL.get(update.state, 0)]), name='joint_trajectory',
+        message=f'{update.trajectory_id} {update.state.value}'
+        + (f': {update.reason}' if update.reason else ''), hardware_id=hardware_id,
+        values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])

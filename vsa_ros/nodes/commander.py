@@ -10,14 +10,14 @@ from __future__ import annotations
 
 import math
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
-from vsa_ros.control.commander import Commander, Event, Level, TrajectoryState
+from vsa_ros.control.commander import Commander, Event, Level
 from vsa_ros.control.trajectory import POSITION_JOINT, STIFFNESS_JOINT
 from vsa_ros.model.solver import stiffness_range
 from vsa_ros.nodes._convert import (
@@ -25,6 +25,7 @@ from vsa_ros.nodes._convert import (
     make_joint_state,
     MalformedMessage,
     trajectory_request,
+    trajectory_status_message,
 )
 from vsa_ros.nodes._ros import (
     ControlClock,
@@ -48,9 +49,6 @@ MOTOR_NAMES = ('motor_upper', 'motor_lower')
 LOG_THROTTLE_S = 2.0
 SENSOR_NAMES = ('lever_upper', 'lever_lower', 'finger_joint')
 #: trajectory_status level per state (diagnostic_msgs/DiagnosticStatus levels).
-STATUS_LEVEL = {TrajectoryState.REJECTED: 1, TrajectoryState.ABORTED: 2}
-
-
 class CommanderNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('commander', **kwargs)
@@ -165,15 +163,8 @@ class CommanderNode(Node):
         """Every change of a trajectory's execution, in order."""
         updates, self.core.status_updates = self.core.status_updates, []
         for u in updates:
-            values = {'id': u.trajectory_id, 'state': u.state.value}
-            if u.state is TrajectoryState.REJECTED and u.field:
-                values.update(point=u.index, field=u.field, value=u.value)
-            self._status.publish(DiagnosticStatus(
-                level=bytes([STATUS_LEVEL.get(u.state, 0)]), name='joint_trajectory',
-                message=f'{u.trajectory_id} {u.state.value}' + (f': {u.reason}' if u.reason
-                                                                 else ''),
-                hardware_id=self.get_namespace().strip('/') or 'vsa',
-                values=[KeyValue(key=k, value=str(v)) for k, v in values.items()]))
+            self._status.publish(trajectory_status_message(
+                u, self.get_namespace().strip('/') or 'vsa'))
 
     def _on_clear_faults(self, request: Trigger.Request, response: Trigger.Response):
         events = self.core.clear_fault()

@@ -6,7 +6,9 @@ Thin over `vsa_ros.hand.commander.HandCommander` (the logic and its reactions) a
 namespace: `<joint>/stiffness_setpoint`, `<joint>/position_setpoint` (Float64, as the
 single joint's), `<joint>/stiffness_estimate`, `<joint>/torque_estimate` (Float64). For
 the hand: `joint_trajectory` (columns `<joint>` and `<joint>_stiffness`; accepted,
-rejected with the reason, succeeded, aborted come back on `trajectory_status`),
+rejected with the reason, succeeded, aborted come back on `trajectory_status`; what the
+joints are asked for now on `trajectory_desired`: JointState `<joint>` and
+`<joint>_stiffness`, position = desired q [rad] and k [N·m/rad], velocity = their rates),
 `motor_commands` (JointState, all 18 motors, velocities along a trajectory),
 `stiffness_matrix` (the model's K at the current setpoint, Float64MultiArray row-major),
 `/diagnostics` (one status per finger), service `clear_faults`.
@@ -25,6 +27,7 @@ from trajectory_msgs.msg import JointTrajectory
 from vsa_ros.control.commander import Event, Level, Mode
 from vsa_ros.control.trajectory import MotionLimits
 from vsa_ros.hand.commander import HandCommander
+from vsa_ros.hand.trajectory import STIFFNESS_SUFFIX
 from vsa_ros.model.errors import ModelError
 from vsa_ros.nodes._convert import (
     joint_positions,
@@ -32,6 +35,7 @@ from vsa_ros.nodes._convert import (
     MalformedMessage,
     matrix_message,
     trajectory_request,
+    trajectory_status_message,
 )
 from vsa_ros.nodes._ros import (
     ControlClock,
@@ -70,6 +74,8 @@ class HandCommanderNode(Node):
         self._matrix = publisher(self, Float64MultiArray, 'stiffness_matrix')
         self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
         self._status = publisher(self, DiagnosticStatus, 'trajectory_status')
+        self._desired = publisher(self, JointState, 'trajectory_desired')
+        self._desired_names = [*names, *(f'{n}{STIFFNESS_SUFFIX}' for n in names)]
         self._stiffness_pub = {n: publisher(self, Float64, f'{n}/stiffness_estimate')
                                for n in names}
         self._torque_pub = {n: publisher(self, Float64, f'{n}/torque_estimate') for n in names}
@@ -96,11 +102,11 @@ class HandCommanderNode(Node):
 
     def _report(self, events: list[Event]) -> None:
         self._log(events, self._now_s())
+        updates, self.core.status_updates = self.core.status_updates, []
+        for update in updates:
+            self._status.publish(trajectory_status_message(
+                update, self.get_namespace().strip('/') or 'hand'))
         for event in events:
-            if event.field.startswith('joint_trajectory'):
-                self._status.publish(DiagnosticStatus(
-                    level=bytes([int(event.level)]), name='joint_trajectory',
-                    message=event.message, hardware_id=self.get_namespace().strip('/')))
             finger = event.field.split('/')[0].split('_')[0]
             # An event of no one finger (a malformed message, a trajectory) is every one's.
             for name in [finger] if finger in self._fingers else self._fingers:
@@ -162,6 +168,7 @@ class HandCommanderNode(Node):
         clock_now, now, dt = self._control_clock.tick()
         output, events = self.core.step(now, dt)
         self._report(events)
+        self._publish_desired(clock_now, now)
         if output is None:
             return
         known = ~np.isnan(output)
@@ -170,6 +177,14 @@ class HandCommanderNode(Node):
         self._commands.publish(make_joint_state(
             clock_now.to_msg(), names, output[known],
             velocity[known] if velocity is not None else ()))
+
+    def _publish_desired(self, clock_now, now: float) -> None:
+        """trajectory_desired: every joint's desired position and stiffness, and rates."""
+        q, k = self.core.desired(now)
+        qd, kd = self.core.desired_rates(now)
+        self._desired.publish(make_joint_state(
+            clock_now.to_msg(), self._desired_names, np.concatenate([q, k]),
+            np.concatenate([qd, kd])))
 
     def _publish_matrix(self) -> None:
         self._matrix.publish(matrix_message(self.core.setpoint.stiffness_matrix_nm_per_rad,
