@@ -196,6 +196,25 @@ def test_a_hand_trajectory_moves_the_index_finger_and_reports_its_progress(hand)
     command_all(probe)                           # back to the setpoints of the others
 
 
+def test_vsa_ctl_sets_one_joint_of_the_hand(hand, capsys):
+    """vsa-ctl set --joint: one joint's position and stiffness as one hand trajectory;
+    an unknown joint is rejected with the commander's reason."""
+    from vsa_ros.nodes.ctl import main as vsa_ctl
+    probe, _, _ = hand
+    command_all(probe)
+    assert vsa_ctl(['--namespace', NS, 'set', '--joint', 'middle_dip', '--position', '0.15',
+                    '--stiffness', '0.25']) == 0, capsys.readouterr().err
+    assert 'succeeded' in capsys.readouterr().out
+    want = np.array([0.15 if j == 'middle_dip' else Q[j] for j in JOINTS])
+    assert probe.wait(lambda: np.abs(probe.positions() - want).max() < 0.01, 5.0), \
+        probe.positions() - want
+    assert vsa_ctl(['--namespace', NS, 'set', '--joint', 'middle_knuckle', '--position',
+                    '0.1']) == 1
+    err = capsys.readouterr().err
+    assert 'rejected' in err and 'middle_knuckle' in err, err
+    command_all(probe)
+
+
 @pytest.mark.parametrize('joint, topic, value', [('index_pip', 'stiffness_setpoint', math.nan),
                                                   ('thumb_dip', 'stiffness_setpoint', -1.0),
                                                   ('middle_mcp', 'position_setpoint', math.inf)])

@@ -1,6 +1,7 @@
 """``vsa-ctl``: command and watch a joint from the venv, no ROS install needed.
 
     vsa-ctl set [--stiffness K] [--position Q]   both at once as one change
+                [--joint NAME]                   a joint of the hand (--namespace hand)
     vsa-ctl trajectory FILE.csv                  time_s, position_rad, stiffness_nm_per_rad
     vsa-ctl watch [--count N]                    live table; Ctrl-C ends
     vsa-ctl status                               the /diagnostics summary
@@ -10,7 +11,10 @@
 ``set`` sends a one-point ``joint_trajectory`` (the stiffness as the virtual joint
 ``finger_joint_stiffness``), so a new stiffness and position change together, never the
 stiffness at the old position first; its duration is the shortest of 0.5, 1, 2, 4, 8 s
-that the motors can follow (or ``--duration``).
+that the motors can follow (or ``--duration``). With ``--joint index_pip`` the columns are
+that joint's (``index_pip``, ``index_pip_stiffness``): the hand's commander takes the same
+trajectory, solves it coupled and answers on the same trajectory_status; ``status``,
+``clear-faults`` and ``record`` need nothing else for the hand.
 
 Exit codes: 0 done; 1 rejected or failed (the node's reason is printed); 2 bad arguments
 or file; 3 no answer (the joint or the service is not there). ``status``: 0 all OK,
@@ -41,6 +45,8 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument('--stiffness', type=float, help='N*m/rad')
     st.add_argument('--position', type=float, help='rad')
     st.add_argument('--duration', type=float, help='s (default: the shortest that fits)')
+    st.add_argument('--joint', default='finger_joint',
+                    help="which joint (the hand's: index_mcp ...; default finger_joint)")
     st.add_argument('--no-wait', action='store_true', help='return once accepted')
     tr = sub.add_parser('trajectory', help='run a trajectory from a CSV file')
     tr.add_argument('file')
@@ -151,9 +157,9 @@ def _set(c: _Client, args) -> tuple[int, str]:
         return USAGE, 'give --stiffness and/or --position'
     columns = {}
     if args.position is not None:
-        columns['finger_joint'] = [args.position]
+        columns[args.joint] = [args.position]
     if args.stiffness is not None:
-        columns['finger_joint_stiffness'] = [args.stiffness]
+        columns[f'{args.joint}_stiffness'] = [args.stiffness]
     durations = (args.duration,) if args.duration else DURATIONS_S
     code, message = NO_ANSWER, ''
     for duration in durations:
