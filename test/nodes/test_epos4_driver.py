@@ -86,6 +86,25 @@ def test_commands_move_the_motors_and_states_and_pots_are_published(driver):
         (got['pots'], joint.state.position_rad)
 
 
+def test_a_silent_drives_pots_are_not_republished(driver):
+    """A drive that stops sending (its TPDO2 with the analog inputs) has its pots' last
+    readings withheld within three TPDO2 periods, not repeated as if new; the other
+    drive's pot goes on."""
+    node, probe, commands, got, joint = driver
+    counts = {'lever_upper': 0, 'lever_lower': 0, 'finger_joint': 0}
+    for ch in counts:
+        probe.create_subscription(Float64, f'pot_raw/{ch}',
+                                  lambda m, ch=ch: counts.__setitem__(ch, counts[ch] + 1), 10)
+    assert _wait(lambda: all(counts.values()))
+    joint.upper.stop()                       # silent: no TPDOs, no heartbeat
+    time.sleep(0.3)
+    before = dict(counts)
+    time.sleep(0.5)
+    assert counts['lever_upper'] == before['lever_upper']
+    assert counts['finger_joint'] == before['finger_joint']
+    assert counts['lever_lower'] > before['lever_lower'] + 20     # 100 Hz: about 50
+
+
 def test_stale_commands_hold_and_report(driver):
     node, probe, commands, got, joint = driver
     assert _wait(lambda: any('motor_commands older' in s.message for s in got['diag']), 5.0)

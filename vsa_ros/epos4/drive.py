@@ -96,10 +96,15 @@ class DriveStatus:
     position_rad: float
     velocity_rad_s: float
     analog_v: tuple[float, float]        # [V]; NaN until the drive has sent them
+    analog_age_s: float                  # since the last TPDO2 (inf: none yet)
     error_code: int
     last_emcy: str
     heartbeat_age_s: float
     alive: bool
+
+
+#: TPDO2 (velocity, analog inputs) comes every this many SYNCs.
+SLOW_TPDO_EVERY = 10
 
 
 class Epos4Drive:
@@ -111,7 +116,7 @@ class Epos4Drive:
     FAULT_RESET_WINDOW_S = 60.0
 
     def __init__(self, master: CanopenMaster, config: DriveConfig, *,
-                 slow_tpdo_every: int = 10) -> None:
+                 slow_tpdo_every: int = SLOW_TPDO_EVERY) -> None:
         self.master, self.config, self.units = master, config, config.units
         self._slow_every = slow_tpdo_every
         n = config.node_id
@@ -120,6 +125,7 @@ class Epos4Drive:
         self.position_inc: int | None = None
         self.velocity_rpm = 0
         self.analog_mv: tuple[int, int] | None = None     # None until the first TPDO2
+        self.analog_time: float | None = None
         self.error_code = 0
         self.last_emcy = ''
         self.last_heartbeat: float | None = None
@@ -153,12 +159,12 @@ class Epos4Drive:
         if not self._tpdo1.is_set():
             self._tpdo1.set()
 
-    def _on_tpdo2(self, _cob, data, _now):
+    def _on_tpdo2(self, _cob, data, now):
         if len(data) != _TPDO2.size:
             return
         vel, ai1, ai2 = _TPDO2.unpack(data)
         with self._lock:
-            self.velocity_rpm, self.analog_mv = vel, (ai1, ai2)
+            self.velocity_rpm, self.analog_mv, self.analog_time = vel, (ai1, ai2), now
 
     def _on_emcy(self, _cob, data, _now):
         try:
@@ -207,6 +213,7 @@ class Epos4Drive:
                 self.units.rad_s_from_rpm(self.velocity_rpm),
                 (math.nan, math.nan) if self.analog_mv is None else
                 (self.analog_mv[0] / 1000.0, self.analog_mv[1] / 1000.0),
+                math.inf if self.analog_time is None else now - self.analog_time,
                 self.error_code, self.last_emcy, age, not self.heartbeat_lost)
 
     def check_heartbeat(self, now: float) -> None:

@@ -12,7 +12,6 @@ order a drive accepts (Epos4Bus.close) before the buses close.
 
 from __future__ import annotations
 
-import math
 import time
 
 import can
@@ -24,6 +23,7 @@ from std_srvs.srv import Trigger
 
 from vsa_ros.epos4 import Epos4Error, Epos4Network
 from vsa_ros.epos4.cia402 import State
+from vsa_ros.epos4.drive import SLOW_TPDO_EVERY
 from vsa_ros.epos4.errors import COMMUNICATION_FAULTS
 from vsa_ros.nodes._convert import (
     joint_positions,
@@ -44,6 +44,9 @@ from vsa_ros.params import (
     check_bus_plan,
     declare_epos4_driver,
 )
+
+#: The shortest age after which an analog reading counts as stale [s].
+ANALOG_MIN_AGE_S = 0.05
 
 
 class Epos4DriverNode(Node):
@@ -92,6 +95,11 @@ class Epos4DriverNode(Node):
         self._stale: set[str] = set()
         self._ignore_others = bool(v['ignore_other_motors'])
         self._analog = analog_wiring(v)
+        # A pot reading older than three TPDO2 periods is not republished as if new: its
+        # pot front end then sees the silence (and says so) instead of a frozen value.
+        self._analog_max_age_s = {
+            d.joint: max(ANALOG_MIN_AGE_S, 3 * SLOW_TPDO_EVERY / c.cycle_hz)
+            for c in configs for d in c.drives}
         self._states = publisher(self, JointState, 'motor_states')
         self._pots = {ch: publisher(self, Float64, f'pot_raw/{ch}') for ch in self._analog}
         self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
@@ -190,9 +198,9 @@ class Epos4DriverNode(Node):
             [s.velocity_rad_s for s in statuses]))
         by_joint = {s.joint: s for s in statuses}
         for ch, (motor, channel) in self._analog.items():
-            volts = by_joint[motor].analog_v[channel - 1]
-            if not math.isnan(volts):        # nothing before the drive's first TPDO2
-                self._pots[ch].publish(Float64(data=volts))
+            status = by_joint[motor]
+            if status.analog_age_s <= self._analog_max_age_s[motor]:   # none before the first
+                self._pots[ch].publish(Float64(data=status.analog_v[channel - 1]))
 
     def _report(self, key: str, message: str) -> None:
         if self._reported.get(key) != message:
