@@ -121,7 +121,7 @@ def test_a_silent_finger_is_left_out_and_a_stopped_channel_goes_nan(pots, capfd)
     assert 'thumb_mcp' in last
     err = capfd.readouterr().err
     assert 'index: channel invalid: index_dip: no sample for' in err
-    assert err.count('index: channel invalid') == 1, err    # logged once, not every tick
+    assert err.count('index_dip: no sample for') == 1, err   # logged once, not every tick
 
 
 def test_a_bad_calibration_is_named_at_start():

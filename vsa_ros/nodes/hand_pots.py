@@ -49,8 +49,9 @@ class HandPotsNode(Node):
         limits = [j.limit_rad for f in description.fingers for j in f.joints]
         v.update(declare_parameters(self, hand_pot_channel_specs(channels, joints, limits)))
         self.channels = channels
+        calibrations = build_calibrations(v, channels)
         self._filter = PotArrayFilter(
-            channels, [build_calibrations(v, channels)[ch] for ch in channels],
+            channels, [calibrations[ch] for ch in channels],
             median_window=int(v['median_window']),
             lowpass_cutoff_hz=float(v['lowpass_cutoff_hz']),
             freeze_timeout_s=float(v['freeze_timeout_s']),
