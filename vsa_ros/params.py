@@ -41,7 +41,8 @@ __all__ = ['ParamSpec', 'ParameterError', 'MECHANISM_PARAMS', 'COMMANDER_PARAMS'
            'sim_truth_values',
            'TRUTH_PARAMS',
            'build_commander_config', 'build_motion_limits', 'build_plant', 'build_faults',
-           'build_calibrations', 'HAND_POTS_PARAMS', 'hand_pot_channel_specs']
+           'build_calibrations', 'HAND_POTS_PARAMS', 'hand_pot_channel_specs',
+           'build_hand_description', 'HAND_POT_OFFSET_V', 'POT_VOLTS_PER_RAD']
 
 Value = float | int | str | bool | list[str]
 
@@ -209,6 +210,8 @@ SIM_PARAMS: tuple[ParamSpec, ...] = TRUTH_PARAMS + (
 
 #: A 300° pot across 5 V.
 POT_VOLTS_PER_RAD = 5.0 / math.radians(300.0)
+#: What every pot of the simulated hand reads at 0 rad (hand_pots' default calibration).
+HAND_POT_OFFSET_V = 2.5
 
 
 def _calibration_specs(ch: str, v0: float | None = None, low: float | None = None,
@@ -301,8 +304,7 @@ HAND_SIM_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + (
     *MOTOR_PARAMS,
     _f('pot.noise_std_v', 0.001, 'ADC input noise of every pot (1 sigma)', 'V', 0.0, 1.0),
     ParamSpec('pot.adc_bits', 12, 'ADC resolution', 'bit', 4, 24),
-    _f('pot.volts_per_rad', 5.0 / math.radians(300.0), 'gain of every pot', 'V/rad', 0.01,
-       100.0),
+    _f('pot.volts_per_rad', POT_VOLTS_PER_RAD, 'gain of every pot', 'V/rad', 0.01, 100.0),
     _f('stiffness_probe_nm', 0.005, 'torque of the sim/measure_stiffness pushes', 'N*m', 1e-5,
        1.0),
     _f('stiffness_probe_rad', 0.001, 'joint displacement of the sim/restoring_stiffness probe',
@@ -327,7 +329,7 @@ def hand_pot_channel_specs(channels: Sequence[str], joints: Sequence[str],
     specs: list[ParamSpec] = []
     for index, ch in enumerate(channels):
         band = (-limits[ch] - 0.1, limits[ch] + 0.1) if ch in limits else (-0.05, 2.0)
-        specs += _calibration_specs(ch, 2.5, *band, iio_index=index)
+        specs += _calibration_specs(ch, HAND_POT_OFFSET_V, *band, iio_index=index)
     return tuple(specs)
 
 
@@ -350,19 +352,35 @@ def hand_file_values(values: Mapping[str, Value]) -> tuple[Path, str]:
     return path, str(values['routing'])
 
 
+def build_hand_description(values: Mapping[str, Value]):
+    """The hand description of HAND_PARAMS values (what a node needs that only names the
+    hand's parts).
+
+    Raises:
+        ParameterError: naming hand_file/routing and the entry that is wrong.
+    """
+    from vsa_ros.hand import load_hand
+    path, routing = hand_file_values(values)
+    try:
+        return load_hand(path, routing)
+    except ModelError as exc:
+        name = 'routing' if exc.field == 'routing' else 'hand_file'
+        raise ParameterError(name, values[name] or str(path), str(exc)) from exc
+
+
 def build_coupled_hand(values: Mapping[str, Value]):
     """The coupled hand model of HAND_PARAMS values.
 
     Raises:
         ParameterError: naming hand_file/routing and the entry that is wrong.
     """
-    from vsa_ros.hand import hand_from_file
-    path, routing = hand_file_values(values)
+    from vsa_ros.hand import build_hand
+    description = build_hand_description(values)
     try:
-        return hand_from_file(path, routing)
+        return build_hand(description)
     except ModelError as exc:
-        name = 'routing' if exc.field == 'routing' else 'hand_file'
-        raise ParameterError(name, values[name] or str(path), str(exc)) from exc
+        raise ParameterError('hand_file', values['hand_file'] or description.source,
+                             str(exc)) from exc
 
 
 def _drive_specs(joint: str, node_id: int) -> tuple[ParamSpec, ...]:
@@ -442,6 +460,12 @@ def _bus_specs(bus: str) -> tuple[ParamSpec, ...]:
     )
 
 
+def _is_identifier(name: str) -> bool:
+    """Letters, digits and underscores, not starting with a digit (a name in a topic or a
+    parameter group)."""
+    return name.replace('_', 'a').isalnum() and not name[0].isdigit()
+
+
 def declare_epos4_driver(declare: Callable[[Sequence[ParamSpec]], dict[str, Value]]
                          ) -> dict[str, Value]:
     """Declare the driver's parameters in the steps their names need: the general ones
@@ -466,14 +490,13 @@ def declare_epos4_driver(declare: Callable[[Sequence[ParamSpec]], dict[str, Valu
             raise ParameterError(f'bus.{bus}.drives', values[f'bus.{bus}.drives'],
                                  'name at least one drive')
         for i, drive in enumerate(drives):
-            if drive in _RESERVED_NAMES or not drive.replace('_', 'a').isalnum() or \
-                    drive[0].isdigit():
+            if drive in _RESERVED_NAMES or not _is_identifier(drive):
                 raise ParameterError(f'bus.{bus}.drives', drive, 'a drive name must be a '
                                      'lower-case identifier and not a parameter group')
             values.update(declare(_drive_specs(drive, i + 1)))
     channels = [c for c in values['analog_channels'] if c]
     for channel in channels:
-        if not channel.replace('_', 'a').isalnum() or channel[0].isdigit():
+        if not _is_identifier(channel):
             raise ParameterError('analog_channels', channel, 'a channel name must be a '
                                  'lower-case identifier (it names the pot_raw/<name> topic)')
     if len(set(channels)) != len(channels):

@@ -124,23 +124,24 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
     if args.hand_file:
         shared.append(Parameter('hand_file', value=str(args.hand_file)))
     factories: list[Callable[[], Node]] = []
+    driver_file = None
+    if 'drivers' in parts or virtual is not None:
+        from vsa_ros.params import epos4_driver_values
+        driver_file = epos4_driver_values(args.hardware or _config(args, HAND_DRIVES))
     if 'plant' in parts:
         from vsa_ros.nodes.hand_sim import HandSimNode
         plant = shared + ([Parameter('with_object', value=False)] if args.no_object else [])
         source = sink = None
         if virtual is not None:
-            from vsa_ros.params import epos4_driver_values
             source = _drive_positions(hand, virtual)
-            sink = _analog_inputs(virtual, epos4_driver_values(
-                args.hardware or _config(args, HAND_DRIVES)))
+            sink = _analog_inputs(virtual, driver_file)
         factories.append(lambda: HandSimNode(source, sink, namespace=args.namespace,
                                              context=context, parameter_overrides=plant))
     if 'drivers' in parts:
         from vsa_ros.nodes.epos4_driver import Epos4DriverNode
-        from vsa_ros.params import epos4_driver_values
         # The driver file's values as overrides (not --params-file): a finger's driver has
         # a name of its own (epos4_driver_index), which the file's /**/epos4_driver misses.
-        values = epos4_driver_values(args.hardware or _config(args, HAND_DRIVES))
+        values = dict(driver_file)
         values.update({f'bus.{bus}.{key}': value
                        for bus, channel in (virtual.channels if virtual else {}).items()
                        for key, value in (('interface', 'virtual'), ('channel', channel))})

@@ -29,7 +29,7 @@ from vsa_ros.nodes._ros import (
 )
 from vsa_ros.params import (
     build_calibrations,
-    build_coupled_hand,
+    build_hand_description,
     hand_pot_channel_specs,
     HAND_POTS_PARAMS,
 )
@@ -43,7 +43,7 @@ class HandPotsNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('hand_pots', **kwargs)
         v = declare_parameters(self, HAND_POTS_PARAMS)
-        description = build_coupled_hand(v).description
+        description = build_hand_description(v)
         channels = description.pot_channels
         joints = description.joint_names
         limits = [j.limit_rad for f in description.fingers for j in f.joints]

@@ -46,15 +46,12 @@ from vsa_ros.nodes._ros import declare_parameters, main_for, publisher, subscrip
 from vsa_ros.params import (
     build_coupled_hand,
     build_motor_params,
+    HAND_POT_OFFSET_V,
     HAND_SIM_PARAMS,
     ParameterError,
 )
 
 FAULT_PARAMS = ('fault.stall_motor', 'fault.drop_finger')
-
-
-#: Every pot of the sim reads this at 0 rad (hand_pots' default calibration).
-POT_OFFSET_V = 2.5
 
 
 class HandSimNode(Node):
@@ -258,7 +255,7 @@ class HandSimNode(Node):
         else:
             self._joint_states.publish(make_joint_state(
                 stamp, [self._sensed_names[i] for i in live_s],
-                (volts[live_s] - POT_OFFSET_V) / self._gain))
+                (volts[live_s] - HAND_POT_OFFSET_V) / self._gain))
         self._truth.publish(make_joint_state(
             stamp, [*self.joint_names, *motor_names],
             np.concatenate([out.position_rad, out.motor_rad]),
@@ -279,7 +276,7 @@ class HandSimNode(Node):
 
     def _pot_volts(self, angles: np.ndarray) -> np.ndarray:
         """Angles as the pots (gain, 2.5 V at 0 rad) and a 12-bit 0-5 V ADC read them [V]."""
-        volts = POT_OFFSET_V + self._gain * angles
+        volts = HAND_POT_OFFSET_V + self._gain * angles
         if self._noise_v > 0:
             volts = volts + self._rng.normal(0.0, self._noise_v, angles.size)
         return np.round(np.clip(volts, 0.0, 5.0) / self._lsb_v) * self._lsb_v
