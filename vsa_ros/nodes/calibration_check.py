@@ -12,6 +12,7 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 
@@ -31,9 +32,10 @@ def true_stiffness_errors_pct(param_files: Sequence[Path],
 
     from vsa_ros.nodes.joint_client import JointClient
     args = [a for f in param_files for a in ('--params-file', str(f))]
+    log = tempfile.TemporaryFile(mode='w+')       # the bringup's output, for a failure
     proc = subprocess.Popen([str(Path(sys.prefix) / 'bin/vsa-bringup'), 'sim', '--namespace',
                              namespace, '--ros-args', *args],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                            stdout=log, stderr=subprocess.STDOUT)
     context = rclpy.Context()
     rclpy.init(context=context)
     client = JointClient('/' + namespace.strip('/'), name='calibration_check', context=context)
@@ -42,7 +44,10 @@ def true_stiffness_errors_pct(param_files: Sequence[Path],
     threading.Thread(target=executor.spin, daemon=True).start()
     try:
         if not client.wait_for_joint(30.0):
-            raise RuntimeError('the simulated joint did not come up')
+            log.seek(0)
+            state = 'running' if proc.poll() is None else f'exited with {proc.returncode}'
+            raise RuntimeError(f'the simulated joint did not come up (vsa-bringup {state}):\n'
+                               + log.read()[-3000:])
         errors = []
         for k, q in settings:
             client.command(k, q)
@@ -55,3 +60,4 @@ def true_stiffness_errors_pct(param_files: Sequence[Path],
         rclpy.try_shutdown(context=context)
         proc.send_signal(signal.SIGINT)
         proc.wait(timeout=30)
+        log.close()
