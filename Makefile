@@ -11,7 +11,10 @@ SOURCES := $(shell find vsa_ros config launch msg_docs resource -type f -not -na
 # Keep DDS discovery on this machine for every node these targets start.
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 
-.PHONY: demo test bench lint clean
+# The suite over both cores (pytest-xdist), one ROS domain per worker (test/conftest.py).
+PYTEST_ARGS := -n 2 --dist loadfile
+
+.PHONY: demo test test-loaded bench lint clean
 
 $(VENV)/.deps-installed: requirements.txt constraints.txt
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -26,7 +29,11 @@ demo: $(STAMP)
 	$(VENV)/bin/vsa-demo
 
 test: $(STAMP)
-	$(PY) -m pytest
+	$(PY) -m pytest $(PYTEST_ARGS)
+
+# The suite three times in a row with two CPU hogs running (issue: green on a busy machine).
+test-loaded: $(STAMP)
+	$(PY) benchmarks/suite_under_load.py --runs 3 -- $(PYTEST_ARGS)
 
 bench: $(STAMP)
 	for b in benchmarks/bench_*.py; do $(PY) $$b || exit 1; done

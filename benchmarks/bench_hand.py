@@ -13,6 +13,16 @@
   at 250 Hz, the driver, the 27 pots through pot_raw and hand_pots, MuJoCo, the commander,
   one process) holding still, % of one core over 10 s. No goal: the emulated drives are
   most of it.
+- hand_plan_ms_per_s: planning CPU (one thread) per second of a 10 s trajectory of all
+  nine joints' positions and stiffnesses (`plan_hand_trajectory`, the vectorised coupled
+  solve of every 10 ms sample). Goal ≤ 10.
+- trajectory_start_gap_ms_max: against ``vsa-bringup hand sim`` (sim time), the largest
+  wall-clock gap between consecutive motor_commands from sending a 10 s hand trajectory
+  until 0.5 s after it started executing (the plan is made off the executor). Goal ≤ 25.
+- trajectories_as_sent: with two CPU hogs running (``python3 -c 'while 1: pass'``), 20
+  hand trajectories of 2 ... 10 s sent one after another: how many were accepted,
+  succeeded and took their duration within 2 % on the commander's clock (trajectory_status
+  stamp_s, sim time). Goal 20 of 20.
 Also prints the stiffness matrix of one finger for both routings of hand.yaml.
 Last line: one JSON object.
 """
@@ -20,6 +30,7 @@ Last line: one JSON object.
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 import signal
@@ -124,6 +135,165 @@ def _command_grasp(ns: str, hand) -> None:
     rclpy.shutdown(context=context)
 
 
+def _poses(hand):
+    """Two postures and stiffnesses a hand trajectory moves between (the demo's)."""
+    fingers = len(hand.description.fingers)
+    return ((np.zeros(hand.size), grasp_stiffness(hand, low=True)),
+            (0.8 * np.tile(GRASP_POSITION_RAD, fingers), grasp_stiffness(hand, low=False)))
+
+
+def _request(hand, times, rows):
+    from vsa_ros.control.trajectory import TrajectoryRequest
+    names = [*hand.joint_names, *(f'{n}_stiffness' for n in hand.joint_names)]
+    return TrajectoryRequest(tuple(names), tuple(times),
+                             tuple(tuple(np.concatenate(r)) for r in rows))
+
+
+def plan_ms_per_s(hand) -> float:
+    from vsa_ros.hand.trajectory import plan_hand_trajectory
+    from vsa_ros.params import hand_motion_limits
+    (q0, k0), (q1, k1) = _poses(hand)
+    request = _request(hand, (3.5, 7.0, 10.0), ((q1, k0), (q1, k1), (q0, k0)))
+    costs = []
+    for _ in range(3):
+        start = time.process_time()
+        plan_hand_trajectory(hand, request, q0, k0, hand_motion_limits(), 0.0)
+        costs.append(time.process_time() - start)
+    return 1e3 * float(np.median(costs)) / 10.0
+
+
+class _TrajectoryProbe:
+    """A client of a running simulated hand on its clock: sends trajectories, keeps
+    when motor_commands arrive (wall) and each trajectory's states with their stamps."""
+
+    def __init__(self, ns: str) -> None:
+        import threading
+
+        from diagnostic_msgs.msg import DiagnosticStatus
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.parameter import Parameter
+        from sensor_msgs.msg import JointState
+        from trajectory_msgs.msg import JointTrajectory
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node('bench_trajectories', namespace=ns, context=self.context,
+                                      parameter_overrides=[Parameter('use_sim_time',
+                                                                     value=True)])
+        self.lock = threading.Lock()
+        self.command_times: list[float] = []
+        self.states: dict[int, dict[str, float]] = {}
+        self.node.create_subscription(JointState, 'motor_commands', self._on_command, 100)
+        self.node.create_subscription(DiagnosticStatus, 'trajectory_status', self._on_status,
+                                      100)
+        self.publisher = self.node.create_publisher(JointTrajectory, 'joint_trajectory', 10)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        threading.Thread(target=self.executor.spin, daemon=True).start()
+
+    def _on_command(self, msg) -> None:
+        with self.lock:
+            self.command_times.append(time.monotonic())
+
+    def _on_status(self, msg) -> None:
+        values = {kv.key: kv.value for kv in msg.values}
+        with self.lock:
+            self.states.setdefault(int(values['id']), {})[values['state']] = \
+                float(values.get('stamp_s', 'nan'))
+
+    def send(self, hand, times, rows) -> int:
+        from vsa_ros.nodes._convert import make_trajectory
+        names = [*hand.joint_names, *(f'{n}_stiffness' for n in hand.joint_names)]
+        with self.lock:
+            known = set(self.states)
+        columns = {n: [np.concatenate(r)[i] for r in rows] for i, n in enumerate(names)}
+        self.publisher.publish(make_trajectory(times, columns))
+        return known
+
+    def new_id(self, known, timeout_s: float = 30.0) -> int | None:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            with self.lock:
+                new = sorted(set(self.states) - known)
+            if new:
+                return new[0]
+            time.sleep(0.01)
+        return None
+
+    def wait_done(self, tid: int, timeout_s: float) -> dict[str, float]:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            with self.lock:
+                states = dict(self.states.get(tid, {}))
+            if {'succeeded', 'rejected', 'aborted', 'preempted'} & set(states):
+                return states
+            time.sleep(0.02)
+        return states
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        import rclpy
+        rclpy.try_shutdown(context=self.context)
+
+
+def trajectory_figures(hand, count: int = 20) -> dict[str, float]:
+    ns = 'bench_hand_trajectories'
+    proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'hand', 'sim', '--no-object',
+                             '--namespace', ns], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    probe = _TrajectoryProbe('/' + ns)
+    hogs: list[subprocess.Popen] = []
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            with probe.lock:
+                flowing = len(probe.command_times) > 50
+            if flowing:
+                break
+            time.sleep(0.2)
+        time.sleep(2.0)
+        (q0, k0), (q1, k1) = _poses(hand)
+        # Start gap: a 10 s trajectory of all joints, motor_commands watched throughout.
+        sent_at = time.monotonic()
+        known = probe.send(hand, (3.5, 7.0, 10.0), ((q1, k0), (q1, k1), (q0, k0)))
+        tid = probe.new_id(known)
+        while tid is not None and 'executing' not in probe.states.get(tid, {}) and \
+                time.monotonic() < sent_at + 30:
+            time.sleep(0.01)
+        time.sleep(0.5)
+        with probe.lock:
+            times = np.array([t for t in probe.command_times if t >= sent_at])
+        gap_ms = 1e3 * float(np.diff(times).max()) if times.size > 1 else math.inf
+        probe.wait_done(tid, 60.0) if tid is not None else None
+        # As sent, under load: 20 trajectories of 2 ... 10 s, one after another.
+        hogs = [subprocess.Popen([sys.executable, '-c', 'while 1: pass']) for _ in range(2)]
+        as_sent, worst = 0, 0.0
+        for i in range(count):
+            duration = 2.0 + 8.0 * i / max(count - 1, 1)
+            target = (q1, k1) if i % 2 == 0 else (q0, k0)
+            known = probe.send(hand, (duration,), (target,))
+            tid = probe.new_id(known)
+            states = probe.wait_done(tid, 20 * duration + 60) if tid is not None else {}
+            ran = states.get('succeeded', math.nan) - states.get('executing', math.nan)
+            error = abs(ran - duration) / duration
+            worst = max(worst, error) if math.isfinite(error) else math.inf
+            if 'accepted' in states and 'succeeded' in states and error <= 0.02:
+                as_sent += 1
+            else:
+                print(f'  trajectory {i} ({duration:.2f} s): {sorted(states)}, ran {ran:.3f} s',
+                      flush=True)
+        return {'trajectory_start_gap_ms_max': round(gap_ms, 1),
+                'trajectories_as_sent': as_sent,
+                'trajectory_duration_err_pct_max': round(100 * worst, 2)}
+    finally:
+        for hog in hogs:
+            hog.kill()
+        probe.close()
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=30)
+
+
 def main() -> None:
     hand = hand_from_file(config_file('hand.yaml'))
     np.set_printoptions(precision=4, suppress=True, linewidth=120)
@@ -137,10 +307,15 @@ def main() -> None:
                'hand_sim_realtime_factor': round(sim_realtime_factor(hand), 1),
                'hand_cpu_pct': round(bringup_cpu_pct(hand), 1),
                'hand_pots_update_us_median': round(pots_update_us(hand), 1),
-               'hand_virtual_can_cpu_pct': round(bringup_cpu_pct(hand, 'virtual_can'), 1)}
+               'hand_virtual_can_cpu_pct': round(bringup_cpu_pct(hand, 'virtual_can'), 1),
+               'hand_plan_ms_per_s': round(plan_ms_per_s(hand), 2),
+               **trajectory_figures(hand)}
     print(f'coupled solve {figures["hand_solve_ms_median"]} ms median (goal <= 2), MuJoCo '
           f'hand {figures["hand_sim_realtime_factor"]}x real time (goal >= 10), whole '
-          f'simulated hand {figures["hand_cpu_pct"]} % of one core (goal <= 100)')
+          f'simulated hand {figures["hand_cpu_pct"]} % of one core (goal <= 100); planning '
+          f'{figures["hand_plan_ms_per_s"]} ms per trajectory second (goal <= 10), start gap '
+          f'{figures["trajectory_start_gap_ms_max"]} ms (goal <= 25), '
+          f'{figures["trajectories_as_sent"]} of 20 trajectories as sent under load')
     print(json.dumps(figures))
 
 

@@ -5,7 +5,8 @@
     hand_file: ''                      # '' = the installed config/hand.yaml
     routing: ''                        # '' = hand.yaml's (serial); or through_axis
     publish_rate_hz: 100.0             # motor_states, joint_states, sim/* [Hz of sim time]
-    realtime_factor: 1.0               # sim seconds per wall second
+    realtime_factor: 1.0               # sim seconds per wall second (at most)
+    publish_clock: false               # drive /clock (vsa-bringup sim sets it, msg_docs/sim.md)
     with_object: true                  # the cylinder on its stand
     seed: 0                            # pot noise seed
     motor:

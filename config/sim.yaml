@@ -4,8 +4,8 @@
   ros__parameters:
     step_s: 0.001                      # physics step [s] (1 kHz)
     publish_rate_hz: 100.0             # motor_states, pot_raw/*, sim/* [Hz of sim time]
-    realtime_factor: 1.0               # sim seconds per wall second
-    publish_clock: false               # drive /clock (then run the others with use_sim_time)
+    realtime_factor: 1.0               # sim seconds per wall second (at most)
+    publish_clock: false               # drive /clock (vsa-bringup sim sets it, msg_docs/sim.md)
     seed: 0                            # noise seed
     truth_file: ''                     # a mechanism file of the true mechanism ('' = believed)
     truth:                             # changes on top of it (model error)

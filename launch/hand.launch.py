@@ -8,7 +8,8 @@ hand_commander is the same either way. ``namespace`` puts the hand's topics unde
 /<namespace>; ``routing`` picks a cable routing of config/hand.yaml (serial, through_axis).
 To run each finger's drivers in a process (or on a machine) of its own, use
 ``vsa-bringup hand hardware --only drivers --fingers index`` there and launch with
-drivers:=false here.
+drivers:=false here. ``use_sim_time`` (default: use_sim) runs every node on the /clock
+hand_sim drives (msg_docs/sim.md).
 """
 
 import os
@@ -25,7 +26,8 @@ def generate_launch_description():
     config = os.path.join(get_package_share_directory('vsa_ros'), 'config')
     namespace = LaunchConfiguration('namespace')
     use_sim = LaunchConfiguration('use_sim')
-    routing = {'routing': LaunchConfiguration('routing')}
+    sim_time = LaunchConfiguration('use_sim_time')
+    routing = {'routing': LaunchConfiguration('routing'), 'use_sim_time': sim_time}
     hardware = PythonExpression(["'", use_sim, "' != 'true'"])
     drivers = PythonExpression(["'", use_sim, "' != 'true' and '",
                                 LaunchConfiguration('drivers'), "' == 'true'"])
@@ -45,7 +47,10 @@ def generate_launch_description():
                               description="cable routing of hand.yaml ('': the file's own)"),
         DeclareLaunchArgument('drivers', default_value='true',
                               description='hardware: also start the drivers of all fingers'),
-        node('hand_sim', ['hand_sim.yaml'], [routing], condition=IfCondition(use_sim)),
+        DeclareLaunchArgument('use_sim_time', default_value=use_sim,
+                              description='true: every node on the /clock hand_sim drives'),
+        node('hand_sim', ['hand_sim.yaml'], [routing, {'publish_clock': sim_time}],
+             condition=IfCondition(use_sim)),
         node('epos4_driver', ['presets/hand_drives.yaml'], condition=IfCondition(drivers)),
         node('hand_pots', ['hand_pots.yaml'], [routing], condition=IfCondition(hardware)),
         node('hand_commander', ['hand_commander.yaml'], [routing]),

@@ -3,7 +3,8 @@
 The same node set as ``vsa-bringup`` (which this environment uses, having no launch_ros):
 use_sim:=true starts sim_plant in place of the drives; commander and pot_sensor are the
 same either way. ``namespace`` puts the joint's topics under /<namespace>; foxglove:=true
-adds the Foxglove WebSocket bridge (127.0.0.1:8765).
+adds the Foxglove WebSocket bridge (127.0.0.1:8765). ``use_sim_time`` (default: use_sim)
+runs every node on the /clock the simulated plant drives (msg_docs/sim.md).
 """
 
 import os
@@ -21,11 +22,13 @@ def generate_launch_description():
     namespace = LaunchConfiguration('namespace')
     use_sim = LaunchConfiguration('use_sim')
     mechanism = os.path.join(config, 'mechanism.yaml')
+    sim_time = LaunchConfiguration('use_sim_time')
 
-    def node(executable, files, **kwargs):
+    def node(executable, files, extra=(), **kwargs):
         return Node(package='vsa_ros', executable=executable, name=executable,
                     namespace=namespace, output='screen',
-                    parameters=[mechanism] + [os.path.join(config, f) for f in files], **kwargs)
+                    parameters=[mechanism] + [os.path.join(config, f) for f in files]
+                    + [{'use_sim_time': sim_time}] + list(extra), **kwargs)
 
     return LaunchDescription([
         DeclareLaunchArgument('use_sim', default_value='true',
@@ -34,7 +37,10 @@ def generate_launch_description():
                               description='namespace of this joint'),
         DeclareLaunchArgument('foxglove', default_value='false',
                               description='true: also serve the joint to Foxglove'),
-        node('sim_plant', ['sim.yaml'], condition=IfCondition(use_sim)),
+        DeclareLaunchArgument('use_sim_time', default_value=use_sim,
+                              description='true: every node on the /clock the plant drives'),
+        node('sim_plant', ['sim.yaml'], [{'publish_clock': sim_time}],
+             condition=IfCondition(use_sim)),
         node('epos4_driver', ['hardware.yaml'], condition=UnlessCondition(use_sim)),
         node('pot_sensor', ['pot_sensor.yaml']),
         node('commander', ['commander.yaml']),

@@ -299,6 +299,8 @@ HAND_SIM_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + (
     _f('publish_rate_hz', 100.0, 'rate of motor_states, joint_states and ground truth', 'Hz',
        1.0, 1000.0),
     _f('realtime_factor', 1.0, 'simulated seconds per wall second', '', 0.1, 100.0),
+    ParamSpec('publish_clock', False, 'publish /clock from the physics (run the others with '
+              'use_sim_time)'),
     ParamSpec('with_object', True, 'put the object to grasp on its stand'),
     ParamSpec('seed', 0, 'sensor noise seed', '', 0, 2 ** 31 - 1),
     *MOTOR_PARAMS,
@@ -736,6 +738,32 @@ def build_motion_limits(values: Mapping[str, Value]) -> MotionLimits:
                         float(values['motion.inertia_kg_m2']),
                         float(values['motion.viscous_nm_s_per_rad']),
                         float(values['motion.coulomb_nm']), bool(values['motion.feedforward']))
+
+
+def build_hand_motion_limits(values: Mapping[str, Value]) -> MotionLimits:
+    """The hand commander's trajectory limits (sampled at its control rate)."""
+    return MotionLimits(sample_dt_s=1.0 / float(values['rate_hz']),
+                        max_motor_speed_rad_s=float(values['motion.max_motor_speed_rad_s']),
+                        viscous_nm_s_per_rad=float(values['motion.viscous_nm_s_per_rad']),
+                        coulomb_nm=float(values['motion.coulomb_nm']),
+                        feedforward=bool(values['motion.feedforward']))
+
+
+def hand_motion_limits(path=None) -> MotionLimits:
+    """`build_hand_motion_limits` of a hand_commander parameter file (default: the
+    installed config/hand_commander.yaml): what a client plans with so that the
+    commander accepts its motions."""
+    import yaml
+
+    from vsa_ros.paths import config_file
+    with open(path or config_file('hand_commander.yaml'), encoding='utf-8') as stream:
+        data = yaml.safe_load(stream) or {}
+    flat: dict[str, Value] = {}
+    for key, block in data.items():
+        if key.split('/')[-1] == 'hand_commander':
+            _flatten(block.get('ros__parameters') or {}, '', flat)
+    return build_hand_motion_limits({s.name: flat.get(s.name, s.default)
+                                     for s in HAND_COMMANDER_PARAMS})
 
 
 def build_motor_params(values: Mapping[str, Value]) -> MotorParams:

@@ -96,7 +96,11 @@ def test_stale_joint_states_hold_the_motors(core):
 def test_stale_motor_states_hold(core):
     core.step(0.1, 0.01)
     core.on_joint_states(0.3, 0.3, 0.0, 1.0)
+    # A step 0.9 s late judges the sensors at the step before it (what arrived meanwhile
+    # may still be queued behind it); the next one finds motor_states really missing.
     _, events = core.step(1.0, 0.01)
+    assert core.mode is Mode.RUNNING and not events
+    _, events = core.step(1.01, 0.01)
     assert core.mode is Mode.HOLDING and events[0].field == 'motor_states'
 
 
@@ -121,3 +125,31 @@ def test_motor_not_following_latches_a_fault_until_cleared(core):
     assert 'not following' in events[0].message
     assert core.clear_fault()[0].message.startswith('tracking fault cleared')
     assert core.mode is Mode.RUNNING
+
+
+def test_a_trajectory_planned_off_the_loop_starts_when_accepted_and_runs_whole(core):
+    from vsa_ros.control.commander import TrajectoryState
+    from vsa_ros.control.trajectory import TrajectoryRequest
+    _run(core, 0.0, 0.3)
+    request = TrajectoryRequest(('finger_joint',), (2.0,), ((0.3,),))
+    events, job = core.request_trajectory(request, 0.3)
+    assert job is not None and core.planning and not events
+    out, t = _run(core, 0.3, 1.5)           # the plan takes 1.5 s: the joint holds
+    assert core.mode is Mode.RUNNING and core.plan is None
+    core.finish_trajectory(job.trajectory_id, job.result(), t)
+    assert core.plan.start_s == pytest.approx(t)
+    _, t_end = _run(core, t, 1.9)
+    assert core.plan is not None                    # 2 s of it, not 2 - 1.5
+    _run(core, t_end, 0.2)
+    assert [u.state for u in core.status_updates][-1] is TrajectoryState.SUCCEEDED
+
+
+def test_a_quick_check_failure_leaves_a_running_trajectory_alone(core):
+    from vsa_ros.control.trajectory import TrajectoryRequest
+    _run(core, 0.0, 0.3)
+    core.set_trajectory(TrajectoryRequest(('finger_joint',), (2.0,), ((0.3,),)), 0.3)
+    running_plan = core.plan
+    events, job = core.request_trajectory(
+        TrajectoryRequest(('finger_joint',), (1.0,), ((math.nan,),)), 0.4)
+    assert job is None and core.plan is running_plan
+    assert 'keeps doing what it did' in events[0].message

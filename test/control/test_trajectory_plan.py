@@ -93,12 +93,16 @@ def test_an_omitted_joint_is_held(joint):
     assert np.all(plan.position_rad == 0.1)
 
 
-def test_a_future_start_is_kept_a_past_one_starts_now(joint):
+def test_a_future_start_is_kept_a_past_one_is_sampled_from_now_an_old_one_refused(joint):
     req = _request([(1.0, 0.2, 0.5)])
     assert plan_trajectory(joint, dataclasses_replace(req, start_s=12.0), START, LIMITS,
                            now_s=10.0).start_s == 12.0
-    assert plan_trajectory(joint, dataclasses_replace(req, start_s=3.0), START, LIMITS,
-                           now_s=10.0).start_s == 10.0
+    assert plan_trajectory(joint, dataclasses_replace(req, start_s=9.5), START, LIMITS,
+                           now_s=10.0).start_s == 9.5        # half of it already due
+    with pytest.raises(TrajectoryRejected) as err:
+        plan_trajectory(joint, dataclasses_replace(req, start_s=3.0), START, LIMITS,
+                        now_s=10.0)
+    assert err.value.field == 'header.stamp'
 
 
 @pytest.mark.parametrize('request_, index, field', [

@@ -136,3 +136,26 @@ def test_a_load_no_cable_can_hold_names_the_joint(serial_hand):
     with pytest.raises(HandInfeasible) as caught:
         serial_hand.solve(Q, K, tau)
     assert caught.value.joint == 'middle_dip' and 'cable tension' in caught.value.reason
+
+
+@pytest.mark.parametrize('routing', ['serial', 'through_axis'])
+def test_the_batched_solve_is_the_solve_of_each_sample(hand_file, routing):
+    from vsa_ros.hand import hand_from_file
+    from vsa_ros.hand.coupled import HandInfeasible
+    hand = hand_from_file(hand_file, routing)
+    rng = np.random.default_rng(3)
+    q = rng.uniform(0.0, 0.6, (120, hand.size))
+    k = rng.uniform(0.6, 1.0, (120, hand.size))
+    tau = rng.uniform(-0.01, 0.01, (120, hand.size))
+    q[5, 2], k[9, 4] = np.nan, -1.0                    # bad rows have no answer either
+    batched = hand.solve_samples(q, k, -tau)
+    solvable = 0
+    for s in range(q.shape[0]):
+        try:
+            want = hand.solve(q[s], k[s], external_torque_nm=-tau[s]).motor_rad
+        except HandInfeasible:
+            assert np.isnan(batched[s]).all(), s
+            continue
+        solvable += 1
+        assert np.allclose(batched[s], want, atol=1e-9), s
+    assert 10 < solvable < q.shape[0]               # both kinds of row were tried

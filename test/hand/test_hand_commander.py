@@ -203,3 +203,58 @@ def test_joint_states_may_come_per_joint_and_the_oldest_joint_counts(serial_hand
         c.on_joint_states({n: 0.0 for n in serial_hand.joint_names if n != 'index_dip'}, t)
         c.step(t, 0.01)
     assert [f.mode for f in c.fingers] == [Mode.HOLDING, Mode.RUNNING, Mode.RUNNING]
+
+
+def test_a_trajectory_is_planned_off_the_loop_and_its_clock_starts_when_accepted(serial_hand):
+    from vsa_ros.control.commander import TrajectoryState as S
+    c = running(serial_hand)
+    events, job = c.request_trajectory(_request(['index_pip'], [1.0], [[0.4]]), 0.0)
+    assert job is not None and c.planning and c.plan is None
+    t = 0.0
+    for _ in range(300):            # planning takes 3 s: the loop goes on, the hand holds
+        t += 0.01
+        out, ev = c.step(t, 0.01)
+        feed(c, out, t)
+        assert not any(e.level > Level.OK for e in ev), ev
+    c.finish_trajectory(job.trajectory_id, job.run(), t)
+    assert c.plan.start_s == pytest.approx(t)        # nothing of it is cut
+    assert [u.state for u in c.status_updates] == [S.ACCEPTED]
+    assert c.desired(t + 0.5)[0][1] < 0.4 and c.desired(t + 1.0)[0][1] == pytest.approx(0.4)
+
+
+def test_a_setpoint_while_a_trajectory_is_planned_preempts_it_before_it_starts(serial_hand):
+    from vsa_ros.control.commander import TrajectoryState as S
+    c = running(serial_hand)
+    _, job = c.request_trajectory(_request(['index_pip'], [1.0], [[0.4]]), 0.0)
+    c.set_position('index_pip', 0.2, 0.1)
+    assert c.finish_trajectory(job.trajectory_id, job.run(), 0.2) == []
+    assert c.plan is None and c.requested_position[1] == 0.2
+    assert [(u.state, u.reason) for u in c.status_updates] == [
+        (S.PREEMPTED, 'by a position_setpoint, before it started')]
+
+
+def test_sensors_that_arrive_after_a_late_step_do_not_send_the_fingers_holding(serial_hand):
+    c = running(serial_hand)
+    out, t = settle(c, 0.0, 0.5)
+    # The executor was busy for 2 s: the next step comes before the queued messages.
+    t += 2.0
+    out, events = c.step(t, 0.01)
+    assert all(f.mode is Mode.RUNNING for f in c.fingers), events
+    feed(c, out, t)
+    out, events = c.step(t + 0.01, 0.01)
+    assert all(f.mode is Mode.RUNNING for f in c.fingers), events
+    # A sensor that has really stopped is still found one step later.
+    t += 0.01
+    for _ in range(60):
+        t += 0.01
+        out, events = c.step(t, 0.01)
+    assert all(f.mode is Mode.HOLDING for f in c.fingers)
+
+
+def test_a_stiffness_held_at_the_edge_of_its_band_does_not_make_a_motion_infeasible(
+        serial_hand):
+    c = running(serial_hand)
+    c.set_stiffness('index_mcp', 1e-3)          # clamped to the bottom of its band
+    settle(c, 0.0, 3.0)
+    events = c.set_trajectory(_request(['index_pip', 'index_dip'], [8.0], [[0.4, 0.3]]), 3.0)
+    assert any('accepted' in e.message for e in events), events

@@ -48,3 +48,10 @@ def test_hand_launch_starts_the_hand_bringup_node_sets():
             assert started[node_of[part]] == want, (part, started[node_of[part]])
     for files in started.values():
         assert all((CONFIG / f).is_file() for f in files)
+
+
+def test_both_launch_files_put_the_simulated_nodes_on_sim_time():
+    for path in (LAUNCH, HAND_LAUNCH):
+        text = path.read_text(encoding='utf-8')
+        assert "DeclareLaunchArgument('use_sim_time', default_value=use_sim" in text, path
+        assert "{'publish_clock': sim_time}" in text and "'use_sim_time': sim_time" in text

@@ -49,11 +49,17 @@ class Probe(JointClient):
             self.diagnostics.extend(msg.status)
 
 
+#: The bringup's default clock: the plant drives /clock, the other nodes follow it.
+SIM_TIME = {'sim_plant': {'publish_clock': True, 'use_sim_time': True},
+            'pot_sensor': {'use_sim_time': True}, 'commander': {'use_sim_time': True}}
+
+
 class JointHarness:
-    """sim_plant + pot_sensor + commander in one namespace, spinning in a thread."""
+    """sim_plant + pot_sensor + commander in one namespace, spinning in a thread; on sim
+    time (as `vsa-bringup sim` runs them) unless `sim_time` is False."""
 
     def __init__(self, overrides: dict[str, dict[str, object]] | None = None,
-                 fast: bool = True) -> None:
+                 fast: bool = True, sim_time: bool = True) -> None:
         self.namespace = f'/t{next(_counter)}'
         self.context = rclpy.Context()
         args = ['--ros-args']
@@ -61,6 +67,8 @@ class JointHarness:
             args += ['--params-file', str(CONFIG / name)]
         rclpy.init(context=self.context, args=args)
         merged = {k: dict(v) for k, v in (FAST if fast else {}).items()}
+        for node, values in (SIM_TIME if sim_time else {}).items():
+            merged.setdefault(node, {}).update(values)
         for node, values in (overrides or {}).items():
             merged.setdefault(node, {}).update(values)
 

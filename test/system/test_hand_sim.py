@@ -185,6 +185,12 @@ def test_a_hand_trajectory_moves_the_index_finger_and_reports_its_progress(hand)
         [s.message for s in statuses]
     states = [s.message.split(':')[0].split()[-1] for s in statuses]
     assert states[:3] == ['accepted', 'executing', 'succeeded'], states
+    # Its clock started when it was accepted, on the commander's (sim) clock: it ran its
+    # whole 2 s, not 2 s less the planning time (one 10 ms control tick either way).
+    stamps = {kv.value: float(next(v.value for v in s.values if v.key == 'stamp_s'))
+              for s in statuses for kv in s.values if kv.key == 'state'}
+    assert stamps['succeeded'] - stamps['executing'] == pytest.approx(2.0, abs=0.025)
+    assert stamps['executing'] - stamps['accepted'] < 0.025
     last = dict(zip(desired[-1].name, desired[-1].position, strict=True))
     assert len(last) == 18 and last['index_pip_stiffness'] == pytest.approx(0.4)
     assert last['middle_pip'] == pytest.approx(Q['middle_pip'])       # held

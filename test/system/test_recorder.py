@@ -75,10 +75,10 @@ def test_recorded_payloads_are_what_went_over_dds(tmp_path):
     assert recorder.bag.path.name.endswith('_dds')
 
 
-def _recorded_joint(tmp_path):
+def _recorded_joint(tmp_path, *options):
     return subprocess.Popen(
         [str(PREFIX / 'bin/vsa-bringup'), 'sim', '--namespace', 'recjoint', '--record',
-         '--bag-dir', str(tmp_path)],
+         '--bag-dir', str(tmp_path), *options],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
@@ -111,7 +111,8 @@ def test_signal_leaves_a_closed_bag_with_every_topic(tmp_path, sig):
 
 
 def test_sigkill_then_repair_loses_at_most_the_last_second(tmp_path, capsys):
-    proc = _recorded_joint(tmp_path)
+    # On the wall clock: the loss is measured against the wall time of the kill.
+    proc = _recorded_joint(tmp_path, '--wall-clock')
     try:
         _wait_for(proc, 'sensors up: running')
         time.sleep(2.0)

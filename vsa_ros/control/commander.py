@@ -27,12 +27,15 @@ import dataclasses
 import enum
 import math
 
+from vsa_ros.control.planning import PlanJob
 from vsa_ros.control.setpoints import position_setpoint_error, stiffness_setpoint_error
 from vsa_ros.control.trajectory import (
+    check_request,
     DesiredState,
     MotionLimits,
     Plan,
     plan_trajectory,
+    trajectory_start,
     TrajectoryRejected,
     TrajectoryRequest,
 )
@@ -40,6 +43,7 @@ from vsa_ros.model.antagonistic import AntagonisticJoint
 from vsa_ros.model.errors import InfeasibleRequest, ModelError
 from vsa_ros.model.solver import MotorSetpoint, solve_setpoint, stiffness_range
 from vsa_ros.model.torque_sensor import estimate_joint, JointEstimate
+from vsa_ros.pacing import PreviousTick
 
 __all__ = ['CommanderConfig', 'Commander', 'Mode', 'Event', 'Level', 'TrajectoryStatus',
            'TrajectoryState']
@@ -118,6 +122,8 @@ class Commander:
         self.trajectory_id = 0            # of the running (or last) trajectory
         self._last_id = 0                 # of the last one received
         self._executing = False
+        self._pending: tuple[int, TrajectoryRequest] | None = None    # being planned
+        self._sensor_ages = PreviousTick()
         self.status_updates: list[TrajectoryStatus] = []   # drained by the node
         self.output_velocity: tuple[float, float] | None = None   # with a trajectory
         self.requested_stiffness = config.initial_stiffness_nm_per_rad
@@ -142,6 +148,7 @@ class Commander:
             return [Event(Level.WARN, 'stiffness_setpoint', value,
                           f'{error}; holding {self.setpoint.stiffness_nm_per_rad:.4g}')]
         self._end_plan(now_s, TrajectoryState.PREEMPTED, 'cancelled by stiffness_setpoint')
+        self._drop_pending('cancelled by stiffness_setpoint')
         self.requested_stiffness = value
         return self._resolve()
 
@@ -152,6 +159,7 @@ class Commander:
             return [Event(Level.WARN, 'position_setpoint', value,
                           f'{error}; holding {self.setpoint.position_rad:.4g} rad')]
         self._end_plan(now_s, TrajectoryState.PREEMPTED, 'cancelled by position_setpoint')
+        self._drop_pending('cancelled by position_setpoint')
         self.requested_position = value
         return self._resolve()
 
@@ -163,33 +171,81 @@ class Commander:
         return DesiredState(self.setpoint.position_rad, self.setpoint.stiffness_nm_per_rad)
 
     def set_trajectory(self, request: TrajectoryRequest, now_s: float) -> list[Event]:
-        """Check a trajectory whole and, if it passes, run it from the current desired
-        state (preempting a running one); otherwise the joint keeps doing what it did."""
+        """Check, plan and accept a trajectory at once (`request_trajectory`, the job run
+        here, `finish_trajectory`): for callers with no thread to plan in."""
+        events, job = self.request_trajectory(request, now_s)
+        if job is None:
+            return events
+        return events + self.finish_trajectory(job.trajectory_id, job.result(), now_s)
+
+    def request_trajectory(self, request: TrajectoryRequest, now_s: float
+                           ) -> tuple[list[Event], PlanJob | None]:
+        """A trajectory arrives: the quick checks now (one that fails them changes
+        nothing: the joint keeps doing what it did); if it passes, the running trajectory
+        stops where it is (its desired state held) and the returned job plans the new one
+        from there, off the control loop's thread. Its result goes to `finish_trajectory`."""
         self._last_id += 1
         new_id = self._last_id
-        if self.mode is not Mode.RUNNING:
-            reason = f'the joint is not running ({self.mode.value})'
-            self.status_updates.append(TrajectoryStatus(new_id, TrajectoryState.REJECTED,
-                                                        reason))
-            return [Event(Level.WARN, 'joint_trajectory', new_id,
-                          f'joint_trajectory {new_id} rejected: {reason}')]
         try:
-            plan = plan_trajectory(self.joint, request, self.desired(now_s), self.limits, now_s)
+            if self.mode is not Mode.RUNNING:
+                raise TrajectoryRejected(-1, 'joint_trajectory', new_id,
+                                         f'the joint is not running ({self.mode.value})')
+            check_request(self.joint, request)
         except TrajectoryRejected as exc:
-            self.status_updates.append(TrajectoryStatus(new_id, TrajectoryState.REJECTED,
-                                                        str(exc), exc.index, exc.field,
-                                                        exc.value))
-            return [Event(Level.WARN, f'joint_trajectory.{exc.field}', exc.value,
-                          f'joint_trajectory {new_id} rejected: {exc}; the joint keeps doing '
-                          'what it did')]
-        self._end_plan(now_s, TrajectoryState.PREEMPTED, f'preempted by trajectory {new_id}',
-                       keep_state=False)
-        self.plan, self.trajectory_id, self._executing = plan, new_id, False
+            return self._rejected(new_id, exc, 'the joint keeps doing what it did'), None
+        self._end_plan(now_s, TrajectoryState.PREEMPTED, f'preempted by trajectory {new_id}')
+        self._drop_pending(f'preempted by trajectory {new_id}')
+        start, joint, limits = self.desired(now_s), self.joint, self.limits
+        self._pending = (new_id, request)
+        return [], PlanJob(new_id, lambda: plan_trajectory(joint, request, start, limits,
+                                                           now_s))
+
+    def finish_trajectory(self, trajectory_id: int, result: Plan | Exception, now_s: float
+                          ) -> list[Event]:
+        """The plan of `request_trajectory`'s job, or why there is none: accepted, its clock
+        starting now (or at its stamp: `trajectory_start`), or rejected. A job overtaken by
+        a setpoint or a newer trajectory is dropped (its preemption was reported)."""
+        if self._pending is None or self._pending[0] != trajectory_id:
+            return []
+        request, self._pending = self._pending[1], None
+        then = 'the joint holds where it was when it arrived'
+        try:
+            if isinstance(result, ModelError):
+                raise TrajectoryRejected(-1, result.field, result.value, result.reason)
+            if isinstance(result, Exception):
+                raise result
+            if self.mode is not Mode.RUNNING:
+                raise TrajectoryRejected(-1, 'joint_trajectory', trajectory_id,
+                                         f'the joint stopped running while it was planned '
+                                         f'({self.mode.value})')
+            plan = dataclasses.replace(result, start_s=trajectory_start(
+                request, result.duration_s, now_s))
+        except TrajectoryRejected as exc:
+            return self._rejected(trajectory_id, exc, then)
+        self.plan, self.trajectory_id, self._executing = plan, trajectory_id, False
         self.status_updates.append(TrajectoryStatus(
-            new_id, TrajectoryState.ACCEPTED, f'{plan.duration_s:.3g} s, {len(plan.times_s)} '
-            f'samples, starting in {max(plan.start_s - now_s, 0.0):.3g} s'))
-        return [Event(Level.OK, 'joint_trajectory', new_id,
-                      f'joint_trajectory {new_id} accepted ({plan.duration_s:.3g} s)')]
+            trajectory_id, TrajectoryState.ACCEPTED, f'{plan.duration_s:.3g} s, '
+            f'{len(plan.times_s)} samples, starting in {max(plan.start_s - now_s, 0.0):.3g} s'))
+        return [Event(Level.OK, 'joint_trajectory', trajectory_id,
+                      f'joint_trajectory {trajectory_id} accepted ({plan.duration_s:.3g} s)')]
+
+    @property
+    def planning(self) -> bool:
+        """Whether a trajectory is being planned (the joint holds meanwhile)."""
+        return self._pending is not None
+
+    def _rejected(self, trajectory_id: int, exc: TrajectoryRejected, then: str) -> list[Event]:
+        self.status_updates.append(TrajectoryStatus(trajectory_id, TrajectoryState.REJECTED,
+                                                    str(exc), exc.index, exc.field, exc.value))
+        return [Event(Level.WARN, f'joint_trajectory.{exc.field}', exc.value,
+                      f'joint_trajectory {trajectory_id} rejected: {exc}; {then}')]
+
+    def _drop_pending(self, reason: str) -> None:
+        """A trajectory still being planned will not run."""
+        if self._pending is not None:
+            self.status_updates.append(TrajectoryStatus(
+                self._pending[0], TrajectoryState.PREEMPTED, f'{reason} before it started'))
+            self._pending = None
 
     def _end_plan(self, now_s: float, state: TrajectoryState, reason: str, *,
                   keep_state: bool = True) -> None:
@@ -302,7 +358,7 @@ class Commander:
                 return self.output, events        # the first valid joint_states
             self.mode = Mode.RUNNING
             events.append(Event(Level.OK, 'joint_states', None, 'sensors up: running'))
-        stale = self._stale_source(now_s)
+        stale = self._stale_source(self._sensor_ages.judge(now_s))    # `PreviousTick`
         if self.mode is Mode.FAULT:
             return self.output, events
         if stale:

@@ -25,7 +25,8 @@ from vsa_ros.model.errors import InfeasibleRequest, ModelError
 from vsa_ros.model.solver import solve_setpoints
 
 __all__ = ['POSITION_JOINT', 'STIFFNESS_JOINT', 'TrajectoryRequest', 'TrajectoryRejected',
-           'DesiredState', 'MotionLimits', 'Plan', 'plan_trajectory', 'feedforward_torque']
+           'DesiredState', 'MotionLimits', 'Plan', 'plan_trajectory', 'feedforward_torque',
+           'check_request', 'trajectory_start']
 
 POSITION_JOINT, STIFFNESS_JOINT = 'finger_joint', 'finger_joint_stiffness'
 KNOWN_JOINTS = (POSITION_JOINT, STIFFNESS_JOINT)
@@ -52,7 +53,8 @@ class TrajectoryRequest:
         positions: per point, one value per name.
         velocities: per point, () or one value per name.
         accelerations: per point, () or one value per name (checked, not used).
-        start_s: when to start on the commander's clock [s]; None = on receipt.
+        start_s: when to start on the commander's clock [s] (the header stamp); None =
+            as soon as it is accepted (`trajectory_start`).
     """
 
     names: tuple[str, ...]
@@ -143,6 +145,35 @@ class Plan:
         pos, vel = hermite_between(self.motor_rad[i], self.motor_rad[i + 1],
                                    self.motor_rad_s[i], self.motor_rad_s[i + 1], s, h)
         return (float(pos[0]), float(pos[1])), (float(vel[0]), float(vel[1]))
+
+
+def trajectory_start(request: TrajectoryRequest, duration_s: float, now_s: float) -> float:
+    """When an accepted trajectory starts on the commander's clock [s], as
+    JointTrajectoryController has it: a zero stamp (None) now, when it is accepted (after
+    its check and plan, so nothing of it is cut); a stamp in the future then; one in the
+    past is sampled from now on, the points already due passed over.
+
+    Raises:
+        TrajectoryRejected: field ``header.stamp``, a stamp so old that the whole
+            trajectory would be over by now.
+    """
+    if request.start_s is None:
+        return now_s
+    if request.start_s + duration_s < now_s:
+        raise TrajectoryRejected(-1, 'header.stamp', round(request.start_s, 6),
+                                 f'the whole trajectory ({duration_s:.3g} s) would be over by '
+                                 f"now ({now_s:.3f} s on the commander's clock)")
+    return request.start_s
+
+
+def check_request(joint: AntagonisticJoint, request: TrajectoryRequest) -> None:
+    """What can be checked without planning: names, numbers, time order, the joint range
+    at the points (fast: done as the message arrives).
+
+    Raises:
+        TrajectoryRejected: the first problem, with point index, field and value.
+    """
+    _check_points(joint, request, _columns(request))
 
 
 def _columns(request: TrajectoryRequest) -> dict[str, int]:
@@ -259,8 +290,8 @@ def plan_trajectory(joint: AntagonisticJoint, request: TrajectoryRequest,
                                  f'too fast: needs a motor speed of {speed[i]:.3g} rad/s at '
                                  f't={times[i]:.3f} s, above the '
                                  f'{limits.max_motor_speed_rad_s:g} rad/s limit')
-    begin = now_s if request.start_s is None else max(request.start_s, now_s)
-    return Plan(begin, times, q, qd, k, kd, tau, motors, rates)
+    return Plan(trajectory_start(request, duration, now_s), times, q, qd, k, kd, tau, motors,
+                rates)
 
 
 def _check_range(joint: AntagonisticJoint, request: TrajectoryRequest, times: np.ndarray,

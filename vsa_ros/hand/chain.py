@@ -59,23 +59,35 @@ class Chain:
         self.central_inertia_kg_m2 = axis - self.mass_kg * self.com_m ** 2
 
     def _points(self, position_rad: np.ndarray):
-        theta = self._upto @ position_rad
+        """Axis and centre-of-mass coordinates; rows of a (samples, N) input are samples
+        (hence the products from the right)."""
+        theta = position_rad @ self._upto.T
         c, s = np.cos(theta), np.sin(theta)
-        axis_x, axis_z = self._before @ (self.length_m * c), self._before @ (self.length_m * s)
+        axis_x, axis_z = (self.length_m * c) @ self._before.T, \
+            (self.length_m * s) @ self._before.T
         return axis_x, axis_z, axis_x + self.com_m * c, axis_z + self.com_m * s
 
     def torque(self, position_rad: np.ndarray) -> np.ndarray:
-        """τ_g per joint [N·m] (negative: pulls the finger down)."""
+        """τ_g per joint [N·m] (negative: pulls the finger down); rows of a (samples, N)
+        input are samples."""
         axis_x, _, com_x, _ = self._points(np.asarray(position_rad, float))
         m = self.mass_kg
-        return -self.gravity_m_per_s2 * (self._outward @ (m * com_x) - axis_x
+        return -self.gravity_m_per_s2 * ((m * com_x) @ self._outward.T - axis_x
+                                         * (self._outward @ m))
+
+    def stiffness_diagonal(self, position_rad: np.ndarray) -> np.ndarray:
+        """The diagonal of K_g [N·m/rad] per joint; rows of a (samples, N) input are
+        samples."""
+        _, axis_z, _, com_z = self._points(np.asarray(position_rad, float))
+        m = self.mass_kg
+        return -self.gravity_m_per_s2 * ((m * com_z) @ self._outward.T - axis_z
                                          * (self._outward @ m))
 
     def stiffness(self, position_rad: np.ndarray) -> np.ndarray:
         """K_g [N·m/rad], N × N (symmetric; zero between fingers)."""
         _, axis_z, _, com_z = self._points(np.asarray(position_rad, float))
         m = self.mass_kg
-        h = self._outward @ (m * com_z) - axis_z * (self._outward @ m)
+        h = (m * com_z) @ self._outward.T - axis_z * (self._outward @ m)
         return np.where(self._same, -(self.gravity_m_per_s2 * h)[self._pivot], 0.0)
 
     def inverse_dynamics(self, position_rad: np.ndarray, velocity_rad_s: np.ndarray,

@@ -34,11 +34,23 @@ from vsa_ros.control.commander import (
     TrajectoryState,
     TrajectoryStatus,
 )
+from vsa_ros.control.planning import PlanJob
 from vsa_ros.control.setpoints import position_setpoint_error, stiffness_setpoint_error
-from vsa_ros.control.trajectory import MotionLimits, TrajectoryRejected, TrajectoryRequest
+from vsa_ros.control.trajectory import (
+    MotionLimits,
+    trajectory_start,
+    TrajectoryRejected,
+    TrajectoryRequest,
+)
 from vsa_ros.hand.coupled import CoupledHand, HandInfeasible, HandSetpoint
-from vsa_ros.hand.trajectory import HandPlan, plan_hand_trajectory
+from vsa_ros.hand.trajectory import (
+    check_hand_request,
+    CLAMP_MARGIN,
+    HandPlan,
+    plan_hand_trajectory,
+)
 from vsa_ros.model.errors import ModelError
+from vsa_ros.pacing import PreviousTick
 
 __all__ = ['HandCommander', 'FingerState']
 
@@ -79,6 +91,9 @@ class HandCommander:
         self.trajectory_id = 0
         self.status_updates: list[TrajectoryStatus] = []   # drained by the node
         self._executing = False
+        self._pending: int | None = None          # the trajectory being planned
+        self._pending_request: TrajectoryRequest | None = None
+        self._sensor_ages = PreviousTick()
         self.fingers: list[FingerState] = []
         for f in range(len(hand.description.fingers)):
             joints = np.flatnonzero(hand.finger_of_joint == f)
@@ -105,6 +120,7 @@ class HandCommander:
                           f'{joint}: {error}; holding '
                           f'{self.setpoint.stiffness_nm_per_rad[i]:.4g}')]
         events = self._cancel_plan(TrajectoryState.PREEMPTED, 'by a stiffness_setpoint', now_s)
+        events += self._drop_pending('by a stiffness_setpoint')
         self.requested_stiffness[i] = value
         return events + self._resolve()
 
@@ -116,6 +132,7 @@ class HandCommander:
             return [Event(Level.WARN, f'{joint}/position_setpoint', value,
                           f'{joint}: {error}; holding {self.setpoint.position_rad[i]:.4g} rad')]
         events = self._cancel_plan(TrajectoryState.PREEMPTED, 'by a position_setpoint', now_s)
+        events += self._drop_pending('by a position_setpoint')
         self.requested_position[i] = value
         return events + self._resolve()
 
@@ -143,7 +160,7 @@ class HandCommander:
                     break
                 i = self._joint_index[exc.joint]
                 low, high = exc.reachable
-                clamped = min(max(k[i], low * (1 + 1e-9)), high * (1 - 1e-9))
+                clamped = min(max(k[i], low * (1 + CLAMP_MARGIN)), high * (1 - CLAMP_MARGIN))
                 events.append(Event(Level.WARN, f'{exc.joint}/stiffness_setpoint', float(k[i]),
                                     f'{exc.joint}: stiffness_setpoint={k[i]:.4g} N*m/rad '
                                     f'{exc.reason}: clamped to {clamped:.4g}'))
@@ -171,32 +188,89 @@ class HandCommander:
         return zero, zero.copy()
 
     def set_trajectory(self, request: TrajectoryRequest, now_s: float) -> list[Event]:
-        """Check a hand trajectory whole and run it from the current desired state."""
+        """Check, plan and accept a hand trajectory at once (`request_trajectory`, the job
+        run here, `finish_trajectory`): for callers with no thread to plan in."""
+        events, job = self.request_trajectory(request, now_s)
+        if job is None:
+            return events
+        return events + self.finish_trajectory(job.trajectory_id, job.result(), now_s)
+
+    def request_trajectory(self, request: TrajectoryRequest, now_s: float
+                           ) -> tuple[list[Event], PlanJob | None]:
+        """A trajectory arrives: the quick checks now (a request that fails them changes
+        nothing); if it passes them, the running trajectory stops (its desired state held)
+        and the returned job plans the new one from there, off the control loop's thread.
+        Hand the job's result to `finish_trajectory`."""
         self.trajectory_id += 1
         tid = self.trajectory_id
         waiting = [f.name for f in self.fingers if f.mode is not Mode.RUNNING]
-        if waiting:
-            reason = f'fingers {waiting} are not running'
-            self.status_updates.append(TrajectoryStatus(tid, TrajectoryState.REJECTED, reason))
-            return [Event(Level.WARN, 'joint_trajectory', tid, f'joint_trajectory {tid} '
-                          f'rejected: {reason}')]
-        q, k = self.desired(now_s)
         try:
-            plan = plan_hand_trajectory(self.hand, request, q, k, self.limits, now_s)
+            if waiting:
+                raise TrajectoryRejected(-1, 'joint_trajectory', tid,
+                                         f'fingers {waiting} are not running')
+            check_hand_request(self.hand, request)
         except TrajectoryRejected as exc:
-            self.status_updates.append(TrajectoryStatus(tid, TrajectoryState.REJECTED, str(exc),
-                                                        exc.index, exc.field, exc.value))
-            return [Event(Level.WARN, f'joint_trajectory.{exc.field}', exc.value,
-                          f'joint_trajectory {tid} rejected: {exc}; the hand keeps doing '
-                          'what it did')]
-        self._cancel_plan(TrajectoryState.PREEMPTED, f'by trajectory {tid}', now_s,
-                          keep_state=False)
+            return self._rejected(tid, exc, 'the hand keeps doing what it did'), None
+        events = self._cancel_plan(TrajectoryState.PREEMPTED, f'by trajectory {tid}', now_s)
+        events += self._drop_pending(f'by trajectory {tid}')
+        q, k = self.desired(now_s)
+        hand, limits = self.hand, self.limits
+        self._pending, self._pending_request = tid, request
+        return events, PlanJob(tid, lambda: plan_hand_trajectory(hand, request, q, k, limits,
+                                                                 now_s))
+
+    def finish_trajectory(self, trajectory_id: int, result: HandPlan | Exception,
+                          now_s: float) -> list[Event]:
+        """The plan of `request_trajectory`'s job (or why there is none): accepted, its
+        clock starting now (or at its stamp, `trajectory_start`), or rejected. A job
+        overtaken by a setpoint or a newer trajectory is dropped (already reported)."""
+        if trajectory_id != self._pending:
+            return []
+        self._pending = None
+        waiting = [f.name for f in self.fingers if f.mode is not Mode.RUNNING]
+        try:
+            if isinstance(result, Exception):
+                raise result
+            if waiting:
+                raise TrajectoryRejected(-1, 'joint_trajectory', trajectory_id,
+                                         f'fingers {waiting} stopped running while it was '
+                                         'planned')
+            plan = dataclasses.replace(result, start_s=trajectory_start(
+                self._pending_request, result.duration_s, now_s))
+        except TrajectoryRejected as exc:
+            return self._rejected(trajectory_id, exc, 'the hand holds where it was when it '
+                                  'arrived')
+        except ModelError as exc:
+            return self._rejected(trajectory_id, TrajectoryRejected(-1, exc.field, exc.value,
+                                                                    exc.reason),
+                                  'the hand holds where it was when it arrived')
         self.plan, self._executing = plan, False
         self.status_updates.append(TrajectoryStatus(
-            tid, TrajectoryState.ACCEPTED, f'{plan.duration_s:.3g} s, {len(plan.times_s)} '
-            f'samples, starting in {max(plan.start_s - now_s, 0.0):.3g} s'))
+            trajectory_id, TrajectoryState.ACCEPTED, f'{plan.duration_s:.3g} s, '
+            f'{len(plan.times_s)} samples, starting in {max(plan.start_s - now_s, 0.0):.3g} s'))
+        return [Event(Level.OK, 'joint_trajectory', trajectory_id,
+                      f'joint_trajectory {trajectory_id} accepted ({plan.duration_s:.3g} s)')]
+
+    @property
+    def planning(self) -> bool:
+        """Whether a trajectory is being planned (the hand holds meanwhile)."""
+        return self._pending is not None
+
+    def _rejected(self, tid: int, exc: TrajectoryRejected, then: str) -> list[Event]:
+        self.status_updates.append(TrajectoryStatus(tid, TrajectoryState.REJECTED, str(exc),
+                                                    exc.index, exc.field, exc.value))
+        return [Event(Level.WARN, f'joint_trajectory.{exc.field}', exc.value,
+                      f'joint_trajectory {tid} rejected: {exc}; {then}')]
+
+    def _drop_pending(self, reason: str) -> list[Event]:
+        """A trajectory still being planned is preempted before it starts."""
+        if self._pending is None:
+            return []
+        tid, self._pending = self._pending, None
+        self.status_updates.append(TrajectoryStatus(tid, TrajectoryState.PREEMPTED,
+                                                    f'{reason}, before it started'))
         return [Event(Level.OK, 'joint_trajectory', tid,
-                      f'joint_trajectory {tid} accepted ({plan.duration_s:.3g} s)')]
+                      f'joint_trajectory {tid} preempted {reason}, before it started')]
 
     def _cancel_plan(self, state: TrajectoryState, reason: str, now_s: float, *,
                      keep_state: bool = True) -> list[Event]:
@@ -277,8 +351,10 @@ class HandCommander:
         events: list[Event] = []
         targets, velocity = self._targets(now_s, events)
         limit = self.config.max_motor_speed_rad_s * dt_s
+        # Sensor age is judged at the previous step (`PreviousTick`).
+        judged_s = self._sensor_ages.judge(now_s)
         for finger in self.fingers:
-            events += self._finger_step(finger, now_s)
+            events += self._finger_step(finger, now_s, judged_s)
             m = finger.motors
             if finger.mode is not Mode.RUNNING or np.isnan(self.output[m]).any():
                 continue
@@ -312,7 +388,7 @@ class HandCommander:
             return self.setpoint.motor_rad, None
         return positions, velocities
 
-    def _finger_step(self, finger: FingerState, now_s: float) -> list[Event]:
+    def _finger_step(self, finger: FingerState, now_s: float, judged_s: float) -> list[Event]:
         c, name = self.config, finger.name
         if finger.mode is Mode.WAITING:
             if self._joints_seen_s(finger) is None or finger.motor_time_s is None:
@@ -322,10 +398,11 @@ class HandCommander:
         if finger.mode is Mode.FAULT:
             return []
         stale = ''
-        if finger.motor_time_s is None or now_s - finger.motor_time_s > c.motor_state_timeout_s:
+        if finger.motor_time_s is None or \
+                judged_s - finger.motor_time_s > c.motor_state_timeout_s:
             stale = 'motor_states'
         elif (seen := self._joints_seen_s(finger)) is None or \
-                now_s - seen > c.joint_state_timeout_s:
+                judged_s - seen > c.joint_state_timeout_s:
             stale = 'joint_states'
         if stale:
             if finger.mode is not Mode.HOLDING:

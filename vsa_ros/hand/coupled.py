@@ -291,6 +291,89 @@ class CoupledHand:
         return HandSetpoint(self.motor_angles(deflection, q), deflection, tension, q, k, tau,
                             self.stiffness_matrix(slope, q))
 
+    def solve_samples(self, position_rad: np.ndarray, stiffness_nm_per_rad: np.ndarray,
+                      external_torque_nm: np.ndarray | float = 0.0) -> np.ndarray:
+        """`solve` for many requests at once (a trajectory's samples): (samples, N) each in,
+        (samples, 2N) motor angles out [rad], a row of NaN where that sample has no answer
+        (`solve` of that row says why). One vectorised Newton per depth level and curve
+        over every sample; the few entries it leaves go through the scalar balance.
+
+        Raises:
+            ModelError: inputs of the wrong shape.
+        """
+        q = np.asarray(position_rad, float)
+        k = np.asarray(stiffness_nm_per_rad, float)
+        n = self.size
+        if q.ndim != 2 or q.shape[1] != n or k.shape != q.shape:
+            raise ModelError('position', q.shape, f'need (samples, {n}) positions and '
+                             'stiffnesses')
+        tau = np.broadcast_to(np.asarray(external_torque_nm, float), q.shape)
+        bad = ~np.isfinite(q) | (np.abs(q) > self.limit_rad) | ~np.isfinite(k) | (k <= 0.0)
+        failed = bad.any(axis=1)
+        q_ok = np.where(bad, 0.0, q)
+        gravity = self.chain.torque(q_ok)
+        k_gravity = self.chain.stiffness_diagonal(q_ok)
+        deflection = np.zeros((q.shape[0], 2 * n))
+        tension = np.zeros_like(deflection)
+        slope = np.zeros_like(deflection)
+        radius = np.array([j.joint_radius_m for j in self.joints])
+        for level in range(int(self.depth.max()), -1, -1):
+            joints = np.flatnonzero(self.depth == level)
+            # What the already solved (distal) cables put on these joints (0 where unsolved).
+            load = tension @ self.routing[:, joints]
+            extra = slope @ self._routing_sq[:, joints]
+            r = radius[joints]
+            d = -(gravity[:, joints] + tau[:, joints] + load) / r
+            s = (k[:, joints] - k_gravity[:, joints] - extra) / r ** 2
+            d_u, d_l, ok = self._balance_samples(joints, d, s)
+            failed |= ~ok.all(axis=1)
+            upper, lower = 2 * joints, 2 * joints + 1
+            deflection[:, upper], deflection[:, lower] = d_u, d_l
+            cables = np.concatenate([upper, lower])
+            tension[:, cables], slope[:, cables] = self._values_samples(
+                cables, deflection[:, cables])
+        motors = (deflection + q_ok @ self.routing.T) / self.motor_radius_m
+        motors[failed] = np.nan
+        return motors
+
+    def _balance_samples(self, joints: np.ndarray, d: np.ndarray, s: np.ndarray
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(δ_u, δ_l, solved) for the balances (D, S) of `joints` at every sample, joints
+        sharing a curve and a travel at once; a safe 0 where there is no answer."""
+        d_u, d_l = np.zeros_like(d), np.zeros_like(d)
+        ok = np.ones(d.shape, bool)
+        groups: dict[tuple[int, float], list[int]] = {}
+        for i, j in enumerate(joints):
+            model = self.joints[j]
+            groups.setdefault((id(model.curve), model.max_deflection_m), []).append(i)
+        for members in groups.values():
+            idx = np.array(members)
+            model = self.joints[joints[idx[0]]]
+            u, lo, done = newton_arrays(model, d[:, idx], s[:, idx])
+            for row, col in zip(*np.nonzero(~done), strict=True):
+                one = solve_balance(model, float(d[row, idx[col]]), float(s[row, idx[col]])) \
+                    if np.isfinite(d[row, idx[col]]) and np.isfinite(s[row, idx[col]]) else None
+                if one is None:
+                    u[row, col] = lo[row, col] = 0.0
+                    ok[row, idx[col]] = False
+                else:
+                    u[row, col], lo[row, col] = one
+            d_u[:, idx], d_l[:, idx] = u, lo
+        return d_u, d_l, ok
+
+    def _values_samples(self, cables: np.ndarray, deflection_m: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray]:
+        """(T, T') of some cables at (samples, cables) deflections within their travel."""
+        t, k = np.empty_like(deflection_m), np.empty_like(deflection_m)
+        group = self._cable_group[cables]
+        for g, (curve, _) in enumerate(self._curve_groups):
+            cols = np.flatnonzero(group == g)
+            if cols.size:
+                values = curve.values_array(deflection_m[:, cols].ravel())
+                t[:, cols] = values[0].reshape(-1, cols.size)
+                k[:, cols] = values[1].reshape(-1, cols.size)
+        return t, k
+
     def _solve_level(self, joints: np.ndarray, d: np.ndarray, s: np.ndarray, q, k, extra,
                      k_gravity) -> tuple[np.ndarray, np.ndarray]:
         """Each joint's own two cables for its balance (D, S), joints sharing a mechanism

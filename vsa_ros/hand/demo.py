@@ -10,9 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from vsa_ros.control.trajectory import MotionLimits, TrajectoryRejected, TrajectoryRequest
 from vsa_ros.hand.coupled import CoupledHand
+from vsa_ros.hand.trajectory import plan_hand_trajectory, STIFFNESS_SUFFIX
 
-__all__ = ['GRASP_POSITION_RAD', 'OPEN_POSITION_RAD', 'grasp_stiffness', 'THUMB']
+__all__ = ['GRASP_POSITION_RAD', 'OPEN_POSITION_RAD', 'grasp_stiffness', 'THUMB',
+           'move_duration_s']
 
 #: Per finger (mcp, pip, dip): where the grasp asks the joints to go [rad].
 GRASP_POSITION_RAD = (0.05, 0.4, 0.45)
@@ -32,9 +35,29 @@ def grasp_stiffness(hand: CoupledHand, *, low: bool) -> np.ndarray:
 
 
 def move_duration_s(hand: CoupledHand, from_q: np.ndarray, from_k: np.ndarray,
-                    to_q: np.ndarray, to_k: np.ndarray, motor_speed_rad_s: float) -> float:
-    """A trajectory time that keeps every motor within `motor_speed_rad_s`: the largest
-    motor travel over that speed, times 3.5 (a quintic's peak speed is 1.9× its mean, and a
-    motor's path in a stiffness change is not straight)."""
+                    to_q: np.ndarray, to_k: np.ndarray, limits: MotionLimits,
+                    margin: float = 1.3, minimum_s: float = 1.5) -> float:
+    """A trajectory time the commander accepts for this move [s]: planned here as the
+    commander plans it (`plan_hand_trajectory` with its `limits`), lengthened until no
+    motor needs more than the speed limit, then `margin` longer.
+
+    Raises:
+        TrajectoryRejected: the move is refused for another reason than its speed.
+    """
+    names = hand.joint_names
+    columns = {**dict(zip(names, to_q, strict=True)),
+               **{f'{n}{STIFFNESS_SUFFIX}': k for n, k in zip(names, to_k, strict=True)}}
     travel = np.abs(hand.solve(to_q, to_k).motor_rad - hand.solve(from_q, from_k).motor_rad)
-    return max(1.0, 3.5 * float(travel.max()) / motor_speed_rad_s)
+    seconds = max(minimum_s / margin, 2.0 * float(travel.max()) / limits.max_motor_speed_rad_s)
+    for _ in range(12):
+        request = TrajectoryRequest(tuple(columns), (seconds,), (tuple(columns.values()),))
+        try:
+            plan_hand_trajectory(hand, request, np.asarray(from_q, float),
+                                 np.asarray(from_k, float), limits, 0.0)
+            return round(margin * seconds, 2)
+        except TrajectoryRejected as exc:
+            if 'too fast' not in exc.reason:
+                raise
+            seconds *= 1.5
+    raise TrajectoryRejected(-1, 'time_from_start', seconds, 'no duration up to '
+                             f'{seconds:.3g} s is slow enough')

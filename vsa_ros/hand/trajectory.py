@@ -25,15 +25,20 @@ from vsa_ros.control.interpolation import hermite_between, QuinticPath
 from vsa_ros.control.trajectory import (
     feedforward_torque,
     MotionLimits,
+    trajectory_start,
     TrajectoryRejected,
     TrajectoryRequest,
 )
 from vsa_ros.hand.coupled import CoupledHand, HandInfeasible
 from vsa_ros.model.errors import ModelError
 
-__all__ = ['HandPlan', 'plan_hand_trajectory', 'hand_feedforward_torque', 'STIFFNESS_SUFFIX']
+__all__ = ['HandPlan', 'plan_hand_trajectory', 'check_hand_request', 'hand_feedforward_torque',
+           'STIFFNESS_SUFFIX', 'CLAMP_MARGIN']
 
 STIFFNESS_SUFFIX = '_stiffness'
+#: A stiffness clamped into its band stays this fraction inside it, so that a torque of
+#: rounding size (a feed-forward of 1e-7 N*m) does not push it out again.
+CLAMP_MARGIN = 1e-3
 
 
 @dataclasses.dataclass(frozen=True)
@@ -157,6 +162,16 @@ def hand_feedforward_torque(hand: CoupledHand, limits: MotionLimits, position_ra
                                        acceleration_rad_s2) + friction
 
 
+def check_hand_request(hand: CoupledHand, request: TrajectoryRequest) -> None:
+    """What can be checked without planning: names, numbers, time order, the joint ranges
+    at the points (fast: done as the message arrives).
+
+    Raises:
+        TrajectoryRejected: the first problem, with point index, field and value.
+    """
+    _check_points(hand, request, _columns(hand, request))
+
+
 def _solvable(hand: CoupledHand, position_rad: np.ndarray, stiffness: np.ndarray) -> bool:
     """Whether the hand can hold this still (a motion it cannot follow is too fast)."""
     try:
@@ -166,10 +181,54 @@ def _solvable(hand: CoupledHand, position_rad: np.ndarray, stiffness: np.ndarray
     return True
 
 
+def _solve_sample(hand: CoupledHand, q: np.ndarray, k: np.ndarray, tau: np.ndarray,
+                  held: np.ndarray) -> np.ndarray:
+    """One sample the batch left, solved alone: a stiffness the request does not name
+    (`held`) is kept inside the band the motion leaves it (as a setpoint is clamped), so
+    a joint held at the edge of its band does not make the motion infeasible. `k` is
+    changed in place. Raises HandInfeasible / ModelError for what the request asks."""
+    for _ in range(2 * hand.size + 1):
+        try:
+            return hand.solve(q, k, external_torque_nm=-tau).motor_rad
+        except HandInfeasible as exc:
+            j = hand.joint_names.index(exc.joint)
+            if exc.what != 'stiffness' or exc.reachable is None or not held[j]:
+                raise
+            low, high = exc.reachable      # onto the edge itself: the column stays continuous
+            k[j] = min(max(k[j], low * (1 + 1e-9)), high * (1 - 1e-9))
+    return hand.solve(q, k, external_torque_nm=-tau).motor_rad
+
+
+def _rejection(hand: CoupledHand, request: TrajectoryRequest, exc: ModelError, sample: int,
+               times: np.ndarray, segment: np.ndarray, q: np.ndarray, k: np.ndarray,
+               tau: np.ndarray) -> TrajectoryRejected:
+    """Why sample `sample` has no answer, naming the point, field and value."""
+    names = hand.joint_names
+    s, point = sample, int(segment[sample])
+    if not isinstance(exc, HandInfeasible):
+        return TrajectoryRejected(point, exc.field, exc.value,
+                                  f'at t={times[s]:.3f} s: {exc.reason}')
+    j = names.index(exc.joint)
+    if tau[s].any() and _solvable(hand, q[s], k[s]):
+        return TrajectoryRejected(
+            point, 'time_from_start', request.times_s[point],
+            f"too fast: at t={times[s]:.3f} s the fingers' dynamics need "
+            f'{tau[s, j]:.3g} N*m at {exc.joint}, more than its cables can add '
+            f'there ({exc.reason})')
+    field = exc.joint + (STIFFNESS_SUFFIX if exc.what == 'stiffness' else '')
+    value = k[s, j] if exc.what == 'stiffness' else q[s, j]
+    return TrajectoryRejected(point, f'positions[{field}]', round(float(value), 6),
+                              f'at t={times[s]:.3f} s on the way: {exc.reason}')
+
+
 def plan_hand_trajectory(hand: CoupledHand, request: TrajectoryRequest,
                          start_position_rad: np.ndarray, start_stiffness_nm_per_rad: np.ndarray,
                          limits: MotionLimits, now_s: float) -> HandPlan:
     """Check `request` whole and sample it from the current desired state.
+
+    Every sample is solved in one vectorised pass (`CoupledHand.solve_samples`); the few
+    it leaves are solved alone, where a stiffness the request does not name is kept in its
+    band and anything else is a rejection.
 
     Raises:
         TrajectoryRejected: names, numbers, times, ranges, a stiffness the coupled hand
@@ -187,30 +246,16 @@ def plan_hand_trajectory(hand: CoupledHand, request: TrajectoryRequest,
     k = np.column_stack([_samples(request, columns, n + STIFFNESS_SUFFIX,
                                   start_stiffness_nm_per_rad[j], times)[0]
                          for j, n in enumerate(names)])
+    held = np.array([n + STIFFNESS_SUFFIX not in columns for n in names])
     tau = hand_feedforward_torque(hand, limits, q, qd, qdd)
     segment = np.minimum(np.searchsorted(np.asarray(request.times_s), times, side='left'),
                          len(request.times_s) - 1)
-    motors = np.empty((times.size, 2 * hand.size))
-    for s in range(times.size):             # one coupled solve per sample (~1 ms each)
+    motors = hand.solve_samples(q, k, -tau)
+    for s in np.flatnonzero(np.isnan(motors).any(axis=1)):
         try:
-            motors[s] = hand.solve(q[s], k[s], external_torque_nm=-tau[s]).motor_rad
-        except HandInfeasible as exc:
-            if tau[s].any() and _solvable(hand, q[s], k[s]):
-                j = names.index(exc.joint)
-                raise TrajectoryRejected(
-                    int(segment[s]), 'time_from_start', request.times_s[int(segment[s])],
-                    f"too fast: at t={times[s]:.3f} s the fingers' dynamics need "
-                    f'{tau[s, j]:.3g} N*m at {exc.joint}, more than its cables can add '
-                    f'there ({exc.reason})') from exc
-            field = exc.joint + (STIFFNESS_SUFFIX if exc.what == 'stiffness' else '')
-            value = k[s, names.index(exc.joint)] if exc.what == 'stiffness' \
-                else q[s, names.index(exc.joint)]
-            raise TrajectoryRejected(int(segment[s]), f'positions[{field}]',
-                                         round(float(value), 6), f'at t={times[s]:.3f} s on '
-                                         f'the way: {exc.reason}') from exc
+            motors[s] = _solve_sample(hand, q[s], k[s], tau[s], held)
         except ModelError as exc:
-            raise TrajectoryRejected(int(segment[s]), exc.field, exc.value,
-                                         f'at t={times[s]:.3f} s: {exc.reason}') from exc
+            raise _rejection(hand, request, exc, int(s), times, segment, q, k, tau) from exc
     rates = np.gradient(motors, times, axis=0)
     speed = np.abs(rates).max(axis=1)
     if speed.max() > limits.max_motor_speed_rad_s:
@@ -220,5 +265,5 @@ def plan_hand_trajectory(hand: CoupledHand, request: TrajectoryRequest,
                                      f'too fast: needs a motor speed of {speed[s]:.3g} rad/s '
                                      f'at t={times[s]:.3f} s, above the '
                                      f'{limits.max_motor_speed_rad_s:g} rad/s limit')
-    begin = now_s if request.start_s is None else max(request.start_s, now_s)
-    return HandPlan(begin, times, q, k, motors, rates, tau)
+    return HandPlan(trajectory_start(request, duration, now_s), times, q, k, motors, rates,
+                    tau)

@@ -135,10 +135,14 @@ def make_trajectory(times_s: Sequence[float], columns: dict[str, Sequence[float]
 STATUS_LEVEL = {TrajectoryState.REJECTED: 1, TrajectoryState.ABORTED: 2}
 
 
-def trajectory_status_message(update: TrajectoryStatus, hardware_id: str) -> DiagnosticStatus:
+def trajectory_status_message(update: TrajectoryStatus, hardware_id: str,
+                              stamp_s: float | None = None) -> DiagnosticStatus:
     """One trajectory_status message (msg_docs/joint_trajectory.md): `<id> <state>: <reason>`,
-    values id, state and, for a rejection, point, field, value."""
+    values id, state, stamp_s (the commander's clock when it changed: sim time on a
+    simulated joint) and, for a rejection, point, field, value."""
     values = {'id': update.trajectory_id, 'state': update.state.value}
+    if stamp_s is not None:
+        values['stamp_s'] = f'{stamp_s:.6f}'
     if update.state is TrajectoryState.REJECTED and update.field:
         values.update(point=update.index, field=update.field, value=update.value)
     return DiagnosticStatus(

@@ -19,11 +19,12 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from vsa_ros.control.planning import Planner
 from vsa_ros.params import ParameterError, ParamSpec
 from vsa_ros.recording.bag import BagError
 
 __all__ = ['declare_parameters', 'diagnostic_array', 'run_nodes', 'QUEUE_DEPTH', 'log_event',
-           'ThrottledEventLog', 'ControlClock',
+           'ThrottledEventLog', 'ControlClock', 'node_planner',
            'quiet_logger', 'ros_class', 'STARTUP_ERRORS', 'publisher', 'subscription']
 
 #: History depth of every publisher and subscription (reliable, volatile).
@@ -123,6 +124,18 @@ class ControlClock:
         dt = self.period_s if self._last_s is None else max(now - self._last_s, 0.0)
         self._last_s = now
         return clock_now, now, min(dt, 5 * self.period_s)
+
+
+def node_planner(node: Node, on_result: Callable[[int, object], None]) -> Planner:
+    """A `Planner` whose results come back on the node's executor: its worker triggers a
+    guard condition, whose callback hands each (trajectory id, plan or exception) to
+    `on_result`. The control loop keeps ticking while a plan is made."""
+    def deliver() -> None:
+        for trajectory_id, result in planner.take():
+            on_result(trajectory_id, result)
+    ready = node.create_guard_condition(deliver)
+    planner = Planner(on_done=ready.trigger)
+    return planner
 
 
 class ThrottledEventLog:

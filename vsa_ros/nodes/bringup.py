@@ -7,6 +7,9 @@ hardware.yaml, or `--hardware FILE`), the plant physics closing the loop on the 
 motors; ``vsa-bringup hardware`` is the same against real drives. A plan without the
 joint's motors (presets/hand_drives.yaml: 18 drives on 9 buses) starts the driver alone.
 ``--foxglove [--foxglove-port N]`` adds the Foxglove WebSocket bridge (127.0.0.1 only).
+In sim, the plant drives /clock and every node runs on it (use_sim_time): a plant slower
+than real time slows the whole joint together (msg_docs/sim.md); ``--wall-clock`` runs
+them on the wall clock instead.
 ``vsa-bringup hand sim`` starts the hand instead (`vsa_ros.nodes.hand_bringup`).
 Ctrl-C or SIGTERM shuts everything down cleanly (drives quick-stopped and disabled). For a
 full ROS install, launch/vsa.launch.py starts the same node sets.
@@ -47,12 +50,14 @@ TOPICS = {
 def node_factories(mode: str, namespace: str, record: bool = False,
                    bag_dir: Path | None = None, can_channels: dict[str, str] | None = None,
                    context=None, drives_only: bool = False, foxglove: bool = False,
-                   foxglove_port: int | None = None) -> list[Callable[[], Node]]:
+                   foxglove_port: int | None = None, sim_time: bool = False
+                   ) -> list[Callable[[], Node]]:
     """Constructors of the node set of `mode` (`context`: an rclpy Context, for tests).
 
     `can_channels` (bus name -> virtual channel) points the driver's buses at emulators;
     `drives_only` starts the driver alone (a plan without the single joint's motors);
-    `foxglove` adds the bridge (on `foxglove_port` instead of foxglove_bridge.yaml's).
+    `foxglove` adds the bridge (on `foxglove_port` instead of foxglove_bridge.yaml's);
+    `sim_time`: the plant publishes /clock and every node runs on it.
     """
     from vsa_ros.nodes.commander import CommanderNode
     from vsa_ros.nodes.epos4_driver import Epos4DriverNode
@@ -70,19 +75,27 @@ def node_factories(mode: str, namespace: str, record: bool = False,
         for key, value in (('interface', 'virtual'), ('channel', channel))]}
     # The recorder comes first so it is destroyed last: it closes the bag after the
     # others have stopped publishing.
+    clock = sim_time_parameters(sim_time)
+    overrides[SimPlantNode] = clock + ([Parameter('publish_clock', value=True)]
+                                       if sim_time else [])
     factories = [lambda cls=cls: cls(namespace=namespace, context=context,
-                                     parameter_overrides=overrides.get(cls, []))
+                                     parameter_overrides=overrides.get(cls, clock))
                  for cls in classes]
     if foxglove:            # (imported only when asked for: the SDK starts its own runtime)
         from vsa_ros.nodes.foxglove_bridge import FoxgloveBridgeNode
         port = [] if foxglove_port is None else [Parameter('port', value=int(foxglove_port))]
         factories.append(lambda: FoxgloveBridgeNode(namespace=namespace, context=context,
-                                                    parameter_overrides=port))
+                                                    parameter_overrides=port + clock))
     if record:
-        bag = [] if bag_dir is None else [Parameter('output_dir', value=str(bag_dir))]
+        bag = clock + ([] if bag_dir is None else [Parameter('output_dir', value=str(bag_dir))])
         factories.insert(0, lambda: RecorderNode(namespace=namespace, context=context,
                                                  parameter_overrides=bag))
     return factories
+
+
+def sim_time_parameters(sim_time: bool) -> list[Parameter]:
+    """The override that puts a node on the plant's /clock (none for the wall clock)."""
+    return [Parameter('use_sim_time', value=True)] if sim_time else []
 
 
 def config_files(mode: str, config_dir: Path | None, record: bool = False,
@@ -123,6 +136,8 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument('--hardware', type=Path,
                         help='virtual_can/hardware: the driver parameter file (buses, drives) '
                              'instead of hardware.yaml')
+    parser.add_argument('--wall-clock', action='store_true',
+                        help='sim: run on the wall clock, not on the /clock the plant drives')
     return parser
 
 
@@ -161,6 +176,11 @@ def main(argv: list[str] | None = None) -> int:
             'port of foxglove_bridge.yaml (8765)'
         print(f'  foxglove    ws://127.0.0.1:{port}: Foxglove WebSocket, layout '
               'config/foxglove/vsa_joint.json', flush=True)
+    sim_time = args.mode == 'sim' and not args.wall_clock
+    if args.mode == 'sim':
+        print('  clock       ' + ('sim time: sim_plant drives /clock, every node follows it '
+                                  '(--wall-clock: the wall)' if sim_time else 'the wall clock'),
+              flush=True)
     print('  diagnostics /diagnostics; Ctrl-C to stop', flush=True)
     virtual = None
     channels = None
@@ -180,7 +200,8 @@ def main(argv: list[str] | None = None) -> int:
         return run_nodes(node_factories(args.mode, namespace, args.record, args.bag_dir,
                                         channels, drives_only=drives_only,
                                         foxglove=args.foxglove,
-                                        foxglove_port=args.foxglove_port),
+                                        foxglove_port=args.foxglove_port,
+                                        sim_time=sim_time),
                          args=['vsa-bringup', *rclpy_args])
     finally:
         if virtual is not None:

@@ -32,6 +32,7 @@ from vsa_ros.nodes._ros import (
     declare_parameters,
     diagnostic_array,
     main_for,
+    node_planner,
     publisher,
     subscription,
     ThrottledEventLog,
@@ -60,6 +61,7 @@ class CommanderNode(Node):
         self._worst_since_report = Level.OK     # worst event level since the last status
         self._log = ThrottledEventLog(self, LOG_THROTTLE_S)
         self._estimate = (math.nan, math.nan)
+        self._planner = node_planner(self, self._on_plan)
 
         self._commands = publisher(self, JointState, 'motor_commands')
         self._stiffness_pub = publisher(self, Float64, 'stiffness_estimate')
@@ -106,9 +108,20 @@ class CommanderNode(Node):
         self._step()
 
     def _on_trajectory(self, msg: JointTrajectory) -> None:
-        self._report(self.core.set_trajectory(trajectory_request(msg), self._now_s()))
+        """Checked at once; planned off the executor (`_on_plan` accepts or rejects it)."""
+        events, job = self.core.request_trajectory(trajectory_request(msg), self._now_s())
+        self._report(events)
+        if job is not None:
+            self._planner.submit(job)
         self._publish_status()
-        self._step()
+
+    def _on_plan(self, trajectory_id: int, result: object) -> None:
+        self._report(self.core.finish_trajectory(trajectory_id, result, self._now_s()))
+        self._step()        # the first command of an accepted trajectory goes out now
+
+    def destroy_node(self) -> None:
+        self._planner.close()
+        super().destroy_node()
 
     def _positions(self, msg: JointState, topic: str, names, *, finite: bool = False
                    ) -> dict[str, float] | None:
@@ -164,7 +177,7 @@ class CommanderNode(Node):
         updates, self.core.status_updates = self.core.status_updates, []
         for u in updates:
             self._status.publish(trajectory_status_message(
-                u, self.get_namespace().strip('/') or 'vsa'))
+                u, self.get_namespace().strip('/') or 'vsa', self._now_s()))
 
     def _on_clear_faults(self, request: Trigger.Request, response: Trigger.Response):
         events = self.core.clear_fault()

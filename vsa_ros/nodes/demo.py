@@ -56,12 +56,12 @@ def _run_scenario(client, scenario) -> list[Row]:
         q_before = client.command(k, q0)
         load = k * deflection
         client.publish('sim/external_torque', load)
-        time.sleep(0.2)
+        client.sleep(0.2)
         q_after = client.settle()
         rows.append(Row(k, q0, q_before, load, q_after - q_before, load / (q_after - q_before),
                         client.get('stiffness_estimate'), client.get('torque_estimate')))
         client.publish('sim/external_torque', 0.0)
-        time.sleep(0.2)
+        client.sleep(0.2)
         client.settle()
         print(f'  k={k:<5} q0={q0:+.2f}: done', flush=True)
     return rows
@@ -148,7 +148,7 @@ def _setpoint_table(args) -> int:
         [sys.executable, '-m', 'vsa_ros.nodes.bringup', 'sim', '--namespace', args.namespace],
         stdout=open(args.out / 'bringup.log', 'w'), stderr=subprocess.STDOUT)
     rclpy.init()
-    client = JointClient('/' + args.namespace, name='demo')
+    client = JointClient('/' + args.namespace, name='demo', sim_time=True)
     executor = SingleThreadedExecutor()
     executor.add_node(client)
     spinner = threading.Thread(target=executor.spin, daemon=True)

@@ -81,6 +81,9 @@ def _common(p: argparse.ArgumentParser) -> None:
                    help='use a joint already running in --namespace (default: start '
                         'vsa-bringup sim)')
     p.add_argument('--no-progress', action='store_true')
+    p.add_argument('--wall-clock', action='store_true',
+                   help='the joint runs on the wall clock (vsa-bringup sim --wall-clock); '
+                        'default: the /clock a simulated joint drives (the wall on hardware)')
     p.add_argument('--params', type=Path, action='append', default=[], metavar='FILE',
                    help='parameter file loaded after the defaults, by the sim joint it '
                         'starts and for the believed model (e.g. calibrated.yaml; a sim '
@@ -108,15 +111,20 @@ class _Session:
         from vsa_ros.nodes.joint_client import JointClient
         self.rclpy, self.namespace = rclpy, '/' + args.namespace.strip('/')
         self.bringup = None
-        if not (args.connect or args.operator):
+        # The joint's clock: a simulated joint's /clock (vsa-bringup sim's default), the
+        # wall on hardware, with --operator or --wall-clock.
+        self.sim_time = not (getattr(args, 'operator', False) or getattr(args, 'hardware', False)
+                             or args.wall_clock)
+        if not (args.connect or getattr(args, 'operator', False)):
             log = open(args.out / f'bringup_{os.getpid()}.log', 'w')
             extra = [a for f in args.params for a in ('--params-file', str(f))]
             self.bringup = subprocess.Popen(
                 [sys.executable, '-m', 'vsa_ros.nodes.bringup', 'sim', '--namespace',
-                 args.namespace, *(['--ros-args', *extra] if extra else [])],
+                 args.namespace, *([] if self.sim_time else ['--wall-clock']),
+                 *(['--ros-args', *extra] if extra else [])],
                 stdout=log, stderr=subprocess.STDOUT)
         rclpy.init()
-        self.client = JointClient(self.namespace, name='experiment')
+        self.client = JointClient(self.namespace, name='experiment', sim_time=self.sim_time)
         self.step_pub = publisher(self.client, String, STEP_TOPIC)
         self.String = String
         self.executor = SingleThreadedExecutor()
@@ -148,7 +156,8 @@ def recording(session, name: str, metadata: dict[str, object], out: Path,
         Parameter('output_dir', value=str(out)), Parameter('experiment', value=name),
         Parameter('topics', value=JOINT_TOPICS + [STEP_TOPIC]),
         Parameter('metadata', value=[f'{k}={v}' for k, v in metadata.items()]),
-        Parameter('discovery_period_s', value=0.1)])
+        Parameter('discovery_period_s', value=0.1),
+        Parameter('use_sim_time', value=session.sim_time)])
     session.executor.add_node(recorder)
     try:
         topics = {session.client.resolve_topic_name(t) for t in wanted}
@@ -184,12 +193,12 @@ def _record_run(session, run, out: Path, settle: Callable[[], float], apply_load
         for step in run.steps:
             torque = apply_load(step)
             q = settle()
-            start = time.time_ns()
-            time.sleep(WINDOW_S)
+            start = session.client.now_ns()           # windows on the joint's clock
+            session.client.sleep(WINDOW_S)
             mark_step(session, index=step.index, mass_kg=step.mass_kg, arm_m=step.arm_m,
                       branch=step.branch, torque_nm=torque, position_rad=q,
                       window_start_ns=start,
-                      window_end_ns=time.time_ns())
+                      window_end_ns=session.client.now_ns())
         apply_load(None)
     return recorder.bag.path
 
@@ -251,7 +260,7 @@ def _ramp_torque(client, start_nm: float, target_nm: float, ramp_s: float) -> fl
         for i in range(1, LOAD_RAMP_STEPS + 1):
             client.publish('sim/external_torque',
                            start_nm + (target_nm - start_nm) * i / LOAD_RAMP_STEPS)
-            time.sleep(ramp_s / LOAD_RAMP_STEPS)
+            client.sleep(ramp_s / LOAD_RAMP_STEPS)
     client.publish('sim/external_torque', target_nm)
     return target_nm
 

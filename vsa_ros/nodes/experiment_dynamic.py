@@ -14,7 +14,6 @@ from __future__ import annotations
 import json
 import math
 import sys
-import time
 
 import numpy as np
 
@@ -99,18 +98,18 @@ def _frequency_response(args) -> int:
                 for f in tqdm(freqs, desc=f'k={k:g}', unit='sine', disable=args.no_progress,
                               file=sys.stderr):
                     total = (protocol.settle_cycles + protocol.cycles) / f
-                    start_ns = time.time_ns()
+                    start_ns = session.client.now_ns()    # the joint's clock
                     if args.hardware:
                         _position_sine(session, protocol, f, total)
                     else:
                         _excite(session, kind='sine', amplitude_nm=k * protocol.deflection_rad,
                                 frequency_hz=float(f), duration_s=total)
-                        time.sleep(total + 0.05)
+                        session.client.sleep(total + 0.05)
                     window_start = start_ns + int(protocol.settle_cycles / f * 1e9)
                     mark_step(session, kind='sine', frequency_hz=float(f),
                               window_start_ns=window_start,
                               window_end_ns=start_ns + int(total * 1e9))
-                    time.sleep(0.3)
+                    session.client.sleep(0.3)
             bags.append(rec.bag.path)
     return _with_session(args, body)
 
@@ -135,15 +134,15 @@ def _step_load(args) -> int:
             with recording(session, f'step_k{k:g}', meta, args.out,
                            ('joint_states', 'sim/ground_truth')) as rec:
                 session.client.command(k, protocol.position_rad)
-                start_ns = time.time_ns() + int(0.2e9)
+                start_ns = session.client.now_ns() + int(0.2e9)
                 if args.hardware:
                     input(f'Apply {torque * 1000:.1f} mN*m at once (drop a mass) and press '
                           'Enter as you do ')
-                    start_ns = time.time_ns()
+                    start_ns = session.client.now_ns()
                 else:
                     _excite(session, kind='step', amplitude_nm=torque,
                             duration_s=protocol.hold_s, delay_s=0.2)
-                time.sleep(protocol.hold_s + 0.7)
+                session.client.sleep(protocol.hold_s + 0.7)
                 mark_step(session, kind='step', torque_nm=torque, step_ns=start_ns,
                           window_start_ns=start_ns - int(0.2e9),
                           window_end_ns=start_ns + int(protocol.hold_s * 1e9))
@@ -167,7 +166,7 @@ def _track(args) -> int:
             with recording(session, f'track_{name}', meta, args.out,
                            ('joint_states', 'trajectory_desired')) as rec:
                 session.client.command(k0, q0)
-                start_ns = time.time_ns()
+                start_ns = session.client.now_ns()
                 if name == 'sine':
                     columns = {POSITION: values, STIFFNESS: np.full_like(t, k0)}
                     velocities = {POSITION: rates, STIFFNESS: np.zeros_like(t)}
@@ -175,9 +174,9 @@ def _track(args) -> int:
                     columns = {POSITION: np.full_like(t, q0), STIFFNESS: values}
                     velocities = {POSITION: np.zeros_like(t), STIFFNESS: rates}
                 _trajectory(session, t, columns, velocities)
-                time.sleep(0.5)
+                session.client.sleep(0.5)
                 mark_step(session, kind=name, window_start_ns=start_ns,
-                          window_end_ns=time.time_ns())
+                          window_end_ns=session.client.now_ns())
             bags.append(rec.bag.path)
     return _with_session(args, body)
 

@@ -17,7 +17,10 @@ index,thumb`` gives the drivers only those fingers' buses (one driver process pe
 commands for the other fingers' motors are then ignored, not refused).
 Options as the joint's bringup (`--namespace`, default hand; `--record`, `--bag-dir`,
 `--config-dir`, extra ``--ros-args``) plus `--routing NAME`, `--hand-file FILE` and
-`--no-object`. Ctrl-C or SIGTERM stops everything cleanly (drives disabled).
+`--no-object`. In sim, hand_sim drives /clock and every node runs on it (use_sim_time: a
+plant behind real time slows the hand together, msg_docs/sim.md); `--wall-clock` runs on
+the wall clock (give it to every process of a distributed sim hand alike).
+Ctrl-C or SIGTERM stops everything cleanly (drives disabled).
 """
 
 from __future__ import annotations
@@ -67,6 +70,8 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument('--hand-file', type=Path, help='hand description (default: the '
                         'installed config/hand.yaml)')
     parser.add_argument('--no-object', action='store_true', help='no object on the stand')
+    parser.add_argument('--wall-clock', action='store_true',
+                        help='sim: run on the wall clock, not on the /clock hand_sim drives')
     parser.add_argument('--record', action='store_true',
                         help="also record the hand's topics into a bag under bags/")
     parser.add_argument('--bag-dir', type=Path, help='with --record: where bags go')
@@ -119,8 +124,11 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
     """Constructors of the chosen parts (`virtual`: the emulated buses of virtual_can;
     `context`: an rclpy Context, for tests)."""
     from vsa_ros.hand import load_hand
+    from vsa_ros.nodes.bringup import sim_time_parameters
     hand = load_hand(args.hand_file or config_file('hand.yaml'), args.routing)
-    shared = [Parameter('routing', value=args.routing)]
+    sim_time = args.mode == 'sim' and not getattr(args, 'wall_clock', False)
+    clock = sim_time_parameters(sim_time)
+    shared = [Parameter('routing', value=args.routing), *clock]
     if args.hand_file:
         shared.append(Parameter('hand_file', value=str(args.hand_file)))
     factories: list[Callable[[], Node]] = []
@@ -130,7 +138,8 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
         driver_file = epos4_driver_values(args.hardware or _config(args, HAND_DRIVES))
     if 'plant' in parts:
         from vsa_ros.nodes.hand_sim import HandSimNode
-        plant = shared + ([Parameter('with_object', value=False)] if args.no_object else [])
+        plant = shared + ([Parameter('with_object', value=False)] if args.no_object else []) \
+            + ([Parameter('publish_clock', value=True)] if sim_time else [])
         source = sink = None
         if virtual is not None:
             source = _drive_positions(hand, virtual)
@@ -156,7 +165,7 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
                                          if drive in mine] or ['']
             values['ignore_other_motors'] = True
             name += '_' + '_'.join(args.fingers.split(','))
-        overrides = [Parameter(k, value=v) for k, v in values.items()]
+        overrides = [Parameter(k, value=v) for k, v in values.items()] + clock
         factories.append(lambda: Epos4DriverNode(name, namespace=args.namespace,
                                                  context=context,
                                                  parameter_overrides=overrides))
@@ -173,7 +182,7 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
         from vsa_ros.nodes.recorder import RecorderNode
         recorder = [Parameter('topics', value=hand_topics(hand.joint_names,
                                                                 hand.pot_channels)),
-                    Parameter('experiment', value='hand')]
+                    Parameter('experiment', value='hand'), *clock]
         if args.bag_dir:
             recorder.append(Parameter('output_dir', value=str(args.bag_dir)))
         factories.insert(0, lambda: RecorderNode(namespace=args.namespace, context=context,
@@ -263,6 +272,10 @@ def main(argv: list[str]) -> int:
         print(f'  hand_pots      {ns}/pot_raw/<channel> (V) -> {ns}/joint_states', flush=True)
     if args.record:
         print("  recorder       the hand's topics -> bags/ (rosbag2, MCAP)", flush=True)
+    if args.mode == 'sim':
+        print('  clock          ' + ('the wall clock' if args.wall_clock else
+                                     'sim time: hand_sim drives /clock, every node follows it'),
+              flush=True)
     print('  diagnostics /diagnostics; Ctrl-C to stop', flush=True)
     virtual = None
     if args.mode == 'virtual_can' and 'drivers' in parts:

@@ -25,7 +25,6 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from vsa_ros.control.commander import Event, Level, Mode
-from vsa_ros.control.trajectory import MotionLimits
 from vsa_ros.hand.commander import HandCommander
 from vsa_ros.hand.trajectory import STIFFNESS_SUFFIX
 from vsa_ros.model.errors import ModelError
@@ -42,11 +41,17 @@ from vsa_ros.nodes._ros import (
     declare_parameters,
     diagnostic_array,
     main_for,
+    node_planner,
     publisher,
     subscription,
     ThrottledEventLog,
 )
-from vsa_ros.params import build_commander_config, build_coupled_hand, HAND_COMMANDER_PARAMS
+from vsa_ros.params import (
+    build_commander_config,
+    build_coupled_hand,
+    build_hand_motion_limits,
+    HAND_COMMANDER_PARAMS,
+)
 
 #: An identical event is logged at most once per this many seconds (diagnostics: all).
 LOG_THROTTLE_S = 2.0
@@ -57,13 +62,11 @@ class HandCommanderNode(Node):
         super().__init__('hand_commander', **kwargs)
         v = declare_parameters(self, HAND_COMMANDER_PARAMS)
         hand = build_coupled_hand(v)
-        limits = MotionLimits(max_motor_speed_rad_s=float(v['motion.max_motor_speed_rad_s']),
-                              viscous_nm_s_per_rad=float(v['motion.viscous_nm_s_per_rad']),
-                              coulomb_nm=float(v['motion.coulomb_nm']),
-                              feedforward=bool(v['motion.feedforward']))
-        self.core = HandCommander(hand, build_commander_config(v), limits)
+        self.core = HandCommander(hand, build_commander_config(v),
+                                  build_hand_motion_limits(v))
         self._control_clock = ControlClock(self, 1.0 / float(v['rate_hz']))
         self._log = ThrottledEventLog(self, LOG_THROTTLE_S)
+        self._planner = node_planner(self, self._on_plan)
         self._last_events: dict[str, Event] = {}          # finger -> its last event
         self._worst: dict[str, Level] = {}                 # finger -> worst since the report
         self._fingers = [f.name for f in hand.description.fingers]
@@ -105,7 +108,7 @@ class HandCommanderNode(Node):
         updates, self.core.status_updates = self.core.status_updates, []
         for update in updates:
             self._status.publish(trajectory_status_message(
-                update, self.get_namespace().strip('/') or 'hand'))
+                update, self.get_namespace().strip('/') or 'hand', self._now_s()))
         for event in events:
             finger = event.field.split('/')[0].split('_')[0]
             # An event of no one finger (a malformed message, a trajectory) is every one's.
@@ -124,7 +127,19 @@ class HandCommanderNode(Node):
         self._publish_matrix()
 
     def _on_trajectory(self, msg: JointTrajectory) -> None:
-        self._report(self.core.set_trajectory(trajectory_request(msg), self._now_s()))
+        """Checked at once; planned off the executor (`_on_plan` accepts or rejects it)."""
+        events, job = self.core.request_trajectory(trajectory_request(msg), self._now_s())
+        self._report(events)
+        if job is not None:
+            self._planner.submit(job)
+
+    def _on_plan(self, trajectory_id: int, result: object) -> None:
+        self._report(self.core.finish_trajectory(trajectory_id, result, self._now_s()))
+        self._step()        # the first command of an accepted trajectory goes out now
+
+    def destroy_node(self) -> None:
+        self._planner.close()
+        super().destroy_node()
 
     def _states(self, msg: JointState, topic: str) -> dict[str, float] | None:
         try:          # the single joint's checks (lengths, duplicates); every name taken

@@ -32,8 +32,12 @@ import time
 import numpy as np
 
 PUSH_N = (0.0, 1.5, 0.0)      # on the object, toward the index/middle side [N]
-#: Below hand_commander's motion.max_motor_speed_rad_s (3): trajectories are not refused.
-MOTOR_SPEED_RAD_S = 2.5
+
+
+class DemoFailed(RuntimeError):
+    """A step of the demo did not happen as it must (a trajectory refused, aborted, or
+    never answered): the demo stops and says which, instead of reporting a grasp that
+    did not happen."""
 
 
 class HandClient:
@@ -52,7 +56,12 @@ class HandClient:
         self._trigger = Trigger
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
-        self.node = rclpy.create_node('hand_demo', namespace=namespace, context=self.context)
+        from rclpy.parameter import Parameter
+        # On the clock the hand runs on (vsa-bringup hand sim drives /clock): waits for the
+        # hand to settle are in its time, however fast the machine steps it.
+        self.node = rclpy.create_node('hand_demo', namespace=namespace, context=self.context,
+                                      parameter_overrides=[Parameter('use_sim_time',
+                                                                     value=True)])
         self.lock = threading.Lock()
         self.truth: dict[str, float] = {}
         self.contacts: dict[str, float] = {}
@@ -68,6 +77,7 @@ class HandClient:
         self.probed: list[np.ndarray] = []
         n.create_subscription(Float64MultiArray, 'sim/stiffness', self._on_probed, 10)
         self.refusals: list[str] = []
+        self.states: dict[int, list[tuple[str, str]]] = {}     # id -> (state, message)
         self.trajectory = n.create_publisher(JointTrajectory, 'joint_trajectory', 10)
         self.force = n.create_publisher(Vector3, 'sim/object_force', 10)
         self.measure = n.create_client(Trigger, 'sim/measure_stiffness')
@@ -92,9 +102,47 @@ class HandClient:
             self.probed.append(np.array(msg.data).reshape(size, size))
 
     def _on_status(self, msg) -> None:
-        if msg.level[0] >= 1:
-            with self.lock:
+        values = {kv.key: kv.value for kv in msg.values}
+        with self.lock:
+            self.states.setdefault(int(values.get('id', 0)), []).append(
+                (values.get('state', ''), msg.message))
+            if msg.level[0] >= 1:
                 self.refusals.append(msg.message)
+
+    def now_s(self) -> float:
+        """The hand's clock [s] (sim time)."""
+        return self.node.get_clock().now().nanoseconds * 1e-9
+
+    def sleep(self, seconds: float) -> None:
+        """Wait `seconds` of the hand's clock (at most 20x as long on the wall)."""
+        until = self.now_s() + seconds
+        deadline = time.monotonic() + 20.0 * seconds + 10.0
+        while self.now_s() < until and time.monotonic() < deadline:
+            time.sleep(0.02)
+
+    def run_trajectory(self, message, seconds: float) -> None:
+        """Publish a trajectory and wait until it has succeeded.
+
+        Raises:
+            DemoFailed: it was rejected, aborted or preempted (with the commander's
+                reason), or not answered.
+        """
+        with self.lock:
+            known = set(self.states)
+        self.trajectory.publish(message)
+        deadline = time.monotonic() + 20.0 * seconds + 30.0
+        while time.monotonic() < deadline:
+            with self.lock:
+                new = sorted(set(self.states) - known)
+                entries = self.states[new[0]] if new else []
+            for state, text in entries:
+                if state == 'succeeded':
+                    return
+                if state in ('rejected', 'aborted', 'preempted'):
+                    raise DemoFailed(f'trajectory {text}')
+            time.sleep(0.02)
+        raise DemoFailed(f'a {seconds:.3g} s trajectory did not succeed in '
+                         f'{20.0 * seconds + 30.0:.0f} s (states: {entries})')
 
     def _on_pose(self, msg) -> None:
         p, o = msg.pose.position, msg.pose.orientation
@@ -258,6 +306,8 @@ def main(argv: list[str] | None = None) -> int:
 def _drive(args: argparse.Namespace, out: Path, hand, started: float) -> int:
     """The demo proper, against the running hand: drives it, writes the report."""
     from vsa_ros.hand.demo import GRASP_POSITION_RAD, grasp_stiffness, move_duration_s
+    from vsa_ros.params import hand_motion_limits
+    limits = hand_motion_limits()
     names = hand.joint_names
     fingers = len(hand.description.fingers)
     open_q, grasp_q = np.zeros(hand.size), np.tile(GRASP_POSITION_RAD, fingers)
@@ -283,19 +333,20 @@ def _drive(args: argparse.Namespace, out: Path, hand, started: float) -> int:
                       file=sys.stderr)
                 return 1
             time.sleep(0.2)
-        time.sleep(2.0)
+        client.sleep(2.0)
         with client.lock:
             rest = client.object_xyz.copy()
         state = {'q': open_q, 'k': np.full(hand.size, 0.3)}
 
         def move(q, k, settle_s: float = 1.5) -> None:
-            """One hand trajectory from the last request to (q, k), slow enough for the
-            motors; waits until it has run and the hand has settled."""
-            seconds = move_duration_s(hand, state['q'], state['k'], q, k, MOTOR_SPEED_RAD_S)
+            """One hand trajectory from the last request to (q, k), as slow as the
+            commander's limits need (planned here first); waits until it has succeeded
+            and the hand has settled."""
+            seconds = move_duration_s(hand, state['q'], state['k'], q, k, limits)
             columns = _columns(hand, q, k)
-            client.trajectory.publish(_trajectory(list(columns), seconds, columns))
+            client.run_trajectory(_trajectory(list(columns), seconds, columns), seconds)
             state['q'], state['k'] = q, k
-            time.sleep(seconds + settle_s)
+            client.sleep(settle_s)
 
         tables = {}
         for label, k in (('compliant', low), ('firm', high)):
@@ -324,13 +375,13 @@ def _drive(args: argparse.Namespace, out: Path, hand, started: float) -> int:
             print(f'  pushing the object with {PUSH_N[1]} N ({label} grasp)', flush=True)
             mark(f'push ({label})')
             client.push(PUSH_N)
-            time.sleep(1.5)
+            client.sleep(1.5)
             with client.lock:
                 pushed = client.object_xyz.copy()
             snapshot(f'push_{label}')
             client.push((0.0, 0.0, 0.0))
             mark('release')
-            time.sleep(1.5)
+            client.sleep(1.5)
             pushes[label] = {'contact_forces_n': contacts,
                              'object_moved_mm': float(1e3 * np.linalg.norm(pushed - before))}
         snapshot('grasp_firm')
@@ -341,6 +392,10 @@ def _drive(args: argparse.Namespace, out: Path, hand, started: float) -> int:
         with client.lock:
             final = client.object_xyz.copy()
         history = list(client.history)
+    except DemoFailed as exc:
+        print(f'vsa-demo hand: error: {exc}; no report (see {out}/bringup.log)',
+              file=sys.stderr)
+        return 1
     finally:
         client.close()
     report.update({

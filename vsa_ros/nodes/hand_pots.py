@@ -27,6 +27,7 @@ from vsa_ros.nodes._ros import (
     publisher,
     subscription,
 )
+from vsa_ros.pacing import PreviousTick
 from vsa_ros.params import (
     build_calibrations,
     build_hand_description,
@@ -81,6 +82,7 @@ class HandPotsNode(Node):
                              for ch in channels]
             except SensorReadError as exc:
                 raise FileNotFoundError(f'iio_device: {exc}') from exc
+        self._sample_ages = PreviousTick()
         self.create_timer(1.0 / float(v['rate_hz']), self._on_timer)
         self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics)
         self.get_logger().info(f'hand_pots: source {v["source"]}, {n} channels of '
@@ -106,7 +108,9 @@ class HandPotsNode(Node):
         now = self._now_s()
         if self._iio:
             self._read_iio(now)
-        reading = self._filter.update(self._volts, self._sampled_at, now)
+        # Ages judged at the previous tick (`PreviousTick`): a late tick is not a silence.
+        reading = self._filter.update(self._volts, self._sampled_at,
+                                      self._sample_ages.judge(now))
         self._last_reasons = reading.reasons
         self._note(reading.reasons)
         heard = np.isfinite(self._sampled_at)

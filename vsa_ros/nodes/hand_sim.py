@@ -30,6 +30,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
@@ -101,6 +102,7 @@ class HandSimNode(Node):
         self._contacts = publisher(self, JointState, 'sim/contact_forces')
         self._object_pose = publisher(self, PoseStamped, 'sim/object_pose')
         self._stiffness = publisher(self, Float64MultiArray, 'sim/stiffness')
+        self._clock_pub = publisher(self, ClockMsg, '/clock') if v['publish_clock'] else None
         if motor_source is None:
             subscription(self, JointState, 'motor_commands', self._on_commands)
         subscription(self, JointState, 'sim/joint_torque', self._on_joint_torque)
@@ -119,6 +121,7 @@ class HandSimNode(Node):
             f'{len(self.motor_names)} motors ({self.hand.description.routing_name} routing) in '
             f'MuJoCo at {1 / self.plant.dt:.0f} Hz, publishing at {rate:.0f} Hz, '
             f'{v["realtime_factor"]}x real time'
+            + (', driving /clock' if self._clock_pub else '')
             + ('' if v['with_object'] else ', no object'))
 
     # -- faults --------------------------------------------------------------------------
@@ -236,7 +239,7 @@ class HandSimNode(Node):
                             object_force_n=self._object_force)
         if self._probe is not None:
             self._advance_probe()
-        stamp = self.get_clock().now().to_msg()
+        stamp = self._stamp()
         out = self.plant.readout()
         motor_names = self.motor_names
         silent = self._silent_joints
@@ -273,6 +276,17 @@ class HandSimNode(Node):
             pose.pose.orientation.w, pose.pose.orientation.x, pose.pose.orientation.y, \
                 pose.pose.orientation.z = (float(c) for c in quat)
             self._object_pose.publish(pose)
+
+    def _stamp(self):
+        """Now: the physics' time when the node drives /clock (published here, before
+        anything stamped with it), else the node's clock."""
+        if self._clock_pub is None:
+            return self.get_clock().now().to_msg()
+        msg = ClockMsg()
+        msg.clock.sec, msg.clock.nanosec = divmod(int(round(self.plant.time_s * 1e9)),
+                                                  1_000_000_000)
+        self._clock_pub.publish(msg)
+        return msg.clock
 
     def _pot_volts(self, angles: np.ndarray) -> np.ndarray:
         """Angles as the pots (gain, 2.5 V at 0 rad) and a 12-bit 0-5 V ADC read them [V]."""

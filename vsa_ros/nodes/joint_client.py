@@ -30,9 +30,19 @@ class NotSettled(TimeoutError):
 
 
 class JointClient(Node):
-    """Spin it in an executor thread; its methods block with deadlines."""
+    """Spin it in an executor thread; its methods block with deadlines.
 
-    def __init__(self, namespace: str, name: str = 'joint_client', **kwargs) -> None:
+    With `sim_time` it runs on the /clock the simulated joint drives (as `vsa-bringup sim`
+    does by default): its settling windows, `sleep` and `now_ns` are then in the joint's
+    time, however fast the machine steps it; deadlines stay on the wall, generous.
+    """
+
+    def __init__(self, namespace: str, name: str = 'joint_client', sim_time: bool = False,
+                 **kwargs) -> None:
+        if sim_time:
+            from rclpy.parameter import Parameter
+            kwargs['parameter_overrides'] = [*kwargs.get('parameter_overrides', []),
+                                             Parameter('use_sim_time', value=True)]
         super().__init__(name, namespace=namespace, **kwargs)
         self.lock = threading.Lock()
         self.latest: dict[str, object] = {}
@@ -90,8 +100,9 @@ class JointClient(Node):
         if not self.wait_until(lambda: set(self.status) - known, timeout_s):
             return None, [], 'the commander did not answer the trajectory'
         tid = min(set(self.status) - known)
+        # On the wall: a sim behind real time runs it slower (5x is the allowance).
         self.wait_until(lambda: until & set(self.trajectory_states(tid)),
-                        float(times_s[-1]) + timeout_s + 5.0)
+                        5.0 * float(times_s[-1]) + timeout_s + 5.0)
         return tid, self.trajectory_states(tid), self.trajectory_message(tid)
 
     def start_recording(self) -> None:
@@ -132,6 +143,21 @@ class JointClient(Node):
             time.sleep(period_s)
         return bool(predicate())
 
+    def now_ns(self) -> int:
+        """The joint's clock [ns] (sim time with `sim_time`, else the wall's)."""
+        return self.get_clock().now().nanoseconds
+
+    def now_s(self) -> float:
+        return self.now_ns() * 1e-9
+
+    def sleep(self, seconds: float, wall_factor: float = 20.0) -> None:
+        """Wait `seconds` of the joint's clock (at most `wall_factor` times as long, plus
+        10 s, on the wall: a stalled sim does not hang the caller)."""
+        until = self.now_ns() + int(seconds * 1e9)
+        deadline = time.monotonic() + wall_factor * seconds + 10.0
+        while self.now_ns() < until and time.monotonic() < deadline:
+            time.sleep(min(0.01, seconds))
+
     def wait_for_joint(self, timeout_s: float = 20.0, *, sim: bool = True) -> bool:
         """Until the setpoint topics have subscribers and estimates are flowing (with
         `sim`, also sim/external_torque and the ground truth)."""
@@ -159,13 +185,13 @@ class JointClient(Node):
             NotSettled: it did not within `timeout_s`.
         """
         deadline = time.monotonic() + timeout_s
-        ref, since = self.position(), time.monotonic()
+        ref, since = self.position(), self.now_s()       # the window on the joint's clock
         while time.monotonic() < deadline:
             time.sleep(0.05)
             q = self.position()
             if not abs(q - ref) <= tolerance_rad:
-                ref, since = q, time.monotonic()
-            elif time.monotonic() - since >= window_s:
+                ref, since = q, self.now_s()
+            elif self.now_s() - since >= window_s:
                 return q
         raise NotSettled(f'joint did not settle within {timeout_s} s (q = {self.position()})')
 
@@ -173,5 +199,5 @@ class JointClient(Node):
         """Send a setpoint pair and wait for the joint to settle; returns its angle."""
         self.publish('stiffness_setpoint', stiffness_nm_per_rad)
         self.publish('position_setpoint', position_rad)
-        time.sleep(0.3)
+        self.sleep(0.3)
         return self.settle()

@@ -23,6 +23,7 @@ from vsa_ros.nodes._ros import (
     publisher,
     subscription,
 )
+from vsa_ros.pacing import PreviousTick
 from vsa_ros.params import build_calibrations, POT_SENSOR_PARAMS
 from vsa_ros.sensing.pot_array import reason_kind
 from vsa_ros.sensing.potentiometer import ChannelReading, PotChannelFilter
@@ -61,6 +62,7 @@ class PotSensorNode(Node):
                              for ch in POT_CHANNELS}
             except SensorReadError as exc:
                 raise FileNotFoundError(f'iio_device: {exc}') from exc
+        self._sample_ages = PreviousTick()
         self.create_timer(1.0 / float(v['rate_hz']), self._on_timer)
         self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics)
         self.get_logger().info(f'pot_sensor: source {v["source"]}, channels {POT_CHANNELS}')
@@ -75,6 +77,7 @@ class PotSensorNode(Node):
 
     def _on_timer(self) -> None:
         now = self._now_s()
+        judged = self._sample_ages.judge(now)          # a late tick: `PreviousTick`
         for ch, source in self._iio.items():
             try:
                 self._sample(ch, source.read())
@@ -86,7 +89,7 @@ class PotSensorNode(Node):
         for ch in POT_CHANNELS:
             reading = self._readings[ch]
             last = self._sample_time.get(ch)
-            if last is not None and now - last > self._sample_timeout_s:
+            if last is not None and judged - last > self._sample_timeout_s:
                 reading = ChannelReading(math.nan, math.nan, False,
                                          f'{ch}: no sample for {now - last:.2f} s')
                 self._filters[ch].reset()

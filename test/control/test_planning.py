@@ -1,0 +1,72 @@
+"""Planning off the control loop's thread, and the trajectory's clock (JTC semantics)."""
+
+import threading
+
+import pytest
+
+from vsa_ros.control.planning import PlanJob, Planner
+from vsa_ros.control.trajectory import trajectory_start, TrajectoryRejected, TrajectoryRequest
+
+
+def _wait_results(planner, count, timeout=5.0):
+    results, pause = [], threading.Event()
+    for _ in range(int(timeout / 0.01)):
+        results += planner.take()
+        if len(results) >= count:
+            break
+        pause.wait(0.01)
+    return results
+
+
+def test_a_job_runs_on_the_worker_and_its_result_comes_back():
+    woken = threading.Event()
+    planner = Planner(on_done=woken.set)
+    caller = threading.get_ident()
+    ran_on = []
+    planner.submit(PlanJob(7, lambda: ran_on.append(threading.get_ident()) or 'plan'))
+    assert woken.wait(5.0)
+    assert planner.take() == [(7, 'plan')]
+    assert ran_on and ran_on[0] != caller
+    planner.close()
+
+
+def test_an_exception_is_handed_back_not_raised_in_the_worker():
+    planner = Planner()
+
+    def fail():
+        raise TrajectoryRejected(2, 'positions[x]', 1.0, 'no')
+    planner.submit(PlanJob(1, fail))
+    results = _wait_results(planner, 1)
+    assert isinstance(results[0][1], TrajectoryRejected) and results[0][0] == 1
+    planner.submit(PlanJob(2, lambda: 'after'))
+    assert _wait_results(planner, 1) == [(2, 'after')]          # the worker lived on
+    planner.close()
+
+
+def test_jobs_overtaken_while_one_runs_are_skipped_for_the_newest():
+    gate, started = threading.Event(), threading.Event()
+    planner = Planner()
+    planner.submit(PlanJob(1, lambda: started.set() or (gate.wait(5.0) and 'first')))
+    assert started.wait(5.0)
+    for i in (2, 3, 4):
+        planner.submit(PlanJob(i, lambda i=i: f'job {i}'))
+    gate.set()
+    results = _wait_results(planner, 2)
+    assert results == [(1, 'first'), (4, 'job 4')]
+    planner.close()
+
+
+def _request(start_s):
+    return TrajectoryRequest(('finger_joint',), (1.0, 2.0), ((0.1,), (0.2,)), start_s=start_s)
+
+
+def test_a_zero_stamp_starts_when_accepted_a_future_one_then_a_past_one_from_now_on():
+    assert trajectory_start(_request(None), 2.0, now_s=10.0) == 10.0
+    assert trajectory_start(_request(12.0), 2.0, now_s=10.0) == 12.0
+    assert trajectory_start(_request(9.0), 2.0, now_s=10.0) == 9.0     # 1 s of it is past
+
+
+def test_a_stamp_so_old_that_the_trajectory_is_over_is_rejected():
+    with pytest.raises(TrajectoryRejected) as err:
+        trajectory_start(_request(5.0), 2.0, now_s=10.0)
+    assert err.value.field == 'header.stamp' and 'over' in str(err.value)
