@@ -31,8 +31,8 @@ FAST = {'commander': {'max_motor_speed_rad_s': 6.0},
 class Probe(JointClient):
     """The demo's joint client plus what tests look at: every command and diagnostic."""
 
-    def __init__(self, namespace: str, context) -> None:
-        super().__init__(namespace, name='probe', context=context)
+    def __init__(self, namespace: str, context, sim_time: bool = False) -> None:
+        super().__init__(namespace, name='probe', context=context, sim_time=sim_time)
         self.diagnostics: list = []
         self.commands: list[tuple[float, tuple[float, ...]]] = []
         self.joint_states_pub = self.create_publisher(JointState, 'joint_states', 10)
@@ -81,11 +81,11 @@ class JointHarness:
                           ('commander', CommanderNode)):
             self.add(name, cls(namespace=self.namespace, context=self.context,
                                parameter_overrides=params(name)))
-        self.probe = Probe(self.namespace, self.context)
+        self.probe = Probe(self.namespace, self.context, sim_time)
         self.executor.add_node(self.probe)
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
-        assert self.probe.wait_for_joint(10.0)
+        assert self.probe.wait_for_joint(30.0)
 
     def add(self, name, node):
         self.nodes[name] = node
@@ -107,7 +107,13 @@ class JointHarness:
         self.probe.publish(topic, value)
 
     def wait_until(self, predicate, timeout: float) -> bool:
-        return self.probe.wait_until(predicate, timeout)
+        """Until `predicate()`, or `timeout` s of the joint's clock (sim time: a loaded
+        machine stretches the deadline with the joint)."""
+        return self.probe.wait_for(predicate, timeout)
+
+    def sleep(self, seconds: float) -> None:
+        """`seconds` of the joint's clock."""
+        self.probe.sleep(seconds)
 
     def position(self) -> float:
         return self.probe.position()

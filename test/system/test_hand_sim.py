@@ -34,7 +34,9 @@ K = dict(zip(JOINTS, np.tile([0.6, 0.3, 0.2], 3), strict=True))
 
 class HandProbe(Node):
     def __init__(self, context):
-        super().__init__('hand_probe', namespace=NS, context=context)
+        # On the hand's clock (vsa-bringup hand sim drives /clock): waits stretch with it.
+        super().__init__('hand_probe', namespace=NS, context=context, parameter_overrides=[
+            rclpy.parameter.Parameter('use_sim_time', value=True)])
         self.lock = threading.Lock()
         self.truth: dict[str, float] = {}
         self.matrix: np.ndarray | None = None
@@ -77,13 +79,21 @@ class HandProbe(Node):
         with self.lock:
             return np.array([self.truth.get(j, math.nan) for j in JOINTS])
 
+    def now_ns(self):
+        return self.get_clock().now().nanoseconds
+
     def wait(self, predicate, timeout):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
+        """Until `predicate()`, or `timeout` s of the hand's clock (at most 20x that, plus
+        10 s, on the wall: a plant that stopped does not hang the test)."""
+        until, wall = self.now_ns() + int(timeout * 1e9), time.monotonic() + 20 * timeout + 10
+        while self.now_ns() < until and time.monotonic() < wall:
             if predicate():
                 return True
             time.sleep(0.05)
-        return False
+        return bool(predicate())
+
+    def sleep(self, seconds):
+        self.wait(lambda: False, seconds)
 
     def call(self, client, request, timeout=30.0):
         assert client.wait_for_service(timeout_sec=20.0), client.srv_name
@@ -132,14 +142,14 @@ def command_all(probe):
     """Every joint's setpoints, sent again every 2 s (a setpoint is idempotent; a loaded
     machine may take long to match 18 new publishers) until the hand is there."""
     want = np.array([Q[j] for j in JOINTS])
-    deadline = time.monotonic() + 30.0
+    deadline = time.monotonic() + 60.0
     while time.monotonic() < deadline:
         for j in JOINTS:
             probe.publish(f'{j}/stiffness_setpoint', K[j])
             probe.publish(f'{j}/position_setpoint', Q[j])
         if probe.wait(lambda: np.abs(probe.positions() - want).max() < 0.005, 2.0):
             break
-    time.sleep(1.0)
+    probe.sleep(1.0)
     return want
 
 
@@ -238,7 +248,7 @@ def test_bad_input_to_one_joint_is_rejected_naming_it(hand, joint, topic, value)
     status = probe.finger_status(finger, since)
     assert status is not None and status.level == b'\x01', status
     assert joint in status.message and 'rejected' in status.message
-    time.sleep(0.5)
+    probe.sleep(0.5)
     assert np.abs(probe.positions() - want).max() < 0.01
 
 
@@ -284,6 +294,6 @@ def test_a_malformed_joint_states_is_rejected_and_the_hand_goes_on(hand):
     status = probe.finger_status('thumb', since)
     assert status is not None and 'joint_states rejected' in status.message, status
     assert 'position' in status.message and '1 values' in status.message
-    time.sleep(0.5)
+    probe.sleep(0.5)
     assert np.abs(probe.positions() - want).max() < 0.01
     probe.destroy_publisher(bad)

@@ -1,7 +1,6 @@
 """Bad input over DDS: each gets a log line and a diagnostic naming it, and its reaction."""
 
 import math
-import time
 
 from harness import JointHarness
 import pytest
@@ -41,7 +40,7 @@ def test_bad_stiffness_is_rejected_and_the_last_held(joint, capfd, value, shown)
     assert status.level == b'\x01'                              # WARN
     assert float(joint.diag_value(status, 'stiffness_applied_nm_per_rad')) == \
         pytest.approx(0.4)
-    time.sleep(0.2)
+    joint.sleep(0.2)
     err = capfd.readouterr().err
     assert f'stiffness_setpoint={shown} rejected' in err
 
@@ -88,7 +87,7 @@ def test_malformed_joint_state_is_rejected(joint, names, positions, text):
 
 def test_bad_sim_inputs_are_rejected_and_the_sim_keeps_running(joint, capfd):
     joint.publish('sim/external_torque', math.nan)
-    time.sleep(0.3)
+    joint.sleep(0.3)
     assert 'sim/external_torque=nan rejected' in capfd.readouterr().err
     result = joint.nodes['sim_plant'].set_parameters(
         [Parameter('fault.stall_motor', value='motor_sideways')])[0]

@@ -1,6 +1,5 @@
 """Stale sensors and the sim's fault switches produce the documented reactions."""
 
-import time
 
 from harness import JointHarness
 import pytest
@@ -34,7 +33,7 @@ def _error_status(joint, name_part, text, timeout=3.0):
 
 def _commands_hold(joint, seconds=1.0):
     before = joint.probe.get('command')
-    time.sleep(seconds)
+    joint.sleep(seconds)
     return joint.probe.get('command') == before
 
 

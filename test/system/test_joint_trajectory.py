@@ -2,7 +2,6 @@
 leaves the position alone, every rejection class, preemption, cancel, a fault."""
 
 import math
-import time
 
 from harness import JointHarness
 import numpy as np
@@ -50,11 +49,11 @@ def test_a_sine_is_tracked(joint):
     q = 0.2 * np.sin(2 * np.pi * 0.5 * t)
     qd = 0.2 * np.pi * np.cos(2 * np.pi * 0.5 * t)
     joint.probe.start_recording()
-    start = time.monotonic()
+    start = joint.probe.now_s()
     tid = _send(joint, t, {Q: q, K: np.full_like(t, 1.0)}, {Q: qd, K: np.zeros_like(t)})
     assert _states(joint, tid, 'succeeded') == ['accepted', 'executing', 'succeeded']
     series = joint.probe.stop_recording()
-    assert time.monotonic() - start >= 2.9                         # it ran in real time
+    assert joint.probe.now_s() - start >= 2.9        # it ran its 3 s (of the joint's clock)
     t0 = series['desired'][0][0]
     rms = _tracking_rms(series, t0 + 1.0, t0 + 3.0)
     assert rms < 0.01, rms
@@ -66,7 +65,7 @@ def test_a_stiffness_ramp_leaves_the_position_alone(joint):
     joint.probe.start_recording()
     tid = _send(joint, [3.0], {K: [1.0]})
     _states(joint, tid, 'succeeded')
-    time.sleep(0.5)
+    joint.sleep(0.5)
     series = joint.probe.stop_recording()
     q = np.array(series['truth'])[:, 1]
     assert np.max(np.abs(q - 0.2)) < 0.01, np.max(np.abs(q - 0.2))
@@ -88,14 +87,14 @@ def test_each_rejection_is_reported_and_nothing_moves(joint, columns, times, fie
     assert _states(joint, tid, 'rejected') == ['rejected']
     message = joint.probe.trajectory_message(tid)
     assert field in message, message
-    time.sleep(0.3)
+    joint.sleep(0.3)
     assert joint.probe.get('command') == pytest.approx(before, abs=1e-9)
 
 
 def test_a_new_trajectory_preempts_without_a_jump(joint):
     joint.probe.start_recording()
     first = _send(joint, [3.0], {Q: [0.4]})
-    time.sleep(1.2)
+    joint.sleep(1.2)
     second = _send(joint, [2.0], {Q: [-0.2], K: [0.6]})
     assert _states(joint, first, 'preempted')[-1] == 'preempted'
     _states(joint, second, 'succeeded')
@@ -109,7 +108,7 @@ def test_a_new_trajectory_preempts_without_a_jump(joint):
 
 def test_a_setpoint_cancels_a_trajectory_and_keeps_the_other_quantity(joint):
     tid = _send(joint, [3.0], {Q: [0.3], K: [0.5]})
-    time.sleep(1.5)
+    joint.sleep(1.5)
     joint.publish('position_setpoint', -0.1)
     states = _states(joint, tid, 'preempted')
     assert 'cancelled by position_setpoint' in joint.probe.trajectory_message(tid), states
@@ -121,7 +120,7 @@ def test_a_setpoint_cancels_a_trajectory_and_keeps_the_other_quantity(joint):
 
 def test_a_fault_during_a_trajectory_aborts_it_and_holds(joint):
     tid = _send(joint, [4.0], {Q: [0.5]})
-    time.sleep(1.0)
+    joint.sleep(1.0)
     joint.nodes['sim_plant'].set_parameters([Parameter('fault.stall_motor', value='motor_upper')])
     _states(joint, tid, 'aborted', timeout=8.0)
     assert 'not following' in joint.probe.trajectory_message(tid)

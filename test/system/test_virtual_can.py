@@ -45,14 +45,17 @@ def test_setpoints_reach_the_joint_through_canopen():
         for node in nodes + [probe]:
             executor.add_node(node)
         threading.Thread(target=executor.spin, daemon=True).start()
-        deadline = time.monotonic() + 10
+        deadline = time.monotonic() + 30          # events, with wall deadlines for a slow box
         while time.monotonic() < deadline and (
                 'k' not in seen or any(p.get_subscription_count() == 0 for p in pubs.values())):
             time.sleep(0.05)
-        pubs['stiffness_setpoint'].publish(Float64(data=0.5))
-        pubs['position_setpoint'].publish(Float64(data=0.3))
-        deadline = time.monotonic() + 15
+        assert 'k' in seen, 'no stiffness_estimate: the CAN joint did not come up'
+        deadline, sent = time.monotonic() + 40, -1.0
         while time.monotonic() < deadline and abs(virtual.state.position_rad - 0.3) > 2e-3:
+            if time.monotonic() - sent > 2.0:   # again, until taken (setpoints are volatile)
+                pubs['stiffness_setpoint'].publish(Float64(data=0.5))
+                pubs['position_setpoint'].publish(Float64(data=0.3))
+                sent = time.monotonic()
             time.sleep(0.05)
         time.sleep(1.0)
         assert virtual.state.position_rad == pytest.approx(0.3, abs=0.01)

@@ -21,6 +21,8 @@ from vsa_ros.nodes._ros import publisher, subscription
 
 __all__ = ['JointClient', 'NotSettled']
 
+#: How much longer than a wait on the joint's clock a wait may take on the wall.
+WALL_FACTOR = 20.0
 SETPOINT_TOPICS = ('stiffness_setpoint', 'position_setpoint', 'sim/external_torque')
 WATCHED = ('stiffness_estimate', 'torque_estimate', 'sim/stiffness')
 
@@ -150,13 +152,21 @@ class JointClient(Node):
     def now_s(self) -> float:
         return self.now_ns() * 1e-9
 
-    def sleep(self, seconds: float, wall_factor: float = 20.0) -> None:
-        """Wait `seconds` of the joint's clock (at most `wall_factor` times as long, plus
-        10 s, on the wall: a stalled sim does not hang the caller)."""
-        until = self.now_ns() + int(seconds * 1e9)
-        deadline = time.monotonic() + wall_factor * seconds + 10.0
-        while self.now_ns() < until and time.monotonic() < deadline:
-            time.sleep(min(0.01, seconds))
+    def sleep(self, seconds: float) -> None:
+        """Wait `seconds` of the joint's clock (`wait_for`'s wall cap)."""
+        self.wait_for(lambda: False, seconds, period_s=min(0.01, seconds))
+
+    def wait_for(self, predicate, timeout_s: float, period_s: float = 0.02) -> bool:
+        """Until `predicate()` holds or `timeout_s` of the joint's clock have passed: a
+        deadline that a slow sim stretches with it. At most `WALL_FACTOR` times as long,
+        plus 10 s, on the wall, so that a stalled sim does not hang the caller."""
+        until = self.now_ns() + int(timeout_s * 1e9)
+        wall = time.monotonic() + WALL_FACTOR * timeout_s + 10.0
+        while self.now_ns() < until and time.monotonic() < wall:
+            if predicate():
+                return True
+            time.sleep(period_s)
+        return bool(predicate())
 
     def wait_for_joint(self, timeout_s: float = 20.0, *, sim: bool = True) -> bool:
         """Until the setpoint topics have subscribers and estimates are flowing (with
@@ -179,20 +189,22 @@ class JointClient(Node):
 
     def settle(self, timeout_s: float = 15.0, window_s: float = 0.5,
                tolerance_rad: float = 2e-4) -> float:
-        """Wait until the joint stays within `tolerance_rad` for `window_s`; its angle.
+        """Wait until the joint stays within `tolerance_rad` for `window_s`; its angle
+        (both times on the joint's clock).
 
         Raises:
             NotSettled: it did not within `timeout_s`.
         """
-        deadline = time.monotonic() + timeout_s
-        ref, since = self.position(), self.now_s()       # the window on the joint's clock
-        while time.monotonic() < deadline:
-            time.sleep(0.05)
+        state = {'ref': self.position(), 'since': self.now_s()}   # on the joint's clock
+
+        def still() -> bool:
             q = self.position()
-            if not abs(q - ref) <= tolerance_rad:
-                ref, since = q, self.now_s()
-            elif self.now_s() - since >= window_s:
-                return q
+            if not abs(q - state['ref']) <= tolerance_rad:
+                state['ref'], state['since'] = q, self.now_s()
+                return False
+            return self.now_s() - state['since'] >= window_s
+        if self.wait_for(still, timeout_s, period_s=0.05):
+            return self.position()
         raise NotSettled(f'joint did not settle within {timeout_s} s (q = {self.position()})')
 
     def command(self, stiffness_nm_per_rad: float, position_rad: float) -> float:
