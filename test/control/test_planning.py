@@ -70,3 +70,12 @@ def test_a_stamp_so_old_that_the_trajectory_is_over_is_rejected():
     with pytest.raises(TrajectoryRejected) as err:
         trajectory_start(_request(5.0), 2.0, now_s=10.0)
     assert err.value.field == 'header.stamp' and 'over' in str(err.value)
+
+
+def test_a_late_tick_judges_sensor_ages_at_the_tick_before_it():
+    from vsa_ros.pacing import PreviousTick
+    ages = PreviousTick()
+    assert ages.judge(1.0) == 1.0            # the first tick: itself
+    assert ages.judge(1.01) == 1.0
+    assert ages.judge(4.0) == 1.01           # 3 s late: what arrived meanwhile is queued
+    assert ages.judge(4.01) == 4.0

@@ -258,3 +258,16 @@ def test_a_stiffness_held_at_the_edge_of_its_band_does_not_make_a_motion_infeasi
     settle(c, 0.0, 3.0)
     events = c.set_trajectory(_request(['index_pip', 'index_dip'], [8.0], [[0.4, 0.3]]), 3.0)
     assert any('accepted' in e.message for e in events), events
+
+
+def test_a_hand_trajectory_stamped_in_the_past_runs_its_rest_or_is_refused_when_over(
+        serial_hand):
+    import dataclasses
+    c = running(serial_hand)
+    request = _request(['index_pip'], [2.0], [[0.4]])
+    events = c.set_trajectory(dataclasses.replace(request, start_s=-1.5), 0.0)
+    assert 'accepted' in events[-1].message and c.plan.start_s == -1.5
+    assert c.desired(0.0)[0][1] > 0.2           # 1.5 s of 2 already due: sampled from there
+    events = c.set_trajectory(dataclasses.replace(request, start_s=-5.0), 0.1)
+    assert events[-1].field == 'joint_trajectory.header.stamp' and 'over' in \
+        events[-1].message

@@ -14,9 +14,25 @@ PREFIX = Path(sys.prefix)
 MOMENTS_S = (0.05, 0.2, 0.4, 0.6, 0.8, 1.0, 1.3, 1.7, 2.5)
 
 
+def _signals_held(pid: int) -> bool:
+    """Whether the process holds SIGINT (its entry point's first act, vsa_ros.nodes.entry)."""
+    try:
+        status = Path(f'/proc/{pid}/status').read_text()
+    except OSError:
+        return True                    # gone: nothing to wait for
+    blocked = next(int(line.split()[1], 16) for line in status.splitlines()
+                   if line.startswith('SigBlk:'))
+    return bool(blocked & (1 << (signal.SIGINT - 1)))
+
+
 def _interrupt(command, delay_s, sig):
+    """Start `command`, send `sig` `delay_s` after the program took control (before that
+    the interpreter itself is still starting: a stop there is Python's, not ours)."""
     proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True)
+    deadline = time.monotonic() + 30.0
+    while not _signals_held(proc.pid) and time.monotonic() < deadline:
+        time.sleep(0.002)
     time.sleep(delay_s)
     proc.send_signal(sig)
     try:

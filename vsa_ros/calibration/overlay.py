@@ -12,9 +12,22 @@ import yaml
 
 from vsa_ros.calibration.fit import Calibration
 
-__all__ = ['overlay_text', 'write_overlay', 'json_summary']
+__all__ = ['overlay_text', 'write_overlay', 'json_summary', 'float_literal']
 
 _POT_CHANNELS = ('lever_upper', 'lever_lower', 'finger_joint')
+
+
+def float_literal(value: float) -> str:
+    """`value` to 6 significant digits as a literal that stays a float for ROS and for
+    PyYAML alike: ``1.0`` (``1`` would be an INTEGER, which a DOUBLE parameter refuses),
+    ``1.0e-07`` (PyYAML reads ``1e-07`` as a string)."""
+    text = f'{float(value):.6g}'
+    if not any(c in text for c in '.ein'):         # e: exponent; i, n: inf, nan
+        return text + '.0'
+    mantissa, e, exponent = text.partition('e')
+    if e and '.' not in mantissa:
+        return f'{mantissa}.0e{exponent}'
+    return text
 
 
 def _pot_calibration(path: Path) -> dict[str, dict[str, float]]:
@@ -36,7 +49,7 @@ def overlay_text(cal: Calibration, sources: str, pot_sensor_yaml: Path | None = 
         boot = cal.bootstrap_std.get(key, float('nan'))
         note = f'  # +- {std:.3g} (1 sigma, Jacobian)' + (
             f'; bootstrap {boot:.3g}' if boot == boot else '')
-        groups.setdefault(group, []).append(f'      {name}: {value:.6g}{note}')
+        groups.setdefault(group, []).append(f'      {name}: {float_literal(value)}{note}')
     lines = ['# vsa-calibrate: fitted to ' + sources,
              '# Load after mechanism.yaml: --params-file config/mechanism.yaml '
              '--params-file calibrated.yaml',
@@ -59,7 +72,8 @@ def overlay_text(cal: Calibration, sources: str, pot_sensor_yaml: Path | None = 
             offset, std = offsets[key]
             a = float(current[ch]['angle_a_rad']) - offset
             b = float(current[ch]['angle_b_rad']) - offset
-            lines.append(f'    {ch}: {{angle_a_rad: {a:.6g}, angle_b_rad: {b:.6g}}}'
+            lines.append(f'    {ch}: {{angle_a_rad: {float_literal(a)}, '
+                         f'angle_b_rad: {float_literal(b)}}}'
                          f'  # offset {offset:+.4g} +- {std:.2g} rad removed')
     return '\n'.join(lines) + '\n'
 

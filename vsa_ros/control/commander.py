@@ -107,6 +107,40 @@ class CommanderConfig:
     initial_position_rad: float = 0.0
 
 
+def rejection(status_updates: list[TrajectoryStatus], trajectory_id: int,
+              exc: TrajectoryRejected, then: str) -> list[Event]:
+    """A trajectory rejected (both commanders): its status (point, field, value) appended
+    to `status_updates`, and the event saying so and what the joint does `then`."""
+    status_updates.append(TrajectoryStatus(trajectory_id, TrajectoryState.REJECTED, str(exc),
+                                           exc.index, exc.field, exc.value))
+    return [Event(Level.WARN, f'joint_trajectory.{exc.field}', exc.value,
+                  f'joint_trajectory {trajectory_id} rejected: {exc}; {then}')]
+
+
+def accept_plan(status_updates: list[TrajectoryStatus], trajectory_id: int,
+                request: TrajectoryRequest, result: object, now_s: float, not_running: str,
+                then: str) -> tuple[object | None, list[Event]]:
+    """A finished plan (both commanders): (the plan, its clock set by `trajectory_start`,
+    and the `accepted` event) or (None, the rejection: the plan's own, `not_running` when
+    that is not empty, or a stamp so old the trajectory is over)."""
+    try:
+        if isinstance(result, ModelError):
+            raise TrajectoryRejected(-1, result.field, result.value, result.reason)
+        if isinstance(result, Exception):
+            raise result
+        if not_running:
+            raise TrajectoryRejected(-1, 'joint_trajectory', trajectory_id, not_running)
+        plan = dataclasses.replace(result, start_s=trajectory_start(request,
+                                                                    result.duration_s, now_s))
+    except TrajectoryRejected as exc:
+        return None, rejection(status_updates, trajectory_id, exc, then)
+    status_updates.append(TrajectoryStatus(
+        trajectory_id, TrajectoryState.ACCEPTED, f'{plan.duration_s:.3g} s, '
+        f'{len(plan.times_s)} samples, starting in {max(plan.start_s - now_s, 0.0):.3g} s'))
+    return plan, [Event(Level.OK, 'joint_trajectory', trajectory_id,
+                        f'joint_trajectory {trajectory_id} accepted ({plan.duration_s:.3g} s)')]
+
+
 class Commander:
     """Turns (stiffness, position) requests into motor targets for one joint.
 
@@ -208,26 +242,13 @@ class Commander:
         if self._pending is None or self._pending[0] != trajectory_id:
             return []
         request, self._pending = self._pending[1], None
-        then = 'the joint holds where it was when it arrived'
-        try:
-            if isinstance(result, ModelError):
-                raise TrajectoryRejected(-1, result.field, result.value, result.reason)
-            if isinstance(result, Exception):
-                raise result
-            if self.mode is not Mode.RUNNING:
-                raise TrajectoryRejected(-1, 'joint_trajectory', trajectory_id,
-                                         f'the joint stopped running while it was planned '
-                                         f'({self.mode.value})')
-            plan = dataclasses.replace(result, start_s=trajectory_start(
-                request, result.duration_s, now_s))
-        except TrajectoryRejected as exc:
-            return self._rejected(trajectory_id, exc, then)
-        self.plan, self.trajectory_id, self._executing = plan, trajectory_id, False
-        self.status_updates.append(TrajectoryStatus(
-            trajectory_id, TrajectoryState.ACCEPTED, f'{plan.duration_s:.3g} s, '
-            f'{len(plan.times_s)} samples, starting in {max(plan.start_s - now_s, 0.0):.3g} s'))
-        return [Event(Level.OK, 'joint_trajectory', trajectory_id,
-                      f'joint_trajectory {trajectory_id} accepted ({plan.duration_s:.3g} s)')]
+        not_running = '' if self.mode is Mode.RUNNING else \
+            f'the joint stopped running while it was planned ({self.mode.value})'
+        plan, events = accept_plan(self.status_updates, trajectory_id, request, result, now_s,
+                                   not_running, 'the joint holds where it was when it arrived')
+        if plan is not None:
+            self.plan, self.trajectory_id, self._executing = plan, trajectory_id, False
+        return events
 
     @property
     def planning(self) -> bool:
@@ -235,10 +256,7 @@ class Commander:
         return self._pending is not None
 
     def _rejected(self, trajectory_id: int, exc: TrajectoryRejected, then: str) -> list[Event]:
-        self.status_updates.append(TrajectoryStatus(trajectory_id, TrajectoryState.REJECTED,
-                                                    str(exc), exc.index, exc.field, exc.value))
-        return [Event(Level.WARN, f'joint_trajectory.{exc.field}', exc.value,
-                      f'joint_trajectory {trajectory_id} rejected: {exc}; {then}')]
+        return rejection(self.status_updates, trajectory_id, exc, then)
 
     def _drop_pending(self, reason: str) -> None:
         """A trajectory still being planned will not run."""

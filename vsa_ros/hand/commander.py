@@ -27,10 +27,12 @@ import math
 import numpy as np
 
 from vsa_ros.control.commander import (
+    accept_plan,
     CommanderConfig,
     Event,
     Level,
     Mode,
+    rejection,
     TrajectoryState,
     TrajectoryStatus,
 )
@@ -38,7 +40,6 @@ from vsa_ros.control.planning import PlanJob
 from vsa_ros.control.setpoints import position_setpoint_error, stiffness_setpoint_error
 from vsa_ros.control.trajectory import (
     MotionLimits,
-    trajectory_start,
     TrajectoryRejected,
     TrajectoryRequest,
 )
@@ -228,28 +229,14 @@ class HandCommander:
             return []
         self._pending = None
         waiting = [f.name for f in self.fingers if f.mode is not Mode.RUNNING]
-        try:
-            if isinstance(result, Exception):
-                raise result
-            if waiting:
-                raise TrajectoryRejected(-1, 'joint_trajectory', trajectory_id,
-                                         f'fingers {waiting} stopped running while it was '
-                                         'planned')
-            plan = dataclasses.replace(result, start_s=trajectory_start(
-                self._pending_request, result.duration_s, now_s))
-        except TrajectoryRejected as exc:
-            return self._rejected(trajectory_id, exc, 'the hand holds where it was when it '
-                                  'arrived')
-        except ModelError as exc:
-            return self._rejected(trajectory_id, TrajectoryRejected(-1, exc.field, exc.value,
-                                                                    exc.reason),
-                                  'the hand holds where it was when it arrived')
-        self.plan, self._executing = plan, False
-        self.status_updates.append(TrajectoryStatus(
-            trajectory_id, TrajectoryState.ACCEPTED, f'{plan.duration_s:.3g} s, '
-            f'{len(plan.times_s)} samples, starting in {max(plan.start_s - now_s, 0.0):.3g} s'))
-        return [Event(Level.OK, 'joint_trajectory', trajectory_id,
-                      f'joint_trajectory {trajectory_id} accepted ({plan.duration_s:.3g} s)')]
+        not_running = f'fingers {waiting} stopped running while it was planned' \
+            if waiting else ''
+        plan, events = accept_plan(self.status_updates, trajectory_id, self._pending_request,
+                                   result, now_s, not_running,
+                                   'the hand holds where it was when it arrived')
+        if plan is not None:
+            self.plan, self._executing = plan, False
+        return events
 
     @property
     def planning(self) -> bool:
@@ -257,10 +244,7 @@ class HandCommander:
         return self._pending is not None
 
     def _rejected(self, tid: int, exc: TrajectoryRejected, then: str) -> list[Event]:
-        self.status_updates.append(TrajectoryStatus(tid, TrajectoryState.REJECTED, str(exc),
-                                                    exc.index, exc.field, exc.value))
-        return [Event(Level.WARN, f'joint_trajectory.{exc.field}', exc.value,
-                      f'joint_trajectory {tid} rejected: {exc}; {then}')]
+        return rejection(self.status_updates, tid, exc, then)
 
     def _drop_pending(self, reason: str) -> list[Event]:
         """A trajectory still being planned is preempted before it starts."""

@@ -342,13 +342,7 @@ class CoupledHand:
         sharing a curve and a travel at once; a safe 0 where there is no answer."""
         d_u, d_l = np.zeros_like(d), np.zeros_like(d)
         ok = np.ones(d.shape, bool)
-        groups: dict[tuple[int, float], list[int]] = {}
-        for i, j in enumerate(joints):
-            model = self.joints[j]
-            groups.setdefault((id(model.curve), model.max_deflection_m), []).append(i)
-        for members in groups.values():
-            idx = np.array(members)
-            model = self.joints[joints[idx[0]]]
+        for model, idx in self._balance_groups(joints):
             u, lo, done = newton_arrays(model, d[:, idx], s[:, idx])
             for row, col in zip(*np.nonzero(~done), strict=True):
                 one = solve_balance(model, float(d[row, idx[col]]), float(s[row, idx[col]])) \
@@ -360,6 +354,16 @@ class CoupledHand:
                     u[row, col], lo[row, col] = one
             d_u[:, idx], d_l[:, idx] = u, lo
         return d_u, d_l, ok
+
+    def _balance_groups(self, joints: np.ndarray):
+        """(a model, positions in `joints`) of the joints sharing a mechanism curve and a
+        travel: the balance needs only those, so any member's model serves for all."""
+        groups: dict[tuple[int, float], list[int]] = {}
+        for i, j in enumerate(joints):
+            model = self.joints[j]
+            groups.setdefault((id(model.curve), model.max_deflection_m), []).append(i)
+        return [(self.joints[joints[members[0]]], np.array(members))
+                for members in groups.values()]
 
     def _values_samples(self, cables: np.ndarray, deflection_m: np.ndarray
                         ) -> tuple[np.ndarray, np.ndarray]:
@@ -379,14 +383,8 @@ class CoupledHand:
         """Each joint's own two cables for its balance (D, S), joints sharing a mechanism
         curve at once; the few the vectorised Newton leaves go through the scalar solve."""
         d_u, d_l = np.zeros(joints.size), np.zeros(joints.size)
-        groups: dict[tuple[int, float], list[int]] = {}
-        for i, j in enumerate(joints):
-            model = self.joints[j]
-            groups.setdefault((id(model.curve), model.max_deflection_m), []).append(i)
-        for members in groups.values():
-            idx = np.array(members)
-            # The balance needs only the curve and its limit: any member's model serves.
-            u, lo, done = newton_arrays(self.joints[joints[idx[0]]], d[idx], s[idx])
+        for model, idx in self._balance_groups(joints):
+            u, lo, done = newton_arrays(model, d[idx], s[idx])
             for m in np.flatnonzero(~done):
                 i = idx[m]
                 one = solve_balance(self.joints[joints[i]], float(d[i]), float(s[i]))

@@ -24,7 +24,7 @@ from vsa_ros.params import ParameterError, ParamSpec
 from vsa_ros.recording.bag import BagError
 
 __all__ = ['declare_parameters', 'diagnostic_array', 'run_nodes', 'QUEUE_DEPTH', 'log_event',
-           'ThrottledEventLog', 'ControlClock', 'node_planner',
+           'ThrottledEventLog', 'ControlClock', 'PlannedTrajectories',
            'quiet_logger', 'ros_class', 'STARTUP_ERRORS', 'publisher', 'subscription']
 
 #: History depth of every publisher and subscription (reliable, volatile).
@@ -126,16 +126,32 @@ class ControlClock:
         return clock_now, now, min(dt, 5 * self.period_s)
 
 
-def node_planner(node: Node, on_result: Callable[[int, object], None]) -> Planner:
-    """A `Planner` whose results come back on the node's executor: its worker triggers a
-    guard condition, whose callback hands each (trajectory id, plan or exception) to
-    `on_result`. The control loop keeps ticking while a plan is made."""
-    def deliver() -> None:
-        for trajectory_id, result in planner.take():
-            on_result(trajectory_id, result)
-    ready = node.create_guard_condition(deliver)
-    planner = Planner(on_done=ready.trigger)
-    return planner
+class PlannedTrajectories:
+    """Mixin of the commander nodes (before `Node` in the bases): `joint_trajectory` is
+    checked as it arrives (`core.request_trajectory`) and planned by a `Planner` thread
+    while the control loop keeps ticking; the worker triggers a guard condition, whose
+    callback, on the executor, accepts or rejects the plan (`core.finish_trajectory`) and
+    steps at once. Needs `core`, `_now_s()`, `_report(events)` and `_step()`."""
+
+    def _start_planner(self) -> None:
+        def deliver() -> None:
+            for trajectory_id, result in self._planner.take():
+                self._report(self.core.finish_trajectory(trajectory_id, result,
+                                                         self._now_s()))
+                self._step()      # the first command of an accepted trajectory goes out now
+        ready = self.create_guard_condition(deliver)
+        self._planner = Planner(on_done=ready.trigger)
+
+    def _on_trajectory(self, msg) -> None:
+        from vsa_ros.nodes._convert import trajectory_request
+        events, job = self.core.request_trajectory(trajectory_request(msg), self._now_s())
+        self._report(events)
+        if job is not None:
+            self._planner.submit(job)
+
+    def destroy_node(self) -> None:
+        self._planner.close()
+        super().destroy_node()
 
 
 class ThrottledEventLog:

@@ -24,7 +24,6 @@ from vsa_ros.nodes._convert import (
     joint_positions,
     make_joint_state,
     MalformedMessage,
-    trajectory_request,
     trajectory_status_message,
 )
 from vsa_ros.nodes._ros import (
@@ -32,7 +31,7 @@ from vsa_ros.nodes._ros import (
     declare_parameters,
     diagnostic_array,
     main_for,
-    node_planner,
+    PlannedTrajectories,
     publisher,
     subscription,
     ThrottledEventLog,
@@ -50,7 +49,7 @@ MOTOR_NAMES = ('motor_upper', 'motor_lower')
 LOG_THROTTLE_S = 2.0
 SENSOR_NAMES = ('lever_upper', 'lever_lower', 'finger_joint')
 #: trajectory_status level per state (diagnostic_msgs/DiagnosticStatus levels).
-class CommanderNode(Node):
+class CommanderNode(PlannedTrajectories, Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('commander', **kwargs)
         values = declare_parameters(self, MECHANISM_PARAMS + COMMANDER_PARAMS)
@@ -61,7 +60,7 @@ class CommanderNode(Node):
         self._worst_since_report = Level.OK     # worst event level since the last status
         self._log = ThrottledEventLog(self, LOG_THROTTLE_S)
         self._estimate = (math.nan, math.nan)
-        self._planner = node_planner(self, self._on_plan)
+        self._start_planner()
 
         self._commands = publisher(self, JointState, 'motor_commands')
         self._stiffness_pub = publisher(self, Float64, 'stiffness_estimate')
@@ -93,6 +92,7 @@ class CommanderNode(Node):
 
     def _report(self, events: list[Event]) -> None:
         self._log(events, self._now_s())
+        self._publish_status()
         for event in events:
             self._last_event = event
             self._worst_since_report = max(self._worst_since_report, event.level)
@@ -106,22 +106,6 @@ class CommanderNode(Node):
     def _on_position(self, msg: Float64) -> None:
         self._report(self.core.set_position(msg.data, self._now_s()))
         self._step()
-
-    def _on_trajectory(self, msg: JointTrajectory) -> None:
-        """Checked at once; planned off the executor (`_on_plan` accepts or rejects it)."""
-        events, job = self.core.request_trajectory(trajectory_request(msg), self._now_s())
-        self._report(events)
-        if job is not None:
-            self._planner.submit(job)
-        self._publish_status()
-
-    def _on_plan(self, trajectory_id: int, result: object) -> None:
-        self._report(self.core.finish_trajectory(trajectory_id, result, self._now_s()))
-        self._step()        # the first command of an accepted trajectory goes out now
-
-    def destroy_node(self) -> None:
-        self._planner.close()
-        super().destroy_node()
 
     def _positions(self, msg: JointState, topic: str, names, *, finite: bool = False
                    ) -> dict[str, float] | None:

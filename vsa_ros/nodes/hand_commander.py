@@ -33,7 +33,6 @@ from vsa_ros.nodes._convert import (
     make_joint_state,
     MalformedMessage,
     matrix_message,
-    trajectory_request,
     trajectory_status_message,
 )
 from vsa_ros.nodes._ros import (
@@ -41,7 +40,7 @@ from vsa_ros.nodes._ros import (
     declare_parameters,
     diagnostic_array,
     main_for,
-    node_planner,
+    PlannedTrajectories,
     publisher,
     subscription,
     ThrottledEventLog,
@@ -57,7 +56,7 @@ from vsa_ros.params import (
 LOG_THROTTLE_S = 2.0
 
 
-class HandCommanderNode(Node):
+class HandCommanderNode(PlannedTrajectories, Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('hand_commander', **kwargs)
         v = declare_parameters(self, HAND_COMMANDER_PARAMS)
@@ -66,7 +65,7 @@ class HandCommanderNode(Node):
                                   build_hand_motion_limits(v))
         self._control_clock = ControlClock(self, 1.0 / float(v['rate_hz']))
         self._log = ThrottledEventLog(self, LOG_THROTTLE_S)
-        self._planner = node_planner(self, self._on_plan)
+        self._start_planner()
         self._last_events: dict[str, Event] = {}          # finger -> its last event
         self._worst: dict[str, Level] = {}                 # finger -> worst since the report
         self._fingers = [f.name for f in hand.description.fingers]
@@ -125,21 +124,6 @@ class HandCommanderNode(Node):
     def _on_position(self, joint: str, msg: Float64) -> None:
         self._report(self.core.set_position(joint, msg.data, self._now_s()))
         self._publish_matrix()
-
-    def _on_trajectory(self, msg: JointTrajectory) -> None:
-        """Checked at once; planned off the executor (`_on_plan` accepts or rejects it)."""
-        events, job = self.core.request_trajectory(trajectory_request(msg), self._now_s())
-        self._report(events)
-        if job is not None:
-            self._planner.submit(job)
-
-    def _on_plan(self, trajectory_id: int, result: object) -> None:
-        self._report(self.core.finish_trajectory(trajectory_id, result, self._now_s()))
-        self._step()        # the first command of an accepted trajectory goes out now
-
-    def destroy_node(self) -> None:
-        self._planner.close()
-        super().destroy_node()
 
     def _states(self, msg: JointState, topic: str) -> dict[str, float] | None:
         try:          # the single joint's checks (lengths, duplicates); every name taken
