@@ -60,8 +60,20 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen():
             if np.abs(np.array([truth[j] for j in JOINTS]) - want).max() < 0.01:
                 break
         reached = np.abs(np.array([truth[j] for j in JOINTS]) - want).max() < 0.01
-        time.sleep(0.5)                              # settled: the pots agree with the truth
-        pots_error = np.abs(np.array([sensed.get(j, np.nan) - truth[j] for j in JOINTS]))
+        levers = [f'{j}_lever_{side}' for j in JOINTS for side in ('upper', 'lower')]
+
+        def pots_error():
+            return np.abs(np.array([sensed.get(j, np.nan) - truth[j] for j in JOINTS]))
+
+        def sensing_agrees():                        # volts -> AI (mV) -> hand_pots
+            return np.all(pots_error() < 0.01) and \
+                all(0.0 < sensed.get(lever, np.nan) < 1.6 for lever in levers)
+        # Settled: the pots agree with the truth (a wall-clock chain: on a starved machine a
+        # late TPDO2 makes a channel NaN for a moment, as it should; wait it out).
+        deadline = time.monotonic() + 15
+        while not sensing_agrees() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        agreed = sensing_agrees()
     finally:
         executor.shutdown(timeout_sec=2.0)
         node.destroy_node()
@@ -69,10 +81,8 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen():
         proc.send_signal(signal.SIGINT)
         out = proc.communicate(timeout=30)[0]
     assert reached, out
-    levers = [f'{j}_lever_{side}' for j in JOINTS for side in ('upper', 'lower')]
     assert sorted(sensed) == sorted(JOINTS + levers), sorted(sensed)
-    assert np.all(pots_error < 0.01), pots_error       # volts -> AI (mV) -> hand_pots
-    assert all(0.0 < sensed[lever] < 1.6 for lever in levers), sensed
+    assert agreed, (pots_error(), {lever: sensed.get(lever) for lever in levers})
     assert proc.returncode == 0, out
     assert '18 drives up on 9 bus(es)' in out and 'Traceback' not in out, out
     assert 'index_mcp 250 Hz' in out, out

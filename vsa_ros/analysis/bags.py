@@ -158,15 +158,19 @@ class DynamicRun:
         return self.signals[name]
 
 
-#: signal name -> (topic suffix, joint name or None for Float64, field)
+#: signal name -> (topic suffix, joint name or None for Float64, field, timed by receipt).
+#: Float64 has no header: its time is when the recorder got it. `k_desired_received` is the
+#: desired stiffness on that same time base, so that a recorder running behind (a busy
+#: machine) shifts both alike instead of skewing one against the other.
 _SIGNALS = {
-    'q_truth': ('/sim/ground_truth', 'finger_joint', 'position'),
-    'torque_applied': ('/sim/ground_truth', 'finger_joint', 'effort'),
-    'q_measured': ('/joint_states', 'finger_joint', 'position'),
-    'q_desired': ('/trajectory_desired', 'finger_joint', 'position'),
-    'k_desired': ('/trajectory_desired', 'finger_joint_stiffness', 'position'),
-    'k_truth': ('/sim/stiffness', None, 'data'),
-    'k_estimate': ('/stiffness_estimate', None, 'data'),
+    'q_truth': ('/sim/ground_truth', 'finger_joint', 'position', False),
+    'torque_applied': ('/sim/ground_truth', 'finger_joint', 'effort', False),
+    'q_measured': ('/joint_states', 'finger_joint', 'position', False),
+    'q_desired': ('/trajectory_desired', 'finger_joint', 'position', False),
+    'k_desired': ('/trajectory_desired', 'finger_joint_stiffness', 'position', False),
+    'k_desired_received': ('/trajectory_desired', 'finger_joint_stiffness', 'position', True),
+    'k_truth': ('/sim/stiffness', None, 'data', True),
+    'k_estimate': ('/stiffness_estimate', None, 'data', True),
 }
 
 
@@ -190,7 +194,7 @@ def read_dynamic_run(bag: str | Path) -> DynamicRun:
             if connection.topic.endswith('/experiment/step'):
                 records.append(json.loads(msg.data))
                 continue
-            for name, (suffix, joint, field) in _SIGNALS.items():
+            for name, (suffix, joint, field, by_receipt) in _SIGNALS.items():
                 if not connection.topic.endswith(suffix):
                     continue
                 if joint is None:
@@ -198,7 +202,8 @@ def read_dynamic_run(bag: str | Path) -> DynamicRun:
                     continue
                 names, values = list(msg.name), getattr(msg, field)
                 if joint in names and len(values) == len(names):
-                    t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+                    t = stamp * 1e-9 if by_receipt else \
+                        msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
                     samples[name].append((t, float(values[names.index(joint)])))
     if not records:
         raise AnalysisError(f'{bag}: no experiment/step messages')

@@ -96,6 +96,7 @@ class _Client:
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.node)
+        self._closing = False
         self._spin = threading.Thread(target=self._spin_until_shutdown, daemon=True)
         self._spin.start()
 
@@ -105,6 +106,11 @@ class _Client:
             self.executor.spin()
         except (ExternalShutdownException, KeyboardInterrupt):
             pass
+        except AttributeError:
+            # rclpy 7.1's Executor.shutdown() drops its guard condition under a callback in
+            # flight ('NoneType' object has no attribute 'trigger'): harmless when closing.
+            if not self._closing:
+                raise
 
     def _on_diagnostics(self, msg) -> None:
         with self.lock:
@@ -127,6 +133,7 @@ class _Client:
     def close(self) -> None:
         """Stop spinning and wait for it, then tear down (a spin thread still inside rcl at
         interpreter exit aborts the process)."""
+        self._closing = True
         self.executor.shutdown()
         self._spin.join(timeout=5.0)
         self.node.destroy_node()
