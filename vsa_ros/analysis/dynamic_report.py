@@ -127,15 +127,15 @@ def analyse_track(run: DynamicRun) -> TrackResult:
     if record is None:
         raise AnalysisError(f'{run.bag}: no track record')
     q = _joint_angle(run)
-    qd, kd = run.signal('q_desired'), run.signal('k_desired')
+    qd = run.signal('q_desired')
     t0, t1 = record['window_start_ns'] * 1e-9, record['window_end_ns'] * 1e-9
     position = tracking_error(qd.t_s, qd.values, q.t_s, q.values, t0, t1)
     k = _stiffness(run)
     # Stiffness (Float64, no header: timed by receipt) against the desired stiffness as the
     # recorder got it (`k_desired_received`): one time base for both, as the window's marks.
-    kr = run.signals['k_desired_received']
+    kr = run.signal('k_desired_received')
     stiffness = tracking_error(kr.t_s, kr.values, k.t_s, k.values, t0, t1) \
-        if k.t_s.size and kr.t_s.size else None
+        if k.t_s.size else None
     mask = (q.t_s >= t0) & (q.t_s <= t1)
     deviation = float(np.abs(q.values[mask] - run.setting('position_start_rad')).max())
     return TrackResult(run, record['kind'], position, stiffness, deviation, (t0, t1))
