@@ -271,3 +271,21 @@ def test_a_hand_trajectory_stamped_in_the_past_runs_its_rest_or_is_refused_when_
     events = c.set_trajectory(dataclasses.replace(request, start_s=-5.0), 0.1)
     assert events[-1].field == 'joint_trajectory.header.stamp' and 'over' in \
         events[-1].message
+
+
+
+def test_statuses_name_the_trajectory_they_belong_to(serial_hand):
+    from vsa_ros.control.commander import TrajectoryState as S
+    c = running(serial_hand)
+    c.set_trajectory(_request(['index_pip'], [1.0], [[0.3]]), 0.0)          # 1 runs
+    c.set_trajectory(_request(['index_pip'], [1.0], [[math.nan]]), 0.1)     # 2 rejected
+    t = 0.1
+    while t < 1.3:
+        t += 0.01
+        out, _ = c.step(t, 0.01)
+        feed(c, out, t)
+    c.set_trajectory(_request(['index_pip'], [2.0], [[0.1]]), t)            # 3 runs
+    c.set_trajectory(_request(['index_pip'], [2.0], [[0.2]]), t + 0.5)      # 4 preempts 3
+    updates = [(u.trajectory_id, u.state) for u in c.status_updates]
+    assert updates == [(1, S.ACCEPTED), (2, S.REJECTED), (1, S.EXECUTING), (1, S.SUCCEEDED),
+                       (3, S.ACCEPTED), (3, S.PREEMPTED), (4, S.ACCEPTED)]

@@ -89,7 +89,8 @@ class HandCommander:
         self.measured_positions = np.full(n, math.nan)
         self.joint_time_s = np.full(n, math.nan)         # when each joint was last seen
         self.plan: HandPlan | None = None
-        self.trajectory_id = 0
+        self.trajectory_id = 0            # of the running (or last) trajectory
+        self._last_id = 0                 # of the last one received
         self.status_updates: list[TrajectoryStatus] = []   # drained by the node
         self._executing = False
         self._pending: int | None = None          # the trajectory being planned
@@ -202,8 +203,8 @@ class HandCommander:
         nothing); if it passes them, the running trajectory stops (its desired state held)
         and the returned job plans the new one from there, off the control loop's thread.
         Hand the job's result to `finish_trajectory`."""
-        self.trajectory_id += 1
-        tid = self.trajectory_id
+        self._last_id += 1
+        tid = self._last_id
         waiting = [f.name for f in self.fingers if f.mode is not Mode.RUNNING]
         try:
             if waiting:
@@ -235,7 +236,7 @@ class HandCommander:
                                    result, now_s, not_running,
                                    'the hand holds where it was when it arrived')
         if plan is not None:
-            self.plan, self._executing = plan, False
+            self.plan, self.trajectory_id, self._executing = plan, trajectory_id, False
         return events
 
     @property
