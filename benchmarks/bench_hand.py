@@ -136,10 +136,11 @@ def _command_grasp(ns: str, hand) -> None:
 
 
 def _poses(hand):
-    """Two postures and stiffnesses a hand trajectory moves between (the demo's)."""
+    """Two postures and stiffnesses a hand trajectory moves between (near the demo's grasp):
+    within the commander's motor speed limit in 2 s (it needs about 1)."""
     fingers = len(hand.description.fingers)
-    return ((np.zeros(hand.size), grasp_stiffness(hand, low=True)),
-            (0.8 * np.tile(GRASP_POSITION_RAD, fingers), grasp_stiffness(hand, low=False)))
+    low = grasp_stiffness(hand, low=True)
+    return ((np.zeros(hand.size), low), (0.8 * np.tile(GRASP_POSITION_RAD, fingers), 1.3 * low))
 
 
 def _request(hand, times, rows):
@@ -152,7 +153,8 @@ def _request(hand, times, rows):
 def plan_ms_per_s(hand) -> float:
     from vsa_ros.hand.trajectory import plan_hand_trajectory
     from vsa_ros.params import hand_motion_limits
-    (q0, k0), (q1, k1) = _poses(hand)
+    (q0, k0), (q1, _) = _poses(hand)
+    k1 = grasp_stiffness(hand, low=False)
     request = _request(hand, (3.5, 7.0, 10.0), ((q1, k0), (q1, k1), (q0, k0)))
     costs = []
     for _ in range(3):
@@ -254,9 +256,10 @@ def trajectory_figures(hand, count: int = 20) -> dict[str, float]:
             time.sleep(0.2)
         time.sleep(2.0)
         (q0, k0), (q1, k1) = _poses(hand)
+        k_firm = grasp_stiffness(hand, low=False)
         # Start gap: a 10 s trajectory of all joints, motor_commands watched throughout.
         sent_at = time.monotonic()
-        known = probe.send(hand, (3.5, 7.0, 10.0), ((q1, k0), (q1, k1), (q0, k0)))
+        known = probe.send(hand, (3.5, 7.0, 10.0), ((q1, k0), (q1, k_firm), (q0, k0)))
         tid = probe.new_id(known)
         while tid is not None and 'executing' not in probe.states.get(tid, {}) and \
                 time.monotonic() < sent_at + 30:

@@ -5,9 +5,9 @@ The joint runs as ``vsa-bringup sim`` in one process, the bridge (``lib/vsa_ros/
 foxglove_bridge``) in another, so its CPU is its own; this process is the client (plain
 `websockets`, the protocol by hand) subscribed to every channel. Latency = arrival time at
 the client − header.stamp of joint_states (pot_sensor stamps it just before publishing;
-same machine, same clock). Goals: latency median ≤ 5 ms, CPU ≤ 15 % of one core. The
-bridge takes the messages in a forwarder thread of its own (nodes/_forwarder.py), not
-through the executor.
+same machine, same clock: the joint runs with --wall-clock). Goals: latency median ≤ 5 ms,
+CPU ≤ 15 % of one core. The bridge takes the messages in a forwarder thread of its own
+(nodes/_forwarder.py), not through the executor.
 Last line: one JSON object (bridge_latency_ms_median, bridge_latency_ms_p99,
 bridge_cpu_pct, bridge_messages_per_s).
 """
@@ -94,7 +94,9 @@ class _Client:
 
 def main() -> None:
     port = _free_port()
-    joint = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'sim', '--namespace', NS],
+    # On the wall clock: the latency is the client's wall time minus the header stamp.
+    joint = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'sim', '--namespace', NS,
+                              '--wall-clock'],
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     bridge = subprocess.Popen([str(PREFIX / 'lib/vsa_ros/foxglove_bridge'), '--ros-args',
                                '-r', f'__ns:=/{NS}', '-p', f'port:={port}'],
