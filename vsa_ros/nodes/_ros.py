@@ -24,7 +24,7 @@ from vsa_ros.params import ParameterError, ParamSpec
 from vsa_ros.recording.bag import BagError
 
 __all__ = ['declare_parameters', 'diagnostic_array', 'run_nodes', 'QUEUE_DEPTH', 'log_event',
-           'ThrottledEventLog', 'ControlClock', 'PlannedTrajectories',
+           'ThrottledEventLog', 'ControlClock', 'PlannedTrajectories', 'sim_time_parameters',
            'quiet_logger', 'ros_class', 'STARTUP_ERRORS', 'publisher', 'subscription']
 
 #: History depth of every publisher and subscription (reliable, volatile).
@@ -32,6 +32,12 @@ QUEUE_DEPTH = 10
 #: Exceptions that mean "the configuration is wrong": reported, exit code 1.
 STARTUP_ERRORS = (ParameterError, InvalidParameterValueException,
                   InvalidParameterTypeException, FileNotFoundError, BagError)
+
+
+def sim_time_parameters(sim_time: bool) -> list:
+    """The override that puts a node on the plant's /clock (none for the wall clock)."""
+    from rclpy.parameter import Parameter
+    return [Parameter('use_sim_time', value=True)] if sim_time else []
 
 
 def publisher(node: Node, msg_type, topic: str):

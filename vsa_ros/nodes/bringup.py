@@ -26,7 +26,7 @@ import sys
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from vsa_ros.nodes._ros import run_nodes
+from vsa_ros.nodes._ros import run_nodes, sim_time_parameters
 from vsa_ros.paths import config_file
 
 CONFIG_FILES = {
@@ -91,11 +91,6 @@ def node_factories(mode: str, namespace: str, record: bool = False,
         factories.insert(0, lambda: RecorderNode(namespace=namespace, context=context,
                                                  parameter_overrides=bag))
     return factories
-
-
-def sim_time_parameters(sim_time: bool) -> list[Parameter]:
-    """The override that puts a node on the plant's /clock (none for the wall clock)."""
-    return [Parameter('use_sim_time', value=True)] if sim_time else []
 
 
 def config_files(mode: str, config_dir: Path | None, record: bool = False,

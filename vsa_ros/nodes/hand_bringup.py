@@ -35,7 +35,7 @@ import numpy as np
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from vsa_ros.nodes._ros import run_nodes
+from vsa_ros.nodes._ros import run_nodes, sim_time_parameters
 from vsa_ros.paths import config_file
 
 PARTS = {'plant': 'hand_sim.yaml', 'commander': 'hand_commander.yaml', 'drivers': None,
@@ -124,7 +124,6 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
     """Constructors of the chosen parts (`virtual`: the emulated buses of virtual_can;
     `context`: an rclpy Context, for tests)."""
     from vsa_ros.hand import load_hand
-    from vsa_ros.nodes.bringup import sim_time_parameters
     hand = load_hand(args.hand_file or config_file('hand.yaml'), args.routing)
     sim_time = args.mode == 'sim' and not getattr(args, 'wall_clock', False)
     clock = sim_time_parameters(sim_time)
