@@ -3,9 +3,13 @@ the time a late tick may judge sensor ages at."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 import time
 
-__all__ = ['wait_next', 'PreviousTick']
+__all__ = ['wait_next', 'PreviousTick', 'wait_on_clock', 'WALL_FACTOR']
+
+#: How much longer than a wait on a node's clock (sim time) a wait may take on the wall.
+WALL_FACTOR = 20.0
 
 
 def wait_next(deadline_s: float, period_s: float) -> float:
@@ -19,6 +23,21 @@ def wait_next(deadline_s: float, period_s: float) -> float:
         time.sleep(delay)
         return deadline_s
     return time.monotonic()
+
+
+def wait_on_clock(now_ns: Callable[[], int], predicate: Callable[[], object],
+                  timeout_s: float, period_s: float = 0.02) -> bool:
+    """Until `predicate()` holds or `timeout_s` of the clock `now_ns` (a node's: sim time
+    when the node follows /clock) have passed, so that a slow sim stretches the deadline
+    with it; at most `WALL_FACTOR` times as long, plus 10 s, on the wall, so that a
+    stalled sim does not hang the caller. Whether the predicate held."""
+    until = now_ns() + int(timeout_s * 1e9)
+    wall = time.monotonic() + WALL_FACTOR * timeout_s + 10.0
+    while now_ns() < until and time.monotonic() < wall:
+        if predicate():
+            return True
+        time.sleep(period_s)
+    return bool(predicate())
 
 
 class PreviousTick:

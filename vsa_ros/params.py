@@ -42,7 +42,8 @@ __all__ = ['ParamSpec', 'ParameterError', 'MECHANISM_PARAMS', 'COMMANDER_PARAMS'
            'TRUTH_PARAMS',
            'build_commander_config', 'build_motion_limits', 'build_plant', 'build_faults',
            'build_calibrations', 'HAND_POTS_PARAMS', 'hand_pot_channel_specs',
-           'build_hand_description', 'HAND_POT_OFFSET_V', 'POT_VOLTS_PER_RAD']
+           'HAND_POT_OFFSET_V', 'POT_VOLTS_PER_RAD', 'build_hand_motion_limits',
+           'hand_motion_limits']
 
 Value = float | int | str | bool | list[str]
 
@@ -352,37 +353,6 @@ def hand_file_values(values: Mapping[str, Value]) -> tuple[Path, str]:
     if not path.is_file():
         raise ParameterError('hand_file', name, 'no such file')
     return path, str(values['routing'])
-
-
-def build_hand_description(values: Mapping[str, Value]):
-    """The hand description of HAND_PARAMS values (what a node needs that only names the
-    hand's parts).
-
-    Raises:
-        ParameterError: naming hand_file/routing and the entry that is wrong.
-    """
-    from vsa_ros.hand import load_hand
-    path, routing = hand_file_values(values)
-    try:
-        return load_hand(path, routing)
-    except ModelError as exc:
-        name = 'routing' if exc.field == 'routing' else 'hand_file'
-        raise ParameterError(name, values[name] or str(path), str(exc)) from exc
-
-
-def build_coupled_hand(values: Mapping[str, Value]):
-    """The coupled hand model of HAND_PARAMS values.
-
-    Raises:
-        ParameterError: naming hand_file/routing and the entry that is wrong.
-    """
-    from vsa_ros.hand import build_hand
-    description = build_hand_description(values)
-    try:
-        return build_hand(description)
-    except ModelError as exc:
-        raise ParameterError('hand_file', values['hand_file'] or description.source,
-                             str(exc)) from exc
 
 
 def _drive_specs(joint: str, node_id: int) -> tuple[ParamSpec, ...]:

@@ -25,6 +25,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
 from std_srvs.srv import Trigger
 
+from vsa_ros.pacing import wait_on_clock
+
 PREFIX = Path(sys.prefix)
 NS = 'handtest'
 JOINTS = [f'{f}_{j}' for f in ('index', 'middle', 'thumb') for j in ('mcp', 'pip', 'dip')]
@@ -83,14 +85,8 @@ class HandProbe(Node):
         return self.get_clock().now().nanoseconds
 
     def wait(self, predicate, timeout):
-        """Until `predicate()`, or `timeout` s of the hand's clock (at most 20x that, plus
-        10 s, on the wall: a plant that stopped does not hang the test)."""
-        until, wall = self.now_ns() + int(timeout * 1e9), time.monotonic() + 20 * timeout + 10
-        while self.now_ns() < until and time.monotonic() < wall:
-            if predicate():
-                return True
-            time.sleep(0.05)
-        return bool(predicate())
+        """Until `predicate()`, or `timeout` s of the hand's clock (`wait_on_clock`)."""
+        return wait_on_clock(self.now_ns, predicate, timeout, 0.05)
 
     def sleep(self, seconds):
         self.wait(lambda: False, seconds)

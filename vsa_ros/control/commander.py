@@ -226,7 +226,8 @@ class Commander:
                                          f'the joint is not running ({self.mode.value})')
             check_request(self.joint, request)
         except TrajectoryRejected as exc:
-            return self._rejected(new_id, exc, 'the joint keeps doing what it did'), None
+            return rejection(self.status_updates, new_id, exc,
+                             'the joint keeps doing what it did'), None
         self._end_plan(now_s, TrajectoryState.PREEMPTED, f'preempted by trajectory {new_id}')
         self._drop_pending(f'preempted by trajectory {new_id}')
         start, joint, limits = self.desired(now_s), self.joint, self.limits
@@ -255,8 +256,6 @@ class Commander:
         """Whether a trajectory is being planned (the joint holds meanwhile)."""
         return self._pending is not None
 
-    def _rejected(self, trajectory_id: int, exc: TrajectoryRejected, then: str) -> list[Event]:
-        return rejection(self.status_updates, trajectory_id, exc, then)
 
     def _drop_pending(self, reason: str) -> None:
         """A trajectory still being planned will not run."""

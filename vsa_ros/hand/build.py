@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 from vsa_ros.hand.coupled import CoupledHand
@@ -9,7 +10,8 @@ from vsa_ros.hand.description import HandDescription, load_hand
 from vsa_ros.model.antagonistic import AntagonisticJoint, LinkParams
 from vsa_ros.model.errors import ModelError
 
-__all__ = ['build_hand', 'hand_from_file', 'mechanism_path']
+__all__ = ['build_hand', 'hand_from_file', 'mechanism_path', 'build_hand_description',
+           'build_coupled_hand']
 
 
 def mechanism_path(description: HandDescription, mechanism: str) -> Path:
@@ -54,3 +56,34 @@ def build_hand(description: HandDescription, gravity_m_per_s2: float = 9.81) -> 
 def hand_from_file(path, routing: str = '', fingers: list[str] | None = None) -> CoupledHand:
     """`build_hand(load_hand(path, routing, fingers=fingers))`."""
     return build_hand(load_hand(path, routing, fingers=fingers))
+
+
+def build_hand_description(values: Mapping[str, object]) -> HandDescription:
+    """The hand description of HAND_PARAMS values (what a node needs that only names the
+    hand's parts).
+
+    Raises:
+        ParameterError: naming hand_file/routing and the entry that is wrong.
+    """
+    from vsa_ros.params import hand_file_values, ParameterError
+    path, routing = hand_file_values(values)
+    try:
+        return load_hand(path, routing)
+    except ModelError as exc:
+        name = 'routing' if exc.field == 'routing' else 'hand_file'
+        raise ParameterError(name, values[name] or str(path), str(exc)) from exc
+
+
+def build_coupled_hand(values: Mapping[str, object]) -> CoupledHand:
+    """The coupled hand model of HAND_PARAMS values.
+
+    Raises:
+        ParameterError: naming hand_file/routing and the entry that is wrong.
+    """
+    from vsa_ros.params import ParameterError
+    description = build_hand_description(values)
+    try:
+        return build_hand(description)
+    except ModelError as exc:
+        raise ParameterError('hand_file', values['hand_file'] or description.source,
+                             str(exc)) from exc

@@ -44,16 +44,15 @@ from vsa_ros.control.trajectory import (
     TrajectoryRequest,
 )
 from vsa_ros.hand.coupled import CoupledHand, HandInfeasible, HandSetpoint
-from vsa_ros.hand.trajectory import (
-    check_hand_request,
-    CLAMP_MARGIN,
-    HandPlan,
-    plan_hand_trajectory,
-)
+from vsa_ros.hand.trajectory import check_hand_request, HandPlan, plan_hand_trajectory
 from vsa_ros.model.errors import ModelError
 from vsa_ros.pacing import PreviousTick
 
 __all__ = ['HandCommander', 'FingerState']
+
+#: A stiffness clamped into its band stays this fraction inside it, so that a torque of
+#: rounding size (a feed-forward of 1e-7 N*m along a trajectory) does not push it out again.
+CLAMP_MARGIN = 1e-3
 
 
 @dataclasses.dataclass
@@ -212,7 +211,8 @@ class HandCommander:
                                          f'fingers {waiting} are not running')
             check_hand_request(self.hand, request)
         except TrajectoryRejected as exc:
-            return self._rejected(tid, exc, 'the hand keeps doing what it did'), None
+            return rejection(self.status_updates, tid, exc,
+                             'the hand keeps doing what it did'), None
         events = self._cancel_plan(TrajectoryState.PREEMPTED, f'by trajectory {tid}', now_s)
         events += self._drop_pending(f'by trajectory {tid}')
         q, k = self.desired(now_s)
@@ -244,8 +244,6 @@ class HandCommander:
         """Whether a trajectory is being planned (the hand holds meanwhile)."""
         return self._pending is not None
 
-    def _rejected(self, tid: int, exc: TrajectoryRejected, then: str) -> list[Event]:
-        return rejection(self.status_updates, tid, exc, then)
 
     def _drop_pending(self, reason: str) -> list[Event]:
         """A trajectory still being planned is preempted before it starts."""

@@ -33,12 +33,9 @@ from vsa_ros.hand.coupled import CoupledHand, HandInfeasible
 from vsa_ros.model.errors import ModelError
 
 __all__ = ['HandPlan', 'plan_hand_trajectory', 'check_hand_request', 'hand_feedforward_torque',
-           'STIFFNESS_SUFFIX', 'CLAMP_MARGIN']
+           'STIFFNESS_SUFFIX']
 
 STIFFNESS_SUFFIX = '_stiffness'
-#: A stiffness clamped into its band stays this fraction inside it, so that a torque of
-#: rounding size (a feed-forward of 1e-7 N*m) does not push it out again.
-CLAMP_MARGIN = 1e-3
 
 
 @dataclasses.dataclass(frozen=True)

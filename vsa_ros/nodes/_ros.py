@@ -17,6 +17,7 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 
 from vsa_ros.control.planning import Planner
@@ -34,9 +35,8 @@ STARTUP_ERRORS = (ParameterError, InvalidParameterValueException,
                   InvalidParameterTypeException, FileNotFoundError, BagError)
 
 
-def sim_time_parameters(sim_time: bool) -> list:
+def sim_time_parameters(sim_time: bool) -> list[Parameter]:
     """The override that puts a node on the plant's /clock (none for the wall clock)."""
-    from rclpy.parameter import Parameter
     return [Parameter('use_sim_time', value=True)] if sim_time else []
 
 

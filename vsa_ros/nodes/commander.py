@@ -154,7 +154,6 @@ class CommanderNode(PlannedTrajectories, Node):
             stamp, (POSITION_JOINT, STIFFNESS_JOINT),
             (desired.position_rad, desired.stiffness_nm_per_rad),
             (desired.velocity_rad_s, desired.stiffness_rate_nm_per_rad_s)))
-        self._publish_status()
 
     def _publish_status(self) -> None:
         """Every change of a trajectory's execution, in order."""

@@ -15,22 +15,17 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
-import contextlib
 import dataclasses
-import json
 import os
 from pathlib import Path
-import signal
-import subprocess
 import sys
-import threading
 import time
 
+from vsa_ros.nodes.experiment_session import mark_step, recording, run_with_session, STEP_TOPIC
 from vsa_ros.params import build_joint, mechanism_values, sim_truth_values
 
 __all__ = ['main']
 
-STEP_TOPIC = 'experiment/step'
 WINDOW_S = 0.5          # the measurement window after the joint has settled
 LOAD_RAMP_STEPS = 20    # increments of a gently hung load (sim)
 DEFAULT_NAMESPACE = 'vsa'
@@ -97,82 +92,6 @@ def _protocol(args):
     return Protocol(lever_angles_deg=args.lever_angles, joint_angles_deg=args.joint_angles,
                     arms_mm=args.arms, mass_g=args.mass_g, repeats=args.repeats,
                     unload=not args.no_unload)
-
-
-class _Session:
-    """rclpy, an executor thread, the joint client and (unless connecting) the sim joint."""
-
-    def __init__(self, args) -> None:
-        import rclpy
-        from rclpy.executors import SingleThreadedExecutor
-        from std_msgs.msg import String
-
-        from vsa_ros.nodes._ros import publisher
-        from vsa_ros.nodes.joint_client import JointClient
-        self.rclpy, self.namespace = rclpy, '/' + args.namespace.strip('/')
-        self.bringup = None
-        # The joint's clock: a simulated joint's /clock (vsa-bringup sim's default), the
-        # wall on hardware, with --operator or --wall-clock.
-        self.sim_time = not (getattr(args, 'operator', False) or getattr(args, 'hardware', False)
-                             or args.wall_clock)
-        if not (args.connect or getattr(args, 'operator', False)):
-            log = open(args.out / f'bringup_{os.getpid()}.log', 'w')
-            extra = [a for f in args.params for a in ('--params-file', str(f))]
-            self.bringup = subprocess.Popen(
-                [sys.executable, '-m', 'vsa_ros.nodes.bringup', 'sim', '--namespace',
-                 args.namespace, *([] if self.sim_time else ['--wall-clock']),
-                 *(['--ros-args', *extra] if extra else [])],
-                stdout=log, stderr=subprocess.STDOUT)
-        rclpy.init()
-        self.client = JointClient(self.namespace, name='experiment', sim_time=self.sim_time)
-        self.step_pub = publisher(self.client, String, STEP_TOPIC)
-        self.String = String
-        self.executor = SingleThreadedExecutor()
-        self.executor.add_node(self.client)
-        threading.Thread(target=self.executor.spin, daemon=True).start()
-
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.client.destroy_node()
-        self.rclpy.try_shutdown()
-        if self.bringup is not None:
-            self.bringup.send_signal(signal.SIGINT)
-            try:
-                self.bringup.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                self.bringup.kill()
-
-
-@contextlib.contextmanager
-def recording(session, name: str, metadata: dict[str, object], out: Path,
-              wanted: tuple[str, ...] = ('joint_states', STEP_TOPIC)):
-    """A recorder for one run's bag, subscribed to everything before the run starts; the
-    bag is closed whatever happens. Yields the recorder (its `bag.path` is the bag)."""
-    from rclpy.parameter import Parameter
-
-    from vsa_ros.nodes.recorder import RecorderNode
-    from vsa_ros.params import JOINT_TOPICS
-    recorder = RecorderNode(namespace=session.namespace, parameter_overrides=[
-        Parameter('output_dir', value=str(out)), Parameter('experiment', value=name),
-        Parameter('topics', value=JOINT_TOPICS + [STEP_TOPIC]),
-        Parameter('metadata', value=[f'{k}={v}' for k, v in metadata.items()]),
-        Parameter('discovery_period_s', value=0.1),
-        Parameter('use_sim_time', value=session.sim_time)])
-    session.executor.add_node(recorder)
-    try:
-        topics = {session.client.resolve_topic_name(t) for t in wanted}
-        session.client.wait_until(lambda: topics <= set(recorder.bag.counts), 10.0)
-        yield recorder
-        time.sleep(0.2)                              # let the last messages reach the bag
-    finally:
-        session.executor.remove_node(recorder)
-        recorder.shutdown()
-        recorder.destroy_node()
-
-
-def mark_step(session, **record) -> None:
-    """One experiment/step record (JSON) into the bag."""
-    session.step_pub.publish(session.String(data=json.dumps(record)))
 
 
 def _record_run(session, run, out: Path, settle: Callable[[], float], apply_load) -> Path:
@@ -269,31 +188,6 @@ def believed_joint(args):
     """The joint the experiment plans with: mechanism.yaml, then each --params file."""
     from vsa_ros.paths import config_file
     return build_joint(mechanism_values(config_file('mechanism.yaml'), *args.params))
-
-
-def run_with_session(args, body: Callable, *, sim: bool) -> int:
-    """Start (or connect to) the joint, run `body(session, bags)`, and whatever happens
-    (the joint not coming up, a rejected trajectory, Ctrl-C) close the session and print
-    the bags written; the one in progress is closed by its `recording`. Exit code."""
-    session = _Session(args)
-    bags: list[Path] = []
-    try:
-        if not session.client.wait_for_joint(30.0, sim=sim):
-            print('vsa-experiment: error: the joint did not come up', file=sys.stderr)
-            return 1
-        body(session, bags)
-    except RuntimeError as exc:
-        print(f'vsa-experiment: error: {exc}', file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print('\nvsa-experiment: interrupted; the bags written so far are complete',
-              file=sys.stderr)
-        return 130
-    finally:
-        session.close()
-        for bag in bags:
-            print(bag)
-    return 0
 
 
 def _single_sided(args) -> int:

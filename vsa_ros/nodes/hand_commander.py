@@ -25,6 +25,7 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from vsa_ros.control.commander import Event, Level, Mode
+from vsa_ros.hand.build import build_coupled_hand
 from vsa_ros.hand.commander import HandCommander
 from vsa_ros.hand.trajectory import STIFFNESS_SUFFIX
 from vsa_ros.model.errors import ModelError
@@ -47,7 +48,6 @@ from vsa_ros.nodes._ros import (
 )
 from vsa_ros.params import (
     build_commander_config,
-    build_coupled_hand,
     build_hand_motion_limits,
     HAND_COMMANDER_PARAMS,
 )

@@ -114,11 +114,9 @@ class HandClient:
         return self.node.get_clock().now().nanoseconds * 1e-9
 
     def sleep(self, seconds: float) -> None:
-        """Wait `seconds` of the hand's clock (at most 20x as long on the wall)."""
-        until = self.now_s() + seconds
-        deadline = time.monotonic() + 20.0 * seconds + 10.0
-        while self.now_s() < until and time.monotonic() < deadline:
-            time.sleep(0.02)
+        """Wait `seconds` of the hand's clock (`wait_on_clock`)."""
+        from vsa_ros.pacing import wait_on_clock
+        wait_on_clock(lambda: self.node.get_clock().now().nanoseconds, lambda: False, seconds)
 
     def run_trajectory(self, message, seconds: float) -> None:
         """Publish a trajectory and wait until it has succeeded.

@@ -18,6 +18,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
+from vsa_ros.hand.build import build_hand_description
 from vsa_ros.hand.description import lever_name
 from vsa_ros.nodes._convert import make_joint_state
 from vsa_ros.nodes._ros import (
@@ -30,7 +31,6 @@ from vsa_ros.nodes._ros import (
 from vsa_ros.pacing import PreviousTick
 from vsa_ros.params import (
     build_calibrations,
-    build_hand_description,
     hand_pot_channel_specs,
     HAND_POTS_PARAMS,
 )

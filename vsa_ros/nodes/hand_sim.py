@@ -35,6 +35,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
+from vsa_ros.hand.build import build_coupled_hand
 from vsa_ros.hand.mujoco_plant import HandPlant
 from vsa_ros.nodes._convert import (
     joint_positions,
@@ -45,7 +46,6 @@ from vsa_ros.nodes._convert import (
 )
 from vsa_ros.nodes._ros import declare_parameters, main_for, publisher, subscription
 from vsa_ros.params import (
-    build_coupled_hand,
     build_motor_params,
     HAND_POT_OFFSET_V,
     HAND_SIM_PARAMS,

@@ -18,11 +18,10 @@ from trajectory_msgs.msg import JointTrajectory
 
 from vsa_ros.nodes._convert import joint_positions, MalformedMessage, stamp_s
 from vsa_ros.nodes._ros import publisher, subscription
+from vsa_ros.pacing import wait_on_clock
 
 __all__ = ['JointClient', 'NotSettled']
 
-#: How much longer than a wait on the joint's clock a wait may take on the wall.
-WALL_FACTOR = 20.0
 SETPOINT_TOPICS = ('stiffness_setpoint', 'position_setpoint', 'sim/external_torque')
 WATCHED = ('stiffness_estimate', 'torque_estimate', 'sim/stiffness')
 
@@ -157,16 +156,8 @@ class JointClient(Node):
         self.wait_for(lambda: False, seconds, period_s=min(0.01, seconds))
 
     def wait_for(self, predicate, timeout_s: float, period_s: float = 0.02) -> bool:
-        """Until `predicate()` holds or `timeout_s` of the joint's clock have passed: a
-        deadline that a slow sim stretches with it. At most `WALL_FACTOR` times as long,
-        plus 10 s, on the wall, so that a stalled sim does not hang the caller."""
-        until = self.now_ns() + int(timeout_s * 1e9)
-        wall = time.monotonic() + WALL_FACTOR * timeout_s + 10.0
-        while self.now_ns() < until and time.monotonic() < wall:
-            if predicate():
-                return True
-            time.sleep(period_s)
-        return bool(predicate())
+        """Until `predicate()` or `timeout_s` of the joint's clock (`wait_on_clock`)."""
+        return wait_on_clock(self.now_ns, predicate, timeout_s, period_s)
 
     def wait_for_joint(self, timeout_s: float = 20.0, *, sim: bool = True) -> bool:
         """Until the setpoint topics have subscribers and estimates are flowing (with
