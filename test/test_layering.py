@@ -1,4 +1,5 @@
-"""The pure core must not import ROS: only vsa_ros/nodes may."""
+"""The pure core must not import ROS: only vsa_ros/nodes (the nodes) and vsa_ros/cli (the
+command-line programs that talk to them) may."""
 
 import ast
 from pathlib import Path
@@ -20,7 +21,7 @@ def _imports(path: Path):
 def test_no_ros_imports_outside_nodes():
     leaks = []
     for path in PACKAGE.rglob('*.py'):
-        if 'nodes' in path.relative_to(PACKAGE).parts:
+        if {'nodes', 'cli'} & set(path.relative_to(PACKAGE).parts):
             continue
         for name in _imports(path):
             if name.split('.')[0] in ROS_MODULES:

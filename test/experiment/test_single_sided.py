@@ -4,7 +4,7 @@ import csv
 
 import pytest
 
-from vsa_ros.nodes.experiment import main
+from vsa_ros.cli.experiment import main
 
 
 def test_single_sided_writes_readings_within_the_stated_resolution(tmp_path, capsys):

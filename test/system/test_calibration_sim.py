@@ -10,7 +10,7 @@ import sys
 
 import pytest
 
-from vsa_ros.nodes.calibration_check import true_stiffness_errors_pct
+from vsa_ros.cli.calibration_check import true_stiffness_errors_pct
 from vsa_ros.params import mechanism_values, sim_truth_values
 from vsa_ros.sim.truth import write_truth_files
 

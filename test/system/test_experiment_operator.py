@@ -9,7 +9,7 @@ import time
 from harness import JointHarness
 
 from vsa_ros.analysis import analyse_run, read_run
-from vsa_ros.nodes.experiment import main as experiment
+from vsa_ros.cli.experiment import main as experiment
 
 
 def test_operator_mode_asks_for_each_mass_and_records_the_run(tmp_path, monkeypatch):

@@ -211,7 +211,7 @@ def test_a_hand_trajectory_moves_the_index_finger_and_reports_its_progress(hand)
 def test_vsa_ctl_sets_one_joint_of_the_hand(hand, capsys):
     """vsa-ctl set --joint: one joint's position and stiffness as one hand trajectory;
     an unknown joint is rejected with the commander's reason."""
-    from vsa_ros.nodes.ctl import main as vsa_ctl
+    from vsa_ros.cli.ctl import main as vsa_ctl
     probe, _, _ = hand
     command_all(probe)
     assert vsa_ctl(['--namespace', NS, 'set', '--joint', 'middle_dip', '--position', '0.15',

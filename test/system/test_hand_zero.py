@@ -18,9 +18,9 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 import yaml
 
+from vsa_ros.cli.zero import main as vsa_zero
 from vsa_ros.hand import hand_from_file
 from vsa_ros.hand.demo import grasp_stiffness
-from vsa_ros.nodes.zero import main as vsa_zero
 from vsa_ros.paths import config_file
 
 PREFIX = Path(sys.prefix)

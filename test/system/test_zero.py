@@ -4,7 +4,7 @@ import re
 
 from harness import JointHarness
 
-from vsa_ros.nodes.zero import main as vsa_zero
+from vsa_ros.cli.zero import main as vsa_zero
 
 
 def test_zero_offsets_from_the_pots_match_the_sim(capsys):

@@ -45,15 +45,15 @@ def bringup() -> int:
 
 
 def demo() -> int:
-    return run('vsa_ros.nodes.demo', runs_nodes=False)
+    return run('vsa_ros.cli.demo', runs_nodes=False)
 
 
 def experiment() -> int:
-    return run('vsa_ros.nodes.experiment', runs_nodes=False)
+    return run('vsa_ros.cli.experiment', runs_nodes=False)
 
 
 def zero() -> int:
-    return run('vsa_ros.nodes.zero', runs_nodes=False)
+    return run('vsa_ros.cli.zero', runs_nodes=False)
 
 
 def bag() -> int:
@@ -61,7 +61,7 @@ def bag() -> int:
 
 
 def ctl() -> int:
-    return run('vsa_ros.nodes.ctl', runs_nodes=False)
+    return run('vsa_ros.cli.ctl', runs_nodes=False)
 
 
 def _node_main() -> int:

@@ -7,7 +7,7 @@ turn (in simulation: the hanging mass's torque on ``sim/external_torque``; with
 records the run as one bag (settings in the bag's metadata, each load step as a JSON
 ``experiment/step`` message in the bag). ``vsa-experiment single-sided`` is the Figure 26/29
 test of one mechanism. ``frequency-response``, ``step-load`` and ``track`` are the dynamic
-experiments (nodes/experiment_dynamic.py). Ctrl-C closes the bag of the run in progress,
+experiments (cli/experiment_dynamic.py). Ctrl-C closes the bag of the run in progress,
 which stays valid.
 """
 
@@ -21,7 +21,7 @@ from pathlib import Path
 import sys
 import time
 
-from vsa_ros.nodes.experiment_session import mark_step, recording, run_with_session, STEP_TOPIC
+from vsa_ros.cli.experiment_session import mark_step, recording, run_with_session, STEP_TOPIC
 from vsa_ros.params import build_joint, mechanism_values, sim_truth_values
 
 __all__ = ['main']
@@ -64,7 +64,7 @@ def _parser() -> argparse.ArgumentParser:
         _common(p)
         p.add_argument('--operator', action='store_true',
                        help='hardware: ask the operator to hang each mass (implies --connect)')
-    from vsa_ros.nodes.experiment_dynamic import add_parsers
+    from vsa_ros.cli.experiment_dynamic import add_parsers
     add_parsers(sub, _common)
     return parser
 
@@ -235,7 +235,7 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     args.out.mkdir(parents=True, exist_ok=True)
-    from vsa_ros.nodes.experiment_dynamic import COMMANDS
+    from vsa_ros.cli.experiment_dynamic import COMMANDS
     args.operator = getattr(args, 'operator', False)
     try:
         return {'stiffness': _stiffness, 'single-sided': _single_sided,

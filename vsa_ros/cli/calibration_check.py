@@ -30,7 +30,7 @@ def true_stiffness_errors_pct(param_files: Sequence[Path],
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
-    from vsa_ros.nodes.joint_client import JointClient
+    from vsa_ros.cli.joint_client import JointClient
     args = [a for f in param_files for a in ('--params-file', str(f))]
     log = tempfile.TemporaryFile(mode='w+')       # the bringup's output, for a failure
     proc = subprocess.Popen([str(Path(sys.prefix) / 'bin/vsa-bringup'), 'sim', '--namespace',

@@ -1,5 +1,5 @@
-"""The experiments' session with the joint (shared by nodes/experiment.py and
-nodes/experiment_dynamic.py): rclpy with an executor thread, the joint client on the
+"""The experiments' session with the joint (shared by cli/experiment.py and
+cli/experiment_dynamic.py): rclpy with an executor thread, the joint client on the
 joint's clock, the simulated joint it starts unless told to connect; one recorder per run;
 the experiment/step records."""
 
@@ -29,8 +29,8 @@ class Session:
         from rclpy.executors import SingleThreadedExecutor
         from std_msgs.msg import String
 
+        from vsa_ros.cli.joint_client import JointClient
         from vsa_ros.nodes._ros import publisher
-        from vsa_ros.nodes.joint_client import JointClient
         self.rclpy, self.namespace = rclpy, '/' + args.namespace.strip('/')
         self.bringup = None
         # The joint's clock: a simulated joint's /clock (vsa-bringup sim's default), the

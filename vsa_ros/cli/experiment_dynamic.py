@@ -78,7 +78,7 @@ def _trajectory(session, times, columns, velocities=None) -> int:
 def _frequency_response(args) -> int:
     from tqdm import tqdm
 
-    from vsa_ros.nodes.experiment_session import mark_step, recording
+    from vsa_ros.cli.experiment_session import mark_step, recording
     protocol = SHORT_FREQUENCY if args.short else FrequencyProtocol(
         args.stiffness, args.frequencies, cycles=args.cycles)
 
@@ -123,7 +123,7 @@ def _position_sine(session, protocol: FrequencyProtocol, f: float, total: float)
 
 
 def _step_load(args) -> int:
-    from vsa_ros.nodes.experiment_session import mark_step, recording
+    from vsa_ros.cli.experiment_session import mark_step, recording
     protocol = SHORT_STEP if args.short else StepProtocol(args.stiffness, args.deflection_rad)
 
     def body(session, bags):
@@ -151,7 +151,7 @@ def _step_load(args) -> int:
 
 
 def _track(args) -> int:
-    from vsa_ros.nodes.experiment_session import mark_step, recording
+    from vsa_ros.cli.experiment_session import mark_step, recording
     protocol = SHORT_TRACK if args.short else TrackProtocol(
         args.amplitude_rad, args.frequency_hz, args.periods)
 
@@ -185,8 +185,8 @@ def _with_session(args, body) -> int:
     """`run_with_session` with the excitation publisher; --hardware implies --connect."""
     from std_msgs.msg import String
 
+    from vsa_ros.cli.experiment_session import run_with_session
     from vsa_ros.nodes._ros import publisher
-    from vsa_ros.nodes.experiment_session import run_with_session
     if args.hardware:
         args.connect = True
 

@@ -8,7 +8,7 @@
 3. Runs the shortened thesis stiffness experiment (``vsa-experiment stiffness --short``),
    one bag per run, and analyses the bags (``vsa-analyze``): report, CSV and figures.
 Finishes by itself in about two minutes. ``vsa-demo hand``: the hand grasps the cylinder
-(`vsa_ros.nodes.hand_demo`).
+(`vsa_ros.cli.hand_demo`).
 """
 
 from __future__ import annotations
@@ -96,7 +96,7 @@ def _design_report(out: Path) -> str:
 
 def _experiment(out: Path, namespace: str) -> list[Path]:
     """The shortened thesis protocol on the simulated joint (its own bringup), recorded."""
-    from vsa_ros.nodes.experiment import main as experiment
+    from vsa_ros.cli.experiment import main as experiment
     bags = out / 'bags'
     before = set(bags.glob('*')) if bags.exists() else set()
     code = experiment(['stiffness', '--short', '--out', str(bags), '--namespace', namespace])
@@ -108,7 +108,7 @@ def _experiment(out: Path, namespace: str) -> list[Path]:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ['hand']:
-        from vsa_ros.nodes import hand_demo
+        from vsa_ros.cli import hand_demo
         return hand_demo.main(argv[1:])
     parser = argparse.ArgumentParser(prog='vsa-demo', description=__doc__.split('\n')[0])
     parser.add_argument('--out', type=Path, default=Path('demo_output'),
@@ -142,7 +142,7 @@ def _setpoint_table(args) -> int:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
-    from vsa_ros.nodes.joint_client import JointClient
+    from vsa_ros.cli.joint_client import JointClient
     print(f'\n== simulated joint: vsa-bringup sim --namespace {args.namespace} ==', flush=True)
     bringup = subprocess.Popen(
         [sys.executable, '-m', 'vsa_ros.nodes.bringup', 'sim', '--namespace', args.namespace],

@@ -70,8 +70,8 @@ class _Client:
         from rclpy.executors import SingleThreadedExecutor
         from sensor_msgs.msg import JointState
 
+        from vsa_ros.cli.joint_client import JointClient
         from vsa_ros.nodes._convert import joint_positions, MalformedMessage
-        from vsa_ros.nodes.joint_client import JointClient
         self.rclpy = rclpy
         rclpy.init()
         self.namespace = '/' + namespace.strip('/')
