@@ -14,6 +14,13 @@
 
 # Which routing below the fingers use (vsa-bringup hand ... --routing NAME overrides).
 routing: serial
+# The namespace of its nodes, the plant `vsa-bringup hand sim` runs (mujoco; analytic
+# simulates one joint only), its drive plan (an epos4_driver file under config/). Names
+# follow the defaults (names: {joint: '{finger}_{joint}', motor: '{finger}_{joint}_{side}',
+# lever: '{finger}_{joint}_lever_{side}'}): index_mcp, index_mcp_upper, index_mcp_lever_upper.
+namespace: hand
+plant: mujoco
+drives: presets/hand_drives.yaml
 
 mechanisms:
   # name -> a mechanism parameter file under config/ (its geometry, scale and lever limit;

@@ -3,6 +3,7 @@
     vsa-ctl set [--stiffness K] [--position Q]   both at once as one change
                 [--joint NAME]                   a joint of the hand (--namespace hand)
     vsa-ctl trajectory FILE.csv                  time_s, position_rad, stiffness_nm_per_rad
+                                                 (or <joint>.position_rad ... per joint)
     vsa-ctl watch [--count N]                    live table; Ctrl-C ends
     vsa-ctl status                               the /diagnostics summary
     vsa-ctl clear-faults                         commander (and drives, if there are)
@@ -15,6 +16,11 @@ that the motors can follow (or ``--duration``). With ``--joint index_pip`` the c
 that joint's (``index_pip``, ``index_pip_stiffness``): the hand's commander takes the same
 trajectory, solves it coupled and answers on the same trajectory_status; ``status``,
 ``clear-faults`` and ``record`` need nothing else for the hand.
+
+``--description joint|finger|hand|FILE`` (before the command) drives the nodes of that
+description (``vsa-bringup DESCRIPTION ...``): its namespace is the default, ``--joint``
+must be one of its joints (the default when it has one only), trajectory columns are per
+joint (``finger_mcp.position_rad``), and ``watch`` shows every joint and finger.
 
 Exit codes: 0 done; 1 rejected or failed (the node's reason is printed); 2 bad arguments
 or file; 3 no answer (the joint or the service is not there). ``status``: 0 all OK,
@@ -37,7 +43,9 @@ DURATIONS_S = (0.5, 1.0, 2.0, 4.0, 8.0)
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog='vsa-ctl', description=__doc__.split('\n')[0])
-    parser.add_argument('--namespace', default='vsa', help='the joint (vsa)')
+    parser.add_argument('--namespace', help="the joint's (vsa), or the description's")
+    parser.add_argument('--description', help='joint, finger, hand or a description file: '
+                        "its nodes (vsa-bringup DESCRIPTION); default: the single joint's")
     parser.add_argument('--timeout', type=float, default=10.0,
                         help='how long to wait for the joint to answer [s]')
     sub = parser.add_subparsers(dest='command', required=True)
@@ -45,8 +53,8 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument('--stiffness', type=float, help='N*m/rad')
     st.add_argument('--position', type=float, help='rad')
     st.add_argument('--duration', type=float, help='s (default: the shortest that fits)')
-    st.add_argument('--joint', default='finger_joint',
-                    help="which joint (the hand's: index_mcp ...; default finger_joint)")
+    st.add_argument('--joint', help="which joint (the hand's: index_mcp ...; default "
+                    "finger_joint, or the description's only joint)")
     st.add_argument('--no-wait', action='store_true', help='return once accepted')
     tr = sub.add_parser('trajectory', help='run a trajectory from a CSV file')
     tr.add_argument('file')
@@ -64,11 +72,12 @@ def _parser() -> argparse.ArgumentParser:
 class _Client:
     """A JointClient spinning in a thread, plus what vsa-ctl looks at."""
 
-    def __init__(self, namespace: str) -> None:
+    def __init__(self, namespace: str, description=None) -> None:
         from diagnostic_msgs.msg import DiagnosticArray
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         from sensor_msgs.msg import JointState
+        from std_msgs.msg import Float64
 
         from vsa_ros.cli.joint_client import JointClient
         from vsa_ros.nodes._convert import joint_positions, MalformedMessage
@@ -87,12 +96,20 @@ class _Client:
                 return
             with self.lock:
                 self.angles.update(values)
-        self.node.create_subscription(
-            JointState, 'joint_states',
-            lambda m: keep_angles(m, ('lever_upper', 'lever_lower', 'finger_joint')), 10)
-        self.node.create_subscription(
-            JointState, 'motor_states', lambda m: keep_angles(m, ('motor_upper', 'motor_lower')),
-            10)
+        self.description = description
+        pots = description.pot_channels if description else \
+            ('lever_upper', 'lever_lower', 'finger_joint')
+        motors = description.cable_names if description else ('motor_upper', 'motor_lower')
+        self.node.create_subscription(JointState, 'joint_states',
+                                      lambda m: keep_angles(m, pots), 10)
+        self.node.create_subscription(JointState, 'motor_states',
+                                      lambda m: keep_angles(m, motors), 10)
+        self.estimates: dict[tuple[str, str], float] = {}
+        for joint in description.joint_names if description else ():
+            for kind in ('stiffness_estimate', 'torque_estimate'):
+                self.node.create_subscription(
+                    Float64, description.joint_topic(joint, kind),
+                    lambda m, key=(joint, kind): self.estimates.__setitem__(key, m.data), 10)
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.node)
@@ -159,9 +176,29 @@ def _send_trajectory(c: _Client, times, columns, velocities, timeout: float,
     return OK, message
 
 
+def _usage_error(args, description) -> str:
+    """What is wrong with the arguments of `set` / `trajectory`, before any ROS is started
+    ('' for nothing); sets ``args.joint`` and ``args.trajectory`` for them."""
+    from vsa_ros.client.trajectory_csv import read_trajectory_csv, TrajectoryFileError
+    names = description.joint_names if description else None
+    only = names[0] if names and len(names) == 1 else 'finger_joint'
+    if args.command == 'set':
+        if args.stiffness is None and args.position is None:
+            return 'give --stiffness and/or --position'
+        args.joint = args.joint or (only if names is None or len(names) == 1 else '')
+        if not args.joint:
+            return f'give --joint, one of {names}'
+        if names is not None and args.joint not in names:
+            return f'--joint {args.joint}: not a joint of {description.source} ({names})'
+    if args.command == 'trajectory':
+        try:
+            args.trajectory = read_trajectory_csv(args.file, names, only)
+        except TrajectoryFileError as exc:
+            return str(exc)
+    return ''
+
+
 def _set(c: _Client, args) -> tuple[int, str]:
-    if args.stiffness is None and args.position is None:
-        return USAGE, 'give --stiffness and/or --position'
     columns = {}
     if args.position is not None:
         columns[args.joint] = [args.position]
@@ -178,11 +215,7 @@ def _set(c: _Client, args) -> tuple[int, str]:
 
 
 def _trajectory(c: _Client, args) -> tuple[int, str]:
-    from vsa_ros.client.trajectory_csv import read_trajectory_csv, TrajectoryFileError
-    try:
-        traj = read_trajectory_csv(args.file)
-    except TrajectoryFileError as exc:
-        return USAGE, str(exc)
+    traj = args.trajectory
     return _send_trajectory(c, traj.times_s, traj.positions, traj.velocities, args.timeout,
                             not args.no_wait)
 
@@ -205,18 +238,42 @@ def _values(c: _Client) -> dict[str, object]:
     return values
 
 
+def _description_values(c: _Client) -> dict[str, object]:
+    """Per joint (position, stiffness and torque estimates), per finger its mode."""
+    d = c.description
+    with c.lock:
+        values: dict[str, object] = dict(c.angles)
+        modes = {name.rsplit('/', 1)[-1]: message for name, (_, message, _) in
+                 c.diagnostics.items() if 'commander' in name}
+    values.update({f'{j}.{kind}': c.estimates.get((j, kind)) for j in d.joint_names
+                   for kind in ('stiffness_estimate', 'torque_estimate')})
+    values.update({f'{f.name}.mode': modes.get(f.name, modes.get('commander'))
+                   for f in d.fingers})
+    with c.node.lock:
+        last = max(c.node.status) if c.node.status else None
+        values['trajectory'] = c.node.status[last][-1][1] if last else '—'
+    return values
+
+
 def _watch(c: _Client, args) -> tuple[int, str]:
-    from vsa_ros.client.table import watch_table
-    def ready():
+    """The live table (a description's: a row per joint) until --count or Ctrl-C."""
+    from vsa_ros.client.table import description_table, watch_table
+    d = c.description
+
+    def ready() -> bool:                          # diagnostics come once a second
         with c.lock:
-            commander = f'{c.namespace}/commander' in c.diagnostics
-        return commander and c.node.get('stiffness_estimate') is not None
-    c.node.wait_until(ready, args.timeout)        # diagnostics come once a second
+            if d is None:
+                return f'{c.namespace}/commander' in c.diagnostics and \
+                    c.node.get('stiffness_estimate') is not None
+            commander = any('commander' in name for name in c.diagnostics)
+            return commander and all(n in c.angles for n in d.joint_names)
+    c.node.wait_until(ready, args.timeout)
     tty = sys.stdout.isatty()
     shown = 0
     try:
         while args.count <= 0 or shown < args.count:
-            text = watch_table(c.namespace, _values(c))
+            text = watch_table(c.namespace, _values(c)) if d is None else \
+                description_table(c.namespace, d, _description_values(c))
             print(('\x1b[H\x1b[J' if tty else '') + text + ('' if tty else '\n'), flush=True)
             shown += 1
             time.sleep(args.period)
@@ -276,7 +333,21 @@ COMMANDS = {'set': _set, 'trajectory': _trajectory, 'watch': _watch, 'status': _
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    client = _Client(args.namespace)
+    description = None
+    if args.description:
+        from vsa_ros.hand.description import description_path, load_hand
+        from vsa_ros.model.errors import ModelError
+        try:
+            description = load_hand(description_path(args.description))
+        except (FileNotFoundError, ModelError) as exc:
+            print(f'vsa-ctl: --description: {exc}', file=sys.stderr)
+            return USAGE
+    error = _usage_error(args, description)
+    if error:
+        print(error, file=sys.stderr)
+        return USAGE
+    namespace = args.namespace or (description.namespace if description else 'vsa')
+    client = _Client(namespace, description)
     try:
         code, message = COMMANDS[args.command](client, args)
     finally:

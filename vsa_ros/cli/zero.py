@@ -8,7 +8,8 @@ drives' own positions are not touched. Pure computation: `vsa_ros.control.zeroin
 
 ``vsa-zero hand`` does the same for the hand's 18 motors from its 27 pots (every cable's
 deflection from its lever, through the routing: `vsa_ros.hand.zeroing`), for
-config/presets/hand_drives.yaml.
+config/presets/hand_drives.yaml; ``vsa-zero finger`` (or any description, ``vsa-zero
+FILE.yaml``) for that description's motors and its drive plan, in its namespace.
 """
 
 from __future__ import annotations
@@ -80,55 +81,61 @@ def _average(namespace: str, seconds: float, timeout_s: float,
     return {k: float(np.mean(v)) for k, v in samples.items()}
 
 
-def hand_main(argv: list[str]) -> int:
-    """``vsa-zero hand``: every drive's zero_offset_inc from the hand's 27 pots."""
+def hand_main(argv: list[str], name: str = 'hand') -> int:
+    """``vsa-zero DESCRIPTION``: every drive's zero_offset_inc from the description's pots
+    (the hand's 27, the finger's 9)."""
     parser = argparse.ArgumentParser(
-        prog='vsa-zero hand', description="the hand's motor zero offsets from its pots, for "
-        'the driver file (config/presets/hand_drives.yaml). Wind every cable in until its '
+        prog=f'vsa-zero {name}', description=f"the {name}'s motor zero offsets from its pots, "
+        "for its driver file (the description's drives). Wind every cable in until its "
         'lever moves (a stiffness setpoint on every joint does it), then run this.')
-    parser.add_argument('--namespace', default='hand')
+    parser.add_argument('--namespace', help="the description's namespace unless given")
     parser.add_argument('--seconds', type=float, default=1.0, help='averaging time')
     parser.add_argument('--timeout', type=float, default=10.0,
                         help="how long to wait for the hand's topics [s]")
-    parser.add_argument('--hand-file', type=Path, help='hand description (default: installed)')
+    parser.add_argument('--hand-file', type=Path, help=f'description file (default: the '
+                        f'installed {name})')
     parser.add_argument('--routing', default='', help="cable routing ('': the file's own)")
     parser.add_argument('--hardware', type=Path, help='driver file (encoder lines, gear '
-                        'ratios, current offsets; default: installed hand_drives.yaml)')
+                        "ratios, current offsets; default: the description's drives)")
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
     from vsa_ros.epos4.units import AxisUnits
     from vsa_ros.hand import hand_from_file
+    from vsa_ros.hand.description import description_path
     from vsa_ros.hand.zeroing import hand_motor_zero
     from vsa_ros.model.errors import ModelError
     from vsa_ros.params import epos4_driver_values, ParameterError
     from vsa_ros.paths import config_file
     try:
-        hand = hand_from_file(args.hand_file or config_file('hand.yaml'), args.routing)
-        drives = epos4_driver_values(args.hardware or config_file('presets/hand_drives.yaml'))
+        hand = hand_from_file(args.hand_file or description_path(name), args.routing)
+        drives = epos4_driver_values(args.hardware or config_file(hand.description.drives))
     except (OSError, ModelError, ParameterError) as exc:
-        print(f'vsa-zero hand: error: {exc}', file=sys.stderr)
+        print(f'vsa-zero {name}: error: {exc}', file=sys.stderr)
         return 2
+    args.namespace = args.namespace or hand.description.namespace
     levers = hand.description.lever_names
     missing = [c for c in hand.cable_names if f'{c}.encoder_pulses' not in drives]
     if missing:
-        print(f'vsa-zero hand: error: the driver file has no drives {missing}', file=sys.stderr)
+        print(f'vsa-zero {name}: error: the driver file has no drives {missing}',
+              file=sys.stderr)
         return 2
     try:
         m = _average('/' + args.namespace.strip('/'), args.seconds, args.timeout,
                      (*hand.joint_names, *levers, *hand.cable_names),
                      tuple(hand.cable_names))
     except (TimeoutError, ModelError) as exc:
-        print(f'vsa-zero hand: error: {exc}'.replace('the joint', 'the hand'), file=sys.stderr)
+        print(f'vsa-zero {name}: error: {exc}'.replace('the joint', f'the {name}'),
+              file=sys.stderr)
         return 2
     try:
         zero = hand_motor_zero(hand, [m[c] for c in hand.cable_names], [m[n] for n in levers],
                                [m[j] for j in hand.joint_names])
     except ModelError as exc:
-        print(f'vsa-zero hand: error: {exc}', file=sys.stderr)
+        print(f'vsa-zero {name}: error: {exc}', file=sys.stderr)
         return 2
     joints = ', '.join(f'{j} {math.degrees(m[j]):.1f}°' for j in hand.joint_names)
-    print(f'# vsa-zero hand: joints {joints}')
+    print(f'# vsa-zero {name}: joints {joints}')
     for cable, zero_rad in zip(hand.cable_names, zero, strict=True):
         units = AxisUnits(int(drives[f'{cable}.encoder_pulses']),
                           float(drives[f'{cable}.gear_ratio']),
@@ -140,10 +147,11 @@ def hand_main(argv: list[str]) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    if argv[:1] == ['hand']:
-        return hand_main(argv[1:])
+    if argv[:1] and not argv[0].startswith('-') and argv[0] != 'joint':
+        return hand_main(argv[1:], argv[0])
+    argv = argv[1:] if argv[:1] == ['joint'] else argv
     parser = argparse.ArgumentParser(prog='vsa-zero', description=__doc__.split('\n')[0]
-                                     + " (vsa-zero hand: the hand's)")
+                                     + " (vsa-zero finger|hand|FILE: a description's)")
     parser.add_argument('--namespace', default='vsa')
     parser.add_argument('--seconds', type=float, default=1.0, help='averaging time')
     parser.add_argument('--timeout', type=float, default=10.0,

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 import math
 
-__all__ = ['watch_table', 'status_lines', 'LEVELS']
+__all__ = ['watch_table', 'description_table', 'status_lines', 'LEVELS']
 
 LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
 
@@ -38,6 +38,27 @@ def watch_table(namespace: str, values: Mapping[str, object]) -> str:
     ]
     width = max(len(r[0]) for r in rows)
     return '\n'.join([f'joint {namespace}'] + [f'  {k:<{width}}  {v}' for k, v in rows])
+
+
+def description_table(namespace: str, description, values: Mapping[str, object]) -> str:
+    """The live table of a description's nodes: a row per joint (measured position,
+    stiffness and torque estimates, its levers), each finger's mode, the trajectory."""
+    lines = [f'{namespace}: {len(description.joint_names)} joint(s) of '
+             f'{description.source}',
+             f'  {"joint":<14} {"position [rad]":>14} {"K est [N*m/rad]":>16} '
+             f'{"torque est [N*m]":>17} {"levers [rad]":>16}']
+    for finger in description.fingers:
+        lines.append(f'  {finger.name}: {values.get(f"{finger.name}.mode") or "—"}')
+        levers = finger.lever_names
+        for i, joint in enumerate(finger.joint_names):
+            upper, lower = levers[2 * i], levers[2 * i + 1]
+            lines.append(
+                f'  {joint:<14} {_number(values.get(joint)):>14} '
+                f'{_number(values.get(f"{joint}.stiffness_estimate")):>16} '
+                f'{_number(values.get(f"{joint}.torque_estimate"), 5):>17} '
+                f'{_number(values.get(upper), 3):>7} / {_number(values.get(lower), 3)}')
+    lines.append(f'  trajectory: {values.get("trajectory", "—")}')
+    return '\n'.join(lines)
 
 
 def status_lines(statuses: Iterable[tuple[str, int, str]]) -> tuple[list[str], int]:

@@ -2,12 +2,16 @@
 
 Columns: ``time_s`` (time from the start, strictly increasing, first > 0) and one or both
 of ``position_rad`` and ``stiffness_nm_per_rad``; optional ``velocity_rad_s`` and
-``stiffness_rate_nm_per_rad_s`` (both given or neither for a joint). Blank lines and lines
-starting with ``#`` are skipped. Errors name the line and the column.
+``stiffness_rate_nm_per_rad_s`` (both given or neither for a joint). Those are the single
+joint's (finger_joint); a description of several joints has them per joint, the joint's
+name first: ``index_mcp.position_rad``, ``index_mcp.stiffness_nm_per_rad``, ... (joints
+without a column are held where they are). Blank lines and lines starting with ``#`` are
+skipped. Errors name the line and the column.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 import csv
 import dataclasses
 import math
@@ -37,8 +41,23 @@ class TrajectoryFile:
     velocities: dict[str, list[float]] | None
 
 
-def read_trajectory_csv(path: str | Path) -> TrajectoryFile:
-    """Raises TrajectoryFileError naming the file, line and column of the first problem."""
+def _column(header: str, joints: Sequence[str] | None, default: str) -> tuple[str, str] | None:
+    """(trajectory joint name, field) of a header cell; None: not a column we know."""
+    joint, _, quantity = header.rpartition('.')
+    if quantity not in COLUMNS or (joint and joints is not None and joint not in joints):
+        return None
+    name, field = COLUMNS[quantity]
+    return name.replace('finger_joint', joint or default, 1), field
+
+
+def read_trajectory_csv(path: str | Path, joints: Sequence[str] | None = None,
+                        default_joint: str = 'finger_joint') -> TrajectoryFile:
+    """Raises TrajectoryFileError naming the file, line and column of the first problem.
+
+    Args:
+        joints: the joints ``<joint>.<column>`` may name (None: any).
+        default_joint: the joint of the bare columns (``position_rad`` ...).
+    """
     path = Path(path)
     try:
         text = path.read_text(encoding='utf-8')
@@ -49,12 +68,15 @@ def read_trajectory_csv(path: str | Path) -> TrajectoryFile:
     if not rows:
         raise TrajectoryFileError(f'{path}: empty')
     header = [h.strip() for h in next(csv.reader([rows[0][1]]))]
-    unknown = [h for h in header if h != 'time_s' and h not in COLUMNS]
+    columns = {h: _column(h, joints, default_joint) for h in header if h != 'time_s'}
+    unknown = [h for h, c in columns.items() if c is None]
     if 'time_s' not in header or unknown:
         raise TrajectoryFileError(f'{path}:{rows[0][0]}: header {header}: needs time_s and '
-                                  f'columns of {sorted(COLUMNS)}' +
+                                  f'columns of {sorted(COLUMNS)}, bare or as '
+                                  f'<joint>.<column>' + (f' with a joint of {list(joints)}'
+                                                         if joints is not None else '') +
                                   (f'; unknown {unknown}' if unknown else ''))
-    if not {'position_rad', 'stiffness_nm_per_rad'} & set(header):
+    if not any(c[1] == 'positions' for c in columns.values()):
         raise TrajectoryFileError(f'{path}:{rows[0][0]}: needs position_rad and/or '
                                   'stiffness_nm_per_rad')
     data: dict[str, list[float]] = {h: [] for h in header}
@@ -74,10 +96,8 @@ def read_trajectory_csv(path: str | Path) -> TrajectoryFile:
             data[name].append(value)
     if not data['time_s']:
         raise TrajectoryFileError(f'{path}: no points')
-    positions = {COLUMNS[c][0]: data[c] for c in ('position_rad', 'stiffness_nm_per_rad')
-                 if c in data}
-    rates = {COLUMNS[c][0]: data[c] for c in ('velocity_rad_s', 'stiffness_rate_nm_per_rad_s')
-             if c in data}
+    positions = {c[0]: data[h] for h, c in columns.items() if c[1] == 'positions'}
+    rates = {c[0]: data[h] for h, c in columns.items() if c[1] == 'velocities'}
     if rates and set(rates) != set(positions):
         raise TrajectoryFileError(f'{path}: give a velocity column for every joint or none')
     return TrajectoryFile(data['time_s'], positions, rates or None)

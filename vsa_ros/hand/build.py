@@ -3,30 +3,14 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from pathlib import Path
 
 from vsa_ros.hand.coupled import CoupledHand
-from vsa_ros.hand.description import HandDescription, load_hand
+from vsa_ros.hand.description import HandDescription, load_hand, mechanism_file
 from vsa_ros.model.antagonistic import AntagonisticJoint, LinkParams
 from vsa_ros.model.errors import ModelError
 
-__all__ = ['build_hand', 'hand_from_file', 'mechanism_path', 'build_hand_description',
+__all__ = ['build_hand', 'hand_from_file', 'build_hand_description',
            'build_coupled_hand']
-
-
-def mechanism_path(description: HandDescription, mechanism: str) -> Path:
-    """The parameter file of a named mechanism: absolute, beside the hand file, or under
-    the installed config/."""
-    from vsa_ros.paths import config_file
-    name = Path(description.mechanisms[mechanism])
-    if name.is_absolute():
-        return name
-    if description.source and (Path(description.source).parent / name).is_file():
-        return Path(description.source).parent / name
-    try:
-        return config_file(str(name))
-    except FileNotFoundError as exc:
-        raise ModelError(f'mechanisms.{mechanism}', str(name), str(exc)) from exc
 
 
 def build_hand(description: HandDescription, gravity_m_per_s2: float = 9.81) -> CoupledHand:
@@ -43,7 +27,7 @@ def build_hand(description: HandDescription, gravity_m_per_s2: float = 9.81) -> 
         for j in finger.joints:
             if j.mechanism not in base:
                 base[j.mechanism] = build_joint(mechanism_values(
-                    mechanism_path(description, j.mechanism)))
+                    mechanism_file(description, j.mechanism)))
             model = base[j.mechanism]
             joints.append(AntagonisticJoint(
                 model.curve, joint_radius_m=j.radius_m,

@@ -1,13 +1,18 @@
-"""The hand as config/hand.yaml describes it: fingers, joints, links and cable routing.
+"""A description of fingers of cable-coupled joints: config/joint.yaml (the single joint),
+config/finger.yaml (one finger of three), config/hand.yaml (three of three).
 
-One description feeds the coupled model (`vsa_ros.hand.finger`), the MuJoCo model
-(`vsa_ros.hand.mjcf`) and the nodes. Every error names the YAML key and the value.
+One description feeds the coupled model (`vsa_ros.hand.coupled`), the MuJoCo model
+(`vsa_ros.hand.mjcf`) and the nodes: which fingers, joints, links, routings and mechanism
+files there are, how its joints, motors and lever pots are named (`names`), the namespace
+its nodes run in, the plant a simulation uses and its drive plan. Every error names the
+file, the YAML key and the value; a key given twice is refused, not silently dropped.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 import dataclasses
+import functools
 import math
 from pathlib import Path
 
@@ -16,14 +21,47 @@ import numpy as np
 from vsa_ros.model.errors import ModelError
 
 __all__ = ['HandDescription', 'FingerDescription', 'JointDescription', 'Crossing',
-           'CableRoute', 'SimDescription', 'ObjectDescription', 'load_hand', 'lever_name',
-           'SIDES', 'PLANES']
+           'CableRoute', 'SimDescription', 'ObjectDescription', 'Naming', 'DescriptionError',
+           'load_hand', 'description_path', 'check_drive_plan', 'mechanism_file',
+           'DESCRIPTIONS', 'PLANTS', 'SIDES', 'PLANES']
 
 #: Signed moment-arm factor of a cable passing a joint on this side (DESIGN §3: the
 #: upper cable pulls q positive, δ_u = R_M φ_u − r q).
 SIDES = {'upper': 1.0, 'lower': -1.0, 'axis': 0.0}
 #: How a finger's plane of motion lies; the factor on g in that plane.
 PLANES = {'vertical': 1.0, 'horizontal': 0.0}
+#: The descriptions shipped in config/ (`description_path` takes these names).
+DESCRIPTIONS = ('joint', 'finger', 'hand')
+#: The simulations a description may ask for: the single joint's own physics (one joint
+#: only) or MuJoCo (any description).
+PLANTS = ('analytic', 'mujoco')
+
+
+class DescriptionError(ModelError):
+    """A description entry is wrong: names the file as well as the key and the value."""
+
+    def __init__(self, source: str, field: str, value: object, reason: str) -> None:
+        super().__init__(field, value, reason)
+        self.source = source
+        self.args = (f'{source}: {self.args[0]}',)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+
+@dataclasses.dataclass(frozen=True)
+class Naming:
+    """How a description names its parts: templates over {finger}, {joint} and {side}
+    (upper or lower). The defaults give the hand's names (index_mcp, index_mcp_upper,
+    index_mcp_lever_upper); config/joint.yaml's give the single joint's (finger_joint,
+    motor_upper, lever_upper)."""
+
+    joint: str = '{finger}_{joint}'
+    motor: str = '{finger}_{joint}_{side}'
+    lever: str = '{finger}_{joint}_lever_{side}'
+    #: The folder of a joint's own topics (stiffness_setpoint, ...): '{finger}_{joint}'
+    #: gives index_mcp/stiffness_setpoint; '' (one joint only) puts them in the namespace.
+    topics: str = '{finger}_{joint}'
 
 
 @dataclasses.dataclass(frozen=True)
@@ -90,14 +128,23 @@ class FingerDescription:
     cables: tuple[CableRoute, ...]
     routing: np.ndarray
     plane: str = 'vertical'
+    naming: Naming = Naming()
 
     @property
     def joint_names(self) -> list[str]:
-        return [f'{self.name}_{j.name}' for j in self.joints]
+        return [self.naming.joint.format(finger=self.name, joint=j.name) for j in self.joints]
 
     @property
     def cable_names(self) -> list[str]:
-        return [f'{self.name}_{c.name}' for c in self.cables]
+        """The motors, one per cable, in `cables` order."""
+        return [self.naming.motor.format(finger=self.name, joint=c.joint, side=c.side)
+                for c in self.cables]
+
+    @property
+    def lever_names(self) -> list[str]:
+        """The lever pots, in `cables` order."""
+        return [self.naming.lever.format(finger=self.name, joint=c.joint, side=c.side)
+                for c in self.cables]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -134,6 +181,12 @@ class HandDescription:
     mechanisms: Mapping[str, str]
     sim: SimDescription
     source: str = ''
+    #: The namespace its nodes run in unless told otherwise.
+    namespace: str = 'hand'
+    #: The simulation `vsa-bringup DESCRIPTION sim` starts (PLANTS).
+    plant: str = 'mujoco'
+    #: Its drive plan (an epos4_driver parameter file under config/); '' for none.
+    drives: str = ''
 
     @property
     def joint_names(self) -> list[str]:
@@ -145,8 +198,8 @@ class HandDescription:
 
     @property
     def lever_names(self) -> list[str]:
-        """The lever pots, in cable_names order: `<joint>_lever_<side>`."""
-        return [lever_name(c) for c in self.cable_names]
+        """The lever pots, in cable_names order."""
+        return [n for f in self.fingers for n in f.lever_names]
 
     @property
     def pot_channels(self) -> list[str]:
@@ -159,11 +212,65 @@ class HandDescription:
                 return finger
         raise ModelError('finger', name, f'not one of {[f.name for f in self.fingers]}')
 
+    def joint_topic(self, joint: str, topic: str) -> str:
+        """A joint's own topic, relative to the namespace (`Naming.topics`)."""
+        folder = self._topic_folders[joint]
+        return f'{folder}/{topic}' if folder else topic
 
-def lever_name(cable: str) -> str:
-    """The pot on a cable's lever: index_mcp_upper -> index_mcp_lever_upper."""
-    joint, side = cable.rsplit('_', 1)
-    return f'{joint}_lever_{side}'
+    @functools.cached_property
+    def _topic_folders(self) -> dict[str, str]:
+        return {name: f.naming.topics.format(finger=f.name, joint=j.name)
+                for f in self.fingers for j, name in zip(f.joints, f.joint_names, strict=True)}
+
+    def finger_of(self, name: str) -> str:
+        """The finger a joint, motor or lever pot belongs to ('' for none)."""
+        return self._owners.get(name, '')
+
+    @functools.cached_property
+    def _owners(self) -> dict[str, str]:
+        return {n: f.name for f in self.fingers
+                for n in (*f.joint_names, *f.cable_names, *f.lever_names)}
+
+
+def check_drive_plan(description: HandDescription, drives: Sequence[str],
+                     analog_channels: Sequence[str] | None, plan_file: str) -> None:
+    """A drive plan covers a description: a drive for every motor, and (when
+    `analog_channels` is given: the pots read on the drives' inputs) every pot wired.
+
+    Raises:
+        DescriptionError: naming the plan file, the key and what it lacks.
+    """
+    missing = [m for m in description.cable_names if m not in drives]
+    if missing:
+        raise DescriptionError(plan_file, 'buses', list(drives), f'no drive for the motors '
+                               f'{missing} of {description.source or "the description"}')
+    if analog_channels is not None:
+        unwired = [ch for ch in description.pot_channels if ch not in analog_channels]
+        if unwired:
+            raise DescriptionError(plan_file, 'analog_channels', list(analog_channels),
+                                   f'the pots {unwired} of '
+                                   f'{description.source or "the description"} are on no '
+                                   'analog input')
+
+
+def description_path(name: str | Path) -> Path:
+    """A description file: an existing path, or the name of one in config/ (`joint`,
+    `finger`, `hand` or any `<name>.yaml` there).
+
+    Raises:
+        FileNotFoundError: neither.
+    """
+    from vsa_ros.paths import config_file
+    path = Path(name)
+    if path.is_file():
+        return path
+    if path.suffix or '/' in str(name):
+        raise FileNotFoundError(f'{name}: no such description file')
+    try:
+        return config_file(f'{name}.yaml')
+    except FileNotFoundError:
+        raise FileNotFoundError(f'{name}: neither a description file nor one of '
+                                f'{list(DESCRIPTIONS)} in config/') from None
 
 
 def load_hand(path: str | Path, routing: str = '', *, fingers: list[str] | None = None
@@ -178,9 +285,60 @@ def load_hand(path: str | Path, routing: str = '', *, fingers: list[str] | None 
         ModelError: a missing or invalid entry (the field is its YAML path).
         OSError: the file cannot be read.
     """
+    source = str(path)
+    try:
+        data = _strict_yaml(Path(path).read_text(encoding='utf-8')) or {}
+        if not isinstance(data, Mapping):
+            raise ModelError('(top level)', type(data).__name__, 'must be a mapping')
+        description = hand_from_mapping(data, routing, fingers=fingers, source=source)
+        for name in sorted({j.mechanism for f in description.fingers for j in f.joints}):
+            mechanism_file(description, name)
+        return description
+    except DescriptionError:
+        raise
+    except ModelError as exc:
+        raise DescriptionError(source, exc.field, exc.value, exc.reason) from exc
+
+
+def mechanism_file(description: HandDescription, mechanism: str) -> Path:
+    """The parameter file of a named mechanism: absolute, beside the description, or under
+    the installed config/.
+
+    Raises:
+        ModelError: no such file (field ``mechanisms.<name>``).
+    """
+    from vsa_ros.paths import share_dir
+    name = Path(description.mechanisms[mechanism])
+    places = [name] if name.is_absolute() else \
+        [*([Path(description.source).parent / name] if description.source else []),
+         share_dir() / 'config' / name]
+    for place in places:
+        if place.is_file():
+            return place
+    raise ModelError(f'mechanisms.{mechanism}', str(name),
+                     f'no such file (looked at {", ".join(map(str, places))})')
+
+
+def _strict_yaml(text: str) -> object:
+    """YAML with every mapping key given once: PyYAML keeps the last of repeated keys
+    silently, which would drop a finger or a joint of the same name."""
     import yaml
-    data = yaml.safe_load(Path(path).read_text(encoding='utf-8')) or {}
-    return hand_from_mapping(data, routing, fingers=fingers, source=str(path))
+
+    class StrictLoader(yaml.SafeLoader):
+        pass
+
+    def mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bool = False):
+        seen: dict[object, int] = {}
+        for key_node, _ in node.value:
+            key = loader.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise ModelError(str(key), key, f'given twice (lines {seen[key]} and '
+                                 f'{key_node.start_mark.line + 1}): names must be unique')
+            seen[key] = key_node.start_mark.line + 1
+        return loader.construct_mapping(node, deep)
+
+    StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, mapping)
+    return yaml.load(text, Loader=StrictLoader)   # noqa: S506 (a SafeLoader)
 
 
 def hand_from_mapping(data: Mapping, routing: str = '', *, fingers: list[str] | None = None,
@@ -196,13 +354,65 @@ def hand_from_mapping(data: Mapping, routing: str = '', *, fingers: list[str] | 
         unknown = [f for f in fingers if f not in finger_data]
         if unknown:
             raise ModelError('fingers', unknown, f'not in {sorted(finger_data)}')
-    built = tuple(_finger(str(name), spec, routings[routing_name], routing_name, mechanisms)
+    naming = _naming(data.get('names') or {})
+    built = tuple(_finger(str(name), spec, routings[routing_name], routing_name, mechanisms,
+                          naming)
                   for name, spec in finger_data.items()
                   if fingers is None or name in fingers)
     if not built:
         raise ModelError('fingers', list(finger_data), 'no finger to build')
+    _check_unique_names(built)
+    folders = [naming.topics.format(finger=f.name, joint=j.name) for f in built for j in f.joints]
+    if len(set(folders)) != len(folders):
+        raise ModelError('names.topics', naming.topics, f'gives the joints the topic folders '
+                         f"{folders}: each joint needs its own ('' only with one joint)")
+    plant = str(data.get('plant', 'mujoco'))
+    if plant not in PLANTS:
+        raise ModelError('plant', plant, f'not one of {list(PLANTS)}')
+    if plant == 'analytic' and sum(len(f.joints) for f in built) != 1:
+        raise ModelError('plant', plant, 'the analytic plant simulates one joint only '
+                         '(use mujoco)')
+    namespace = str(data.get('namespace', 'hand')).strip('/')
+    if not all(part.isidentifier() for part in namespace.split('/')):
+        raise ModelError('namespace', namespace, 'must be a ROS namespace (names of letters, '
+                         'digits and _ separated by /)')
     return HandDescription(built, routing_name, mechanisms, _sim(data.get('sim') or {}),
-                           source)
+                           source, namespace, plant, str(data.get('drives') or ''))
+
+
+def _naming(spec: Mapping) -> Naming:
+    if not isinstance(spec, Mapping):
+        raise ModelError('names', spec, 'must be a mapping {joint, motor, lever}')
+    known = [f.name for f in dataclasses.fields(Naming)]
+    unknown = [k for k in spec if k not in known]
+    if unknown:
+        raise ModelError(f'names.{unknown[0]}', spec[unknown[0]], f'not one of {known}')
+    naming = Naming(**{k: str(v) for k, v in spec.items()})
+    for key in known:
+        template = getattr(naming, key)
+        try:
+            name = template.format(finger='f', joint='j', side='upper')
+        except (KeyError, IndexError, ValueError) as exc:
+            raise ModelError(f'names.{key}', template, 'a template may use {finger}, {joint} '
+                             f'and {{side}} only ({exc})') from exc
+        if key == 'topics' and name == '':
+            continue
+        if not name.isidentifier():
+            raise ModelError(f'names.{key}', template, 'must give plain names (letters, '
+                             'digits, _)')
+    return naming
+
+
+def _check_unique_names(fingers: tuple[FingerDescription, ...]) -> None:
+    """Joints, motors and lever pots each have a name of their own across the description
+    (a pot's name is its joint_states name, a motor's its motor_commands name)."""
+    for kind, names in (('names.motor', [n for f in fingers for n in f.cable_names]),
+                        ('names', [n for f in fingers
+                                   for n in (*f.joint_names, *f.lever_names)])):
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        if repeated:
+            raise ModelError(kind, repeated, 'these names repeat: every joint, lever pot and '
+                             'motor needs a name of its own')
 
 
 def _mapping(data: Mapping, key: str) -> Mapping:
@@ -252,7 +462,7 @@ def _joint(spec: Mapping, field: str, mechanisms: Mapping[str, str]) -> JointDes
 
 
 def _finger(name: str, spec: Mapping, routing: Mapping, routing_name: str,
-            mechanisms: Mapping[str, str]) -> FingerDescription:
+            mechanisms: Mapping[str, str], naming: Naming = Naming()) -> FingerDescription:
     field = f'fingers.{name}'
     joint_specs = spec.get('joints') if isinstance(spec, Mapping) else None
     if not isinstance(joint_specs, list) or not joint_specs:
@@ -278,7 +488,7 @@ def _finger(name: str, spec: Mapping, routing: Mapping, routing_name: str,
         for crossing in cable.crossings:
             matrix[row, index[crossing.joint]] = crossing.moment_arm_m
     return FingerDescription(name, tuple(float(v) for v in xyz), yaw, joints, cables, matrix,
-                             plane)
+                             plane, naming)
 
 
 def _cables(joints: tuple[JointDescription, ...], routing: Mapping,

@@ -32,11 +32,11 @@ _SITE = math.sqrt(2.0)
 
 
 def joint_name(finger: FingerDescription, index: int) -> str:
-    return f'{finger.name}_{finger.joints[index].name}'
+    return finger.joint_names[index]
 
 
 def tendon_name(finger: FingerDescription, cable: int) -> str:
-    return f'{finger.name}_{finger.cables[cable].name}'
+    return finger.cable_names[cable]
 
 
 def _f(*values: float) -> str:

@@ -132,9 +132,10 @@ class HandPlant:
     def _geoms_by_finger(self) -> list[set[int]]:
         m = self.model
         out = []
+        roots = m.body_rootid[m.geom_bodyid]            # each geom's body under the world
         for finger in self.hand.description.fingers:
-            out.append({g for g in range(m.ngeom)
-                        if m.geom(g).name.startswith(f'{finger.name}_')})
+            base = m.body(f'{finger.name}_base').id
+            out.append(set(np.flatnonzero(roots == base).tolist()))
         return out
 
     # -- state --------------------------------------------------------------------------

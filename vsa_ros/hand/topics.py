@@ -3,7 +3,7 @@ records and the bringup lists."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from vsa_ros.hand.description import HandDescription
 
 __all__ = ['hand_topics', 'JOINT_TOPICS_PER_JOINT', 'HAND_WIDE_TOPICS']
 
@@ -18,8 +18,9 @@ HAND_WIDE_TOPICS = ('joint_trajectory', 'trajectory_desired', 'trajectory_status
                     '/diagnostics')
 
 
-def hand_topics(joint_names: Sequence[str], pot_channels: Sequence[str] = ()) -> list[str]:
-    """Every topic of a hand with these joints and pots (relative names; the pots' raw
-    volts are pot_raw/<channel>)."""
-    return [f'{j}/{t}' for j in joint_names for t in JOINT_TOPICS_PER_JOINT] + \
-        list(HAND_WIDE_TOPICS) + [f'pot_raw/{ch}' for ch in pot_channels]
+def hand_topics(description: HandDescription) -> list[str]:
+    """Every topic of a description's nodes (relative names; its joints' own topics where
+    its `names.topics` puts them, the pots' raw volts on pot_raw/<channel>)."""
+    return [description.joint_topic(j, t) for j in description.joint_names
+            for t in JOINT_TOPICS_PER_JOINT] + list(HAND_WIDE_TOPICS) + \
+        [f'pot_raw/{ch}' for ch in description.pot_channels]

@@ -10,7 +10,10 @@ joint's motors (presets/hand_drives.yaml: 18 drives on 9 buses) starts the drive
 In sim, the plant drives /clock and every node runs on it (use_sim_time): a plant slower
 than real time slows the whole joint together (msg_docs/sim.md); ``--wall-clock`` runs
 them on the wall clock instead.
-``vsa-bringup hand sim`` starts the hand instead (`vsa_ros.nodes.hand_bringup`).
+``vsa-bringup DESCRIPTION sim|virtual_can|hardware`` starts the nodes of a description
+instead (`joint`, `finger`, `hand` in config/, or a file; `vsa_ros.nodes.hand_bringup`):
+``vsa-bringup joint sim`` is this joint, ``vsa-bringup joint sim --plant mujoco`` the same
+joint in MuJoCo on the description's nodes, with the same names.
 Ctrl-C or SIGTERM shuts everything down cleanly (drives quick-stopped and disabled). For a
 full ROS install, launch/vsa.launch.py starts the same node sets.
 """
@@ -116,7 +119,11 @@ def ros_args(mode: str, config_dir: Path | None, extra: list[str], record: bool 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog='vsa-bringup', description=__doc__.split('\n')[0])
     parser.add_argument('mode', choices=sorted(CONFIG_FILES), help='which node set to start '
-                        "(and 'vsa-bringup hand sim ...': the hand, see vsa-bringup hand -h)")
+                        "(and 'vsa-bringup DESCRIPTION MODE': finger, hand or a description "
+                        'file, see vsa-bringup hand -h)')
+    parser.add_argument('--plant', choices=('analytic', 'mujoco'), default='analytic',
+                        help="sim: the joint's own physics (analytic) or MuJoCo on the "
+                        "description's nodes (config/joint.yaml)")
     parser.add_argument('--namespace', default='vsa', help='namespace of the joint (vsa)')
     parser.add_argument('--record', action='store_true',
                         help="also record the joint's topics into a bag under bags/")
@@ -136,11 +143,40 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _description_bringup(argv: list[str]) -> int | None:
+    """`vsa-bringup DESCRIPTION MODE ...`: the description's nodes (MuJoCo), unless it is
+    the single joint on its own physics (None: the joint's bringup below runs)."""
+    from vsa_ros.hand.description import description_path, load_hand
+    from vsa_ros.model.errors import ModelError
+    from vsa_ros.nodes import hand_bringup
+    named = bool(argv) and argv[0] not in CONFIG_FILES and not argv[0].startswith('-')
+    name, rest = (argv[0], argv[1:]) if named else ('joint', argv)
+    mujoco = any(a == '--plant=mujoco' or (a == '--plant' and rest[i + 1:i + 2] == ['mujoco'])
+                 for i, a in enumerate(rest))
+    if not named and not mujoco:
+        return None
+    try:
+        path = description_path(name)
+        analytic = load_hand(path).plant == 'analytic' and not mujoco
+    except (FileNotFoundError, ModelError) as exc:
+        print(f'vsa-bringup: error: {exc}', file=sys.stderr)
+        return 2
+    if not analytic:
+        return hand_bringup.main(rest, path, prog=name)
+    if path.resolve() != config_file('joint.yaml').resolve():
+        print(f'vsa-bringup: error: {path}: plant=analytic: the analytic plant runs the joint '
+              'of config/ (mechanism.yaml, sim.yaml); give --plant mujoco for this '
+              'description', file=sys.stderr)
+        return 2
+    argv[:] = rest
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    if argv[:1] == ['hand']:
-        from vsa_ros.nodes import hand_bringup
-        return hand_bringup.main(argv[1:])
+    argv = list(sys.argv[1:] if argv is None else argv)
+    started = _description_bringup(argv)
+    if started is not None:
+        return started
     ours, extra = (argv[:argv.index('--ros-args')], argv[argv.index('--ros-args') + 1:]) \
         if '--ros-args' in argv else (argv, [])
     args = _parser().parse_args(ours)

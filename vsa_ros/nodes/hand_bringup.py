@@ -1,8 +1,11 @@
-"""``vsa-bringup hand sim|virtual_can|hardware``: the hand's nodes.
+"""``vsa-bringup DESCRIPTION sim|virtual_can|hardware``: the nodes of a description
+(config/finger.yaml, config/hand.yaml, config/joint.yaml with ``--plant mujoco``, or any
+description file; `vsa_ros.hand.description`), named and namespaced as it says.
 
 - ``sim``: hand_sim (MuJoCo, the motors with the EPOS4 profile) and hand_commander.
-- ``virtual_can``: the epos4_driver talking CANopen to 18 VirtualEpos4 on the 9 buses of
-  `--hardware` (default config/presets/hand_drives.yaml; cycled at 250 Hz unless
+- ``virtual_can``: the epos4_driver talking CANopen to a VirtualEpos4 per motor on the buses
+  of `--hardware` (default: the description's ``drives``, for the hand
+  config/presets/hand_drives.yaml: 18 drives on 9 buses; cycled at 250 Hz unless
   `--cycle-hz`), hand_sim closing the loop on the emulated drives' positions (MuJoCo) and
   feeding the pots' volts to their analog inputs, hand_pots and hand_commander: the
   hardware's chain, drives and pots included.
@@ -15,11 +18,13 @@ others in other processes, or on other machines of the same ROS domain); in virt
 plant and the drivers share the in-process virtual buses and run together. ``--fingers
 index,thumb`` gives the drivers only those fingers' buses (one driver process per finger;
 commands for the other fingers' motors are then ignored, not refused).
-Options as the joint's bringup (`--namespace`, default hand; `--record`, `--bag-dir`,
-`--config-dir`, extra ``--ros-args``) plus `--routing NAME`, `--hand-file FILE` and
-`--no-object`. In sim, hand_sim drives /clock and every node runs on it (use_sim_time: a
-plant behind real time slows the hand together, msg_docs/sim.md); `--wall-clock` runs on
-the wall clock (give it to every process of a distributed sim hand alike).
+Options as the joint's bringup (`--namespace`, default the description's; `--record`,
+`--bag-dir`, `--config-dir`, extra ``--ros-args``) plus `--routing NAME` and `--no-object`.
+A drive plan without a drive for every motor of the description (or, in virtual_can, an
+analog input for every pot) is refused before anything starts, naming the file and key.
+In sim, hand_sim drives /clock and every node runs on it (use_sim_time: a plant behind
+real time slows the hand together, msg_docs/sim.md); `--wall-clock` runs on the wall
+clock (give it to every process of a distributed sim hand alike).
 Ctrl-C or SIGTERM stops everything cleanly (drives disabled).
 """
 
@@ -43,32 +48,35 @@ PARTS = {'plant': 'hand_sim.yaml', 'commander': 'hand_commander.yaml', 'drivers'
 MODE_PARTS = {'sim': ('plant', 'commander'),
               'virtual_can': ('plant', 'drivers', 'pots', 'commander'),
               'hardware': ('drivers', 'pots', 'commander')}
-HAND_DRIVES = 'presets/hand_drives.yaml'
 #: The emulated buses' cycle unless --cycle-hz says otherwise: on two cores the 18
 #: emulated drives at the plan's 1 kHz fall behind their commands (a tracking fault in
 #: about half the starts, measured); at 250 Hz they keep up.
 VIRTUAL_CYCLE_HZ = 250.0
+#: The hand's drive plan (config/hand.yaml's `drives`), which launch/hand.launch.py starts.
+HAND_DRIVES = 'presets/hand_drives.yaml'
 
 
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog='vsa-bringup hand',
+def _parser(prog: str = 'hand') -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=f'vsa-bringup {prog}',
                                      description=__doc__.split('\n')[0])
     parser.add_argument('mode', choices=sorted(MODE_PARTS), help='which node set to start')
-    parser.add_argument('--namespace', default='hand', help='namespace of the hand (hand)')
+    parser.add_argument('--namespace', help="namespace of the nodes (the description's)")
+    parser.add_argument('--plant', choices=('mujoco',), default='mujoco',
+                        help='the simulation (mujoco: any description)')
     parser.add_argument('--only', choices=sorted(PARTS),
                         help='start only this part (the others run in other processes)')
     parser.add_argument('--fingers', default='',
                         help="drivers: only these fingers' buses (comma-separated)")
     parser.add_argument('--hardware', type=Path, help='virtual_can/hardware: the driver '
-                        'parameter file (default: config/presets/hand_drives.yaml)')
+                        "parameter file (default: the description's drives)")
     parser.add_argument('--cycle-hz', type=float, help="drivers: every bus's SYNC cycle "
                         "instead of the file's; virtual_can's default is "
                         f'{VIRTUAL_CYCLE_HZ:g} Hz (18 emulated drives at 1 kHz, MuJoCo and the '
                         'nodes want more than 2 cores)')
     parser.add_argument('--routing', default='', help="cable routing of the hand file "
                         "(default: the file's own; config/hand.yaml has serial, through_axis)")
-    parser.add_argument('--hand-file', type=Path, help='hand description (default: the '
-                        'installed config/hand.yaml)')
+    parser.add_argument('--hand-file', type=Path, help='the description file instead '
+                        '(as the DESCRIPTION argument)')
     parser.add_argument('--no-object', action='store_true', help='no object on the stand')
     parser.add_argument('--wall-clock', action='store_true',
                         help='sim: run on the wall clock, not on the /clock hand_sim drives')
@@ -99,7 +107,7 @@ def parts_of(args: argparse.Namespace) -> list[str]:
     return parts
 
 
-def _finger_buses(plan, fingers: list[str]) -> list[str]:
+def _finger_buses(plan, fingers: list[str], finger_of: Callable[[str], str]) -> list[str]:
     """The buses carrying only drives of these fingers.
 
     Raises:
@@ -107,12 +115,12 @@ def _finger_buses(plan, fingers: list[str]) -> list[str]:
     """
     chosen = []
     for bus in plan:
-        owners = {d.joint.split('_')[0] for d in bus.drives}
+        owners = {finger_of(d.joint) for d in bus.drives}
         if owners & set(fingers):
             if not owners <= set(fingers):
                 raise ValueError(f'bus {bus.name} also carries {sorted(owners - set(fingers))}')
             chosen.append(bus.name)
-    carried = {d.joint.split('_')[0] for b in plan if b.name in chosen for d in b.drives}
+    carried = {finger_of(d.joint) for b in plan if b.name in chosen for d in b.drives}
     missing = [f for f in fingers if f not in carried]
     if missing:
         raise ValueError(f'no bus of the plan carries {missing or fingers}')
@@ -130,11 +138,12 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
     shared = [Parameter('routing', value=args.routing), *clock]
     if args.hand_file:
         shared.append(Parameter('hand_file', value=str(args.hand_file)))
+    namespace = args.namespace or '/' + hand.namespace
     factories: list[Callable[[], Node]] = []
     driver_file = None
     if 'drivers' in parts or virtual is not None:
         from vsa_ros.params import epos4_driver_values
-        driver_file = epos4_driver_values(args.hardware or _config(args, HAND_DRIVES))
+        driver_file = epos4_driver_values(drive_plan_file(args, hand))
     if 'plant' in parts:
         from vsa_ros.nodes.hand_sim import HandSimNode
         plant = shared + ([Parameter('with_object', value=False)] if args.no_object else []) \
@@ -143,7 +152,7 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
         if virtual is not None:
             source = _drive_positions(hand, virtual)
             sink = _analog_inputs(virtual, driver_file)
-        factories.append(lambda: HandSimNode(source, sink, namespace=args.namespace,
+        factories.append(lambda: HandSimNode(source, sink, namespace=namespace,
                                              context=context, parameter_overrides=plant))
     if 'drivers' in parts:
         from vsa_ros.nodes.epos4_driver import Epos4DriverNode
@@ -158,33 +167,32 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
         name = 'epos4_driver'
         if args.fingers:
             from vsa_ros.params import analog_wiring
-            values['buses'] = _finger_buses(plan, args.fingers.split(','))
+            values['buses'] = _finger_buses(plan, args.fingers.split(','), hand.finger_of)
             mine = {d.joint for b in plan if b.name in values['buses'] for d in b.drives}
             values['analog_channels'] = [ch for ch, (drive, _) in analog_wiring(values).items()
                                          if drive in mine] or ['']
             values['ignore_other_motors'] = True
             name += '_' + '_'.join(args.fingers.split(','))
         overrides = [Parameter(k, value=v) for k, v in values.items()] + clock
-        factories.append(lambda: Epos4DriverNode(name, namespace=args.namespace,
+        factories.append(lambda: Epos4DriverNode(name, namespace=namespace,
                                                  context=context,
                                                  parameter_overrides=overrides))
     if 'pots' in parts:
         from vsa_ros.nodes.hand_pots import HandPotsNode
-        factories.append(lambda: HandPotsNode(namespace=args.namespace, context=context,
+        factories.append(lambda: HandPotsNode(namespace=namespace, context=context,
                                               parameter_overrides=shared))
     if 'commander' in parts:
         from vsa_ros.nodes.hand_commander import HandCommanderNode
-        factories.append(lambda: HandCommanderNode(namespace=args.namespace, context=context,
+        factories.append(lambda: HandCommanderNode(namespace=namespace, context=context,
                                                    parameter_overrides=shared))
     if args.record:
         from vsa_ros.hand.topics import hand_topics
         from vsa_ros.nodes.recorder import RecorderNode
-        recorder = [Parameter('topics', value=hand_topics(hand.joint_names,
-                                                                hand.pot_channels)),
-                    Parameter('experiment', value='hand'), *clock]
+        recorder = [Parameter('topics', value=hand_topics(hand)),
+                    Parameter('experiment', value=Path(hand.source).stem), *clock]
         if args.bag_dir:
             recorder.append(Parameter('output_dir', value=str(args.bag_dir)))
-        factories.insert(0, lambda: RecorderNode(namespace=args.namespace, context=context,
+        factories.insert(0, lambda: RecorderNode(namespace=namespace, context=context,
                                                  parameter_overrides=recorder))
     return factories
 
@@ -227,30 +235,61 @@ def _config(args: argparse.Namespace, name: str) -> Path:
     return (args.config_dir / name) if args.config_dir else config_file(name)
 
 
-def main(argv: list[str]) -> int:
+def drive_plan_file(args: argparse.Namespace, hand) -> Path:
+    """--hardware, else the description's drive plan (under config/).
+
+    Raises:
+        ValueError: the description names none.
+    """
+    if args.hardware:
+        return args.hardware
+    if not hand.drives:
+        raise ValueError(f'{hand.source}: drives: the description names no drive plan '
+                         '(give --hardware FILE)')
+    return _config(args, hand.drives)
+
+
+def _checked_plan(args: argparse.Namespace, hand, parts: list[str]):
+    """The drive plan, refused unless it drives every motor of the description (and, in
+    virtual_can, reads every pot on an analog input)."""
+    from vsa_ros.hand.description import check_drive_plan
+    from vsa_ros.params import analog_wiring, build_bus_configs, epos4_driver_values
+    path = drive_plan_file(args, hand)
+    values = epos4_driver_values(path)
+    plan = build_bus_configs(values)
+    check_drive_plan(hand, [d.joint for b in plan for d in b.drives],
+                     list(analog_wiring(values)) if args.mode == 'virtual_can' else None,
+                     str(path))
+    if args.fingers:
+        _finger_buses(plan, args.fingers.split(','), hand.finger_of)
+    return plan
+
+
+def main(argv: list[str], description: Path | None = None, prog: str = 'hand') -> int:
+    """Start the nodes of `description` (default: the hand; `--hand-file` overrides)."""
+    from vsa_ros.hand import load_hand
+    from vsa_ros.model.errors import ModelError
     ours, extra = (argv[:argv.index('--ros-args')], argv[argv.index('--ros-args') + 1:]) \
         if '--ros-args' in argv else (argv, [])
-    args = _parser().parse_args(ours)
-    args.namespace = '/' + args.namespace.strip('/')
+    args = _parser(prog).parse_args(ours)
+    args.hand_file = args.hand_file or description
     if args.mode == 'virtual_can' and args.cycle_hz is None:
         args.cycle_hz = VIRTUAL_CYCLE_HZ
     try:
         if args.hand_file and not args.hand_file.is_file():
-            raise FileNotFoundError(f'{args.hand_file}: no such hand file')
+            raise FileNotFoundError(f'{args.hand_file}: no such description file')
+        hand = load_hand(args.hand_file or config_file('hand.yaml'), args.routing)
+        args.namespace = '/' + (args.namespace or hand.namespace).strip('/')
         parts = parts_of(args)
         rclpy_args = ros_args(args, parts, extra)
-        plan = None
-        if 'drivers' in parts:
-            from vsa_ros.params import build_bus_configs, epos4_driver_values
-            plan = build_bus_configs(epos4_driver_values(args.hardware
-                                                         or _config(args, HAND_DRIVES)))
-            if args.fingers:
-                _finger_buses(plan, args.fingers.split(','))
-    except (FileNotFoundError, ValueError) as exc:
-        print(f'vsa-bringup hand: error: {exc}', file=sys.stderr)
+        plan = _checked_plan(args, hand, parts) if 'drivers' in parts else None
+    except (FileNotFoundError, ValueError, ModelError) as exc:
+        print(f'vsa-bringup {prog}: error: {exc}', file=sys.stderr)
         return 2
     ns = args.namespace
-    print(f'vsa-bringup hand {args.mode}: {", ".join(parts)} in namespace {ns}', flush=True)
+    print(f'vsa-bringup {prog} {args.mode}: {", ".join(parts)} in namespace {ns} '
+          f'({len(hand.fingers)} finger(s), {len(hand.joint_names)} joint(s), '
+          f'{len(hand.cable_names)} motors: {hand.source})', flush=True)
     if 'commander' in parts:
         print(f'  hand_commander {ns}/<joint>/{{stiffness,position}}_setpoint, '
               f'{ns}/joint_trajectory, {ns}/motor_commands, {ns}/<joint>/stiffness_estimate, '
@@ -261,7 +300,8 @@ def main(argv: list[str]) -> int:
         print(f'  hand_sim       {sensed}, {ns}/sim/ground_truth, '
               f'{ns}/sim/contact_forces, {ns}/sim/measure_stiffness (service)', flush=True)
     if 'drivers' in parts:
-        buses = _finger_buses(plan, args.fingers.split(',')) if args.fingers else \
+        buses = _finger_buses(plan, args.fingers.split(','), hand.finger_of) if args.fingers \
+            else \
             [b.name for b in plan]
         print(f'  epos4_driver   {ns}/motor_states, {ns}/pot_raw/<channel>, {ns}/drives/* '
               '(services): '

@@ -78,13 +78,15 @@ class HandCommanderNode(PlannedTrajectories, Node):
         self._status = publisher(self, DiagnosticStatus, 'trajectory_status')
         self._desired = publisher(self, JointState, 'trajectory_desired')
         self._desired_names = [*names, *(f'{n}{STIFFNESS_SUFFIX}' for n in names)]
-        self._stiffness_pub = {n: publisher(self, Float64, f'{n}/stiffness_estimate')
+        topic = hand.description.joint_topic
+        self._stiffness_pub = {n: publisher(self, Float64, topic(n, 'stiffness_estimate'))
                                for n in names}
-        self._torque_pub = {n: publisher(self, Float64, f'{n}/torque_estimate') for n in names}
+        self._torque_pub = {n: publisher(self, Float64, topic(n, 'torque_estimate'))
+                            for n in names}
         for n in names:
-            subscription(self, Float64, f'{n}/stiffness_setpoint',
+            subscription(self, Float64, topic(n, 'stiffness_setpoint'),
                          lambda msg, joint=n: self._on_stiffness(joint, msg))
-            subscription(self, Float64, f'{n}/position_setpoint',
+            subscription(self, Float64, topic(n, 'position_setpoint'),
                          lambda msg, joint=n: self._on_position(joint, msg))
         subscription(self, JointTrajectory, 'joint_trajectory', self._on_trajectory)
         subscription(self, JointState, 'motor_states', self._on_motor_states)
@@ -109,7 +111,9 @@ class HandCommanderNode(PlannedTrajectories, Node):
             self._status.publish(trajectory_status_message(
                 update, self.get_namespace().strip('/') or 'hand', self._now_s()))
         for event in events:
-            finger = event.field.split('/')[0].split('_')[0]
+            part = event.field.split('/')[0]
+            finger = part if part in self._fingers else \
+                self.core.hand.description.finger_of(part)
             # An event of no one finger (a malformed message, a trajectory) is every one's.
             for name in [finger] if finger in self._fingers else self._fingers:
                 self._last_events[name] = event

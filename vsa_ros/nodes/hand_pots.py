@@ -19,7 +19,6 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from vsa_ros.hand.build import build_hand_description
-from vsa_ros.hand.description import lever_name
 from vsa_ros.nodes._convert import make_joint_state
 from vsa_ros.nodes._ros import (
     declare_parameters,
@@ -62,7 +61,7 @@ class HandPotsNode(Node):
         self._sampled_at = np.full(n, np.nan)
         # A finger is published once all of its channels have been heard from.
         owner = {ch: i for i, f in enumerate(description.fingers)
-                 for ch in (*f.joint_names, *map(lever_name, f.cable_names))}
+                 for ch in (*f.joint_names, *f.lever_names)}
         self._finger_of = np.array([owner[ch] for ch in channels])
         self._finger_names = [f.name for f in description.fingers]
         self._last_reasons: tuple[str, ...] = tuple(f'{ch}: no reading yet' for ch in channels)

@@ -137,7 +137,8 @@ class HandSimNode(Node):
         stall = values['fault.stall_motor']
         self.plant.stalled[:] = [name == stall for name in self.motor_names]
         dropped = values['fault.drop_finger']
-        self._silent_joints = {n for n in self.joint_names if n.split('_')[0] == dropped} \
+        self._silent_joints = {n for n in self.joint_names
+                               if self.hand.description.finger_of(n) == dropped} \
             if dropped else set()
 
     def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:

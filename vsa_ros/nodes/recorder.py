@@ -73,12 +73,35 @@ class RecorderNode(Node):
     def _discover(self) -> None:
         for topic, types in self.get_topic_names_and_types():
             if topic in self._wanted and topic not in self._subscriptions_by_topic and types:
-                self.bag.add_topic(topic, types[0])
-                self._types[topic] = types[0]
-                self._subscriptions_by_topic[topic] = subscription(
-                    self, ros_class(types[0]), topic,
-                    lambda data, t=topic: self._write(t, data), RECORDER_QUEUE_DEPTH, raw=True)
-                self.get_logger().info(f'recording {topic} [{types[0]}]')
+                msgtype = self._type_of(topic, types)
+                if not msgtype:
+                    continue
+                try:
+                    subscribed = subscription(
+                        self, ros_class(msgtype), topic,
+                        lambda data, t=topic: self._write(t, data), RECORDER_QUEUE_DEPTH,
+                        raw=True)
+                except Exception as exc:      # noqa: BLE001 (rclpy raises RCLError)
+                    self.get_logger().error(f'cannot record {topic} [{msgtype}]: {exc}')
+                    self._subscriptions_by_topic[topic] = None
+                    continue
+                self.bag.add_topic(topic, msgtype)
+                self._types[topic] = msgtype
+                self._subscriptions_by_topic[topic] = subscribed
+                self.get_logger().info(f'recording {topic} [{msgtype}]')
+
+    def _type_of(self, topic: str, types: list[str]) -> str:
+        """The type its publishers use (a client may subscribe with another one: a
+        watcher's guess); with no publisher yet, the graph's only type ('' when it has
+        several: wait for a publisher)."""
+        published = sorted({info.topic_type for info in
+                            self.get_publishers_info_by_topic(topic)})
+        if len(published) > 1:
+            self.get_logger().warning(f'{topic} has publishers of the types {published}: '
+                                      f'recording {published[0]}', once=True)
+        if published:
+            return published[0]
+        return types[0] if len(types) == 1 else ''
 
     def _write(self, topic: str, data: bytes) -> None:
         if self._error:
@@ -94,7 +117,7 @@ class RecorderNode(Node):
     def _stop(self, reason: str) -> None:
         self._error = reason
         self.get_logger().error(reason)
-        for sub in self._subscriptions_by_topic.values():
+        for sub in filter(None, self._subscriptions_by_topic.values()):
             self.destroy_subscription(sub)
         self._discovery.cancel()
         self._publish_diagnostics()

@@ -1,0 +1,26 @@
+"""`vsa-bringup joint sim --plant mujoco`: the single joint (config/joint.yaml) on the
+description's nodes in MuJoCo, in its own process, keeps the single joint's names: vsa-ctl
+without a description drives it as it drives the analytic joint. (A module of its own:
+two sims in one ROS domain would both drive /clock.)"""
+
+import pytest
+from stack_cli import _rows, _start, _stop, _wait_running, ctl
+
+
+def test_the_joint_in_mujoco_keeps_the_single_joints_names():
+    proc = _start('joint', 'sim', '--plant', 'mujoco', '--namespace', 'jointmj')
+    try:
+        _wait_running('--namespace', 'jointmj', '--description', 'joint')
+        # No description given: vsa-ctl speaks the single joint's topics and names.
+        code, out, err = ctl('--namespace', 'jointmj', 'set', '--stiffness', '0.5',
+                             '--position', '0.2')
+        assert code == 0 and 'succeeded' in out, out + err
+        code, out, err = ctl('--namespace', 'jointmj', '--description', 'joint', 'watch',
+                             '--count', '1')
+        assert code == 0, out + err
+        (row,) = _rows(out).values()
+        assert float(row[0]) == pytest.approx(0.2, abs=0.01), out
+        assert float(row[1]) == pytest.approx(0.5, rel=0.05), out       # stiffness_estimate
+        assert row[3] != 'nan' and row[5] != 'nan', out      # lever_upper, lever_lower read
+    finally:
+        _stop(proc)
