@@ -36,7 +36,6 @@ from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from std_msgs.msg import String  # noqa: E402
 
 from vsa_ros.analysis.dynamics import fit_second_order, frequency_point  # noqa: E402
-from vsa_ros.cli.joint_client import JointClient  # noqa: E402
 from vsa_ros.control.trajectory import (  # noqa: E402
     DesiredState,
     MotionLimits,
@@ -44,6 +43,7 @@ from vsa_ros.control.trajectory import (  # noqa: E402
     TrajectoryRequest,
 )
 from vsa_ros.experiment.dynamic import sine_frequencies, TrackProtocol  # noqa: E402
+from vsa_ros.nodes.joint_client import JointClient  # noqa: E402
 from vsa_ros.params import joint_from_yaml  # noqa: E402
 from vsa_ros.paths import config_file  # noqa: E402
 

@@ -29,8 +29,8 @@ from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
-from vsa_ros.cli.joint_client import JointClient  # noqa: E402
 from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve, solve_setpoint  # noqa
+from vsa_ros.nodes.joint_client import JointClient  # noqa: E402
 from vsa_ros.sim.plant import PlantParams, PlantState, step  # noqa: E402
 
 SAMPLES = 300

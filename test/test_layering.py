@@ -1,12 +1,13 @@
-"""The pure core must not import ROS: only vsa_ros/nodes (the nodes) and vsa_ros/cli (the
-command-line programs that talk to them) may."""
+"""The pure core must not import ROS: only vsa_ros/nodes may (the nodes, and the clients
+through which the command-line programs of vsa_ros/cli talk to them)."""
 
 import ast
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / 'vsa_ros'
 ROS_MODULES = ('rclpy', 'std_msgs', 'sensor_msgs', 'std_srvs', 'diagnostic_msgs',
-               'rosgraph_msgs', 'rcl_interfaces', 'builtin_interfaces')
+               'rosgraph_msgs', 'rcl_interfaces', 'builtin_interfaces', 'geometry_msgs',
+               'trajectory_msgs')
 
 
 def _imports(path: Path):
@@ -21,7 +22,7 @@ def _imports(path: Path):
 def test_no_ros_imports_outside_nodes():
     leaks = []
     for path in PACKAGE.rglob('*.py'):
-        if {'nodes', 'cli'} & set(path.relative_to(PACKAGE).parts):
+        if 'nodes' in path.relative_to(PACKAGE).parts:
             continue
         for name in _imports(path):
             if name.split('.')[0] in ROS_MODULES:

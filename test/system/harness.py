@@ -13,8 +13,8 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
-from vsa_ros.cli.joint_client import JointClient
 from vsa_ros.nodes.commander import CommanderNode
+from vsa_ros.nodes.joint_client import JointClient
 from vsa_ros.nodes.pot_sensor import PotSensorNode
 from vsa_ros.nodes.sim_plant import SimPlantNode
 

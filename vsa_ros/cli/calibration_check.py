@@ -13,7 +13,6 @@ import signal
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 
 __all__ = ['true_stiffness_errors_pct']
@@ -27,21 +26,15 @@ def true_stiffness_errors_pct(param_files: Sequence[Path],
     Raises:
         RuntimeError: the joint did not come up.
     """
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-
-    from vsa_ros.cli.joint_client import JointClient
+    from vsa_ros.nodes.joint_client import JointClient, Spinner
     args = [a for f in param_files for a in ('--params-file', str(f))]
     log = tempfile.TemporaryFile(mode='w+')       # the bringup's output, for a failure
     proc = subprocess.Popen([str(Path(sys.prefix) / 'bin/vsa-bringup'), 'sim', '--namespace',
                              namespace, '--ros-args', *args],
                             stdout=log, stderr=subprocess.STDOUT)
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    client = JointClient('/' + namespace.strip('/'), name='calibration_check', context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(client)
-    threading.Thread(target=executor.spin, daemon=True).start()
+    spinner = Spinner(lambda context: JointClient('/' + namespace.strip('/'),
+                                                  name='calibration_check', context=context))
+    client = spinner.node
     try:
         if not client.wait_for_joint(30.0):
             log.seek(0)
@@ -55,9 +48,7 @@ def true_stiffness_errors_pct(param_files: Sequence[Path],
             errors.append(100.0 * abs(client.get('sim/stiffness') - k) / k)
         return errors
     finally:
-        executor.shutdown()
-        client.destroy_node()
-        rclpy.try_shutdown(context=context)
+        spinner.close()
         proc.send_signal(signal.SIGINT)
         proc.wait(timeout=30)
         log.close()

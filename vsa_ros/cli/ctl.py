@@ -30,14 +30,15 @@ or file; 3 no answer (the joint or the service is not there). ``status``: 0 all 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import sys
-import threading
 import time
 
 __all__ = ['main']
 
 OK, REJECTED, USAGE, NO_ANSWER = 0, 1, 2, 3
+ESTIMATES = ('stiffness_estimate', 'torque_estimate')
 DURATIONS_S = (0.5, 1.0, 2.0, 4.0, 8.0)
 
 
@@ -69,92 +70,17 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+@dataclasses.dataclass
 class _Client:
-    """A JointClient spinning in a thread, plus what vsa-ctl looks at."""
+    """What vsa-ctl talks through: the JointClient (spun by its Spinner) and the
+    description, when one is given."""
 
-    def __init__(self, namespace: str, description=None) -> None:
-        from diagnostic_msgs.msg import DiagnosticArray
-        import rclpy
-        from rclpy.executors import SingleThreadedExecutor
-        from sensor_msgs.msg import JointState
-        from std_msgs.msg import Float64
+    node: object
+    description: object = None
 
-        from vsa_ros.cli.joint_client import JointClient
-        from vsa_ros.nodes._convert import joint_positions, MalformedMessage
-        self.rclpy = rclpy
-        rclpy.init()
-        self.namespace = '/' + namespace.strip('/')
-        self.node = JointClient(self.namespace, name=f'vsa_ctl_{os.getpid()}')
-        self.lock = threading.Lock()
-        self.diagnostics: dict[str, tuple[int, str, dict]] = {}
-        self.angles: dict[str, float] = {}
-
-        def keep_angles(msg, names):
-            try:
-                values = joint_positions(msg, names)
-            except MalformedMessage:
-                return
-            with self.lock:
-                self.angles.update(values)
-        self.description = description
-        pots = description.pot_channels if description else \
-            ('lever_upper', 'lever_lower', 'finger_joint')
-        motors = description.cable_names if description else ('motor_upper', 'motor_lower')
-        self.node.create_subscription(JointState, 'joint_states',
-                                      lambda m: keep_angles(m, pots), 10)
-        self.node.create_subscription(JointState, 'motor_states',
-                                      lambda m: keep_angles(m, motors), 10)
-        self.estimates: dict[tuple[str, str], float] = {}
-        for joint in description.joint_names if description else ():
-            for kind in ('stiffness_estimate', 'torque_estimate'):
-                self.node.create_subscription(
-                    Float64, description.joint_topic(joint, kind),
-                    lambda m, key=(joint, kind): self.estimates.__setitem__(key, m.data), 10)
-        self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
-        self.executor = SingleThreadedExecutor()
-        self.executor.add_node(self.node)
-        self._closing = False
-        self._spin = threading.Thread(target=self._spin_until_shutdown, daemon=True)
-        self._spin.start()
-
-    def _spin_until_shutdown(self) -> None:
-        from rclpy.executors import ExternalShutdownException
-        try:
-            self.executor.spin()
-        except (ExternalShutdownException, KeyboardInterrupt):
-            pass
-        except AttributeError:
-            # rclpy 7.1's Executor.shutdown() drops its guard condition under a callback in
-            # flight ('NoneType' object has no attribute 'trigger'): harmless when closing.
-            if not self._closing:
-                raise
-
-    def _on_diagnostics(self, msg) -> None:
-        with self.lock:
-            for s in msg.status:
-                if s.name.startswith(self.namespace + '/') or s.name == self.namespace:
-                    self.diagnostics[s.name] = (s.level[0] if isinstance(s.level, bytes)
-                                                else int(s.level), s.message,
-                                                {kv.key: kv.value for kv in s.values})
-
-    def call(self, service_type, name: str, request, timeout: float):
-        client = self.node.create_client(service_type, name)
-        if not client.wait_for_service(timeout_sec=timeout):
-            return None
-        future = client.call_async(request)
-        deadline = time.monotonic() + timeout
-        while not future.done() and time.monotonic() < deadline:
-            time.sleep(0.01)
-        return future.result() if future.done() else None
-
-    def close(self) -> None:
-        """Stop spinning and wait for it, then tear down (a spin thread still inside rcl at
-        interpreter exit aborts the process)."""
-        self._closing = True
-        self.executor.shutdown()
-        self._spin.join(timeout=5.0)
-        self.node.destroy_node()
-        self.rclpy.try_shutdown()
+    @property
+    def namespace(self) -> str:
+        return self.node.get_namespace()
 
 
 def _send_trajectory(c: _Client, times, columns, velocities, timeout: float,
@@ -221,37 +147,32 @@ def _trajectory(c: _Client, args) -> tuple[int, str]:
 
 
 def _values(c: _Client) -> dict[str, object]:
-    node = c.node
-    with c.lock:
-        values: dict[str, object] = dict(c.angles)
-        commander = c.diagnostics.get(f'{c.namespace}/commander')
+    angles, diagnostics = c.node.seen()
+    values: dict[str, object] = dict(angles)
+    commander = diagnostics.get(f'{c.namespace}/commander')
     if commander is not None:
         kv = commander[2]
         values.update(mode=kv.get('mode', commander[1]),
                       stiffness_applied=kv.get('stiffness_applied_nm_per_rad'),
                       position_applied=kv.get('position_applied_rad'))
-    values.update(stiffness_estimate=node.get('stiffness_estimate'),
-                  torque_estimate=node.get('torque_estimate'))
-    with node.lock:
-        last = max(node.status) if node.status else None
-        values['trajectory'] = node.status[last][-1][1] if last else '—'
+    values.update(stiffness_estimate=c.node.get('stiffness_estimate'),
+                  torque_estimate=c.node.get('torque_estimate'),
+                  trajectory=c.node.last_trajectory_message())
     return values
 
 
 def _description_values(c: _Client) -> dict[str, object]:
     """Per joint (position, stiffness and torque estimates), per finger its mode."""
     d = c.description
-    with c.lock:
-        values: dict[str, object] = dict(c.angles)
-        modes = {name.rsplit('/', 1)[-1]: message for name, (_, message, _) in
-                 c.diagnostics.items() if 'commander' in name}
-    values.update({f'{j}.{kind}': c.estimates.get((j, kind)) for j in d.joint_names
-                   for kind in ('stiffness_estimate', 'torque_estimate')})
+    angles, diagnostics = c.node.seen()
+    modes = {name.rsplit('/', 1)[-1]: message for name, (_, message, _) in
+             diagnostics.items() if 'commander' in name}
+    values: dict[str, object] = dict(angles)
+    values.update({f'{j}.{kind}': c.node.get(d.joint_topic(j, kind)) for j in d.joint_names
+                   for kind in ESTIMATES})
     values.update({f'{f.name}.mode': modes.get(f.name, modes.get('commander'))
                    for f in d.fingers})
-    with c.node.lock:
-        last = max(c.node.status) if c.node.status else None
-        values['trajectory'] = c.node.status[last][-1][1] if last else '—'
+    values['trajectory'] = c.node.last_trajectory_message()
     return values
 
 
@@ -261,12 +182,12 @@ def _watch(c: _Client, args) -> tuple[int, str]:
     d = c.description
 
     def ready() -> bool:                          # diagnostics come once a second
-        with c.lock:
-            if d is None:
-                return f'{c.namespace}/commander' in c.diagnostics and \
-                    c.node.get('stiffness_estimate') is not None
-            commander = any('commander' in name for name in c.diagnostics)
-            return commander and all(n in c.angles for n in d.joint_names)
+        angles, diagnostics = c.node.seen()
+        if d is None:
+            return f'{c.namespace}/commander' in diagnostics and \
+                c.node.get('stiffness_estimate') is not None
+        return any('commander' in name for name in diagnostics) and \
+            all(n in angles for n in d.joint_names)
     c.node.wait_until(ready, args.timeout)
     tty = sys.stdout.isatty()
     shown = 0
@@ -286,14 +207,10 @@ def _status(c: _Client, args) -> tuple[int, str]:
     from vsa_ros.client.table import status_lines
     # The first status may take a while (a new participant is discovered first); after
     # it, one more period of the 1 Hz diagnostics brings every node's.
-    def any_status() -> bool:
-        with c.lock:
-            return bool(c.diagnostics)
-    if c.node.wait_until(any_status, args.timeout):
+    if c.node.wait_until(lambda: c.node.seen()[1], args.timeout):
         c.node.wait_until(lambda: False, 1.2)
-    with c.lock:
-        items = [(name, level, message) for name, (level, message, _) in
-                 c.diagnostics.items()]
+    items = [(name, level, message) for name, (level, message, _) in
+             c.node.seen()[1].items()]
     if not items:
         return NO_ANSWER, f'no /diagnostics from {c.namespace}'
     lines, worst = status_lines(items)
@@ -301,29 +218,25 @@ def _status(c: _Client, args) -> tuple[int, str]:
 
 
 def _clear_faults(c: _Client, args) -> tuple[int, str]:
-    from std_srvs.srv import Trigger
-    answer = c.call(Trigger, 'clear_faults', Trigger.Request(), args.timeout)
+    answer = c.node.trigger('clear_faults', args.timeout)
     if answer is None:
         return NO_ANSWER, f'no {c.namespace}/clear_faults service (is the commander up?)'
-    lines = [f'commander: {answer.message}']
-    code = OK if answer.success or 'no fault' in answer.message else REJECTED
-    drives = c.call(Trigger, 'drives/clear_faults', Trigger.Request(), 1.0)
+    success, message = answer
+    lines = [f'commander: {message}']
+    code = OK if success or 'no fault' in message else REJECTED
+    drives = c.node.trigger('drives/clear_faults', 1.0)
     if drives is not None:
-        lines.append(f'drives: {drives.message}')
-        code = code if drives.success else REJECTED
+        lines.append(f'drives: {drives[1]}')
+        code = code if drives[0] else REJECTED
     return code, '\n'.join(lines)
 
 
 def _record(c: _Client, args) -> tuple[int, str]:
-    from std_srvs.srv import SetBool, Trigger
-    if args.action == 'split':
-        answer = c.call(Trigger, 'recorder/split', Trigger.Request(), args.timeout)
-    else:
-        answer = c.call(SetBool, 'recorder/pause',
-                        SetBool.Request(data=args.action == 'pause'), args.timeout)
+    answer = c.node.trigger('recorder/split', args.timeout) if args.action == 'split' else \
+        c.node.set_bool('recorder/pause', args.action == 'pause', args.timeout)
     if answer is None:
         return NO_ANSWER, f'no recorder in {c.namespace} (started with --record?)'
-    return (OK if answer.success else REJECTED), answer.message
+    return (OK if answer[0] else REJECTED), answer[1]
 
 
 COMMANDS = {'set': _set, 'trajectory': _trajectory, 'watch': _watch, 'status': _status,
@@ -346,12 +259,15 @@ def main(argv: list[str] | None = None) -> int:
     if error:
         print(error, file=sys.stderr)
         return USAGE
-    namespace = args.namespace or (description.namespace if description else 'vsa')
-    client = _Client(namespace, description)
-    try:
-        code, message = COMMANDS[args.command](client, args)
-    finally:
-        client.close()
+    namespace = '/' + (args.namespace or (description.namespace if description else
+                                          'vsa')).strip('/')
+    from vsa_ros.nodes.joint_client import JointClient, Spinner
+    with Spinner(lambda context: JointClient(namespace, name=f'vsa_ctl_{os.getpid()}',
+                                              context=context)) as node:
+        if description is not None:
+            node.watch_floats(description.joint_topic(j, kind)
+                              for j in description.joint_names for kind in ESTIMATES)
+        code, message = COMMANDS[args.command](_Client(node, description), args)
     if message:
         print(message, file=sys.stdout if code == OK else sys.stderr)
     return code

@@ -22,7 +22,6 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
-import threading
 import time
 
 #: (stiffness N*m/rad, position rad, load deflection rad) of the scripted scenario.
@@ -139,30 +138,20 @@ def _setpoint_table(args) -> int:
     print('== lever mechanism as built (thesis Table 1) ==', flush=True)
     _design_report(args.out)
 
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-
-    from vsa_ros.cli.joint_client import JointClient
+    from vsa_ros.nodes.joint_client import JointClient, Spinner
     print(f'\n== simulated joint: vsa-bringup sim --namespace {args.namespace} ==', flush=True)
     bringup = subprocess.Popen(
         [sys.executable, '-m', 'vsa_ros.nodes.bringup', 'sim', '--namespace', args.namespace],
         stdout=open(args.out / 'bringup.log', 'w'), stderr=subprocess.STDOUT)
-    rclpy.init()
-    client = JointClient('/' + args.namespace, name='demo', sim_time=True)
-    executor = SingleThreadedExecutor()
-    executor.add_node(client)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
     try:
-        if not client.wait_for_joint(30.0):
-            print('vsa-demo: error: the joint did not come up (see bringup.log)',
-                  file=sys.stderr)
-            return 1
-        rows = _run_scenario(client, SCENARIO)
+        with Spinner(lambda context: JointClient('/' + args.namespace, name='demo',
+                                                 sim_time=True, context=context)) as client:
+            if not client.wait_for_joint(30.0):
+                print('vsa-demo: error: the joint did not come up (see bringup.log)',
+                      file=sys.stderr)
+                return 1
+            rows = _run_scenario(client, SCENARIO)
     finally:
-        executor.shutdown()
-        client.destroy_node()
-        rclpy.try_shutdown()
         bringup.send_signal(signal.SIGINT)
         try:
             bringup.wait(timeout=20)

@@ -64,7 +64,7 @@ def add_parsers(sub, common) -> None:
 
 
 def _excite(session, **spec) -> None:
-    session.excite_pub.publish(session.String(data=json.dumps(spec)))
+    session.excite(json.dumps(spec))
 
 
 def _trajectory(session, times, columns, velocities=None) -> int:
@@ -183,15 +183,12 @@ def _track(args) -> int:
 
 def _with_session(args, body) -> int:
     """`run_with_session` with the excitation publisher; --hardware implies --connect."""
-    from std_msgs.msg import String
-
     from vsa_ros.cli.experiment_session import run_with_session
-    from vsa_ros.nodes._ros import publisher
     if args.hardware:
         args.connect = True
 
     def prepared(session, bags):
-        session.excite_pub = publisher(session.client, String, 'sim/excitation')
+        session.excite = session.client.text_publisher('sim/excitation')
         body(session, bags)
     return run_with_session(args, prepared, sim=not args.hardware)
 

@@ -1,7 +1,7 @@
 """The experiments' session with the joint (shared by cli/experiment.py and
-cli/experiment_dynamic.py): rclpy with an executor thread, the joint client on the
-joint's clock, the simulated joint it starts unless told to connect; one recorder per run;
-the experiment/step records."""
+cli/experiment_dynamic.py): the joint client on the joint's clock, spun in a thread of its
+own, the simulated joint it starts unless told to connect; one recorder per run; the
+experiment/step records."""
 
 from __future__ import annotations
 
@@ -13,7 +13,6 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
-import threading
 import time
 
 __all__ = ['STEP_TOPIC', 'Session', 'recording', 'mark_step', 'run_with_session']
@@ -22,16 +21,11 @@ STEP_TOPIC = 'experiment/step'
 
 
 class Session:
-    """rclpy, an executor thread, the joint client and (unless connecting) the sim joint."""
+    """The joint client (spun by its `Spinner`) and (unless connecting) the sim joint."""
 
     def __init__(self, args) -> None:
-        import rclpy
-        from rclpy.executors import SingleThreadedExecutor
-        from std_msgs.msg import String
-
-        from vsa_ros.cli.joint_client import JointClient
-        from vsa_ros.nodes._ros import publisher
-        self.rclpy, self.namespace = rclpy, '/' + args.namespace.strip('/')
+        from vsa_ros.nodes.joint_client import JointClient, Spinner
+        self.namespace = '/' + args.namespace.strip('/')
         self.bringup = None
         # The joint's clock: a simulated joint's /clock (vsa-bringup sim's default), the
         # wall on hardware, with --operator or --wall-clock.
@@ -45,18 +39,13 @@ class Session:
                  args.namespace, *([] if self.sim_time else ['--wall-clock']),
                  *(['--ros-args', *extra] if extra else [])],
                 stdout=log, stderr=subprocess.STDOUT)
-        rclpy.init()
-        self.client = JointClient(self.namespace, name='experiment', sim_time=self.sim_time)
-        self.step_pub = publisher(self.client, String, STEP_TOPIC)
-        self.String = String
-        self.executor = SingleThreadedExecutor()
-        self.executor.add_node(self.client)
-        threading.Thread(target=self.executor.spin, daemon=True).start()
+        self.spinner = Spinner(lambda context: JointClient(
+            self.namespace, name='experiment', sim_time=self.sim_time, context=context))
+        self.client = self.spinner.node
+        self.publish_step = self.client.text_publisher(STEP_TOPIC)
 
     def close(self) -> None:
-        self.executor.shutdown()
-        self.client.destroy_node()
-        self.rclpy.try_shutdown()
+        self.spinner.close()
         if self.bringup is not None:
             self.bringup.send_signal(signal.SIGINT)
             try:
@@ -70,31 +59,22 @@ def recording(session, name: str, metadata: dict[str, object], out: Path,
               wanted: tuple[str, ...] = ('joint_states', STEP_TOPIC)):
     """A recorder for one run's bag, subscribed to everything before the run starts; the
     bag is closed whatever happens. Yields the recorder (its `bag.path` is the bag)."""
-    from rclpy.parameter import Parameter
-
-    from vsa_ros.nodes.recorder import RecorderNode
+    from vsa_ros.nodes.recorder import recorder_beside
     from vsa_ros.params import JOINT_TOPICS
-    recorder = RecorderNode(namespace=session.namespace, parameter_overrides=[
-        Parameter('output_dir', value=str(out)), Parameter('experiment', value=name),
-        Parameter('topics', value=JOINT_TOPICS + [STEP_TOPIC]),
-        Parameter('metadata', value=[f'{k}={v}' for k, v in metadata.items()]),
-        Parameter('discovery_period_s', value=0.1),
-        Parameter('use_sim_time', value=session.sim_time)])
-    session.executor.add_node(recorder)
-    try:
+    with recorder_beside(session.spinner, {
+            'output_dir': str(out), 'experiment': name,
+            'topics': JOINT_TOPICS + [STEP_TOPIC],
+            'metadata': [f'{k}={v}' for k, v in metadata.items()],
+            'discovery_period_s': 0.1, 'use_sim_time': session.sim_time}) as recorder:
         topics = {session.client.resolve_topic_name(t) for t in wanted}
         session.client.wait_until(lambda: topics <= set(recorder.bag.counts), 10.0)
         yield recorder
         time.sleep(0.2)                              # let the last messages reach the bag
-    finally:
-        session.executor.remove_node(recorder)
-        recorder.shutdown()
-        recorder.destroy_node()
 
 
 def mark_step(session, **record) -> None:
     """One experiment/step record (JSON) into the bag."""
-    session.step_pub.publish(session.String(data=json.dumps(record)))
+    session.publish_step(json.dumps(record))
 
 
 def run_with_session(args, body: Callable, *, sim: bool) -> int:

@@ -20,13 +20,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 from pathlib import Path
 import signal
 import subprocess
 import sys
-import threading
 import time
 
 import numpy as np
@@ -40,152 +38,19 @@ class DemoFailed(RuntimeError):
     did not happen."""
 
 
-class HandClient:
-    """The demo's view of the hand over DDS (publishers, subscriptions, the probe service)."""
+def _follow(client, columns: dict[str, float], seconds: float) -> None:
+    """One hand trajectory to `columns` in `seconds`, waited for until it has succeeded.
 
-    def __init__(self, namespace: str) -> None:
-        from diagnostic_msgs.msg import DiagnosticStatus
-        from geometry_msgs.msg import PoseStamped, Vector3
-        import rclpy
-        from rclpy.executors import SingleThreadedExecutor
-        from sensor_msgs.msg import JointState
-        from std_msgs.msg import Float64, Float64MultiArray
-        from std_srvs.srv import Trigger
-        from trajectory_msgs.msg import JointTrajectory
-        self._rclpy, self._float, self._vector = rclpy, Float64, Vector3
-        self._trigger = Trigger
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context)
-        from rclpy.parameter import Parameter
-        # On the clock the hand runs on (vsa-bringup hand sim drives /clock): waits for the
-        # hand to settle are in its time, however fast the machine steps it.
-        self.node = rclpy.create_node('hand_demo', namespace=namespace, context=self.context,
-                                      parameter_overrides=[Parameter('use_sim_time',
-                                                                     value=True)])
-        self.lock = threading.Lock()
-        self.truth: dict[str, float] = {}
-        self.contacts: dict[str, float] = {}
-        self.object_xyz = np.full(3, math.nan)
-        self.object_quat = np.array([1.0, 0.0, 0.0, 0.0])
-        self.history: list[tuple[float, dict[str, float]]] = []
-        self._pubs: dict[str, object] = {}
-        n = self.node
-        n.create_subscription(JointState, 'sim/ground_truth', self._on_truth, 10)
-        n.create_subscription(JointState, 'sim/contact_forces', self._on_contacts, 10)
-        n.create_subscription(PoseStamped, 'sim/object_pose', self._on_pose, 10)
-        n.create_subscription(DiagnosticStatus, 'trajectory_status', self._on_status, 10)
-        self.probed: list[np.ndarray] = []
-        n.create_subscription(Float64MultiArray, 'sim/stiffness', self._on_probed, 10)
-        self.refusals: list[str] = []
-        self.states: dict[int, list[tuple[str, str]]] = {}     # id -> (state, message)
-        self.trajectory = n.create_publisher(JointTrajectory, 'joint_trajectory', 10)
-        self.force = n.create_publisher(Vector3, 'sim/object_force', 10)
-        self.measure = n.create_client(Trigger, 'sim/measure_stiffness')
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(n)
-        self._spin = threading.Thread(target=self.executor.spin, daemon=True)
-        self._spin.start()
-        self._start = time.monotonic()
-
-    def _on_truth(self, msg) -> None:
-        with self.lock:
-            self.truth = dict(zip(msg.name, msg.position, strict=True))
-
-    def _on_contacts(self, msg) -> None:
-        with self.lock:
-            self.contacts = dict(zip(msg.name, msg.effort, strict=True))
-            self.history.append((time.monotonic() - self._start, dict(self.contacts)))
-
-    def _on_probed(self, msg) -> None:
-        size = msg.layout.dim[0].size
-        with self.lock:
-            self.probed.append(np.array(msg.data).reshape(size, size))
-
-    def _on_status(self, msg) -> None:
-        values = {kv.key: kv.value for kv in msg.values}
-        with self.lock:
-            self.states.setdefault(int(values.get('id', 0)), []).append(
-                (values.get('state', ''), msg.message))
-            if msg.level[0] >= 1:
-                self.refusals.append(msg.message)
-
-    def now_s(self) -> float:
-        """The hand's clock [s] (sim time)."""
-        return self.node.get_clock().now().nanoseconds * 1e-9
-
-    def sleep(self, seconds: float) -> None:
-        """Wait `seconds` of the hand's clock (`wait_on_clock`)."""
-        from vsa_ros.pacing import wait_on_clock
-        wait_on_clock(lambda: self.node.get_clock().now().nanoseconds, lambda: False, seconds)
-
-    def run_trajectory(self, message, seconds: float) -> None:
-        """Publish a trajectory and wait until it has succeeded.
-
-        Raises:
-            DemoFailed: it was rejected, aborted or preempted (with the commander's
-                reason), or not answered.
-        """
-        with self.lock:
-            known = set(self.states)
-        self.trajectory.publish(message)
-        deadline = time.monotonic() + 20.0 * seconds + 30.0
-        while time.monotonic() < deadline:
-            with self.lock:
-                new = sorted(set(self.states) - known)
-                entries = self.states[new[0]] if new else []
-            for state, text in entries:
-                if state == 'succeeded':
-                    return
-                if state in ('rejected', 'aborted', 'preempted'):
-                    raise DemoFailed(f'trajectory {text}')
-            time.sleep(0.02)
-        raise DemoFailed(f'a {seconds:.3g} s trajectory did not succeed in '
-                         f'{20.0 * seconds + 30.0:.0f} s (states: {entries})')
-
-    def _on_pose(self, msg) -> None:
-        p, o = msg.pose.position, msg.pose.orientation
-        with self.lock:
-            self.object_xyz = np.array([p.x, p.y, p.z])
-            self.object_quat = np.array([o.w, o.x, o.y, o.z])
-
-    def positions(self, names: list[str]) -> np.ndarray:
-        with self.lock:
-            return np.array([self.truth.get(n, math.nan) for n in names])
-
-    def publish(self, topic: str, value: float) -> None:
-        if topic not in self._pubs:
-            self._pubs[topic] = self.node.create_publisher(self._float, topic, 10)
-            time.sleep(0.2)
-        self._pubs[topic].publish(self._float(data=float(value)))
-
-    def push(self, force) -> None:
-        self.force.publish(self._vector(x=float(force[0]), y=float(force[1]),
-                                        z=float(force[2])))
-
-    def measure_stiffness(self) -> np.ndarray:
-        """K as the sim measures it: each joint pushed with ±5 mN·m, motors held."""
-        if not self.measure.wait_for_service(timeout_sec=20.0):
-            raise RuntimeError('sim/measure_stiffness not offered')
-        with self.lock:
-            before = len(self.probed)
-        future = self.measure.call_async(self._trigger.Request())
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            with self.lock:
-                if future.done() and len(self.probed) > before:
-                    return self.probed[-1]
-            time.sleep(0.05)
-        raise RuntimeError('no sim/stiffness after sim/measure_stiffness')
-
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.node.destroy_node()
-        self._rclpy.try_shutdown(context=self.context)
-
-
-def _trajectory(names, seconds: float, positions: dict[str, float]):
-    from vsa_ros.nodes._convert import make_trajectory
-    return make_trajectory([seconds], {n: [positions[n]] for n in names})
+    Raises:
+        DemoFailed: it was rejected, aborted or preempted (with the commander's reason),
+            or not answered.
+    """
+    # Answered and ended within 20x its duration + 35 s: room for a loaded machine.
+    tid, states, message = client.run_trajectory(
+        [seconds], {n: [v] for n, v in columns.items()}, timeout_s=30.0 + 15.0 * seconds)
+    if tid is None or 'succeeded' not in states:
+        raise DemoFailed(f'trajectory {message}' if tid is not None and states else
+                         f'a {seconds:.3g} s trajectory did not succeed ({message or states})')
 
 
 def _columns(hand, q, k) -> dict[str, float]:
@@ -310,7 +175,10 @@ def _drive(args: argparse.Namespace, out: Path, hand, started: float) -> int:
     fingers = len(hand.description.fingers)
     open_q, grasp_q = np.zeros(hand.size), np.tile(GRASP_POSITION_RAD, fingers)
     low, high = grasp_stiffness(hand, low=True), grasp_stiffness(hand, low=False)
-    client = HandClient('/' + args.namespace)
+    from vsa_ros.nodes.hand_client import HandClient
+    from vsa_ros.nodes.joint_client import Spinner
+    spinner = Spinner(lambda context: HandClient('/' + args.namespace, context=context))
+    client = spinner.node
     pictures = Pictures(hand, out)
     report: dict[str, object] = {}
     marks: list[tuple[str, float]] = []
@@ -319,21 +187,18 @@ def _drive(args: argparse.Namespace, out: Path, hand, started: float) -> int:
         marks.append((label, time.monotonic() - client._start))
 
     def snapshot(label: str) -> None:
-        with client.lock:
-            xyz, quat = client.object_xyz.copy(), client.object_quat.copy()
-        pictures.take(label, client.positions(names), xyz, quat)
+        pictures.take(label, client.positions(names), *client.object_pose())
 
     try:
         deadline = time.monotonic() + 60
-        while np.isnan(client.positions(names)).any() or np.isnan(client.object_xyz).any():
+        while np.isnan(client.positions(names)).any() or np.isnan(client.object_pose()[0]).any():
             if time.monotonic() > deadline:
                 print('vsa-demo hand: error: the hand did not come up (see bringup.log)',
                       file=sys.stderr)
                 return 1
             time.sleep(0.2)
         client.sleep(2.0)
-        with client.lock:
-            rest = client.object_xyz.copy()
+        rest = client.object_pose()[0]
         state = {'q': open_q, 'k': np.full(hand.size, 0.3)}
 
         def move(q, k, settle_s: float = 1.5) -> None:
@@ -342,7 +207,7 @@ def _drive(args: argparse.Namespace, out: Path, hand, started: float) -> int:
             and the hand has settled."""
             seconds = move_duration_s(hand, state['q'], state['k'], q, k, limits)
             columns = _columns(hand, q, k)
-            client.run_trajectory(_trajectory(list(columns), seconds, columns), seconds)
+            _follow(client, columns, seconds)
             state['q'], state['k'] = q, k
             client.sleep(settle_s)
 
@@ -360,22 +225,19 @@ def _drive(args: argparse.Namespace, out: Path, hand, started: float) -> int:
         mark('close')
         move(grasp_q, low, 2.5)
         snapshot('grasp_compliant')
-        with client.lock:
-            grasped, contacts_low = client.object_xyz.copy(), dict(client.contacts)
+        grasped, contacts_low = client.object_pose()[0], client.contacts
         pushes = {}
         for label, k in (('compliant', None), ('firm', high)):
             if k is not None:
                 print('  raising the stiffness', flush=True)
                 mark('stiffen')
                 move(grasp_q, k)
-            with client.lock:
-                before, contacts = client.object_xyz.copy(), dict(client.contacts)
+            before, contacts = client.object_pose()[0], client.contacts
             print(f'  pushing the object with {PUSH_N[1]} N ({label} grasp)', flush=True)
             mark(f'push ({label})')
             client.push(PUSH_N)
             client.sleep(1.5)
-            with client.lock:
-                pushed = client.object_xyz.copy()
+            pushed = client.object_pose()[0]
             snapshot(f'push_{label}')
             client.push((0.0, 0.0, 0.0))
             mark('release')
@@ -387,22 +249,21 @@ def _drive(args: argparse.Namespace, out: Path, hand, started: float) -> int:
         mark('open')
         move(open_q, low, 2.0)
         snapshot('released')
-        with client.lock:
-            final = client.object_xyz.copy()
+        final = client.object_pose()[0]
         history = list(client.history)
     except DemoFailed as exc:
         print(f'vsa-demo hand: error: {exc}; no report (see {out}/bringup.log)',
               file=sys.stderr)
         return 1
     finally:
-        client.close()
+        spinner.close()
     report.update({
         'object_rest_xyz_m': rest.tolist(),
         'object_moved_by_the_grasp_mm': float(1e3 * np.linalg.norm(grasped - rest)),
         'contact_forces_compliant_n': contacts_low,
         'push_n': list(PUSH_N), 'pushes': pushes,
         'object_after_release_moved_mm': float(1e3 * np.linalg.norm(final - rest)),
-        'trajectories_refused': list(client.refusals),
+        'trajectories_refused': client.refusals(),
         'pictures': [p.name for p in pictures.files],
         'pictures_missing_because': pictures.reason})
     _plot_contacts(history, marks, out / 'hand_contact_forces.png')

@@ -19,8 +19,6 @@ import math
 import os
 from pathlib import Path
 import sys
-import threading
-import time
 
 import numpy as np
 
@@ -39,41 +37,11 @@ def _average(namespace: str, seconds: float, timeout_s: float,
         TimeoutError: a name never came.
         ModelError: a reading moved while averaged (`check_still`).
     """
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-    from sensor_msgs.msg import JointState
-
     from vsa_ros.control.zeroing import check_still
-    from vsa_ros.nodes._ros import subscription
-    samples: dict[str, list[float]] = {k: [] for k in names}
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node('vsa_zero', namespace=namespace, context=context)
-
-    def keep(msg):
-        for name, value in zip(msg.name, msg.position, strict=False):
-            if name in samples and math.isfinite(value):
-                samples[name].append(value)
-    subscription(node, JointState, 'joint_states', keep)
-    subscription(node, JointState, 'motor_states', keep)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    threading.Thread(target=executor.spin, daemon=True).start()
-    try:
-        deadline = time.monotonic() + seconds + timeout_s
-        start = None
-        while time.monotonic() < deadline:
-            if start is None and all(samples.values()):
-                for values in samples.values():
-                    values.clear()
-                start = time.monotonic()
-            if start is not None and time.monotonic() - start >= seconds:
-                break
-            time.sleep(0.02)
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.shutdown(context=context)
+    from vsa_ros.nodes.joint_client import JointClient, Spinner
+    with Spinner(lambda context: JointClient(namespace, name='vsa_zero', watched=(),
+                                             context=context)) as client:
+        samples = client.sample(names, seconds, timeout_s)
     missing = [k for k, v in samples.items() if not v]
     if missing:
         raise TimeoutError(f'no {missing} from {namespace} (is the joint running?)')

@@ -36,18 +36,22 @@ import os
 from pathlib import Path
 import sys
 
-import numpy as np
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from vsa_ros.hand.bringup_plan import (
+    analog_inputs,
+    checked_plan,
+    drive_plan_file,
+    drive_positions,
+    finger_buses,
+    MODE_PARTS,
+    PARTS,
+    parts_of,
+)
 from vsa_ros.nodes._ros import run_nodes, sim_time_parameters
 from vsa_ros.paths import config_file
 
-PARTS = {'plant': 'hand_sim.yaml', 'commander': 'hand_commander.yaml', 'drivers': None,
-         'pots': 'hand_pots.yaml'}
-MODE_PARTS = {'sim': ('plant', 'commander'),
-              'virtual_can': ('plant', 'drivers', 'pots', 'commander'),
-              'hardware': ('drivers', 'pots', 'commander')}
 #: The emulated buses' cycle unless --cycle-hz says otherwise: on two cores the 18
 #: emulated drives at the plan's 1 kHz fall behind their commands (a tracking fault in
 #: about half the starts, measured); at 250 Hz they keep up.
@@ -88,51 +92,13 @@ def _parser(prog: str = 'hand') -> argparse.ArgumentParser:
     return parser
 
 
-def parts_of(args: argparse.Namespace) -> list[str]:
-    """The parts this process runs (virtual_can: the plant and the drivers together).
-
-    Raises:
-        ValueError: a part the mode does not have, or --fingers where it cannot apply.
-    """
-    parts = list(MODE_PARTS[args.mode])
-    if args.only:
-        if args.only not in parts:
-            raise ValueError(f'{args.mode} has no {args.only} (it has {parts})')
-        parts = [args.only]
-        if args.mode == 'virtual_can' and args.only in ('plant', 'drivers'):
-            parts = ['plant', 'drivers']
-    if args.fingers and (args.mode != 'hardware' or 'drivers' not in parts):
-        raise ValueError('--fingers applies to the drivers of hardware mode (virtual_can '
-                         'emulates the whole hand in one process)')
-    return parts
-
-
-def _finger_buses(plan, fingers: list[str], finger_of: Callable[[str], str]) -> list[str]:
-    """The buses carrying only drives of these fingers.
-
-    Raises:
-        ValueError: a finger with no bus, or a bus shared with another finger.
-    """
-    chosen = []
-    for bus in plan:
-        owners = {finger_of(d.joint) for d in bus.drives}
-        if owners & set(fingers):
-            if not owners <= set(fingers):
-                raise ValueError(f'bus {bus.name} also carries {sorted(owners - set(fingers))}')
-            chosen.append(bus.name)
-    carried = {finger_of(d.joint) for b in plan if b.name in chosen for d in b.drives}
-    missing = [f for f in fingers if f not in carried]
-    if missing:
-        raise ValueError(f'no bus of the plan carries {missing or fingers}')
-    return chosen
-
-
 def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtual=None,
-                   context=None) -> list[Callable[[], Node]]:
+                   context=None, *, hand=None, driver_file=None) -> list[Callable[[], Node]]:
     """Constructors of the chosen parts (`virtual`: the emulated buses of virtual_can;
-    `context`: an rclpy Context, for tests)."""
+    `context`: an rclpy Context, for tests; `hand`, `driver_file`: the description and
+    driver values `main` has read, else read here)."""
     from vsa_ros.hand import load_hand
-    hand = load_hand(args.hand_file or config_file('hand.yaml'), args.routing)
+    hand = hand or load_hand(args.hand_file or config_file('hand.yaml'), args.routing)
     sim_time = args.mode == 'sim' and not getattr(args, 'wall_clock', False)
     clock = sim_time_parameters(sim_time)
     shared = [Parameter('routing', value=args.routing), *clock]
@@ -140,18 +106,18 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
         shared.append(Parameter('hand_file', value=str(args.hand_file)))
     namespace = args.namespace or '/' + hand.namespace
     factories: list[Callable[[], Node]] = []
-    driver_file = None
-    if 'drivers' in parts or virtual is not None:
+    if driver_file is None and ('drivers' in parts or virtual is not None):
         from vsa_ros.params import epos4_driver_values
-        driver_file = epos4_driver_values(drive_plan_file(args, hand))
+        driver_file = epos4_driver_values(drive_plan_file(args.hardware, args.config_dir,
+                                                          hand))
     if 'plant' in parts:
         from vsa_ros.nodes.hand_sim import HandSimNode
         plant = shared + ([Parameter('with_object', value=False)] if args.no_object else []) \
             + ([Parameter('publish_clock', value=True)] if sim_time else [])
         source = sink = None
         if virtual is not None:
-            source = _drive_positions(hand, virtual)
-            sink = _analog_inputs(virtual, driver_file)
+            source = drive_positions(hand, virtual)
+            sink = analog_inputs(virtual, driver_file)
         factories.append(lambda: HandSimNode(source, sink, namespace=namespace,
                                              context=context, parameter_overrides=plant))
     if 'drivers' in parts:
@@ -167,7 +133,7 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
         name = 'epos4_driver'
         if args.fingers:
             from vsa_ros.params import analog_wiring
-            values['buses'] = _finger_buses(plan, args.fingers.split(','), hand.finger_of)
+            values['buses'] = finger_buses(plan, args.fingers.split(','), hand.finger_of)
             mine = {d.joint for b in plan if b.name in values['buses'] for d in b.drives}
             values['analog_channels'] = [ch for ch, (drive, _) in analog_wiring(values).items()
                                          if drive in mine] or ['']
@@ -197,28 +163,6 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
     return factories
 
 
-def _drive_positions(hand, virtual) -> Callable[[], np.ndarray]:
-    """Where the emulated drives have the hand's motors [rad at the output]."""
-    drives = [virtual.drive(name) for name in hand.cable_names]
-    gears = [virtual.gear_ratio(name) for name in hand.cable_names]
-    return lambda: np.array([d.position_rad(g) for d, g in zip(drives, gears, strict=True)])
-
-
-def _analog_inputs(virtual, driver_values) -> Callable[[dict[str, float]], None]:
-    """Where the sim's pot volts go: the emulated drives' analog inputs they are wired to
-    (the driver file's `analog.<channel>`; an unwired pot is not read)."""
-    from vsa_ros.params import analog_wiring
-    inputs = {ch: (virtual.drive(drive), number)
-              for ch, (drive, number) in analog_wiring(driver_values).items()}
-
-    def sink(volts: dict[str, float]) -> None:
-        for ch, value in volts.items():
-            if ch in inputs:
-                drive, number = inputs[ch]
-                drive.set_analog_input(number, value)
-    return sink
-
-
 def ros_args(args: argparse.Namespace, parts: list[str], extra: list[str]) -> list[str]:
     paths = [_config(args, PARTS[p]) for p in parts if PARTS[p]]
     if args.record:
@@ -233,36 +177,6 @@ def ros_args(args: argparse.Namespace, parts: list[str], extra: list[str]) -> li
 
 def _config(args: argparse.Namespace, name: str) -> Path:
     return (args.config_dir / name) if args.config_dir else config_file(name)
-
-
-def drive_plan_file(args: argparse.Namespace, hand) -> Path:
-    """--hardware, else the description's drive plan (under config/).
-
-    Raises:
-        ValueError: the description names none.
-    """
-    if args.hardware:
-        return args.hardware
-    if not hand.drives:
-        raise ValueError(f'{hand.source}: drives: the description names no drive plan '
-                         '(give --hardware FILE)')
-    return _config(args, hand.drives)
-
-
-def _checked_plan(args: argparse.Namespace, hand, parts: list[str]):
-    """The drive plan, refused unless it drives every motor of the description (and, in
-    virtual_can, reads every pot on an analog input)."""
-    from vsa_ros.hand.description import check_drive_plan
-    from vsa_ros.params import analog_wiring, build_bus_configs, epos4_driver_values
-    path = drive_plan_file(args, hand)
-    values = epos4_driver_values(path)
-    plan = build_bus_configs(values)
-    check_drive_plan(hand, [d.joint for b in plan for d in b.drives],
-                     list(analog_wiring(values)) if args.mode == 'virtual_can' else None,
-                     str(path))
-    if args.fingers:
-        _finger_buses(plan, args.fingers.split(','), hand.finger_of)
-    return plan
 
 
 def main(argv: list[str], description: Path | None = None, prog: str = 'hand') -> int:
@@ -282,7 +196,9 @@ def main(argv: list[str], description: Path | None = None, prog: str = 'hand') -
         args.namespace = '/' + (args.namespace or hand.namespace).strip('/')
         parts = parts_of(args)
         rclpy_args = ros_args(args, parts, extra)
-        plan = _checked_plan(args, hand, parts) if 'drivers' in parts else None
+        plan, driver_file = checked_plan(drive_plan_file(args.hardware, args.config_dir, hand),
+                                         hand, args.mode, args.fingers) \
+            if 'drivers' in parts else (None, None)
     except (FileNotFoundError, ValueError, ModelError) as exc:
         print(f'vsa-bringup {prog}: error: {exc}', file=sys.stderr)
         return 2
@@ -300,7 +216,7 @@ def main(argv: list[str], description: Path | None = None, prog: str = 'hand') -
         print(f'  hand_sim       {sensed}, {ns}/sim/ground_truth, '
               f'{ns}/sim/contact_forces, {ns}/sim/measure_stiffness (service)', flush=True)
     if 'drivers' in parts:
-        buses = _finger_buses(plan, args.fingers.split(','), hand.finger_of) if args.fingers \
+        buses = finger_buses(plan, args.fingers.split(','), hand.finger_of) if args.fingers \
             else \
             [b.name for b in plan]
         print(f'  epos4_driver   {ns}/motor_states, {ns}/pot_raw/<channel>, {ns}/drives/* '
@@ -325,7 +241,8 @@ def main(argv: list[str], description: Path | None = None, prog: str = 'hand') -
               f'buses at {args.cycle_hz:g} Hz (--cycle-hz), MuJoCo on their motors',
               flush=True)
     try:
-        return run_nodes(node_factories(args, parts, plan, virtual),
+        return run_nodes(node_factories(args, parts, plan, virtual, hand=hand,
+                                        driver_file=driver_file),
                          args=['vsa-bringup', *rclpy_args])
     finally:
         if virtual is not None:

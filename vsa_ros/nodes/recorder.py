@@ -15,10 +15,13 @@ none is lost, as the executor runs the split between two messages).
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
+import contextlib
 from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from std_srvs.srv import SetBool, Trigger
 
 from vsa_ros.nodes._ros import (
@@ -181,9 +184,27 @@ class RecorderNode(Node):
             log.error(str(exc))
 
 
+@contextlib.contextmanager
+def recorder_beside(spinner, values: Mapping[str, object]) -> Iterator[RecorderNode]:
+    """A recorder with these parameter values in the namespace and on the executor of
+    `spinner`'s node (`vsa_ros.nodes.joint_client.Spinner`) for the block; its bag is
+    closed whatever happens."""
+    recorder = RecorderNode(namespace=spinner.node.get_namespace(), context=spinner.context,
+                            parameter_overrides=[Parameter(k, value=v)
+                                                 for k, v in values.items()])
+    spinner.executor.add_node(recorder)
+    try:
+        yield recorder
+    finally:
+        spinner.executor.remove_node(recorder)
+        recorder.shutdown()
+        recorder.destroy_node()
+
+
 def main() -> None:
     main_for(RecorderNode)
 
 
 if __name__ == '__main__':
     main()
+

@@ -1,26 +1,32 @@
-"""A client of one joint's topics: sends setpoints and loads, watches what comes back.
+"""A client of a joint's (or a description's) topics: sends setpoints, trajectories and
+loads, watches what comes back, calls services; and `Spinner`, which runs it.
 
-Used by vsa-demo (and the experiment scripts and tests): it drives a running joint exactly
-as a user would, over DDS, with bounded waits.
+The command-line programs (vsa-ctl, vsa-demo, vsa-zero, the experiments, the calibration
+check) and the tests drive a running joint through it exactly as a user would, over DDS,
+with bounded waits. It is the only place they touch ROS.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
 import math
 import threading
 import time
 
-from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, String
+from std_srvs.srv import SetBool, Trigger
 from trajectory_msgs.msg import JointTrajectory
 
-from vsa_ros.nodes._convert import joint_positions, MalformedMessage, stamp_s
+from vsa_ros.nodes._convert import stamp_s
 from vsa_ros.nodes._ros import publisher, subscription
 from vsa_ros.pacing import wait_on_clock
 
-__all__ = ['JointClient', 'NotSettled']
+__all__ = ['JointClient', 'NotSettled', 'Spinner']
 
 SETPOINT_TOPICS = ('stiffness_setpoint', 'position_setpoint', 'sim/external_torque')
 WATCHED = ('stiffness_estimate', 'torque_estimate', 'sim/stiffness')
@@ -39,7 +45,7 @@ class JointClient(Node):
     """
 
     def __init__(self, namespace: str, name: str = 'joint_client', sim_time: bool = False,
-                 **kwargs) -> None:
+                 watched: Iterable[str] = WATCHED, **kwargs) -> None:
         if sim_time:
             from rclpy.parameter import Parameter
             kwargs['parameter_overrides'] = [*kwargs.get('parameter_overrides', []),
@@ -47,11 +53,18 @@ class JointClient(Node):
         super().__init__(name, namespace=namespace, **kwargs)
         self.lock = threading.Lock()
         self.latest: dict[str, object] = {}
+        #: Every finite position of joint_states and motor_states, by name (newest).
+        self.angles: dict[str, float] = {}
+        #: While `sample` runs: every position of the names it asked for.
+        self._samples: dict[str, list[float]] | None = None
+        #: /diagnostics statuses of this namespace: name -> (level, message, values).
+        self.diagnostics_by_name: dict[str, tuple[int, str, dict[str, str]]] = {}
         self.pubs = {t: publisher(self, Float64, t) for t in SETPOINT_TOPICS}
-        for topic in WATCHED:
-            subscription(self, Float64, topic, lambda m, t=topic: self._keep(t, m.data))
+        self.watch_floats(watched)
         subscription(self, JointState, 'sim/ground_truth', self._on_truth)
-        subscription(self, JointState, 'joint_states', self._on_joint_states)
+        subscription(self, JointState, 'joint_states', self._on_positions)
+        subscription(self, JointState, 'motor_states', self._on_positions)
+        subscription(self, DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
         self.trajectories = publisher(self, JointTrajectory, 'joint_trajectory')
         subscription(self, DiagnosticStatus, 'trajectory_status', self._on_status)
         subscription(self, JointState, 'trajectory_desired', self._on_desired)
@@ -116,13 +129,61 @@ class JointClient(Node):
             self.recording = False
             return {k: list(v) for k, v in self.series.items()}
 
-    def _on_joint_states(self, msg: JointState) -> None:
-        try:
-            q = joint_positions(msg, ('finger_joint',))['finger_joint']
-        except MalformedMessage:
-            return                      # not ours to judge: the commander reports it
-        if math.isfinite(q):
-            self._keep('measured', q)
+    def _on_positions(self, msg: JointState) -> None:
+        """joint_states / motor_states: a malformed one is not ours to judge (the
+        commander reports it), so it is skipped; of the others, the finite positions."""
+        if len(msg.name) != len(msg.position):
+            return
+        values = {n: float(p) for n, p in zip(msg.name, msg.position, strict=True)
+                  if math.isfinite(p)}
+        with self.lock:
+            self.angles.update(values)
+            if 'finger_joint' in values:
+                self.latest['measured'] = values['finger_joint']
+            for name, series in (self._samples or {}).items():
+                if name in values:
+                    series.append(values[name])
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        ns = self.get_namespace()
+        with self.lock:
+            for s in msg.status:
+                if s.name.startswith(ns + '/') or s.name == ns:
+                    self.diagnostics_by_name[s.name] = (
+                        s.level[0] if isinstance(s.level, bytes) else int(s.level),
+                        s.message, {kv.key: kv.value for kv in s.values})
+
+    def seen(self) -> tuple[dict[str, float], dict[str, tuple[int, str, dict[str, str]]]]:
+        """Copies of `angles` and `diagnostics`, as they are now."""
+        with self.lock:
+            return dict(self.angles), dict(self.diagnostics_by_name)
+
+    def last_trajectory_message(self) -> str:
+        """The newest status message of the newest trajectory seen ('—' for none)."""
+        with self.lock:
+            return self.status[max(self.status)][-1][1] if self.status else '—'
+
+    def sample(self, names: Iterable[str], seconds: float, timeout_s: float
+               ) -> dict[str, list[float]]:
+        """Every position of `names` (joint_states, motor_states) over `seconds` of wall
+        time, counted from when each has been seen; what came by `timeout_s` more if not
+        all did (the missing ones empty)."""
+        samples: dict[str, list[float]] = {n: [] for n in names}
+        with self.lock:
+            self._samples = samples
+        if self.wait_until(lambda: all(samples.values()), timeout_s):
+            with self.lock:
+                for series in samples.values():
+                    series.clear()
+            time.sleep(seconds)
+        with self.lock:
+            self._samples = None
+            return {n: list(v) for n, v in samples.items()}
+
+    def watch_floats(self, topics: Iterable[str]) -> None:
+        """Keep the newest value of these Float64 topics (`get(topic)`)."""
+        for topic in topics:
+            subscription(self, Float64, topic, lambda m, t=topic: self._keep(t, m.data))
 
     def _keep(self, key: str, value: object) -> None:
         with self.lock:
@@ -133,7 +194,36 @@ class JointClient(Node):
             return self.latest.get(key)
 
     def publish(self, topic: str, value: float) -> None:
+        """A Float64 on `topic` (a topic first used here gets 0.2 s to be discovered)."""
+        if topic not in self.pubs:
+            self.pubs[topic] = publisher(self, Float64, topic)
+            time.sleep(0.2)
         self.pubs[topic].publish(Float64(data=float(value)))
+
+    def text_publisher(self, topic: str) -> Callable[[str], None]:
+        """A function that publishes a std_msgs/String on `topic`."""
+        pub = publisher(self, String, topic)
+        return lambda text: pub.publish(String(data=text))
+
+    def call(self, service_type, name: str, request, timeout_s: float):
+        """A service's answer, or None when it is not offered or does not answer within
+        `timeout_s` (wall)."""
+        client = self.create_client(service_type, name)
+        if not client.wait_for_service(timeout_sec=timeout_s):
+            return None
+        future = client.call_async(request)
+        self.wait_until(future.done, timeout_s)
+        return future.result() if future.done() else None
+
+    def trigger(self, name: str, timeout_s: float) -> tuple[bool, str] | None:
+        """A std_srvs/Trigger service's (success, message); None: no answer."""
+        answer = self.call(Trigger, name, Trigger.Request(), timeout_s)
+        return None if answer is None else (answer.success, answer.message)
+
+    def set_bool(self, name: str, value: bool, timeout_s: float) -> tuple[bool, str] | None:
+        """A std_srvs/SetBool service's (success, message); None: no answer."""
+        answer = self.call(SetBool, name, SetBool.Request(data=value), timeout_s)
+        return None if answer is None else (answer.success, answer.message)
 
     @staticmethod
     def wait_until(predicate, timeout_s: float, period_s: float = 0.02) -> bool:
@@ -204,3 +294,46 @@ class JointClient(Node):
         self.publish('position_setpoint', position_rad)
         self.sleep(0.3)
         return self.settle()
+
+
+class Spinner:
+    """A node in a context of its own, spun by an executor thread until `close`.
+
+    `make(context)` builds the node; `node` is it.
+    """
+
+    def __init__(self, make: Callable[[rclpy.Context], Node]) -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = make(self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self._closing = False
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self) -> None:
+        try:
+            self.executor.spin()
+        except (ExternalShutdownException, KeyboardInterrupt):
+            pass
+        except AttributeError:
+            # rclpy 7.1's Executor.shutdown() drops its guard condition under a callback in
+            # flight ('NoneType' object has no attribute 'trigger'): harmless when closing.
+            if not self._closing:
+                raise
+
+    def close(self) -> None:
+        """Stop spinning and wait for it, then tear down (a spin thread still inside rcl at
+        interpreter exit aborts the process)."""
+        self._closing = True
+        self.executor.shutdown()
+        self._thread.join(timeout=5.0)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+    def __enter__(self) -> Node:
+        return self.node
+
+    def __exit__(self, *exc) -> None:
+        self.close()

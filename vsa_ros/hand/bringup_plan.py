@@ -1,0 +1,115 @@
+"""What a bringup of a description starts, without ROS: the parts of each mode, the
+buses of chosen fingers, the drive plan (checked against the description), and where the
+emulated drives of virtual_can meet the simulated hand (motor positions in, pot volts out).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from vsa_ros.hand.description import check_drive_plan, HandDescription
+
+__all__ = ['PARTS', 'MODE_PARTS', 'parts_of', 'finger_buses', 'drive_plan_file',
+           'checked_plan', 'drive_positions', 'analog_inputs']
+
+PARTS = {'plant': 'hand_sim.yaml', 'commander': 'hand_commander.yaml', 'drivers': None,
+         'pots': 'hand_pots.yaml'}
+MODE_PARTS = {'sim': ('plant', 'commander'),
+              'virtual_can': ('plant', 'drivers', 'pots', 'commander'),
+              'hardware': ('drivers', 'pots', 'commander')}
+
+def parts_of(args) -> list[str]:
+    """The parts this process runs (`args`: mode, only, fingers as vsa-bringup takes them;
+    virtual_can: the plant and the drivers together).
+
+    Raises:
+        ValueError: a part the mode does not have, or --fingers where it cannot apply.
+    """
+    parts = list(MODE_PARTS[args.mode])
+    if args.only:
+        if args.only not in parts:
+            raise ValueError(f'{args.mode} has no {args.only} (it has {parts})')
+        parts = [args.only]
+        if args.mode == 'virtual_can' and args.only in ('plant', 'drivers'):
+            parts = ['plant', 'drivers']
+    if args.fingers and (args.mode != 'hardware' or 'drivers' not in parts):
+        raise ValueError('--fingers applies to the drivers of hardware mode (virtual_can '
+                         'emulates the whole hand in one process)')
+    return parts
+
+
+def finger_buses(plan, fingers: list[str], finger_of: Callable[[str], str]) -> list[str]:
+    """The buses carrying only drives of these fingers.
+
+    Raises:
+        ValueError: a finger with no bus, or a bus shared with another finger.
+    """
+    chosen = []
+    for bus in plan:
+        owners = {finger_of(d.joint) for d in bus.drives}
+        if owners & set(fingers):
+            if not owners <= set(fingers):
+                raise ValueError(f'bus {bus.name} also carries {sorted(owners - set(fingers))}')
+            chosen.append(bus.name)
+    carried = {finger_of(d.joint) for b in plan if b.name in chosen for d in b.drives}
+    missing = [f for f in fingers if f not in carried]
+    if missing:
+        raise ValueError(f'no bus of the plan carries {missing or fingers}')
+    return chosen
+
+
+def drive_positions(hand, virtual) -> Callable[[], np.ndarray]:
+    """Where the emulated drives have the hand's motors [rad at the output]."""
+    drives = [virtual.drive(name) for name in hand.cable_names]
+    gears = [virtual.gear_ratio(name) for name in hand.cable_names]
+    return lambda: np.array([d.position_rad(g) for d, g in zip(drives, gears, strict=True)])
+
+
+def analog_inputs(virtual, driver_values) -> Callable[[dict[str, float]], None]:
+    """Where the sim's pot volts go: the emulated drives' analog inputs they are wired to
+    (the driver file's `analog.<channel>`; an unwired pot is not read)."""
+    from vsa_ros.params import analog_wiring
+    inputs = {ch: (virtual.drive(drive), number)
+              for ch, (drive, number) in analog_wiring(driver_values).items()}
+
+    def sink(volts: dict[str, float]) -> None:
+        for ch, value in volts.items():
+            if ch in inputs:
+                drive, number = inputs[ch]
+                drive.set_analog_input(number, value)
+    return sink
+
+
+def drive_plan_file(hardware: Path | None, config_dir: Path | None,
+                    hand: HandDescription) -> Path:
+    """--hardware, else the description's drive plan (under config/, or `config_dir`).
+
+    Raises:
+        ValueError: the description names none.
+        FileNotFoundError: it is not in config/.
+    """
+    from vsa_ros.paths import config_file
+    if hardware:
+        return hardware
+    if not hand.drives:
+        raise ValueError(f'{hand.source}: drives: the description names no drive plan '
+                         '(give --hardware FILE)')
+    return config_dir / hand.drives if config_dir else config_file(hand.drives)
+
+
+def checked_plan(path: Path, hand: HandDescription, mode: str, fingers: str = ''):
+    """(the bus plan, the driver values) of a drive plan file, refused unless it drives
+    every motor of the description (and, in virtual_can, reads every pot on an analog
+    input) and, with `fingers`, has buses of their own for them."""
+    from vsa_ros.params import analog_wiring, build_bus_configs, epos4_driver_values
+    values = epos4_driver_values(path)
+    plan = build_bus_configs(values)
+    check_drive_plan(hand, [d.joint for b in plan for d in b.drives],
+                     list(analog_wiring(values)) if mode == 'virtual_can' else None,
+                     str(path))
+    if fingers:
+        finger_buses(plan, fingers.split(','), hand.finger_of)
+    return plan, values
