@@ -492,13 +492,7 @@ def analog_wiring(values: Mapping[str, Value]) -> dict[str, tuple[str, int]]:
 def epos4_driver_values(path) -> dict[str, Value]:
     """The epos4_driver parameters of a ROS parameter file (config/hardware.yaml), with
     the defaults and checks the node applies: what bringup needs before the node exists."""
-    import yaml
-    with open(path, encoding='utf-8') as stream:
-        data = yaml.safe_load(stream) or {}
-    flat: dict[str, Value] = {}
-    for key, block in data.items():
-        if key.split('/')[-1] == 'epos4_driver':
-            _flatten(block.get('ros__parameters') or {}, '', flat)
+    flat = node_file_values(path, ('epos4_driver',))
 
     def lookup(specs: Sequence[ParamSpec]) -> dict[str, Value]:
         out = {}
@@ -511,6 +505,18 @@ def epos4_driver_values(path) -> dict[str, Value]:
             out[spec.name] = value
         return out
     return declare_epos4_driver(lookup)
+
+
+def node_file_values(path, nodes: Sequence[str]) -> dict[str, Value]:
+    """The parameters a ROS parameter file gives nodes of these names (`**` for every
+    node), flattened to dotted names as they are declared."""
+    import yaml
+    data = yaml.safe_load(Path(path).read_text(encoding='utf-8')) or {}
+    flat: dict[str, Value] = {}
+    for key, block in data.items():
+        if key.split('/')[-1] in nodes:
+            _flatten((block or {}).get('ros__parameters') or {}, '', flat)
+    return flat
 
 
 def _flatten(tree: Mapping, prefix: str, out: dict[str, Value]) -> None:
@@ -612,18 +618,12 @@ def true_mechanism_values(values: Mapping[str, Value], truth: Mapping[str, Value
 def sim_truth_values(*param_files) -> dict[str, Value]:
     """The sim's true mechanism as sim_plant would build it from the installed
     mechanism.yaml and sim.yaml followed by `param_files` (``--params-file`` order)."""
-    import yaml
-
     from vsa_ros.paths import config_file
     files = [config_file('mechanism.yaml'), config_file('sim.yaml'), *param_files]
     truth: dict[str, Value] = {s.name: s.default for s in TRUTH_PARAMS}
     for file in files:
-        data = yaml.safe_load(Path(file).read_text(encoding='utf-8')) or {}
-        for key, block in data.items():
-            if key.split('/')[-1] in ('**', 'sim_plant'):
-                flat: dict[str, Value] = {}
-                _flatten((block or {}).get('ros__parameters') or {}, '', flat)
-                truth.update({k: v for k, v in flat.items() if k in truth})
+        flat = node_file_values(file, ('**', 'sim_plant'))
+        truth.update({k: v for k, v in flat.items() if k in truth})
     return true_mechanism_values(mechanism_values(*files), truth)
 
 
@@ -723,15 +723,8 @@ def hand_motion_limits(path=None) -> MotionLimits:
     """`build_hand_motion_limits` of a hand_commander parameter file (default: the
     installed config/hand_commander.yaml): what a client plans with so that the
     commander accepts its motions."""
-    import yaml
-
     from vsa_ros.paths import config_file
-    with open(path or config_file('hand_commander.yaml'), encoding='utf-8') as stream:
-        data = yaml.safe_load(stream) or {}
-    flat: dict[str, Value] = {}
-    for key, block in data.items():
-        if key.split('/')[-1] == 'hand_commander':
-            _flatten(block.get('ros__parameters') or {}, '', flat)
+    flat = node_file_values(path or config_file('hand_commander.yaml'), ('hand_commander',))
     return build_hand_motion_limits({s.name: flat.get(s.name, s.default)
                                      for s in HAND_COMMANDER_PARAMS})
 

@@ -27,7 +27,7 @@ import dataclasses
 import enum
 import math
 
-from vsa_ros.control.planning import PlanJob
+from vsa_ros.control.planning import PendingPlan, PlanJob
 from vsa_ros.control.setpoints import position_setpoint_error, stiffness_setpoint_error
 from vsa_ros.control.trajectory import (
     check_request,
@@ -156,7 +156,7 @@ class Commander:
         self.trajectory_id = 0            # of the running (or last) trajectory
         self._last_id = 0                 # of the last one received
         self._executing = False
-        self._pending: tuple[int, TrajectoryRequest] | None = None    # being planned
+        self._pending = PendingPlan()
         self._sensor_ages = PreviousTick()
         self.status_updates: list[TrajectoryStatus] = []   # drained by the node
         self.output_velocity: tuple[float, float] | None = None   # with a trajectory
@@ -231,7 +231,7 @@ class Commander:
         self._end_plan(now_s, TrajectoryState.PREEMPTED, f'preempted by trajectory {new_id}')
         self._drop_pending(f'preempted by trajectory {new_id}')
         start, joint, limits = self.desired(now_s), self.joint, self.limits
-        self._pending = (new_id, request)
+        self._pending.hold(new_id, request)
         return [], PlanJob(new_id, lambda: plan_trajectory(joint, request, start, limits,
                                                            now_s))
 
@@ -240,9 +240,9 @@ class Commander:
         """The plan of `request_trajectory`'s job, or why there is none: accepted, its clock
         starting now (or at its stamp: `trajectory_start`), or rejected. A job overtaken by
         a setpoint or a newer trajectory is dropped (its preemption was reported)."""
-        if self._pending is None or self._pending[0] != trajectory_id:
+        request = self._pending.take(trajectory_id)
+        if request is None:
             return []
-        request, self._pending = self._pending[1], None
         not_running = '' if self.mode is Mode.RUNNING else \
             f'the joint stopped running while it was planned ({self.mode.value})'
         plan, events = accept_plan(self.status_updates, trajectory_id, request, result, now_s,
@@ -254,15 +254,14 @@ class Commander:
     @property
     def planning(self) -> bool:
         """Whether a trajectory is being planned (the joint holds meanwhile)."""
-        return self._pending is not None
-
+        return self._pending.active
 
     def _drop_pending(self, reason: str) -> None:
         """A trajectory still being planned will not run."""
-        if self._pending is not None:
+        dropped = self._pending.drop()
+        if dropped is not None:
             self.status_updates.append(TrajectoryStatus(
-                self._pending[0], TrajectoryState.PREEMPTED, f'{reason} before it started'))
-            self._pending = None
+                dropped, TrajectoryState.PREEMPTED, f'{reason} before it started'))
 
     def _end_plan(self, now_s: float, state: TrajectoryState, reason: str, *,
                   keep_state: bool = True) -> None:

@@ -36,7 +36,7 @@ from vsa_ros.control.commander import (
     TrajectoryState,
     TrajectoryStatus,
 )
-from vsa_ros.control.planning import PlanJob
+from vsa_ros.control.planning import PendingPlan, PlanJob
 from vsa_ros.control.setpoints import position_setpoint_error, stiffness_setpoint_error
 from vsa_ros.control.trajectory import (
     MotionLimits,
@@ -92,8 +92,7 @@ class HandCommander:
         self._last_id = 0                 # of the last one received
         self.status_updates: list[TrajectoryStatus] = []   # drained by the node
         self._executing = False
-        self._pending: int | None = None          # the trajectory being planned
-        self._pending_request: TrajectoryRequest | None = None
+        self._pending = PendingPlan()
         self._sensor_ages = PreviousTick()
         self.fingers: list[FingerState] = []
         for f in range(len(hand.description.fingers)):
@@ -204,11 +203,10 @@ class HandCommander:
         Hand the job's result to `finish_trajectory`."""
         self._last_id += 1
         tid = self._last_id
-        waiting = [f.name for f in self.fingers if f.mode is not Mode.RUNNING]
         try:
-            if waiting:
+            if self._stopped_fingers:
                 raise TrajectoryRejected(-1, 'joint_trajectory', tid,
-                                         f'fingers {waiting} are not running')
+                                         f'fingers {self._stopped_fingers} are not running')
             check_hand_request(self.hand, request)
         except TrajectoryRejected as exc:
             return rejection(self.status_updates, tid, exc,
@@ -217,7 +215,7 @@ class HandCommander:
         events += self._drop_pending(f'by trajectory {tid}')
         q, k = self.desired(now_s)
         hand, limits = self.hand, self.limits
-        self._pending, self._pending_request = tid, request
+        self._pending.hold(tid, request)
         return events, PlanJob(tid, lambda: plan_hand_trajectory(hand, request, q, k, limits,
                                                                  now_s))
 
@@ -226,13 +224,13 @@ class HandCommander:
         """The plan of `request_trajectory`'s job (or why there is none): accepted, its
         clock starting now (or at its stamp, `trajectory_start`), or rejected. A job
         overtaken by a setpoint or a newer trajectory is dropped (already reported)."""
-        if trajectory_id != self._pending:
+        request = self._pending.take(trajectory_id)
+        if request is None:
             return []
-        self._pending = None
-        waiting = [f.name for f in self.fingers if f.mode is not Mode.RUNNING]
+        waiting = self._stopped_fingers
         not_running = f'fingers {waiting} stopped running while it was planned' \
             if waiting else ''
-        plan, events = accept_plan(self.status_updates, trajectory_id, self._pending_request,
+        plan, events = accept_plan(self.status_updates, trajectory_id, request,
                                    result, now_s, not_running,
                                    'the hand holds where it was when it arrived')
         if plan is not None:
@@ -240,16 +238,20 @@ class HandCommander:
         return events
 
     @property
+    def _stopped_fingers(self) -> list[str]:
+        """The fingers not running (waiting, holding or faulted)."""
+        return [f.name for f in self.fingers if f.mode is not Mode.RUNNING]
+
+    @property
     def planning(self) -> bool:
         """Whether a trajectory is being planned (the hand holds meanwhile)."""
-        return self._pending is not None
-
+        return self._pending.active
 
     def _drop_pending(self, reason: str) -> list[Event]:
         """A trajectory still being planned is preempted before it starts."""
-        if self._pending is None:
+        tid = self._pending.drop()
+        if tid is None:
             return []
-        tid, self._pending = self._pending, None
         self.status_updates.append(TrajectoryStatus(tid, TrajectoryState.PREEMPTED,
                                                     f'{reason}, before it started'))
         return [Event(Level.OK, 'joint_trajectory', tid,

@@ -362,27 +362,34 @@ def hand_from_mapping(data: Mapping, routing: str = '', *, fingers: list[str] | 
     if not built:
         raise ModelError('fingers', list(finger_data), 'no finger to build')
     _check_unique_names(built)
-    folders = [naming.topics.format(finger=f.name, joint=j.name) for f in built for j in f.joints]
+    return HandDescription(built, routing_name, mechanisms, _sim(data.get('sim') or {}),
+                           source, *_node_settings(data, built, naming))
+
+
+def _node_settings(data: Mapping, fingers: tuple[FingerDescription, ...],
+                   naming: Naming) -> tuple[str, str, str]:
+    """(namespace, plant, drive plan) of a description, checked against its joints."""
+    folders = [naming.topics.format(finger=f.name, joint=j.name)
+               for f in fingers for j in f.joints]
     if len(set(folders)) != len(folders):
         raise ModelError('names.topics', naming.topics, f'gives the joints the topic folders '
                          f"{folders}: each joint needs its own ('' only with one joint)")
     plant = str(data.get('plant', 'mujoco'))
     if plant not in PLANTS:
         raise ModelError('plant', plant, f'not one of {list(PLANTS)}')
-    if plant == 'analytic' and sum(len(f.joints) for f in built) != 1:
+    if plant == 'analytic' and len(folders) != 1:
         raise ModelError('plant', plant, 'the analytic plant simulates one joint only '
                          '(use mujoco)')
     namespace = str(data.get('namespace', 'hand')).strip('/')
     if not all(part.isidentifier() for part in namespace.split('/')):
         raise ModelError('namespace', namespace, 'must be a ROS namespace (names of letters, '
                          'digits and _ separated by /)')
-    return HandDescription(built, routing_name, mechanisms, _sim(data.get('sim') or {}),
-                           source, namespace, plant, str(data.get('drives') or ''))
+    return namespace, plant, str(data.get('drives') or '')
 
 
 def _naming(spec: Mapping) -> Naming:
     if not isinstance(spec, Mapping):
-        raise ModelError('names', spec, 'must be a mapping {joint, motor, lever}')
+        raise ModelError('names', spec, 'must be a mapping {joint, motor, lever, topics}')
     known = [f.name for f in dataclasses.fields(Naming)]
     unknown = [k for k in spec if k not in known]
     if unknown:

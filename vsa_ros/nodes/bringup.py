@@ -143,38 +143,38 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _description_bringup(argv: list[str]) -> int | None:
-    """`vsa-bringup DESCRIPTION MODE ...`: the description's nodes (MuJoCo), unless it is
-    the single joint on its own physics (None: the joint's bringup below runs)."""
+def _description_bringup(argv: list[str]) -> tuple[int | None, list[str]]:
+    """`vsa-bringup DESCRIPTION MODE ...`: (the exit code of the description's nodes in
+    MuJoCo, or None for the single joint on its own physics, which `main` starts; the
+    arguments left for it)."""
     from vsa_ros.hand.description import description_path, load_hand
     from vsa_ros.model.errors import ModelError
     from vsa_ros.nodes import hand_bringup
     named = bool(argv) and argv[0] not in CONFIG_FILES and not argv[0].startswith('-')
     name, rest = (argv[0], argv[1:]) if named else ('joint', argv)
-    mujoco = any(a == '--plant=mujoco' or (a == '--plant' and rest[i + 1:i + 2] == ['mujoco'])
-                 for i, a in enumerate(rest))
+    plant = argparse.ArgumentParser(add_help=False)
+    plant.add_argument('--plant')
+    mujoco = plant.parse_known_args(rest)[0].plant == 'mujoco'
     if not named and not mujoco:
-        return None
+        return None, rest
     try:
         path = description_path(name)
         analytic = load_hand(path).plant == 'analytic' and not mujoco
     except (FileNotFoundError, ModelError) as exc:
         print(f'vsa-bringup: error: {exc}', file=sys.stderr)
-        return 2
+        return 2, rest
     if not analytic:
-        return hand_bringup.main(rest, path, prog=name)
+        return hand_bringup.main(rest, path, prog=name), rest
     if path.resolve() != config_file('joint.yaml').resolve():
         print(f'vsa-bringup: error: {path}: plant=analytic: the analytic plant runs the joint '
               'of config/ (mechanism.yaml, sim.yaml); give --plant mujoco for this '
               'description', file=sys.stderr)
-        return 2
-    argv[:] = rest
-    return None
+        return 2, rest
+    return None, rest
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
-    started = _description_bringup(argv)
+    started, argv = _description_bringup(list(sys.argv[1:] if argv is None else argv))
     if started is not None:
         return started
     ours, extra = (argv[:argv.index('--ros-args')], argv[argv.index('--ros-args') + 1:]) \

@@ -216,9 +216,8 @@ def main(argv: list[str], description: Path | None = None, prog: str = 'hand') -
         print(f'  hand_sim       {sensed}, {ns}/sim/ground_truth, '
               f'{ns}/sim/contact_forces, {ns}/sim/measure_stiffness (service)', flush=True)
     if 'drivers' in parts:
-        buses = finger_buses(plan, args.fingers.split(','), hand.finger_of) if args.fingers \
-            else \
-            [b.name for b in plan]
+        buses = finger_buses(plan, args.fingers.split(','), hand.finger_of) \
+            if args.fingers else [b.name for b in plan]
         print(f'  epos4_driver   {ns}/motor_states, {ns}/pot_raw/<channel>, {ns}/drives/* '
               '(services): '
               f'{sum(len(b.drives) for b in plan if b.name in buses)} drives on '
@@ -226,7 +225,7 @@ def main(argv: list[str], description: Path | None = None, prog: str = 'hand') -
     if 'pots' in parts:
         print(f'  hand_pots      {ns}/pot_raw/<channel> (V) -> {ns}/joint_states', flush=True)
     if args.record:
-        print("  recorder       the hand's topics -> bags/ (rosbag2, MCAP)", flush=True)
+        print("  recorder       the description's topics -> bags/ (rosbag2, MCAP)", flush=True)
     if args.mode == 'sim':
         print('  clock          ' + ('the wall clock' if args.wall_clock else
                                      'sim time: hand_sim drives /clock, every node follows it'),
