@@ -27,7 +27,7 @@ os.environ.setdefault('ROS_DOMAIN_ID', str(60 + os.getpid() % 40))
 
 from vsa_ros.cli.calibration_check import true_stiffness_errors_pct  # noqa: E402
 from vsa_ros.experiment import plan_runs, SHORT_PROTOCOL  # noqa: E402
-from vsa_ros.params import build_joint, mechanism_values  # noqa: E402
+from vsa_ros.model.params import build_joint, mechanism_values  # noqa: E402
 from vsa_ros.paths import config_file  # noqa: E402
 from vsa_ros.sim.truth import write_truth_files  # noqa: E402
 

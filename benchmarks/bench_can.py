@@ -19,7 +19,7 @@ import psutil
 
 from vsa_ros.epos4 import DriveConfig, Epos4Bus, Epos4Network, VirtualEpos4, VirtualEpos4Rack
 from vsa_ros.epos4.busload import bus_load_pct, buses_needed, cycle_bits, frame_bits
-from vsa_ros.params import build_bus_configs, epos4_driver_values
+from vsa_ros.epos4.params import build_bus_configs, epos4_driver_values
 from vsa_ros.paths import config_file
 
 SECONDS = 4.0

@@ -151,8 +151,8 @@ def _request(hand, times, rows):
 
 
 def plan_ms_per_s(hand) -> float:
+    from vsa_ros.hand.params import hand_motion_limits
     from vsa_ros.hand.trajectory import plan_hand_trajectory
-    from vsa_ros.params import hand_motion_limits
     (q0, k0), (q1, _) = _poses(hand)
     k1 = grasp_stiffness(hand, low=False)
     request = _request(hand, (3.5, 7.0, 10.0), ((q1, k0), (q1, k1), (q0, k0)))

@@ -1,49 +1,62 @@
-"""One joint on a full ROS 2 install: ``ros2 launch vsa_ros vsa.launch.py [use_sim:=true]``.
+"""Any description on a full ROS 2 install:
+``ros2 launch vsa_ros vsa.launch.py [description:=joint|finger|hand|FILE] [use_sim:=true]``.
 
-The same node set as ``vsa-bringup`` (which this environment uses, having no launch_ros):
-use_sim:=true starts sim_plant in place of the drives; commander and pot_sensor are the
-same either way. ``namespace`` puts the joint's topics under /<namespace>; foxglove:=true
-adds the Foxglove WebSocket bridge (127.0.0.1:8765). ``use_sim_time`` (default: use_sim)
-runs every node on the /clock the simulated plant drives (msg_docs/sim.md).
+The node set of ``vsa-bringup DESCRIPTION sim|hardware`` (which this environment uses,
+having no launch_ros), from the same plan (`vsa_ros.hand.bringup_plan.launch_nodes`): the
+joint (the default) starts sim_plant, pot_sensor and commander, or the epos4_driver of
+config/hardware.yaml in place of sim_plant with use_sim:=false; a finger or the hand starts
+hand_sim (MuJoCo), or the drivers of its drive plan and hand_pots, and hand_commander.
+``namespace`` ('': the description's own, /vsa for the joint) puts the topics under it;
+``routing`` picks a cable routing of the description; ``plant:=mujoco`` runs the joint in
+MuJoCo; ``drivers:=false`` leaves the drivers to another process (``vsa-bringup hand
+hardware --only drivers --fingers index``); ``foxglove:=true`` adds the Foxglove WebSocket
+bridge (127.0.0.1:8765, the joint). ``use_sim_time`` (default: use_sim) runs every node on
+the /clock the simulated plant drives (msg_docs/sim.md).
 """
 
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
-from launch.conditions import IfCondition, UnlessCondition
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
+from launch import LaunchDescription
+
+ARGUMENTS = {
+    'description': ('joint', 'joint, finger, hand (config/<name>.yaml) or a description file'),
+    'use_sim': ('true', 'true: the simulated plant; false: the EPOS4 drives'),
+    'namespace': ('', "namespace of the topics ('': the description's, vsa for the joint)"),
+    'routing': ('', "cable routing of the description ('': the file's own)"),
+    'plant': ('', "'' (the description's), analytic (the joint) or mujoco"),
+    'drivers': ('true', 'hardware: also start the drivers of the whole description'),
+    'foxglove': ('false', 'true: also serve the joint to Foxglove'),
+}
+
+
+def _nodes(context):
+    from vsa_ros.hand.bringup_plan import launch_nodes
+    from vsa_ros.hand.description import description_path, load_hand
+
+    def arg(name):
+        return LaunchConfiguration(name).perform(context)
+    config = os.path.join(get_package_share_directory('vsa_ros'), 'config')
+    hand = load_hand(description_path(arg('description')), arg('routing'))
+    namespace = arg('namespace') or hand.namespace
+    return [Node(package='vsa_ros', executable=n.executable, name=n.executable,
+                 namespace=namespace, output='screen',
+                 parameters=[os.path.join(config, f) for f in n.files] + [n.parameters])
+            for n in launch_nodes(hand, arg('use_sim') == 'true',
+                                  drivers=arg('drivers') == 'true', routing=arg('routing'),
+                                  sim_time=arg('use_sim_time') == 'true', plant=arg('plant'),
+                                  foxglove=arg('foxglove') == 'true')]
+
 
 def generate_launch_description():
-    config = os.path.join(get_package_share_directory('vsa_ros'), 'config')
-    namespace = LaunchConfiguration('namespace')
-    use_sim = LaunchConfiguration('use_sim')
-    mechanism = os.path.join(config, 'mechanism.yaml')
-    sim_time = LaunchConfiguration('use_sim_time')
-
-    def node(executable, files, extra=(), **kwargs):
-        return Node(package='vsa_ros', executable=executable, name=executable,
-                    namespace=namespace, output='screen',
-                    parameters=[mechanism] + [os.path.join(config, f) for f in files]
-                    + [{'use_sim_time': sim_time}] + list(extra), **kwargs)
-
     return LaunchDescription([
-        DeclareLaunchArgument('use_sim', default_value='true',
-                              description='true: simulated plant; false: EPOS4 hardware'),
-        DeclareLaunchArgument('namespace', default_value='vsa',
-                              description='namespace of this joint'),
-        DeclareLaunchArgument('foxglove', default_value='false',
-                              description='true: also serve the joint to Foxglove'),
-        DeclareLaunchArgument('use_sim_time', default_value=use_sim,
+        *(DeclareLaunchArgument(name, default_value=default, description=text)
+          for name, (default, text) in ARGUMENTS.items()),
+        DeclareLaunchArgument('use_sim_time', default_value=LaunchConfiguration('use_sim'),
                               description='true: every node on the /clock the plant drives'),
-        node('sim_plant', ['sim.yaml'], [{'publish_clock': sim_time}],
-             condition=IfCondition(use_sim)),
-        node('epos4_driver', ['hardware.yaml'], condition=UnlessCondition(use_sim)),
-        node('pot_sensor', ['pot_sensor.yaml']),
-        node('commander', ['commander.yaml']),
-        node('foxglove_bridge', ['foxglove_bridge.yaml'],
-             condition=IfCondition(LaunchConfiguration('foxglove'))),
+        OpaqueFunction(function=_nodes),
     ])

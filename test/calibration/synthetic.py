@@ -7,8 +7,9 @@ import numpy as np
 from vsa_ros.calibration.fit import joint_for
 from vsa_ros.calibration.observations import StepObservations
 from vsa_ros.experiment.protocol import hanging_mass_torque, plan_runs, Protocol
+from vsa_ros.model.params import mechanism_values
 from vsa_ros.model.solver import solve_setpoint
-from vsa_ros.params import mechanism_values, true_mechanism_values
+from vsa_ros.sim.params import true_mechanism_values
 from vsa_ros.sim.plant import JointDynamics, PlantParams, PlantState, readout, step
 
 RAMP_S = 1.0

@@ -11,8 +11,8 @@ import yaml
 from vsa_ros.calibration import calibrate, CalibrationError, joint_for
 from vsa_ros.calibration.overlay import json_summary, overlay_text
 from vsa_ros.experiment.protocol import plan_runs, Protocol
+from vsa_ros.model.params import mechanism_values
 from vsa_ros.model.solver import solve_setpoint
-from vsa_ros.params import mechanism_values
 
 FRICTION = {'coulomb_nm': 5e-4, 'tension_ratio': 0.002}
 OFFSETS = (0.01, -0.008, 0.0)

@@ -14,8 +14,8 @@ from vsa_ros.control.trajectory import (
     TrajectoryRejected,
     TrajectoryRequest,
 )
+from vsa_ros.model.params import joint_from_yaml
 from vsa_ros.model.solver import solve_setpoint
-from vsa_ros.params import joint_from_yaml
 
 
 @pytest.fixture(scope='module')

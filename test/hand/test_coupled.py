@@ -9,8 +9,8 @@ import pytest
 from vsa_ros.hand import build_hand, HandInfeasible
 from vsa_ros.hand.description import hand_from_mapping
 from vsa_ros.model.errors import ModelError
+from vsa_ros.model.params import joint_from_yaml
 from vsa_ros.model.solver import solve_setpoint
-from vsa_ros.params import joint_from_yaml
 from vsa_ros.paths import config_file
 
 Q = np.tile([0.2, 0.4, 0.3], 3)

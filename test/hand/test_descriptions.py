@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from vsa_ros.client.trajectory_csv import read_trajectory_csv, TrajectoryFileError
+from vsa_ros.epos4.params import analog_wiring, epos4_driver_values
 from vsa_ros.hand.build import build_hand
 from vsa_ros.hand.description import (
     check_drive_plan,
@@ -16,8 +17,8 @@ from vsa_ros.hand.description import (
     load_hand,
 )
 from vsa_ros.hand.topics import hand_topics
+from vsa_ros.model.params import joint_from_yaml
 from vsa_ros.model.solver import solve_setpoint
-from vsa_ros.params import analog_wiring, epos4_driver_values, joint_from_yaml
 from vsa_ros.paths import config_file
 
 

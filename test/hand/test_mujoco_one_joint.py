@@ -8,8 +8,8 @@ import pytest
 from vsa_ros.hand import build_hand
 from vsa_ros.hand.description import hand_from_mapping
 from vsa_ros.hand.mujoco_plant import HandPlant
+from vsa_ros.model.params import joint_from_yaml
 from vsa_ros.model.solver import solve_setpoint
-from vsa_ros.params import joint_from_yaml
 from vsa_ros.paths import config_file
 from vsa_ros.sim import plant as single_sim
 

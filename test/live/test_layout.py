@@ -8,7 +8,7 @@ import pytest
 
 from vsa_ros.live.layout import joint_layout, layout_json, PLOTS, PUBLISH
 from vsa_ros.live.schemas import TYPESTORE
-from vsa_ros.params import JOINT_TOPICS
+from vsa_ros.recording.params import JOINT_TOPICS
 
 SHIPPED = Path(__file__).resolve().parents[2] / 'config' / 'foxglove' / 'vsa_joint.json'
 TOPIC_TYPES = {'stiffness_estimate': 'std_msgs/msg/Float64',

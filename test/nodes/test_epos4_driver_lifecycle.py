@@ -15,9 +15,10 @@ from std_srvs.srv import Trigger
 import yaml
 
 from vsa_ros.epos4.cia402 import State
+from vsa_ros.epos4.params import epos4_driver_values
 from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve
 from vsa_ros.nodes.epos4_driver import Epos4DriverNode
-from vsa_ros.params import epos4_driver_values, ParameterError
+from vsa_ros.params import ParameterError
 from vsa_ros.paths import config_file
 from vsa_ros.sim.can_joint import VirtualCanJoint
 from vsa_ros.sim.plant import PlantParams
@@ -185,7 +186,7 @@ def _hardware_with(tmp_path, **bus_changes):
 
 def test_an_overloaded_bus_is_refused_naming_bus_load_and_fastest_rate(tmp_path):
     values = epos4_driver_values(_hardware_with(tmp_path, cycle_hz=1000.0, bitrate=500000))
-    from vsa_ros.params import build_bus_configs, check_bus_plan
+    from vsa_ros.epos4.params import build_bus_configs, check_bus_plan
     with pytest.raises(ParameterError) as info:
         check_bus_plan(build_bus_configs(values), values)
     text = str(info.value)
@@ -212,14 +213,14 @@ def test_the_node_refuses_an_overloaded_bus_before_opening_it():
     ('drives', ['bus'], 'lower-case identifier'),
 ])
 def test_bad_bus_plans_name_the_parameter(tmp_path, key, value, text):
-    from vsa_ros.params import build_bus_configs
+    from vsa_ros.epos4.params import build_bus_configs
     with pytest.raises(ParameterError, match=text) as info:
         build_bus_configs(epos4_driver_values(_hardware_with(tmp_path, **{key: value})))
     assert 'bus.can0.drives' in str(info.value)
 
 
 def test_the_hands_27_pots_are_wired_to_its_drives_analog_inputs():
-    from vsa_ros.params import analog_wiring, build_bus_configs
+    from vsa_ros.epos4.params import analog_wiring, build_bus_configs
     from vsa_ros.paths import config_file
     values = epos4_driver_values(config_file('presets/hand_drives.yaml'))
     build_bus_configs(values)
@@ -238,7 +239,7 @@ def test_the_hands_27_pots_are_wired_to_its_drives_analog_inputs():
      'analog.lever_lower=.motor_upper:1.: that input reads lever_upper already'),
 ])
 def test_bad_analog_wiring_names_the_parameter(tmp_path, changes, text):
-    from vsa_ros.params import build_bus_configs
+    from vsa_ros.epos4.params import build_bus_configs
     data = yaml.safe_load(config_file('hardware.yaml').read_text())
     params = data['/**/epos4_driver']['ros__parameters']
     for key, value in changes.items():

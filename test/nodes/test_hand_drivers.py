@@ -11,8 +11,8 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 
+from vsa_ros.epos4.params import build_bus_configs, epos4_driver_values
 from vsa_ros.nodes import hand_bringup
-from vsa_ros.params import build_bus_configs, epos4_driver_values
 from vsa_ros.paths import config_file
 from vsa_ros.sim.virtual_buses import VirtualBuses
 

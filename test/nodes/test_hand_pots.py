@@ -15,7 +15,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from vsa_ros.nodes.hand_pots import HandPotsNode
-from vsa_ros.params import ParameterError, POT_VOLTS_PER_RAD
+from vsa_ros.params import ParameterError
+from vsa_ros.sensing.params import POT_VOLTS_PER_RAD
 
 JOINTS = [f'{f}_{j}' for f in ('index', 'middle', 'thumb') for j in ('mcp', 'pip', 'dip')]
 LEVERS = [f'{j}_lever_{s}' for j in JOINTS for s in ('upper', 'lower')]

@@ -1,57 +1,80 @@
-"""launch/vsa.launch.py cannot run here (no launch_ros); check what can be checked."""
+"""launch/vsa.launch.py cannot run here (no launch_ros): check its text, and the plan it
+starts its nodes from (`bringup_plan.launch_nodes`, which vsa-bringup's node sets match)."""
 
-import ast
 from pathlib import Path
 
+import pytest
+
+from vsa_ros.hand.bringup_plan import launch_nodes, MODE_PARTS, NODES, PARTS
+from vsa_ros.hand.description import description_path, load_hand
+
 LAUNCH = Path(__file__).resolve().parents[2] / 'launch' / 'vsa.launch.py'
+HAND_LAUNCH = LAUNCH.parent / 'hand.launch.py'
 CONFIG = LAUNCH.parents[1] / 'config'
 
 
-def _calls():
-    tree = ast.parse(LAUNCH.read_text(encoding='utf-8'))
-    return [n for n in ast.walk(tree) if isinstance(n, ast.Call)
-            and getattr(n.func, 'id', '') == 'node']
+def _plan(name, use_sim=True, **kwargs):
+    return {n.executable: n for n in launch_nodes(load_hand(description_path(name)), use_sim,
+                                                  **kwargs)}
 
 
-def test_launch_starts_the_bringup_node_set_with_a_use_sim_switch():
-    from vsa_ros.nodes.bringup import CONFIG_FILES
+def test_the_launch_file_takes_a_description_and_starts_the_plan_of_it():
     text = LAUNCH.read_text(encoding='utf-8')
-    assert "DeclareLaunchArgument('use_sim'" in text and "'namespace'" in text
-    started = {c.args[0].value: [e.value for e in c.args[1].elts] for c in _calls()}
-    assert {'sim_plant', 'pot_sensor', 'commander'} <= set(started)
-    sim_files = {'mechanism.yaml'} | {f for node in ('sim_plant', 'pot_sensor', 'commander')
-                                      for f in started[node]}
-    assert sim_files == set(CONFIG_FILES['sim'])
-    for files in (started['sim_plant'], started['pot_sensor'], started['commander']):
-        assert all((CONFIG / f).is_file() for f in files)
+    for argument in ('description', 'use_sim', 'namespace', 'routing', 'plant', 'drivers',
+                     'foxglove'):
+        assert f"'{argument}': (" in text, argument
+    assert "DeclareLaunchArgument('use_sim_time', default_value=LaunchConfiguration('use_sim')" \
+        in text
+    assert 'launch_nodes(hand, ' in text and 'OpaqueFunction(function=_nodes)' in text
 
 
-HAND_LAUNCH = LAUNCH.parent / 'hand.launch.py'
+@pytest.mark.parametrize('mode', ['sim', 'hardware'])
+def test_the_joint_starts_the_bringup_node_set_with_its_files(mode):
+    from vsa_ros.nodes.bringup import CONFIG_FILES
+    nodes = _plan('joint', mode == 'sim')
+    drives = {'sim': 'sim_plant', 'hardware': 'epos4_driver'}[mode]
+    assert set(nodes) == {drives, 'pot_sensor', 'commander'}
+    assert {f for n in nodes.values() for f in n.files} == set(CONFIG_FILES[mode])
+    assert all('hand_file' not in n.parameters for n in nodes.values())
 
 
-def test_hand_launch_starts_the_hand_bringup_node_sets():
-    from vsa_ros.nodes.hand_bringup import HAND_DRIVES, MODE_PARTS, PARTS
+@pytest.mark.parametrize('name', ['finger', 'hand'])
+@pytest.mark.parametrize('mode', ['sim', 'hardware'])
+def test_a_description_starts_the_parts_of_its_mode_on_its_own_file(name, mode):
+    hand = load_hand(description_path(name))
+    nodes = _plan(name, mode == 'sim', routing='through_axis')
+    assert set(nodes) == {NODES['mujoco'][p] for p in MODE_PARTS[mode]}
+    for part in MODE_PARTS[mode]:
+        node = nodes[NODES['mujoco'][part]]
+        assert node.files == ((PARTS[part],) if PARTS[part] else (hand.drives,))
+        if part != 'drivers':
+            assert node.parameters['hand_file'] == str(hand.source)
+            assert node.parameters['routing'] == 'through_axis'
+    assert all((CONFIG / f).is_file() for n in nodes.values() for f in n.files)
+
+
+def test_drivers_off_and_the_joint_in_mujoco():
+    assert 'epos4_driver' not in _plan('hand', False, drivers=False)
+    nodes = _plan('joint', plant='mujoco')
+    assert set(nodes) == {'hand_sim', 'hand_commander'}
+    assert nodes['hand_commander'].parameters['hand_file'].endswith('joint.yaml')
+
+
+@pytest.mark.parametrize('sim_time', [True, False])
+def test_the_simulated_nodes_follow_the_plants_clock(sim_time):
+    for name in ('joint', 'hand'):
+        nodes = _plan(name, sim_time=sim_time)
+        plant = nodes['sim_plant' if name == 'joint' else 'hand_sim']
+        assert plant.parameters['publish_clock'] is sim_time
+        assert all(n.parameters['use_sim_time'] is sim_time for n in nodes.values())
+
+
+def test_the_bridge_is_the_joints_and_refused_for_a_hand_naming_the_file():
+    assert 'foxglove_bridge' in _plan('joint', foxglove=True)
+    with pytest.raises(ValueError, match=r'hand\.yaml: foxglove'):
+        _plan('hand', foxglove=True)
+
+
+def test_the_hand_launch_file_is_an_alias_of_the_description_launch():
     text = HAND_LAUNCH.read_text(encoding='utf-8')
-    for argument in ('use_sim', 'namespace', 'routing', 'drivers'):
-        assert f"DeclareLaunchArgument('{argument}'" in text
-    tree = ast.parse(text)
-    calls = [n for n in ast.walk(tree) if isinstance(n, ast.Call)
-             and getattr(n.func, 'id', '') == 'node']
-    started = {c.args[0].value: [e.value for e in c.args[1].elts] for c in calls}
-    node_of = {'plant': 'hand_sim', 'commander': 'hand_commander', 'pots': 'hand_pots',
-               'drivers': 'epos4_driver'}
-    for mode in ('sim', 'hardware'):
-        nodes = {node_of[p] for p in MODE_PARTS[mode]}
-        assert nodes <= set(started), (mode, nodes)
-        for part in MODE_PARTS[mode]:
-            want = [PARTS[part] or HAND_DRIVES]
-            assert started[node_of[part]] == want, (part, started[node_of[part]])
-    for files in started.values():
-        assert all((CONFIG / f).is_file() for f in files)
-
-
-def test_both_launch_files_put_the_simulated_nodes_on_sim_time():
-    for path in (LAUNCH, HAND_LAUNCH):
-        text = path.read_text(encoding='utf-8')
-        assert "DeclareLaunchArgument('use_sim_time', default_value=use_sim" in text, path
-        assert "{'publish_clock': sim_time}" in text and "'use_sim_time': sim_time" in text
+    assert "'vsa.launch.py'" in text and "{'description': 'hand'}" in text

@@ -8,7 +8,8 @@ import rclpy
 from rclpy.parameter import Parameter
 
 from vsa_ros.model import solve_setpoint
-from vsa_ros.params import build_joint, MECHANISM_PARAMS, ParameterError
+from vsa_ros.model.params import build_joint, MECHANISM_PARAMS
+from vsa_ros.params import ParameterError
 from vsa_ros.sim.plant import PlantParams, PlantState, step
 
 

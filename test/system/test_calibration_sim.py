@@ -11,7 +11,8 @@ import sys
 import pytest
 
 from vsa_ros.cli.calibration_check import true_stiffness_errors_pct
-from vsa_ros.params import mechanism_values, sim_truth_values
+from vsa_ros.model.params import mechanism_values
+from vsa_ros.sim.params import sim_truth_values
 from vsa_ros.sim.truth import write_truth_files
 
 PREFIX = Path(sys.prefix)

@@ -11,8 +11,8 @@ from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
+from vsa_ros.model.params import build_joint, mechanism_values
 from vsa_ros.nodes.bringup import node_factories, ros_args
-from vsa_ros.params import build_joint, mechanism_values
 from vsa_ros.paths import config_file
 from vsa_ros.sim.can_joint import VirtualCanJoint
 from vsa_ros.sim.plant import PlantParams

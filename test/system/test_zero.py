@@ -37,8 +37,8 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys):
     from std_msgs.msg import Float64
     import yaml
 
+    from vsa_ros.model.params import build_joint, mechanism_values
     from vsa_ros.nodes.bringup import node_factories
-    from vsa_ros.params import build_joint, mechanism_values
     from vsa_ros.paths import config_file
     from vsa_ros.sim.can_joint import VirtualCanJoint
     from vsa_ros.sim.plant import PlantParams

@@ -56,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     from vsa_ros.calibration import calibrate, CalibrationError, read_single_sided
     from vsa_ros.calibration.observations import steps_from_runs
     from vsa_ros.calibration.overlay import json_summary, write_overlay
-    from vsa_ros.params import mechanism_values
+    from vsa_ros.model.params import mechanism_values
     from vsa_ros.paths import config_file
     try:
         bags, csvs = _inputs(args.inputs)

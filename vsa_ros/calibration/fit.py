@@ -38,7 +38,7 @@ from vsa_ros.calibration.observations import (
 )
 from vsa_ros.model.antagonistic import AntagonisticJoint, JointForces
 from vsa_ros.model.errors import ModelError
-from vsa_ros.params import build_joint
+from vsa_ros.model.params import build_joint
 
 __all__ = ['FitParameter', 'FIT_PARAMETERS', 'Calibration', 'calibrate', 'joint_for',
            'residual_groups', 'step_balance',

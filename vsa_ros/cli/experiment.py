@@ -22,7 +22,8 @@ import sys
 import time
 
 from vsa_ros.cli.experiment_session import mark_step, recording, run_with_session, STEP_TOPIC
-from vsa_ros.params import build_joint, mechanism_values, sim_truth_values
+from vsa_ros.model.params import build_joint, mechanism_values
+from vsa_ros.sim.params import sim_truth_values
 
 __all__ = ['main']
 

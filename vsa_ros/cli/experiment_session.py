@@ -60,7 +60,7 @@ def recording(session, name: str, metadata: dict[str, object], out: Path,
     """A recorder for one run's bag, subscribed to everything before the run starts; the
     bag is closed whatever happens. Yields the recorder (its `bag.path` is the bag)."""
     from vsa_ros.nodes.recorder import recorder_beside
-    from vsa_ros.params import JOINT_TOPICS
+    from vsa_ros.recording.params import JOINT_TOPICS
     with recorder_beside(session.spinner, {
             'output_dir': str(out), 'experiment': name,
             'topics': JOINT_TOPICS + [STEP_TOPIC],

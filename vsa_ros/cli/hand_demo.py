@@ -169,7 +169,7 @@ def main(argv: list[str] | None = None) -> int:
 def _drive(args: argparse.Namespace, out: Path, hand, started: float) -> int:
     """The demo proper, against the running hand: drives it, writes the report."""
     from vsa_ros.hand.demo import GRASP_POSITION_RAD, grasp_stiffness, move_duration_s
-    from vsa_ros.params import hand_motion_limits
+    from vsa_ros.hand.params import hand_motion_limits
     limits = hand_motion_limits()
     names = hand.joint_names
     fingers = len(hand.description.fingers)

@@ -68,12 +68,13 @@ def hand_main(argv: list[str], name: str = 'hand') -> int:
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
+    from vsa_ros.epos4.params import epos4_driver_values
     from vsa_ros.epos4.units import AxisUnits
     from vsa_ros.hand import hand_from_file
     from vsa_ros.hand.description import description_path
     from vsa_ros.hand.zeroing import hand_motor_zero
     from vsa_ros.model.errors import ModelError
-    from vsa_ros.params import epos4_driver_values, ParameterError
+    from vsa_ros.params import ParameterError
     from vsa_ros.paths import config_file
     try:
         hand = hand_from_file(args.hand_file or description_path(name), args.routing)
@@ -135,7 +136,7 @@ def main(argv: list[str] | None = None) -> int:
     from vsa_ros.control.zeroing import motor_zero
     from vsa_ros.epos4.units import AxisUnits
     from vsa_ros.model.errors import ModelError
-    from vsa_ros.params import joint_from_yaml
+    from vsa_ros.model.params import joint_from_yaml
     from vsa_ros.paths import config_file
     joint = joint_from_yaml(args.mechanism)
     hardware = yaml.safe_load((args.hardware or config_file('hardware.yaml')).read_text())

@@ -6,13 +6,15 @@ emulated drives of virtual_can meet the simulated hand (motor positions in, pot 
 from __future__ import annotations
 
 from collections.abc import Callable
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 
 from vsa_ros.hand.description import check_drive_plan, HandDescription
 
-__all__ = ['PARTS', 'MODE_PARTS', 'parts_of', 'finger_buses', 'drive_plan_file',
+__all__ = ['PARTS', 'MODE_PARTS', 'JOINT_PARTS', 'JOINT_MODE_PARTS', 'NODES', 'LaunchNode',
+           'launch_nodes', 'parts_of', 'finger_buses', 'drive_plan_file',
            'checked_plan', 'drive_positions', 'analog_inputs']
 
 PARTS = {'plant': 'hand_sim.yaml', 'commander': 'hand_commander.yaml', 'drivers': None,
@@ -20,6 +22,66 @@ PARTS = {'plant': 'hand_sim.yaml', 'commander': 'hand_commander.yaml', 'drivers'
 MODE_PARTS = {'sim': ('plant', 'commander'),
               'virtual_can': ('plant', 'drivers', 'pots', 'commander'),
               'hardware': ('drivers', 'pots', 'commander')}
+#: The single joint on its own (analytic) physics: the plant publishes the pots' volts.
+JOINT_PARTS = {'plant': 'sim.yaml', 'pots': 'pot_sensor.yaml', 'commander': 'commander.yaml',
+               'drivers': None}
+JOINT_MODE_PARTS = {'sim': ('plant', 'pots', 'commander'),
+                    'hardware': ('drivers', 'pots', 'commander')}
+#: The node (executable) of each part, by plant.
+NODES = {'analytic': {'plant': 'sim_plant', 'pots': 'pot_sensor', 'commander': 'commander',
+                      'drivers': 'epos4_driver'},
+         'mujoco': {'plant': 'hand_sim', 'pots': 'hand_pots', 'commander': 'hand_commander',
+                    'drivers': 'epos4_driver'}}
+
+
+@dataclasses.dataclass(frozen=True)
+class LaunchNode:
+    """One node of a launch: its executable (also its name), its parameter files (under
+    config/, in order) and the parameters set on top."""
+
+    executable: str
+    files: tuple[str, ...]
+    parameters: dict[str, object]
+
+
+def launch_nodes(hand: HandDescription, use_sim: bool, *, drivers: bool = True,
+                 routing: str = '', sim_time: bool = False, plant: str = '',
+                 foxglove: bool = False) -> list[LaunchNode]:
+    """What `ros2 launch vsa_ros vsa.launch.py description:=...` starts: the nodes of the
+    description's plant in sim (`use_sim`) or on its drives, as vsa-bringup does.
+
+    `hand.source` is given to the description's nodes as `hand_file`; the analytic joint's
+    nodes read config/mechanism.yaml first. `drivers` False leaves the drivers to another
+    process; `sim_time`: the plant publishes /clock and every node runs on it; `plant`
+    replaces the description's (the joint in MuJoCo: 'mujoco').
+
+    Raises:
+        ValueError: the Foxglove bridge asked for a description it does not serve yet.
+    """
+    plant = plant or hand.plant
+    analytic = plant == 'analytic'
+    mode = 'sim' if use_sim else 'hardware'
+    parts = (JOINT_MODE_PARTS if analytic else MODE_PARTS)[mode]
+    files = JOINT_PARTS if analytic else PARTS
+    clock: dict[str, object] = {'use_sim_time': sim_time}
+    shared = clock if analytic else {**clock, 'hand_file': str(hand.source), 'routing': routing}
+    nodes = []
+    for part in parts:
+        if part == 'drivers':
+            if drivers:
+                nodes.append(LaunchNode('epos4_driver', (hand.drives,), clock))
+            continue
+        extra = {'publish_clock': sim_time} if part == 'plant' else {}
+        nodes.append(LaunchNode(NODES[plant][part],
+                                ('mechanism.yaml',) * analytic + (files[part],),
+                                {**shared, **extra}))
+    if foxglove:
+        if not analytic:
+            raise ValueError(f'{hand.source}: foxglove: the bridge serves the single joint '
+                             'only so far')
+        nodes.append(LaunchNode('foxglove_bridge', ('mechanism.yaml', 'foxglove_bridge.yaml'),
+                                clock))
+    return nodes
 
 def parts_of(args) -> list[str]:
     """The parts this process runs (`args`: mode, only, fingers as vsa-bringup takes them;
@@ -71,7 +133,7 @@ def drive_positions(hand, virtual) -> Callable[[], np.ndarray]:
 def analog_inputs(virtual, driver_values) -> Callable[[dict[str, float]], None]:
     """Where the sim's pot volts go: the emulated drives' analog inputs they are wired to
     (the driver file's `analog.<channel>`; an unwired pot is not read)."""
-    from vsa_ros.params import analog_wiring
+    from vsa_ros.epos4.params import analog_wiring
     inputs = {ch: (virtual.drive(drive), number)
               for ch, (drive, number) in analog_wiring(driver_values).items()}
 
@@ -104,7 +166,7 @@ def checked_plan(path: Path, hand: HandDescription, mode: str, fingers: str = ''
     """(the bus plan, the driver values) of a drive plan file, refused unless it drives
     every motor of the description (and, in virtual_can, reads every pot on an analog
     input) and, with `fingers`, has buses of their own for them."""
-    from vsa_ros.params import analog_wiring, build_bus_configs, epos4_driver_values
+    from vsa_ros.epos4.params import analog_wiring, build_bus_configs, epos4_driver_values
     values = epos4_driver_values(path)
     plan = build_bus_configs(values)
     check_drive_plan(hand, [d.joint for b in plan for d in b.drives],

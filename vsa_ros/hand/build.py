@@ -20,7 +20,7 @@ def build_hand(description: HandDescription, gravity_m_per_s2: float = 9.81) -> 
     Raises:
         ModelError / ParameterError: a mechanism file is missing or inconsistent.
     """
-    from vsa_ros.params import build_joint, mechanism_values
+    from vsa_ros.model.params import build_joint, mechanism_values
     base: dict[str, AntagonisticJoint] = {}
     joints = []
     for finger in description.fingers:
@@ -49,7 +49,8 @@ def build_hand_description(values: Mapping[str, object]) -> HandDescription:
     Raises:
         ParameterError: naming hand_file/routing and the entry that is wrong.
     """
-    from vsa_ros.params import hand_file_values, ParameterError
+    from vsa_ros.hand.params import hand_file_values
+    from vsa_ros.params import ParameterError
     path, routing = hand_file_values(values)
     try:
         return load_hand(path, routing)

@@ -29,14 +29,15 @@ import sys
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from vsa_ros.hand.bringup_plan import JOINT_MODE_PARTS, JOINT_PARTS
 from vsa_ros.nodes._ros import run_nodes, sim_time_parameters
 from vsa_ros.paths import config_file
 
-CONFIG_FILES = {
-    'sim': ('mechanism.yaml', 'sim.yaml', 'pot_sensor.yaml', 'commander.yaml'),
-    'virtual_can': ('mechanism.yaml', 'hardware.yaml', 'pot_sensor.yaml', 'commander.yaml'),
-    'hardware': ('mechanism.yaml', 'hardware.yaml', 'pot_sensor.yaml', 'commander.yaml'),
-}
+#: The joint's parameter files per mode (those of launch_nodes; virtual_can: hardware's).
+CONFIG_FILES = {mode: ('mechanism.yaml', *(JOINT_PARTS[p] or 'hardware.yaml' for p in
+                                           JOINT_MODE_PARTS['sim' if mode == 'sim' else
+                                                            'hardware']))
+                for mode in ('sim', 'virtual_can', 'hardware')}
 
 TOPICS = {
     'commander': ('stiffness_setpoint', 'position_setpoint', 'motor_commands',
@@ -216,7 +217,7 @@ def main(argv: list[str] | None = None) -> int:
     virtual = None
     channels = None
     if args.mode == 'virtual_can':
-        from vsa_ros.params import joint_from_yaml
+        from vsa_ros.model.params import joint_from_yaml
         from vsa_ros.sim.plant import PlantParams
         from vsa_ros.sim.virtual_buses import VirtualBuses
         mechanism = (args.config_dir / 'mechanism.yaml') if args.config_dir else None
@@ -241,7 +242,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def _bus_plan(args: argparse.Namespace):
     """The driver's bus plan from its parameter file (what the node will declare)."""
-    from vsa_ros.params import build_bus_configs, epos4_driver_values
+    from vsa_ros.epos4.params import build_bus_configs, epos4_driver_values
     files = config_files(args.mode, args.config_dir, hardware=args.hardware)
     path = files[CONFIG_FILES[args.mode].index('hardware.yaml')]
     return build_bus_configs(epos4_driver_values(path))

@@ -18,7 +18,9 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from vsa_ros.control.commander import Commander, Event, Level
+from vsa_ros.control.params import build_commander_config, build_motion_limits, COMMANDER_PARAMS
 from vsa_ros.control.trajectory import POSITION_JOINT, STIFFNESS_JOINT
+from vsa_ros.model.params import build_joint, MECHANISM_PARAMS
 from vsa_ros.model.solver import stiffness_range
 from vsa_ros.nodes._convert import (
     joint_positions,
@@ -35,13 +37,6 @@ from vsa_ros.nodes._ros import (
     publisher,
     subscription,
     ThrottledEventLog,
-)
-from vsa_ros.params import (
-    build_commander_config,
-    build_joint,
-    build_motion_limits,
-    COMMANDER_PARAMS,
-    MECHANISM_PARAMS,
 )
 
 MOTOR_NAMES = ('motor_upper', 'motor_lower')

@@ -25,6 +25,12 @@ from vsa_ros.epos4 import Epos4Error, Epos4Network
 from vsa_ros.epos4.cia402 import State
 from vsa_ros.epos4.drive import SLOW_TPDO_EVERY
 from vsa_ros.epos4.errors import COMMUNICATION_FAULTS
+from vsa_ros.epos4.params import (
+    analog_wiring,
+    build_bus_configs,
+    check_bus_plan,
+    declare_epos4_driver,
+)
 from vsa_ros.nodes._convert import (
     joint_positions,
     joint_velocities,
@@ -37,12 +43,6 @@ from vsa_ros.nodes._ros import (
     main_for,
     publisher,
     subscription,
-)
-from vsa_ros.params import (
-    analog_wiring,
-    build_bus_configs,
-    check_bus_plan,
-    declare_epos4_driver,
 )
 
 #: The shortest age after which an analog reading counts as stale [s].

@@ -36,6 +36,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 
 from vsa_ros.control.setpoints import SETPOINT_RULES
 from vsa_ros.live.client_publish import ClientPublishGate, ClientPublishRejected, ENCODINGS
+from vsa_ros.live.params import FOXGLOVE_BRIDGE_PARAMS
 from vsa_ros.live.schemas import message_schema, MessageSchemaText, service_schemas
 from vsa_ros.nodes._forwarder import Forwarder
 from vsa_ros.nodes._ros import (
@@ -47,7 +48,7 @@ from vsa_ros.nodes._ros import (
     ros_class,
     subscription,
 )
-from vsa_ros.params import FOXGLOVE_BRIDGE_PARAMS, ParameterError
+from vsa_ros.params import ParameterError
 
 #: Subscription history of a forwarded topic (as the recorder's: bursts wait here).
 BRIDGE_QUEUE_DEPTH = 100

@@ -107,7 +107,7 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
     namespace = args.namespace or '/' + hand.namespace
     factories: list[Callable[[], Node]] = []
     if driver_file is None and ('drivers' in parts or virtual is not None):
-        from vsa_ros.params import epos4_driver_values
+        from vsa_ros.epos4.params import epos4_driver_values
         driver_file = epos4_driver_values(drive_plan_file(args.hardware, args.config_dir,
                                                           hand))
     if 'plant' in parts:
@@ -132,7 +132,7 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
             values.update({f'bus.{b.name}.cycle_hz': float(args.cycle_hz) for b in plan})
         name = 'epos4_driver'
         if args.fingers:
-            from vsa_ros.params import analog_wiring
+            from vsa_ros.epos4.params import analog_wiring
             values['buses'] = finger_buses(plan, args.fingers.split(','), hand.finger_of)
             mine = {d.joint for b in plan if b.name in values['buses'] for d in b.drives}
             values['analog_channels'] = [ch for ch, (drive, _) in analog_wiring(values).items()

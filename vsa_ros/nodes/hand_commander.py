@@ -25,8 +25,10 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from vsa_ros.control.commander import Event, Level, Mode
+from vsa_ros.control.params import build_commander_config
 from vsa_ros.hand.build import build_coupled_hand
 from vsa_ros.hand.commander import HandCommander
+from vsa_ros.hand.params import build_hand_motion_limits, HAND_COMMANDER_PARAMS
 from vsa_ros.hand.trajectory import STIFFNESS_SUFFIX
 from vsa_ros.model.errors import ModelError
 from vsa_ros.nodes._convert import (
@@ -45,11 +47,6 @@ from vsa_ros.nodes._ros import (
     publisher,
     subscription,
     ThrottledEventLog,
-)
-from vsa_ros.params import (
-    build_commander_config,
-    build_hand_motion_limits,
-    HAND_COMMANDER_PARAMS,
 )
 
 #: An identical event is logged at most once per this many seconds (diagnostics: all).

@@ -19,6 +19,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from vsa_ros.hand.build import build_hand_description
+from vsa_ros.hand.params import hand_pot_channel_specs, HAND_POTS_PARAMS
 from vsa_ros.nodes._convert import make_joint_state
 from vsa_ros.nodes._ros import (
     declare_parameters,
@@ -28,11 +29,7 @@ from vsa_ros.nodes._ros import (
     subscription,
 )
 from vsa_ros.pacing import PreviousTick
-from vsa_ros.params import (
-    build_calibrations,
-    hand_pot_channel_specs,
-    HAND_POTS_PARAMS,
-)
+from vsa_ros.sensing.params import build_calibrations
 from vsa_ros.sensing.pot_array import PotArrayFilter, reason_kind
 from vsa_ros.sensing.sources import IioChannel, SensorReadError
 

@@ -37,6 +37,7 @@ from std_srvs.srv import Trigger
 
 from vsa_ros.hand.build import build_coupled_hand
 from vsa_ros.hand.mujoco_plant import HandPlant
+from vsa_ros.hand.params import HAND_SIM_PARAMS
 from vsa_ros.nodes._convert import (
     joint_positions,
     joint_velocities,
@@ -45,12 +46,9 @@ from vsa_ros.nodes._convert import (
     matrix_message,
 )
 from vsa_ros.nodes._ros import declare_parameters, main_for, publisher, subscription
-from vsa_ros.params import (
-    build_motor_params,
-    HAND_POT_OFFSET_V,
-    HAND_SIM_PARAMS,
-    ParameterError,
-)
+from vsa_ros.params import ParameterError
+from vsa_ros.sensing.params import HAND_POT_OFFSET_V
+from vsa_ros.sim.params import build_motor_params
 
 FAULT_PARAMS = ('fault.stall_motor', 'fault.drop_finger')
 

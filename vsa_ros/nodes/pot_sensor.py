@@ -24,7 +24,7 @@ from vsa_ros.nodes._ros import (
     subscription,
 )
 from vsa_ros.pacing import PreviousTick
-from vsa_ros.params import build_calibrations, POT_SENSOR_PARAMS
+from vsa_ros.sensing.params import build_calibrations, POT_SENSOR_PARAMS
 from vsa_ros.sensing.pot_array import reason_kind
 from vsa_ros.sensing.potentiometer import ChannelReading, PotChannelFilter
 from vsa_ros.sensing.sources import IioChannel, SensorReadError

@@ -33,8 +33,8 @@ from vsa_ros.nodes._ros import (
     ros_class,
     subscription,
 )
-from vsa_ros.params import RECORDER_PARAMS
 from vsa_ros.recording.bag import BagError, BagRecorder, new_bag_path
+from vsa_ros.recording.params import RECORDER_PARAMS
 
 #: Subscription history: bursts are absorbed here while the bag is being written.
 RECORDER_QUEUE_DEPTH = 1000

@@ -22,6 +22,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 
+from vsa_ros.model.params import build_joint, MECHANISM_PARAMS
 from vsa_ros.nodes._convert import (
     joint_positions,
     joint_velocities,
@@ -30,18 +31,16 @@ from vsa_ros.nodes._convert import (
     stamp_s,
 )
 from vsa_ros.nodes._ros import declare_parameters, main_for, publisher, subscription
-from vsa_ros.params import (
+from vsa_ros.params import ParameterError
+from vsa_ros.sim.command_stream import CommandStream, MotorCommand
+from vsa_ros.sim.excitation import Excitation, ExcitationError, parse_excitation
+from vsa_ros.sim.params import (
     build_faults,
-    build_joint,
     build_plant,
-    MECHANISM_PARAMS,
-    ParameterError,
     SIM_PARAMS,
     true_mechanism_values,
     TRUTH_PARAMS,
 )
-from vsa_ros.sim.command_stream import CommandStream, MotorCommand
-from vsa_ros.sim.excitation import Excitation, ExcitationError, parse_excitation
 from vsa_ros.sim.plant import (
     MOTORS,
     PlantState,

@@ -1,0 +1,50 @@
+"""The commander's parameters and the configuration and motion limits built from them."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+import dataclasses
+
+from vsa_ros.control.commander import CommanderConfig
+from vsa_ros.control.trajectory import MotionLimits
+from vsa_ros.params import float_spec as _f
+from vsa_ros.params import ParamSpec, Value
+
+__all__ = ['COMMANDER_PARAMS', 'build_commander_config', 'build_motion_limits']
+
+
+COMMANDER_PARAMS: tuple[ParamSpec, ...] = (
+    _f('rate_hz', 100.0, 'control loop rate', 'Hz', 1.0, 1000.0),
+    _f('max_motor_speed_rad_s', 2.0, 'rate limit of each motor target', 'rad/s', 0.01, 20.0),
+    _f('joint_state_timeout_s', 0.5, 'joint_states older than this: hold', 's', 0.01, 10.0),
+    _f('motor_state_timeout_s', 0.5, 'motor_states older than this: hold', 's', 0.01, 10.0),
+    _f('tracking_error_limit_rad', 0.3, 'motor tracking error that counts as not following',
+       'rad', 1e-3, 10.0),
+    _f('tracking_timeout_s', 1.0, 'how long a tracking error may last before a fault', 's',
+       0.01, 10.0),
+    _f('initial_stiffness_nm_per_rad', 0.3, 'stiffness held until the first setpoint',
+       'N*m/rad', 1e-4, 100.0),
+    _f('initial_position_rad', 0.0, 'position held until the first setpoint', 'rad', -1.5, 1.5),
+    _f('diagnostics_period_s', 1.0, 'period of the /diagnostics status', 's', 0.05, 60.0),
+    _f('motion.max_motor_speed_rad_s', 3.0, 'a trajectory needing a faster motor is rejected',
+       'rad/s', 0.01, 100.0),
+    ParamSpec('motion.feedforward', True, "add the torque the link's dynamics need along a "
+              'trajectory (inertia, damping, dry friction)'),
+    _f('motion.inertia_kg_m2', 2.0e-5, 'link inertia for the feed-forward', 'kg*m^2', 0.0, 1.0),
+    _f('motion.viscous_nm_s_per_rad', 1.0e-3, 'viscous friction for the feed-forward',
+       'N*m*s/rad', 0.0, 10.0),
+    _f('motion.coulomb_nm', 1.0e-4, 'dry friction for the feed-forward', 'N*m', 0.0, 10.0),
+)
+
+def build_commander_config(values: Mapping[str, Value]) -> CommanderConfig:
+    names = [f.name for f in dataclasses.fields(CommanderConfig)]
+    return CommanderConfig(**{n: float(values[n]) for n in names})
+
+
+def build_motion_limits(values: Mapping[str, Value]) -> MotionLimits:
+    """Trajectory sampling (at the commander rate), motor limit and feed-forward."""
+    return MotionLimits(1.0 / float(values['rate_hz']),
+                        float(values['motion.max_motor_speed_rad_s']),
+                        float(values['motion.inertia_kg_m2']),
+                        float(values['motion.viscous_nm_s_per_rad']),
+                        float(values['motion.coulomb_nm']), bool(values['motion.feedforward']))

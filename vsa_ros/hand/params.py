@@ -1,0 +1,107 @@
+"""The hand nodes' parameters (which description; the hand's sim, pots and commander)
+and what is built from them beside the hand's models (`hand.build`)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from vsa_ros.control.params import COMMANDER_PARAMS
+from vsa_ros.control.trajectory import MotionLimits
+from vsa_ros.params import float_spec as _f
+from vsa_ros.params import node_file_values, ParameterError, ParamSpec, Value
+from vsa_ros.sensing.params import (
+    calibration_specs,
+    HAND_POT_OFFSET_V,
+    POT_SENSOR_PARAMS,
+    POT_VOLTS_PER_RAD,
+)
+from vsa_ros.sim.params import MOTOR_PARAMS
+
+__all__ = ['HAND_PARAMS', 'HAND_SIM_PARAMS', 'HAND_POTS_PARAMS', 'hand_pot_channel_specs',
+           'HAND_COMMANDER_PARAMS', 'hand_file_values', 'build_hand_motion_limits',
+           'hand_motion_limits']
+
+
+#: Which hand the hand nodes build (config/hand.yaml; msg_docs/hand.md).
+HAND_PARAMS: tuple[ParamSpec, ...] = (
+    ParamSpec('hand_file', '', "the hand description ('': the installed config/hand.yaml)"),
+    ParamSpec('routing', '', "cable routing of hand_file to use ('': the file's own)"),
+)
+
+HAND_SIM_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + (
+    _f('publish_rate_hz', 100.0, 'rate of motor_states, joint_states and ground truth', 'Hz',
+       1.0, 1000.0),
+    _f('realtime_factor', 1.0, 'simulated seconds per wall second', '', 0.1, 100.0),
+    ParamSpec('publish_clock', False, 'publish /clock from the physics (run the others with '
+              'use_sim_time)'),
+    ParamSpec('with_object', True, 'put the object to grasp on its stand'),
+    ParamSpec('seed', 0, 'sensor noise seed', '', 0, 2 ** 31 - 1),
+    *MOTOR_PARAMS,
+    _f('pot.noise_std_v', 0.001, 'ADC input noise of every pot (1 sigma)', 'V', 0.0, 1.0),
+    ParamSpec('pot.adc_bits', 12, 'ADC resolution', 'bit', 4, 24),
+    _f('pot.volts_per_rad', POT_VOLTS_PER_RAD, 'gain of every pot', 'V/rad', 0.01, 100.0),
+    _f('stiffness_probe_nm', 0.005, 'torque of the sim/measure_stiffness pushes', 'N*m', 1e-5,
+       1.0),
+    _f('stiffness_probe_rad', 0.001, 'joint displacement of the sim/restoring_stiffness probe',
+       'rad', 1e-6, 0.05),
+    ParamSpec('fault.stall_motor', '', "motor that stops following ('' = none; a motor name "
+              "such as index_pip_upper)"),
+    ParamSpec('fault.drop_finger', '', "finger whose motor_states and joint_states stop "
+              "('' = none)"),
+)
+
+#: hand_pots without its channels' calibrations (`hand_pot_channel_specs`).
+HAND_POTS_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + tuple(
+    s for s in POT_SENSOR_PARAMS if '.' not in s.name)
+
+
+def hand_pot_channel_specs(channels: Sequence[str], joints: Sequence[str],
+                           joint_limit_rad: Sequence[float]) -> tuple[ParamSpec, ...]:
+    """Every channel's calibration (`<channel>.volts_a` ...; pot_sensor's), with the
+    defaults of the hand sim's pots (2.5 V at 0 rad, 300° across 5 V); a joint's angle band
+    is its limit plus 0.1 rad, a lever's -0.05 ... 2 rad; IIO channel numbers in order."""
+    limits = dict(zip(joints, joint_limit_rad, strict=True))
+    specs: list[ParamSpec] = []
+    for index, ch in enumerate(channels):
+        band = (-limits[ch] - 0.1, limits[ch] + 0.1) if ch in limits else (-0.05, 2.0)
+        specs += calibration_specs(ch, HAND_POT_OFFSET_V, *band, iio_index=index)
+    return tuple(specs)
+
+
+#: The single commander's; the links' inertia comes from the hand file.
+HAND_COMMANDER_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + tuple(
+    s for s in COMMANDER_PARAMS if s.name != 'motion.inertia_kg_m2')
+
+
+def hand_file_values(values: Mapping[str, Value]) -> tuple[Path, str]:
+    """(hand description path, routing) of HAND_PARAMS values.
+
+    Raises:
+        ParameterError: hand_file does not exist.
+    """
+    from vsa_ros.paths import config_file
+    name = str(values['hand_file'])
+    path = Path(name) if name else config_file('hand.yaml')
+    if not path.is_file():
+        raise ParameterError('hand_file', name, 'no such file')
+    return path, str(values['routing'])
+
+
+def build_hand_motion_limits(values: Mapping[str, Value]) -> MotionLimits:
+    """The hand commander's trajectory limits (sampled at its control rate)."""
+    return MotionLimits(sample_dt_s=1.0 / float(values['rate_hz']),
+                        max_motor_speed_rad_s=float(values['motion.max_motor_speed_rad_s']),
+                        viscous_nm_s_per_rad=float(values['motion.viscous_nm_s_per_rad']),
+                        coulomb_nm=float(values['motion.coulomb_nm']),
+                        feedforward=bool(values['motion.feedforward']))
+
+
+def hand_motion_limits(path=None) -> MotionLimits:
+    """`build_hand_motion_limits` of a hand_commander parameter file (default: the
+    installed config/hand_commander.yaml): what a client plans with so that the
+    commander accepts its motions."""
+    from vsa_ros.paths import config_file
+    flat = node_file_values(path or config_file('hand_commander.yaml'), ('hand_commander',))
+    return build_hand_motion_limits({s.name: flat.get(s.name, s.default)
+                                     for s in HAND_COMMANDER_PARAMS})

@@ -1,0 +1,77 @@
+"""The pots' parameters (source, filters, a two-point calibration per channel) and the
+calibrations built from them."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+import math
+
+from vsa_ros.params import float_spec as _f
+from vsa_ros.params import ParameterError, ParamSpec, Value
+from vsa_ros.sensing.potentiometer import Calibration
+from vsa_ros.sim.plant import POT_CHANNELS
+
+__all__ = ['POT_VOLTS_PER_RAD', 'HAND_POT_OFFSET_V', 'calibration_specs', 'POT_SENSOR_PARAMS',
+           'build_calibrations']
+
+
+#: A 300° pot across 5 V.
+POT_VOLTS_PER_RAD = 5.0 / math.radians(300.0)
+#: What every pot of the simulated hand reads at 0 rad (hand_pots' default calibration).
+HAND_POT_OFFSET_V = 2.5
+
+
+def calibration_specs(ch: str, v0: float | None = None, low: float | None = None,
+                       high: float | None = None, iio_index: int | None = None
+                       ) -> tuple[ParamSpec, ...]:
+    """A channel's calibration (defaults: the single joint's pots; v0 [V] at 0 rad, the
+    angle band low ... high [rad])."""
+    gain = POT_VOLTS_PER_RAD
+    joint = ch == 'finger_joint'
+    v0 = (2.5 if joint else 0.5) if v0 is None else v0
+    low = (-1.5 if joint else -0.05) if low is None else low
+    high = (1.5 if joint else 2.0) if high is None else high
+    iio_index = POT_CHANNELS.index(ch) if iio_index is None else iio_index
+    return (
+        _f(f'{ch}.volts_a', v0, f'{ch} calibration: reading at angle_a_rad', 'V', -100, 100),
+        _f(f'{ch}.angle_a_rad', 0.0, f'{ch} calibration: first known angle', 'rad', -7, 7),
+        _f(f'{ch}.volts_b', v0 + gain, f'{ch} calibration: reading at angle_b_rad', 'V',
+           -100, 100),
+        _f(f'{ch}.angle_b_rad', 1.0, f'{ch} calibration: second known angle', 'rad', -7, 7),
+        _f(f'{ch}.min_v', 0.05, f'{ch} lowest plausible reading', 'V', -100, 100),
+        _f(f'{ch}.max_v', 4.95, f'{ch} highest plausible reading', 'V', -100, 100),
+        _f(f'{ch}.min_rad', low, f'{ch} lowest plausible angle', 'rad', -7, 7),
+        _f(f'{ch}.max_rad', high, f'{ch} highest plausible angle', 'rad', -7, 7),
+        ParamSpec(f'{ch}.iio_index', iio_index, f'{ch} IIO channel number', '', 0, 63),
+    )
+
+
+POT_SENSOR_PARAMS: tuple[ParamSpec, ...] = (
+    ParamSpec('source', 'topic', 'where volts come from: pot_raw/<channel> topics or Linux IIO',
+              choices=('topic', 'iio')),
+    _f('rate_hz', 100.0, 'joint_states publish (and IIO poll) rate', 'Hz', 1.0, 2000.0),
+    ParamSpec('median_window', 5, 'median filter length (odd; 1 = off)', 'samples', 1, 101),
+    _f('lowpass_cutoff_hz', 20.0, 'first-order low-pass cut-off (0 = off)', 'Hz', 0.0, 1000.0),
+    _f('freeze_timeout_s', 0.5, 'unchanged raw value for this long = fault (0 = off)', 's',
+       0.0, 60.0),
+    _f('sample_timeout_s', 0.2, 'no sample for this long = channel invalid', 's', 0.005, 60.0),
+    ParamSpec('iio_device', '/sys/bus/iio/devices/iio:device0', 'IIO device directory'),
+    *(spec for ch in POT_CHANNELS for spec in calibration_specs(ch)),
+)
+
+
+def build_calibrations(values: Mapping[str, Value], channels: Sequence[str] = POT_CHANNELS
+                       ) -> dict[str, Calibration]:
+    """Per-channel calibrations; raises `ParameterError` naming the bad one."""
+    out = {}
+    for ch in channels:
+        try:
+            out[ch] = Calibration(*(float(values[f'{ch}.{k}']) for k in (
+                'volts_a', 'angle_a_rad', 'volts_b', 'angle_b_rad', 'min_v', 'max_v', 'min_rad',
+                'max_rad')))
+        except ValueError as exc:
+            key = str(exc).split('=')[0]
+            raise ParameterError(f'{ch}.{key}', values.get(f'{ch}.{key}'), str(exc)) from exc
+    if values['median_window'] % 2 == 0:
+        raise ParameterError('median_window', values['median_window'], 'must be odd')
+    return out
