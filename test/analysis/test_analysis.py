@@ -18,19 +18,23 @@ Time = TYPES.types['builtin_interfaces/msg/Time']
 String = TYPES.types['std_msgs/msg/String']
 
 
-def _joint_state(q):
+def _joint_state(q, names=('lever_upper', 'lever_lower', 'finger_joint')):
     return TYPES.serialize_cdr(JointState(
         header=Header(stamp=Time(sec=0, nanosec=0), frame_id=''),
-        name=['lever_upper', 'lever_lower', 'finger_joint'], position=np.array([0.3, 0.3, q]),
-        velocity=np.zeros(3), effort=np.zeros(0)), 'sensor_msgs/msg/JointState')
+        name=list(names), position=np.array([0.3, 0.3, q] + [9.0] * (len(names) - 3)),
+        velocity=np.zeros(len(names)), effort=np.zeros(0)), 'sensor_msgs/msg/JointState')
 
 
-def write_run(path, k, q0=0.0, noise=0.0, repeat=1, lever=30.0, seed=0, bad_step=None):
+def write_run(path, k, q0=0.0, noise=0.0, repeat=1, lever=30.0, seed=0, bad_step=None,
+              channels=None, extra=None):
     rng = np.random.default_rng(seed)
+    names = ('lever_upper', 'lever_lower', 'finger_joint') if channels is None else \
+        (channels.lever_upper, channels.lever_lower, channels.joint, 'finger_joint')
     bag = BagRecorder(path, custom_data={
         'lever_angle_deg': lever, 'joint_angle_deg': 0.0, 'repeat': repeat,
         'stiffness_cmd_nm_per_rad': k, 'linear_range_low_rad': q0 - 0.5,
-        'linear_range_high_rad': q0 + 0.5})
+        'linear_range_high_rad': q0 + 0.5,
+        **({} if channels is None else channels.settings()), **(extra or {})})
     bag.add_topic('/vsa/joint_states', 'sensor_msgs/msg/JointState')
     bag.add_topic('/vsa/experiment/step', 'std_msgs/msg/String')
     t = 0
@@ -40,7 +44,7 @@ def write_run(path, k, q0=0.0, noise=0.0, repeat=1, lever=30.0, seed=0, bad_step
         start = t + 1          # windows must not reach into the previous step
         for _ in range(20):
             t += 10_000_000
-            bag.write('/vsa/joint_states', t, _joint_state(q + rng.normal(0, noise)))
+            bag.write('/vsa/joint_states', t, _joint_state(q + rng.normal(0, noise), names))
         record = {'index': i, 'mass_kg': 0.1, 'arm_m': 0.01 * i, 'torque_nm': tau,
                   'position_rad': q, 'window_start_ns': start,
                   'window_end_ns': t if i != bad_step else start}
@@ -96,3 +100,19 @@ def test_bags_that_cannot_be_analysed(tmp_path, capsys):
         read_run(tmp_path / 'gap')
     assert analyze([str(tmp_path / 'gap')]) == 2
     assert 'step 2' in capsys.readouterr().err
+
+
+def test_a_joint_of_a_description_is_read_by_the_names_its_bag_keeps(tmp_path):
+    from vsa_ros.hand.description import description_path, load_hand
+    channels = load_hand(description_path('hand')).channels('index_pip')
+    bag = write_run(tmp_path / 'hand_run', 0.4, channels=channels,
+                    extra={'stiffness_expected_nm_per_rad': 0.25})
+    run = read_run(bag)          # a 'finger_joint' at 9 rad in the same message: not it
+    assert run.steps[1].position_rad == pytest.approx(-0.01 / 0.4)
+    assert run.steps[1].lever_upper_rad == pytest.approx(0.3)
+    result = analyse_run(run)
+    assert result.stiffness_nm_per_rad == pytest.approx(0.4)
+    assert result.expected_nm_per_rad == 0.25
+    assert result.error_pct == pytest.approx(60.0)      # against what the load should meet
+    assert analyse_run(read_run(write_run(tmp_path / 'joint', 0.4))).error_pct == \
+        pytest.approx(0.0, abs=1e-9)                    # the single joint: against k cmd

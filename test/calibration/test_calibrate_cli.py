@@ -15,13 +15,13 @@ from vsa_ros.recording.bag import BagRecorder
 PREFIX = Path(sys.prefix)
 
 
-def _write_bags(directory: Path, protocol: Protocol) -> None:
+def _write_bags(directory: Path, protocol: Protocol, **settings) -> None:
     steps = run_protocol(perturbed_truth(), believed_values(), protocol)
     for r in steps.runs:
         rows = steps.subset(steps.run == r)
         bag = BagRecorder(directory / f'run{r}', custom_data={
             'protocol': 'vsa-experiment stiffness', 'lever_angle_deg': rows.lever_angle_deg[0],
-            'joint_angle_deg': rows.joint_angle_deg[0]})
+            'joint_angle_deg': rows.joint_angle_deg[0], **settings})
         for topic, msgtype in (('/vsa/experiment/step', 'std_msgs/msg/String'),
                                ('/vsa/joint_states', 'sensor_msgs/msg/JointState'),
                                ('/vsa/motor_states', 'sensor_msgs/msg/JointState')):
@@ -80,3 +80,11 @@ def test_one_mass_one_angle_exits_1_saying_what_is_missing(tmp_path):
     assert 'nothing to fit' in run.stderr and 'two lever angles' in run.stderr
     assert not (tmp_path / 'c.yaml').exists()
     assert _calibrate(tmp_path / 'nope').returncode == 2
+
+
+def test_runs_on_a_joint_in_mujoco_are_refused_naming_the_run(tmp_path):
+    _write_bags(tmp_path / 'bags', SHORT, plant='mujoco', description='hand')
+    out = tmp_path / 'calibrated.yaml'
+    run = _calibrate(tmp_path / 'bags', '--out', out)
+    assert run.returncode == 2 and "models the single joint's plant only" in run.stderr
+    assert 'run0' in run.stderr and not out.exists()

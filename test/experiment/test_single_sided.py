@@ -20,3 +20,14 @@ def test_single_sided_writes_readings_within_the_stated_resolution(tmp_path, cap
     deflections = [float(r['deflection_model_mm']) for r in rows]
     assert deflections == sorted(deflections)
     assert path.with_suffix('.png').read_bytes()[:4] == b'\x89PNG'
+
+
+def test_single_sided_on_a_joint_of_a_description_is_its_mechanism(tmp_path):
+    from vsa_ros.experiment.target import experiment_target
+    assert main(['single-sided', '--out', str(tmp_path), '--description', 'hand', '--joint',
+                 'index_dip', '--increment-g', '500', '--max-g', '1500']) == 0
+    rows = list(csv.DictReader(next(tmp_path.glob('single_sided_*.csv')).open()))
+    curve = experiment_target('hand', 'index_dip').model().curve
+    assert [float(r['deflection_model_mm']) for r in rows] == pytest.approx(
+        [curve.deflection_at_tension(float(r['force_n'])) * 1000 for r in rows])
+    assert main(['single-sided', '--out', str(tmp_path), '--description', 'hand']) == 2

@@ -30,7 +30,8 @@ def calibrated(tmp_path_factory):
     run = subprocess.run([str(PREFIX / 'bin/vsa-experiment'), 'stiffness', '--out', str(bags),
                           '--namespace', NS, '--no-progress', '--lever-angles', '10,40',
                           '--joint-angles', '0,20', '--arms', '20,40', '--repeats', '1',
-                          '--params', str(truth)], capture_output=True, text=True, timeout=400)
+                          '--realtime-factor', '3', '--params', str(truth)],
+                         capture_output=True, text=True, timeout=400)
     assert run.returncode == 0, run.stdout + run.stderr
     out = work / 'calibrated.yaml'
     fit = subprocess.run([str(PREFIX / 'bin/vsa-calibrate'), str(bags), '--out', str(out),

@@ -24,7 +24,8 @@ def _experiment(tmp_path, *args, namespace):
 
 def test_short_experiment_recovers_the_commanded_stiffness(tmp_path):
     proc = _experiment(tmp_path, '--lever-angles', '20,40', '--joint-angles', '0',
-                       '--arms', '20,40', '--repeats', '1', namespace='exp_full')
+                       '--arms', '20,40', '--repeats', '1', '--realtime-factor', '3',
+                       namespace='exp_full')
     out, _ = proc.communicate(timeout=240)
     assert proc.returncode == 0, out
     bags = sorted(p for p in tmp_path.iterdir() if (p / 'metadata.yaml').is_file())

@@ -11,6 +11,8 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import get_typestore, Stores
 import yaml
 
+from vsa_ros.hand.description import JointChannels
+
 __all__ = ['RunData', 'StepData', 'read_run', 'AnalysisError', 'Series', 'DynamicRun',
            'read_dynamic_run', 'protocol_of']
 
@@ -30,7 +32,7 @@ class StepData:
     mass_kg: float
     arm_m: float
     torque_nm: float
-    position_rad: float          # joint_states finger_joint
+    position_rad: float          # joint_states: the joint's angle (finger_joint)
     position_std_rad: float
     samples: int
     branch: str = 'loading'      # or 'unloading': the load shrank into this step
@@ -63,8 +65,9 @@ class RunData:
         return t - t[0]
 
 
-#: Signals averaged per load step (joint_states and motor_states names), in StepData order.
-_STEP_SIGNALS = ('finger_joint', 'lever_upper', 'lever_lower', 'motor_upper', 'motor_lower')
+#: Signals averaged per load step (JointChannels fields: joint_states and motor_states
+#: names), in StepData order.
+_STEP_SIGNALS = ('joint', 'lever_upper', 'lever_lower', 'motor_upper', 'motor_lower')
 
 
 def _custom_data(bag: Path) -> dict[str, str]:
@@ -90,6 +93,8 @@ def read_run(bag: str | Path) -> RunData:
     if not (bag / 'metadata.yaml').is_file():
         raise AnalysisError(f'{bag}: no metadata.yaml (an unclosed bag? try vsa-bag repair)')
     settings = _custom_data(bag)
+    channels = JointChannels.from_settings(settings)
+    role = {getattr(channels, r): r for r in _STEP_SIGNALS}     # topic name -> signal
     records: list[dict] = []
     columns: dict[str, list[tuple[int, float]]] = {name: [] for name in _STEP_SIGNALS}
     with Reader(bag) as reader:
@@ -102,12 +107,12 @@ def read_run(bag: str | Path) -> RunData:
                 continue
             names = list(msg.name)
             for name in names:
-                if name in columns and len(msg.position) == len(names):
-                    columns[name].append((stamp, float(msg.position[names.index(name)])))
+                if name in role and len(msg.position) == len(names):
+                    columns[role[name]].append((stamp, float(msg.position[names.index(name)])))
     if not records:
         raise AnalysisError(f'{bag}: no experiment/step messages (not a stiffness run)')
-    if not columns['finger_joint']:
-        raise AnalysisError(f'{bag}: no joint_states messages')
+    if not columns['joint']:
+        raise AnalysisError(f'{bag}: no joint_states messages of {channels.joint}')
     series = {name: (np.array([r[0] for r in rows]), np.array([r[1] for r in rows]))
               for name, rows in columns.items()}
     steps = []
@@ -119,12 +124,12 @@ def read_run(bag: str | Path) -> RunData:
             means[name] = (float(values[window].mean()) if window.any() else float('nan'),
                            float(values[window].std()) if window.any() else float('nan'),
                            int(window.sum()))
-        q_mean, q_std, count = means['finger_joint']
+        q_mean, q_std, count = means['joint']
         if count == 0:
             raise AnalysisError(f'{bag}: no valid joint angle during step {rec["index"]}')
         steps.append(StepData(rec['index'], rec['mass_kg'], rec['arm_m'], rec['torque_nm'],
                               q_mean, q_std, count, rec.get('branch', 'loading'),
-                              *(means[n][0] for n in _STEP_SIGNALS if n != 'finger_joint')))
+                              *(means[n][0] for n in _STEP_SIGNALS if n != 'joint')))
     return RunData(bag, settings, tuple(steps))
 
 
@@ -158,24 +163,27 @@ class DynamicRun:
         return self.signals[name]
 
 
-#: signal name -> (topic suffix, joint name or None for Float64, field, timed by receipt).
-#: Float64 has no header: its time is when the recorder got it. `k_desired_received` is the
-#: desired stiffness on that same time base, so that a recorder running behind (a busy
-#: machine) shifts both alike instead of skewing one against the other.
-_SIGNALS = {
-    'q_truth': ('/sim/ground_truth', 'finger_joint', 'position', False),
-    'torque_applied': ('/sim/ground_truth', 'finger_joint', 'effort', False),
-    'q_measured': ('/joint_states', 'finger_joint', 'position', False),
-    'q_desired': ('/trajectory_desired', 'finger_joint', 'position', False),
-    'k_desired': ('/trajectory_desired', 'finger_joint_stiffness', 'position', False),
-    'k_desired_received': ('/trajectory_desired', 'finger_joint_stiffness', 'position', True),
-    'k_truth': ('/sim/stiffness', None, 'data', True),
-    'k_estimate': ('/stiffness_estimate', None, 'data', True),
-}
+def _signals(c: JointChannels) -> dict[str, tuple[str, str | None, str, bool]]:
+    """signal name -> (topic suffix, joint name or None for Float64, field, timed by
+    receipt), for the joint `c` names. Float64 has no header: its time is when the
+    recorder got it. `k_desired_received` is the desired stiffness on that same time base,
+    so that a recorder running behind (a busy machine) shifts both alike instead of
+    skewing one against the other."""
+    k = f'{c.joint}_stiffness'
+    return {
+        'q_truth': ('/sim/ground_truth', c.joint, 'position', False),
+        'torque_applied': ('/sim/ground_truth', c.joint, 'effort', False),
+        'q_measured': ('/joint_states', c.joint, 'position', False),
+        'q_desired': ('/trajectory_desired', c.joint, 'position', False),
+        'k_desired': ('/trajectory_desired', k, 'position', False),
+        'k_desired_received': ('/trajectory_desired', k, 'position', True),
+        'k_truth': ('/sim/stiffness', None, 'data', True),
+        'k_estimate': ('/' + c.topic('stiffness_estimate'), None, 'data', True),
+    }
 
 
 def read_dynamic_run(bag: str | Path) -> DynamicRun:
-    """Settings, step records and the signals of `_SIGNALS` of one dynamic run.
+    """Settings, step records and the signals (`_signals`) of one dynamic run.
 
     Raises:
         AnalysisError: no metadata or no experiment/step records.
@@ -184,9 +192,10 @@ def read_dynamic_run(bag: str | Path) -> DynamicRun:
     if not (bag / 'metadata.yaml').is_file():
         raise AnalysisError(f'{bag}: no metadata.yaml (an unclosed bag? try vsa-bag repair)')
     settings = _custom_data(bag)
+    signals_of = _signals(JointChannels.from_settings(settings))
     records: list[dict] = []
-    samples: dict[str, list[tuple[float, float]]] = {name: [] for name in _SIGNALS}
-    suffixes = {s[0] for s in _SIGNALS.values()} | {'/experiment/step'}
+    samples: dict[str, list[tuple[float, float]]] = {name: [] for name in signals_of}
+    suffixes = {s[0] for s in signals_of.values()} | {'/experiment/step'}
     with Reader(bag) as reader:
         wanted = [c for c in reader.connections if any(c.topic.endswith(s) for s in suffixes)]
         for connection, stamp, data in reader.messages(connections=wanted):
@@ -194,7 +203,7 @@ def read_dynamic_run(bag: str | Path) -> DynamicRun:
             if connection.topic.endswith('/experiment/step'):
                 records.append(json.loads(msg.data))
                 continue
-            for name, (suffix, joint, field, by_receipt) in _SIGNALS.items():
+            for name, (suffix, joint, field, by_receipt) in signals_of.items():
                 if not connection.topic.endswith(suffix):
                     continue
                 if joint is None:

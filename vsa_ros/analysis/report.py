@@ -26,12 +26,15 @@ def _csv(results: list[RunResult], path: Path) -> None:
         w = csv.writer(stream)
         w.writerow(['bag', 'lever_angle_deg', 'joint_angle_deg', 'repeat',
                     'stiffness_cmd_nm_per_rad', 'stiffness_fit_nm_per_rad', 'error_pct',
-                    'r_squared', 'points', f'stiffness_fit_n_per_mm_at_{LEVER_ARM_M * 1000:g}mm'])
+                    'r_squared', 'points', f'stiffness_fit_n_per_mm_at_{LEVER_ARM_M * 1000:g}mm',
+                    'stiffness_expected_nm_per_rad', 'joint'])
         for r in results:
             w.writerow([r.run.bag.name, *r.key, r.run.settings.get('repeat', ''),
                         f'{r.stiffness_cmd_nm_per_rad:.6g}', f'{r.stiffness_nm_per_rad:.6g}',
                         f'{r.error_pct:.3f}', f'{r.fit.r_squared:.6f}', r.fit.points,
-                        f'{nm_per_rad_to_n_per_mm(r.stiffness_nm_per_rad):.6g}'])
+                        f'{nm_per_rad_to_n_per_mm(r.stiffness_nm_per_rad):.6g}',
+                        f'{r.expected_nm_per_rad:.6g}',
+                        r.run.settings.get('channel.joint', 'finger_joint')])
 
 
 def _figure_settings(results: list[RunResult], path: Path) -> None:
@@ -84,17 +87,28 @@ def write_report(results: list[RunResult], groups: list[Repeatability], out_dir:
     _figure_settings(results, out_dir / 'stiffness_vs_lever_angle.png')
     _figure_duplicates(results, out_dir / 'stiffness_duplicates.png')
     arm_mm = LEVER_ARM_M * 1000
+    coupled = any(not np.isnan(r.stiffness_expected_nm_per_rad) for r in results)
     lines = ['# Stiffness experiment report', '',
              f'{len(results)} runs. Stiffness by a least-squares line through (joint deflection,'
              " external torque) over the load steps inside the run's linear range (both "
              f'cables taut). N/mm: force at {arm_mm:g} mm from the axis per mm of travel there.',
-             '', '| lever [deg] | joint [deg] | run | k cmd [N·m/rad] | k fit [N·m/rad] | '
-             f'error % | R² | points | k fit [N/mm @ {arm_mm:g} mm] |',
-             '|---|---|---|---|---|---|---|---|---|']
+             '']
+    expected_head = expected_rule = ''
+    if coupled:
+        joints = sorted({r.run.settings.get('channel.joint', '') for r in results})
+        lines += [f'Joint {", ".join(joints)} of a coupled description: the other joints, '
+                  'held by their motors, give with the load, so the error is against k '
+                  "expected, 1/C_ii of the commander's model (C = K⁻¹ at the setpoint).", '']
+        expected_head, expected_rule = ' k expected [N·m/rad] |', '---|'
+    lines += ['| lever [deg] | joint [deg] | run | k cmd [N·m/rad] |' + expected_head +
+              f' k fit [N·m/rad] | error % | R² | points | k fit [N/mm @ {arm_mm:g} mm] |',
+              '|---|---|---|---|' + expected_rule + '---|---|---|---|---|']
     for r in results:
+        expected = f' {r.expected_nm_per_rad:.4f} |' if coupled else ''
         lines.append(f'| {r.key[0]:g} | {r.key[1]:+g} | {r.run.settings.get("repeat", "")} | '
-                     f'{r.stiffness_cmd_nm_per_rad:.4f} | {r.stiffness_nm_per_rad:.4f} | '
-                     f'{r.error_pct:+.2f} | {r.fit.r_squared:.5f} | {r.fit.points} | '
+                     f'{r.stiffness_cmd_nm_per_rad:.4f} |{expected} '
+                     f'{r.stiffness_nm_per_rad:.4f} | {r.error_pct:+.2f} | '
+                     f'{r.fit.r_squared:.5f} | {r.fit.points} | '
                      f'{nm_per_rad_to_n_per_mm(r.stiffness_nm_per_rad):.4f} |')
     lines += ['', '## Repeatability across duplicates', '',
               '| lever [deg] | joint [deg] | runs | mean k [N·m/rad] | std | CV % |',

@@ -47,15 +47,23 @@ class RunResult:
     fit: LineFit
     stiffness_cmd_nm_per_rad: float
     in_linear_range: int
+    #: What the load should meet: the commanded stiffness, or for a joint of a coupled
+    #: description (the others held by their motors, free to give) 1/C_ii of the model.
+    stiffness_expected_nm_per_rad: float = float('nan')
 
     @property
     def stiffness_nm_per_rad(self) -> float:
         return self.fit.slope
 
     @property
+    def expected_nm_per_rad(self) -> float:
+        k = self.stiffness_expected_nm_per_rad
+        return self.stiffness_cmd_nm_per_rad if np.isnan(k) else k
+
+    @property
     def error_pct(self) -> float:
-        return 100.0 * (self.fit.slope - self.stiffness_cmd_nm_per_rad) \
-            / self.stiffness_cmd_nm_per_rad
+        """The fit against what was expected [%]."""
+        return 100.0 * (self.fit.slope - self.expected_nm_per_rad) / self.expected_nm_per_rad
 
     @property
     def key(self) -> tuple[float, float]:
@@ -69,8 +77,10 @@ def analyse_run(run: RunData) -> RunResult:
     high = run.setting('linear_range_high_rad') - q0
     d, t = run.deflections_rad, run.torques_nm
     inside = (d >= low) & (d <= high)
+    expected = run.setting('stiffness_expected_nm_per_rad') \
+        if 'stiffness_expected_nm_per_rad' in run.settings else float('nan')
     return RunResult(run, fit_line(d[inside], t[inside]), run.setting('stiffness_cmd_nm_per_rad'),
-                     int(inside.sum()))
+                     int(inside.sum()), expected)
 
 
 @dataclasses.dataclass(frozen=True)

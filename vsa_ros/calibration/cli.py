@@ -61,6 +61,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         bags, csvs = _inputs(args.inputs)
         runs = [read_run(b) for b in bags]
+        for run in runs:
+            if run.settings.get('plant', 'analytic') != 'analytic':
+                raise ValueError(f'{run.bag.name}: a run on {run.settings.get("channel.joint")} '
+                                 f'of {run.settings.get("description")} (MuJoCo): the fit '
+                                 "models the single joint's plant only so far")
         single = [read_single_sided(c) for c in csvs]
         prior = mechanism_values(args.params or config_file('mechanism.yaml'))
         pots = args.pot_params or config_file('pot_sensor.yaml')

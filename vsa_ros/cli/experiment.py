@@ -5,10 +5,15 @@ lever angle and initial joint angle it sets the joint, hangs a mass at each load
 turn (in simulation: the hanging mass's torque on ``sim/external_torque``; with
 ``--operator``: it asks you to hang it and press Enter), waits for the joint to settle and
 records the run as one bag (settings in the bag's metadata, each load step as a JSON
-``experiment/step`` message in the bag). ``vsa-experiment single-sided`` is the Figure 26/29
-test of one mechanism. ``frequency-response``, ``step-load`` and ``track`` are the dynamic
-experiments (cli/experiment_dynamic.py). Ctrl-C closes the bag of the run in progress,
-which stays valid.
+``experiment/step`` message in the bag). ``--description finger|hand|FILE --joint NAME``
+runs it on one joint of a description in MuJoCo (its load on ``sim/joint_torque``), the
+others held by their motors where the commander has them (``--hold-stiffness K`` sets them
+first); a setting then stands for its own cables plus what the others add there, and each
+bag keeps the joint's names and the stiffness a load should meet (the others give).
+``vsa-experiment single-sided`` is the Figure 26/29 test of one mechanism.
+``frequency-response``, ``step-load`` and ``track`` are the dynamic experiments
+(cli/experiment_dynamic.py; the single joint's plant). Ctrl-C closes the bag of the run in
+progress, which stays valid.
 """
 
 from __future__ import annotations
@@ -29,7 +34,6 @@ __all__ = ['main']
 
 WINDOW_S = 0.5          # the measurement window after the joint has settled
 LOAD_RAMP_STEPS = 20    # increments of a gently hung load (sim)
-DEFAULT_NAMESPACE = 'vsa'
 
 
 def _float_list(text: str) -> tuple[float, ...]:
@@ -56,6 +60,9 @@ def _parser() -> argparse.ArgumentParser:
                     help='sim: put each load on over this time, as a careful hand does (the '
                          'joint then comes to rest at the edge of its friction band)')
     st.add_argument('--short', action='store_true', help='the demo protocol (overrides above)')
+    st.add_argument('--hold-stiffness', type=float, metavar='K',
+                    help='a joint of a description: first set the other joints of its finger '
+                         'to K [N*m/rad] where they are (default: as the commander holds them)')
     ss = sub.add_parser('single-sided', help='one mechanism: cable force vs deflection')
     ss.add_argument('--increment-g', type=float, default=50.0)
     ss.add_argument('--max-g', type=float, default=3000.0)
@@ -72,7 +79,13 @@ def _parser() -> argparse.ArgumentParser:
 
 def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument('--out', type=Path, default=Path('bags'), help='bag directory (bags/)')
-    p.add_argument('--namespace', default=DEFAULT_NAMESPACE)
+    p.add_argument('--namespace', help="the joint's namespace (default: the description's, "
+                   'vsa for the joint)')
+    p.add_argument('--description', default='joint',
+                   help='joint (default), finger, hand or a description file: whose joint')
+    p.add_argument('--joint', help='which joint of the description (default: its only one)')
+    p.add_argument('--plant', choices=('analytic', 'mujoco'),
+                   help="the description's plant unless given (the joint: analytic)")
     p.add_argument('--connect', action='store_true',
                    help='use a joint already running in --namespace (default: start '
                         'vsa-bringup sim)')
@@ -80,6 +93,9 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument('--wall-clock', action='store_true',
                    help='the joint runs on the wall clock (vsa-bringup sim --wall-clock); '
                         'default: the /clock a simulated joint drives (the wall on hardware)')
+    p.add_argument('--realtime-factor', type=float, default=1.0, metavar='X',
+                   help='the sim joint it starts: X simulated seconds per wall second (as '
+                        'far as the machine keeps up; everything follows its clock)')
     p.add_argument('--params', type=Path, action='append', default=[], metavar='FILE',
                    help='parameter file loaded after the defaults, by the sim joint it '
                         'starts and for the believed model (e.g. calibrated.yaml; a sim '
@@ -95,9 +111,11 @@ def _protocol(args):
                     unload=not args.no_unload)
 
 
-def _record_run(session, run, out: Path, settle: Callable[[], float], apply_load) -> Path:
-    """One run into one bag; the bag is closed whatever happens."""
-    metadata = {
+def _record_run(session, run, out: Path, settle: Callable[[], float], apply_load,
+                expected: dict[str, float]) -> Path:
+    """One run into one bag (`expected`: more metadata); the bag is closed whatever
+    happens."""
+    metadata = {**expected,
         'protocol': 'vsa-experiment stiffness', 'lever_angle_deg': run.lever_angle_deg,
         'joint_angle_deg': run.joint_angle_deg, 'repeat': run.repeat,
         'stiffness_cmd_nm_per_rad': run.stiffness_nm_per_rad,
@@ -108,7 +126,7 @@ def _record_run(session, run, out: Path, settle: Callable[[], float], apply_load
         'unload': any(s.branch == 'unloading' for s in run.steps),
     }
     with recording(session, run.name, metadata, out,
-                   ('joint_states', 'sim/external_torque', STEP_TOPIC)) as recorder:
+                   ('joint_states', session.load_topic, STEP_TOPIC)) as recorder:
         session.client.command(run.stiffness_nm_per_rad, run.position_rad)
         for step in run.steps:
             torque = apply_load(step)
@@ -127,10 +145,16 @@ def _stiffness(args) -> int:
     from tqdm import tqdm
 
     from vsa_ros.experiment import hanging_mass_torque, plan_runs
-    runs = plan_runs(believed_joint(args), _protocol(args))
+    target = args.joint_target
+    if args.operator and target.plant != 'analytic':
+        raise ValueError('--operator: the hardware protocol runs on the single joint so far')
+    plan_runs(believed_joint(args), _protocol(args))    # an infeasible setting: refused now
 
     def body(session, bags):
         client = session.client
+        coupling = None if target.plant == 'analytic' else \
+            target.coupling(_held_setpoints(session, args.hold_stiffness))
+        runs = plan_runs(believed_joint(args), _protocol(args), coupling)
         bar = tqdm(total=sum(len(r.steps) for r in runs), unit='step', desc='stiffness',
                    disable=args.no_progress, file=sys.stderr)
 
@@ -153,10 +177,10 @@ def _stiffness(args) -> int:
             torque = hanging_mass_torque(step.mass_kg, step.arm_m, client.position())
             _ramp_torque(client, applied[0], torque, args.load_ramp_s)
             for _ in range(2):         # the load's torque follows the link's angle
-                client.publish('sim/external_torque', torque)
+                client.apply_torque(torque)
                 time.sleep(0.2)
                 torque = hanging_mass_torque(step.mass_kg, step.arm_m, client.settle())
-            client.publish('sim/external_torque', torque)
+            client.apply_torque(torque)
             applied[0] = torque
             return torque
 
@@ -168,9 +192,44 @@ def _stiffness(args) -> int:
             return q
 
         for run in runs:
-            bags.append(_record_run(session, run, args.out, settle, apply_load))
+            expected = {} if coupling is None else {
+                'stiffness_expected_nm_per_rad': coupling.met_nm_per_rad(
+                    run.stiffness_nm_per_rad, run.position_rad)}
+            bags.append(_record_run(session, run, args.out, settle, apply_load, expected))
         bar.close()
     return run_with_session(args, body, sim=not args.operator)
+
+
+def _held_setpoints(session, stiffness_nm_per_rad: float | None
+                    ) -> dict[str, tuple[float, float]]:
+    """Where the commander holds the other joints of the target's finger: joint -> (k, q0)
+    from its diagnostics (one a second), after setting them to `stiffness_nm_per_rad`."""
+    target, client = session.target, session.client
+    others = [j for j in target.description.finger(target.finger).joint_names
+              if j != target.channels.joint]
+    for joint in others if stiffness_nm_per_rad is not None else ():
+        client.publish(target.description.joint_topic(joint, 'stiffness_setpoint'),
+                       stiffness_nm_per_rad)
+    name = f'{session.namespace}/hand_commander/{target.finger}'
+
+    def held() -> dict[str, tuple[float, float]] | None:
+        status = client.seen()[1].get(name)
+        if status is None:
+            return None
+        values = {j: (float(status[2][f'{j}.stiffness_applied_nm_per_rad']),
+                      float(status[2][f'{j}.position_applied_rad'])) for j in others}
+        if stiffness_nm_per_rad is not None and any(
+                abs(k - stiffness_nm_per_rad) > 1e-9 for k, _ in values.values()):
+            return None
+        return values
+    client.wait_until(lambda: held() is not None, 10.0)
+    values = held()
+    if values is None:
+        status = client.seen()[1].get(name)
+        raise RuntimeError(f'/diagnostics {name}: ' + (
+            'none came' if status is None else f'the other joints not held at '
+            f'--hold-stiffness {stiffness_nm_per_rad}: {status[2].get("last_event", "")}'))
+    return values
 
 
 def _ramp_torque(client, start_nm: float, target_nm: float, ramp_s: float) -> float:
@@ -178,17 +237,20 @@ def _ramp_torque(client, start_nm: float, target_nm: float, ramp_s: float) -> fl
     careful hand hangs or takes off a mass); returns the torque now on the link."""
     if ramp_s > 0.0 and target_nm != start_nm:
         for i in range(1, LOAD_RAMP_STEPS + 1):
-            client.publish('sim/external_torque',
-                           start_nm + (target_nm - start_nm) * i / LOAD_RAMP_STEPS)
+            client.apply_torque(start_nm + (target_nm - start_nm) * i / LOAD_RAMP_STEPS)
             client.sleep(ramp_s / LOAD_RAMP_STEPS)
-    client.publish('sim/external_torque', target_nm)
+    client.apply_torque(target_nm)
     return target_nm
 
 
 def believed_joint(args):
-    """The joint the experiment plans with: mechanism.yaml, then each --params file."""
+    """The joint the experiment plans with: mechanism.yaml, then each --params file (the
+    single joint), or the description's model of --joint."""
     from vsa_ros.paths import config_file
-    return build_joint(mechanism_values(config_file('mechanism.yaml'), *args.params))
+    target = args.joint_target
+    if target.plant == 'analytic':
+        return build_joint(mechanism_values(config_file('mechanism.yaml'), *args.params))
+    return target.model()
 
 
 def _single_sided(args) -> int:
@@ -204,8 +266,10 @@ def _single_sided(args) -> int:
 
     from vsa_ros.experiment.protocol import GRAVITY
     curve = believed_joint(args).curve
-    # In simulation the cable end is the true mechanism (sim.yaml's truth, --params files).
-    truth = curve if args.operator else build_joint(sim_truth_values(*args.params)).curve
+    # In simulation the cable end is the true mechanism (sim.yaml's truth, --params files;
+    # a description's joint: its mechanism file).
+    truth = curve if args.operator or args.joint_target.plant != 'analytic' else \
+        build_joint(sim_truth_values(*args.params)).curve
     rows = []
     masses = np.arange(args.increment_g, args.max_g + 1e-9, args.increment_g) / 1000.0
     t_max = min(c.point(c.max_deflection_m).tension_n for c in (curve, truth))
@@ -239,9 +303,12 @@ def main(argv: list[str] | None = None) -> int:
     from vsa_ros.cli.experiment_dynamic import COMMANDS
     args.operator = getattr(args, 'operator', False)
     try:
+        from vsa_ros.experiment.target import experiment_target
+        args.joint_target = experiment_target(args.description, args.joint, args.plant)
+        args.namespace = args.namespace or args.joint_target.namespace
         return {'stiffness': _stiffness, 'single-sided': _single_sided,
                 **COMMANDS}[args.command](args)
-    except (ValueError, RuntimeError) as exc:
+    except (ValueError, RuntimeError, FileNotFoundError) as exc:
         print(f'vsa-experiment: error: {exc}', file=sys.stderr)
         return 2
 

@@ -184,6 +184,9 @@ def _track(args) -> int:
 def _with_session(args, body) -> int:
     """`run_with_session` with the excitation publisher; --hardware implies --connect."""
     from vsa_ros.cli.experiment_session import run_with_session
+    if args.joint_target.plant != 'analytic':
+        raise ValueError(f'{args.command}: on the single joint (plant analytic) only so far: '
+                         'the MuJoCo plant has no sim/excitation')
     if args.hardware:
         args.connect = True
 

@@ -21,11 +21,14 @@ STEP_TOPIC = 'experiment/step'
 
 
 class Session:
-    """The joint client (spun by its `Spinner`) and (unless connecting) the sim joint."""
+    """The joint client (spun by its `Spinner`) and (unless connecting) the sim joint:
+    `args.joint_target` (an `ExperimentTarget`: the single joint, or a description's)."""
 
     def __init__(self, args) -> None:
         from vsa_ros.nodes.joint_client import JointClient, Spinner
         self.namespace = '/' + args.namespace.strip('/')
+        self.target = args.joint_target
+        self.load_topic = self.target.load_topic
         self.bringup = None
         # The joint's clock: a simulated joint's /clock (vsa-bringup sim's default), the
         # wall on hardware, with --operator or --wall-clock.
@@ -33,18 +36,34 @@ class Session:
                              or args.wall_clock)
         if not (args.connect or getattr(args, 'operator', False)):
             log = open(args.out / f'bringup_{os.getpid()}.log', 'w')
-            extra = [a for f in args.params for a in ('--params-file', str(f))]
+            extra = [a for f in [*args.params, *self._pace_file(args)]
+                     for a in ('--params-file', str(f))]
             self.bringup = subprocess.Popen(
-                [sys.executable, '-m', 'vsa_ros.nodes.bringup', 'sim', '--namespace',
-                 args.namespace, *([] if self.sim_time else ['--wall-clock']),
+                [sys.executable, '-m', 'vsa_ros.nodes.bringup', *self.target.bringup(),
+                 '--namespace', args.namespace, *([] if self.sim_time else ['--wall-clock']),
                  *(['--ros-args', *extra] if extra else [])],
                 stdout=log, stderr=subprocess.STDOUT)
         self.spinner = Spinner(lambda context: JointClient(
-            self.namespace, name='experiment', sim_time=self.sim_time, context=context))
+            self.namespace, name='experiment', sim_time=self.sim_time,
+            channels=self.target.channels, context=context))
         self.client = self.spinner.node
         self.publish_step = self.client.text_publisher(STEP_TOPIC)
 
+    def _pace_file(self, args) -> list[Path]:
+        """A parameter file giving the plant `--realtime-factor` (a node's value in a file
+        is not overridden by a global ``-p``); removed at `close`."""
+        self._pace = None
+        if args.realtime_factor == 1.0:
+            return []
+        self._pace = args.out / f'realtime_{os.getpid()}.yaml'
+        self._pace.write_text(''.join(
+            f'/**/{node}:\n  ros__parameters:\n    realtime_factor: '
+            f'{float(args.realtime_factor)!r}\n' for node in ('sim_plant', 'hand_sim')))
+        return [self._pace]
+
     def close(self) -> None:
+        if getattr(self, '_pace', None) is not None:
+            self._pace.unlink(missing_ok=True)
         self.spinner.close()
         if self.bringup is not None:
             self.bringup.send_signal(signal.SIGINT)
@@ -60,10 +79,10 @@ def recording(session, name: str, metadata: dict[str, object], out: Path,
     """A recorder for one run's bag, subscribed to everything before the run starts; the
     bag is closed whatever happens. Yields the recorder (its `bag.path` is the bag)."""
     from vsa_ros.nodes.recorder import recorder_beside
-    from vsa_ros.recording.params import JOINT_TOPICS
+    metadata = {**metadata, **session.target.settings()}
     with recorder_beside(session.spinner, {
             'output_dir': str(out), 'experiment': name,
-            'topics': JOINT_TOPICS + [STEP_TOPIC],
+            'topics': session.target.topics() + [STEP_TOPIC],
             'metadata': [f'{k}={v}' for k, v in metadata.items()],
             'discovery_period_s': 0.1, 'use_sim_time': session.sim_time}) as recorder:
         topics = {session.client.resolve_topic_name(t) for t in wanted}

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import Protocol as Protocol_
 
 from vsa_ros.model.antagonistic import AntagonisticJoint
 from vsa_ros.model.errors import InfeasibleRequest
@@ -114,8 +115,21 @@ def hanging_mass_torque(mass_kg: float, arm_m: float, position_rad: float) -> fl
     return -mass_kg * GRAVITY * arm_m * math.cos(position_rad)
 
 
-def plan_runs(joint: AntagonisticJoint, protocol: Protocol) -> list[Run]:
+class Coupling(Protocol_):
+    """A joint coupled to others (`experiment.target.FingerCoupling`)."""
+
+    def added_nm_per_rad(self, position_rad: float) -> float: ...
+
+    def met_nm_per_rad(self, stiffness_nm_per_rad: float, position_rad: float) -> float: ...
+
+
+def plan_runs(joint: AntagonisticJoint, protocol: Protocol,
+              coupling: Coupling | None = None) -> list[Run]:
     """Every run of the protocol, in order, with its stiffness, linear range and loads.
+
+    With `coupling` (a joint of a finger, the others held), a lever-angle setting stands
+    for its own cables' stiffness plus what the others add there, and the loads are sized
+    by the stiffness a load meets (less: the others give).
 
     Raises:
         InfeasibleRequest: a setting the joint cannot take (names lever angle or position).
@@ -124,17 +138,19 @@ def plan_runs(joint: AntagonisticJoint, protocol: Protocol) -> list[Run]:
     for q_deg in protocol.joint_angles_deg:
         for lever_deg in protocol.lever_angles_deg:
             q0 = math.radians(q_deg)
-            k = stiffness_for_lever_angle(joint, lever_deg, q0)
+            k_own = stiffness_for_lever_angle(joint, lever_deg, q0)
             try:
-                setpoint = solve_setpoint(joint, k, q0)
+                setpoint = solve_setpoint(joint, k_own, q0)
             except InfeasibleRequest as exc:
                 raise InfeasibleRequest('lever_angles_deg', lever_deg,
                                         f'at joint angle {q_deg} deg: {exc}') from exc
             low, high = linear_range(joint, setpoint)
+            k = k_own if coupling is None else k_own + coupling.added_nm_per_rad(q0)
             mass = protocol.mass_g / 1000.0
             if mass == 0.0:          # largest load uses `fill` of the downward range
                 reach = min(q0 - low, high - q0) * protocol.fill
-                mass = k * reach / (GRAVITY * max(protocol.arms_mm) / 1000.0 * math.cos(q0))
+                met = k if coupling is None else coupling.met_nm_per_rad(k, q0)
+                mass = met * reach / (GRAVITY * max(protocol.arms_mm) / 1000.0 * math.cos(q0))
             arms = [arm / 1000.0 for arm in protocol.arms_mm]
             steps = (LoadStep(0, 0.0, 0.0),) + tuple(
                 LoadStep(i + 1, mass, arm) for i, arm in enumerate(arms))

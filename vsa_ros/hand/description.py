@@ -22,6 +22,7 @@ from vsa_ros.model.errors import ModelError
 
 __all__ = ['HandDescription', 'FingerDescription', 'JointDescription', 'Crossing',
            'CableRoute', 'SimDescription', 'ObjectDescription', 'Naming', 'DescriptionError',
+           'JointChannels', 'SINGLE_JOINT',
            'load_hand', 'description_path', 'check_drive_plan', 'mechanism_file',
            'DESCRIPTIONS', 'PLANTS', 'SIDES', 'PLANES']
 
@@ -62,6 +63,39 @@ class Naming:
     #: The folder of a joint's own topics (stiffness_setpoint, ...): '{finger}_{joint}'
     #: gives index_mcp/stiffness_setpoint; '' (one joint only) puts them in the namespace.
     topics: str = '{finger}_{joint}'
+
+
+@dataclasses.dataclass(frozen=True)
+class JointChannels:
+    """What one joint of a description is called on the topics: its angle and its lever
+    pots in joint_states, its motors in motor_states, the folder of its own topics
+    (stiffness_setpoint, ...; '' = the namespace). A bag of an experiment on it keeps
+    them in its metadata (`settings`), so that the analysis needs no description."""
+
+    joint: str
+    lever_upper: str
+    lever_lower: str
+    motor_upper: str
+    motor_lower: str
+    folder: str = ''
+
+    def topic(self, name: str) -> str:
+        """One of the joint's own topics, relative to the namespace."""
+        return f'{self.folder}/{name}' if self.folder else name
+
+    def settings(self) -> dict[str, str]:
+        return {f'channel.{f.name}': getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    @classmethod
+    def from_settings(cls, settings: Mapping[str, str]) -> JointChannels:
+        """The channels a bag's metadata names (a bag without them: the single joint's)."""
+        return cls(**{f.name: settings.get(f'channel.{f.name}', getattr(SINGLE_JOINT, f.name))
+                      for f in dataclasses.fields(cls)})
+
+
+#: The single joint's names (config/joint.yaml gives the same).
+SINGLE_JOINT = JointChannels('finger_joint', 'lever_upper', 'lever_lower', 'motor_upper',
+                             'motor_lower')
 
 
 @dataclasses.dataclass(frozen=True)
@@ -211,6 +245,24 @@ class HandDescription:
             if finger.name == name:
                 return finger
         raise ModelError('finger', name, f'not one of {[f.name for f in self.fingers]}')
+
+    def channels(self, joint: str) -> JointChannels:
+        """The names of one joint's signals.
+
+        Raises:
+            ModelError: no such joint (naming the joints there are).
+        """
+        for finger in self.fingers:
+            for j, name in zip(finger.joints, finger.joint_names, strict=True):
+                if name != joint:
+                    continue
+                side = {c.side: i for i, c in enumerate(finger.cables) if c.joint == j.name}
+                return JointChannels(name, finger.lever_names[side['upper']],
+                                     finger.lever_names[side['lower']],
+                                     finger.cable_names[side['upper']],
+                                     finger.cable_names[side['lower']],
+                                     self._topic_folders[name])
+        raise ModelError('joint', joint, f'not one of {self.joint_names}')
 
     def joint_topic(self, joint: str, topic: str) -> str:
         """A joint's own topic, relative to the namespace (`Naming.topics`)."""

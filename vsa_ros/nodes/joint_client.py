@@ -22,13 +22,16 @@ from std_msgs.msg import Float64, String
 from std_srvs.srv import SetBool, Trigger
 from trajectory_msgs.msg import JointTrajectory
 
-from vsa_ros.nodes._convert import stamp_s
+from vsa_ros.hand.description import JointChannels, SINGLE_JOINT
+from vsa_ros.nodes._convert import make_joint_state, stamp_s
 from vsa_ros.nodes._ros import publisher, subscription
 from vsa_ros.pacing import wait_on_clock
 
 __all__ = ['JointClient', 'NotSettled', 'Spinner']
 
-SETPOINT_TOPICS = ('stiffness_setpoint', 'position_setpoint', 'sim/external_torque')
+SETPOINT_TOPICS = ('stiffness_setpoint', 'position_setpoint')
+#: The load on the joint: the single joint's sim (Float64), MuJoCo's (JointState by name).
+LOAD_TOPICS = ('sim/external_torque', 'sim/joint_torque')
 WATCHED = ('stiffness_estimate', 'torque_estimate', 'sim/stiffness')
 
 
@@ -42,10 +45,13 @@ class JointClient(Node):
     With `sim_time` it runs on the /clock the simulated joint drives (as `vsa-bringup sim`
     does by default): its settling windows, `sleep` and `now_ns` are then in the joint's
     time, however fast the machine steps it; deadlines stay on the wall, generous.
+    `channels` picks the joint of a description (default: the single joint's names):
+    its setpoints, estimates, angle and load.
     """
 
     def __init__(self, namespace: str, name: str = 'joint_client', sim_time: bool = False,
-                 watched: Iterable[str] = WATCHED, **kwargs) -> None:
+                 watched: Iterable[str] | None = None,
+                 channels: JointChannels = SINGLE_JOINT, **kwargs) -> None:
         if sim_time:
             from rclpy.parameter import Parameter
             kwargs['parameter_overrides'] = [*kwargs.get('parameter_overrides', []),
@@ -59,8 +65,12 @@ class JointClient(Node):
         self._samples: dict[str, list[float]] | None = None
         #: /diagnostics statuses of this namespace: name -> (level, message, values).
         self.diagnostics_by_name: dict[str, tuple[int, str, dict[str, str]]] = {}
-        self.pubs = {t: publisher(self, Float64, t) for t in SETPOINT_TOPICS}
-        self.watch_floats(watched)
+        self.channels = channels
+        self.pubs = {t: publisher(self, Float64, channels.topic(t)) for t in SETPOINT_TOPICS}
+        self.pubs[LOAD_TOPICS[0]] = publisher(self, Float64, LOAD_TOPICS[0])
+        self._joint_torque = publisher(self, JointState, LOAD_TOPICS[1])
+        self.watch_floats(WATCHED if watched is None and channels == SINGLE_JOINT else
+                          watched or [channels.topic(t) for t in WATCHED[:2]])
         subscription(self, JointState, 'sim/ground_truth', self._on_truth)
         subscription(self, JointState, 'joint_states', self._on_positions)
         subscription(self, JointState, 'motor_states', self._on_positions)
@@ -76,9 +86,15 @@ class JointClient(Node):
     def _on_truth(self, msg: JointState) -> None:
         self._keep('truth', msg)
         if self.recording:
+            i = self._truth_index(msg)
             with self.lock:
-                self.series['truth'].append((stamp_s(msg.header.stamp), msg.position[0],
-                                             msg.velocity[0], msg.effort[0]))
+                self.series['truth'].append((stamp_s(msg.header.stamp), msg.position[i],
+                                             msg.velocity[i], msg.effort[i]))
+
+    def _truth_index(self, msg: JointState) -> int:
+        """Where the joint is in a ground truth (the single joint's comes first)."""
+        names = list(msg.name)
+        return names.index(self.channels.joint) if self.channels.joint in names else 0
 
     def _on_desired(self, msg: JointState) -> None:
         self._keep('desired', msg)
@@ -138,8 +154,8 @@ class JointClient(Node):
                   if math.isfinite(p)}
         with self.lock:
             self.angles.update(values)
-            if 'finger_joint' in values:
-                self.latest['measured'] = values['finger_joint']
+            if self.channels.joint in values:
+                self.latest['measured'] = values[self.channels.joint]
             for name, series in (self._samples or {}).items():
                 if name in values:
                     series.append(values[name])
@@ -251,20 +267,35 @@ class JointClient(Node):
 
     def wait_for_joint(self, timeout_s: float = 20.0, *, sim: bool = True) -> bool:
         """Until the setpoint topics have subscribers and estimates are flowing (with
-        `sim`, also sim/external_torque and the ground truth)."""
-        topics = [t for t in self.pubs if sim or not t.startswith('sim/')]
+        `sim`, also a load topic and the ground truth)."""
         return self.wait_until(
-            lambda: all(self.pubs[t].get_subscription_count() > 0 for t in topics)
-            and self.get('stiffness_estimate') is not None
-            and (self.get('truth') is not None if sim else self.get('measured') is not None),
+            lambda: all(self.pubs[t].get_subscription_count() > 0 for t in SETPOINT_TOPICS)
+            and self.get(self.channels.topic('stiffness_estimate')) is not None
+            and (self._load_topic() is not None and self.get('truth') is not None if sim
+                 else self.get('measured') is not None),
             timeout_s)
+
+    def _load_topic(self) -> str | None:
+        """The load topic the sim subscribes to (None: neither yet)."""
+        if self.pubs[LOAD_TOPICS[0]].get_subscription_count() > 0:
+            return LOAD_TOPICS[0]
+        return LOAD_TOPICS[1] if self._joint_torque.get_subscription_count() > 0 else None
+
+    def apply_torque(self, torque_nm: float) -> None:
+        """An external torque on the joint in the sim [N·m, + toward +q], held until the
+        next (the single joint's sim/external_torque, or MuJoCo's sim/joint_torque)."""
+        if self._load_topic() == LOAD_TOPICS[1]:
+            self._joint_torque.publish(make_joint_state(
+                self.get_clock().now().to_msg(), [self.channels.joint], (), (), [torque_nm]))
+        else:
+            self.pubs[LOAD_TOPICS[0]].publish(Float64(data=float(torque_nm)))
 
     def position(self) -> float:
         """Joint angle [rad]: the sim's ground truth when there is one, else the measured
         finger_joint of joint_states (hardware); NaN before the first message."""
         truth = self.get('truth')
         if truth is not None:
-            return float(truth.position[0])
+            return float(truth.position[self._truth_index(truth)])
         measured = self.get('measured')
         return math.nan if measured is None else measured
 
@@ -290,8 +321,8 @@ class JointClient(Node):
 
     def command(self, stiffness_nm_per_rad: float, position_rad: float) -> float:
         """Send a setpoint pair and wait for the joint to settle; returns its angle."""
-        self.publish('stiffness_setpoint', stiffness_nm_per_rad)
-        self.publish('position_setpoint', position_rad)
+        self.pubs['stiffness_setpoint'].publish(Float64(data=float(stiffness_nm_per_rad)))
+        self.pubs['position_setpoint'].publish(Float64(data=float(position_rad)))
         self.sleep(0.3)
         return self.settle()
 

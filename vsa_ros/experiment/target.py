@@ -1,0 +1,163 @@
+"""Which joint an experiment runs on: a joint of a description (the single joint by
+default), its names, its plant, the model it is planned with. No ROS."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+import dataclasses
+import functools
+from pathlib import Path
+
+import numpy as np
+
+from vsa_ros.hand.coupled import CoupledHand, HandInfeasible, HandSetpoint
+from vsa_ros.hand.description import (
+    description_path,
+    HandDescription,
+    JointChannels,
+    load_hand,
+)
+from vsa_ros.model.antagonistic import AntagonisticJoint
+
+__all__ = ['ExperimentTarget', 'FingerCoupling', 'experiment_target', 'LOAD_TOPICS']
+
+#: The sim's external torque on the joint, by plant.
+LOAD_TOPICS = {'analytic': 'sim/external_torque', 'mujoco': 'sim/joint_torque'}
+
+
+@dataclasses.dataclass(frozen=True)
+class ExperimentTarget:
+    """One joint of a description, on the plant the experiment starts (or finds)."""
+
+    name: str                      # as given: joint, finger, hand or a file
+    path: Path
+    description: HandDescription
+    channels: JointChannels
+    plant: str                     # analytic (the single joint's physics) or mujoco
+
+    @property
+    def namespace(self) -> str:
+        return self.description.namespace
+
+    @property
+    def load_topic(self) -> str:
+        return LOAD_TOPICS[self.plant]
+
+    @property
+    def finger(self) -> str:
+        return self.description.finger_of(self.channels.joint)
+
+    @functools.cached_property
+    def _finger_model(self):
+        from vsa_ros.hand.build import build_hand
+        return build_hand(load_hand(self.path, self.description.routing_name,
+                                    fingers=[self.finger]))
+
+    def model(self) -> AntagonisticJoint:
+        """The joint's model as the description's commander believes it (its mechanism
+        file's curve, its radius, link and limits)."""
+        hand = self._finger_model
+        return hand.joints[hand.joint_names.index(self.channels.joint)]
+
+    def coupling(self, held: Mapping[str, tuple[float, float]]) -> FingerCoupling:
+        """How the other joints of its finger, held at `held` (joint -> (k, q₀)) by their
+        motors, change what the protocol sets and measures on it.
+
+        Raises:
+            ValueError: a joint of the finger missing from `held`.
+        """
+        names = self._finger_model.joint_names
+        missing = [n for n in names if n != self.channels.joint and n not in held]
+        if missing:
+            raise ValueError(f"no setpoint known for {missing} (the commander's diagnostics)")
+        return FingerCoupling(self._finger_model, names.index(self.channels.joint),
+                              dict(held))
+
+
+    def topics(self) -> list[str]:
+        """What a run's bag records (relative names)."""
+        from vsa_ros.hand.topics import hand_topics
+        from vsa_ros.recording.params import JOINT_TOPICS
+        return list(JOINT_TOPICS) if self.plant == 'analytic' else \
+            hand_topics(self.description)
+
+    def bringup(self) -> list[str]:
+        """The vsa-bringup arguments that start it in simulation."""
+        if self.plant == 'analytic':
+            return ['sim']
+        return [str(self.path), 'sim', '--plant', 'mujoco', '--no-object']
+
+    def settings(self) -> dict[str, str]:
+        """What a bag's metadata keeps of it."""
+        return {'description': self.name, 'plant': self.plant, **self.channels.settings()}
+
+
+@dataclasses.dataclass(frozen=True)
+class FingerCoupling:
+    """A joint of a coupled finger, the others held: what the thesis' lever-angle
+    settings stand for there, and what a load meets (`plan_runs`' `coupling`)."""
+
+    hand: CoupledHand           # the finger alone
+    index: int
+    held: dict[str, tuple[float, float]]
+
+    def _setpoint(self, stiffness_nm_per_rad: float, position_rad: float) -> HandSetpoint:
+        names, i = self.hand.joint_names, self.index
+        k = [stiffness_nm_per_rad if j == i else self.held[n][0] for j, n in enumerate(names)]
+        q = [position_rad if j == i else self.held[n][1] for j, n in enumerate(names)]
+        try:
+            return self.hand.solve(q, k)
+        except HandInfeasible as exc:
+            if exc.joint == names[i]:
+                raise
+            raise ValueError(f'{exc}: with {names[i]} at {stiffness_nm_per_rad:.4g} N*m/rad the '
+                             f'other joints cannot stay where they are held (hold them '
+                             'stiffer: --hold-stiffness)') from exc
+
+    def added_nm_per_rad(self, position_rad: float) -> float:
+        """The joint's K_ii beyond its own two cables and its own link's weight: the
+        distal cables crossing it and the chain's gravity (independent of its own k)."""
+        try:       # its own k: any in reach will do; the least asks least of the others
+            setpoint = self._setpoint(1e-6, position_rad)
+        except HandInfeasible as exc:
+            if exc.reachable is None or exc.joint != self.hand.joint_names[self.index]:
+                raise
+            setpoint = self._setpoint(exc.reachable[0] * (1 + 1e-9), position_rad)
+        i, joint = self.index, self.hand.joints[self.index]
+        _, slope = self.hand.tensions(setpoint.deflection_m)
+        own = joint.joint_radius_m ** 2 * (slope[2 * i] + slope[2 * i + 1])
+        return float(setpoint.stiffness_matrix_nm_per_rad[i, i] - own
+                     - joint.link.stiffness(position_rad))
+
+    def met_nm_per_rad(self, stiffness_nm_per_rad: float, position_rad: float) -> float:
+        """What a load on the joint meets at (k, q₀), the others giving: 1/C_ii of the
+        model, C = K⁻¹ [N·m/rad]."""
+        compliance = np.linalg.inv(self._setpoint(stiffness_nm_per_rad, position_rad)
+                                   .stiffness_matrix_nm_per_rad)
+        return float(1.0 / compliance[self.index, self.index])
+
+
+def experiment_target(description: str, joint: str | None = None,
+                      plant: str | None = None) -> ExperimentTarget:
+    """The joint `joint` of `description` (a name in config/ or a file).
+
+    Raises:
+        FileNotFoundError: no such description.
+        ValueError: no such joint, none named where there are several, or the analytic
+            plant for a description other than the single joint's.
+    """
+    path = description_path(description)
+    hand = load_hand(path)
+    names = hand.joint_names
+    if joint is None:
+        if len(names) > 1:
+            raise ValueError(f'--joint: {path.name} has {len(names)} joints; give one of '
+                             f'{names}')
+        joint = names[0]
+    if joint not in names:
+        raise ValueError(f'--joint {joint}: not a joint of {path} ({names})')
+    plant = plant or hand.plant
+    if plant == 'analytic' and hand.plant != 'analytic':
+        raise ValueError(f'--plant analytic: runs the single joint (config/joint.yaml), not '
+                         f'{path.name}')
+    return ExperimentTarget(description, path, hand, hand.channels(joint), plant)
