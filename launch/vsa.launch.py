@@ -10,8 +10,8 @@ hand_sim (MuJoCo), or the drivers of its drive plan and hand_pots, and hand_comm
 ``routing`` picks a cable routing of the description; ``plant:=mujoco`` runs the joint in
 MuJoCo; ``drivers:=false`` leaves the drivers to another process (``vsa-bringup hand
 hardware --only drivers --fingers index``); ``foxglove:=true`` adds the Foxglove WebSocket
-bridge (127.0.0.1:8765, the joint). ``use_sim_time`` (default: use_sim) runs every node on
-the /clock the simulated plant drives (msg_docs/sim.md).
+bridge (127.0.0.1:8765; layouts in config/foxglove/). ``use_sim_time`` (default: use_sim)
+runs every node on the /clock the simulated plant drives (msg_docs/sim.md).
 """
 
 import os
@@ -30,7 +30,7 @@ ARGUMENTS = {
     'routing': ('', "cable routing of the description ('': the file's own)"),
     'plant': ('', "'' (the description's), analytic (the joint) or mujoco"),
     'drivers': ('true', 'hardware: also start the drivers of the whole description'),
-    'foxglove': ('false', 'true: also serve the joint to Foxglove'),
+    'foxglove': ('false', "true: also serve the description's topics to Foxglove"),
 }
 
 

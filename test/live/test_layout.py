@@ -61,3 +61,45 @@ def test_layout_panels_and_namespace():
     assert 'DiagnosticSummary' in kinds or any('Diagnostic' in k for k in kinds)
     assert '/hand/index_1/stiffness_estimate.data' in text
     assert '/hand/index_1/clear_faults' in text
+
+
+DESCRIPTION_TYPES = {'trajectory_desired': 'sensor_msgs/msg/JointState',
+                     'joint_states': 'sensor_msgs/msg/JointState',
+                     'sim/ground_truth': 'sensor_msgs/msg/JointState'}
+
+
+@pytest.mark.parametrize('name', ['finger', 'hand'])
+def test_a_descriptions_shipped_layout_is_current_and_plots_its_own_topics(name):
+    from vsa_ros.hand.description import description_path, load_hand
+    from vsa_ros.hand.topics import hand_topics
+    from vsa_ros.live.layout import description_layout, description_plots
+    hand = load_hand(description_path(name))
+    shipped = SHIPPED.parent / f'{name}.json'
+    assert shipped.read_text(encoding='utf-8') == layout_json(hand.namespace, hand), \
+        f'regenerate: python -m vsa_ros.live.layout --description {name} > {shipped.name}'
+    plots = description_plots(hand)
+    assert len(plots) == 2 * len(hand.fingers)
+    topics = set(hand_topics(hand))
+    plotted = set()
+    for series in plots.values():
+        for _label, topic, path in series:
+            assert topic in topics, topic
+            msgtype = DESCRIPTION_TYPES.get(topic, 'std_msgs/msg/Float64')
+            kind, detail = _field_kind(msgtype, path)
+            assert kind == 1 and detail[0] == 'float64'
+            plotted.add((topic, path))
+    n = len(hand.joint_names)
+    for i, joint in enumerate(hand.joint_names):        # each joint: by its own index
+        assert ('trajectory_desired', f'position[{n + i}]') in plotted
+        assert ('joint_states', f'position[{hand.pot_channels.index(joint)}]') in plotted
+        assert (hand.joint_topic(joint, 'stiffness_estimate'), 'data') in plotted
+    text = description_layout(hand, 'lab/h2').to_json()
+    assert '/lab/h2/joint_trajectory' in text and '/lab/h2/clear_faults' in text
+    assert f'/lab/h2/{hand.joint_names[-1]}/stiffness_estimate.data' in text
+
+
+def test_the_joint_description_gets_the_joints_layout():
+    from vsa_ros.hand.description import description_path, load_hand
+    from vsa_ros.live.layout import description_layout
+    hand = load_hand(description_path('joint'))
+    assert description_layout(hand).to_json() == joint_layout('vsa').to_json()

@@ -69,10 +69,13 @@ def test_the_simulated_nodes_follow_the_plants_clock(sim_time):
         assert all(n.parameters['use_sim_time'] is sim_time for n in nodes.values())
 
 
-def test_the_bridge_is_the_joints_and_refused_for_a_hand_naming_the_file():
-    assert 'foxglove_bridge' in _plan('joint', foxglove=True)
-    with pytest.raises(ValueError, match=r'hand\.yaml: foxglove'):
-        _plan('hand', foxglove=True)
+def test_the_bridge_serves_the_descriptions_topics():
+    assert _plan('joint', foxglove=True)['foxglove_bridge'].parameters == {
+        'use_sim_time': False}                  # the joint: foxglove_bridge.yaml's topics
+    bridge = _plan('hand', foxglove=True)['foxglove_bridge']
+    assert 'index_pip/stiffness_estimate' in bridge.parameters['topics']
+    assert 'index_pip/stiffness_setpoint' in bridge.parameters['publish_topics']
+    assert bridge.files == ('foxglove_bridge.yaml',)
 
 
 def test_the_hand_launch_file_is_an_alias_of_the_description_launch():

@@ -53,10 +53,8 @@ def launch_nodes(hand: HandDescription, use_sim: bool, *, drivers: bool = True,
     `hand.source` is given to the description's nodes as `hand_file`; the analytic joint's
     nodes read config/mechanism.yaml first. `drivers` False leaves the drivers to another
     process; `sim_time`: the plant publishes /clock and every node runs on it; `plant`
-    replaces the description's (the joint in MuJoCo: 'mujoco').
-
-    Raises:
-        ValueError: the Foxglove bridge asked for a description it does not serve yet.
+    replaces the description's (the joint in MuJoCo: 'mujoco'); `foxglove` adds the bridge
+    over the description's topics.
     """
     plant = plant or hand.plant
     analytic = plant == 'analytic'
@@ -76,11 +74,11 @@ def launch_nodes(hand: HandDescription, use_sim: bool, *, drivers: bool = True,
                                 ('mechanism.yaml',) * analytic + (files[part],),
                                 {**shared, **extra}))
     if foxglove:
-        if not analytic:
-            raise ValueError(f'{hand.source}: foxglove: the bridge serves the single joint '
-                             'only so far')
-        nodes.append(LaunchNode('foxglove_bridge', ('mechanism.yaml', 'foxglove_bridge.yaml'),
-                                clock))
+        from vsa_ros.hand.topics import client_publish_topics, hand_topics
+        bridge = clock if analytic else {**clock, 'topics': hand_topics(hand),
+                                          'publish_topics': client_publish_topics(hand)}
+        nodes.append(LaunchNode('foxglove_bridge', ('mechanism.yaml',) * analytic +
+                                ('foxglove_bridge.yaml',), bridge))
     return nodes
 
 def parts_of(args) -> list[str]:

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 from vsa_ros.hand.description import HandDescription
 
-__all__ = ['hand_topics', 'JOINT_TOPICS_PER_JOINT', 'HAND_WIDE_TOPICS']
+__all__ = ['hand_topics', 'client_publish_topics', 'JOINT_TOPICS_PER_JOINT',
+           'HAND_WIDE_TOPICS']
 
 #: Under <namespace>/<joint>/.
 JOINT_TOPICS_PER_JOINT = ('stiffness_setpoint', 'position_setpoint', 'stiffness_estimate',
@@ -24,3 +25,9 @@ def hand_topics(description: HandDescription) -> list[str]:
     return [description.joint_topic(j, t) for j in description.joint_names
             for t in JOINT_TOPICS_PER_JOINT] + list(HAND_WIDE_TOPICS) + \
         [f'pot_raw/{ch}' for ch in description.pot_channels]
+
+
+def client_publish_topics(description: HandDescription) -> list[str]:
+    """What a Foxglove client may publish to: each joint's setpoints, joint_trajectory."""
+    return [description.joint_topic(j, t) for j in description.joint_names
+            for t in ('stiffness_setpoint', 'position_setpoint')] + ['joint_trajectory']

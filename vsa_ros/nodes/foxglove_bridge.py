@@ -143,8 +143,9 @@ class FoxgloveBridgeNode(Node):
             raise ParameterError('publish_topics', relative, f'{unknown}: clients may '
                                  f'publish only to {sorted(types)}')
         targets = {self.resolve_topic_name(t): types[t.split('/')[-1]] for t in relative}
-        rules = {self.resolve_topic_name(t): (lambda msg, rule=SETPOINT_RULES[t]: rule(msg.data))
-                 for t in relative if t in SETPOINT_RULES}
+        rules = {self.resolve_topic_name(t): (lambda msg, rule=SETPOINT_RULES[t.split('/')[-1]]:
+                                              rule(msg.data))
+                 for t in relative if t.split('/')[-1] in SETPOINT_RULES}
         return ClientPublishGate(targets, rules)
 
     # -- discovery (executor thread) ---------------------------------------------------

@@ -87,6 +87,11 @@ def _parser(prog: str = 'hand') -> argparse.ArgumentParser:
     parser.add_argument('--record', action='store_true',
                         help="also record the hand's topics into a bag under bags/")
     parser.add_argument('--bag-dir', type=Path, help='with --record: where bags go')
+    parser.add_argument('--foxglove', action='store_true', help="also serve the description's "
+                        'topics over the Foxglove WebSocket protocol (127.0.0.1; layout '
+                        'config/foxglove/<description>.json)')
+    parser.add_argument('--foxglove-port', type=int, metavar='N',
+                        help='with --foxglove: the port (default: foxglove_bridge.yaml, 8765)')
     parser.add_argument('--config-dir', type=Path,
                         help='directory with the YAML files (default: the installed config/)')
     return parser
@@ -151,6 +156,15 @@ def node_factories(args: argparse.Namespace, parts: list[str], plan=None, virtua
         from vsa_ros.nodes.hand_commander import HandCommanderNode
         factories.append(lambda: HandCommanderNode(namespace=namespace, context=context,
                                                    parameter_overrides=shared))
+    if args.foxglove:       # (imported only when asked for: the SDK starts its own runtime)
+        from vsa_ros.hand.topics import client_publish_topics, hand_topics
+        from vsa_ros.nodes.foxglove_bridge import FoxgloveBridgeNode
+        bridge = [Parameter('topics', value=hand_topics(hand)),
+                  Parameter('publish_topics', value=client_publish_topics(hand)), *clock]
+        if args.foxglove_port is not None:
+            bridge.append(Parameter('port', value=int(args.foxglove_port)))
+        factories.append(lambda: FoxgloveBridgeNode(namespace=namespace, context=context,
+                                                    parameter_overrides=bridge))
     if args.record:
         from vsa_ros.hand.topics import hand_topics
         from vsa_ros.nodes.recorder import RecorderNode
@@ -167,6 +181,8 @@ def ros_args(args: argparse.Namespace, parts: list[str], extra: list[str]) -> li
     paths = [_config(args, PARTS[p]) for p in parts if PARTS[p]]
     if args.record:
         paths.append(_config(args, 'recorder.yaml'))
+    if args.foxglove:
+        paths.append(_config(args, 'foxglove_bridge.yaml'))
     out = ['--ros-args']
     for path in paths:
         if not path.is_file():
@@ -226,6 +242,11 @@ def main(argv: list[str], description: Path | None = None, prog: str = 'hand') -
         print(f'  hand_pots      {ns}/pot_raw/<channel> (V) -> {ns}/joint_states', flush=True)
     if args.record:
         print("  recorder       the description's topics -> bags/ (rosbag2, MCAP)", flush=True)
+    if args.foxglove:
+        port = args.foxglove_port if args.foxglove_port is not None else 8765
+        layout = 'vsa_joint' if hand.plant == 'analytic' else Path(hand.source).stem
+        print(f'  foxglove       ws://127.0.0.1:{port}: Foxglove WebSocket, layout '
+              f'config/foxglove/{layout}.json', flush=True)
     if args.mode == 'sim':
         print('  clock          ' + ('the wall clock' if args.wall_clock else
                                      'sim time: hand_sim drives /clock, every node follows it'),

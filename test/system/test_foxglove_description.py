@@ -1,0 +1,72 @@
+"""The Foxglove bridge over a description (vsa-bringup finger sim --foxglove, its own
+process): a client sees the finger's channels, moves one joint's stiffness, and a bad
+setpoint to a joint's own topic is refused with the commander's rule."""
+
+from pathlib import Path
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+from foxglove_ws import FoxgloveClient
+import pytest
+
+from vsa_ros.live.schemas import cdr_from_json, decode_cdr
+
+PREFIX = Path(sys.prefix)
+NS = 'fgfinger'
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))
+        return s.getsockname()[1]
+
+
+def _latest(client, sub, wait_s=0.3) -> float:
+    deadline, value = time.monotonic() + wait_s, None
+    while time.monotonic() < deadline or value is None:
+        value = decode_cdr('std_msgs/msg/Float64', client.next_message(sub)[1]).data
+    return value
+
+
+def test_a_client_drives_one_joint_of_the_finger_and_is_refused_a_bad_setpoint():
+    port = _free_port()
+    proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'finger', 'sim', '--namespace',
+                             NS, '--no-object', '--foxglove', '--foxglove-port', str(port)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    client = None
+    try:
+        deadline = time.monotonic() + 30
+        while client is None and time.monotonic() < deadline:
+            try:
+                client = FoxgloveClient(f'ws://127.0.0.1:{port}')
+            except OSError:
+                time.sleep(0.3)
+        assert client is not None, 'the bridge never listened'
+        estimate_topic = f'/{NS}/finger_dip/stiffness_estimate'
+        assert client.wait_for(lambda c: estimate_topic in c.channels
+                               and f'/{NS}/trajectory_desired' in c.channels
+                               and f'/{NS}/clear_faults' in c.services, 30), client.channels
+        assert f'/{NS}/stiffness_estimate' not in client.channels    # no single-joint names
+        estimate = client.subscribe(estimate_topic)
+        setpoint = client.advertise(f'/{NS}/finger_dip/stiffness_setpoint', 'cdr',
+                                    'std_msgs/msg/Float64')
+        time.sleep(0.2)
+        client.publish(setpoint, cdr_from_json('std_msgs/msg/Float64', {'data': 0.15}))
+        deadline = time.monotonic() + 15
+        while _latest(client, estimate, 0.1) != pytest.approx(0.15, rel=0.05):
+            assert time.monotonic() < deadline, 'the dip never reached 0.15 N*m/rad'
+        client.publish(setpoint, cdr_from_json('std_msgs/msg/Float64', {'data': -1.0}))
+        status = client.status_containing('stiffness_setpoint=-1.0 rejected')
+        assert status is not None and status['level'] == 2, client.statuses
+        time.sleep(1.0)
+        assert _latest(client, estimate) == pytest.approx(0.15, rel=0.05)   # did not move
+    finally:
+        if client is not None:
+            client.close()
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=30)
+    assert proc.returncode == 0, out
+    assert 'Traceback' not in out, out
