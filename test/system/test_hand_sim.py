@@ -227,6 +227,35 @@ def test_vsa_ctl_sets_one_joint_of_the_hand(hand, capsys):
     command_all(probe)
 
 
+def test_vsa_ctl_runs_a_csv_across_fingers_and_watches_every_joint(hand, capsys, tmp_path):
+    """vsa-ctl --description hand: a trajectory CSV with columns of two fingers' joints
+    (the others held), then the watch table: a row per joint, a mode per finger."""
+    from vsa_ros.cli.ctl import main as vsa_ctl
+    probe, _, _ = hand
+    command_all(probe)
+    move = tmp_path / 'move.csv'
+    move.write_text('time_s,index_pip.position_rad,thumb_mcp.position_rad,'
+                    'thumb_mcp.stiffness_nm_per_rad\n1.0,0.3,0.1,0.7\n')
+    args = ['--description', 'hand', '--namespace', NS]
+    assert vsa_ctl([*args, 'trajectory', str(move)]) == 0, capsys.readouterr().err
+    assert 'succeeded' in capsys.readouterr().out
+    goal = {'index_pip': 0.3, 'thumb_mcp': 0.1}
+    want = np.array([goal.get(j, Q[j]) for j in JOINTS])
+    assert probe.wait(lambda: np.abs(probe.positions() - want).max() < 0.01, 5.0), \
+        probe.positions() - want
+    assert vsa_ctl([*args, 'watch', '--count', '1']) == 0
+    out = capsys.readouterr().out
+    rows = {cells[0]: cells[1:] for cells in (line.split() for line in out.splitlines())
+            if cells and cells[0] in JOINTS}
+    assert set(rows) == set(JOINTS), out
+    for joint in JOINTS:
+        assert float(rows[joint][0]) == pytest.approx(goal.get(joint, Q[joint]), abs=0.02), out
+    assert float(rows['thumb_mcp'][1]) == pytest.approx(0.7, rel=0.05), out
+    for finger in ('index', 'middle', 'thumb'):
+        assert f'{finger}: running' in out, out
+    command_all(probe)
+
+
 @pytest.mark.parametrize('joint, topic, value', [('index_pip', 'stiffness_setpoint', math.nan),
                                                   ('thumb_dip', 'stiffness_setpoint', -1.0),
                                                   ('middle_mcp', 'position_setpoint', math.inf)])

@@ -1,6 +1,7 @@
-"""vsa-zero hand against `vsa-bringup hand virtual_can` (its own process): the driver file
-puts one drive's 0 3000 inc away from the emulated drive's own; the 27 pots, read through
-the drives' analog inputs and hand_pots, say where every motor's 0 really is."""
+"""vsa-zero hand (and finger) against `vsa-bringup hand|finger virtual_can` (its own
+process): the driver file puts one drive's 0 3000 inc away from the emulated drive's own;
+the pots (27; the finger's 9), read through the drives' analog inputs and hand_pots, say
+where every motor's 0 really is."""
 
 from collections import deque
 from pathlib import Path
@@ -12,6 +13,7 @@ import threading
 import time
 
 import numpy as np
+import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
@@ -24,13 +26,12 @@ from vsa_ros.hand.demo import grasp_stiffness
 from vsa_ros.paths import config_file
 
 PREFIX = Path(sys.prefix)
-WRONG = 'index_pip_upper'
 
 
-def _wrong_offset_file(tmp_path):
-    data = yaml.safe_load(config_file('presets/hand_drives.yaml').read_text())
-    data['/**/epos4_driver']['ros__parameters'][WRONG]['zero_offset_inc'] = 3000
-    path = tmp_path / 'hand_drives.yaml'
+def _wrong_offset_file(tmp_path, plan: str, wrong: str):
+    data = yaml.safe_load(config_file(plan).read_text())
+    data['/**/epos4_driver']['ros__parameters'][wrong]['zero_offset_inc'] = 3000
+    path = tmp_path / Path(plan).name
     path.write_text(yaml.safe_dump(data))
     return path
 
@@ -48,19 +49,23 @@ def _wait_still(motors: deque, seconds: float = 1.0, timeout_s: float = 30.0) ->
     return False
 
 
-def test_zero_finds_a_wrong_offset_of_the_hand_over_canopen(tmp_path, capsys):
-    drives = _wrong_offset_file(tmp_path)
-    ns = 'handzero'
-    proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'hand', 'virtual_can',
+@pytest.mark.parametrize('name, plan, wrong', [
+    ('hand', 'presets/hand_drives.yaml', 'index_pip_upper'),
+    ('finger', 'presets/finger_drives.yaml', 'finger_pip_upper')])
+def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wrong):
+    drives = _wrong_offset_file(tmp_path, plan, wrong)
+    ns = f'{name}zero'
+    proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), name, 'virtual_can',
                              '--no-object', '--namespace', ns, '--hardware', str(drives)],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    hand = hand_from_file(config_file('hand.yaml'))
+    hand = hand_from_file(config_file(f'{name}.yaml'))
+    motor_count = len(hand.cable_names)
     context = rclpy.Context()
     rclpy.init(context=context)
     probe = rclpy.create_node('probe', namespace=ns, context=context)
     motors: deque = deque(maxlen=500)
     probe.create_subscription(JointState, 'motor_states', lambda m: motors.append(
-        (time.monotonic(), list(m.position))) if len(m.name) == 18 else None, 10)
+        (time.monotonic(), list(m.position))) if len(m.name) == motor_count else None, 10)
     pubs = {j: probe.create_publisher(Float64, f'{j}/stiffness_setpoint', 10)
             for j in hand.joint_names}
     executor = SingleThreadedExecutor(context=context)
@@ -77,7 +82,7 @@ def test_zero_finds_a_wrong_offset_of_the_hand_over_canopen(tmp_path, capsys):
             pubs[joint].publish(Float64(data=float(k)))
         time.sleep(1.0)
         still = _wait_still(motors)
-        code = vsa_zero(['hand', '--namespace', ns, '--hardware', str(drives)]) if still \
+        code = vsa_zero([name, '--namespace', ns, '--hardware', str(drives)]) if still \
             else None
     finally:
         executor.shutdown()
@@ -91,7 +96,7 @@ def test_zero_finds_a_wrong_offset_of_the_hand_over_canopen(tmp_path, capsys):
     assert code == 0, captured.err + log
     offsets = {m: int(v) for m, v in re.findall(r'^(\w+): \{zero_offset_inc: (-?\d+)\}',
                                                 captured.out, re.M)}
-    assert len(offsets) == 18, captured.out
+    assert len(offsets) == motor_count, captured.out
     # Every true zero is 0 inc (the emulated drives' own): the 3000 inc error is found, and
     # nothing is invented for the others. ±300 inc = ±6 mrad of motor angle: the 12-bit
     # pots' quantisation through the levers and the routing (seen up to 188 inc).

@@ -1,5 +1,6 @@
-"""`vsa-bringup joint sim --plant mujoco`: the single joint (config/joint.yaml) on the
-description's nodes in MuJoCo, in its own process, keeps the single joint's names: vsa-ctl
+"""`vsa-bringup joint sim|virtual_can --plant mujoco`: the single joint (config/joint.yaml)
+on the description's nodes in MuJoCo (over CANopen to emulated drives and their analog
+inputs in virtual_can), in its own process, keeps the single joint's names: vsa-ctl
 without a description drives it as it drives the analytic joint. (A module of its own:
 two sims in one ROS domain would both drive /clock.)"""
 
@@ -7,15 +8,17 @@ import pytest
 from stack_cli import _rows, _start, _stop, _wait_running, ctl
 
 
-def test_the_joint_in_mujoco_keeps_the_single_joints_names():
-    proc = _start('joint', 'sim', '--plant', 'mujoco', '--namespace', 'jointmj')
+@pytest.mark.parametrize('mode', ['sim', 'virtual_can'])
+def test_the_joint_in_mujoco_keeps_the_single_joints_names(mode):
+    ns = f'jointmj_{mode}'
+    proc = _start('joint', mode, '--plant', 'mujoco', '--namespace', ns)
     try:
-        _wait_running('--namespace', 'jointmj', '--description', 'joint')
+        _wait_running('--namespace', ns, '--description', 'joint')
         # No description given: vsa-ctl speaks the single joint's topics and names.
-        code, out, err = ctl('--namespace', 'jointmj', 'set', '--stiffness', '0.5',
+        code, out, err = ctl('--namespace', ns, 'set', '--stiffness', '0.5',
                              '--position', '0.2')
         assert code == 0 and 'succeeded' in out, out + err
-        code, out, err = ctl('--namespace', 'jointmj', '--description', 'joint', 'watch',
+        code, out, err = ctl('--namespace', ns, '--description', 'joint', 'watch',
                              '--count', '1')
         assert code == 0, out + err
         (row,) = _rows(out).values()

@@ -10,7 +10,7 @@ from vsa_ros.model.antagonistic import AntagonisticJoint, LinkParams
 from vsa_ros.model.errors import ModelError
 
 __all__ = ['build_hand', 'hand_from_file', 'build_hand_description',
-           'build_coupled_hand']
+           'build_coupled_hand', 'build_true_hand']
 
 
 def build_hand(description: HandDescription, gravity_m_per_s2: float = 9.81) -> CoupledHand:
@@ -72,3 +72,26 @@ def build_coupled_hand(values: Mapping[str, object]) -> CoupledHand:
     except ModelError as exc:
         raise ParameterError('hand_file', values['hand_file'] or description.source,
                              str(exc)) from exc
+
+
+def build_true_hand(values: Mapping[str, object]) -> CoupledHand:
+    """The hand a simulation runs: `truth_file`'s when HAND_SIM_PARAMS name one (the same
+    joints and motors, other mechanisms), else hand_file's.
+
+    Raises:
+        ParameterError: naming hand_file/routing, or truth_file and what differs.
+    """
+    from vsa_ros.params import ParameterError
+    believed = build_coupled_hand(values)
+    if not values.get('truth_file'):
+        return believed
+    try:
+        truth = build_coupled_hand({**values, 'hand_file': values['truth_file']})
+    except ParameterError as exc:
+        raise ParameterError('truth_file', values['truth_file'], str(exc)) from exc
+    for what in ('joint_names', 'cable_names'):
+        if getattr(truth, what) != getattr(believed, what):
+            raise ParameterError('truth_file', values['truth_file'],
+                                 f'its {what} {getattr(truth, what)} are not those of '
+                                 f'hand_file ({getattr(believed, what)})')
+    return truth

@@ -30,6 +30,9 @@ HAND_PARAMS: tuple[ParamSpec, ...] = (
 )
 
 HAND_SIM_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + (
+    ParamSpec('truth_file', '', "a description of the same joints and motors whose "
+              "mechanisms, radii and links are the true ones (model error; "
+              "vsa_ros.sim.truth.write_truth_description); '' = hand_file itself"),
     _f('publish_rate_hz', 100.0, 'rate of motor_states, joint_states and ground truth', 'Hz',
        1.0, 1000.0),
     _f('realtime_factor', 1.0, 'simulated seconds per wall second', '', 0.1, 100.0),

@@ -35,7 +35,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
-from vsa_ros.hand.build import build_coupled_hand
+from vsa_ros.hand.build import build_true_hand
 from vsa_ros.hand.mujoco_plant import HandPlant
 from vsa_ros.hand.params import HAND_SIM_PARAMS
 from vsa_ros.nodes._convert import (
@@ -66,7 +66,7 @@ class HandSimNode(Node):
         self._motor_source = motor_source
         self._pot_sink = pot_sink
         v = declare_parameters(self, HAND_SIM_PARAMS, mutable=FAULT_PARAMS)
-        self.hand = build_coupled_hand(v)
+        self.hand = build_true_hand(v)                 # the truth the physics runs
         motors = build_motor_params(v)
         self.plant = HandPlant(self.hand, motors, with_object=bool(v['with_object']))
         self.motor_names = self.hand.cable_names
@@ -120,7 +120,8 @@ class HandSimNode(Node):
             f'MuJoCo at {1 / self.plant.dt:.0f} Hz, publishing at {rate:.0f} Hz, '
             f'{v["realtime_factor"]}x real time'
             + (', driving /clock' if self._clock_pub else '')
-            + ('' if v['with_object'] else ', no object'))
+            + ('' if v['with_object'] else ', no object')
+            + (f'; the true mechanisms of {v["truth_file"]}' if v['truth_file'] else ''))
 
     # -- faults --------------------------------------------------------------------------
     def _check_faults(self, values) -> None:

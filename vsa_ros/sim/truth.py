@@ -15,7 +15,7 @@ import yaml
 
 from vsa_ros.paths import config_file
 
-__all__ = ['write_truth_files']
+__all__ = ['write_truth_files', 'write_truth_description']
 
 
 def write_truth_files(directory: Path, *, spring_rate_scale: float = 1.0,
@@ -42,3 +42,52 @@ def write_truth_files(directory: Path, *, spring_rate_scale: float = 1.0,
     path.write_text(yaml.safe_dump({'/**/sim_plant': {'ros__parameters': sim}}),
                     encoding='utf-8')
     return path
+
+
+def write_truth_description(directory: Path, description: str | Path = 'hand',
+                            changes: dict[str, dict[str, float]] | None = None) -> Path:
+    """A true copy of a description (for hand_sim's `truth_file`): each joint named in
+    `changes` gets a mechanism file of its own, its spring rate, cable constant and joint
+    radius scaled and its pretension moved, as `write_truth_files` does for the single
+    joint (keys: spring_rate_scale, pretension_offset_mm, cable_constant_scale,
+    joint_radius_scale). Returns the description file, written in `directory`.
+
+    Raises:
+        ValueError: a joint or key it does not have.
+    """
+    from vsa_ros.hand.description import description_path, load_hand, mechanism_file
+    source = description_path(description)
+    hand = load_hand(source)
+    raw = yaml.safe_load(source.read_text(encoding='utf-8'))
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    entries = {name: (finger, joint, raw['fingers'][finger.name]['joints'][i])
+               for finger in hand.fingers
+               for i, (joint, name) in enumerate(zip(finger.joints, finger.joint_names,
+                                                     strict=True))}
+    raw['mechanisms'] = {name: str(mechanism_file(hand, name)) for name in hand.mechanisms}
+    keys = {'spring_rate_scale', 'pretension_offset_mm', 'cable_constant_scale',
+            'joint_radius_scale'}
+    for joint, change in (changes or {}).items():
+        if joint not in entries:
+            raise ValueError(f'changes: {joint!r} is not a joint of {source} '
+                             f'({list(entries)})')
+        if set(change) - keys:
+            raise ValueError(f'changes.{joint}: {sorted(set(change) - keys)} unknown '
+                             f'(known: {sorted(keys)})')
+        _, spec, entry = entries[joint]
+        mechanism = yaml.safe_load(Path(raw['mechanisms'][spec.mechanism]).read_text(
+            encoding='utf-8'))
+        p = next(iter(mechanism.values()))['ros__parameters']
+        p['scale']['spring_rate_n_per_mm'] *= change.get('spring_rate_scale', 1.0)
+        p['mechanism']['pretension'] += change.get('pretension_offset_mm', 0.0) / \
+            p['scale']['unit_length_mm']
+        p['mechanism']['cable_constant'] *= change.get('cable_constant_scale', 1.0)
+        path = directory / f'true_{joint}.yaml'
+        path.write_text(yaml.safe_dump(mechanism), encoding='utf-8')
+        raw['mechanisms'][f'true_{joint}'] = str(path)
+        entry['mechanism'] = f'true_{joint}'
+        entry['radius_m'] = float(entry['radius_m']) * change.get('joint_radius_scale', 1.0)
+    out = directory / f'true_{source.stem}.yaml'
+    out.write_text(yaml.safe_dump(raw, sort_keys=False), encoding='utf-8')
+    return out
