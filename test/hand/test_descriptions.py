@@ -27,7 +27,7 @@ def test_joint_yaml_names_the_single_joints_contract():
     assert (joint.namespace, joint.plant) == ('vsa', 'analytic')
     assert joint.joint_names == ['finger_joint']
     assert joint.cable_names == ['motor_upper', 'motor_lower']
-    assert joint.pot_channels == ['finger_joint', 'lever_upper', 'lever_lower']
+    assert joint.pot_channels == ['lever_upper', 'lever_lower', 'finger_joint']
     assert joint.joint_topic('finger_joint', 'stiffness_setpoint') == 'stiffness_setpoint'
     topics = hand_topics(joint)
     assert {'stiffness_setpoint', 'position_setpoint', 'stiffness_estimate',

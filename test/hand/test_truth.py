@@ -41,7 +41,7 @@ def test_a_perturbed_joint_is_stiffer_in_the_true_plant_only(tmp_path):
 
 
 def test_another_hand_as_truth_or_an_unknown_joint_is_refused(tmp_path):
-    with pytest.raises(ParameterError, match=r"truth_file=.*hand\.yaml.*joint_names"):
+    with pytest.raises(ParameterError, match=r'truth_file=.*hand\.yaml.*joint_names'):
         build_true_hand(_values(truth_file=str(config_file('hand.yaml'))))
     with pytest.raises(ParameterError, match='truth_file'):
         build_true_hand(_values(truth_file=str(tmp_path / 'none.yaml')))

@@ -1,14 +1,93 @@
-"""PotArrayFilter: the single channel's rules for many channels at once."""
+"""PotArrayFilter: the single channel's rules for many channels at once, against a plain
+one-channel reference written here."""
 
+from collections import deque
+import dataclasses
 import math
+import statistics
 
 import numpy as np
 import pytest
 
 from vsa_ros.sensing.pot_array import PotArrayFilter
-from vsa_ros.sensing.potentiometer import Calibration, PotChannelFilter
+from vsa_ros.sensing.potentiometer import Calibration
 
 CAL = Calibration(2.5, 0.0, 3.5, 1.0, min_v=0.05, max_v=4.95, min_rad=-1.5, max_rad=1.5)
+
+
+@dataclasses.dataclass(frozen=True)
+class Reading:
+    position_rad: float
+    velocity_rad_s: float
+    valid: bool
+    reason: str = ''
+
+
+class ReferenceChannel:
+    """The rules for one channel, written plainly: the oracle PotArrayFilter must match.
+
+    Args:
+        name: channel name, used in reasons.
+        calibration: the channel's calibration.
+        median_window: odd number of samples for the median (1 = off).
+        lowpass_cutoff_hz: first-order low-pass cut-off (0 = off).
+        freeze_timeout_s: a raw value unchanged for this long is a fault (0 = off).
+    """
+
+    def __init__(self, name: str, calibration: Calibration, *, median_window: int = 5,
+                 lowpass_cutoff_hz: float = 20.0, freeze_timeout_s: float = 0.5) -> None:
+        if median_window < 1 or median_window % 2 == 0:
+            raise ValueError(f'median_window={median_window}: must be an odd number >= 1')
+        self.name = name
+        self.calibration = calibration
+        self._window: deque[float] = deque(maxlen=median_window)
+        self._cutoff_hz = lowpass_cutoff_hz
+        self._freeze_timeout_s = freeze_timeout_s
+        self._filtered: float | None = None
+        self._velocity = 0.0
+        self._last_time: float | None = None
+        self._last_raw: float | None = None
+        self._raw_changed_at: float | None = None
+
+    def reset(self) -> None:
+        self._window.clear()
+        self._filtered, self._velocity, self._last_time = None, 0.0, None
+
+    def update(self, volts: float, now_s: float) -> Reading:
+        """Feed one raw reading taken at `now_s` [s]; returns the channel's state."""
+        cal = self.calibration
+        if not math.isfinite(volts):
+            return self._invalid(f'{self.name}: reading {volts!r} V is not a number')
+        if volts != self._last_raw or self._raw_changed_at is None:
+            self._last_raw, self._raw_changed_at = volts, now_s
+        elif self._freeze_timeout_s > 0 and now_s - self._raw_changed_at > self._freeze_timeout_s:
+            return self._invalid(f'{self.name}: reading frozen at {volts:.4f} V for '
+                                 f'{now_s - self._raw_changed_at:.2f} s')
+        if not cal.min_v <= volts <= cal.max_v:
+            return self._invalid(f'{self.name}: {volts:.4f} V outside {cal.min_v} ... '
+                                 f'{cal.max_v} V (wiring fault?)')
+        angle = cal.angle(volts)
+        if not cal.min_rad <= angle <= cal.max_rad:
+            return self._invalid(f'{self.name}: {angle:.4f} rad outside {cal.min_rad:.4g} ... '
+                                 f'{cal.max_rad:.4g} rad')
+        self._window.append(angle)
+        median = statistics.median(self._window)
+        if self._filtered is None or self._last_time is None:
+            self._filtered, self._velocity = median, 0.0
+        else:
+            dt = now_s - self._last_time
+            if dt > 0:
+                alpha = 1.0 if self._cutoff_hz <= 0 else \
+                    1.0 - math.exp(-2 * math.pi * self._cutoff_hz * dt)
+                previous = self._filtered
+                self._filtered += alpha * (median - self._filtered)
+                self._velocity += alpha * ((self._filtered - previous) / dt - self._velocity)
+        self._last_time = now_s
+        return Reading(self._filtered, self._velocity, True)
+
+    def _invalid(self, reason: str) -> Reading:
+        self.reset()
+        return Reading(math.nan, math.nan, False, reason)
 
 
 def _array(n=3, **kwargs):
@@ -19,7 +98,7 @@ def test_matches_the_single_channel_filter_sample_for_sample():
     rng = np.random.default_rng(3)
     n, options = 4, dict(median_window=5, lowpass_cutoff_hz=15.0, freeze_timeout_s=0.0)
     array = _array(n, sample_timeout_s=10.0, **options)
-    singles = [PotChannelFilter(f'ch{i}', CAL, **options) for i in range(n)]
+    singles = [ReferenceChannel(f'ch{i}', CAL, **options) for i in range(n)]
     t = np.zeros(n)
     for step in range(300):
         t = t + rng.uniform(0.005, 0.015, n)       # channels sampled at their own times

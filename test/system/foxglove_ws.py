@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import queue
+import socket
 import struct
 import threading
 import time
@@ -122,3 +123,21 @@ class FoxgloveClient:
     def close(self) -> None:
         self.ws.close()
         self._reader.join(timeout=5.0)
+
+
+def free_port() -> int:
+    """A TCP port nobody listens on now (for a bridge to be started on)."""
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))
+        return s.getsockname()[1]
+
+
+def connect_when_listening(port: int, timeout_s: float = 30.0) -> FoxgloveClient | None:
+    """A client of the bridge on `port` once it listens (None if it never does)."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            return FoxgloveClient(f'ws://127.0.0.1:{port}')
+        except OSError:
+            time.sleep(0.3)
+    return None

@@ -49,17 +49,21 @@ def test_short_experiment_recovers_the_commanded_stiffness(tmp_path):
 
 def test_ctrl_c_leaves_valid_bags(tmp_path):
     proc = _experiment(tmp_path, '--load-ramp-s', '0', '--lever-angles', '20,30,40',
-                       '--joint-angles', '0',
+                       '--joint-angles', '0', '--realtime-factor', '3',
                        '--repeats', '1', namespace='exp_interrupt')
     try:
         deadline = time.monotonic() + 120
+        topics = {0: 0, 1: 0}                         # run -> topics its recorder took
         closed = 0
-        while time.monotonic() < deadline and closed < 1:
+        while time.monotonic() < deadline and not (closed and topics[1] == topics[0] > 0):
             line = proc.stdout.readline()
-            closed += 'bag closed' in line
-        assert closed, 'no run finished'
-        time.sleep(3.0)                               # in the middle of the second run
-        os.kill(proc.pid, signal.SIGINT)
+            if 'bag closed' in line:
+                closed += 1
+            elif ': recording /' in line:
+                topics[min(closed, 1)] += 1
+        assert closed and topics[1] == topics[0], ('no second run recording', topics)
+        time.sleep(0.5)                               # its messages flowing (300/s)
+        os.kill(proc.pid, signal.SIGINT)              # in the middle of the second run
         proc.communicate(timeout=60)
         assert proc.returncode == 130
     finally:

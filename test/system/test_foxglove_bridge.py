@@ -5,13 +5,12 @@ import json
 import math
 from pathlib import Path
 import signal
-import socket
 import struct
 import subprocess
 import sys
 import time
 
-from foxglove_ws import FoxgloveClient
+from foxglove_ws import connect_when_listening, free_port
 import pytest
 import rclpy
 from rclpy.serialization import serialize_message
@@ -24,26 +23,14 @@ PREFIX = Path(sys.prefix)
 NS = 'fgtest'
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(('127.0.0.1', 0))
-        return s.getsockname()[1]
-
-
 @pytest.fixture(scope='module')
 def bridge(tmp_path_factory):
-    port = _free_port()
+    port = free_port()
     proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'sim', '--namespace', NS,
                              '--foxglove', '--foxglove-port', str(port), '--record',
                              '--bag-dir', str(tmp_path_factory.mktemp('fg_bags'))],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    client = None
-    deadline = time.monotonic() + 30
-    while client is None and time.monotonic() < deadline:
-        try:
-            client = FoxgloveClient(f'ws://127.0.0.1:{port}')
-        except OSError:
-            time.sleep(0.3)
+    client = connect_when_listening(port)
     assert client is not None, 'the bridge never listened'
     assert client.wait_for(lambda c: f'/{NS}/stiffness_estimate' in c.channels
                            and f'/{NS}/clear_faults' in c.services

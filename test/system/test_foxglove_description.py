@@ -4,24 +4,17 @@ setpoint to a joint's own topic is refused with the commander's rule."""
 
 from pathlib import Path
 import signal
-import socket
 import subprocess
 import sys
 import time
 
-from foxglove_ws import FoxgloveClient
+from foxglove_ws import connect_when_listening, free_port
 import pytest
 
 from vsa_ros.live.schemas import cdr_from_json, decode_cdr
 
 PREFIX = Path(sys.prefix)
 NS = 'fgfinger'
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(('127.0.0.1', 0))
-        return s.getsockname()[1]
 
 
 def _latest(client, sub, wait_s=0.3) -> float:
@@ -32,18 +25,13 @@ def _latest(client, sub, wait_s=0.3) -> float:
 
 
 def test_a_client_drives_one_joint_of_the_finger_and_is_refused_a_bad_setpoint():
-    port = _free_port()
+    port = free_port()
     proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'finger', 'sim', '--namespace',
                              NS, '--no-object', '--foxglove', '--foxglove-port', str(port)],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     client = None
     try:
-        deadline = time.monotonic() + 30
-        while client is None and time.monotonic() < deadline:
-            try:
-                client = FoxgloveClient(f'ws://127.0.0.1:{port}')
-            except OSError:
-                time.sleep(0.3)
+        client = connect_when_listening(port)
         assert client is not None, 'the bridge never listened'
         estimate_topic = f'/{NS}/finger_dip/stiffness_estimate'
         assert client.wait_for(lambda c: estimate_topic in c.channels

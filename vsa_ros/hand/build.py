@@ -42,16 +42,17 @@ def hand_from_file(path, routing: str = '', fingers: list[str] | None = None) ->
     return build_hand(load_hand(path, routing, fingers=fingers))
 
 
-def build_hand_description(values: Mapping[str, object]) -> HandDescription:
-    """The hand description of HAND_PARAMS values (what a node needs that only names the
-    hand's parts).
+def build_hand_description(values: Mapping[str, object], default: str = 'hand.yaml'
+                           ) -> HandDescription:
+    """The description of HAND_PARAMS values (what a node needs that only names the
+    parts; hand_file '': `default` in config/).
 
     Raises:
         ParameterError: naming hand_file/routing and the entry that is wrong.
     """
     from vsa_ros.hand.params import hand_file_values
     from vsa_ros.params import ParameterError
-    path, routing = hand_file_values(values)
+    path, routing = hand_file_values(values, default)
     try:
         return load_hand(path, routing)
     except ModelError as exc:

@@ -237,8 +237,9 @@ class HandDescription:
 
     @property
     def pot_channels(self) -> list[str]:
-        """Every potentiometer of the hand: each joint's, then each lever's (joint_states)."""
-        return [*self.joint_names, *self.lever_names]
+        """Every potentiometer: each lever's, then each joint's (the order of joint_states;
+        the single joint's lever_upper, lever_lower, finger_joint)."""
+        return [*self.lever_names, *self.joint_names]
 
     def finger(self, name: str) -> FingerDescription:
         for finger in self.fingers:

@@ -3,11 +3,12 @@ and what is built from them beside the hand's models (`hand.build`)."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from pathlib import Path
 
 from vsa_ros.control.params import COMMANDER_PARAMS
 from vsa_ros.control.trajectory import MotionLimits
+from vsa_ros.hand.description import HandDescription
 from vsa_ros.params import float_spec as _f
 from vsa_ros.params import node_file_values, ParameterError, ParamSpec, Value
 from vsa_ros.sensing.params import (
@@ -18,7 +19,7 @@ from vsa_ros.sensing.params import (
 )
 from vsa_ros.sim.params import MOTOR_PARAMS
 
-__all__ = ['HAND_PARAMS', 'HAND_SIM_PARAMS', 'HAND_POTS_PARAMS', 'hand_pot_channel_specs',
+__all__ = ['HAND_PARAMS', 'HAND_SIM_PARAMS', 'POTS_PARAMS', 'pot_channel_specs',
            'HAND_COMMANDER_PARAMS', 'hand_file_values', 'build_hand_motion_limits',
            'hand_motion_limits']
 
@@ -54,19 +55,27 @@ HAND_SIM_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + (
               "('' = none)"),
 )
 
-#: hand_pots without its channels' calibrations (`hand_pot_channel_specs`).
-HAND_POTS_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + tuple(
+#: pot_sensor / hand_pots without the channels' calibrations (`pot_channel_specs`).
+POTS_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + tuple(
     s for s in POT_SENSOR_PARAMS if '.' not in s.name)
 
 
-def hand_pot_channel_specs(channels: Sequence[str], joints: Sequence[str],
-                           joint_limit_rad: Sequence[float]) -> tuple[ParamSpec, ...]:
-    """Every channel's calibration (`<channel>.volts_a` ...; pot_sensor's), with the
-    defaults of the hand sim's pots (2.5 V at 0 rad, 300° across 5 V); a joint's angle band
-    is its limit plus 0.1 rad, a lever's -0.05 ... 2 rad; IIO channel numbers in order."""
-    limits = dict(zip(joints, joint_limit_rad, strict=True))
+def pot_channel_specs(description: HandDescription, analytic: bool
+                      ) -> tuple[ParamSpec, ...]:
+    """Every channel's calibration (`<channel>.volts_a` ...), with the defaults of the sim
+    that feeds it: the single joint's own (`analytic`: 0.5 V at lever angle 0, 2.5 V at
+    q = 0) or MuJoCo's (2.5 V at 0 rad); 300° across 5 V; a joint's angle band its limit
+    plus 0.1 rad (the single joint's ±1.5 rad), a lever's -0.05 ... 2 rad; IIO channel
+    numbers in order."""
+    limits = {name: j.limit_rad for f in description.fingers
+              for j, name in zip(f.joints, f.joint_names, strict=True)}
     specs: list[ParamSpec] = []
-    for index, ch in enumerate(channels):
+    for index, ch in enumerate(description.pot_channels):
+        if analytic:
+            specs += calibration_specs(ch, 2.5 if ch in limits else 0.5,
+                                       *((-1.5, 1.5) if ch in limits else (-0.05, 2.0)),
+                                       iio_index=index)
+            continue
         band = (-limits[ch] - 0.1, limits[ch] + 0.1) if ch in limits else (-0.05, 2.0)
         specs += calibration_specs(ch, HAND_POT_OFFSET_V, *band, iio_index=index)
     return tuple(specs)
@@ -77,15 +86,17 @@ HAND_COMMANDER_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + tuple(
     s for s in COMMANDER_PARAMS if s.name != 'motion.inertia_kg_m2')
 
 
-def hand_file_values(values: Mapping[str, Value]) -> tuple[Path, str]:
-    """(hand description path, routing) of HAND_PARAMS values.
+def hand_file_values(values: Mapping[str, Value], default: str = 'hand.yaml'
+                     ) -> tuple[Path, str]:
+    """(description path, routing) of HAND_PARAMS values (hand_file '': `default` of the
+    installed config/).
 
     Raises:
         ParameterError: hand_file does not exist.
     """
     from vsa_ros.paths import config_file
     name = str(values['hand_file'])
-    path = Path(name) if name else config_file('hand.yaml')
+    path = Path(name) if name else config_file(default)
     if not path.is_file():
         raise ParameterError('hand_file', name, 'no such file')
     return path, str(values['routing'])

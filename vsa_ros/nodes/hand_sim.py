@@ -113,7 +113,7 @@ class HandSimNode(Node):
         if pot_sink is not None:       # the analog inputs read the pots from power-on
             out = self.plant.readout()
             pot_sink(dict(zip(self._sensed_names, self._pot_volts(
-                np.concatenate([out.position_rad, out.lever_rad])).tolist(), strict=True)))
+                np.concatenate([out.lever_rad, out.position_rad])).tolist(), strict=True)))
         self.get_logger().info(
             f'hand of {len(self._finger_names)} fingers, {len(self.joint_names)} joints, '
             f'{len(self.motor_names)} motors ({self.hand.description.routing_name} routing) in '
@@ -250,7 +250,7 @@ class HandSimNode(Node):
             self._motor_states.publish(make_joint_state(
                 stamp, [motor_names[i] for i in live_m], encoder[live_m],
                 out.motor_rad_s[live_m], torque_at_motor[live_m]))
-        volts = self._pot_volts(np.concatenate([out.position_rad, out.lever_rad]))
+        volts = self._pot_volts(np.concatenate([out.lever_rad, out.position_rad]))
         live_s = [i for i, n in enumerate(self._sensed_names)
                   if n.rsplit('_lever', 1)[0] not in silent]
         if self._pot_sink is not None:          # the drives' analog inputs read them

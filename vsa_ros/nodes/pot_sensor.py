@@ -1,20 +1,27 @@
-"""pot_sensor: potentiometer volts -> joint_states (lever_upper, lever_lower, finger_joint).
+"""pot_sensor: potentiometer volts -> joint_states, for any description (by default the
+single joint: lever_upper, lever_lower, finger_joint; `hand_pots` is the same node for the
+hand, msg_docs/hand.md).
 
-Sources: ``topic`` (pot_raw/<channel> Float64, from sim_plant or an ADC node) or ``iio``
-(Linux IIO sysfs). Per-channel calibration, checks and filtering are in
-`vsa_ros.sensing.potentiometer`; an invalid or silent channel is published as NaN and
-reported on /diagnostics, never clamped to a plausible angle.
+Sources: ``topic`` (pot_raw/<channel> Float64 [V], from sim_plant, the epos4_driver's
+analog inputs or an ADC node) or ``iio`` (Linux IIO sysfs, one device,
+`<channel>.iio_index`). Each tick takes the newest reading of every channel through
+`vsa_ros.sensing.pot_array` (calibration, checks, filters: all channels in one pass) and
+publishes one joint_states with the channels of every finger heard from in full. An
+invalid or silent channel is published as NaN (the commander then holds that finger) and
+reported, once per change, in the log and on /diagnostics (`<ns>/<node>/<channel>` and
+`<ns>/<node>/<finger>`), never clamped to a plausible angle.
 """
 
 from __future__ import annotations
 
-import math
-
 from diagnostic_msgs.msg import DiagnosticArray
+import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
+from vsa_ros.hand.build import build_hand_description
+from vsa_ros.hand.params import pot_channel_specs, POTS_PARAMS
 from vsa_ros.nodes._convert import make_joint_state
 from vsa_ros.nodes._ros import (
     declare_parameters,
@@ -24,104 +31,146 @@ from vsa_ros.nodes._ros import (
     subscription,
 )
 from vsa_ros.pacing import PreviousTick
-from vsa_ros.sensing.params import build_calibrations, POT_SENSOR_PARAMS
-from vsa_ros.sensing.pot_array import reason_kind
-from vsa_ros.sensing.potentiometer import ChannelReading, PotChannelFilter
+from vsa_ros.sensing.params import build_calibrations
+from vsa_ros.sensing.pot_array import PotArrayFilter, reason_kind
 from vsa_ros.sensing.sources import IioChannel, SensorReadError
-from vsa_ros.sim.plant import POT_CHANNELS
 
 DIAGNOSTICS_PERIOD_S = 1.0
 
 
 class PotSensorNode(Node):
+    #: Its name (the section of its parameter files), the description it reads when
+    #: hand_file is '', and the sim whose pots its default calibrations are.
+    NAME, DEFAULT_DESCRIPTION, SIM_POTS = 'pot_sensor', 'joint.yaml', 'analytic'
+
     def __init__(self, **kwargs) -> None:
-        super().__init__('pot_sensor', **kwargs)
-        v = declare_parameters(self, POT_SENSOR_PARAMS)
-        calibrations = build_calibrations(v)
-        self._filters = {ch: PotChannelFilter(
-            ch, calibrations[ch], median_window=int(v['median_window']),
+        super().__init__(self.NAME, **kwargs)
+        v = declare_parameters(self, POTS_PARAMS)
+        description = build_hand_description(v, self.DEFAULT_DESCRIPTION)
+        analytic = self.SIM_POTS == 'analytic' and description.plant == 'analytic'
+        v.update(declare_parameters(self, pot_channel_specs(description, analytic)))
+        self.channels = channels = description.pot_channels
+        calibrations = build_calibrations(v, channels)
+        self._filter = PotArrayFilter(
+            channels, [calibrations[ch] for ch in channels],
+            median_window=int(v['median_window']),
             lowpass_cutoff_hz=float(v['lowpass_cutoff_hz']),
-            freeze_timeout_s=float(v['freeze_timeout_s'])) for ch in POT_CHANNELS}
-        self._readings: dict[str, ChannelReading] = {
-            ch: ChannelReading(math.nan, math.nan, False, f'{ch}: no reading yet')
-            for ch in POT_CHANNELS}
-        self._sample_time: dict[str, float] = {}
-        self._sample_timeout_s = float(v['sample_timeout_s'])
-        self._reported = {ch: r.reason for ch, r in self._readings.items()}
+            freeze_timeout_s=float(v['freeze_timeout_s']),
+            sample_timeout_s=float(v['sample_timeout_s']))
+        n = len(channels)
+        self._volts = np.full(n, np.nan)
+        self._sampled_at = np.full(n, np.nan)
+        # A finger is published once all of its channels have been heard from.
+        self._finger_of = np.array([[f.name for f in description.fingers].index(
+            description.finger_of(ch)) for ch in channels])
+        self._finger_names = [f.name for f in description.fingers]
+        self._reasons: tuple[str, ...] = tuple(f'{ch}: no reading yet' for ch in channels)
+        self._positions = self._velocities = np.full(n, np.nan)
+        # What each finger's health was last logged as (start: not heard from, unlogged).
+        self._reported = [reason_kind(m) for m in self._finger_messages(self._reasons)]
 
         self._joint_states = publisher(self, JointState, 'joint_states')
         self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
-        self._iio: dict[str, IioChannel] = {}
+        self._iio: list[IioChannel] = []
         if v['source'] == 'topic':
-            for ch in POT_CHANNELS:
+            for i, ch in enumerate(channels):
                 subscription(self, Float64, f'pot_raw/{ch}',
-                             lambda msg, ch=ch: self._sample(ch, msg.data))
+                             lambda msg, i=i: self._sample(i, msg.data))
         else:
             try:
-                self._iio = {ch: IioChannel(v['iio_device'], int(v[f'{ch}.iio_index']))
-                             for ch in POT_CHANNELS}
+                self._iio = [IioChannel(v['iio_device'], int(v[f'{ch}.iio_index']))
+                             for ch in channels]
             except SensorReadError as exc:
                 raise FileNotFoundError(f'iio_device: {exc}') from exc
         self._sample_ages = PreviousTick()
         self.create_timer(1.0 / float(v['rate_hz']), self._on_timer)
         self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics)
-        self.get_logger().info(f'pot_sensor: source {v["source"]}, channels {POT_CHANNELS}')
+        self.get_logger().info(f'{self.NAME}: source {v["source"]}, {n} channels of '
+                               f'{len(self._finger_names)} finger(s) at {v["rate_hz"]:g} Hz: '
+                               + (', '.join(channels) if n <= 3 else description.source))
 
     def _now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _sample(self, ch: str, volts: float) -> None:
-        now = self._now_s()
-        self._readings[ch] = self._filters[ch].update(volts, now)
-        self._sample_time[ch] = now
+    def _sample(self, index: int, volts: float) -> None:
+        self._volts[index] = volts
+        self._sampled_at[index] = self._now_s()
+
+    def _read_iio(self, now: float) -> None:
+        for i, source in enumerate(self._iio):
+            try:
+                self._volts[i] = source.read()
+            except SensorReadError as exc:
+                self._volts[i] = np.nan
+                self.get_logger().error(str(exc), throttle_duration_sec=5.0)
+            self._sampled_at[i] = now
 
     def _on_timer(self) -> None:
         now = self._now_s()
-        judged = self._sample_ages.judge(now)          # a late tick: `PreviousTick`
-        for ch, source in self._iio.items():
-            try:
-                self._sample(ch, source.read())
-            except SensorReadError as exc:
-                self._readings[ch] = ChannelReading(math.nan, math.nan, False, str(exc))
-        if len(self._sample_time) < len(POT_CHANNELS):
-            return                        # publish once every channel has been heard from
-        readings = []
-        for ch in POT_CHANNELS:
-            reading = self._readings[ch]
-            last = self._sample_time.get(ch)
-            if last is not None and judged - last > self._sample_timeout_s:
-                reading = ChannelReading(math.nan, math.nan, False,
-                                         f'{ch}: no sample for {now - last:.2f} s')
-                self._filters[ch].reset()
-            readings.append(reading)
-            self._note(ch, reading)
+        if self._iio:
+            self._read_iio(now)
+        # Ages judged at the previous tick (`PreviousTick`): a late tick is not a silence.
+        reading = self._filter.update(self._volts, self._sampled_at,
+                                      self._sample_ages.judge(now))
+        self._reasons = reading.reasons
+        self._positions, self._velocities = reading.position_rad, reading.velocity_rad_s
+        self._note(reading.reasons)
+        heard = np.isfinite(self._sampled_at)
+        silent_fingers = np.unique(self._finger_of[~heard])
+        shown = ~np.isin(self._finger_of, silent_fingers)
+        if not shown.any():
+            return
         self._joint_states.publish(make_joint_state(
-            self.get_clock().now().to_msg(), POT_CHANNELS,
-            [r.position_rad for r in readings], [r.velocity_rad_s for r in readings]))
+            self.get_clock().now().to_msg(), [c for c, s in zip(self.channels, shown,
+                                                                strict=True) if s],
+            reading.position_rad[shown], reading.velocity_rad_s[shown]))
 
-    def _note(self, ch: str, reading: ChannelReading) -> None:
-        """Log a channel's change of health once, not at every sample."""
-        reason = '' if reading.valid else reading.reason
-        before = self._reported.get(ch, None)
-        self._reported[ch] = reason
-        if before is not None and reason_kind(before) == reason_kind(reason):
-            return                        # the same fault, only its figures changed
-        if reason:
-            self.get_logger().error(f'channel invalid: {reason}')
-        else:
-            self.get_logger().info(f'{ch}: valid')
+    def _finger_messages(self, reasons: tuple[str, ...]) -> list[str]:
+        """Each finger's invalid channels, joined ('' when all of them are valid)."""
+        return ['; '.join(r for r, owner in zip(reasons, self._finger_of, strict=True)
+                          if r and owner == f) for f in range(len(self._finger_names))]
+
+    def _note(self, reasons: tuple[str, ...]) -> None:
+        """Log a finger's change of health once, not at every tick."""
+        messages = self._finger_messages(reasons)
+        kinds = [reason_kind(m) for m in messages]
+        if kinds == self._reported:
+            return
+        for finger, message, kind, before in zip(self._finger_names, messages, kinds,
+                                                 self._reported, strict=True):
+            if kind == before:
+                continue
+            if message:
+                self.get_logger().error(f'{finger}: channel invalid: {message}')
+            else:
+                self.get_logger().info(f'{finger}: all channels valid')
+        self._reported = kinds
         self._publish_diagnostics()
 
     def _publish_diagnostics(self) -> None:
-        ns = self.get_namespace().rstrip('/')
-        statuses = []
-        for ch in POT_CHANNELS:
-            r = self._readings[ch]
-            reason = self._reported.get(ch, r.reason)
-            statuses.append((f'{ns}/pot_sensor/{ch}', 2 if reason else 0,
-                             reason or 'ok', {'position_rad': r.position_rad,
-                                              'velocity_rad_s': r.velocity_rad_s}))
+        """One status per channel (its reason, angle and rate) and one per finger."""
+        base = f'{self.get_namespace().rstrip("/")}/{self.NAME}'
+        messages = self._finger_messages(self._reasons)
+        fingers = len(self._finger_names)
+        invalid = np.bincount(self._finger_of[np.array(self._reasons, object) != ''],
+                              minlength=fingers)
+        channels = np.bincount(self._finger_of, minlength=fingers)
+        statuses = [(f'{base}/{ch}', 2 if reason else 0, reason or 'ok',
+                     {'position_rad': float(q), 'velocity_rad_s': float(qd)})
+                    for ch, reason, q, qd in zip(self.channels, self._reasons,
+                                                 self._positions, self._velocities,
+                                                 strict=True)]
+        statuses += [(f'{base}/{finger}', 2 if message else 0, message or 'ok',
+                      {'invalid_channels': int(invalid[f]), 'channels': int(channels[f])})
+                     for f, (finger, message) in enumerate(zip(self._finger_names, messages,
+                                                               strict=True))]
         self._diagnostics.publish(diagnostic_array(self, statuses))
+
+
+class HandPotsNode(PotSensorNode):
+    """The same node for the hand (config/hand_pots.yaml), MuJoCo's pots by default."""
+
+    NAME, DEFAULT_DESCRIPTION, SIM_POTS = 'hand_pots', 'hand.yaml', 'mujoco'
 
 
 def main() -> None:

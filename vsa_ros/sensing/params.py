@@ -1,5 +1,5 @@
-"""The pots' parameters (source, filters, a two-point calibration per channel) and the
-calibrations built from them."""
+"""The pots' parameters (source, filters; the two-point calibration of a channel, declared
+per description: `hand.params.pot_channel_specs`) and the calibrations built from them."""
 
 from __future__ import annotations
 
@@ -9,7 +9,6 @@ import math
 from vsa_ros.params import float_spec as _f
 from vsa_ros.params import ParameterError, ParamSpec, Value
 from vsa_ros.sensing.potentiometer import Calibration
-from vsa_ros.sim.plant import POT_CHANNELS
 
 __all__ = ['POT_VOLTS_PER_RAD', 'HAND_POT_OFFSET_V', 'calibration_specs', 'POT_SENSOR_PARAMS',
            'build_calibrations']
@@ -21,17 +20,11 @@ POT_VOLTS_PER_RAD = 5.0 / math.radians(300.0)
 HAND_POT_OFFSET_V = 2.5
 
 
-def calibration_specs(ch: str, v0: float | None = None, low: float | None = None,
-                       high: float | None = None, iio_index: int | None = None
-                       ) -> tuple[ParamSpec, ...]:
-    """A channel's calibration (defaults: the single joint's pots; v0 [V] at 0 rad, the
-    angle band low ... high [rad])."""
+def calibration_specs(ch: str, v0: float, low: float, high: float, iio_index: int
+                      ) -> tuple[ParamSpec, ...]:
+    """A channel's calibration: defaults v0 [V] at 0 rad, 300° across 5 V, the angle band
+    low ... high [rad], its IIO channel number."""
     gain = POT_VOLTS_PER_RAD
-    joint = ch == 'finger_joint'
-    v0 = (2.5 if joint else 0.5) if v0 is None else v0
-    low = (-1.5 if joint else -0.05) if low is None else low
-    high = (1.5 if joint else 2.0) if high is None else high
-    iio_index = POT_CHANNELS.index(ch) if iio_index is None else iio_index
     return (
         _f(f'{ch}.volts_a', v0, f'{ch} calibration: reading at angle_a_rad', 'V', -100, 100),
         _f(f'{ch}.angle_a_rad', 0.0, f'{ch} calibration: first known angle', 'rad', -7, 7),
@@ -56,11 +49,10 @@ POT_SENSOR_PARAMS: tuple[ParamSpec, ...] = (
        0.0, 60.0),
     _f('sample_timeout_s', 0.2, 'no sample for this long = channel invalid', 's', 0.005, 60.0),
     ParamSpec('iio_device', '/sys/bus/iio/devices/iio:device0', 'IIO device directory'),
-    *(spec for ch in POT_CHANNELS for spec in calibration_specs(ch)),
 )
 
 
-def build_calibrations(values: Mapping[str, Value], channels: Sequence[str] = POT_CHANNELS
+def build_calibrations(values: Mapping[str, Value], channels: Sequence[str]
                        ) -> dict[str, Calibration]:
     """Per-channel calibrations; raises `ParameterError` naming the bad one."""
     out = {}

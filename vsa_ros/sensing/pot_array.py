@@ -1,6 +1,6 @@
-"""Many potentiometer channels at once: `PotChannelFilter`'s rules, vectorised.
+"""Potentiometer channels, all at once: calibration, checks, filters (pot_sensor's).
 
-The hand has 27 pots (every joint and both levers of each). Each call of
+The hand has 27 pots (every joint and both levers of each), the single joint 3. Each call of
 `PotArrayFilter.update` takes the newest raw reading of every channel with the time it was
 taken; a channel whose reading is newer than the last one fed is calibrated, checked,
 median-filtered, low-passed and differentiated, all channels in one pass. A channel never
