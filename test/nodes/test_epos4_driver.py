@@ -10,6 +10,7 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
+from rclpy.task import Future
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
@@ -47,8 +48,15 @@ def driver():
     executor = SingleThreadedExecutor(context=ctx)
     executor.add_node(node)
     executor.add_node(probe)
-    threading.Thread(target=executor.spin, daemon=True).start()
+    # Spun until `stop` is done, then shut down with nothing spinning (an executor shut
+    # down under its spinning thread can leave that thread a destroyed guard condition).
+    stop = Future()
+    spin = threading.Thread(target=executor.spin_until_future_complete, args=(stop,),
+                            daemon=True)
+    spin.start()
     yield node, probe, commands, got, joint
+    stop.set_result(None)
+    spin.join(timeout=5.0)
     executor.shutdown()
     node.shutdown()
     node.destroy_node()
