@@ -5,11 +5,12 @@ parameters the data cannot identify named instead of estimated.
 Residuals (each divided by its noise level, re-estimated from the fit's own residuals):
 
 - torque balance of every load step but a run's first: cables + gravity + external
-  torque. Where the joint moved into the step (by more than `MOVED_RAD`) friction holds it
-  at the edge of its band, so the balance is one band short in the direction the load
-  moved; where it did not move (a load reversal smaller than the band's width) the balance
-  only has to lie inside the band, and what lies outside is the residual
-  (`vsa_ros.model.friction`);
+  torque + the known torque of whatever else acts there (`StepObservations.
+  extra_torque_nm`). Where the joint moved into the step (by more than `MOVED_RAD`)
+  friction holds it at the edge of its band, so the balance is one band short in the
+  direction the load moved; where it did not move (a load reversal smaller than the
+  band's width) the balance only has to lie inside the band, and what lies outside is the
+  residual (`vsa_ros.model.friction`);
 - both lever angles of every step: potentiometer (minus its offset) vs the lever angle the
   model gives for the cable deflection the encoders and the joint angle imply;
 - single-sided runs: measured deflection vs the model's deflection at that force.
@@ -116,7 +117,7 @@ def residual_groups(values: Mapping[str, float], steps: StepObservations,
     out = {}
     if len(steps):
         f, band = step_balance(joint, values, steps)
-        net = f.cable_torque_nm + f.gravity_torque_nm + steps.torque_nm
+        net = f.cable_torque_nm + f.gravity_torque_nm + steps.torque_nm + steps.extra_torque_nm
         loaded = steps.direction != 0.0
         moved = _moved(steps)
         residual = np.where(moved, net - steps.direction * band,

@@ -44,6 +44,14 @@ class StepObservations:
     direction: np.ndarray
     lever_angle_deg: np.ndarray      # the run's setting (for the report)
     joint_angle_deg: np.ndarray
+    #: Known torque on the joint besides its own cables, its own link's weight and the
+    #: load [N·m]: on a joint of a coupled finger, the cables crossing it and the weight of
+    #: the links beyond (`calibration.coupled`); None: none (zeros).
+    extra_torque_nm: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.extra_torque_nm is None:
+            object.__setattr__(self, 'extra_torque_nm', np.zeros_like(self.torque_nm))
 
     def __len__(self) -> int:
         return int(self.torque_nm.size)

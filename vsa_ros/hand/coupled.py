@@ -105,6 +105,7 @@ class CoupledHand:
             raise ModelError('joints', len(joints), f'need one per hand joint ({len(names)})')
         self.description = description
         self.joints = list(joints)
+        self.gravity_m_per_s2 = gravity_m_per_s2
         self.joint_names = names
         self.cable_names = description.cable_names
         n = len(names)
