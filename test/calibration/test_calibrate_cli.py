@@ -82,9 +82,11 @@ def test_one_mass_one_angle_exits_1_saying_what_is_missing(tmp_path):
     assert _calibrate(tmp_path / 'nope').returncode == 2
 
 
-def test_runs_on_a_joint_in_mujoco_are_refused_naming_the_run(tmp_path):
-    _write_bags(tmp_path / 'bags', SHORT, plant='mujoco', description='hand')
+def test_description_runs_naming_no_joint_of_it_are_refused_naming_the_run(tmp_path):
+    _write_bags(tmp_path / 'bags', SHORT, plant='mujoco', description='hand',
+                **{'channel.joint': 'index_knuckle'})
     out = tmp_path / 'calibrated.yaml'
     run = _calibrate(tmp_path / 'bags', '--out', out)
-    assert run.returncode == 2 and "models the single joint's plant only" in run.stderr
-    assert 'run0' in run.stderr and not out.exists()
+    assert run.returncode == 2 and 'run0: no joint_states messages of index_knuckle' in \
+        run.stderr, run.stderr
+    assert not out.exists()

@@ -112,3 +112,14 @@ def test_each_joint_of_the_coupled_finger_is_fitted_to_its_truth(finger):
                             'mechanism.cable_constant', 'joint.radius_m'), bootstrap=0)
     true_rate = joint_prior(truth, 'finger_pip')['scale.spring_rate_n_per_mm']
     assert abs(alone.values['scale.spring_rate_n_per_mm'] / true_rate - 1) > 0.02
+
+
+def test_a_run_on_a_joint_the_description_lacks_is_refused_naming_it(finger):
+    from pathlib import Path
+
+    from vsa_ros.analysis.bags import RunData
+    from vsa_ros.calibration.coupled import coupled_steps
+    believed, _ = finger
+    with pytest.raises(ValueError, match="run7: a run on 'index_pip', not a joint of"):
+        coupled_steps([RunData(Path('bags/run7'), {'channel.joint': 'index_pip'}, ())],
+                      believed)

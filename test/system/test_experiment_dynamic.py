@@ -13,11 +13,11 @@ from vsa_ros.analysis.dynamic_report import analyse_frequency, analyse_step, ana
 PREFIX = Path(sys.prefix)
 
 
-def _run(tmp_path, command, namespace):
+def _run(tmp_path, command, namespace, *extra):
     out = tmp_path / command
     run = subprocess.run(
         [str(PREFIX / 'bin/vsa-experiment'), command, '--short', '--out', str(out),
-         '--namespace', namespace, '--no-progress'], capture_output=True, text=True,
+         '--namespace', namespace, '--no-progress', *extra], capture_output=True, text=True,
         timeout=240)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-3000:]
     return sorted(p for p in out.iterdir() if (p / 'metadata.yaml').is_file())
@@ -48,7 +48,7 @@ def test_step_load_gives_the_commanded_stiffness(tmp_path):
 
 
 def test_track_follows_the_sine_and_holds_position_through_the_ramp(tmp_path):
-    bags = _run(tmp_path, 'track', 'dyn_track')
+    bags = _run(tmp_path, 'track', 'dyn_track', '--realtime-factor', '3')
     results = {r.motion: r for r in (analyse_track(read_dynamic_run(b)) for b in bags)}
     assert results['sine'].position.rms < 0.01, results['sine'].position
     assert results['ramp'].position_deviation_rad < 0.01

@@ -40,6 +40,9 @@ class StepData:
     lever_lower_rad: float = float('nan')
     motor_upper_rad: float = float('nan')     # motor_states (encoders)
     motor_lower_rad: float = float('nan')
+    #: Every joint_states and motor_states name's mean over the window (a joint of a
+    #: coupled description: the whole finger's state).
+    state: dict[str, float] = dataclasses.field(default_factory=dict)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -94,9 +97,8 @@ def read_run(bag: str | Path) -> RunData:
         raise AnalysisError(f'{bag}: no metadata.yaml (an unclosed bag? try vsa-bag repair)')
     settings = _custom_data(bag)
     channels = JointChannels.from_settings(settings)
-    role = {getattr(channels, r): r for r in _STEP_SIGNALS}     # topic name -> signal
     records: list[dict] = []
-    columns: dict[str, list[tuple[int, float]]] = {name: [] for name in _STEP_SIGNALS}
+    columns: dict[str, list[tuple[int, float]]] = {}            # every name's samples
     with Reader(bag) as reader:
         wanted = [c for c in reader.connections if c.topic.endswith(
             ('/experiment/step', '/joint_states', '/motor_states'))]
@@ -106,12 +108,12 @@ def read_run(bag: str | Path) -> RunData:
                 records.append(json.loads(msg.data))
                 continue
             names = list(msg.name)
-            for name in names:
-                if name in role and len(msg.position) == len(names):
-                    columns[role[name]].append((stamp, float(msg.position[names.index(name)])))
+            if len(msg.position) == len(names):
+                for name, value in zip(names, msg.position, strict=True):
+                    columns.setdefault(name, []).append((stamp, float(value)))
     if not records:
         raise AnalysisError(f'{bag}: no experiment/step messages (not a stiffness run)')
-    if not columns['joint']:
+    if not columns.get(channels.joint):
         raise AnalysisError(f'{bag}: no joint_states messages of {channels.joint}')
     series = {name: (np.array([r[0] for r in rows]), np.array([r[1] for r in rows]))
               for name, rows in columns.items()}
@@ -124,12 +126,13 @@ def read_run(bag: str | Path) -> RunData:
             means[name] = (float(values[window].mean()) if window.any() else float('nan'),
                            float(values[window].std()) if window.any() else float('nan'),
                            int(window.sum()))
-        q_mean, q_std, count = means['joint']
+        q_mean, q_std, count = means[channels.joint]
         if count == 0:
             raise AnalysisError(f'{bag}: no valid joint angle during step {rec["index"]}')
+        own = [means.get(getattr(channels, n), (float('nan'),))[0] for n in _STEP_SIGNALS[1:]]
         steps.append(StepData(rec['index'], rec['mass_kg'], rec['arm_m'], rec['torque_nm'],
-                              q_mean, q_std, count, rec.get('branch', 'loading'),
-                              *(means[n][0] for n in _STEP_SIGNALS if n != 'joint')))
+                              q_mean, q_std, count, rec.get('branch', 'loading'), *own,
+                              {name: m[0] for name, m in means.items()}))
     return RunData(bag, settings, tuple(steps))
 
 

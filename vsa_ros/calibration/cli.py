@@ -7,8 +7,12 @@ Takes stiffness-run bags (``vsa-experiment stiffness``; a directory is searched 
 and single-sided runs (``single_sided_*.csv`` of ``vsa-experiment single-sided``), fits
 (`vsa_ros.calibration.fit`) and writes the overlay (`overlay`). ``--json`` prints one
 object: per fitted key ``{"value", "std"}``, ``rms_residual_before`` /
-``rms_residual_after`` (torque, N·m) and ``unidentifiable``. Exit 0 done, 1 nothing to fit
-(the message says what is missing), 2 bad arguments or files.
+``rms_residual_after`` (torque, N·m) and ``unidentifiable``. Runs on joints of a
+description in MuJoCo (``vsa-experiment --description D --joint J``) fit each joint's
+mechanism with the coupled model (`calibration.coupled`) and write a calibrated copy of
+the description to ``--out`` (its mechanism files beside it; the commander takes it as
+``hand_file``); ``--json`` then gives one such object per joint. Exit 0 done, 1 nothing
+to fit (the message says what is missing), 2 bad arguments or files.
 """
 
 from __future__ import annotations
@@ -61,11 +65,12 @@ def main(argv: list[str] | None = None) -> int:
     try:
         bags, csvs = _inputs(args.inputs)
         runs = [read_run(b) for b in bags]
-        for run in runs:
-            if run.settings.get('plant', 'analytic') != 'analytic':
-                raise ValueError(f'{run.bag.name}: a run on {run.settings.get("channel.joint")} '
-                                 f'of {run.settings.get("description")} (MuJoCo): the fit '
-                                 "models the single joint's plant only so far")
+        coupled = [r for r in runs if r.settings.get('plant', 'analytic') != 'analytic']
+        if coupled:
+            if len(coupled) < len(runs) or csvs:
+                raise ValueError('runs of the single joint (or single-sided runs) and of a '
+                                 'description together: calibrate them apart')
+            return _calibrate_description(coupled, args)
         single = [read_single_sided(c) for c in csvs]
         prior = mechanism_values(args.params or config_file('mechanism.yaml'))
         pots = args.pot_params or config_file('pot_sensor.yaml')
@@ -94,6 +99,40 @@ def main(argv: list[str] | None = None) -> int:
             print(f'{key:34s} not identifiable: {why}')
         print(f'RMS torque residual {cal.rms_before.get("torque", float("nan")):.3g} -> '
               f'{cal.rms_after.get("torque", float("nan")):.3g} N*m; wrote {args.out}')
+    return 0
+
+
+def _calibrate_description(runs, args) -> int:
+    """Each joint of the description the runs name, distal first; the calibrated copy."""
+    from vsa_ros.calibration import CalibrationError
+    from vsa_ros.calibration.coupled import calibrate_joints, coupled_steps
+    from vsa_ros.calibration.overlay import json_summary
+    from vsa_ros.hand.build import hand_from_file
+    from vsa_ros.hand.description import description_path
+    from vsa_ros.hand.variant import write_variant
+    names = {r.settings.get('description', '') for r in runs}
+    if len(names) != 1:
+        raise ValueError(f'runs of several descriptions {sorted(names)}: calibrate them apart')
+    path = description_path(names.pop())
+    hand = hand_from_file(path)
+    try:
+        results, _ = calibrate_joints(hand, coupled_steps(runs, hand),
+                                      bootstrap=args.bootstrap)
+    except CalibrationError as exc:
+        print(f'vsa-calibrate: {exc}', file=sys.stderr)
+        return 1
+    out = args.out if args.out.suffix == '.yaml' else args.out / f'calibrated_{path.stem}.yaml'
+    write_variant(out, path, {j: {k: v for k, (v, _) in c.fitted.items()}
+                              for j, c in results.items()})
+    if args.json:
+        print(json.dumps({j: json_summary(c) for j, c in results.items()}))
+        return 0
+    for joint, cal in results.items():
+        for key, (value, std) in cal.fitted.items():
+            print(f'{joint:14s} {key:30s} {value:12.6g} +- {std:.3g}  (was {cal.prior[key]:.6g})')
+        for key, why in cal.unidentifiable.items():
+            print(f'{joint:14s} {key:30s} not identifiable: {why}')
+    print(f'wrote {out} (hand_file of the commander)')
     return 0
 
 

@@ -16,15 +16,16 @@ import dataclasses
 
 import numpy as np
 
+from vsa_ros.analysis.bags import RunData
 from vsa_ros.calibration.fit import calibrate, Calibration, joint_for
-from vsa_ros.calibration.observations import StepObservations
+from vsa_ros.calibration.observations import CalibrationError, StepObservations, steps_from_runs
 from vsa_ros.hand.coupled import CoupledHand
 from vsa_ros.hand.description import mechanism_file
 from vsa_ros.model.antagonistic import AntagonisticJoint
 from vsa_ros.model.params import mechanism_values
 
 __all__ = ['CoupledSteps', 'joint_prior', 'own_view', 'calibration_order',
-           'calibrate_joints', 'MECHANISM_KEYS']
+           'calibrate_joints', 'coupled_steps', 'MECHANISM_KEYS']
 
 #: What a joint's runs fit by default: its mechanism (pot offsets and friction as well
 #: where the data show them: pass `keys`).
@@ -125,3 +126,37 @@ def calibrate_joints(hand: CoupledHand, runs: Mapping[str, CoupledSteps], *,
                                       max_lever_angle_rad=old.max_lever_angle_rad,
                                       friction=fitted.friction)
     return results, CoupledHand(hand.description, joints, hand.gravity_m_per_s2)
+
+
+def coupled_steps(runs: Sequence[RunData], hand: CoupledHand) -> dict[str, CoupledSteps]:
+    """The load steps of stiffness runs on joints of `hand`, by joint (the runs' bags name
+    it: `channel.joint`), with the whole finger's state at each (steps without every
+    angle are left out, as `steps_from_runs` leaves them).
+
+    Raises:
+        ValueError: a run on a joint `hand` does not have.
+        CalibrationError: steps without the other joints' or motors' angles.
+    """
+    by_joint: dict[str, list[RunData]] = {}
+    for run in runs:
+        joint = run.settings.get('channel.joint', '')
+        if joint not in hand.joint_names:
+            raise ValueError(f'{run.bag.name}: a run on {joint!r}, not a joint of '
+                             f'{hand.description.source}')
+        by_joint.setdefault(joint, []).append(run)
+    out = {}
+    names = [*hand.joint_names, *hand.cable_names]
+    for joint, joint_runs in by_joint.items():
+        steps = steps_from_runs(joint_runs)
+        rows = np.array([[s.state.get(n, np.nan) for n in names]
+                         for r in joint_runs for s in r.steps
+                         if np.all(np.isfinite([s.torque_nm, s.position_rad,
+                                                s.lever_upper_rad, s.lever_lower_rad,
+                                                s.motor_upper_rad, s.motor_lower_rad]))])
+        rows = rows.reshape(-1, len(names))
+        if not np.all(np.isfinite(rows)):
+            raise CalibrationError(f'runs on {joint}: some steps lack the angle of another '
+                                   'joint or motor of its finger (recorded without them?)')
+        n = len(hand.joint_names)
+        out[joint] = CoupledSteps(steps, rows[:, :n], rows[:, n:])
+    return out

@@ -55,39 +55,30 @@ def write_truth_description(directory: Path, description: str | Path = 'hand',
     Raises:
         ValueError: a joint or key it does not have.
     """
-    from vsa_ros.hand.description import description_path, load_hand, mechanism_file
-    source = description_path(description)
-    hand = load_hand(source)
-    raw = yaml.safe_load(source.read_text(encoding='utf-8'))
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    entries = {name: (finger, joint, raw['fingers'][finger.name]['joints'][i])
-               for finger in hand.fingers
-               for i, (joint, name) in enumerate(zip(finger.joints, finger.joint_names,
-                                                     strict=True))}
-    raw['mechanisms'] = {name: str(mechanism_file(hand, name)) for name in hand.mechanisms}
+    from vsa_ros.hand.build import hand_from_file
+    from vsa_ros.hand.description import description_path
+    from vsa_ros.hand.variant import write_variant
     keys = {'spring_rate_scale', 'pretension_offset_mm', 'cable_constant_scale',
             'joint_radius_scale'}
+    hand = hand_from_file(description_path(description))
+    values = {}
     for joint, change in (changes or {}).items():
-        if joint not in entries:
-            raise ValueError(f'changes: {joint!r} is not a joint of {source} '
-                             f'({list(entries)})')
+        if joint not in hand.joint_names:
+            raise ValueError(f'changes: {joint!r} is not a joint of {description} '
+                             f'({hand.joint_names})')
         if set(change) - keys:
             raise ValueError(f'changes.{joint}: {sorted(set(change) - keys)} unknown '
                              f'(known: {sorted(keys)})')
-        _, spec, entry = entries[joint]
-        mechanism = yaml.safe_load(Path(raw['mechanisms'][spec.mechanism]).read_text(
-            encoding='utf-8'))
-        p = next(iter(mechanism.values()))['ros__parameters']
-        p['scale']['spring_rate_n_per_mm'] *= change.get('spring_rate_scale', 1.0)
-        p['mechanism']['pretension'] += change.get('pretension_offset_mm', 0.0) / \
-            p['scale']['unit_length_mm']
-        p['mechanism']['cable_constant'] *= change.get('cable_constant_scale', 1.0)
-        path = directory / f'true_{joint}.yaml'
-        path.write_text(yaml.safe_dump(mechanism), encoding='utf-8')
-        raw['mechanisms'][f'true_{joint}'] = str(path)
-        entry['mechanism'] = f'true_{joint}'
-        entry['radius_m'] = float(entry['radius_m']) * change.get('joint_radius_scale', 1.0)
-    out = directory / f'true_{source.stem}.yaml'
-    out.write_text(yaml.safe_dump(raw, sort_keys=False), encoding='utf-8')
-    return out
+        model = hand.joints[hand.joint_names.index(joint)]
+        scale = model.curve.scale
+        geometry = model.curve.geometry
+        values[joint] = {
+            'scale.spring_rate_n_per_mm': scale.spring_rate_n_per_mm
+            * change.get('spring_rate_scale', 1.0),
+            'mechanism.pretension': geometry.pretension
+            + change.get('pretension_offset_mm', 0.0) / scale.unit_length_mm,
+            'mechanism.cable_constant': geometry.cable_constant
+            * change.get('cable_constant_scale', 1.0),
+            'joint.radius_m': model.joint_radius_m * change.get('joint_radius_scale', 1.0)}
+    stem = description_path(description).stem
+    return write_variant(Path(directory) / f'true_{stem}.yaml', description, values)
