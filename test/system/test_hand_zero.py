@@ -30,7 +30,12 @@ PREFIX = Path(sys.prefix)
 
 def _wrong_offset_file(tmp_path, plan: str, wrong: str):
     data = yaml.safe_load(config_file(plan).read_text())
-    data['/**/epos4_driver']['ros__parameters'][wrong]['zero_offset_inc'] = 3000
+    params = data['/**/epos4_driver']['ros__parameters']
+    params[wrong]['zero_offset_inc'] = 3000
+    # Emulated drives on a loaded 2-core machine: the master's heartbeat may stall longer
+    # than a bench's 300 ms while every node starts (seen: whole fingers faulted, 0x8130).
+    for drive in (v for v in params.values() if isinstance(v, dict) and 'node_id' in v):
+        drive['master_heartbeat_timeout_ms'] = 1500
     path = tmp_path / Path(plan).name
     path.write_text(yaml.safe_dump(data))
     return path

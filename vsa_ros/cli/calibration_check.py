@@ -15,7 +15,7 @@ import sys
 import tempfile
 import time
 
-__all__ = ['true_stiffness_errors_pct']
+__all__ = ['true_stiffness_errors_pct', 'hand_stiffness_errors_pct']
 
 
 def true_stiffness_errors_pct(param_files: Sequence[Path],
@@ -47,6 +47,66 @@ def true_stiffness_errors_pct(param_files: Sequence[Path],
             time.sleep(0.5)
             errors.append(100.0 * abs(client.get('sim/stiffness') - k) / k)
         return errors
+    finally:
+        spinner.close()
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=30)
+        log.close()
+
+
+def hand_stiffness_errors_pct(description: Path, param_files: Sequence[Path],
+                              setting: dict[str, tuple[float, float]],
+                              namespace: str = 'handcheck') -> dict[str, float]:
+    """Per joint |K_ii − commanded| / commanded [%]: the nodes of `description` in MuJoCo
+    (`param_files` after the defaults: a truth_file makes the sim differ from what the
+    commander believes), every joint set to `setting` (joint -> (stiffness N·m/rad,
+    position rad)), then K as the sim measures it (sim/measure_stiffness).
+
+    Raises:
+        RuntimeError: the hand did not come up or settle, or the probe did not answer.
+    """
+    import numpy as np
+
+    from vsa_ros.hand.description import load_hand
+    from vsa_ros.nodes.hand_client import HandClient
+    from vsa_ros.nodes.joint_client import Spinner
+    hand = load_hand(description)
+    args = [a for f in param_files for a in ('--params-file', str(f))]
+    log = tempfile.TemporaryFile(mode='w+')
+    proc = subprocess.Popen([str(Path(sys.prefix) / 'bin/vsa-bringup'), str(description),
+                             'sim', '--no-object', '--namespace', namespace,
+                             '--ros-args', *args], stdout=log, stderr=subprocess.STDOUT)
+    spinner = Spinner(lambda context: HandClient('/' + namespace.strip('/'),
+                                                 context=context))
+    client = spinner.node
+    names = hand.joint_names
+    want = np.array([setting[n][1] for n in names])
+    try:
+        if not client.wait_until(lambda: not np.isnan(client.positions(names)).any(), 30.0):
+            log.seek(0)
+            raise RuntimeError('the hand did not come up:\n' + log.read()[-3000:])
+        # Setpoints are idempotent: sent a few times (a new publisher's first message may
+        # go before the commander has matched it). A hand whose model is wrong ends near,
+        # not at, its positions: what counts is that it has come to rest.
+        for _ in range(3):
+            for n in names:
+                client.publish(hand.joint_topic(n, 'stiffness_setpoint'), setting[n][0])
+                client.publish(hand.joint_topic(n, 'position_setpoint'), setting[n][1])
+            client.sleep(1.0)
+        still = {'q': client.positions(names), 'since': client.now_s()}
+
+        def at_rest() -> bool:
+            q = client.positions(names)
+            if not np.abs(q - still['q']).max() <= 2e-4:
+                still['q'], still['since'] = q, client.now_s()
+            return client.now_s() - still['since'] >= 1.0
+        if not client.wait_for(at_rest, 20.0, period_s=0.05) or \
+                np.abs(client.positions(names) - want).max() > 0.1:
+            raise RuntimeError(f'the hand did not come to rest near the setting: '
+                               f'{client.positions(names) - want}')
+        k = np.diag(client.measure_stiffness())
+        return {n: float(100.0 * abs(k[i] - setting[n][0]) / setting[n][0])
+                for i, n in enumerate(names)}
     finally:
         spinner.close()
         proc.send_signal(signal.SIGINT)

@@ -207,9 +207,6 @@ def _held_setpoints(session, stiffness_nm_per_rad: float | None
     target, client = session.target, session.client
     others = [j for j in target.description.finger(target.finger).joint_names
               if j != target.channels.joint]
-    for joint in others if stiffness_nm_per_rad is not None else ():
-        client.publish(target.description.joint_topic(joint, 'stiffness_setpoint'),
-                       stiffness_nm_per_rad)
     name = f'{session.namespace}/hand_commander/{target.finger}'
 
     def held() -> dict[str, tuple[float, float]] | None:
@@ -218,17 +215,29 @@ def _held_setpoints(session, stiffness_nm_per_rad: float | None
             return None
         values = {j: (float(status[2][f'{j}.stiffness_applied_nm_per_rad']),
                       float(status[2][f'{j}.position_applied_rad'])) for j in others}
+        requested = [float(status[2][f'{j}.stiffness_requested_nm_per_rad']) for j in others]
         if stiffness_nm_per_rad is not None and any(
-                abs(k - stiffness_nm_per_rad) > 1e-9 for k, _ in values.values()):
-            return None
+                abs(k - stiffness_nm_per_rad) > 1e-9 for k in requested):
+            return None         # (what it applies: the request, or clamped into reach)
         return values
-    client.wait_until(lambda: held() is not None, 10.0)
+    # A setpoint is idempotent: sent again until it is applied (the first message of a
+    # new publisher may go before the commander has matched it).
+    for _ in range(8):
+        for joint in others if stiffness_nm_per_rad is not None else ():
+            client.publish(target.description.joint_topic(joint, 'stiffness_setpoint'),
+                           stiffness_nm_per_rad)
+        if client.wait_until(lambda: held() is not None, 2.5):
+            break
     values = held()
     if values is None:
         status = client.seen()[1].get(name)
         raise RuntimeError(f'/diagnostics {name}: ' + (
-            'none came' if status is None else f'the other joints not held at '
+            'none came' if status is None else f'the other joints not set to '
             f'--hold-stiffness {stiffness_nm_per_rad}: {status[2].get("last_event", "")}'))
+    for joint, (k, _) in values.items():
+        if stiffness_nm_per_rad is not None and abs(k - stiffness_nm_per_rad) > 1e-9:
+            print(f'vsa-experiment: {joint} held at {k:.4g} N*m/rad (--hold-stiffness '
+                  f'{stiffness_nm_per_rad:g} is outside its reach there)', file=sys.stderr)
     return values
 
 

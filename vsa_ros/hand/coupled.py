@@ -117,6 +117,11 @@ class CoupledHand:
             finger_of_joint += [f] * m
             depth += list(range(m))
             offset += m
+        # A joint's own cables wrap its pulley at its model's radius (a calibrated one may
+        # differ from the description's); the idlers the other cables cross stay.
+        own = np.arange(n)
+        self.routing[2 * own, own] = [j.joint_radius_m for j in joints]
+        self.routing[2 * own + 1, own] = [-j.joint_radius_m for j in joints]
         self.depth = np.array(depth)
         self.finger_of_joint = np.array(finger_of_joint)
         self.cable_joint = np.repeat(np.arange(n), 2)          # upper, lower per joint
