@@ -8,6 +8,7 @@ Used by bench_calibrate and the calibration system test; the answer a user wants
 from __future__ import annotations
 
 from collections.abc import Sequence
+import contextlib
 from pathlib import Path
 import signal
 import subprocess
@@ -26,27 +27,39 @@ def true_stiffness_errors_pct(param_files: Sequence[Path],
     Raises:
         RuntimeError: the joint did not come up.
     """
-    from vsa_ros.nodes.joint_client import JointClient, Spinner
-    args = [a for f in param_files for a in ('--params-file', str(f))]
-    log = tempfile.TemporaryFile(mode='w+')       # the bringup's output, for a failure
-    proc = subprocess.Popen([str(Path(sys.prefix) / 'bin/vsa-bringup'), 'sim', '--namespace',
-                             namespace, '--ros-args', *args],
-                            stdout=log, stderr=subprocess.STDOUT)
-    spinner = Spinner(lambda context: JointClient('/' + namespace.strip('/'),
-                                                  name='calibration_check', context=context))
-    client = spinner.node
-    try:
+    from vsa_ros.nodes.joint_client import JointClient
+    with _bringup(['sim'], namespace, param_files, lambda context: JointClient(
+            '/' + namespace.strip('/'), name='calibration_check', context=context)) as (
+            client, why):
         if not client.wait_for_joint(30.0):
-            log.seek(0)
-            state = 'running' if proc.poll() is None else f'exited with {proc.returncode}'
-            raise RuntimeError(f'the simulated joint did not come up (vsa-bringup {state}):\n'
-                               + log.read()[-3000:])
+            raise RuntimeError(f'the simulated joint did not come up {why()}')
         errors = []
         for k, q in settings:
             client.command(k, q)
             time.sleep(0.5)
             errors.append(100.0 * abs(client.get('sim/stiffness') - k) / k)
         return errors
+
+
+@contextlib.contextmanager
+def _bringup(mode: list[str], namespace: str, param_files: Sequence[Path], make_client):
+    """`vsa-bringup MODE... --namespace NS` with `param_files` in a process of its own and a
+    client (`make_client(context)`) spun beside it; yields (client, why) where `why()`
+    says how the bringup is and what it printed last, for an error. Both stopped after."""
+    from vsa_ros.nodes.joint_client import Spinner
+    args = [a for f in param_files for a in ('--params-file', str(f))]
+    log = tempfile.TemporaryFile(mode='w+')       # the bringup's output, for a failure
+    proc = subprocess.Popen([str(Path(sys.prefix) / 'bin/vsa-bringup'), *mode, '--namespace',
+                             namespace, '--ros-args', *args],
+                            stdout=log, stderr=subprocess.STDOUT)
+
+    def why() -> str:
+        log.seek(0)
+        state = 'running' if proc.poll() is None else f'exited with {proc.returncode}'
+        return f'(vsa-bringup {state}):\n' + log.read()[-3000:]
+    spinner = Spinner(make_client)
+    try:
+        yield spinner.node, why
     finally:
         spinner.close()
         proc.send_signal(signal.SIGINT)
@@ -69,22 +82,15 @@ def hand_stiffness_errors_pct(description: Path, param_files: Sequence[Path],
 
     from vsa_ros.hand.description import load_hand
     from vsa_ros.nodes.hand_client import HandClient
-    from vsa_ros.nodes.joint_client import Spinner
+    from vsa_ros.nodes.joint_client import NotSettled
     hand = load_hand(description)
-    args = [a for f in param_files for a in ('--params-file', str(f))]
-    log = tempfile.TemporaryFile(mode='w+')
-    proc = subprocess.Popen([str(Path(sys.prefix) / 'bin/vsa-bringup'), str(description),
-                             'sim', '--no-object', '--namespace', namespace,
-                             '--ros-args', *args], stdout=log, stderr=subprocess.STDOUT)
-    spinner = Spinner(lambda context: HandClient('/' + namespace.strip('/'),
-                                                 context=context))
-    client = spinner.node
     names = hand.joint_names
     want = np.array([setting[n][1] for n in names])
-    try:
+    with _bringup([str(description), 'sim', '--no-object'], namespace, param_files,
+                  lambda context: HandClient('/' + namespace.strip('/'),
+                                             context=context)) as (client, why):
         if not client.wait_until(lambda: not np.isnan(client.positions(names)).any(), 30.0):
-            log.seek(0)
-            raise RuntimeError('the hand did not come up:\n' + log.read()[-3000:])
+            raise RuntimeError(f'the hand did not come up {why()}')
         # Setpoints are idempotent: sent a few times (a new publisher's first message may
         # go before the commander has matched it). A hand whose model is wrong ends near,
         # not at, its positions: what counts is that it has come to rest.
@@ -93,22 +99,12 @@ def hand_stiffness_errors_pct(description: Path, param_files: Sequence[Path],
                 client.publish(hand.joint_topic(n, 'stiffness_setpoint'), setting[n][0])
                 client.publish(hand.joint_topic(n, 'position_setpoint'), setting[n][1])
             client.sleep(1.0)
-        still = {'q': client.positions(names), 'since': client.now_s()}
-
-        def at_rest() -> bool:
-            q = client.positions(names)
-            if not np.abs(q - still['q']).max() <= 2e-4:
-                still['q'], still['since'] = q, client.now_s()
-            return client.now_s() - still['since'] >= 1.0
-        if not client.wait_for(at_rest, 20.0, period_s=0.05) or \
-                np.abs(client.positions(names) - want).max() > 0.1:
-            raise RuntimeError(f'the hand did not come to rest near the setting: '
-                               f'{client.positions(names) - want}')
+        try:
+            q = client.settle(20.0, 1.0, position=lambda: client.positions(names))
+        except NotSettled as exc:
+            raise RuntimeError(f'the hand did not come to rest: {exc}') from exc
+        if np.abs(q - want).max() > 0.1:
+            raise RuntimeError(f'the hand came to rest away from the setting: {q - want}')
         k = np.diag(client.measure_stiffness())
         return {n: float(100.0 * abs(k[i] - setting[n][0]) / setting[n][0])
                 for i, n in enumerate(names)}
-    finally:
-        spinner.close()
-        proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=30)
-        log.close()

@@ -148,13 +148,14 @@ def _stiffness(args) -> int:
     target = args.joint_target
     if args.operator and target.plant != 'analytic':
         raise ValueError('--operator: the hardware protocol runs on the single joint so far')
-    plan_runs(believed_joint(args), _protocol(args))    # an infeasible setting: refused now
+    joint = believed_joint(args)
+    plan_runs(joint, _protocol(args))                   # an infeasible setting: refused now
 
     def body(session, bags):
         client = session.client
         coupling = None if target.plant == 'analytic' else \
             target.coupling(_held_setpoints(session, args.hold_stiffness))
-        runs = plan_runs(believed_joint(args), _protocol(args), coupling)
+        runs = plan_runs(joint, _protocol(args), coupling)
         bar = tqdm(total=sum(len(r.steps) for r in runs), unit='step', desc='stiffness',
                    disable=args.no_progress, file=sys.stderr)
 

@@ -73,7 +73,6 @@ class ExperimentTarget:
         return FingerCoupling(self._finger_model, names.index(self.channels.joint),
                               dict(held))
 
-
     def topics(self) -> list[str]:
         """What a run's bag records (relative names)."""
         from vsa_ros.hand.topics import hand_topics

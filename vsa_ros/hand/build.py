@@ -83,9 +83,9 @@ def build_true_hand(values: Mapping[str, object]) -> CoupledHand:
         ParameterError: naming hand_file/routing, or truth_file and what differs.
     """
     from vsa_ros.params import ParameterError
-    believed = build_coupled_hand(values)
     if not values.get('truth_file'):
-        return believed
+        return build_coupled_hand(values)
+    believed = build_hand_description(values)       # its names only: no curves built
     try:
         truth = build_coupled_hand({**values, 'hand_file': values['truth_file']})
     except ParameterError as exc:

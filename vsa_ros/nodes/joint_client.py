@@ -14,6 +14,7 @@ import threading
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+import numpy as np
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
@@ -300,24 +301,25 @@ class JointClient(Node):
         return math.nan if measured is None else measured
 
     def settle(self, timeout_s: float = 15.0, window_s: float = 0.5,
-               tolerance_rad: float = 2e-4) -> float:
-        """Wait until the joint stays within `tolerance_rad` for `window_s`; its angle
-        (both times on the joint's clock).
+               tolerance_rad: float = 2e-4, position: Callable[[], object] | None = None):
+        """Wait until the joint (or every angle `position()` gives) stays within
+        `tolerance_rad` for `window_s`; its angle(s) (both times on the joint's clock).
 
         Raises:
             NotSettled: it did not within `timeout_s`.
         """
-        state = {'ref': self.position(), 'since': self.now_s()}   # on the joint's clock
+        position = position or self.position
+        state = {'ref': position(), 'since': self.now_s()}       # on the joint's clock
 
         def still() -> bool:
-            q = self.position()
-            if not abs(q - state['ref']) <= tolerance_rad:
+            q = position()
+            if not np.max(np.abs(np.subtract(q, state['ref']))) <= tolerance_rad:
                 state['ref'], state['since'] = q, self.now_s()
                 return False
             return self.now_s() - state['since'] >= window_s
         if self.wait_for(still, timeout_s, period_s=0.05):
-            return self.position()
-        raise NotSettled(f'joint did not settle within {timeout_s} s (q = {self.position()})')
+            return position()
+        raise NotSettled(f'joint did not settle within {timeout_s} s (q = {position()})')
 
     def command(self, stiffness_nm_per_rad: float, position_rad: float) -> float:
         """Send a setpoint pair and wait for the joint to settle; returns its angle."""
