@@ -14,7 +14,7 @@
   one process) holding still, % of one core over 10 s. No goal: the emulated drives are
   most of it.
 - hand_plan_ms_per_s: planning CPU (one thread) per second of a 10 s trajectory of all
-  nine joints' positions and stiffnesses (`plan_hand_trajectory`, the vectorised coupled
+  nine joints' positions and stiffnesses (`plan_trajectory`, the vectorised coupled
   solve of every 10 ms sample). Goal ≤ 10.
 - trajectory_start_gap_ms_max: against ``vsa-bringup hand sim`` (sim time), the largest
   wall-clock gap between consecutive motor_commands from sending a 10 s hand trajectory
@@ -151,15 +151,15 @@ def _request(hand, times, rows):
 
 
 def plan_ms_per_s(hand) -> float:
+    from vsa_ros.control.trajectory import DesiredState, plan_trajectory
     from vsa_ros.hand.params import hand_motion_limits
-    from vsa_ros.hand.trajectory import plan_hand_trajectory
     (q0, k0), (q1, _) = _poses(hand)
     k1 = grasp_stiffness(hand, low=False)
     request = _request(hand, (3.5, 7.0, 10.0), ((q1, k0), (q1, k1), (q0, k0)))
     costs = []
     for _ in range(3):
         start = time.process_time()
-        plan_hand_trajectory(hand, request, q0, k0, hand_motion_limits(), 0.0)
+        plan_trajectory(hand, request, DesiredState(q0, k0), hand_motion_limits(), 0.0)
         costs.append(time.process_time() - start)
     return 1e3 * float(np.median(costs)) / 10.0
 

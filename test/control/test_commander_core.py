@@ -2,10 +2,14 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from vsa_ros.control import Commander, CommanderConfig, Level, Mode
+from vsa_ros.hand.build import joint_hand
 from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve, stiffness_range
+
+J = 'finger_joint'
 
 
 @pytest.fixture(scope='module')
@@ -13,11 +17,28 @@ def joint():
     return AntagonisticJoint(MechanismCurve.from_geometry(BUILT_LEVER))
 
 
+def _commander(joint, config=CommanderConfig()):
+    """The one commander over the single joint: a description of one joint."""
+    return Commander(joint_hand(joint), config)
+
+
+def _motors(core, upper, lower, t):
+    return core.on_motor_states({'motor_upper': upper, 'motor_lower': lower}, t)
+
+
+def _joints(core, upper, lower, q, t):
+    return core.on_joint_states({'lever_upper': upper, 'lever_lower': lower, J: q}, t)
+
+
+def _targets(core):
+    return tuple(core.setpoint.motor_rad)
+
+
 @pytest.fixture
 def core(joint):
-    c = Commander(joint, CommanderConfig())
-    c.on_motor_states(0.0, 0.0, 0.0)
-    c.on_joint_states(0.0, 0.0, 0.0, 0.0)
+    c = _commander(joint)
+    _motors(c, 0.0, 0.0, 0.0)
+    _joints(c, 0.0, 0.0, 0.0, 0.0)
     return c
 
 
@@ -26,35 +47,35 @@ def _run(core, t0, seconds, dt=0.01, joints=True):
     out = None
     for _ in range(int(seconds / dt)):
         t += dt
-        core.on_motor_states(*(core.output or (0.0, 0.0)), t)
+        _motors(core, *(np.nan_to_num(core.output)), t)
         if joints:
-            core.on_joint_states(0.3, 0.3, 0.0, t)
+            _joints(core, 0.3, 0.3, 0.0, t)
         out, _ = core.step(t, dt)
     return out, t
 
 
 def test_starts_from_the_measured_motors_and_ramps(joint):
-    c = Commander(joint, CommanderConfig(max_motor_speed_rad_s=2.0))
+    c = _commander(joint, CommanderConfig(max_motor_speed_rad_s=2.0))
     assert c.step(0.0, 0.01) == (None, [])          # nothing before motor_states
-    c.on_motor_states(0.1, -0.1, 0.0)
-    c.on_joint_states(0.0, 0.0, 0.0, 0.0)
+    _motors(c, 0.1, -0.1, 0.0)
+    _joints(c, 0.0, 0.0, 0.0, 0.0)
     out, _ = c.step(0.0, 0.01)
     assert out[0] == pytest.approx(0.1 + 0.02) and out[1] == pytest.approx(-0.1 + 0.02)
 
 
 def test_reaches_the_solved_targets(core):
-    core.set_stiffness(0.5)
-    core.set_position(0.1)
+    core.set_stiffness(J, 0.5)
+    core.set_position(J, 0.1)
     out, _ = _run(core, 0.0, 3.0)
-    assert out == pytest.approx((core.setpoint.motor_upper_rad, core.setpoint.motor_lower_rad))
+    assert out == pytest.approx(_targets(core))
     assert core.mode is Mode.RUNNING
 
 
 @pytest.mark.parametrize('value', [math.nan, math.inf, -math.inf, -0.3, 0.0])
 def test_bad_stiffness_is_rejected_and_the_last_held(core, value):
     before = core.setpoint
-    events = core.set_stiffness(value)
-    assert core.setpoint == before
+    events = core.set_stiffness(J, value)
+    assert core.setpoint is before
     assert events[0].level == Level.WARN and events[0].field == 'stiffness_setpoint'
     assert repr(value) in events[0].message or str(value) in events[0].message
 
@@ -62,40 +83,40 @@ def test_bad_stiffness_is_rejected_and_the_last_held(core, value):
 @pytest.mark.parametrize('value', [math.nan, math.inf])
 def test_bad_position_is_rejected(core, value):
     before = core.setpoint
-    events = core.set_position(value)
-    assert core.setpoint == before and 'position_setpoint' in events[0].message
+    events = core.set_position(J, value)
+    assert core.setpoint is before and 'position_setpoint' in events[0].message
 
 
 def test_unreachable_stiffness_is_clamped_to_the_limit(core, joint):
-    events = core.set_stiffness(50.0)
+    events = core.set_stiffness(J, 50.0)
     span = stiffness_range(joint, 0.0)
     assert core.setpoint.stiffness_nm_per_rad == pytest.approx(span.maximum_nm_per_rad)
     assert 'clamped' in events[0].message and '50' in events[0].message
-    core.set_stiffness(1e-5)
+    core.set_stiffness(J, 1e-5)
     assert core.setpoint.stiffness_nm_per_rad == pytest.approx(span.minimum_nm_per_rad)
 
 
 def test_position_beyond_range_is_clamped(core, joint):
-    events = core.set_position(2.0)
+    events = core.set_position(J, 2.0)
     assert core.setpoint.position_rad == pytest.approx(joint.joint_limit_rad)
     assert events[0].field == 'position_setpoint' and 'clamped' in events[0].message
 
 
 def test_stale_joint_states_hold_the_motors(core):
-    core.set_stiffness(1.0)
+    core.set_stiffness(J, 1.0)
     out, t = _run(core, 0.0, 0.3)
     held, t = _run(core, t, 1.0, joints=False)
     assert core.mode is Mode.HOLDING
     out2, events = core.step(t + 0.01, 0.01)
-    assert out2 == held
-    core.on_joint_states(0.3, 0.3, 0.0, t + 0.02)
+    assert np.array_equal(out2, held)
+    _joints(core, 0.3, 0.3, 0.0, t + 0.02)
     _, events = core.step(t + 0.03, 0.01)
     assert core.mode is Mode.RUNNING and 'resuming' in events[0].message
 
 
 def test_stale_motor_states_hold(core):
     core.step(0.1, 0.01)
-    core.on_joint_states(0.3, 0.3, 0.0, 1.0)
+    _joints(core, 0.3, 0.3, 0.0, 1.0)
     # A step 0.9 s late judges the sensors at the step before it (what arrived meanwhile
     # may still be queued behind it); the next one finds motor_states really missing.
     _, events = core.step(1.0, 0.01)
@@ -105,25 +126,25 @@ def test_stale_motor_states_hold(core):
 
 
 def test_nan_or_out_of_travel_joint_state_is_ignored(core):
-    est, events = core.on_joint_states(math.nan, 0.2, 0.0, 0.0)
+    est, events = _joints(core, math.nan, 0.2, 0.0, 0.0)
     assert est is None and events[0].field == 'joint_states.lever_upper'
-    est, events = core.on_joint_states(3.0, 0.2, 0.0, 0.0)
+    est, events = _joints(core, 3.0, 0.2, 0.0, 0.0)
     assert est is None and 'lever_angle' in events[0].field
 
 
 def test_motor_not_following_latches_a_fault_until_cleared(core):
-    core.set_stiffness(1.0)
+    core.set_stiffness(J, 1.0)
     t, dt = 0.0, 0.01
     for _ in range(300):                             # motors never move: stuck at 0
         t += dt
-        core.on_motor_states(0.0, 0.0, t)
-        core.on_joint_states(0.0, 0.0, 0.0, t)
+        _motors(core, 0.0, 0.0, t)
+        _joints(core, 0.0, 0.0, 0.0, t)
         out, events = core.step(t, dt)
         if core.mode is Mode.FAULT:
             break
-    assert core.mode is Mode.FAULT and out == (0.0, 0.0)
+    assert core.mode is Mode.FAULT and tuple(out) == (0.0, 0.0)
     assert 'not following' in events[0].message
-    assert core.clear_fault()[0].message.startswith('tracking fault cleared')
+    assert core.clear_faults()[0].message.startswith('tracking fault cleared')
     assert core.mode is Mode.RUNNING
 
 

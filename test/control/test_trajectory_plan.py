@@ -14,13 +14,20 @@ from vsa_ros.control.trajectory import (
     TrajectoryRejected,
     TrajectoryRequest,
 )
+from vsa_ros.hand.build import joint_hand
 from vsa_ros.model.params import joint_from_yaml
 from vsa_ros.model.solver import solve_setpoint
 
 
 @pytest.fixture(scope='module')
-def joint():
+def model():
     return joint_from_yaml()
+
+
+@pytest.fixture(scope='module')
+def joint(model):
+    """The single joint as the one planner sees it: a description of one joint."""
+    return joint_hand(model)
 
 
 START = DesiredState(0.0, 0.5)
@@ -67,16 +74,17 @@ def dataclasses_replace(obj, **kw):
     return dataclasses.replace(obj, **kw)
 
 
-def test_a_plan_starts_at_the_current_state_and_solves_every_sample(joint):
+def test_a_plan_starts_at_the_current_state_and_solves_every_sample(joint, model):
     plan = plan_trajectory(joint, _request([(1.0, 0.2, 0.6), (2.0, 0.0, 0.5)]),
                            START, LIMITS, now_s=10.0)
     assert plan.start_s == 10.0 and plan.duration_s == pytest.approx(2.0)
     d0 = plan.desired(0.0)
-    assert (d0.position_rad, d0.stiffness_nm_per_rad) == (0.0, 0.5)
-    assert plan.desired(1.0).position_rad == pytest.approx(0.2, abs=1e-9)
+    assert (d0.position_rad[0], d0.stiffness_nm_per_rad[0]) == (0.0, 0.5)
+    assert plan.desired(1.0).position_rad[0] == pytest.approx(0.2, abs=1e-9)
     i = 137
-    one = solve_setpoint(joint, float(plan.stiffness_nm_per_rad[i]), float(plan.position_rad[i]),
-                         external_torque_nm=-float(plan.feedforward_torque_nm[i]))
+    one = solve_setpoint(model, float(plan.stiffness_nm_per_rad[i, 0]),
+                         float(plan.position_rad[i, 0]),
+                         external_torque_nm=-float(plan.feedforward_torque_nm[i, 0]))
     assert plan.motor_rad[i, 0] == pytest.approx(one.motor_upper_rad, abs=1e-9)
     assert plan.motor_rad[i, 1] == pytest.approx(one.motor_lower_rad, abs=1e-9)
     (pu, pl), (wu, wl) = plan.motors(plan.times_s[i])
@@ -129,11 +137,11 @@ def test_the_speed_rejection_says_what_speed(joint):
         plan_trajectory(joint, _request([(0.05, 0.8, 0.5)]), START, LIMITS, now_s=0.0)
 
 
-def test_reachable_stiffness_is_checked_between_points(joint):
+def test_reachable_stiffness_is_checked_between_points(joint, model):
     """Both points inside the band, but the path between them (a given velocity makes it
     overshoot) leaves it."""
     from vsa_ros.model.solver import stiffness_range
-    k = stiffness_range(joint, 0.0).maximum_nm_per_rad - 0.1
+    k = stiffness_range(model, 0.0).maximum_nm_per_rad - 0.1
     request = TrajectoryRequest(('finger_joint_stiffness',), (1.0, 2.0), ((k,), (k,)),
                                 velocities=((2.0,), (0.0,)))
     with pytest.raises(TrajectoryRejected, match='outside the reachable') as info:

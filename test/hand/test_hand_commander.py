@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
+from vsa_ros.control.commander import Commander as HandCommander
 from vsa_ros.control.commander import CommanderConfig, Level, Mode
 from vsa_ros.control.trajectory import MotionLimits, TrajectoryRequest
-from vsa_ros.hand.commander import HandCommander
 
 CONFIG = CommanderConfig(initial_stiffness_nm_per_rad=0.6)
 
@@ -25,9 +25,17 @@ def feed(c, motors, now, fingers=None):
     names = c.motor_names
     keep = [i for i, n in enumerate(names) if fingers is None or n.split('_')[0] in fingers]
     c.on_motor_states({names[i]: motors[i] for i in keep}, now)
-    q = c.setpoint.position_rad
-    c.on_joint_states({n: q[j] for j, n in enumerate(c.hand.joint_names)
+    c.on_joint_states({n: v for n, v in pots(c).items()
                        if fingers is None or n.split('_')[0] in fingers}, now)
+
+
+def pots(c, position=None):
+    """What the pots read at the setpoint (every lever, then every joint)."""
+    sp = c.setpoint
+    levers = c.hand.lever_angles(sp.deflection_m)
+    q = sp.position_rad if position is None else position
+    return {**dict(zip(c.lever_names, levers, strict=True)),
+            **dict(zip(c.hand.joint_names, q, strict=True))}
 
 
 def settle(c, t0, seconds, dt=0.01, fingers=None):
@@ -186,21 +194,21 @@ def test_trajectory_status_follows_the_single_joints_states(serial_hand):
     rejected = c.status_updates[0]
     assert (rejected.index, rejected.field) == (0, 'positions[index_pip]')
     assert math.isnan(rejected.value)
-    assert c.status_updates[-1].reason == 'by a position_setpoint'
+    assert c.status_updates[-1].reason == 'cancelled by position_setpoint'
 
 
 def test_joint_states_may_come_per_joint_and_the_oldest_joint_counts(serial_hand):
     c = HandCommander(serial_hand, CONFIG, MotionLimits())
     c.on_motor_states(dict(zip(c.motor_names, c.setpoint.motor_rad, strict=True)), 0.0)
-    for j, name in enumerate(serial_hand.joint_names):      # one message per joint
-        c.on_joint_states({name: 0.0}, 0.01 * j)
+    for j, (name, value) in enumerate(pots(c).items()):      # one message per channel
+        c.on_joint_states({name: value}, 0.01 * j)
     c.step(0.1, 0.01)
     assert all(f.mode is Mode.RUNNING for f in c.fingers)
     t = 0.1
     for _ in range(80):             # index_dip alone stops coming: the index finger holds
         t += 0.01
         c.on_motor_states(dict(zip(c.motor_names, c.output, strict=True)), t)
-        c.on_joint_states({n: 0.0 for n in serial_hand.joint_names if n != 'index_dip'}, t)
+        c.on_joint_states({n: v for n, v in pots(c).items() if n != 'index_dip'}, t)
         c.step(t, 0.01)
     assert [f.mode for f in c.fingers] == [Mode.HOLDING, Mode.RUNNING, Mode.RUNNING]
 
@@ -219,7 +227,8 @@ def test_a_trajectory_is_planned_off_the_loop_and_its_clock_starts_when_accepted
     c.finish_trajectory(job.trajectory_id, job.run(), t)
     assert c.plan.start_s == pytest.approx(t)        # nothing of it is cut
     assert [u.state for u in c.status_updates] == [S.ACCEPTED]
-    assert c.desired(t + 0.5)[0][1] < 0.4 and c.desired(t + 1.0)[0][1] == pytest.approx(0.4)
+    assert c.desired(t + 0.5).position_rad[1] < 0.4
+    assert c.desired(t + 1.0).position_rad[1] == pytest.approx(0.4)
 
 
 def test_a_setpoint_while_a_trajectory_is_planned_preempts_it_before_it_starts(serial_hand):
@@ -230,7 +239,7 @@ def test_a_setpoint_while_a_trajectory_is_planned_preempts_it_before_it_starts(s
     assert c.finish_trajectory(job.trajectory_id, job.run(), 0.2) == []
     assert c.plan is None and c.requested_position[1] == 0.2
     assert [(u.state, u.reason) for u in c.status_updates] == [
-        (S.PREEMPTED, 'by a position_setpoint, before it started')]
+        (S.PREEMPTED, 'cancelled by position_setpoint before it started')]
 
 
 def test_sensors_that_arrive_after_a_late_step_do_not_send_the_fingers_holding(serial_hand):
@@ -267,7 +276,7 @@ def test_a_hand_trajectory_stamped_in_the_past_runs_its_rest_or_is_refused_when_
     request = _request(['index_pip'], [2.0], [[0.4]])
     events = c.set_trajectory(dataclasses.replace(request, start_s=-1.5), 0.0)
     assert 'accepted' in events[-1].message and c.plan.start_s == -1.5
-    assert c.desired(0.0)[0][1] > 0.2           # 1.5 s of 2 already due: sampled from there
+    assert c.desired(0.0).position_rad[1] > 0.2     # 1.5 s of 2 already due: sampled from there
     events = c.set_trajectory(dataclasses.replace(request, start_s=-5.0), 0.1)
     assert events[-1].field == 'joint_trajectory.header.stamp' and 'over' in \
         events[-1].message

@@ -3,10 +3,15 @@
 import numpy as np
 import pytest
 
-from vsa_ros.control.trajectory import MotionLimits, TrajectoryRequest
+from vsa_ros.control.trajectory import (
+    DesiredState,
+    MotionLimits,
+    path_torque,
+    plan_trajectory,
+    TrajectoryRequest,
+)
 from vsa_ros.hand import hand_from_file
 from vsa_ros.hand.mujoco_plant import HandPlant
-from vsa_ros.hand.trajectory import hand_feedforward_torque, plan_hand_trajectory
 from vsa_ros.paths import config_file
 
 
@@ -23,7 +28,7 @@ def _track(hand, feedforward: bool) -> tuple[np.ndarray, np.ndarray]:
     q0 = np.zeros(hand.size)
     request = TrajectoryRequest(names=tuple(hand.joint_names[:3]), times_s=(1.7,),
                                 positions=((0.6, 0.8, 0.7),))
-    plan = plan_hand_trajectory(hand, request, q0, k, MotionLimits(
+    plan = plan_trajectory(hand, request, DesiredState(q0, k), MotionLimits(
         max_motor_speed_rad_s=3.0, feedforward=feedforward), 0.0)
     plant = HandPlant(hand, with_object=False)
     start = hand.solve(q0, k).motor_rad
@@ -35,7 +40,7 @@ def _track(hand, feedforward: bool) -> tuple[np.ndarray, np.ndarray]:
         t = i * plant.dt
         motors, velocity = plan.motors(t)
         plant.step(motors, target_velocity_rad_s=velocity)
-        errors.append(plant.readout().position_rad[:3] - plan.desired(t)[0][:3])
+        errors.append(plant.readout().position_rad[:3] - plan.desired(t).position_rad[:3])
     return np.abs(errors).max(axis=0), plan.feedforward_torque_nm
 
 
@@ -53,7 +58,7 @@ def test_feedforward_is_inverse_dynamics_plus_friction(hand):
     q, qd, qdd = rng.uniform(-1, 1, (3, 4, hand.size)) * np.array([[1.0], [2.0], [20.0]])[
         :, :, None]
     limits = MotionLimits(viscous_nm_s_per_rad=2e-3, coulomb_nm=0.0)
-    tau = hand_feedforward_torque(hand, limits, q, qd, qdd)
+    tau = path_torque(hand, limits, q, qd, qdd)
     assert np.allclose(tau, hand.chain.inverse_dynamics(q, qd, qdd) + 2e-3 * qd)
-    off = hand_feedforward_torque(hand, MotionLimits(feedforward=False), q, qd, qdd)
+    off = path_torque(hand, MotionLimits(feedforward=False), q, qd, qdd)
     assert off.shape == q.shape and not off.any()

@@ -46,7 +46,7 @@ def test_bad_stiffness_is_rejected_and_the_last_held(joint, capfd, value, shown)
 
 
 def test_unreachable_stiffness_is_clamped(joint):
-    k_max = stiffness_range(joint.nodes['commander'].core.joint, 0.1).maximum_nm_per_rad
+    k_max = stiffness_range(joint.nodes['commander'].core.hand.joints[0], 0.1).maximum_nm_per_rad
     joint.publish('stiffness_setpoint', 40.0)
     status = _commander_status(joint, 'stiffness_setpoint=40')
     assert 'clamped' in joint.diag_value(status, 'last_event')

@@ -170,8 +170,8 @@ def _description_values(c: _Client) -> dict[str, object]:
     values: dict[str, object] = dict(angles)
     values.update({f'{j}.{kind}': c.node.get(d.joint_topic(j, kind)) for j in d.joint_names
                    for kind in ESTIMATES})
-    values.update({f'{f.name}.mode': modes.get(f.name, modes.get('commander'))
-                   for f in d.fingers})
+    whole = modes.get('commander') or modes.get('hand_commander')   # a one-joint status
+    values.update({f'{f.name}.mode': modes.get(f.name, whole) for f in d.fingers})
     values['trajectory'] = c.node.last_trajectory_message()
     return values
 

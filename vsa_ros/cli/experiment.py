@@ -208,6 +208,8 @@ def _held_setpoints(session, stiffness_nm_per_rad: float | None
     target, client = session.target, session.client
     others = [j for j in target.description.finger(target.finger).joint_names
               if j != target.channels.joint]
+    if not others:
+        return {}
     name = f'{session.namespace}/hand_commander/{target.finger}'
 
     def held() -> dict[str, tuple[float, float]] | None:

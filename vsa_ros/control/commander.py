@@ -1,24 +1,28 @@
-"""The commander's logic, without ROS: setpoints in, rate-limited motor targets out.
+"""The commander's logic, without ROS, for any description (the single joint is one joint
+of one finger): per-joint setpoints and trajectories in, rate-limited motor targets out.
 
-Reactions (documented in msg_docs/stiffness_setpoint.md and position_setpoint.md):
+A per-joint commander cannot run a finger: a distal joint's cables also act on the
+proximal joints. Every change of any request is solved for the whole description at once
+(`CoupledHand.solve`; with one joint, the single joint's solve). Reactions (documented in
+msg_docs/stiffness_setpoint.md, position_setpoint.md, hand.md), per joint and per finger
+(the unit that holds or faults, since its joints share cables):
 
-- NaN / ±inf / ≤ 0 stiffness, NaN / ±inf position: **rejected**, the last valid setpoint
-  is held.
-- Stiffness outside the reachable range at q_0: **clamped** to the nearest limit.
-- Position beyond ±joint limit: **clamped** to the limit (stiffness re-checked there).
-- joint_states or motor_states older than their timeout: **hold** (motor targets frozen
-  where they are) until fresh data returns.
-- A motor not following its target (tracking error over the limit for longer than the
-  timeout): **fault**, targets set to the measured angles and latched until cleared.
+- NaN / ±inf / ≤ 0 stiffness, NaN / ±inf position of a joint: **rejected** (the field
+  names the joint's topic), that joint's last valid request is held.
+- A position beyond the joint's range: **clamped** to the limit. A stiffness outside the
+  band the solve can give there (which distal cables raise): **clamped** to the nearest
+  edge.
+- A finger whose motor_states or joint_states are older than their timeout: that finger
+  **holds** (its motors frozen where they are) until fresh data; the others go on.
+- A motor of a finger not following its target for longer than the timeout: that finger
+  **faults** (targets at the measured angles, latched until clear_faults).
 
 Trajectories (msg_docs/joint_trajectory.md): checked whole (`plan_trajectory`); a new one
-preempts the running one from the current desired state, a stiffness or position setpoint
-cancels it (the other quantity stays where the trajectory had it), stale sensors or a
-tracking fault abort it (hold, as above). Each change of a trajectory's execution comes
-back as a `TrajectoryStatus`.
-
-Every reaction comes back as an `Event` naming the field and the value; the node logs it
-and publishes it on /diagnostics.
+preempts the running one from the current desired state, a setpoint cancels it (the
+other quantities stay where the trajectory had them), stale sensors or a tracking fault
+abort it (hold, as above). Each change of a trajectory's execution comes back as a
+`TrajectoryStatus`; every reaction as an `Event` naming the field and the value (the
+node logs it and publishes it on /diagnostics).
 """
 
 from __future__ import annotations
@@ -26,6 +30,8 @@ from __future__ import annotations
 import dataclasses
 import enum
 import math
+
+import numpy as np
 
 from vsa_ros.control.planning import PendingPlan, PlanJob
 from vsa_ros.control.setpoints import position_setpoint_error, stiffness_setpoint_error
@@ -39,14 +45,16 @@ from vsa_ros.control.trajectory import (
     TrajectoryRejected,
     TrajectoryRequest,
 )
-from vsa_ros.model.antagonistic import AntagonisticJoint
-from vsa_ros.model.errors import InfeasibleRequest, ModelError
-from vsa_ros.model.solver import MotorSetpoint, solve_setpoint, stiffness_range
-from vsa_ros.model.torque_sensor import estimate_joint, JointEstimate
+from vsa_ros.hand.coupled import CoupledHand, HandInfeasible, HandSetpoint
+from vsa_ros.model.errors import ModelError
 from vsa_ros.pacing import PreviousTick
 
 __all__ = ['CommanderConfig', 'Commander', 'Mode', 'Event', 'Level', 'TrajectoryStatus',
-           'TrajectoryState']
+           'TrajectoryState', 'FingerState', 'Estimate']
+
+#: A stiffness clamped into its band stays this fraction inside it, so that a torque of
+#: rounding size (a feed-forward of 1e-7 N*m along a trajectory) does not push it out again.
+CLAMP_MARGIN = 1e-9
 
 
 class Level(enum.IntEnum):
@@ -62,6 +70,10 @@ class Mode(enum.Enum):
     RUNNING = 'running'
     HOLDING = 'holding: sensor data stale'
     FAULT = 'fault: a motor is not following'
+
+
+#: The worst first: what a description's mode is when its fingers' differ.
+_WORST_FIRST = (Mode.FAULT, Mode.HOLDING, Mode.WAITING, Mode.RUNNING)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -107,102 +119,166 @@ class CommanderConfig:
     initial_position_rad: float = 0.0
 
 
-def rejection(status_updates: list[TrajectoryStatus], trajectory_id: int,
-              exc: TrajectoryRejected, then: str) -> list[Event]:
-    """A trajectory rejected (both commanders): its status (point, field, value) appended
-    to `status_updates`, and the event saying so and what the joint does `then`."""
-    status_updates.append(TrajectoryStatus(trajectory_id, TrajectoryState.REJECTED, str(exc),
-                                           exc.index, exc.field, exc.value))
-    return [Event(Level.WARN, f'joint_trajectory.{exc.field}', exc.value,
-                  f'joint_trajectory {trajectory_id} rejected: {exc}; {then}')]
+@dataclasses.dataclass
+class FingerState:
+    """What the commander knows of one finger: joints and motors (indices), its mode."""
+
+    name: str
+    joints: np.ndarray
+    motors: np.ndarray
+    channels: np.ndarray
+    mode: Mode = Mode.WAITING
+    motor_time_s: float | None = None
+    tracking_since_s: float | None = None
 
 
-def accept_plan(status_updates: list[TrajectoryStatus], trajectory_id: int,
-                request: TrajectoryRequest, result: object, now_s: float, not_running: str,
-                then: str) -> tuple[object | None, list[Event]]:
-    """A finished plan (both commanders): (the plan, its clock set by `trajectory_start`,
-    and the `accepted` event) or (None, the rejection: the plan's own, `not_running` when
-    that is not empty, or a stamp so old the trajectory is over)."""
-    try:
-        if isinstance(result, ModelError):
-            raise TrajectoryRejected(-1, result.field, result.value, result.reason)
-        if isinstance(result, Exception):
-            raise result
-        if not_running:
-            raise TrajectoryRejected(-1, 'joint_trajectory', trajectory_id, not_running)
-        plan = dataclasses.replace(result, start_s=trajectory_start(request,
-                                                                    result.duration_s, now_s))
-    except TrajectoryRejected as exc:
-        return None, rejection(status_updates, trajectory_id, exc, then)
-    status_updates.append(TrajectoryStatus(
-        trajectory_id, TrajectoryState.ACCEPTED, f'{plan.duration_s:.3g} s, '
-        f'{len(plan.times_s)} samples, starting in {max(plan.start_s - now_s, 0.0):.3g} s'))
-    return plan, [Event(Level.OK, 'joint_trajectory', trajectory_id,
-                        f'joint_trajectory {trajectory_id} accepted ({plan.duration_s:.3g} s)')]
+@dataclasses.dataclass(frozen=True)
+class Estimate:
+    """What the lever and joint angles say (per joint): the external torque [N·m], the
+    stiffness matrix K [N·m/rad], and the half-width of the band friction leaves around
+    the torque [N·m]."""
+
+    torque_nm: np.ndarray
+    stiffness_matrix_nm_per_rad: np.ndarray
+    torque_band_nm: np.ndarray
 
 
 class Commander:
-    """Turns (stiffness, position) requests into motor targets for one joint.
+    """Turns per-joint (stiffness, position) requests into the description's motor targets.
 
-    Time is passed in (`now_s`), so the logic is deterministic under test.
+    Time is passed in (`now_s`), so the logic is deterministic under test. With one joint
+    its fields and messages are the single joint's (`stiffness_setpoint`, `motor_states`);
+    with more they carry the joint's or finger's name (`index_pip/stiffness_setpoint`).
     """
 
-    def __init__(self, joint: AntagonisticJoint, config: CommanderConfig,
+    def __init__(self, hand: CoupledHand, config: CommanderConfig,
                  limits: MotionLimits = MotionLimits()) -> None:
-        self.joint = joint
+        self.hand = hand
         self.config = config
         self.limits = limits
+        self.single = hand.size == 1
+        n = hand.size
+        self.requested_stiffness = np.full(n, config.initial_stiffness_nm_per_rad)
+        self.requested_position = np.full(n, config.initial_position_rad)
+        self.setpoint: HandSetpoint | None = None
+        self.output: np.ndarray = np.full(2 * n, math.nan)       # NaN: no motor state yet
+        self.output_velocity: np.ndarray | None = None
+        self.measured_motors = np.full(2 * n, math.nan)
         self.plan: Plan | None = None
         self.trajectory_id = 0            # of the running (or last) trajectory
         self._last_id = 0                 # of the last one received
+        self.status_updates: list[TrajectoryStatus] = []   # drained by the node
         self._executing = False
         self._pending = PendingPlan()
         self._sensor_ages = PreviousTick()
-        self.status_updates: list[TrajectoryStatus] = []   # drained by the node
-        self.output_velocity: tuple[float, float] | None = None   # with a trajectory
-        self.requested_stiffness = config.initial_stiffness_nm_per_rad
-        self.requested_position = config.initial_position_rad
-        self.setpoint: MotorSetpoint | None = None
-        self.mode = Mode.WAITING
-        self.output: tuple[float, float] | None = None
-        self.measured_motors: tuple[float, float] | None = None
-        self._motor_time: float | None = None
-        self._joint_time: float | None = None
-        self._tracking_since: float | None = None
+        description = hand.description
+        self.lever_names = description.lever_names
+        # The pots: every lever (cable order), then every joint; when each was last valid.
+        self._channels = {name: i for i, name in enumerate((*self.lever_names,
+                                                            *hand.joint_names))}
+        self.channel_time_s = np.full(len(self._channels), math.nan)
+        self.angles: dict[str, float] = {}               # newest valid angle of each channel
+        self.fingers: list[FingerState] = []
+        for f, finger in enumerate(description.fingers):
+            joints = np.flatnonzero(hand.finger_of_joint == f)
+            motors = np.flatnonzero(hand.finger_of_joint[hand.cable_joint] == f)
+            self.fingers.append(FingerState(finger.name, joints, motors,
+                                            np.concatenate([motors, 2 * n + joints])))
+        self._joint_index = {name: i for i, name in enumerate(hand.joint_names)}
+        self._motor_index = {name: c for c, name in enumerate(hand.cable_names)}
+        self._topic = {name: {t: description.joint_topic(name, t)
+                              for t in ('stiffness_setpoint', 'position_setpoint')}
+                       for name in hand.joint_names}
         events = self._resolve()
         if self.setpoint is None:
             raise ModelError('initial_stiffness_nm_per_rad', config.initial_stiffness_nm_per_rad,
                              '; '.join(e.message for e in events))
 
-    # -- setpoints ---------------------------------------------------------------------
-    def set_stiffness(self, value: float, now_s: float = 0.0) -> list[Event]:
-        """A new stiffness request [N·m/rad]; cancels a running trajectory."""
-        error = stiffness_setpoint_error(value)
-        if error:
-            return [Event(Level.WARN, 'stiffness_setpoint', value,
-                          f'{error}; holding {self.setpoint.stiffness_nm_per_rad:.4g}')]
-        self._end_plan(now_s, TrajectoryState.PREEMPTED, 'cancelled by stiffness_setpoint')
-        self._drop_pending('cancelled by stiffness_setpoint')
-        self.requested_stiffness = value
-        return self._resolve()
+    @property
+    def motor_names(self) -> list[str]:
+        return self.hand.cable_names
 
-    def set_position(self, value: float, now_s: float = 0.0) -> list[Event]:
-        """A new equilibrium position request [rad]; cancels a running trajectory."""
-        error = position_setpoint_error(value)
+    @property
+    def mode(self) -> Mode:
+        """The worst of the fingers' modes (the single joint's mode)."""
+        modes = {f.mode for f in self.fingers}
+        return next(m for m in _WORST_FIRST if m in modes)
+
+    def _field(self, owner: str, field: str) -> str:
+        """An event's field: the single joint's own, else under its joint or finger."""
+        return field if self.single else f'{owner}/{field}'
+
+    def _who(self, owner: str) -> str:
+        return '' if self.single else f'{owner}: '
+
+    # -- setpoints ---------------------------------------------------------------------
+    def set_stiffness(self, joint: str, value: float, now_s: float = 0.0) -> list[Event]:
+        """A new stiffness request for one joint [N·m/rad]; cancels a running trajectory."""
+        return self._set(joint, 'stiffness_setpoint', value, now_s)
+
+    def set_position(self, joint: str, value: float, now_s: float = 0.0) -> list[Event]:
+        """A new equilibrium position for one joint [rad]; cancels a running trajectory."""
+        return self._set(joint, 'position_setpoint', value, now_s)
+
+    def _set(self, joint: str, topic: str, value: float, now_s: float) -> list[Event]:
+        i = self._joint_index[joint]
+        stiffness = topic == 'stiffness_setpoint'
+        error = (stiffness_setpoint_error if stiffness else position_setpoint_error)(value)
         if error:
-            return [Event(Level.WARN, 'position_setpoint', value,
-                          f'{error}; holding {self.setpoint.position_rad:.4g} rad')]
-        self._end_plan(now_s, TrajectoryState.PREEMPTED, 'cancelled by position_setpoint')
-        self._drop_pending('cancelled by position_setpoint')
-        self.requested_position = value
-        return self._resolve()
+            held = self.setpoint.stiffness_nm_per_rad[i] if stiffness else \
+                self.setpoint.position_rad[i]
+            return [Event(Level.WARN, self._topic[joint][topic], value,
+                          f'{self._who(joint)}{error}; holding {held:.4g}'
+                          f'{"" if stiffness else " rad"}')]
+        events = self._cancel_plan(TrajectoryState.PREEMPTED, f'cancelled by {topic}', now_s)
+        events += self._drop_pending(f'cancelled by {topic}')
+        (self.requested_stiffness if stiffness else self.requested_position)[i] = value
+        return events + self._resolve()
+
+    def _resolve(self) -> list[Event]:
+        """Solve the whole description for the requests, clamping what cannot be met."""
+        events = []
+        limit = self.hand.limit_rad
+        q = np.clip(self.requested_position, -limit, limit)
+        for i in np.flatnonzero(q != self.requested_position):
+            name = self.hand.joint_names[i]
+            events.append(Event(Level.WARN, self._topic[name]['position_setpoint'],
+                                float(self.requested_position[i]),
+                                f'{self._who(name)}position_setpoint='
+                                f'{self.requested_position[i]:.4g} rad beyond the joint range '
+                                f'+-{limit[i]:.4g} rad: clamped to {q[i]:.4g}'))
+        k = self.requested_stiffness.copy()
+        failure: ModelError | None = None
+        for _ in range(2 * self.hand.size + 1):
+            try:
+                self.setpoint = self.hand.solve(q, k)
+                return events
+            except HandInfeasible as exc:
+                failure = exc
+                if exc.what != 'stiffness' or exc.reachable is None:
+                    break
+                i = self._joint_index[exc.joint]
+                low, high = exc.reachable
+                clamped = min(max(k[i], low * (1 + CLAMP_MARGIN)), high * (1 - CLAMP_MARGIN))
+                events.append(Event(Level.WARN, self._topic[exc.joint]['stiffness_setpoint'],
+                                    float(k[i]), f'{self._who(exc.joint)}stiffness_setpoint='
+                                    f'{k[i]:.4g} N*m/rad {exc.reason}: clamped to '
+                                    f'{clamped:.4g}'))
+                k[i] = clamped
+            except ModelError as exc:
+                failure = exc
+                break
+        events.append(Event(Level.ERROR, failure.field, failure.value,
+                            f'{failure}; holding the previous setpoint'))
+        return events
 
     # -- trajectories ------------------------------------------------------------------
     def desired(self, now_s: float) -> DesiredState:
-        """What the joint is asked to do now: the trajectory's state, or the setpoint."""
+        """What the joints are asked for now: the trajectory's state, or the setpoint."""
         if self.plan is not None:
             return self.plan.desired(now_s - self.plan.start_s)
-        return DesiredState(self.setpoint.position_rad, self.setpoint.stiffness_nm_per_rad)
+        return DesiredState(self.setpoint.position_rad.copy(),
+                            self.setpoint.stiffness_nm_per_rad.copy())
 
     def set_trajectory(self, request: TrajectoryRequest, now_s: float) -> list[Event]:
         """Check, plan and accept a trajectory at once (`request_trajectory`, the job run
@@ -215,25 +291,25 @@ class Commander:
     def request_trajectory(self, request: TrajectoryRequest, now_s: float
                            ) -> tuple[list[Event], PlanJob | None]:
         """A trajectory arrives: the quick checks now (one that fails them changes
-        nothing: the joint keeps doing what it did); if it passes, the running trajectory
-        stops where it is (its desired state held) and the returned job plans the new one
-        from there, off the control loop's thread. Its result goes to `finish_trajectory`."""
+        nothing: the joints keep doing what they did); if it passes, the running
+        trajectory stops where it is (its desired state held) and the returned job plans
+        the new one from there, off the control loop's thread. Its result goes to
+        `finish_trajectory`."""
         self._last_id += 1
-        new_id = self._last_id
+        tid = self._last_id
         try:
             if self.mode is not Mode.RUNNING:
-                raise TrajectoryRejected(-1, 'joint_trajectory', new_id,
-                                         f'the joint is not running ({self.mode.value})')
-            check_request(self.joint, request)
+                raise TrajectoryRejected(-1, 'joint_trajectory', tid, self._not_running())
+            check_request(self.hand, request)
         except TrajectoryRejected as exc:
-            return rejection(self.status_updates, new_id, exc,
-                             'the joint keeps doing what it did'), None
-        self._end_plan(now_s, TrajectoryState.PREEMPTED, f'preempted by trajectory {new_id}')
-        self._drop_pending(f'preempted by trajectory {new_id}')
-        start, joint, limits = self.desired(now_s), self.joint, self.limits
-        self._pending.hold(new_id, request)
-        return [], PlanJob(new_id, lambda: plan_trajectory(joint, request, start, limits,
-                                                           now_s))
+            return self._rejected(tid, exc, 'keeps doing what it did'), None
+        events = self._cancel_plan(TrajectoryState.PREEMPTED, f'preempted by trajectory {tid}',
+                                   now_s)
+        events += self._drop_pending(f'preempted by trajectory {tid}')
+        start, hand, limits = self.desired(now_s), self.hand, self.limits
+        self._pending.hold(tid, request)
+        return events, PlanJob(tid, lambda: plan_trajectory(hand, request, start, limits,
+                                                            now_s))
 
     def finish_trajectory(self, trajectory_id: int, result: Plan | Exception, now_s: float
                           ) -> list[Event]:
@@ -243,183 +319,242 @@ class Commander:
         request = self._pending.take(trajectory_id)
         if request is None:
             return []
-        not_running = '' if self.mode is Mode.RUNNING else \
-            f'the joint stopped running while it was planned ({self.mode.value})'
-        plan, events = accept_plan(self.status_updates, trajectory_id, request, result, now_s,
-                                   not_running, 'the joint holds where it was when it arrived')
-        if plan is not None:
-            self.plan, self.trajectory_id, self._executing = plan, trajectory_id, False
-        return events
+        try:
+            if isinstance(result, ModelError):
+                raise TrajectoryRejected(-1, result.field, result.value, result.reason)
+            if isinstance(result, Exception):
+                raise result
+            if self.mode is not Mode.RUNNING:
+                raise TrajectoryRejected(-1, 'joint_trajectory', trajectory_id,
+                                         f'{self._not_running()} since it arrived')
+            plan = dataclasses.replace(result, start_s=trajectory_start(
+                request, result.duration_s, now_s))
+        except TrajectoryRejected as exc:
+            return self._rejected(trajectory_id, exc, 'holds where it was when it arrived')
+        self.status_updates.append(TrajectoryStatus(
+            trajectory_id, TrajectoryState.ACCEPTED, f'{plan.duration_s:.3g} s, '
+            f'{len(plan.times_s)} samples, starting in {max(plan.start_s - now_s, 0.0):.3g} s'))
+        self.plan, self.trajectory_id, self._executing = plan, trajectory_id, False
+        return [Event(Level.OK, 'joint_trajectory', trajectory_id,
+                      f'joint_trajectory {trajectory_id} accepted ({plan.duration_s:.3g} s)')]
+
+    def _not_running(self) -> str:
+        if self.single:
+            return f'the joint is not running ({self.mode.value})'
+        return f'fingers {[f.name for f in self.fingers if f.mode is not Mode.RUNNING]} ' \
+            'are not running'
+
+    def _rejected(self, trajectory_id: int, exc: TrajectoryRejected, then: str) -> list[Event]:
+        """A trajectory rejected: its status (point, field, value) and the event saying so
+        and what the joints do `then`."""
+        self.status_updates.append(TrajectoryStatus(trajectory_id, TrajectoryState.REJECTED,
+                                                    str(exc), exc.index, exc.field, exc.value))
+        who = 'the joint' if self.single else 'the hand'
+        return [Event(Level.WARN, f'joint_trajectory.{exc.field}', exc.value,
+                      f'joint_trajectory {trajectory_id} rejected: {exc}; {who} {then}')]
 
     @property
     def planning(self) -> bool:
-        """Whether a trajectory is being planned (the joint holds meanwhile)."""
+        """Whether a trajectory is being planned (the joints hold meanwhile)."""
         return self._pending.active
 
-    def _drop_pending(self, reason: str) -> None:
-        """A trajectory still being planned will not run."""
-        dropped = self._pending.drop()
-        if dropped is not None:
-            self.status_updates.append(TrajectoryStatus(
-                dropped, TrajectoryState.PREEMPTED, f'{reason} before it started'))
+    def _drop_pending(self, reason: str) -> list[Event]:
+        """A trajectory still being planned is preempted before it starts."""
+        tid = self._pending.drop()
+        if tid is None:
+            return []
+        self.status_updates.append(TrajectoryStatus(tid, TrajectoryState.PREEMPTED,
+                                                    f'{reason} before it started'))
+        return [Event(Level.OK, 'joint_trajectory', tid,
+                      f'joint_trajectory {tid} {reason} before it started')]
 
-    def _end_plan(self, now_s: float, state: TrajectoryState, reason: str, *,
-                  keep_state: bool = True) -> None:
-        """Stop the running trajectory; with `keep_state` its current desired state becomes
-        the setpoint (the joint stays where the trajectory had it)."""
+    def _cancel_plan(self, state: TrajectoryState, reason: str, now_s: float, *,
+                     keep_state: bool = True) -> list[Event]:
+        """Stop the running trajectory (preempted or aborted, and why); with `keep_state`
+        the joints' requests become its desired state now (they stay where the trajectory
+        had them)."""
         if self.plan is None:
-            return
-        if keep_state:
-            here = self.desired(now_s)
-            self.requested_position = here.position_rad
-            self.requested_stiffness = here.stiffness_nm_per_rad
-        self.plan = None
-        self.output_velocity = None
+            return []
         self.status_updates.append(TrajectoryStatus(self.trajectory_id, state, reason))
         if keep_state:
-            self._resolve()
+            here = self.plan.desired(now_s - self.plan.start_s)
+            self.requested_position = here.position_rad.copy()
+            self.requested_stiffness = here.stiffness_nm_per_rad.copy()
+        self.plan = None
+        self.output_velocity = None
+        level = Level.ERROR if state is TrajectoryState.ABORTED else Level.OK
+        events = [Event(level, 'joint_trajectory', self.trajectory_id,
+                        f'joint_trajectory {self.trajectory_id} {state.value}: {reason}')]
+        return events + (self._resolve() if keep_state else [])
 
-    def _trajectory_step(self, now_s: float) -> bool:
-        """Advance a running trajectory; False when none runs (or it has not started)."""
+    # -- measurements ------------------------------------------------------------------
+    def on_motor_states(self, positions: dict[str, float], now_s: float) -> list[Event]:
+        """Measured motor angles (any fingers' whole sets; a finger counts as seen when all
+        its motors are in one message)."""
+        events = []
+        seen = np.zeros(len(self.motor_names), bool)
+        for name, value in positions.items():
+            c = self._motor_index.get(name)
+            if c is not None and math.isfinite(value):
+                self.measured_motors[c] = value
+                seen[c] = True
+        for finger in self.fingers:
+            m = finger.motors
+            if not seen[m].all():
+                continue
+            finger.motor_time_s = now_s
+            if np.isnan(self.output[m]).any():    # start where the motors are: never jerk
+                self.output[m] = self.measured_motors[m]
+                at = ', '.join(f'{v:.4f}' for v in self.output[m])
+                events.append(Event(Level.OK, self._field(finger.name, 'motor_states'),
+                                    tuple(self.output[m]), f'{self._who(finger.name)}motors '
+                                    f'at {at} rad: starting from there'))
+        return events
+
+    def on_joint_states(self, positions: dict[str, float], now_s: float
+                        ) -> tuple[Estimate | None, list[Event]]:
+        """Measured lever and joint angles (any subset: a front end may publish each finger
+        on its own): the estimate once every channel is known, and what was wrong. A
+        non-finite angle is not used (nor estimated from); a sample whose levers are
+        outside their travel is not used at all. A finger's joint_states are as old as
+        its oldest channel's."""
+        events, fresh = [], {}
+        for name, value in positions.items():
+            if name not in self._channels:
+                continue
+            if not math.isfinite(value):
+                events.append(Event(Level.WARN, f'joint_states.{name}', value,
+                                    f'joint_states {name} position={value!r}: channel '
+                                    'invalid, sample ignored'))
+                continue
+            fresh[name] = value
+        angles = {**self.angles, **fresh}
+        estimate = None
+        if len(angles) == len(self._channels) and not events:
+            try:
+                estimate = Estimate(*self.hand.estimate(
+                    np.array([angles[n] for n in self.lever_names]),
+                    np.array([angles[n] for n in self.hand.joint_names])))
+            except ModelError as exc:
+                field = exc.field
+                for cable, lever in zip(self.hand.cable_names, self.lever_names, strict=True):
+                    field = field.replace(f'{cable}.', f'{lever}.')
+                return None, events + [Event(Level.WARN, f'joint_states.{field}', exc.value,
+                                             f'joint_states rejected: {field}={exc.value!r}: '
+                                             f'{exc.reason}')]
+        self.angles = angles
+        self.channel_time_s[[self._channels[name] for name in fresh]] = now_s
+        return estimate, events
+
+    def _joints_seen_s(self, finger: FingerState) -> float | None:
+        """When the finger's oldest channel was last valid (None: one never was)."""
+        times = self.channel_time_s[finger.channels]
+        return None if np.isnan(times).any() else float(times.min())
+
+    def clear_faults(self) -> list[Event]:
+        """Leave the tracking fault of every faulted finger (the operator has looked at
+        the motors)."""
+        events = []
+        for finger in self.fingers:
+            if finger.mode is Mode.FAULT:
+                finger.mode, finger.tracking_since_s = Mode.RUNNING, None
+                events.append(Event(Level.OK, self._field(finger.name, 'fault'), 'cleared',
+                                    f'{self._who(finger.name)}tracking fault cleared by '
+                                    'request'))
+        return events
+
+    # -- control step --------------------------------------------------------------------
+    def step(self, now_s: float, dt_s: float) -> tuple[np.ndarray | None, list[Event]]:
+        """Advance by `dt_s`: the motor targets to publish (None until any motor is known;
+        NaN for a finger whose motors are not)."""
+        if np.isnan(self.output).all():
+            return None, []
+        events: list[Event] = []
+        targets, velocity = self._targets(now_s, events)
+        limit = self.config.max_motor_speed_rad_s * dt_s
+        # Sensor age is judged at the previous step (`PreviousTick`).
+        judged_s = self._sensor_ages.judge(now_s)
+        for finger in self.fingers:
+            events += self._finger_step(finger, now_s, judged_s)
+            m = finger.motors
+            if finger.mode is not Mode.RUNNING or np.isnan(self.output[m]).any():
+                continue
+            if velocity is not None:
+                self.output[m] = targets[m]
+            else:
+                self.output[m] += np.clip(targets[m] - self.output[m], -limit, limit)
+        self.output_velocity = velocity
+        return self.output.copy(), events
+
+    def _targets(self, now_s: float, events: list[Event]):
+        """Motor targets now: the trajectory's (with velocities) or the setpoint's."""
         plan = self.plan
         if plan is None or now_s < plan.start_s:
-            return False
+            return self.setpoint.motor_rad, None
+        t = now_s - plan.start_s
         if not self._executing:
             self._executing = True
             self.status_updates.append(TrajectoryStatus(self.trajectory_id,
                                                         TrajectoryState.EXECUTING))
-        t = now_s - plan.start_s
         positions, velocities = plan.motors(t)
-        self.output, self.output_velocity = positions, velocities
         if t >= plan.duration_s:
-            self.output_velocity = (0.0, 0.0)
-            self.requested_position = float(plan.position_rad[-1])
-            self.requested_stiffness = float(plan.stiffness_nm_per_rad[-1])
-            self._resolve()
+            end = plan.desired(plan.duration_s)
+            self.requested_position = end.position_rad.copy()
+            self.requested_stiffness = end.stiffness_nm_per_rad.copy()
             self.plan = None
             self.status_updates.append(TrajectoryStatus(self.trajectory_id,
                                                         TrajectoryState.SUCCEEDED))
-        return True
+            events.append(Event(Level.OK, 'joint_trajectory', self.trajectory_id,
+                                f'joint_trajectory {self.trajectory_id} succeeded'))
+            events += self._resolve()
+            return positions, np.zeros_like(velocities)
+        return positions, velocities
 
-    def _resolve(self) -> list[Event]:
-        events = []
-        limit = self.joint.joint_limit_rad
-        q0 = self.requested_position
-        if abs(q0) > limit:
-            q0 = math.copysign(limit, q0)
-            events.append(Event(Level.WARN, 'position_setpoint', self.requested_position,
-                                f'position_setpoint={self.requested_position:.4g} rad beyond '
-                                f'the joint range +-{limit:.4g} rad: clamped to {q0:.4g}'))
-        span = stiffness_range(self.joint, q0)
-        k = min(max(self.requested_stiffness, span.minimum_nm_per_rad),
-                span.maximum_nm_per_rad)
-        if k != self.requested_stiffness:
-            events.append(Event(
-                Level.WARN, 'stiffness_setpoint', self.requested_stiffness,
-                f'stiffness_setpoint={self.requested_stiffness:.4g} N*m/rad outside the '
-                f'reachable {span.minimum_nm_per_rad:.4g} ... {span.maximum_nm_per_rad:.4g} '
-                f'at {q0:.4g} rad: clamped to {k:.4g}'))
-        try:
-            self.setpoint = solve_setpoint(self.joint, k, q0)
-        except (InfeasibleRequest, ModelError) as exc:
-            events.append(Event(Level.ERROR, exc.field, exc.value, f'{exc}; holding the '
-                                'previous setpoint'))
-        return events
-
-    # -- measurements ------------------------------------------------------------------
-    def on_motor_states(self, upper_rad: float, lower_rad: float, now_s: float) -> list[Event]:
-        """Measured motor angles at the gearhead output."""
-        self.measured_motors = (upper_rad, lower_rad)
-        self._motor_time = now_s
-        if self.output is None:      # start where the motors are: never jerk
-            self.output = self.measured_motors
-            return [Event(Level.OK, 'motor_states', self.output,
-                          f'motors at {upper_rad:.4f}, {lower_rad:.4f} rad: starting from there')]
-        return []
-
-    def on_joint_states(self, lever_upper_rad: float, lever_lower_rad: float,
-                        position_rad: float, now_s: float) -> tuple[JointEstimate | None,
-                                                                    list[Event]]:
-        """Measured lever and joint angles -> torque/stiffness estimate."""
-        for field, value in (('lever_upper', lever_upper_rad), ('lever_lower', lever_lower_rad),
-                             ('finger_joint', position_rad)):
-            if not math.isfinite(value):
-                return None, [Event(Level.WARN, f'joint_states.{field}', value,
-                                    f'joint_states {field} position={value!r}: channel invalid, '
-                                    'sample ignored')]
-        try:
-            estimate = estimate_joint(self.joint, lever_upper_rad, lever_lower_rad, position_rad)
-        except ModelError as exc:
-            return None, [Event(Level.WARN, f'joint_states.{exc.field}', exc.value,
-                                f'joint_states rejected: {exc}')]
-        self._joint_time = now_s
-        return estimate, []
-
-    def clear_fault(self) -> list[Event]:
-        """Leave the tracking fault (the operator has looked at the motors)."""
-        if self.mode is not Mode.FAULT:
+    def _finger_step(self, finger: FingerState, now_s: float, judged_s: float) -> list[Event]:
+        c, name = self.config, finger.name
+        who = self._who(name)
+        if finger.mode is Mode.WAITING:
+            if self._joints_seen_s(finger) is None or finger.motor_time_s is None:
+                return []
+            finger.mode = Mode.RUNNING
+            return [Event(Level.OK, self._field(name, 'joint_states'), None,
+                          f'{who}sensors up: running')]
+        if finger.mode is Mode.FAULT:
             return []
-        self.mode = Mode.RUNNING
-        self._tracking_since = None
-        return [Event(Level.OK, 'fault', 'cleared', 'tracking fault cleared by request')]
-
-    # -- control step --------------------------------------------------------------------
-    def step(self, now_s: float, dt_s: float) -> tuple[tuple[float, float] | None, list[Event]]:
-        """Advance by `dt_s`; returns the motor targets to publish (None: nothing yet)."""
-        if self.output is None:
-            return None, []
-        events: list[Event] = []
-        if self.mode is Mode.WAITING:
-            if self._joint_time is None:          # hold at the measured angles until
-                return self.output, events        # the first valid joint_states
-            self.mode = Mode.RUNNING
-            events.append(Event(Level.OK, 'joint_states', None, 'sensors up: running'))
-        stale = self._stale_source(self._sensor_ages.judge(now_s))    # `PreviousTick`
-        if self.mode is Mode.FAULT:
-            return self.output, events
+        stale = ''
+        if finger.motor_time_s is None or \
+                judged_s - finger.motor_time_s > c.motor_state_timeout_s:
+            stale = 'motor_states'
+        elif (seen := self._joints_seen_s(finger)) is None or \
+                judged_s - seen > c.joint_state_timeout_s:
+            stale = 'joint_states'
         if stale:
-            if self.mode is not Mode.HOLDING:
-                self.mode = Mode.HOLDING
-                message = f'{stale} stale (no valid message for longer than its timeout): ' \
-                    'holding the motors where they are'
-                events.append(Event(Level.ERROR, stale, None, message))
-                self._end_plan(now_s, TrajectoryState.ABORTED, message)
-            return self.output, events
-        if self.mode is Mode.HOLDING:
-            self.mode = Mode.RUNNING
-            events.append(Event(Level.OK, 'sensors', None, 'sensor data fresh again: resuming'))
-        if self._tracking_fault(now_s):
-            self.mode = Mode.FAULT
-            message = f'motors not following their targets by more than ' \
-                f'{self.config.tracking_error_limit_rad} rad for ' \
-                f'{self.config.tracking_timeout_s} s: holding at the measured angles until ' \
-                'clear_faults'
-            self._end_plan(now_s, TrajectoryState.ABORTED, message)
-            self.output = self.measured_motors
-            events.append(Event(Level.ERROR, 'motor_states', self.measured_motors, message))
-            return self.output, events
-        if self._trajectory_step(now_s):
-            return self.output, events
-        self.output_velocity = None
-        limit = self.config.max_motor_speed_rad_s * dt_s
-        targets = (self.setpoint.motor_upper_rad, self.setpoint.motor_lower_rad)
-        self.output = tuple(o + min(max(t - o, -limit), limit)
-                            for o, t in zip(self.output, targets, strict=True))
-        return self.output, events
-
-    def _stale_source(self, now_s: float) -> str:
-        c = self.config
-        if self._motor_time is None or now_s - self._motor_time > c.motor_state_timeout_s:
-            return 'motor_states'
-        if self._joint_time is None or now_s - self._joint_time > c.joint_state_timeout_s:
-            return 'joint_states'
-        return ''
-
-    def _tracking_fault(self, now_s: float) -> bool:
-        error = max(abs(o - m) for o, m in zip(self.output, self.measured_motors, strict=True))
-        if error <= self.config.tracking_error_limit_rad:
-            self._tracking_since = None
-            return False
-        if self._tracking_since is None:
-            self._tracking_since = now_s
-        return now_s - self._tracking_since > self.config.tracking_timeout_s
+            if finger.mode is Mode.HOLDING:
+                return []
+            finger.mode = Mode.HOLDING
+            message = f'{who}{stale} stale (no valid message for longer than its timeout): ' \
+                'holding the motors where they are'
+            return [Event(Level.ERROR, self._field(name, stale), None, message)] + \
+                self._cancel_plan(TrajectoryState.ABORTED, message, now_s)
+        events = []
+        if finger.mode is Mode.HOLDING:
+            finger.mode = Mode.RUNNING
+            events.append(Event(Level.OK, self._field(name, 'sensors'), None,
+                                f'{who}sensor data fresh again: resuming'))
+        m = finger.motors
+        error = np.abs(self.output[m] - self.measured_motors[m])
+        if error.max() <= c.tracking_error_limit_rad:
+            finger.tracking_since_s = None
+            return events
+        if finger.tracking_since_s is None:
+            finger.tracking_since_s = now_s
+        if now_s - finger.tracking_since_s > c.tracking_timeout_s:
+            finger.mode = Mode.FAULT
+            worst = self.motor_names[m[int(np.argmax(error))]]
+            message = f'{who}motor {worst} not following its target by more than ' \
+                f'{c.tracking_error_limit_rad} rad for {c.tracking_timeout_s} s: holding ' \
+                'at the measured angles until clear_faults'
+            self.output[m] = self.measured_motors[m]
+            events.append(Event(Level.ERROR, self._field(name, 'motor_states'), worst, message))
+            events += self._cancel_plan(TrajectoryState.ABORTED, message, now_s)
+        return events

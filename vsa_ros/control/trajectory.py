@@ -1,15 +1,20 @@
-"""Trajectories of joint position and stiffness: checked whole, planned, then sampled.
+"""Trajectories of joint position and stiffness, for any description (the single joint is
+one joint): checked whole, solved coupled at every sample, then sampled. No ROS.
 
-A request names `finger_joint` (position, rad) and/or `finger_joint_stiffness` (stiffness
-in `positions`, N·m/rad: the stiffness as a second, virtual joint, as qbrobotics' VSA
-controllers do); an omitted one is held at its current value. `plan_trajectory` checks the
-whole request before anything moves (names, finite numbers, strictly increasing times,
-positions in the joint range, stiffness reachable along the path, motor speeds within the
-limit) and raises `TrajectoryRejected` naming point index, field and value. A plan starts
-at the current desired state (no jump), interpolates both joints C² (quintic Hermite), and
-samples them at the commander rate; every sample goes through the inverse model with the
-torque the link dynamics need (inertia, damping, dry friction: the equilibrium moves with
-the path instead of lagging it) and carries the motor velocities the path needs. No ROS.
+A request (a JointTrajectory's plain values) names columns `<joint>` (position, rad) and
+`<joint>_stiffness` (stiffness in `positions`, N·m/rad: the stiffness as a second, virtual
+joint, as qbrobotics' VSA controllers do; the single joint's `finger_joint` and
+`finger_joint_stiffness`); a joint or a stiffness it omits is held where it is.
+`plan_trajectory` checks the whole request before anything moves (names, finite numbers,
+strictly increasing times, positions in the joint ranges, stiffness reachable along the
+path, motor speeds within the limit) and raises `TrajectoryRejected` naming point index,
+field and value. A plan starts at the current desired state (no jump, its rates carried
+on), interpolates every column C² (quintic Hermite, through the given velocities when
+every point has them), and solves the hand at every sample (`CoupledHand.solve_samples`:
+a proximal joint's reachable stiffness depends on its distal joints' along the path)
+with the torque the chains' dynamics need there as a known load (feed-forward: the
+links' inverse dynamics plus joint damping and dry friction, so that the equilibrium
+moves with the path instead of lagging it); the motors follow with velocity feed-forward.
 """
 
 from __future__ import annotations
@@ -20,16 +25,15 @@ import math
 import numpy as np
 
 from vsa_ros.control.interpolation import hermite_between, QuinticPath
-from vsa_ros.model.antagonistic import AntagonisticJoint
-from vsa_ros.model.errors import InfeasibleRequest, ModelError
-from vsa_ros.model.solver import solve_setpoints
+from vsa_ros.hand.coupled import CoupledHand, HandInfeasible
+from vsa_ros.model.errors import ModelError
 
-__all__ = ['POSITION_JOINT', 'STIFFNESS_JOINT', 'TrajectoryRequest', 'TrajectoryRejected',
-           'DesiredState', 'MotionLimits', 'Plan', 'plan_trajectory', 'feedforward_torque',
+__all__ = ['STIFFNESS_SUFFIX', 'TrajectoryRequest', 'TrajectoryRejected', 'DesiredState',
+           'MotionLimits', 'Plan', 'plan_trajectory', 'feedforward_torque', 'path_torque',
            'check_request', 'trajectory_start']
 
-POSITION_JOINT, STIFFNESS_JOINT = 'finger_joint', 'finger_joint_stiffness'
-KNOWN_JOINTS = (POSITION_JOINT, STIFFNESS_JOINT)
+#: A joint's stiffness column is its name with this suffix.
+STIFFNESS_SUFFIX = '_stiffness'
 #: Velocity scale of the smooth sign used for the dry-friction feed-forward [rad/s].
 _COULOMB_SMOOTHING_RAD_S = 0.01
 
@@ -67,17 +71,31 @@ class TrajectoryRequest:
 
 @dataclasses.dataclass(frozen=True)
 class DesiredState:
-    """What the joint is asked to be doing now (position rad, stiffness N·m/rad, rates)."""
+    """What the joints are asked to be doing now, per joint: position [rad], stiffness
+    [N·m/rad] and their rates (0 without a trajectory)."""
 
-    position_rad: float
-    stiffness_nm_per_rad: float
-    velocity_rad_s: float = 0.0
-    stiffness_rate_nm_per_rad_s: float = 0.0
+    position_rad: np.ndarray
+    stiffness_nm_per_rad: np.ndarray
+    velocity_rad_s: np.ndarray | None = None
+    stiffness_rate_nm_per_rad_s: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        q = np.atleast_1d(np.asarray(self.position_rad, float))
+        set_ = object.__setattr__
+        set_(self, 'position_rad', q)
+        set_(self, 'stiffness_nm_per_rad', np.atleast_1d(np.asarray(self.stiffness_nm_per_rad,
+                                                                    float)))
+        for name in ('velocity_rad_s', 'stiffness_rate_nm_per_rad_s'):
+            value = getattr(self, name)
+            set_(self, name, np.zeros_like(q) if value is None
+                 else np.atleast_1d(np.asarray(value, float)))
 
 
 @dataclasses.dataclass(frozen=True)
 class MotionLimits:
-    """How a plan is sampled and fed forward (config/commander.yaml, `motion.*`)."""
+    """How a plan is sampled and fed forward (config/commander.yaml, `motion.*`;
+    `inertia_kg_m2` is the single joint's link, which a description carries as its
+    `inertia_kg_m2`)."""
 
     sample_dt_s: float = 0.01
     max_motor_speed_rad_s: float = 2.0
@@ -89,7 +107,7 @@ class MotionLimits:
 
 def feedforward_torque(limits: MotionLimits, velocity_rad_s: np.ndarray,
                        acceleration_rad_s2: np.ndarray) -> np.ndarray:
-    """Torque the cables must add to move the link along the path [N·m] (0 when off):
+    """Torque the cables must add to move one link along the path [N·m] (0 when off):
     I·q̈ + b·q̇ + dry friction (a smoothed sign). Gravity is the solver's own term."""
     if not limits.feedforward:
         return np.zeros_like(np.asarray(velocity_rad_s, float))
@@ -99,9 +117,28 @@ def feedforward_torque(limits: MotionLimits, velocity_rad_s: np.ndarray,
         limits.coulomb_nm * np.tanh(v / _COULOMB_SMOOTHING_RAD_S)
 
 
+def path_torque(hand: CoupledHand, limits: MotionLimits, position_rad: np.ndarray,
+                velocity_rad_s: np.ndarray, acceleration_rad_s2: np.ndarray) -> np.ndarray:
+    """Torque the cables must add per joint to move the fingers along the path [N·m]
+    ((samples, joints); 0 when off): the chains' inverse dynamics (the description's links)
+    plus joint damping and dry friction (limits'). Gravity is the solver's own term."""
+    if not limits.feedforward:
+        return np.zeros_like(np.asarray(position_rad, float))
+    friction = feedforward_torque(dataclasses.replace(limits, inertia_kg_m2=0.0),
+                                  velocity_rad_s, acceleration_rad_s2)
+    return hand.chain.inverse_dynamics(position_rad, velocity_rad_s,
+                                       acceleration_rad_s2) + friction
+
+
 @dataclasses.dataclass(frozen=True)
 class Plan:
-    """A checked trajectory sampled every `sample_dt_s` from its start (relative times)."""
+    """A checked trajectory sampled every `sample_dt_s` from its start (relative times).
+
+    Attributes:
+        position_rad, velocity_rad_s, stiffness_nm_per_rad, stiffness_rate,
+            feedforward_torque_nm: (samples, joints).
+        motor_rad, motor_rad_s: (samples, motors), in the hand's cable order.
+    """
 
     start_s: float
     times_s: np.ndarray
@@ -110,41 +147,35 @@ class Plan:
     stiffness_nm_per_rad: np.ndarray
     stiffness_rate: np.ndarray
     feedforward_torque_nm: np.ndarray
-    motor_rad: np.ndarray          # (samples, 2): upper, lower
-    motor_rad_s: np.ndarray        # (samples, 2)
+    motor_rad: np.ndarray
+    motor_rad_s: np.ndarray
 
     @property
     def duration_s(self) -> float:
         return float(self.times_s[-1])
 
-    def _interp(self, t_rel: float) -> tuple[int, float]:
+    def _interp(self, t_rel: float) -> tuple[int, float, float]:
         t = min(max(t_rel, 0.0), self.duration_s)
-        i = min(int(np.searchsorted(self.times_s, t, side='right')) - 1, len(self.times_s) - 2)
-        i = max(i, 0)
-        h = float(self.times_s[i + 1] - self.times_s[i]) if len(self.times_s) > 1 else 1.0
-        return i, (t - float(self.times_s[i])) / h
+        i = max(min(int(np.searchsorted(self.times_s, t, side='right')) - 1,
+                    len(self.times_s) - 2), 0)
+        h = float(self.times_s[i + 1] - self.times_s[i])
+        return i, (t - float(self.times_s[i])) / h, h
 
     def desired(self, t_rel: float) -> DesiredState:
         """The desired state at `t_rel` s after the start (linear between samples)."""
-        if len(self.times_s) == 1:
-            return DesiredState(float(self.position_rad[0]), float(self.stiffness_nm_per_rad[0]))
-        i, s = self._interp(t_rel)
+        i, s, _ = self._interp(t_rel)
 
-        def at(a: np.ndarray) -> float:
-            return float(a[i] + s * (a[i + 1] - a[i]))
+        def at(a: np.ndarray) -> np.ndarray:
+            return a[i] + s * (a[i + 1] - a[i])
         return DesiredState(at(self.position_rad), at(self.stiffness_nm_per_rad),
                             at(self.velocity_rad_s), at(self.stiffness_rate))
 
-    def motors(self, t_rel: float) -> tuple[tuple[float, float], tuple[float, float]]:
-        """((φ_u, φ_l) [rad], (ω_u, ω_l) [rad/s]) at `t_rel`: cubic Hermite between samples,
-        so commands between samples stay on the path."""
-        if len(self.times_s) == 1:
-            return tuple(self.motor_rad[0]), (0.0, 0.0)
-        i, s = self._interp(t_rel)
-        h = float(self.times_s[i + 1] - self.times_s[i])
-        pos, vel = hermite_between(self.motor_rad[i], self.motor_rad[i + 1],
-                                   self.motor_rad_s[i], self.motor_rad_s[i + 1], s, h)
-        return (float(pos[0]), float(pos[1])), (float(vel[0]), float(vel[1]))
+    def motors(self, t_rel: float) -> tuple[np.ndarray, np.ndarray]:
+        """(angles [rad], velocities [rad/s]) of every motor at `t_rel`: cubic Hermite
+        between samples, so commands between samples stay on the path."""
+        i, s, h = self._interp(t_rel)
+        return hermite_between(self.motor_rad[i], self.motor_rad[i + 1], self.motor_rad_s[i],
+                               self.motor_rad_s[i + 1], s, h)
 
 
 def trajectory_start(request: TrajectoryRequest, duration_s: float, now_s: float) -> float:
@@ -166,140 +197,180 @@ def trajectory_start(request: TrajectoryRequest, duration_s: float, now_s: float
     return request.start_s
 
 
-def check_request(joint: AntagonisticJoint, request: TrajectoryRequest) -> None:
-    """What can be checked without planning: names, numbers, time order, the joint range
+def check_request(hand: CoupledHand, request: TrajectoryRequest) -> None:
+    """What can be checked without planning: names, numbers, time order, the joint ranges
     at the points (fast: done as the message arrives).
 
     Raises:
         TrajectoryRejected: the first problem, with point index, field and value.
     """
-    _check_points(joint, request, _columns(request))
+    _check_points(hand, request, _columns(hand, request))
 
 
-def _columns(request: TrajectoryRequest) -> dict[str, int]:
-    names = list(request.names)
+def _columns(hand: CoupledHand, request: TrajectoryRequest) -> dict[str, int]:
+    names, joints = list(request.names), hand.joint_names
+    known = [*joints, *(n + STIFFNESS_SUFFIX for n in joints)]
     if not names:
-        raise TrajectoryRejected(-1, 'joint_names', names, f'name at least one of '
-                                 f'{list(KNOWN_JOINTS)}')
-    unknown = [n for n in names if n not in KNOWN_JOINTS]
+        raise TrajectoryRejected(-1, 'joint_names', names, f'name at least one joint '
+                                 f'(e.g. {joints[0]}, {joints[0]}{STIFFNESS_SUFFIX})')
+    unknown = [n for n in names if n not in known]
     if unknown:
-        raise TrajectoryRejected(-1, 'joint_names', names, f'{unknown} unknown: this joint '
-                                 f'takes {list(KNOWN_JOINTS)}')
+        raise TrajectoryRejected(-1, 'joint_names', names, f'{unknown} unknown: this '
+                                 f'description takes {known}')
     if len(set(names)) != len(names):
         raise TrajectoryRejected(-1, 'joint_names', names, 'a name appears twice')
-    return {n: names.index(n) for n in names}
+    return {n: i for i, n in enumerate(names)}
 
 
-def _check_points(joint: AntagonisticJoint, request: TrajectoryRequest,
+def _check_points(hand: CoupledHand, request: TrajectoryRequest,
                   columns: dict[str, int]) -> None:
-    n, times = len(request.names), request.times_s
+    n, times = len(columns), request.times_s
     if not times:
         raise TrajectoryRejected(-1, 'points', [], 'no points')
     previous = 0.0
     for i, t in enumerate(times):
-        if len(request.positions[i]) != n:
-            raise TrajectoryRejected(i, 'positions', list(request.positions[i]),
-                                     f'{len(request.positions[i])} values for {n} joint names')
-        for field, rows in (('velocities', request.velocities),
-                            ('accelerations', request.accelerations)):
-            if rows and len(rows[i]) not in (0, n):
-                raise TrajectoryRejected(i, field, list(rows[i]),
-                                         f'{len(rows[i])} values for {n} joint names')
-        if not math.isfinite(t):
-            raise TrajectoryRejected(i, 'time_from_start', t, 'not a finite number')
-        if t <= previous:
+        rows = {'positions': request.positions[i],
+                'velocities': request.velocities[i] if request.velocities else (),
+                'accelerations': request.accelerations[i] if request.accelerations else ()}
+        for field, row in rows.items():
+            if len(row) != n and (field == 'positions' or row):
+                raise TrajectoryRejected(i, field, list(row),
+                                         f'{len(row)} values for {n} joint names')
+        if not (math.isfinite(t) and t > previous):
             raise TrajectoryRejected(i, 'time_from_start', t, f'must be later than '
                                      f'{previous:g} s (strictly increasing, first > 0)')
         previous = t
-        for field, rows in (('positions', request.positions),
-                            ('velocities', request.velocities),
-                            ('accelerations', request.accelerations)):
-            row = rows[i] if rows else ()
+        for field, row in rows.items():
             for name, col in columns.items():
                 if row and not math.isfinite(row[col]):
                     raise TrajectoryRejected(i, f'{field}[{name}]', row[col],
                                              'not a finite number')
-        row = request.positions[i]
-        if POSITION_JOINT in columns:
-            q = row[columns[POSITION_JOINT]]
-            if abs(q) > joint.joint_limit_rad:
-                raise TrajectoryRejected(i, f'positions[{POSITION_JOINT}]', q, f'beyond the '
-                                         f'joint range +-{joint.joint_limit_rad:.4g} rad')
-        if STIFFNESS_JOINT in columns:
-            k = row[columns[STIFFNESS_JOINT]]
-            if k <= 0.0:
-                raise TrajectoryRejected(i, f'positions[{STIFFNESS_JOINT}]', k,
-                                         'must be > 0 N*m/rad')
+        for name, col in columns.items():
+            value = rows['positions'][col]
+            if name.endswith(STIFFNESS_SUFFIX) and name not in hand.joint_names:
+                if value <= 0.0:
+                    raise TrajectoryRejected(i, f'positions[{name}]', value,
+                                             'must be > 0 N*m/rad')
+                continue
+            limit = hand.limit_rad[hand.joint_names.index(name)]
+            if abs(value) > limit:
+                raise TrajectoryRejected(i, f'positions[{name}]', value,
+                                         f'beyond the joint range +-{limit:.4g} rad')
 
 
-def _path(request: TrajectoryRequest, columns: dict[str, int], name: str, start: float,
-          start_rate: float) -> QuinticPath:
-    times = np.concatenate([[0.0], request.times_s])
+def _samples(request: TrajectoryRequest, columns: dict[str, int], name: str, start: float,
+             start_rate: float, times: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(value, rate, second rate) of one column at the sample times (held when omitted)."""
     if name not in columns:
-        return QuinticPath.through([0.0, times[-1]], [start, start], [0.0, 0.0])
+        return np.full(times.size, start), np.zeros(times.size), np.zeros(times.size)
     col = columns[name]
+    knots = np.concatenate([[0.0], request.times_s])
     values = np.concatenate([[start], [row[col] for row in request.positions]])
     rows = request.velocities
-    given = rows and all(len(r) for r in rows)
-    velocities = np.concatenate([[start_rate], [r[col] for r in rows]]) if given else None
-    return QuinticPath.through(times, values, velocities, start_velocity=start_rate)
+    given = np.concatenate([[start_rate], [r[col] for r in rows]]) \
+        if rows and all(len(r) for r in rows) else None
+    return QuinticPath.through(knots, values, given, start_velocity=start_rate)(times)
 
 
-def _segment(request: TrajectoryRequest, t_rel: float) -> int:
-    """The point a sample at `t_rel` travels toward (index of the segment's end)."""
-    return min(int(np.searchsorted(np.asarray(request.times_s), t_rel, side='left')),
-               len(request.times_s) - 1)
+def _solvable(hand: CoupledHand, position_rad: np.ndarray, stiffness: np.ndarray) -> bool:
+    """Whether the hand can hold this still (a motion it cannot follow is too fast)."""
+    try:
+        hand.solve(position_rad, stiffness)
+    except ModelError:
+        return False
+    return True
 
 
-def plan_trajectory(joint: AntagonisticJoint, request: TrajectoryRequest,
-                    start: DesiredState, limits: MotionLimits, now_s: float) -> Plan:
-    """Check `request` whole and sample it from `start`.
+def _solve_sample(hand: CoupledHand, q: np.ndarray, k: np.ndarray, tau: np.ndarray,
+                  held: np.ndarray) -> np.ndarray:
+    """One sample the batch left, solved alone: a stiffness the request does not name
+    (`held`) is kept inside the band the motion leaves it (as a setpoint is clamped), so
+    a joint held at the edge of its band does not make the motion infeasible. `k` is
+    changed in place. Raises HandInfeasible / ModelError for what the request asks."""
+    for _ in range(2 * hand.size + 1):
+        try:
+            return hand.solve(q, k, external_torque_nm=-tau).motor_rad
+        except HandInfeasible as exc:
+            j = hand.joint_names.index(exc.joint)
+            if exc.what != 'stiffness' or exc.reachable is None or not held[j]:
+                raise
+            low, high = exc.reachable      # onto the edge itself: the column stays continuous
+            k[j] = min(max(k[j], low * (1 + 1e-9)), high * (1 - 1e-9))
+    return hand.solve(q, k, external_torque_nm=-tau).motor_rad
+
+
+def _rejection(hand: CoupledHand, request: TrajectoryRequest, exc: ModelError, sample: int,
+               times: np.ndarray, segment: np.ndarray, q: np.ndarray, k: np.ndarray,
+               tau: np.ndarray) -> TrajectoryRejected:
+    """Why sample `sample` has no answer, naming the point, field and value."""
+    s, point = sample, int(segment[sample])
+    if not isinstance(exc, HandInfeasible):
+        return TrajectoryRejected(point, exc.field, exc.value,
+                                  f'at t={times[s]:.3f} s: {exc.reason}')
+    j = hand.joint_names.index(exc.joint)
+    if tau[s].any() and _solvable(hand, q[s], k[s]):
+        return TrajectoryRejected(
+            point, 'time_from_start', request.times_s[point],
+            f"too fast: at t={times[s]:.3f} s the links' dynamics need "
+            f'{tau[s, j]:.3g} N*m at {exc.joint}, more than its cables can add '
+            f'there ({exc.reason})')
+    field = exc.joint + (STIFFNESS_SUFFIX if exc.what == 'stiffness' else '')
+    value = k[s, j] if exc.what == 'stiffness' else q[s, j]
+    return TrajectoryRejected(point, f'positions[{field}]', round(float(value), 6),
+                              f'at t={times[s]:.3f} s on the way (q={q[s, j]:.4f} rad): '
+                              f'{exc.reason}')
+
+
+def plan_trajectory(hand: CoupledHand, request: TrajectoryRequest, start: DesiredState,
+                    limits: MotionLimits, now_s: float) -> Plan:
+    """Check `request` whole and sample it from the current desired state `start`.
+
+    Every sample is solved in one vectorised pass (`CoupledHand.solve_samples`); the few
+    it leaves are solved alone, where a stiffness the request does not name is kept in its
+    band and anything else is a rejection.
 
     Raises:
-        TrajectoryRejected: names, numbers, times, range, reachable stiffness or motor
-            speed (the first problem found, with point index, field and value).
+        TrajectoryRejected: names, numbers, times, ranges, a stiffness the hand cannot
+            give on the way, or a motor speed above the limit (the first problem found,
+            with point index, field and value).
     """
-    columns = _columns(request)
-    _check_points(joint, request, columns)
-    q_path = _path(request, columns, POSITION_JOINT, start.position_rad, start.velocity_rad_s)
-    k_path = _path(request, columns, STIFFNESS_JOINT, start.stiffness_nm_per_rad,
-                   start.stiffness_rate_nm_per_rad_s)
+    columns = _columns(hand, request)
+    _check_points(hand, request, columns)
     duration = float(request.times_s[-1])
     count = max(int(math.ceil(duration / limits.sample_dt_s - 1e-9)), 1)
     times = np.linspace(0.0, duration, count + 1)
-    q, qd, qdd = q_path(times)
-    k, kd, _ = k_path(times)
-    _check_range(joint, request, times, q)
-    tau = feedforward_torque(limits, qd, qdd)
-    # The solve is the reachability check: a sample outside the stiffness band (which
-    # depends on q and on the torque the path needs) has no answer, and says so.
-    try:
-        solved = solve_setpoints(joint, k, q, external_torque_nm=-tau)
-    except (InfeasibleRequest, ModelError) as exc:
-        bad = getattr(exc, 'index', 0)
-        raise TrajectoryRejected(_segment(request, times[bad]), f'positions[{STIFFNESS_JOINT}]',
-                                 round(float(k[bad]), 6), f'at t={times[bad]:.3f} s on the '
-                                 f'way (q={q[bad]:.4f} rad): {exc.reason}') from exc
-    motors = np.column_stack([solved.motor_upper_rad, solved.motor_lower_rad])
-    rates = np.gradient(motors, times, axis=0) if len(times) > 1 else np.zeros_like(motors)
+    names = hand.joint_names
+    q, qd, qdd = (np.column_stack(c) for c in zip(*(
+        _samples(request, columns, n, start.position_rad[j], start.velocity_rad_s[j], times)
+        for j, n in enumerate(names)), strict=True))
+    k, kd = (np.column_stack(c) for c in zip(*(
+        _samples(request, columns, n + STIFFNESS_SUFFIX, start.stiffness_nm_per_rad[j],
+                 start.stiffness_rate_nm_per_rad_s[j], times)[:2]
+        for j, n in enumerate(names)), strict=True))
+    segment = np.minimum(np.searchsorted(np.asarray(request.times_s), times, side='left'),
+                         len(request.times_s) - 1)
+    outside = np.argwhere(np.abs(q) > hand.limit_rad)       # between points: an overshoot
+    if outside.size:
+        s, j = (int(x) for x in outside[0])
+        raise TrajectoryRejected(int(segment[s]), f'positions[{names[j]}]', round(q[s, j], 6),
+                                 f'the path passes the joint range +-{hand.limit_rad[j]:.4g} '
+                                 f'rad at t={times[s]:.3f} s')
+    held = np.array([n + STIFFNESS_SUFFIX not in columns for n in names])
+    tau = path_torque(hand, limits, q, qd, qdd)
+    motors = hand.solve_samples(q, k, -tau)
+    for s in np.flatnonzero(np.isnan(motors).any(axis=1)):
+        try:
+            motors[s] = _solve_sample(hand, q[s], k[s], tau[s], held)
+        except ModelError as exc:
+            raise _rejection(hand, request, exc, int(s), times, segment, q, k, tau) from exc
+    rates = np.gradient(motors, times, axis=0)
     speed = np.abs(rates).max(axis=1)
     if speed.max() > limits.max_motor_speed_rad_s:
-        i = int(speed.argmax())
-        raise TrajectoryRejected(_segment(request, times[i]), 'time_from_start',
-                                 request.times_s[_segment(request, times[i])],
-                                 f'too fast: needs a motor speed of {speed[i]:.3g} rad/s at '
-                                 f't={times[i]:.3f} s, above the '
+        s = int(speed.argmax())
+        raise TrajectoryRejected(int(segment[s]), 'time_from_start',
+                                 request.times_s[int(segment[s])],
+                                 f'too fast: needs a motor speed of {speed[s]:.3g} rad/s at '
+                                 f't={times[s]:.3f} s, above the '
                                  f'{limits.max_motor_speed_rad_s:g} rad/s limit')
     return Plan(trajectory_start(request, duration, now_s), times, q, qd, k, kd, tau, motors,
                 rates)
-
-
-def _check_range(joint: AntagonisticJoint, request: TrajectoryRequest, times: np.ndarray,
-                 q: np.ndarray) -> None:
-    """Between points: the interpolation may overshoot the joint range."""
-    outside = np.flatnonzero(np.abs(q) > joint.joint_limit_rad)
-    if outside.size:
-        i = int(outside[0])
-        raise TrajectoryRejected(_segment(request, times[i]), f'positions[{POSITION_JOINT}]',
-                                 round(float(q[i]), 6), f'the path passes the joint range '
-                                 f'+-{joint.joint_limit_rad:.4g} rad at t={times[i]:.3f} s')

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+import dataclasses
 
 from vsa_ros.hand.coupled import CoupledHand
 from vsa_ros.hand.description import HandDescription, load_hand, mechanism_file
@@ -10,7 +11,8 @@ from vsa_ros.model.antagonistic import AntagonisticJoint, LinkParams
 from vsa_ros.model.errors import ModelError
 
 __all__ = ['build_hand', 'hand_from_file', 'build_hand_description',
-           'build_coupled_hand', 'build_true_hand']
+           'build_coupled_hand', 'build_true_hand', 'one_joint_hand', 'joint_hand',
+           'build_commander_hand']
 
 
 def build_hand(description: HandDescription, gravity_m_per_s2: float = 9.81) -> CoupledHand:
@@ -35,6 +37,48 @@ def build_hand(description: HandDescription, gravity_m_per_s2: float = 9.81) -> 
                 joint_limit_rad=j.limit_rad, max_lever_angle_rad=model.max_lever_angle_rad,
                 friction=model.friction))
     return CoupledHand(description, joints, gravity_m_per_s2)
+
+
+def one_joint_hand(description: HandDescription, joint: AntagonisticJoint,
+                   inertia_kg_m2: float) -> CoupledHand:
+    """A one-joint description driven by a single-joint model: the model's radius, range
+    and link (mass, centre of mass, gravity) stand for the description's, and its link
+    inertia is `inertia_kg_m2` (the single joint's parameters, which a calibrated.yaml
+    overlays, are what the commander believes)."""
+    finger = description.fingers[0]
+    link = joint.link
+    spec = dataclasses.replace(finger.joints[0], mass_kg=link.mass_kg, com_m=link.com_m,
+                               radius_m=joint.joint_radius_m, limit_rad=joint.joint_limit_rad,
+                               inertia_kg_m2=inertia_kg_m2)
+    finger = dataclasses.replace(finger, joints=(spec,))
+    return CoupledHand(dataclasses.replace(description, fingers=(finger,)), [joint],
+                       link.gravity_m_per_s2)
+
+
+def joint_hand(joint: AntagonisticJoint, inertia_kg_m2: float = 2.0e-5) -> CoupledHand:
+    """The single joint (config/joint.yaml's names) as `one_joint_hand` of this model."""
+    from vsa_ros.paths import config_file
+    return one_joint_hand(load_hand(config_file('joint.yaml')), joint, inertia_kg_m2)
+
+
+def build_commander_hand(description: HandDescription, values: Mapping[str, object]
+                         ) -> CoupledHand:
+    """What a commander believes: a one-joint description from its node's mechanism
+    parameters (`hand.params.mechanism_specs`, with `motion.inertia_kg_m2`), any other
+    from its mechanism files.
+
+    Raises:
+        ParameterError: naming the parameter, or hand_file and the entry that is wrong.
+    """
+    from vsa_ros.model.params import build_joint
+    from vsa_ros.params import ParameterError
+    if len(description.joint_names) == 1:
+        return one_joint_hand(description, build_joint(values),
+                              float(values['motion.inertia_kg_m2']))
+    try:
+        return build_hand(description)
+    except ModelError as exc:
+        raise ParameterError('hand_file', description.source, str(exc)) from exc
 
 
 def hand_from_file(path, routing: str = '', fingers: list[str] | None = None) -> CoupledHand:

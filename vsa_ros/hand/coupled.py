@@ -243,16 +243,19 @@ class CoupledHand:
             + self.chain.stiffness(position_rad)
 
     def estimate(self, lever_rad: np.ndarray, position_rad: np.ndarray
-                 ) -> tuple[np.ndarray, np.ndarray]:
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The hand as a torque and stiffness sensor: (external torque per joint [N·m],
-        K [N·m/rad]) from every lever angle (cable order) and joint angle.
+        K [N·m/rad], the half-width of the band each joint's friction leaves around its
+        torque [N·m]) from every lever angle (cable order) and joint angle.
 
         Raises:
             ModelError: a lever angle not finite or outside its travel (names the cable).
         """
         q = np.asarray(position_rad, float)
         t, k = self.tensions(self.deflections_from_levers(lever_rad), extrapolate=False)
-        return -(self.routing.T @ t + self.chain.torque(q)), self.stiffness_matrix(k, q)
+        band = np.array([j.friction.band_nm(j.joint_radius_m, t[2 * i], t[2 * i + 1])
+                         for i, j in enumerate(self.joints)])
+        return -(self.routing.T @ t + self.chain.torque(q)), self.stiffness_matrix(k, q), band
 
     # -- inverse --------------------------------------------------------------------------
     def solve(self, position_rad, stiffness_nm_per_rad, external_torque_nm=0.0

@@ -10,9 +10,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from vsa_ros.control.trajectory import MotionLimits, TrajectoryRejected, TrajectoryRequest
+from vsa_ros.control.trajectory import (
+    DesiredState,
+    MotionLimits,
+    plan_trajectory,
+    STIFFNESS_SUFFIX,
+    TrajectoryRejected,
+    TrajectoryRequest,
+)
 from vsa_ros.hand.coupled import CoupledHand
-from vsa_ros.hand.trajectory import plan_hand_trajectory, STIFFNESS_SUFFIX
 
 __all__ = ['GRASP_POSITION_RAD', 'OPEN_POSITION_RAD', 'grasp_stiffness', 'THUMB',
            'move_duration_s']
@@ -38,7 +44,7 @@ def move_duration_s(hand: CoupledHand, from_q: np.ndarray, from_k: np.ndarray,
                     to_q: np.ndarray, to_k: np.ndarray, limits: MotionLimits,
                     margin: float = 1.3, minimum_s: float = 1.5) -> float:
     """A trajectory time the commander accepts for this move [s]: planned here as the
-    commander plans it (`plan_hand_trajectory` with its `limits`), lengthened until no
+    commander plans it (`plan_trajectory` with its `limits`), lengthened until no
     motor needs more than the speed limit, then `margin` longer.
 
     Raises:
@@ -52,8 +58,7 @@ def move_duration_s(hand: CoupledHand, from_q: np.ndarray, from_k: np.ndarray,
     for _ in range(12):
         request = TrajectoryRequest(tuple(columns), (seconds,), (tuple(columns.values()),))
         try:
-            plan_hand_trajectory(hand, request, np.asarray(from_q, float),
-                                 np.asarray(from_k, float), limits, 0.0)
+            plan_trajectory(hand, request, DesiredState(from_q, from_k), limits, 0.0)
             return round(margin * seconds, 2)
         except TrajectoryRejected as exc:
             if 'too fast' not in exc.reason:

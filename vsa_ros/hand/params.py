@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
-from vsa_ros.control.params import COMMANDER_PARAMS
+from vsa_ros.control.params import build_motion_limits, COMMANDER_PARAMS
 from vsa_ros.control.trajectory import MotionLimits
 from vsa_ros.hand.description import HandDescription
 from vsa_ros.params import float_spec as _f
@@ -20,7 +20,7 @@ from vsa_ros.sensing.params import (
 from vsa_ros.sim.params import MOTOR_PARAMS
 
 __all__ = ['HAND_PARAMS', 'HAND_SIM_PARAMS', 'POTS_PARAMS', 'pot_channel_specs',
-           'HAND_COMMANDER_PARAMS', 'hand_file_values', 'build_hand_motion_limits',
+           'HAND_COMMANDER_PARAMS', 'mechanism_specs', 'hand_file_values',
            'hand_motion_limits']
 
 
@@ -81,9 +81,30 @@ def pot_channel_specs(description: HandDescription, analytic: bool
     return tuple(specs)
 
 
-#: The single commander's; the links' inertia comes from the hand file.
-HAND_COMMANDER_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + tuple(
-    s for s in COMMANDER_PARAMS if s.name != 'motion.inertia_kg_m2')
+#: Every commander's: which description, then how it commands (`mechanism_specs` adds
+#: the single joint's mechanism for a one-joint description).
+HAND_COMMANDER_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + COMMANDER_PARAMS
+
+
+def mechanism_specs(description: HandDescription) -> tuple[ParamSpec, ...]:
+    """For a one-joint description, the single joint's mechanism parameters
+    (MECHANISM_PARAMS), their defaults its mechanism file's and its joint's radius, range
+    and link, so that a node's parameter files (mechanism.yaml, calibrated.yaml) override
+    them as they do on the single joint; none for more joints (their mechanism files)."""
+    import dataclasses
+
+    from vsa_ros.hand.description import mechanism_file, PLANES
+    from vsa_ros.model.params import MECHANISM_PARAMS, mechanism_values
+    if len(description.joint_names) != 1:
+        return ()
+    finger = description.fingers[0]
+    joint = finger.joints[0]
+    values = {**mechanism_values(mechanism_file(description, joint.mechanism)),
+              'joint.radius_m': joint.radius_m, 'joint.limit_rad': joint.limit_rad,
+              'link.mass_kg': joint.mass_kg, 'link.com_m': joint.com_m,
+              'link.gravity_m_per_s2': 9.81 * PLANES[finger.plane]}
+    return tuple(dataclasses.replace(s, default=type(s.default)(values[s.name]))
+                 for s in MECHANISM_PARAMS)
 
 
 def hand_file_values(values: Mapping[str, Value], default: str = 'hand.yaml'
@@ -102,20 +123,11 @@ def hand_file_values(values: Mapping[str, Value], default: str = 'hand.yaml'
     return path, str(values['routing'])
 
 
-def build_hand_motion_limits(values: Mapping[str, Value]) -> MotionLimits:
-    """The hand commander's trajectory limits (sampled at its control rate)."""
-    return MotionLimits(sample_dt_s=1.0 / float(values['rate_hz']),
-                        max_motor_speed_rad_s=float(values['motion.max_motor_speed_rad_s']),
-                        viscous_nm_s_per_rad=float(values['motion.viscous_nm_s_per_rad']),
-                        coulomb_nm=float(values['motion.coulomb_nm']),
-                        feedforward=bool(values['motion.feedforward']))
-
-
 def hand_motion_limits(path=None) -> MotionLimits:
-    """`build_hand_motion_limits` of a hand_commander parameter file (default: the
+    """`build_motion_limits` of a hand_commander parameter file (default: the
     installed config/hand_commander.yaml): what a client plans with so that the
     commander accepts its motions."""
     from vsa_ros.paths import config_file
     flat = node_file_values(path or config_file('hand_commander.yaml'), ('hand_commander',))
-    return build_hand_motion_limits({s.name: flat.get(s.name, s.default)
-                                     for s in HAND_COMMANDER_PARAMS})
+    return build_motion_limits({s.name: flat.get(s.name, s.default)
+                                for s in HAND_COMMANDER_PARAMS})

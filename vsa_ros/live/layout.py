@@ -17,8 +17,8 @@ import sys
 
 import foxglove.layouts as fl
 
+from vsa_ros.control.trajectory import STIFFNESS_SUFFIX
 from vsa_ros.hand.description import HandDescription
-from vsa_ros.hand.trajectory import STIFFNESS_SUFFIX
 
 __all__ = ['PLOTS', 'PUBLISH', 'joint_layout', 'description_plots', 'description_layout',
            'layout_json']

@@ -1,9 +1,18 @@
-"""commander: stiffness/position setpoints and trajectories -> motor_commands; estimates.
+"""commander: every joint's stiffness/position setpoints and trajectories -> motor_commands,
+solved coupled; estimates per joint. One node for any description (the single joint by
+default; `hand_commander` is the same node under the hand's name).
 
 Thin over `vsa_ros.control.commander.Commander` (the logic and its reactions to bad
 input), `vsa_ros.control.trajectory` (trajectories checked whole, planned, sampled) and
-`vsa_ros.model` (the inverse solve and the torque sensor). A trajectory's progress goes
-out on `trajectory_desired` (JointState) and `trajectory_status` (DiagnosticStatus).
+`vsa_ros.hand.coupled` (the coupled inverse and the estimate). Per joint, under the
+namespace (the description's topic naming: the single joint's have no folder):
+`<joint>/stiffness_setpoint`, `<joint>/position_setpoint` (Float64), `<joint>/
+stiffness_estimate`, `<joint>/torque_estimate`, `<joint>/torque_estimate_band` (Float64).
+For all: `joint_trajectory` (columns `<joint>` and `<joint>_stiffness`; its progress on
+`trajectory_status`, what the joints are asked for now on `trajectory_desired`),
+`motor_commands` (JointState, velocities along a trajectory), `stiffness_matrix` (the
+model's K at the setpoint, Float64MultiArray row-major), `/diagnostics` (one status per
+finger; the single joint's `<ns>/commander`), service `clear_faults`.
 """
 
 from __future__ import annotations
@@ -11,21 +20,24 @@ from __future__ import annotations
 import math
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, Float64MultiArray
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
-from vsa_ros.control.commander import Commander, Event, Level
+from vsa_ros.control.commander import Commander, Estimate, Event, Level, Mode
 from vsa_ros.control.params import build_commander_config, build_motion_limits, COMMANDER_PARAMS
-from vsa_ros.control.trajectory import POSITION_JOINT, STIFFNESS_JOINT
-from vsa_ros.model.params import build_joint, MECHANISM_PARAMS
+from vsa_ros.control.trajectory import STIFFNESS_SUFFIX
+from vsa_ros.hand.build import build_commander_hand, build_hand_description
+from vsa_ros.hand.params import HAND_PARAMS, mechanism_specs
 from vsa_ros.model.solver import stiffness_range
 from vsa_ros.nodes._convert import (
     joint_positions,
     make_joint_state,
     MalformedMessage,
+    matrix_message,
     trajectory_status_message,
 )
 from vsa_ros.nodes._ros import (
@@ -39,102 +51,140 @@ from vsa_ros.nodes._ros import (
     ThrottledEventLog,
 )
 
-MOTOR_NAMES = ('motor_upper', 'motor_lower')
+__all__ = ['CommanderNode', 'HandCommanderNode', 'main']
+
 #: An identical event is logged at most once per this many seconds (diagnostics: all).
 LOG_THROTTLE_S = 2.0
-SENSOR_NAMES = ('lever_upper', 'lever_lower', 'finger_joint')
-#: trajectory_status level per state (diagnostic_msgs/DiagnosticStatus levels).
+_ESTIMATES = ('stiffness_estimate', 'torque_estimate', 'torque_estimate_band')
+
+
 class CommanderNode(PlannedTrajectories, Node):
+    NAME, DEFAULT_DESCRIPTION = 'commander', 'joint.yaml'
+
     def __init__(self, **kwargs) -> None:
-        super().__init__('commander', **kwargs)
-        values = declare_parameters(self, MECHANISM_PARAMS + COMMANDER_PARAMS)
-        self.core = Commander(build_joint(values), build_commander_config(values),
-                              build_motion_limits(values))
-        self._control_clock = ControlClock(self, 1.0 / float(values['rate_hz']))
-        self._last_event: Event | None = None
-        self._worst_since_report = Level.OK     # worst event level since the last status
+        super().__init__(self.NAME, **kwargs)
+        v = declare_parameters(self, HAND_PARAMS)
+        description = build_hand_description(v, self.DEFAULT_DESCRIPTION)
+        v.update(declare_parameters(self, COMMANDER_PARAMS + mechanism_specs(description)))
+        hand = build_commander_hand(description, v)
+        self.core = Commander(hand, build_commander_config(v), build_motion_limits(v))
+        self._control_clock = ControlClock(self, 1.0 / float(v['rate_hz']))
         self._log = ThrottledEventLog(self, LOG_THROTTLE_S)
-        self._estimate = (math.nan, math.nan)
         self._start_planner()
-
+        self._last_event: Event | None = None
+        self._last_events: dict[str, Event] = {}          # finger -> its last event
+        self._worst: dict[str, Level] = {}                 # finger -> worst since the report
+        self._fingers = [f.name for f in self.core.fingers]
+        self._estimate: Estimate | None = None
+        names = hand.joint_names
         self._commands = publisher(self, JointState, 'motor_commands')
-        self._stiffness_pub = publisher(self, Float64, 'stiffness_estimate')
-        self._torque_pub = publisher(self, Float64, 'torque_estimate')
-        self._band_pub = publisher(self, Float64, 'torque_estimate_band')
+        self._matrix = publisher(self, Float64MultiArray, 'stiffness_matrix')
         self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
-        self._desired = publisher(self, JointState, 'trajectory_desired')
         self._status = publisher(self, DiagnosticStatus, 'trajectory_status')
+        self._desired = publisher(self, JointState, 'trajectory_desired')
+        self._desired_names = [*names, *(f'{n}{STIFFNESS_SUFFIX}' for n in names)]
+        topic = description.joint_topic
+        self._estimate_pubs = [[publisher(self, Float64, topic(n, t)) for n in names]
+                               for t in _ESTIMATES]
+        for n in names:
+            subscription(self, Float64, topic(n, 'stiffness_setpoint'),
+                         lambda msg, joint=n: self._on_setpoint(self.core.set_stiffness,
+                                                                joint, msg))
+            subscription(self, Float64, topic(n, 'position_setpoint'),
+                         lambda msg, joint=n: self._on_setpoint(self.core.set_position,
+                                                                joint, msg))
         subscription(self, JointTrajectory, 'joint_trajectory', self._on_trajectory)
-        subscription(self, Float64, 'stiffness_setpoint', self._on_stiffness)
-        subscription(self, Float64, 'position_setpoint', self._on_position)
-        subscription(self, JointState, 'joint_states', self._on_joint_states)
         subscription(self, JointState, 'motor_states', self._on_motor_states)
+        subscription(self, JointState, 'joint_states', self._on_joint_states)
         self.create_service(Trigger, 'clear_faults', self._on_clear_faults)
-        self.create_timer(self._control_clock.period_s, self._on_timer)
-        self.create_timer(float(values['diagnostics_period_s']), self._publish_diagnostics)
+        self.create_timer(self._control_clock.period_s, self._step)
+        self.create_timer(float(v['diagnostics_period_s']), self._publish_diagnostics)
+        self.get_logger().info(self._start_line())
 
-        span = stiffness_range(self.core.joint, 0.0)
-        self.get_logger().info(
-            f'reachable stiffness at q0 = 0: {span.minimum_nm_per_rad:.4f} ... '
-            f'{span.maximum_nm_per_rad:.4f} N*m/rad (joint radius '
-            f'{self.core.joint.joint_radius_m} m, lever limit '
-            f'{math.degrees(self.core.joint.max_lever_angle_rad):.0f} deg); holding '
-            f'{self.core.setpoint.stiffness_nm_per_rad:.4g} N*m/rad at '
-            f'{self.core.setpoint.position_rad:.4g} rad until setpoints arrive')
+    def _start_line(self) -> str:
+        core, sp = self.core, self.core.setpoint
+        holding = ', '.join(f'{n} {k:.4g} N*m/rad at {q:.4g} rad' for n, k, q in zip(
+            core.hand.joint_names, sp.stiffness_nm_per_rad, sp.position_rad, strict=True))
+        if not core.single:
+            return f'{len(core.hand.joint_names)} joints ' \
+                f'({core.hand.description.routing_name} routing): holding {holding} ' \
+                'until setpoints arrive'
+        joint = core.hand.joints[0]
+        span = stiffness_range(joint, 0.0)
+        return f'reachable stiffness at q0 = 0: {span.minimum_nm_per_rad:.4f} ... ' \
+            f'{span.maximum_nm_per_rad:.4f} N*m/rad (joint radius {joint.joint_radius_m} m, ' \
+            f'lever limit {math.degrees(joint.max_lever_angle_rad):.0f} deg); holding ' \
+            f'{holding} until setpoints arrive'
 
     def _now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _report(self, events: list[Event]) -> None:
         self._log(events, self._now_s())
-        self._publish_status()
+        updates, self.core.status_updates = self.core.status_updates, []
+        for update in updates:
+            self._status.publish(trajectory_status_message(
+                update, self.get_namespace().strip('/') or 'vsa', self._now_s()))
         for event in events:
             self._last_event = event
-            self._worst_since_report = max(self._worst_since_report, event.level)
+            part = event.field.split('/')[0]
+            finger = part if part in self._fingers else \
+                self.core.hand.description.finger_of(part)
+            # An event of no one finger (a malformed message, a trajectory) is every one's.
+            for name in [finger] if finger in self._fingers else self._fingers:
+                self._last_events[name] = event
+                self._worst[name] = max(self._worst.get(name, Level.OK), event.level)
         if any(e.level > Level.OK for e in events):
             self._publish_diagnostics()
 
-    def _on_stiffness(self, msg: Float64) -> None:
-        self._report(self.core.set_stiffness(msg.data, self._now_s()))
+    def _on_setpoint(self, setter, joint: str, msg: Float64) -> None:
+        self._report(setter(joint, msg.data, self._now_s()))
+        self._publish_matrix()
         self._step()        # answer a setpoint at once, not at the next tick
 
-    def _on_position(self, msg: Float64) -> None:
-        self._report(self.core.set_position(msg.data, self._now_s()))
-        self._step()
-
-    def _positions(self, msg: JointState, topic: str, names, *, finite: bool = False
-                   ) -> dict[str, float] | None:
-        """Positions of `names`, or None after reporting why the message is unusable."""
+    def _states(self, msg: JointState, topic: str, groups, *, finite: bool = False
+                ) -> dict[str, float] | None:
+        """The message's positions, or None after reporting why it is unusable: the
+        single joint's checks (lengths, duplicates), and every group (a finger's motors or
+        pots) it names named whole."""
         try:
-            return joint_positions(msg, names, finite=finite)
+            values = joint_positions(msg, list(msg.name), finite=finite)
+            for group in groups:
+                missing = [n for n in group if n not in values]
+                if len(missing) < len(group) and missing:
+                    raise MalformedMessage('name', list(msg.name), f'missing {missing}')
+            if not any(n in values for group in groups for n in group):
+                raise MalformedMessage('name', list(msg.name), f'missing {list(groups[0])}')
+            return values
         except MalformedMessage as exc:
             self._report([Event(Level.WARN, f'{topic}.{exc.field}', exc.value,
                                 f'{topic} rejected: {exc}')])
             return None
 
     def _on_motor_states(self, msg: JointState) -> None:
-        p = self._positions(msg, 'motor_states', MOTOR_NAMES, finite=True)
-        if p is None:
-            return
-        self._report(self.core.on_motor_states(p['motor_upper'], p['motor_lower'],
-                                               self._now_s()))
+        names = self.core.motor_names
+        values = self._states(msg, 'motor_states', [[names[c] for c in f.motors]
+                                                    for f in self.core.fingers], finite=True)
+        if values is not None:
+            self._report(self.core.on_motor_states(values, self._now_s()))
 
     def _on_joint_states(self, msg: JointState) -> None:
-        p = self._positions(msg, 'joint_states', SENSOR_NAMES)
-        if p is None:
+        core = self.core
+        channels = [*core.lever_names, *core.hand.joint_names]
+        values = self._states(msg, 'joint_states', [[channels[c] for c in f.channels]
+                                                    for f in core.fingers])
+        if values is None:
             return
-        estimate, events = self.core.on_joint_states(
-            p['lever_upper'], p['lever_lower'], p['finger_joint'], self._now_s())
+        estimate, events = core.on_joint_states(values, self._now_s())
         self._report(events)
-        if estimate is not None:
-            self._estimate = (float(estimate.stiffness_nm_per_rad),
-                              float(estimate.external_torque_nm))
-            self._stiffness_pub.publish(Float64(data=self._estimate[0]))
-            self._torque_pub.publish(Float64(data=self._estimate[1]))
-            self._band_pub.publish(Float64(data=float(estimate.torque_band_nm)))
-
-    def _on_timer(self) -> None:
-        self._step()
+        if estimate is None:
+            return
+        self._estimate = estimate
+        rows = (np.diag(estimate.stiffness_matrix_nm_per_rad), estimate.torque_nm,
+                estimate.torque_band_nm)
+        for pubs, row in zip(self._estimate_pubs, rows, strict=True):
+            for pub, value in zip(pubs, row, strict=True):
+                pub.publish(Float64(data=float(value)))
 
     def _step(self) -> None:
         clock_now, now, dt = self._control_clock.tick()
@@ -142,48 +192,66 @@ class CommanderNode(PlannedTrajectories, Node):
         self._report(events)
         stamp = clock_now.to_msg()        # the time the command and desired state are for
         if output is not None:
-            self._commands.publish(make_joint_state(stamp, MOTOR_NAMES, output,
-                                                    self.core.output_velocity or ()))
-        desired = self.core.desired(now)
+            known = ~np.isnan(output)
+            names = [n for n, k in zip(self.core.motor_names, known, strict=True) if k]
+            velocity = self.core.output_velocity
+            self._commands.publish(make_joint_state(
+                stamp, names, output[known], velocity[known] if velocity is not None else ()))
+        d = self.core.desired(now)
         self._desired.publish(make_joint_state(
-            stamp, (POSITION_JOINT, STIFFNESS_JOINT),
-            (desired.position_rad, desired.stiffness_nm_per_rad),
-            (desired.velocity_rad_s, desired.stiffness_rate_nm_per_rad_s)))
+            stamp, self._desired_names, np.concatenate([d.position_rad, d.stiffness_nm_per_rad]),
+            np.concatenate([d.velocity_rad_s, d.stiffness_rate_nm_per_rad_s])))
 
-    def _publish_status(self) -> None:
-        """Every change of a trajectory's execution, in order."""
-        updates, self.core.status_updates = self.core.status_updates, []
-        for u in updates:
-            self._status.publish(trajectory_status_message(
-                u, self.get_namespace().strip('/') or 'vsa', self._now_s()))
+    def _publish_matrix(self) -> None:
+        self._matrix.publish(matrix_message(self.core.setpoint.stiffness_matrix_nm_per_rad,
+                                            'joint'))
 
     def _on_clear_faults(self, request: Trigger.Request, response: Trigger.Response):
-        events = self.core.clear_fault()
+        events = self.core.clear_faults()
         self._report(events)
         response.success = bool(events)
-        response.message = events[0].message if events else f'no fault ({self.core.mode.value})'
+        response.message = '; '.join(e.message for e in events) if events else \
+            f'no fault ({self.core.mode.value})'
         return response
 
     def _publish_diagnostics(self) -> None:
         core, sp = self.core, self.core.setpoint
-        level = Level.ERROR if core.mode.name in ('HOLDING', 'FAULT') else \
-            self._worst_since_report
-        self._worst_since_report = Level.OK
-        values = {
-            'mode': core.mode.value,
-            'stiffness_requested_nm_per_rad': core.requested_stiffness,
-            'stiffness_applied_nm_per_rad': sp.stiffness_nm_per_rad,
-            'position_requested_rad': core.requested_position,
-            'position_applied_rad': sp.position_rad,
-            'motor_upper_target_rad': sp.motor_upper_rad,
-            'motor_lower_target_rad': sp.motor_lower_rad,
-            'stiffness_estimate_nm_per_rad': self._estimate[0],
-            'torque_estimate_nm': self._estimate[1],
-            'last_event': self._last_event.message if self._last_event else '',
-        }
-        message = self._last_event.message if level == Level.WARN else core.mode.value
-        self._diagnostics.publish(diagnostic_array(
-            self, [(f'{self.get_namespace().rstrip("/")}/commander', level, message, values)]))
+        base = f'{self.get_namespace().rstrip("/")}/{self.NAME}'
+        estimate = self._estimate
+        statuses = []
+        for finger in core.fingers:
+            last = self._last_events.get(finger.name)
+            level = Level.ERROR if finger.mode in (Mode.HOLDING, Mode.FAULT) else \
+                self._worst.pop(finger.name, Level.OK)
+            values: dict[str, object] = {'mode': finger.mode.value}
+            for i in finger.joints:
+                key = '' if core.single else f'{core.hand.joint_names[i]}.'
+                values.update({
+                    f'{key}stiffness_requested_nm_per_rad': core.requested_stiffness[i],
+                    f'{key}stiffness_applied_nm_per_rad': sp.stiffness_nm_per_rad[i],
+                    f'{key}position_requested_rad': core.requested_position[i],
+                    f'{key}position_applied_rad': sp.position_rad[i],
+                    f'{key}stiffness_estimate_nm_per_rad': math.nan if estimate is None else
+                    estimate.stiffness_matrix_nm_per_rad[i, i],
+                    f'{key}torque_estimate_nm': math.nan if estimate is None else
+                    estimate.torque_nm[i]})
+            for c in finger.motors:
+                values[f'{core.motor_names[c]}_target_rad'] = sp.motor_rad[c]
+            off = sp.off_diagonal_nm_per_rad[np.ix_(finger.joints, finger.joints)]
+            values['off_diagonal_max_nm_per_rad'] = float(np.abs(off).max())
+            values['last_event'] = last.message if last else ''
+            message = last.message if level == Level.WARN and last else finger.mode.value
+            statuses.append((base if core.single else f'{base}/{finger.name}', level, message,
+                             values))
+        self._diagnostics.publish(diagnostic_array(self, statuses))
+        self._publish_matrix()
+
+
+class HandCommanderNode(CommanderNode):
+    """The commander under the hand's name (config/hand_commander.yaml; the hand by
+    default)."""
+
+    NAME, DEFAULT_DESCRIPTION = 'hand_commander', 'hand.yaml'
 
 
 def main() -> None:
