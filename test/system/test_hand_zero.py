@@ -1,6 +1,6 @@
-"""vsa-zero hand (and finger) against `vsa-bringup hand|finger virtual_can` (its own
-process): the driver file puts one drive's 0 3000 inc away from the emulated drive's own;
-the pots (27; the finger's 9), read through the drives' analog inputs and hand_pots, say
+"""vsa-zero hand (and finger, and the joint in MuJoCo) against `vsa-bringup hand|finger|joint
+virtual_can --plant mujoco` (its own process): the driver file puts one drive's 0 3000 inc
+away from the emulated drive's own; the pots (27; the finger's 9, the joint's 3), read through the drives' analog inputs and hand_pots, say
 where every motor's 0 really is."""
 
 from collections import deque
@@ -56,12 +56,14 @@ def _wait_still(motors: deque, seconds: float = 1.0, timeout_s: float = 30.0) ->
 
 @pytest.mark.parametrize('name, plan, wrong', [
     ('hand', 'presets/hand_drives.yaml', 'index_pip_upper'),
-    ('finger', 'presets/finger_drives.yaml', 'finger_pip_upper')])
+    ('finger', 'presets/finger_drives.yaml', 'finger_pip_upper'),
+    ('joint', 'hardware.yaml', 'motor_upper')])       # the joint in MuJoCo
 def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wrong):
     drives = _wrong_offset_file(tmp_path, plan, wrong)
     ns = f'{name}zero'
     proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), name, 'virtual_can',
-                             '--no-object', '--namespace', ns, '--hardware', str(drives)],
+                             '--plant', 'mujoco', '--no-object', '--namespace', ns,
+                             '--hardware', str(drives)],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     hand = hand_from_file(config_file(f'{name}.yaml'))
     motor_count = len(hand.cable_names)
@@ -83,7 +85,8 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
                                                   for p in pubs.values()):
             time.sleep(0.1)
         # Every joint at 0 rad, firm (the demo's firm grasp): every lever well deflected.
-        for joint, k in zip(hand.joint_names, grasp_stiffness(hand, low=False), strict=True):
+        firm = [1.0] if name == 'joint' else grasp_stiffness(hand, low=False)
+        for joint, k in zip(hand.joint_names, firm, strict=True):
             pubs[joint].publish(Float64(data=float(k)))
         time.sleep(1.0)
         still = _wait_still(motors)
