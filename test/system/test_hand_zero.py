@@ -1,7 +1,7 @@
 """vsa-zero hand (and finger, and the joint in MuJoCo) against `vsa-bringup hand|finger|joint
 virtual_can --plant mujoco` (its own process): the driver file puts one drive's 0 3000 inc
-away from the emulated drive's own; the pots (27; the finger's 9, the joint's 3), read through the drives' analog inputs and hand_pots, say
-where every motor's 0 really is."""
+away from the emulated drive's own; the pots (27; the finger's 9, the joint's 3), read
+through the drives' analog inputs and hand_pots, say where every motor's 0 really is."""
 
 from collections import deque
 from pathlib import Path
