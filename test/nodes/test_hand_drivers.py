@@ -12,7 +12,7 @@ from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 
 from vsa_ros.epos4.params import build_bus_configs, epos4_driver_values
-from vsa_ros.nodes import hand_bringup
+from vsa_ros.nodes import bringup
 from vsa_ros.paths import config_file
 from vsa_ros.sim.virtual_buses import VirtualBuses
 
@@ -28,10 +28,9 @@ def test_finger_drivers_take_their_own_motors_from_the_hands_commands():
     rclpy.init(context=context)
     nodes = []
     for finger in ('index', 'thumb'):
-        args = hand_bringup._parser().parse_args(['hardware', '--only', 'drivers', '--fingers',
-                                                  finger, '--namespace', '/fingers'])
-        parts = hand_bringup.parts_of(args)
-        (factory,) = hand_bringup.node_factories(args, parts, plan, virtual, context)
+        b = bringup.prepare(['hand', 'hardware', '--only', 'drivers', '--fingers', finger,
+                             '--namespace', '/fingers'])
+        (factory,) = bringup.node_factories(b, virtual=virtual, context=context)
         nodes.append(factory())
     probe = rclpy.create_node('probe', namespace='/fingers', context=context)
     states: dict[str, set] = {}
@@ -77,9 +76,9 @@ def test_finger_drivers_take_their_own_motors_from_the_hands_commands():
 
 
 def test_bringup_refuses_parts_a_mode_does_not_have(capsys):
-    assert hand_bringup.main(['sim', '--fingers', 'index']) == 2
+    assert bringup.main(['hand', 'sim', '--fingers', 'index']) == 2
     assert '--fingers applies to the drivers of hardware mode' in capsys.readouterr().err
-    assert hand_bringup.main(['hardware', '--only', 'plant']) == 2
+    assert bringup.main(['hand', 'hardware', '--only', 'plant']) == 2
     assert 'hardware has no plant' in capsys.readouterr().err
-    assert hand_bringup.main(['hardware', '--only', 'drivers', '--fingers', 'pinky']) == 2
+    assert bringup.main(['hand', 'hardware', '--only', 'drivers', '--fingers', 'pinky']) == 2
     assert "no bus of the plan carries ['pinky']" in capsys.readouterr().err

@@ -12,7 +12,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from vsa_ros.model.params import build_joint, mechanism_values
-from vsa_ros.nodes.bringup import node_factories, ros_args
+from vsa_ros.nodes.bringup import node_factories, prepare
 from vsa_ros.paths import config_file
 from vsa_ros.sim.can_joint import VirtualCanJoint
 from vsa_ros.sim.plant import PlantParams
@@ -26,12 +26,12 @@ def test_setpoints_reach_the_joint_through_canopen():
     virtual = VirtualCanJoint(channel, plant)
     virtual.start()
     ctx = rclpy.Context()
-    rclpy.init(context=ctx, args=['x', *ros_args('virtual_can', None, [])])
+    bringup = prepare(['virtual_can', '--namespace', ns])
+    rclpy.init(context=ctx, args=['x', *bringup.ros_args])
     nodes = []
     try:
         # the bringup's own node set and overrides for virtual_can, in this context
-        for factory in node_factories('virtual_can', ns, can_channels={'can0': channel},
-                                      context=ctx):
+        for factory in node_factories(bringup, channels={'can0': channel}, context=ctx):
             nodes.append(factory())
         probe = rclpy.create_node('probe', namespace=ns, context=ctx)
         seen = {}

@@ -38,7 +38,7 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys):
     import yaml
 
     from vsa_ros.model.params import build_joint, mechanism_values
-    from vsa_ros.nodes.bringup import node_factories
+    from vsa_ros.nodes.bringup import node_factories, prepare
     from vsa_ros.paths import config_file
     from vsa_ros.sim.can_joint import VirtualCanJoint
     from vsa_ros.sim.plant import PlantParams
@@ -52,10 +52,10 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys):
     virtual.upper.position = 3000.0             # the motor sits where the config says 0 is
     virtual.start()
     ctx = rclpy.Context()
-    rclpy.init(context=ctx, args=['x', '--ros-args', '--params-file',
-                                  str(tmp_path / 'hardware.yaml')])
-    nodes = [f() for f in node_factories('virtual_can', ns, can_channels={'can0': channel},
-                                          context=ctx)]
+    bringup = prepare(['virtual_can', '--namespace', ns, '--hardware',
+                       str(tmp_path / 'hardware.yaml')])
+    rclpy.init(context=ctx, args=['x', *bringup.ros_args])
+    nodes = [f() for f in node_factories(bringup, channels={'can0': channel}, context=ctx)]
     probe = rclpy.create_node('probe', namespace=ns, context=ctx)
     pubs = [probe.create_publisher(Float64, t, 10) for t in ('stiffness_setpoint',
                                                              'position_setpoint')]

@@ -187,7 +187,9 @@ def _watch(c: _Client, args) -> tuple[int, str]:
             return f'{c.namespace}/commander' in diagnostics and \
                 c.node.get('stiffness_estimate') is not None
         return any('commander' in name for name in diagnostics) and \
-            all(n in angles for n in d.joint_names)
+            all(n in angles for n in d.joint_names) and \
+            all(c.node.get(d.joint_topic(j, kind)) is not None for j in d.joint_names
+                for kind in ESTIMATES)
     c.node.wait_until(ready, args.timeout)
     tty = sys.stdout.isatty()
     shown = 0

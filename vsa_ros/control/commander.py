@@ -55,6 +55,9 @@ __all__ = ['CommanderConfig', 'Commander', 'Mode', 'Event', 'Level', 'Trajectory
 #: A stiffness clamped into its band stays this fraction inside it, so that a torque of
 #: rounding size (a feed-forward of 1e-7 N*m along a trajectory) does not push it out again.
 CLAMP_MARGIN = 1e-9
+#: A lever reading this little below 0 is a slack cable's lever at rest (pot noise; the
+#: pots' valid band starts at -0.05 rad): read as 0 [rad].
+LEVER_REST_BAND_RAD = 0.05
 
 
 class Level(enum.IntEnum):
@@ -432,9 +435,10 @@ class Commander:
         estimate = None
         if len(angles) == len(self._channels) and not events:
             try:
+                levers = np.array([angles[n] for n in self.lever_names])
+                levers[(levers < 0.0) & (levers >= -LEVER_REST_BAND_RAD)] = 0.0
                 estimate = Estimate(*self.hand.estimate(
-                    np.array([angles[n] for n in self.lever_names]),
-                    np.array([angles[n] for n in self.hand.joint_names])))
+                    levers, np.array([angles[n] for n in self.hand.joint_names])))
             except ModelError as exc:
                 field = exc.field
                 for cable, lever in zip(self.hand.cable_names, self.lever_names, strict=True):

@@ -37,11 +37,13 @@ NODES = {'analytic': {'plant': 'sim_plant', 'pots': 'pot_sensor', 'commander': '
 @dataclasses.dataclass(frozen=True)
 class LaunchNode:
     """One node of a launch: its executable (also its name), its parameter files (under
-    config/, in order) and the parameters set on top."""
+    config/, in order), the parameters set on top, and the part it is (`PARTS`; the
+    bridge: 'foxglove')."""
 
     executable: str
     files: tuple[str, ...]
     parameters: dict[str, object]
+    part: str = ''
 
 
 def launch_nodes(hand: HandDescription, use_sim: bool, *, drivers: bool = True,
@@ -67,18 +69,18 @@ def launch_nodes(hand: HandDescription, use_sim: bool, *, drivers: bool = True,
     for part in parts:
         if part == 'drivers':
             if drivers:
-                nodes.append(LaunchNode('epos4_driver', (hand.drives,), clock))
+                nodes.append(LaunchNode('epos4_driver', (hand.drives,), clock, part))
             continue
         extra = {'publish_clock': sim_time} if part == 'plant' else {}
         nodes.append(LaunchNode(NODES[plant][part],
                                 ('mechanism.yaml',) * analytic + (files[part],),
-                                {**shared, **extra}))
+                                {**shared, **extra}, part))
     if foxglove:
         from vsa_ros.hand.topics import client_publish_topics, hand_topics
         bridge = clock if analytic else {**clock, 'topics': hand_topics(hand),
                                           'publish_topics': client_publish_topics(hand)}
         nodes.append(LaunchNode('foxglove_bridge', ('mechanism.yaml',) * analytic +
-                                ('foxglove_bridge.yaml',), bridge))
+                                ('foxglove_bridge.yaml',), bridge, 'foxglove'))
     return nodes
 
 def parts_of(args) -> list[str]:

@@ -1,27 +1,40 @@
-"""``vsa-bringup``: one joint's nodes in one process, one executor (no launch_ros here).
+"""``vsa-bringup [DESCRIPTION] sim|virtual_can|hardware``: a description's nodes in one
+process, one executor (no launch_ros here): the node set `launch/vsa.launch.py` starts,
+from the same plan (`vsa_ros.hand.bringup_plan.launch_nodes`).
 
-``vsa-bringup sim [--namespace NS]`` starts sim_plant, pot_sensor and commander with the
-YAML files in config/; ``vsa-bringup virtual_can`` replaces sim_plant by epos4_driver
-talking CANopen to VirtualEpos4s on python-can virtual buses (one per bus of the plan in
-hardware.yaml, or `--hardware FILE`), the plant physics closing the loop on the joint's
-motors; ``vsa-bringup hardware`` is the same against real drives. A plan without the
-joint's motors (presets/hand_drives.yaml: 18 drives on 9 buses) starts the driver alone.
-``--foxglove [--foxglove-port N]`` adds the Foxglove WebSocket bridge (127.0.0.1 only).
-In sim, the plant drives /clock and every node runs on it (use_sim_time): a plant slower
-than real time slows the whole joint together (msg_docs/sim.md); ``--wall-clock`` runs
-them on the wall clock instead.
-``vsa-bringup DESCRIPTION sim|virtual_can|hardware`` starts the nodes of a description
-instead (`joint`, `finger`, `hand` in config/, or a file; `vsa_ros.nodes.hand_bringup`):
-``vsa-bringup joint sim`` is this joint, ``vsa-bringup joint sim --plant mujoco`` the same
-joint in MuJoCo on the description's nodes, with the same names.
-Ctrl-C or SIGTERM shuts everything down cleanly (drives quick-stopped and disabled). For a
-full ROS install, launch/vsa.launch.py starts the same node sets.
+DESCRIPTION is `joint` (the default), `finger`, `hand` (config/) or a description file,
+named and namespaced as it says; its plant is the single joint's own physics (`analytic`,
+config/joint.yaml) or MuJoCo (`--plant mujoco`: any description, the joint with the same
+names).
+
+- ``sim``: the plant and the commander (the analytic joint: its pots' volts through
+  pot_sensor as well). The plant drives /clock and every node runs on it (use_sim_time: a
+  plant behind real time slows the whole stack together, msg_docs/sim.md); `--wall-clock`
+  runs them on the wall clock.
+- ``virtual_can``: the epos4_driver talking CANopen to a VirtualEpos4 per motor on
+  python-can virtual buses (one per bus of the description's drive plan, or `--hardware
+  FILE`), the plant closing the loop on the emulated drives' positions and feeding the
+  pots' volts to their analog inputs, the pots node and the commander: the hardware's
+  chain, drives and pots included. MuJoCo's buses cycle at 250 Hz unless `--cycle-hz`.
+  A plan without the analytic joint's motors (presets/hand_drives.yaml) starts the
+  driver alone.
+- ``hardware``: the same against real drives.
+
+``--only plant|drivers|pots|commander`` starts one part of a MuJoCo description (the
+others in other processes or on other machines of the same domain; in virtual_can the
+plant and the drivers run together); ``--fingers index,thumb`` gives the drivers only
+those fingers' buses. ``--record`` adds the recorder (the description's topics), and
+``--foxglove [--foxglove-port N]`` the Foxglove WebSocket bridge (127.0.0.1 only). A drive
+plan without a drive for every motor of the description (or, in virtual_can, an analog
+input for every pot) is refused before anything starts, naming the file and key.
+Ctrl-C or SIGTERM shuts everything down cleanly (drives quick-stopped and disabled).
 """
 
 from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
+import dataclasses
 import os
 from pathlib import Path
 import sys
@@ -29,223 +42,335 @@ import sys
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from vsa_ros.hand.bringup_plan import JOINT_MODE_PARTS, JOINT_PARTS
-from vsa_ros.nodes._ros import run_nodes, sim_time_parameters
+from vsa_ros.hand.bringup_plan import (
+    analog_inputs,
+    checked_plan,
+    drive_plan_file,
+    drive_positions,
+    finger_buses,
+    JOINT_MODE_PARTS,
+    JOINT_PARTS,
+    launch_nodes,
+    LaunchNode,
+    MODE_PARTS,
+    PARTS,
+    parts_of,
+)
+from vsa_ros.hand.description import HandDescription
+from vsa_ros.nodes._ros import run_nodes
 from vsa_ros.paths import config_file
 
-#: The joint's parameter files per mode (those of launch_nodes; virtual_can: hardware's).
+__all__ = ['Bringup', 'prepare', 'node_factories', 'main', 'CONFIG_FILES']
+
+#: The analytic joint's parameter files per mode (those of launch_nodes; virtual_can:
+#: hardware's), its drive plan last.
 CONFIG_FILES = {mode: ('mechanism.yaml', *(JOINT_PARTS[p] or 'hardware.yaml' for p in
                                            JOINT_MODE_PARTS['sim' if mode == 'sim' else
                                                             'hardware']))
                 for mode in ('sim', 'virtual_can', 'hardware')}
-
+#: MuJoCo's emulated buses' cycle unless --cycle-hz says otherwise: on two cores the 18
+#: emulated drives at the plan's 1 kHz fall behind their commands (a tracking fault in
+#: about half the starts, measured); at 250 Hz they keep up.
+VIRTUAL_CYCLE_HZ = 250.0
+#: What each node serves, for the start-up summary (`{j}`: a joint's own topic folder).
 TOPICS = {
-    'commander': ('stiffness_setpoint', 'position_setpoint', 'motor_commands',
-                  'stiffness_estimate', 'torque_estimate', 'clear_faults (service)'),
-    'pot_sensor': ('joint_states',),
-    'sim_plant': ('motor_states', 'pot_raw/lever_upper', 'pot_raw/lever_lower',
-                  'pot_raw/finger_joint', 'sim/external_torque', 'sim/ground_truth',
-                  'sim/stiffness'),
-    'epos4_driver': ('motor_states', 'pot_raw/<channel>', 'drives/{enable,disable,'
-                     'clear_faults,quick_stop} (services)'),
+    'commander': ('{j}stiffness_setpoint', '{j}position_setpoint', 'joint_trajectory',
+                  'motor_commands', '{j}stiffness_estimate', 'clear_faults (service)'),
+    'pots': ('pot_raw/<channel> (V) -> joint_states',),
+    'sim_plant': ('motor_states', 'pot_raw/<channel>', 'sim/external_torque',
+                  'sim/ground_truth', 'sim/stiffness'),
+    'hand_sim': ('motor_states', 'joint_states', 'sim/ground_truth', 'sim/joint_torque',
+                 'sim/measure_stiffness (service)'),
+    'epos4_driver': ('motor_states', 'pot_raw/<channel>', 'drives/* (services)'),
 }
 
 
-def node_factories(mode: str, namespace: str, record: bool = False,
-                   bag_dir: Path | None = None, can_channels: dict[str, str] | None = None,
-                   context=None, drives_only: bool = False, foxglove: bool = False,
-                   foxglove_port: int | None = None, sim_time: bool = False
-                   ) -> list[Callable[[], Node]]:
-    """Constructors of the node set of `mode` (`context`: an rclpy Context, for tests).
+@dataclasses.dataclass
+class Bringup:
+    """What a bringup starts, read and checked before anything does (`prepare`)."""
 
-    `can_channels` (bus name -> virtual channel) points the driver's buses at emulators;
-    `drives_only` starts the driver alone (a plan without the single joint's motors);
-    `foxglove` adds the bridge (on `foxglove_port` instead of foxglove_bridge.yaml's);
-    `sim_time`: the plant publishes /clock and every node runs on it.
+    args: argparse.Namespace
+    name: str
+    hand: HandDescription
+    plant: str
+    parts: list[str]
+    nodes: list[LaunchNode]
+    ros_args: list[str]
+    plan: list | None = None
+    driver_values: dict | None = None
+    drives_only: bool = False
+
+    @property
+    def analytic(self) -> bool:
+        return self.plant == 'analytic'
+
+    @property
+    def sim_time(self) -> bool:
+        return self.args.mode == 'sim' and not self.args.wall_clock
+
+
+def _parser(name: str) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog='vsa-bringup' + ('' if name == 'joint' else
+                                                           f' {name}'),
+                                     description=__doc__.split('\n')[0])
+    parser.add_argument('mode', choices=sorted(MODE_PARTS), help='which node set to start '
+                        '(vsa-bringup DESCRIPTION MODE: finger, hand or a description file)')
+    parser.add_argument('--plant', choices=('analytic', 'mujoco'),
+                        help="the simulation: the description's (analytic: the single "
+                        "joint's own physics) or mujoco (any description)")
+    parser.add_argument('--namespace', help="namespace of the nodes (the description's)")
+    parser.add_argument('--only', choices=sorted(PARTS),
+                        help='start only this part (the others run in other processes)')
+    parser.add_argument('--fingers', default='',
+                        help="drivers: only these fingers' buses (comma-separated)")
+    parser.add_argument('--hardware', type=Path, help='virtual_can/hardware: the driver '
+                        "parameter file (default: the description's drives)")
+    parser.add_argument('--cycle-hz', type=float, help="drivers: every bus's SYNC cycle "
+                        "instead of the file's (MuJoCo's virtual_can: "
+                        f'{VIRTUAL_CYCLE_HZ:g} Hz)')
+    parser.add_argument('--routing', default='', help="cable routing of the description "
+                        "(default: the file's own; config/hand.yaml has serial, through_axis)")
+    parser.add_argument('--hand-file', type=Path, help='the description file instead '
+                        '(as the DESCRIPTION argument)')
+    parser.add_argument('--no-object', action='store_true', help='MuJoCo: no object on the '
+                        'stand')
+    parser.add_argument('--wall-clock', action='store_true',
+                        help='sim: run on the wall clock, not on the /clock the plant drives')
+    parser.add_argument('--record', action='store_true',
+                        help="also record the description's topics into a bag under bags/")
+    parser.add_argument('--bag-dir', type=Path,
+                        help='with --record: where bags go (default: recorder.yaml, bags/)')
+    parser.add_argument('--foxglove', action='store_true', help="also serve the description's "
+                        'topics over the Foxglove WebSocket protocol (127.0.0.1)')
+    parser.add_argument('--foxglove-port', type=int, metavar='N',
+                        help='with --foxglove: the port (default: foxglove_bridge.yaml, 8765)')
+    parser.add_argument('--config-dir', type=Path,
+                        help='directory with the YAML files (default: the installed config/)')
+    return parser
+
+
+def prepare(argv: list[str]) -> Bringup:
+    """Read and check everything a bringup needs: the description, its plant, the parts
+    of the mode, their nodes and parameter files, the drive plan.
+
+    Raises:
+        FileNotFoundError, ValueError, ModelError: what is missing or wrong, named.
     """
-    from vsa_ros.nodes.commander import CommanderNode
-    from vsa_ros.nodes.epos4_driver import Epos4DriverNode
-    from vsa_ros.nodes.pot_sensor import PotSensorNode
-    from vsa_ros.nodes.recorder import RecorderNode
-    from vsa_ros.nodes.sim_plant import SimPlantNode
-    hardware = (Epos4DriverNode, PotSensorNode, CommanderNode)
-    classes = {'sim': (SimPlantNode, PotSensorNode, CommanderNode), 'virtual_can': hardware,
-               'hardware': hardware}[mode]
-    if drives_only and mode != 'sim':
-        classes = (Epos4DriverNode,)
-    overrides = {Epos4DriverNode: [
-        Parameter(f'bus.{bus}.{key}', value=value)
-        for bus, channel in (can_channels or {}).items()
-        for key, value in (('interface', 'virtual'), ('channel', channel))]}
-    # The recorder comes first so it is destroyed last: it closes the bag after the
-    # others have stopped publishing.
-    clock = sim_time_parameters(sim_time)
-    overrides[SimPlantNode] = clock + ([Parameter('publish_clock', value=True)]
-                                       if sim_time else [])
-    factories = [lambda cls=cls: cls(namespace=namespace, context=context,
-                                     parameter_overrides=overrides.get(cls, clock))
-                 for cls in classes]
-    if foxglove:            # (imported only when asked for: the SDK starts its own runtime)
-        from vsa_ros.nodes.foxglove_bridge import FoxgloveBridgeNode
-        port = [] if foxglove_port is None else [Parameter('port', value=int(foxglove_port))]
-        factories.append(lambda: FoxgloveBridgeNode(namespace=namespace, context=context,
-                                                    parameter_overrides=port + clock))
-    if record:
-        bag = clock + ([] if bag_dir is None else [Parameter('output_dir', value=str(bag_dir))])
-        factories.insert(0, lambda: RecorderNode(namespace=namespace, context=context,
-                                                 parameter_overrides=bag))
-    return factories
+    from vsa_ros.hand.description import description_path, load_hand
+    ours, extra = (argv[:argv.index('--ros-args')], argv[argv.index('--ros-args') + 1:]) \
+        if '--ros-args' in argv else (argv, [])
+    named = bool(ours) and ours[0] not in MODE_PARTS and not ours[0].startswith('-')
+    name, ours = (ours[0], ours[1:]) if named else ('joint', ours)
+    args = _parser(name).parse_args(ours)
+    if args.foxglove_port is not None and not args.foxglove:
+        raise ValueError('--foxglove-port needs --foxglove')
+    path = args.hand_file or description_path(name)
+    if not path.is_file():
+        raise FileNotFoundError(f'{path}: no such description file')
+    hand = load_hand(path, args.routing)
+    plant = args.plant or hand.plant
+    if plant == 'analytic' and path.resolve() != config_file('joint.yaml').resolve():
+        raise ValueError(f'{path}: plant=analytic: the analytic plant runs the joint of '
+                         'config/ (mechanism.yaml, sim.yaml); give --plant mujoco for this '
+                         'description')
+    args.namespace = '/' + (args.namespace or hand.namespace).strip('/')
+    if args.mode == 'virtual_can' and args.cycle_hz is None and plant != 'analytic':
+        args.cycle_hz = VIRTUAL_CYCLE_HZ
+    if plant == 'analytic' and (args.only or args.fingers):
+        raise ValueError('--only and --fingers apply to a MuJoCo description (the analytic '
+                         "joint's parts run together)")
+    parts = list(JOINT_MODE_PARTS['sim' if args.mode == 'sim' else 'hardware']) \
+        if plant == 'analytic' else parts_of(args)
+    bringup = Bringup(args, name, hand, plant, parts, [], [])
+    if 'drivers' in parts:
+        _drive_plan(bringup)
+    bringup.nodes = _nodes(bringup)
+    bringup.ros_args = _ros_args(bringup, extra)
+    return bringup
 
 
-def config_files(mode: str, config_dir: Path | None, record: bool = False,
-                 hardware: Path | None = None, foxglove: bool = False) -> list[Path]:
-    """The parameter files of `mode`; `hardware` replaces hardware.yaml."""
-    names = CONFIG_FILES[mode] + (('recorder.yaml',) if record else ()) + \
-        (('foxglove_bridge.yaml',) if foxglove else ())
-    return [hardware if (n == 'hardware.yaml' and hardware) else
-            (config_dir / n) if config_dir else config_file(n) for n in names]
+def _drive_plan(b: Bringup) -> None:
+    """The checked plan; the analytic joint's plan without its motors: the driver alone."""
+    from vsa_ros.epos4.params import build_bus_configs, epos4_driver_values
+    path = drive_plan_file(b.args.hardware, b.args.config_dir, b.hand)
+    if b.analytic:
+        plan = build_bus_configs(epos4_driver_values(path))
+        b.drives_only = not set(b.hand.cable_names) & {d.joint for bus in plan
+                                                       for d in bus.drives}
+        if b.drives_only:
+            b.parts = ['drivers']
+            b.plan, b.driver_values = plan, epos4_driver_values(path)
+            return
+    b.plan, b.driver_values = checked_plan(path, b.hand, b.args.mode, b.args.fingers)
 
 
-def ros_args(mode: str, config_dir: Path | None, extra: list[str], record: bool = False,
-             hardware: Path | None = None, foxglove: bool = False) -> list[str]:
-    files = config_files(mode, config_dir, record, hardware, foxglove)
+def _nodes(b: Bringup) -> list[LaunchNode]:
+    """The launch plan's nodes of the chosen parts (virtual_can: hardware's, and MuJoCo's
+    plant closing the loop)."""
+    sim = b.args.mode == 'sim'
+    nodes = launch_nodes(b.hand, sim, routing=b.args.routing, sim_time=b.sim_time,
+                         plant=b.plant)
+    if b.args.mode == 'virtual_can' and not b.analytic:    # the plant first: the analog
+        nodes = [n for n in launch_nodes(b.hand, True, routing=b.args.routing,   # inputs
+                                         plant=b.plant) if n.part == 'plant'] + nodes
+    return [n for n in nodes if n.part in b.parts]
+
+
+def _config(b: Bringup, name: str) -> Path:
+    return (b.args.config_dir / name) if b.args.config_dir else config_file(name)
+
+
+def _ros_args(b: Bringup, extra: list[str]) -> list[str]:
+    """Every node's parameter files (the drivers take their plan as overrides: a finger's
+    driver has a name of its own, which the file's /**/epos4_driver misses)."""
+    names = [f for n in b.nodes if n.part != 'drivers' for f in n.files]
+    names += ['recorder.yaml'] * b.args.record + ['foxglove_bridge.yaml'] * b.args.foxglove
     args = ['--ros-args']
-    for path in files:
+    for name in dict.fromkeys(names):
+        path = _config(b, name)
         if not path.is_file():
             raise FileNotFoundError(f'{path}: no such configuration file')
         args += ['--params-file', str(path)]
     return args + extra
 
 
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog='vsa-bringup', description=__doc__.split('\n')[0])
-    parser.add_argument('mode', choices=sorted(CONFIG_FILES), help='which node set to start '
-                        "(and 'vsa-bringup DESCRIPTION MODE': finger, hand or a description "
-                        'file, see vsa-bringup hand -h)')
-    parser.add_argument('--plant', choices=('analytic', 'mujoco'), default='analytic',
-                        help="sim: the joint's own physics (analytic) or MuJoCo on the "
-                        "description's nodes (config/joint.yaml)")
-    parser.add_argument('--namespace', default='vsa', help='namespace of the joint (vsa)')
-    parser.add_argument('--record', action='store_true',
-                        help="also record the joint's topics into a bag under bags/")
-    parser.add_argument('--bag-dir', type=Path,
-                        help='with --record: where bags go (default: recorder.yaml, bags/)')
-    parser.add_argument('--foxglove', action='store_true',
-                        help='also serve the joint over the Foxglove WebSocket protocol')
-    parser.add_argument('--foxglove-port', type=int, metavar='N',
-                        help='with --foxglove: the port (default: foxglove_bridge.yaml, 8765)')
-    parser.add_argument('--config-dir', type=Path,
-                        help='directory with the YAML files (default: the installed config/)')
-    parser.add_argument('--hardware', type=Path,
-                        help='virtual_can/hardware: the driver parameter file (buses, drives) '
-                             'instead of hardware.yaml')
-    parser.add_argument('--wall-clock', action='store_true',
-                        help='sim: run on the wall clock, not on the /clock the plant drives')
-    return parser
+def node_factories(b: Bringup, *, virtual=None, channels: dict[str, str] | None = None,
+                   context=None) -> list[Callable[[], Node]]:
+    """Constructors of the bringup's nodes (`virtual`: the emulated buses of virtual_can;
+    `channels`: bus name -> virtual channel, else `virtual`'s; `context`: an rclpy
+    Context, for tests)."""
+    from vsa_ros.nodes.commander import CommanderNode, HandCommanderNode
+    from vsa_ros.nodes.hand_sim import HandSimNode
+    from vsa_ros.nodes.pot_sensor import HandPotsNode, PotSensorNode
+    from vsa_ros.nodes.sim_plant import SimPlantNode
+    classes = {'commander': CommanderNode, 'hand_commander': HandCommanderNode,
+               'pot_sensor': PotSensorNode, 'hand_pots': HandPotsNode,
+               'sim_plant': SimPlantNode, 'hand_sim': HandSimNode}
+    ns, args = b.args.namespace, b.args
+    channels = channels if channels is not None else (virtual.channels if virtual else {})
+    clock = [Parameter('use_sim_time', value=b.sim_time)]
+    factories: list[Callable[[], Node]] = []
+    for node in b.nodes:
+        overrides = [Parameter(k, value=v) for k, v in node.parameters.items()]
+        if node.part == 'drivers':
+            factories.append(_driver(b, channels, clock, context))
+            continue
+        extra: dict[str, object] = {}
+        if node.executable == 'hand_sim':
+            overrides += [Parameter('with_object', value=False)] * args.no_object
+            if virtual is not None:
+                extra = {'motor_source': drive_positions(b.hand, virtual),
+                         'pot_sink': analog_inputs(virtual, b.driver_values)}
+        cls = classes[node.executable]
+        factories.append(lambda cls=cls, o=overrides, e=extra: cls(
+            **e, namespace=ns, context=context, parameter_overrides=o))
+    if args.foxglove:       # (imported only when asked for: the SDK starts its own runtime)
+        from vsa_ros.nodes.foxglove_bridge import FoxgloveBridgeNode
+        (bridge,) = launch_nodes(b.hand, True, sim_time=b.sim_time, plant=b.plant,
+                                 foxglove=True)[-1:]
+        port = [] if args.foxglove_port is None else \
+            [Parameter('port', value=int(args.foxglove_port))]
+        overrides = [Parameter(k, value=v) for k, v in bridge.parameters.items()] + port
+        factories.append(lambda: FoxgloveBridgeNode(namespace=ns, context=context,
+                                                    parameter_overrides=overrides))
+    if args.record:         # first, so that it is destroyed last: it closes the bag after
+        factories.insert(0, _recorder(b, clock, context))    # the others stop publishing
+    return factories
 
 
-def _description_bringup(argv: list[str]) -> tuple[int | None, list[str]]:
-    """`vsa-bringup DESCRIPTION MODE ...`: (the exit code of the description's nodes in
-    MuJoCo, or None for the single joint on its own physics, which `main` starts; the
-    arguments left for it)."""
-    from vsa_ros.hand.description import description_path, load_hand
-    from vsa_ros.model.errors import ModelError
-    from vsa_ros.nodes import hand_bringup
-    named = bool(argv) and argv[0] not in CONFIG_FILES and not argv[0].startswith('-')
-    name, rest = (argv[0], argv[1:]) if named else ('joint', argv)
-    plant = argparse.ArgumentParser(add_help=False)
-    plant.add_argument('--plant')
-    mujoco = plant.parse_known_args(rest)[0].plant == 'mujoco'
-    if not named and not mujoco:
-        return None, rest
-    try:
-        path = description_path(name)
-        analytic = load_hand(path).plant == 'analytic' and not mujoco
-    except (FileNotFoundError, ModelError) as exc:
-        print(f'vsa-bringup: error: {exc}', file=sys.stderr)
-        return 2, rest
-    if not analytic:
-        return hand_bringup.main(rest, path, prog=name), rest
-    if path.resolve() != config_file('joint.yaml').resolve():
-        print(f'vsa-bringup: error: {path}: plant=analytic: the analytic plant runs the joint '
-              'of config/ (mechanism.yaml, sim.yaml); give --plant mujoco for this '
-              'description', file=sys.stderr)
-        return 2, rest
-    return None, rest
+def _driver(b: Bringup, channels: dict[str, str], clock, context) -> Callable[[], Node]:
+    from vsa_ros.nodes.epos4_driver import Epos4DriverNode
+    args, values = b.args, dict(b.driver_values)
+    values.update({f'bus.{bus}.{key}': value for bus, channel in channels.items()
+                   for key, value in (('interface', 'virtual'), ('channel', channel))})
+    if args.cycle_hz:
+        values.update({f'bus.{bus.name}.cycle_hz': float(args.cycle_hz) for bus in b.plan})
+    name = 'epos4_driver'
+    if args.fingers:
+        from vsa_ros.epos4.params import analog_wiring
+        values['buses'] = finger_buses(b.plan, args.fingers.split(','), b.hand.finger_of)
+        mine = {d.joint for bus in b.plan if bus.name in values['buses'] for d in bus.drives}
+        values['analog_channels'] = [ch for ch, (drive, _) in analog_wiring(values).items()
+                                     if drive in mine] or ['']
+        values['ignore_other_motors'] = True
+        name += '_' + '_'.join(args.fingers.split(','))
+    overrides = [Parameter(k, value=v) for k, v in values.items()] + clock
+    return lambda: Epos4DriverNode(name, namespace=args.namespace, context=context,
+                                   parameter_overrides=overrides)
+
+
+def _recorder(b: Bringup, clock, context) -> Callable[[], Node]:
+    from vsa_ros.nodes.recorder import RecorderNode
+    overrides = list(clock)
+    if not b.analytic:          # (the analytic joint's: recorder.yaml's fixed list)
+        from vsa_ros.hand.topics import hand_topics
+        overrides += [Parameter('topics', value=hand_topics(b.hand)),
+                      Parameter('experiment', value=Path(b.hand.source).stem)]
+    if b.args.bag_dir:
+        overrides.append(Parameter('output_dir', value=str(b.args.bag_dir)))
+    return lambda: RecorderNode(namespace=b.args.namespace, context=context,
+                                parameter_overrides=overrides)
+
+
+def _summary(b: Bringup) -> None:
+    """What starts, and where, on stdout."""
+    hand, ns, args = b.hand, b.args.namespace, b.args
+    print(f'vsa-bringup {b.name} {args.mode}: {", ".join(b.parts)} in namespace {ns} '
+          f'({len(hand.fingers)} finger(s), {len(hand.joint_names)} joint(s), '
+          f'{len(hand.cable_names)} motors, plant {b.plant}: {hand.source})', flush=True)
+    if b.drives_only:
+        print(f'  (no {"/".join(hand.cable_names)} in the plan: the driver alone, '
+              f'{sum(len(bus.drives) for bus in b.plan)} drives on {len(b.plan)} buses)',
+              flush=True)
+    folder = hand.joint_topic(hand.joint_names[0], '') if len(hand.joint_names) == 1 \
+        else '<joint>/'
+    for node in b.nodes:
+        key = {'pots': 'pots', 'drivers': 'epos4_driver',
+               'commander': 'commander'}.get(node.part, node.executable)
+        print(f'  {node.executable:14s} ' + ', '.join(
+            f'{ns}/{t.format(j=folder.lstrip("/"))}' for t in TOPICS[key]), flush=True)
+    if args.record:
+        print("  recorder       the description's topics -> bags/ (rosbag2, MCAP)", flush=True)
+    if args.foxglove:
+        port = args.foxglove_port if args.foxglove_port is not None else 8765
+        layout = 'vsa_joint' if b.analytic else Path(hand.source).stem
+        print(f'  foxglove       ws://127.0.0.1:{port}: Foxglove WebSocket, layout '
+              f'config/foxglove/{layout}.json', flush=True)
+    if args.mode == 'sim':
+        print('  clock          ' + ('sim time: the plant drives /clock, every node follows '
+                                     'it' if b.sim_time else 'the wall clock'), flush=True)
+    print('  diagnostics /diagnostics; Ctrl-C to stop', flush=True)
 
 
 def main(argv: list[str] | None = None) -> int:
-    started, argv = _description_bringup(list(sys.argv[1:] if argv is None else argv))
-    if started is not None:
-        return started
-    ours, extra = (argv[:argv.index('--ros-args')], argv[argv.index('--ros-args') + 1:]) \
-        if '--ros-args' in argv else (argv, [])
-    args = _parser().parse_args(ours)
-    namespace = '/' + args.namespace.strip('/')
+    from vsa_ros.model.errors import ModelError
+    argv = list(sys.argv[1:] if argv is None else argv)
     try:
-        if args.foxglove_port is not None and not args.foxglove:
-            raise ValueError('--foxglove-port needs --foxglove')
-        rclpy_args = ros_args(args.mode, args.config_dir, extra, args.record, args.hardware,
-                              args.foxglove)
-        plan = _bus_plan(args) if args.mode != 'sim' else []
-    except (FileNotFoundError, ValueError) as exc:
-        print(f'vsa-bringup: error: {exc}', file=sys.stderr)
+        b = prepare(argv)
+    except (FileNotFoundError, ValueError, ModelError) as exc:
+        named = argv[:1] and argv[0] not in MODE_PARTS and not argv[0].startswith('-')
+        print(f'vsa-bringup{" " + argv[0] if named else ""}: error: {exc}', file=sys.stderr)
         return 2
-    drives_only = bool(plan) and not {'motor_upper', 'motor_lower'} <= {
-        d.joint for b in plan for d in b.drives}
-    print(f'vsa-bringup {args.mode}: joint in namespace {namespace}', flush=True)
-    shown = ('commander', 'pot_sensor', 'sim_plant' if args.mode == 'sim' else 'epos4_driver')
-    if drives_only:
-        shown = ('epos4_driver',)
-        print(f'  (no motor_upper/motor_lower in the plan: the driver alone, '
-              f'{sum(len(b.drives) for b in plan)} drives on {len(plan)} buses)', flush=True)
-    for node in shown:
-        print(f'  {node:11s} ' + ', '.join(f'{namespace}/{t}' for t in TOPICS[node]), flush=True)
-    if args.record:
-        print("  recorder    the joint's topics -> bags/ (rosbag2, MCAP)", flush=True)
-    if args.foxglove:
-        port = args.foxglove_port if args.foxglove_port is not None else \
-            'port of foxglove_bridge.yaml (8765)'
-        print(f'  foxglove    ws://127.0.0.1:{port}: Foxglove WebSocket, layout '
-              'config/foxglove/vsa_joint.json', flush=True)
-    sim_time = args.mode == 'sim' and not args.wall_clock
-    if args.mode == 'sim':
-        print('  clock       ' + ('sim time: sim_plant drives /clock, every node follows it '
-                                  '(--wall-clock: the wall)' if sim_time else 'the wall clock'),
-              flush=True)
-    print('  diagnostics /diagnostics; Ctrl-C to stop', flush=True)
+    _summary(b)
     virtual = None
-    channels = None
-    if args.mode == 'virtual_can':
-        from vsa_ros.model.params import joint_from_yaml
-        from vsa_ros.sim.plant import PlantParams
+    if b.args.mode == 'virtual_can' and 'drivers' in b.parts:
         from vsa_ros.sim.virtual_buses import VirtualBuses
-        mechanism = (args.config_dir / 'mechanism.yaml') if args.config_dir else None
-        virtual = VirtualBuses(plan, f'vsa_virtual_can_{os.getpid()}',
-                               None if drives_only else PlantParams(joint_from_yaml(mechanism)))
-        channels = virtual.channels
+        physics = None
+        if b.analytic and not b.drives_only:      # the joint's own physics on its motors
+            from vsa_ros.model.params import joint_from_yaml
+            from vsa_ros.sim.plant import PlantParams
+            physics = PlantParams(joint_from_yaml(_config(b, 'mechanism.yaml')
+                                                  if b.args.config_dir else None))
+        virtual = VirtualBuses(b.plan, f'vsa_virtual_can_{os.getpid()}', physics)
         virtual.start()
-        print(f'  virtual CAN: {virtual.drive_count} VirtualEpos4 on {len(plan)} virtual '
-              f'bus(es){"" if virtual.joint is None else ", the plant on the joint motors"}',
-              flush=True)
+        print(f'  virtual CAN: {virtual.drive_count} VirtualEpos4 on {len(b.plan)} virtual '
+              f'bus(es)' + (f' at {b.args.cycle_hz:g} Hz' if b.args.cycle_hz else '') +
+              ('' if b.drives_only else ', the plant on their motors'), flush=True)
     try:
-        return run_nodes(node_factories(args.mode, namespace, args.record, args.bag_dir,
-                                        channels, drives_only=drives_only,
-                                        foxglove=args.foxglove,
-                                        foxglove_port=args.foxglove_port,
-                                        sim_time=sim_time),
-                         args=['vsa-bringup', *rclpy_args])
+        return run_nodes(node_factories(b, virtual=virtual), args=['vsa-bringup', *b.ros_args])
     finally:
         if virtual is not None:
             virtual.stop()
-
-
-def _bus_plan(args: argparse.Namespace):
-    """The driver's bus plan from its parameter file (what the node will declare)."""
-    from vsa_ros.epos4.params import build_bus_configs, epos4_driver_values
-    files = config_files(args.mode, args.config_dir, hardware=args.hardware)
-    path = files[CONFIG_FILES[args.mode].index('hardware.yaml')]
-    return build_bus_configs(epos4_driver_values(path))
 
 
 if __name__ == '__main__':
