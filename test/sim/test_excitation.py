@@ -34,3 +34,14 @@ def test_bad_requests_name_the_field(text, field):
     with pytest.raises(ExcitationError) as info:
         parse_excitation(text, now_s=0.0)
     assert info.value.field == field and f'sim/excitation {field}=' in str(info.value)
+
+
+def test_the_joint_is_one_of_the_plants_and_the_only_one_by_default():
+    step = '{"kind": "step", "amplitude_nm": 0.01, "duration_s": 1'
+    assert parse_excitation(step + '}', 0.0, joints=['finger_joint']).joint == 'finger_joint'
+    e = parse_excitation(step + ', "joint": "index_dip"}', 0.0, joints=['index_pip', 'index_dip'])
+    assert e.joint == 'index_dip'
+    for text in (step + '}', step + ', "joint": "thumb"}'):     # none named of two; unknown
+        with pytest.raises(ExcitationError) as info:
+            parse_excitation(text, 0.0, joints=['index_pip', 'index_dip'])
+        assert info.value.field == 'joint' and "['index_pip', 'index_dip']" in str(info.value)

@@ -72,10 +72,3 @@ def test_what_cannot_run_is_refused_before_anything_starts(tmp_path):
     done = _experiment(tmp_path, '--description', 'finger', timeout=60)
     assert done.returncode == 2 and "give one of ['finger_mcp'" in done.stderr, done.stderr
     assert not any(tmp_path.iterdir())                    # nothing started, nothing written
-
-
-def test_the_dynamic_experiments_say_they_need_the_single_joints_plant(tmp_path):
-    done = subprocess.run([str(PREFIX / 'bin/vsa-experiment'), 'step-load', '--out',
-                           str(tmp_path), '--description', 'finger', '--joint', 'finger_dip'],
-                          capture_output=True, text=True, timeout=60)
-    assert done.returncode == 2 and 'no sim/excitation' in done.stderr, done.stderr

@@ -1,5 +1,6 @@
-"""The dynamic experiments, short versions, on the simulated joint; vsa-analyze on their
-bags: natural frequency against √(k/I), step-load stiffness, tracking errors."""
+"""The dynamic experiments, short versions, on the simulated joint, on the joint in MuJoCo
+and on a joint of the finger (MuJoCo, the others held); vsa-analyze on their bags: natural
+frequency against √(k/I), step-load stiffness, tracking errors."""
 
 from pathlib import Path
 import subprocess
@@ -13,10 +14,10 @@ from vsa_ros.analysis.dynamic_report import analyse_frequency, analyse_step, ana
 PREFIX = Path(sys.prefix)
 
 
-def _run(tmp_path, command, namespace, *extra):
+def _run(tmp_path, command, namespace, *extra, short=True):
     out = tmp_path / command
     run = subprocess.run(
-        [str(PREFIX / 'bin/vsa-experiment'), command, '--short', '--out', str(out),
+        [str(PREFIX / 'bin/vsa-experiment'), command, *['--short'] * short, '--out', str(out),
          '--namespace', namespace, '--no-progress', *extra], capture_output=True, text=True,
         timeout=240)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-3000:]
@@ -57,3 +58,37 @@ def test_track_follows_the_sine_and_holds_position_through_the_ramp(tmp_path):
                             capture_output=True, text=True, timeout=120)
     assert report.returncode == 0 and '## Tracking' in report.stdout, report.stderr
     assert (bags[0].parent / 'track.png').is_file()
+
+
+FINGER_DIP = ('--description', 'finger', '--joint', 'finger_dip', '--hold-stiffness', '1.0',
+              '--realtime-factor', '3')
+
+
+def test_the_joint_in_mujoco_shows_its_resonance_where_the_analytic_one_does(tmp_path):
+    (bag,) = _run(tmp_path, 'frequency-response', 'dyn_mj_freq', '--description', 'joint',
+                  '--plant', 'mujoco')
+    run = read_dynamic_run(bag)
+    assert run.settings['plant'] == 'mujoco'
+    assert run.setting('inertia_kg_m2') == pytest.approx(2e-5)     # the description's link
+    result = analyse_frequency(run)
+    assert abs(result.error_pct) < 5.0, result.fit
+
+
+def test_a_step_load_on_a_joint_of_the_finger_meets_what_the_model_says(tmp_path):
+    (bag,) = _run(tmp_path, 'step-load', 'dyn_finger_step', *FINGER_DIP, '--stiffness', '0.4',
+                  short=False)
+    run = read_dynamic_run(bag)
+    assert run.settings['channel.joint'] == 'finger_dip'
+    expected = run.setting('stiffness_expected_nm_per_rad')
+    assert expected < 0.9 * run.setting('stiffness_cmd_nm_per_rad')    # the others give
+    metrics = analyse_step(run)
+    assert metrics.stiffness_nm_per_rad == pytest.approx(expected, rel=0.03)
+
+
+def test_a_joint_of_the_finger_tracks_a_sine_and_a_stiffness_ramp(tmp_path):
+    bags = _run(tmp_path, 'track', 'dyn_finger_track', *FINGER_DIP, '--amplitude-rad', '0.1',
+                '--periods', '2', '--stiffness', '0.4', '--ramp-to', '0.8', short=False)
+    results = {r.motion: r for r in (analyse_track(read_dynamic_run(b)) for b in bags)}
+    assert results['sine'].position.rms < 0.01, results['sine'].position
+    assert results['ramp'].position_deviation_rad < 0.01
+    assert results['ramp'].stiffness.rms < 0.05

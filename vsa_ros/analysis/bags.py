@@ -210,7 +210,8 @@ def read_dynamic_run(bag: str | Path) -> DynamicRun:
                 if not connection.topic.endswith(suffix):
                     continue
                 if joint is None:
-                    samples[name].append((stamp * 1e-9, float(msg.data)))
+                    if np.ndim(msg.data) == 0:      # (MuJoCo's sim/stiffness is a matrix)
+                        samples[name].append((stamp * 1e-9, float(msg.data)))
                     continue
                 names, values = list(msg.name), getattr(msg, field)
                 if joint in names and len(values) == len(names):

@@ -213,11 +213,13 @@ def write_dynamic_report(frequency: list[FrequencyResult], steps: list[tuple[Dyn
                          f'{r.fit.inertia_kg_m2:.3g} | {r.fit.residual:.3f} |')
         lines.append('')
     if steps:
-        lines += ['## Step load', '', '| k cmd [N·m/rad] | torque [mN·m] | final deflection '
-                  '[mrad] | k from deflection | overshoot % | settling (2 %) [s] |',
-                  '|---|---|---|---|---|---|']
-        for run, m in steps:
-            lines.append(f'| {run.setting("stiffness_cmd_nm_per_rad"):.3f} | '
+        lines += ['## Step load', '', '| k cmd [N·m/rad] | k expected | torque [mN·m] | final '
+                  'deflection [mrad] | k from deflection | overshoot % | settling (2 %) [s] |',
+                  '|---|---|---|---|---|---|---|']
+        for run, m in steps:       # expected: what the load meets (on a coupled finger,
+            k = run.setting('stiffness_cmd_nm_per_rad')     # less: the others give)
+            expected = float(run.settings.get('stiffness_expected_nm_per_rad', k))
+            lines.append(f'| {k:.3f} | {expected:.3f} | '
                          f'{m.torque_nm * 1e3:.2f} | {m.final_deflection_rad * 1e3:.2f} | '
                          f'{m.stiffness_nm_per_rad:.3f} | {m.overshoot_pct:.1f} | '
                          f'{m.settling_time_s:.3f} |')

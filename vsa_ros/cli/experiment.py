@@ -26,7 +26,13 @@ from pathlib import Path
 import sys
 import time
 
-from vsa_ros.cli.experiment_session import mark_step, recording, run_with_session, STEP_TOPIC
+from vsa_ros.cli.experiment_session import (
+    held_setpoints,
+    mark_step,
+    recording,
+    run_with_session,
+    STEP_TOPIC,
+)
 from vsa_ros.model.params import build_joint, mechanism_values
 from vsa_ros.sim.params import sim_truth_values
 
@@ -154,7 +160,7 @@ def _stiffness(args) -> int:
     def body(session, bags):
         client = session.client
         coupling = None if target.plant == 'analytic' else \
-            target.coupling(_held_setpoints(session, args.hold_stiffness))
+            target.coupling(held_setpoints(session, args.hold_stiffness))
         runs = plan_runs(joint, _protocol(args), coupling)
         bar = tqdm(total=sum(len(r.steps) for r in runs), unit='step', desc='stiffness',
                    disable=args.no_progress, file=sys.stderr)
@@ -199,49 +205,6 @@ def _stiffness(args) -> int:
             bags.append(_record_run(session, run, args.out, settle, apply_load, expected))
         bar.close()
     return run_with_session(args, body, sim=not args.operator)
-
-
-def _held_setpoints(session, stiffness_nm_per_rad: float | None
-                    ) -> dict[str, tuple[float, float]]:
-    """Where the commander holds the other joints of the target's finger: joint -> (k, q0)
-    from its diagnostics (one a second), after setting them to `stiffness_nm_per_rad`."""
-    target, client = session.target, session.client
-    others = [j for j in target.description.finger(target.finger).joint_names
-              if j != target.channels.joint]
-    if not others:
-        return {}
-    name = f'{session.namespace}/hand_commander/{target.finger}'
-
-    def held() -> dict[str, tuple[float, float]] | None:
-        status = client.seen()[1].get(name)
-        if status is None:
-            return None
-        values = {j: (float(status[2][f'{j}.stiffness_applied_nm_per_rad']),
-                      float(status[2][f'{j}.position_applied_rad'])) for j in others}
-        requested = [float(status[2][f'{j}.stiffness_requested_nm_per_rad']) for j in others]
-        if stiffness_nm_per_rad is not None and any(
-                abs(k - stiffness_nm_per_rad) > 1e-9 for k in requested):
-            return None         # (what it applies: the request, or clamped into reach)
-        return values
-    # A setpoint is idempotent: sent again until it is applied (the first message of a
-    # new publisher may go before the commander has matched it).
-    for _ in range(8):
-        for joint in others if stiffness_nm_per_rad is not None else ():
-            client.publish(target.description.joint_topic(joint, 'stiffness_setpoint'),
-                           stiffness_nm_per_rad)
-        if client.wait_until(lambda: held() is not None, 2.5):
-            break
-    values = held()
-    if values is None:
-        status = client.seen()[1].get(name)
-        raise RuntimeError(f'/diagnostics {name}: ' + (
-            'none came' if status is None else f'the other joints not set to '
-            f'--hold-stiffness {stiffness_nm_per_rad}: {status[2].get("last_event", "")}'))
-    for joint, (k, _) in values.items():
-        if stiffness_nm_per_rad is not None and abs(k - stiffness_nm_per_rad) > 1e-9:
-            print(f'vsa-experiment: {joint} held at {k:.4g} N*m/rad (--hold-stiffness '
-                  f'{stiffness_nm_per_rad:g} is outside its reach there)', file=sys.stderr)
-    return values
 
 
 def _ramp_torque(client, start_nm: float, target_nm: float, ramp_s: float) -> float:

@@ -1,7 +1,9 @@
 """The dynamic experiments of ``vsa-experiment`` (frequency-response, step-load, track).
 
-In simulation the plant applies the torque excitations itself (``sim/excitation``: sines
-and steps at its 1 kHz physics rate, ground truth at every step while one runs); with
+On any joint of any description (``--description``, ``--joint``; the others held where
+the commander has them). In simulation the plant applies the torque excitations itself
+(``sim/excitation``: sines and steps on the joint at its 1 kHz physics rate, ground truth
+at every step while one runs; the single joint's sim_plant and MuJoCo alike); with
 ``--hardware`` (a running joint, no sim topics) the excitation is the equilibrium
 position, moved by ``joint_trajectory``, and the response is the measured joint_states
 (at the pot rate: a resonance above half that rate cannot be seen). One bag per stiffness
@@ -30,8 +32,6 @@ from vsa_ros.experiment.dynamic import (
 
 __all__ = ['add_parsers', 'COMMANDS']
 
-POSITION, STIFFNESS = 'finger_joint', 'finger_joint_stiffness'
-
 
 def _floats(text: str) -> tuple[float, ...]:
     return tuple(float(x) for x in text.split(',') if x.strip())
@@ -53,18 +53,33 @@ def add_parsers(sub, common) -> None:
     tr.add_argument('--amplitude-rad', type=float, default=TrackProtocol.sine_amplitude_rad)
     tr.add_argument('--frequency-hz', type=float, default=TrackProtocol.sine_frequency_hz)
     tr.add_argument('--periods', type=int, default=TrackProtocol.sine_periods)
+    tr.add_argument('--stiffness', type=float, default=TrackProtocol.sine_stiffness_nm_per_rad,
+                    help='the stiffness the position sine runs at [N*m/rad]')
+    tr.add_argument('--ramp-to', type=float, default=TrackProtocol.ramp_to_nm_per_rad,
+                    help='where the stiffness ramp ends [N*m/rad]')
     for p in (fr, sl, tr):
         p.add_argument('--short', action='store_true', help='the short version (make test)')
         p.add_argument('--hardware', action='store_true',
                        help='a running real joint: position excitation, joint_states '
                             '(implies --connect)')
-        p.add_argument('--inertia', type=float, default=2.0e-5,
-                       help='link inertia to plan the frequencies [kg*m^2]')
+        p.add_argument('--hold-stiffness', type=float, metavar='K',
+                       help='a joint of a description: first set the other joints of its '
+                       'finger to K [N*m/rad] where they are (default: as the commander '
+                       'holds them)')
+        p.add_argument('--inertia', type=float,
+                       help='link inertia to plan the frequencies [kg*m^2] (default: the '
+                       "description's links beyond the joint; the single joint's 2e-5)")
         common(p)
 
 
 def _excite(session, **spec) -> None:
-    session.excite(json.dumps(spec))
+    session.excite(json.dumps({**spec, 'joint': session.target.channels.joint}))
+
+
+def _columns(session) -> tuple[str, str]:
+    """The trajectory columns of the joint: its position and its stiffness."""
+    joint = session.target.channels.joint
+    return joint, f'{joint}_stiffness'
 
 
 def _trajectory(session, times, columns, velocities=None) -> int:
@@ -83,14 +98,17 @@ def _frequency_response(args) -> int:
         args.stiffness, args.frequencies, cycles=args.cycles)
 
     def body(session, bags):
+        if args.hold_stiffness is not None:
+            _coupling(session, args.hold_stiffness)
+        inertia = args.inertia or session.target.inertia_kg_m2(protocol.position_rad)
         for k in protocol.stiffnesses_nm_per_rad:
-            fn = natural_frequency_hz(k, args.inertia)
+            fn = natural_frequency_hz(k, inertia)
             freqs = sine_frequencies(fn, protocol.frequencies)
             if args.hardware:        # the sensing rate bounds what can be seen
                 freqs = freqs[freqs <= 20.0]
             meta = {'protocol': 'vsa-experiment frequency-response',
                     'stiffness_cmd_nm_per_rad': k, 'position_rad': protocol.position_rad,
-                    'inertia_kg_m2': args.inertia,
+                    'inertia_kg_m2': inertia,
                     'excitation': 'position' if args.hardware else 'torque'}
             with recording(session, f'freq_k{k:g}', meta, args.out,
                            ('joint_states', 'sim/ground_truth')) as rec:
@@ -118,8 +136,9 @@ def _position_sine(session, protocol: FrequencyProtocol, f: float, total: float)
     dt = min(0.25 / f, 0.05)
     t = np.arange(1, int(total / dt) + 1) * dt
     a, w = protocol.deflection_rad, 2 * math.pi * f
-    _trajectory(session, t, {POSITION: protocol.position_rad + a * np.sin(w * t)},
-                {POSITION: a * w * np.cos(w * t)})
+    position, _ = _columns(session)
+    _trajectory(session, t, {position: protocol.position_rad + a * np.sin(w * t)},
+                {position: a * w * np.cos(w * t)})
 
 
 def _step_load(args) -> int:
@@ -127,10 +146,14 @@ def _step_load(args) -> int:
     protocol = SHORT_STEP if args.short else StepProtocol(args.stiffness, args.deflection_rad)
 
     def body(session, bags):
+        coupling = _coupling(session, args.hold_stiffness)
         for k in protocol.stiffnesses_nm_per_rad:
             torque = k * protocol.deflection_rad
             meta = {'protocol': 'vsa-experiment step-load', 'stiffness_cmd_nm_per_rad': k,
                     'position_rad': protocol.position_rad, 'torque_nm': torque}
+            if coupling is not None:            # the others give: what the load meets
+                meta['stiffness_expected_nm_per_rad'] = coupling.met_nm_per_rad(
+                    k, protocol.position_rad)
             with recording(session, f'step_k{k:g}', meta, args.out,
                            ('joint_states', 'sim/ground_truth')) as rec:
                 session.client.command(k, protocol.position_rad)
@@ -153,9 +176,12 @@ def _step_load(args) -> int:
 def _track(args) -> int:
     from vsa_ros.cli.experiment_session import mark_step, recording
     protocol = SHORT_TRACK if args.short else TrackProtocol(
-        args.amplitude_rad, args.frequency_hz, args.periods)
+        args.amplitude_rad, args.frequency_hz, args.periods, args.stiffness,
+        ramp_to_nm_per_rad=args.ramp_to)
 
     def body(session, bags):
+        if args.hold_stiffness is not None:
+            _coupling(session, args.hold_stiffness)
         motions = (
             ('sine', protocol.sine_stiffness_nm_per_rad, 0.0, protocol.sine()),
             ('ramp', protocol.ramp_from_nm_per_rad, protocol.ramp_position_rad,
@@ -167,12 +193,13 @@ def _track(args) -> int:
                            ('joint_states', 'trajectory_desired')) as rec:
                 session.client.command(k0, q0)
                 start_ns = session.client.now_ns()
+                position, stiffness = _columns(session)
                 if name == 'sine':
-                    columns = {POSITION: values, STIFFNESS: np.full_like(t, k0)}
-                    velocities = {POSITION: rates, STIFFNESS: np.zeros_like(t)}
+                    columns = {position: values, stiffness: np.full_like(t, k0)}
+                    velocities = {position: rates, stiffness: np.zeros_like(t)}
                 else:
-                    columns = {POSITION: np.full_like(t, q0), STIFFNESS: values}
-                    velocities = {POSITION: np.zeros_like(t), STIFFNESS: rates}
+                    columns = {position: np.full_like(t, q0), stiffness: values}
+                    velocities = {position: np.zeros_like(t), stiffness: rates}
                 _trajectory(session, t, columns, velocities)
                 session.client.sleep(0.5)
                 mark_step(session, kind=name, window_start_ns=start_ns,
@@ -181,12 +208,17 @@ def _track(args) -> int:
     return _with_session(args, body)
 
 
+def _coupling(session, hold_stiffness_nm_per_rad: float | None):
+    """A coupled finger's joint, the others held where the commander has them (at
+    --hold-stiffness first, if given; None: nothing couples)."""
+    from vsa_ros.cli.experiment_session import held_setpoints
+    held = held_setpoints(session, hold_stiffness_nm_per_rad)
+    return session.target.coupling(held) if held else None
+
+
 def _with_session(args, body) -> int:
     """`run_with_session` with the excitation publisher; --hardware implies --connect."""
     from vsa_ros.cli.experiment_session import run_with_session
-    if args.joint_target.plant != 'analytic':
-        raise ValueError(f'{args.command}: on the single joint (plant analytic) only so far: '
-                         'the MuJoCo plant has no sim/excitation')
     if args.hardware:
         args.connect = True
 

@@ -15,7 +15,8 @@ import subprocess
 import sys
 import time
 
-__all__ = ['STEP_TOPIC', 'Session', 'recording', 'mark_step', 'run_with_session']
+__all__ = ['STEP_TOPIC', 'Session', 'recording', 'mark_step', 'run_with_session',
+           'held_setpoints']
 
 STEP_TOPIC = 'experiment/step'
 
@@ -43,9 +44,12 @@ class Session:
                  '--namespace', args.namespace, *([] if self.sim_time else ['--wall-clock']),
                  *(['--ros-args', *extra] if extra else [])],
                 stdout=log, stderr=subprocess.STDOUT)
+        channels = self.target.channels         # (MuJoCo's sim/stiffness is a matrix)
+        estimates = None if self.target.plant == 'analytic' else \
+            [channels.topic(t) for t in ('stiffness_estimate', 'torque_estimate')]
         self.spinner = Spinner(lambda context: JointClient(
-            self.namespace, name='experiment', sim_time=self.sim_time,
-            channels=self.target.channels, context=context))
+            self.namespace, name='experiment', sim_time=self.sim_time, watched=estimates,
+            channels=channels, context=context))
         self.client = self.spinner.node
         self.publish_step = self.client.text_publisher(STEP_TOPIC)
 
@@ -119,3 +123,46 @@ def run_with_session(args, body: Callable, *, sim: bool) -> int:
         for bag in bags:
             print(bag)
     return 0
+
+
+def held_setpoints(session, stiffness_nm_per_rad: float | None
+                    ) -> dict[str, tuple[float, float]]:
+    """Where the commander holds the other joints of the target's finger: joint -> (k, q0)
+    from its diagnostics (one a second), after setting them to `stiffness_nm_per_rad`."""
+    target, client = session.target, session.client
+    others = [j for j in target.description.finger(target.finger).joint_names
+              if j != target.channels.joint]
+    if not others:
+        return {}
+    name = f'{session.namespace}/hand_commander/{target.finger}'
+
+    def held() -> dict[str, tuple[float, float]] | None:
+        status = client.seen()[1].get(name)
+        if status is None:
+            return None
+        values = {j: (float(status[2][f'{j}.stiffness_applied_nm_per_rad']),
+                      float(status[2][f'{j}.position_applied_rad'])) for j in others}
+        requested = [float(status[2][f'{j}.stiffness_requested_nm_per_rad']) for j in others]
+        if stiffness_nm_per_rad is not None and any(
+                abs(k - stiffness_nm_per_rad) > 1e-9 for k in requested):
+            return None         # (what it applies: the request, or clamped into reach)
+        return values
+    # A setpoint is idempotent: sent again until it is applied (the first message of a
+    # new publisher may go before the commander has matched it).
+    for _ in range(8):
+        for joint in others if stiffness_nm_per_rad is not None else ():
+            client.publish(target.description.joint_topic(joint, 'stiffness_setpoint'),
+                           stiffness_nm_per_rad)
+        if client.wait_until(lambda: held() is not None, 2.5):
+            break
+    values = held()
+    if values is None:
+        status = client.seen()[1].get(name)
+        raise RuntimeError(f'/diagnostics {name}: ' + (
+            'none came' if status is None else f'the other joints not set to '
+            f'--hold-stiffness {stiffness_nm_per_rad}: {status[2].get("last_event", "")}'))
+    for joint, (k, _) in values.items():
+        if stiffness_nm_per_rad is not None and abs(k - stiffness_nm_per_rad) > 1e-9:
+            print(f'vsa-experiment: {joint} held at {k:.4g} N*m/rad (--hold-stiffness '
+                  f'{stiffness_nm_per_rad:g} is outside its reach there)', file=sys.stderr)
+    return values

@@ -59,6 +59,18 @@ class ExperimentTarget:
         hand = self._finger_model
         return hand.joints[hand.joint_names.index(self.channels.joint)]
 
+    def inertia_kg_m2(self, position_rad: float = 0.0) -> float:
+        """What an excitation of the joint moves about its axis [kg·m²]: its link and the
+        links beyond it, the finger at `position_rad` elsewhere 0 (M_ii of the chain; the
+        analytic joint's: the sim's default link, 2e-5)."""
+        if self.plant == 'analytic':
+            return 2.0e-5
+        hand = self._finger_model
+        i = hand.joint_names.index(self.channels.joint)
+        q, unit = np.zeros(hand.size), np.zeros(hand.size)
+        q[i], unit[i] = position_rad, 1.0
+        return float(hand.chain.inverse_dynamics(q, np.zeros(hand.size), unit)[i])
+
     def coupling(self, held: Mapping[str, tuple[float, float]]) -> FingerCoupling:
         """How the other joints of its finger, held at `held` (joint -> (k, q₀)) by their
         motors, change what the protocol sets and measures on it.

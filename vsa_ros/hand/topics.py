@@ -16,7 +16,7 @@ HAND_WIDE_TOPICS = ('joint_trajectory', 'trajectory_desired', 'trajectory_status
                     'motor_commands', 'motor_states', 'joint_states',
                     'stiffness_matrix', 'sim/ground_truth', 'sim/contact_forces',
                     'sim/object_pose', 'sim/stiffness', 'sim/joint_torque', 'sim/object_force',
-                    '/diagnostics')
+                    'sim/excitation', '/diagnostics')
 
 
 def hand_topics(description: HandDescription) -> list[str]:

@@ -22,8 +22,8 @@ from vsa_ros.model.antagonistic import AntagonisticJoint
 from vsa_ros.model.errors import InfeasibleRequest, ModelError
 
 __all__ = ['MotorSetpoint', 'StiffnessRange', 'stiffness_range', 'solve_setpoint',
-           'solve_setpoints', 'MotorSetpoints', 'solve_ideal', 'linear_range',
-           'newton_arrays', 'solve_balance', 'cable_stiffness_range']
+           'solve_ideal', 'linear_range', 'newton_arrays', 'solve_balance',
+           'cable_stiffness_range']
 
 _NEWTON_ITERATIONS = 30
 _NEWTON_TOL = 1e-12   # relative, on the residuals
@@ -254,47 +254,6 @@ def _bracketed(joint: AntagonisticJoint, d: float, s: float) -> tuple[float, flo
     if residual(low) > 0 or residual(hi) < 0:
         return None
     return split(brentq(residual, low, hi, xtol=1e-15, rtol=1e-13))
-
-
-@dataclasses.dataclass(frozen=True)
-class MotorSetpoints:
-    """Many solved setpoints (arrays, one entry per request; see `MotorSetpoint`)."""
-
-    motor_upper_rad: np.ndarray
-    motor_lower_rad: np.ndarray
-    deflection_upper_m: np.ndarray
-    deflection_lower_m: np.ndarray
-
-
-def solve_setpoints(joint: AntagonisticJoint, stiffness_nm_per_rad: np.ndarray,
-                    position_rad: np.ndarray, *, external_torque_nm: np.ndarray | float = 0.0
-                    ) -> MotorSetpoints:
-    """`solve_setpoint` for arrays of requests: one vectorised Newton iteration on all of
-    them; the few it does not settle go through the scalar solve (and its errors).
-
-    Raises:
-        InfeasibleRequest, ModelError: as `solve_setpoint`, for the first request that has
-            no answer; its `index` attribute says which.
-    """
-    k = np.asarray(stiffness_nm_per_rad, float)
-    q = np.asarray(position_rad, float)
-    tau = np.broadcast_to(np.asarray(external_torque_nm, float), q.shape)
-    r, link = joint.joint_radius_m, joint.link
-    weight = link.mass_kg * link.gravity_m_per_s2 * link.com_m
-    d = (weight * np.cos(q) - tau) / r
-    s = (k + weight * np.sin(q)) / r ** 2
-    d_u, d_l, done = newton_arrays(joint, d, s)
-    finite = np.isfinite(k) & np.isfinite(q) & (k > 0) & (np.abs(q) <= joint.joint_limit_rad)
-    for i in np.flatnonzero(~(done & finite)):
-        try:
-            one = solve_setpoint(joint, float(k[i]), float(q[i]),
-                                 external_torque_nm=float(tau[i]))
-        except (InfeasibleRequest, ModelError) as exc:
-            exc.index = int(i)
-            raise
-        d_u[i], d_l[i] = one.deflection_upper_m, one.deflection_lower_m
-    phi_u, phi_l = joint.motor_angles(d_u, d_l, q)
-    return MotorSetpoints(np.asarray(phi_u, float), np.asarray(phi_l, float), d_u, d_l)
 
 
 def newton_arrays(joint: AntagonisticJoint, d: np.ndarray, s: np.ndarray

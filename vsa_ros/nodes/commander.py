@@ -140,7 +140,8 @@ class CommanderNode(PlannedTrajectories, Node):
     def _on_setpoint(self, setter, joint: str, msg: Float64) -> None:
         self._report(setter(joint, msg.data, self._now_s()))
         self._publish_matrix()
-        self._step()        # answer a setpoint at once, not at the next tick
+        if self.core.single:      # answer a setpoint at once, not at the next tick (a
+            self._step()          # hand's come in bursts, one per joint: the tick takes them)
 
     def _states(self, msg: JointState, topic: str, groups, *, finite: bool = False
                 ) -> dict[str, float] | None:
@@ -182,9 +183,13 @@ class CommanderNode(PlannedTrajectories, Node):
         self._estimate = estimate
         rows = (np.diag(estimate.stiffness_matrix_nm_per_rad), estimate.torque_nm,
                 estimate.torque_band_nm)
+        # The joints of the fingers this message brought (a front end may send each
+        # finger's pots on their own: the others' estimates went out with theirs).
+        fresh = [i for f in core.fingers if any(channels[c] in values for c in f.channels)
+                 for i in f.joints]
         for pubs, row in zip(self._estimate_pubs, rows, strict=True):
-            for pub, value in zip(pubs, row, strict=True):
-                pub.publish(Float64(data=float(value)))
+            for i in fresh:
+                pubs[i].publish(Float64(data=float(row[i])))
 
     def _step(self) -> None:
         clock_now, now, dt = self._control_clock.tick()

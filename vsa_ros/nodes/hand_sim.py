@@ -5,9 +5,12 @@ Thin over `vsa_ros.hand.mujoco_plant` (the physics) and `vsa_ros.hand` (the mode
 Subscribes `motor_commands` (any subset of the hand's motor names: each finger's commands
 may come from a publisher of their own), `sim/joint_torque` (JointState: effort = an
 external torque on each named joint) and `sim/object_force` (Vector3, world frame, N).
-Publishes `motor_states` (encoder-quantised angles, velocities, cable torque at the
-motor), `joint_states` (every joint and both of its levers, as the pots and their ADC read
-them: `<joint>`, `<joint>_lever_upper`, `<joint>_lever_lower`), `sim/ground_truth`,
+`sim/excitation` (String, JSON as the single joint's sim_plant takes, with the `joint` it
+acts on: a torque sine or step applied at the physics rate, the ground truth published at
+every physics step while it runs: the dynamic experiments). Publishes `motor_states`
+(encoder-quantised angles, velocities, cable torque at the motor), `joint_states` (every
+joint and both of its levers, as the pots and their ADC read them: `<joint>`,
+`<joint>_lever_upper`, `<joint>_lever_lower`), `sim/ground_truth`,
 `sim/contact_forces` and `sim/object_pose`. In virtual_can the drives' positions move the
 motors (`motor_source`) and the pots' volts go to the drives' analog inputs (`pot_sink`),
 so joint_states come from the driver and hand_pots, as on hardware. Stiffness, measured
@@ -32,7 +35,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Float64MultiArray, String
 from std_srvs.srv import Trigger
 
 from vsa_ros.hand.build import build_true_hand
@@ -48,6 +51,7 @@ from vsa_ros.nodes._convert import (
 from vsa_ros.nodes._ros import declare_parameters, main_for, publisher, subscription
 from vsa_ros.params import ParameterError
 from vsa_ros.sensing.params import HAND_POT_OFFSET_V
+from vsa_ros.sim.excitation import Excitation, ExcitationError, parse_excitation
 from vsa_ros.sim.params import build_motor_params
 
 FAULT_PARAMS = ('fault.stall_motor', 'fault.drop_finger')
@@ -79,6 +83,7 @@ class HandSimNode(Node):
         self._target_velocity: np.ndarray | None = None
         self._joint_torque = np.zeros(len(self.joint_names))
         self._object_force = np.zeros(3)
+        self.excitation: Excitation | None = None
         self._probe_rad = float(v['stiffness_probe_rad'])
         self._probe_nm = float(v['stiffness_probe_nm'])
         self._probe = None            # a running sim/measure_stiffness (a generator)
@@ -105,6 +110,7 @@ class HandSimNode(Node):
             subscription(self, JointState, 'motor_commands', self._on_commands)
         subscription(self, JointState, 'sim/joint_torque', self._on_joint_torque)
         subscription(self, Vector3, 'sim/object_force', self._on_object_force)
+        subscription(self, String, 'sim/excitation', self._on_excitation)
         self.create_service(Trigger, 'sim/measure_stiffness', self._on_measure)
         self.create_service(Trigger, 'sim/restoring_stiffness', self._on_restoring)
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -198,6 +204,15 @@ class HandSimNode(Node):
             return
         self._object_force = force
 
+    def _on_excitation(self, msg: String) -> None:
+        try:
+            self.excitation = parse_excitation(msg.data, self.plant.time_s,
+                                               joints=self.joint_names)
+        except ExcitationError as exc:
+            self.get_logger().warning(f'{exc}; ignored')
+            return
+        self.get_logger().info(f'excitation {self.excitation}')
+
     def _on_measure(self, request: Trigger.Request, response: Trigger.Response):
         if self._probe is not None:
             response.success, response.message = False, 'a stiffness probe is running already'
@@ -233,10 +248,22 @@ class HandSimNode(Node):
             self.plant.motor_rad = np.asarray(self._motor_source(), float)
             self.plant.motor_rad_s = np.zeros_like(self.plant.motor_rad)
             self._targets = self.plant.motor_rad
-        for _ in range(self._steps_per_tick):
+        excitation = self.excitation
+        fast = excitation is not None and excitation.active(self.plant.time_s)
+        n, now_s = self._steps_per_tick, self.get_clock().now().nanoseconds * 1e-9
+        for step in range(n):
+            torque = self._joint_torque
+            if fast:
+                torque = torque.copy()
+                torque[self.joint_names.index(excitation.joint)] += \
+                    excitation.torque(self.plant.time_s)
             self.plant.step(self._targets, target_velocity_rad_s=self._target_velocity,
-                            joint_torque_nm=self._joint_torque,
-                            object_force_n=self._object_force)
+                            joint_torque_nm=torque, object_force_n=self._object_force)
+            if fast:        # every physics step, stamped where it lies on the clock
+                self._publish_truth(self._step_stamp(now_s, n - 1 - step),
+                                    self.plant.readout(), torque)
+        if excitation is not None and excitation.finished(self.plant.time_s):
+            self.excitation = None
         if self._probe is not None:
             self._advance_probe()
         stamp = self._stamp()
@@ -259,11 +286,8 @@ class HandSimNode(Node):
             self._joint_states.publish(make_joint_state(
                 stamp, [self._sensed_names[i] for i in live_s],
                 (volts[live_s] - HAND_POT_OFFSET_V) / self._gain))
-        self._truth.publish(make_joint_state(
-            stamp, [*self.joint_names, *motor_names],
-            np.concatenate([out.position_rad, out.motor_rad]),
-            np.concatenate([out.velocity_rad_s, out.motor_rad_s]),
-            np.concatenate([self._joint_torque, out.tension_n])))
+        if not fast:
+            self._publish_truth(stamp, out, self._joint_torque)
         self._contacts.publish(make_joint_state(stamp, self._finger_names,
                                                 np.zeros(len(self._finger_names)), (),
                                                 out.contact_force_n))
@@ -276,6 +300,26 @@ class HandSimNode(Node):
             pose.pose.orientation.w, pose.pose.orientation.x, pose.pose.orientation.y, \
                 pose.pose.orientation.z = (float(c) for c in quat)
             self._object_pose.publish(pose)
+
+    def _publish_truth(self, stamp, out, torque_nm: np.ndarray) -> None:
+        """sim/ground_truth: joints and motors; effort = the applied joint torques, the
+        cable tensions."""
+        self._truth.publish(make_joint_state(
+            stamp, [*self.joint_names, *self.motor_names],
+            np.concatenate([out.position_rad, out.motor_rad]),
+            np.concatenate([out.velocity_rad_s, out.motor_rad_s]),
+            np.concatenate([torque_nm, out.tension_n])))
+
+    def _step_stamp(self, now_s: float, steps_before_end: int):
+        """The stamp of a physics step of this tick: its physics time when the node drives
+        /clock, else spread back from now over the tick's wall period."""
+        if self._clock_pub is not None:
+            t = self.plant.time_s
+        else:
+            t = now_s - steps_before_end * self.plant.dt / float(self._values['realtime_factor'])
+        msg = ClockMsg()
+        msg.clock.sec, msg.clock.nanosec = divmod(int(round(t * 1e9)), 1_000_000_000)
+        return msg.clock
 
     def _stamp(self):
         """Now: the physics' time when the node drives /clock (published here, before

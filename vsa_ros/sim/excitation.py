@@ -29,13 +29,15 @@ class ExcitationError(ValueError):
 
 @dataclasses.dataclass(frozen=True)
 class Excitation:
-    """A sine (amplitude_nm · sin 2πf(t − start)) or a step (amplitude_nm from start)."""
+    """A sine (amplitude_nm · sin 2πf(t − start)) or a step (amplitude_nm from start) on
+    one joint ('': the single joint's)."""
 
     kind: str
     amplitude_nm: float
     duration_s: float
     frequency_hz: float = 0.0
     start_s: float = 0.0
+    joint: str = ''
 
     def torque(self, t_s: float) -> float:
         """The torque at plant time `t_s` [N·m] (0 outside the excitation)."""
@@ -55,12 +57,15 @@ class Excitation:
 
 
 def parse_excitation(text: str, now_s: float, *, max_torque_nm: float = 1.0,
-                     max_frequency_hz: float = 400.0) -> Excitation:
-    """An excitation from its JSON request, starting at `now_s` + its optional `delay_s`.
+                     max_frequency_hz: float = 400.0,
+                     joints: tuple[str, ...] | list[str] = ()) -> Excitation:
+    """An excitation from its JSON request, starting at `now_s` + its optional `delay_s`,
+    on its `joint` (one of `joints`; optional when there is one).
 
     Raises:
-        ExcitationError: not JSON, unknown kind, a number missing, not finite or out of
-            range (|amplitude| ≤ max_torque_nm, 0 < frequency ≤ max, 0 < duration ≤ 600 s).
+        ExcitationError: not JSON, unknown kind or joint, a number missing, not finite or
+            out of range (|amplitude| ≤ max_torque_nm, 0 < frequency ≤ max, 0 < duration
+            ≤ 600 s).
     """
     try:
         spec = json.loads(text)
@@ -84,4 +89,7 @@ def parse_excitation(text: str, now_s: float, *, max_torque_nm: float = 1.0,
     duration = number('duration_s', 1e-3, 600.0)
     frequency = number('frequency_hz', 1e-3, max_frequency_hz) if kind == 'sine' else 0.0
     delay = number('delay_s', 0.0, 60.0, 0.0)
-    return Excitation(kind, amplitude, duration, frequency, now_s + delay)
+    joint = spec.get('joint', joints[0] if len(joints) == 1 else '')
+    if joints and joint not in joints:
+        raise ExcitationError('joint', joint, f'must be one of {list(joints)}')
+    return Excitation(kind, amplitude, duration, frequency, now_s + delay, joint)
