@@ -15,7 +15,8 @@ import dataclasses
 import math
 from pathlib import Path
 
-__all__ = ['ParamSpec', 'ParameterError', 'Value', 'float_spec', 'node_file_values']
+__all__ = ['check_known', 'ParamSpec', 'ParameterError', 'Value', 'float_spec',
+           'node_file_values']
 
 Value = float | int | str | bool | list[str]
 
@@ -67,14 +68,37 @@ def float_spec(name: str, default: float, description: str, unit: str, low: floa
     """A float parameter with its range (integers in the arguments become floats)."""
     return ParamSpec(name, float(default), description, unit, float(low), float(high))
 
+def check_known(path, flat: Mapping[str, Value], known: Sequence[str],
+                groups: Sequence[str]) -> None:
+    """Refuse a key of a file's `groups` (e.g. `scale`) that is none of `known`, naming
+    the file, the key and the closest known one: a misspelt parameter would be ignored.
+
+    Raises:
+        ParameterError: the first unknown key.
+    """
+    import difflib
+    for key, value in flat.items():
+        if key.split('.')[0] in groups and key not in known:
+            close = difflib.get_close_matches(key, known, n=1, cutoff=0.5)
+            hint = f'; did you mean {close[0]}?' if close else ''
+            raise ParameterError(key, value, f'{path}: no such parameter{hint}')
+
+
 def node_file_values(path, nodes: Sequence[str]) -> dict[str, Value]:
     """The parameters a ROS parameter file gives nodes of these names (`**` for every
-    node), flattened to dotted names as they are declared."""
+    node; none named: every block), flattened to dotted names as they are declared."""
     import yaml
     data = yaml.safe_load(Path(path).read_text(encoding='utf-8')) or {}
     flat: dict[str, Value] = {}
+    if not isinstance(data, Mapping):
+        raise ParameterError('file', str(path), 'not a ROS parameter file (node: '
+                             '{ros__parameters: ...})')
     for key, block in data.items():
-        if key.split('/')[-1] in nodes:
+        if not isinstance(block or {}, Mapping) or \
+                not isinstance((block or {}).get('ros__parameters') or {}, Mapping):
+            raise ParameterError('file', str(path), f'not a ROS parameter file ({key!r} is no '
+                                 'node: {ros__parameters: ...})')
+        if not nodes or key.split('/')[-1] in nodes:
             _flatten((block or {}).get('ros__parameters') or {}, '', flat)
     return flat
 

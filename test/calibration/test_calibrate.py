@@ -141,3 +141,19 @@ def test_single_sided_runs_alone_fit_the_mechanism_and_name_the_joint_unidentifi
     for key in ('joint.radius_m', 'friction.coulomb_nm', 'friction.viscous_nm_s_per_rad'):
         assert key in cal.unidentifiable, key
     assert not any(k.startswith('pot.') for k in cal.fitted)
+
+
+def test_a_friction_the_data_want_at_zero_is_reported_at_its_bound():
+    """No tension friction in the truth: its estimate sits on the bound 0, where the
+    residuals do depend on it (trf gives it a zero Jacobian column all the same)."""
+    believed = believed_values()
+    truth = perturbed_truth(1.0, 0.0, 1.0)
+    steps = run_protocol(truth, believed, SHORT, coulomb_nm=3e-4, tension_ratio=0.0)
+    cal = calibrate(believed, steps, bootstrap=0)
+    key = 'friction.tension_ratio'
+    assert key not in cal.unidentifiable, cal.unidentifiable
+    assert key in cal.at_bound and cal.at_bound[key] == pytest.approx(0.0, abs=1e-9)
+    assert cal.values[key] == cal.at_bound[key]
+    assert 'friction.viscous_nm_s_per_rad' in cal.unidentifiable     # that one truly not
+    assert json_summary(cal)['at_bound'] == {key: cal.at_bound[key]}
+    assert 'tension_ratio: 0.0  # at the bound' in overlay_text(cal, 'test')

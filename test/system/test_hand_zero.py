@@ -73,7 +73,8 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
     motors: deque = deque(maxlen=500)
     probe.create_subscription(JointState, 'motor_states', lambda m: motors.append(
         (time.monotonic(), list(m.position))) if len(m.name) == motor_count else None, 10)
-    pubs = {j: probe.create_publisher(Float64, f'{j}/stiffness_setpoint', 10)
+    topic = hand.description.joint_topic            # (the joint's: no folder)
+    pubs = {j: probe.create_publisher(Float64, topic(j, 'stiffness_setpoint'), 10)
             for j in hand.joint_names}
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(probe)

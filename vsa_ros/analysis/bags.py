@@ -73,46 +73,103 @@ class RunData:
 _STEP_SIGNALS = ('joint', 'lever_upper', 'lever_lower', 'motor_upper', 'motor_lower')
 
 
+#: The protocol a stiffness run's bag names (a bag without one is older: taken as one).
+STIFFNESS_PROTOCOL = 'vsa-experiment stiffness'
+#: The dynamic experiments' protocols.
+DYNAMIC_PROTOCOLS = ('vsa-experiment frequency-response', 'vsa-experiment step-load',
+                     'vsa-experiment track')
+#: What every experiment/step record of a stiffness run has.
+_STEP_KEYS = ('index', 'mass_kg', 'arm_m', 'torque_nm', 'window_start_ns', 'window_end_ns')
+
+
 def _custom_data(bag: Path) -> dict[str, str]:
-    meta = yaml.safe_load((bag / 'metadata.yaml').read_text(encoding='utf-8'))
-    return dict(meta['rosbag2_bagfile_information'].get('custom_data') or {})
+    """The settings a bag's metadata keeps.
+
+    Raises:
+        AnalysisError: no metadata.yaml, or one that is not rosbag2's.
+    """
+    if not (bag / 'metadata.yaml').is_file():
+        raise AnalysisError(f'{bag}: no metadata.yaml: not a bag (or an unclosed one: try '
+                            'vsa-bag repair)')
+    try:
+        meta = yaml.safe_load((bag / 'metadata.yaml').read_text(encoding='utf-8'))
+        return dict(meta['rosbag2_bagfile_information'].get('custom_data') or {})
+    except (yaml.YAMLError, UnicodeDecodeError, TypeError, KeyError, AttributeError) as exc:
+        raise AnalysisError(f'{bag}: metadata.yaml is not a rosbag2 description '
+                            f'({type(exc).__name__}: {exc})') from exc
+
+
+def _messages(bag: Path, suffixes: tuple[str, ...]):
+    """(topic, receipt stamp [ns], message) of the topics ending in `suffixes`.
+
+    Raises:
+        AnalysisError: a bag rosbags cannot read (empty, truncated, another format).
+    """
+    from rosbags.rosbag2 import ReaderError
+    try:
+        with Reader(bag) as reader:
+            wanted = [c for c in reader.connections if c.topic.endswith(suffixes)]
+            for connection, stamp, data in reader.messages(connections=wanted):
+                yield connection.topic, stamp, _TYPESTORE.deserialize_cdr(data,
+                                                                          connection.msgtype)
+    except (ReaderError, OSError, ValueError, KeyError) as exc:
+        if isinstance(exc, AnalysisError):
+            raise
+        raise AnalysisError(f'{bag}: cannot read it ({type(exc).__name__}: {exc}): empty, '
+                            'truncated or not a rosbag2 bag (vsa-bag check says more)') from exc
+
+
+def _record(bag: Path, text: str) -> dict:
+    """One experiment/step record."""
+    try:
+        record = json.loads(text)
+    except ValueError as exc:
+        raise AnalysisError(f'{bag}: an experiment/step record is not JSON: {text[:60]!r}') \
+            from exc
+    if not isinstance(record, dict):
+        raise AnalysisError(f'{bag}: an experiment/step record is not an object: {text[:60]!r}')
+    return record
 
 
 def protocol_of(bag: str | Path) -> str:
-    """The `protocol` setting in a bag's metadata ('' when none)."""
-    bag = Path(bag)
-    if not (bag / 'metadata.yaml').is_file():
+    """The `protocol` setting in a bag's metadata ('' when none or no bag)."""
+    try:
+        return _custom_data(Path(bag)).get('protocol', '')
+    except AnalysisError:
         return ''
-    return _custom_data(bag).get('protocol', '')
 
 
 def read_run(bag: str | Path) -> RunData:
     """Settings, load steps and measured joint angles of one stiffness run.
 
     Raises:
-        AnalysisError: no metadata, no experiment/step or joint_states messages.
+        AnalysisError: not a readable bag, another experiment's (its protocol, or step
+            records without a stiffness run's keys), no experiment/step or joint_states
+            messages.
     """
     bag = Path(bag)
-    if not (bag / 'metadata.yaml').is_file():
-        raise AnalysisError(f'{bag}: no metadata.yaml (an unclosed bag? try vsa-bag repair)')
     settings = _custom_data(bag)
+    protocol = settings.get('protocol', STIFFNESS_PROTOCOL)
+    if protocol != STIFFNESS_PROTOCOL:
+        raise AnalysisError(f'{bag}: a {protocol!r} run, not a stiffness run')
     channels = JointChannels.from_settings(settings)
     records: list[dict] = []
     columns: dict[str, list[tuple[int, float]]] = {}            # every name's samples
-    with Reader(bag) as reader:
-        wanted = [c for c in reader.connections if c.topic.endswith(
-            ('/experiment/step', '/joint_states', '/motor_states'))]
-        for connection, stamp, data in reader.messages(connections=wanted):
-            msg = _TYPESTORE.deserialize_cdr(data, connection.msgtype)
-            if connection.topic.endswith('/experiment/step'):
-                records.append(json.loads(msg.data))
-                continue
-            names = list(msg.name)
-            if len(msg.position) == len(names):
-                for name, value in zip(names, msg.position, strict=True):
-                    columns.setdefault(name, []).append((stamp, float(value)))
+    for topic, stamp, msg in _messages(bag, ('/experiment/step', '/joint_states',
+                                             '/motor_states')):
+        if topic.endswith('/experiment/step'):
+            records.append(_record(bag, msg.data))
+            continue
+        names = list(msg.name)
+        if len(msg.position) == len(names):
+            for name, value in zip(names, msg.position, strict=True):
+                columns.setdefault(name, []).append((stamp, float(value)))
     if not records:
         raise AnalysisError(f'{bag}: no experiment/step messages (not a stiffness run)')
+    missing = sorted({k for r in records for k in _STEP_KEYS if k not in r})
+    if missing:
+        raise AnalysisError(f'{bag}: experiment/step records without {missing}: not a '
+                            'stiffness run')
     if not columns.get(channels.joint):
         raise AnalysisError(f'{bag}: no joint_states messages of {channels.joint}')
     series = {name: (np.array([r[0] for r in rows]), np.array([r[1] for r in rows]))
@@ -192,32 +249,30 @@ def read_dynamic_run(bag: str | Path) -> DynamicRun:
         AnalysisError: no metadata or no experiment/step records.
     """
     bag = Path(bag)
-    if not (bag / 'metadata.yaml').is_file():
-        raise AnalysisError(f'{bag}: no metadata.yaml (an unclosed bag? try vsa-bag repair)')
     settings = _custom_data(bag)
+    if settings.get('protocol') not in DYNAMIC_PROTOCOLS:
+        raise AnalysisError(f'{bag}: a {settings.get("protocol", "stiffness")!r} run, not a '
+                            'dynamic experiment')
     signals_of = _signals(JointChannels.from_settings(settings))
     records: list[dict] = []
     samples: dict[str, list[tuple[float, float]]] = {name: [] for name in signals_of}
-    suffixes = {s[0] for s in signals_of.values()} | {'/experiment/step'}
-    with Reader(bag) as reader:
-        wanted = [c for c in reader.connections if any(c.topic.endswith(s) for s in suffixes)]
-        for connection, stamp, data in reader.messages(connections=wanted):
-            msg = _TYPESTORE.deserialize_cdr(data, connection.msgtype)
-            if connection.topic.endswith('/experiment/step'):
-                records.append(json.loads(msg.data))
+    suffixes = tuple({s[0] for s in signals_of.values()} | {'/experiment/step'})
+    for topic, stamp, msg in _messages(bag, suffixes):
+        if topic.endswith('/experiment/step'):
+            records.append(_record(bag, msg.data))
+            continue
+        for name, (suffix, joint, field, by_receipt) in signals_of.items():
+            if not topic.endswith(suffix):
                 continue
-            for name, (suffix, joint, field, by_receipt) in signals_of.items():
-                if not connection.topic.endswith(suffix):
-                    continue
-                if joint is None:
-                    if np.ndim(msg.data) == 0:      # (MuJoCo's sim/stiffness is a matrix)
-                        samples[name].append((stamp * 1e-9, float(msg.data)))
-                    continue
-                names, values = list(msg.name), getattr(msg, field)
-                if joint in names and len(values) == len(names):
-                    t = stamp * 1e-9 if by_receipt else \
-                        msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-                    samples[name].append((t, float(values[names.index(joint)])))
+            if joint is None:
+                if np.ndim(msg.data) == 0:      # (MuJoCo's sim/stiffness is a matrix)
+                    samples[name].append((stamp * 1e-9, float(msg.data)))
+                continue
+            names, values = list(msg.name), getattr(msg, field)
+            if joint in names and len(values) == len(names):
+                t = stamp * 1e-9 if by_receipt else \
+                    msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+                samples[name].append((t, float(values[names.index(joint)])))
     if not records:
         raise AnalysisError(f'{bag}: no experiment/step messages')
     signals = {}

@@ -12,12 +12,15 @@ import argparse
 from pathlib import Path
 import sys
 
-from vsa_ros.analysis.bags import AnalysisError, protocol_of, read_dynamic_run, read_run
+from vsa_ros.analysis.bags import (
+    AnalysisError,
+    DYNAMIC_PROTOCOLS,
+    protocol_of,
+    read_dynamic_run,
+    read_run,
+)
 from vsa_ros.analysis.report import write_report
 from vsa_ros.analysis.stiffness import analyse_run, repeatability
-
-DYNAMIC = ('vsa-experiment frequency-response', 'vsa-experiment step-load',
-           'vsa-experiment track')
 
 
 def _dynamic_report(paths: list[Path], out: Path) -> Path:
@@ -52,7 +55,7 @@ def main(argv: list[str] | None = None) -> int:
     if not paths:
         print('vsa-analyze: error: no bags found', file=sys.stderr)
         return 2
-    dynamic = [p for p in paths if protocol_of(p) in DYNAMIC]
+    dynamic = [p for p in paths if protocol_of(p) in DYNAMIC_PROTOCOLS]
     static = [p for p in paths if p not in dynamic]
     out = args.out or paths[0].parent
     try:

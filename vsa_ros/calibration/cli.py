@@ -95,6 +95,8 @@ def main(argv: list[str] | None = None) -> int:
     else:
         for key, (value, std) in cal.fitted.items():
             print(f'{key:34s} {value:12.6g} +- {std:.3g}  (was {cal.prior[key]:.6g})')
+        for key, value in cal.at_bound.items():
+            print(f'{key:34s} {value:12.6g} at bound  (was {cal.prior[key]:.6g})')
         for key, why in cal.unidentifiable.items():
             print(f'{key:34s} not identifiable: {why}')
         print(f'RMS torque residual {cal.rms_before.get("torque", float("nan")):.3g} -> '
@@ -122,7 +124,7 @@ def _calibrate_description(runs, args) -> int:
         print(f'vsa-calibrate: {exc}', file=sys.stderr)
         return 1
     out = args.out if args.out.suffix == '.yaml' else args.out / f'calibrated_{path.stem}.yaml'
-    write_variant(out, path, {j: {k: v for k, (v, _) in c.fitted.items()}
+    write_variant(out, path, {j: {**{k: v for k, (v, _) in c.fitted.items()}, **c.at_bound}
                               for j, c in results.items()})
     if args.json:
         print(json.dumps({j: json_summary(c) for j, c in results.items()}))
@@ -130,6 +132,8 @@ def _calibrate_description(runs, args) -> int:
     for joint, cal in results.items():
         for key, (value, std) in cal.fitted.items():
             print(f'{joint:14s} {key:30s} {value:12.6g} +- {std:.3g}  (was {cal.prior[key]:.6g})')
+        for key, value in cal.at_bound.items():
+            print(f'{joint:14s} {key:30s} {value:12.6g} at bound')
         for key, why in cal.unidentifiable.items():
             print(f'{joint:14s} {key:30s} not identifiable: {why}')
     print(f'wrote {out} (hand_file of the commander)')

@@ -146,6 +146,8 @@ class Calibration:
         bootstrap_std: key -> standard deviation over bootstrap resamples of the runs
             (NaN where there were too few runs).
         unidentifiable: key -> why the data cannot identify it (held at the prior).
+        at_bound: key -> its estimate, on a bound of its range (e.g. friction 0): the data
+            depend on it and want it there (no σ: the fit cannot move past the bound).
         correlation: correlation matrix of `fitted` (keys in `fitted` order).
         condition_number: of the scaled Jacobian of the identified parameters.
         rms_before, rms_after: per residual group, RMS residual with the prior values and
@@ -163,6 +165,7 @@ class Calibration:
     rms_before: dict[str, float]
     rms_after: dict[str, float]
     noise: dict[str, float]
+    at_bound: dict[str, float] = dataclasses.field(default_factory=dict)
 
 
 def calibrate(prior: Mapping[str, float], steps: StepObservations,
@@ -187,7 +190,8 @@ def calibrate(prior: Mapping[str, float], steps: StepObservations,
             if not k.startswith('pot.') or len(steps)]       # offsets need the pots
     noise = dict(NOISE)
     rms_before = _rms(residual_groups(base, steps, single))
-    free, unidentifiable = list(keys), {}
+    prior_values = dict(base)
+    free, unidentifiable, at_bound = list(keys), {}, {}
     x, jac, cond = _solve(base, free, steps, single, noise)
     noise = _settle_noise(_values(base, free, x), steps, single, noise)
     while True:
@@ -196,8 +200,13 @@ def calibrate(prior: Mapping[str, float], steps: StepObservations,
         if not drop:
             break
         key, why = drop
-        unidentifiable[key] = why
-        x = np.delete(x, free.index(key))
+        i = free.index(key)
+        bound = _depends_at_bound(base, free, x, i, steps, single, noise)
+        if bound is not None:
+            at_bound[key] = base[key] = bound       # held there for the rest
+        else:
+            unidentifiable[key] = why
+        x = np.delete(x, i)
         free.remove(key)
         if not free:
             break
@@ -208,9 +217,9 @@ def calibrate(prior: Mapping[str, float], steps: StepObservations,
     corr = cov / np.outer(sd, sd) if free else cov
     fitted = {k: (values[k], float(s)) for k, s in zip(free, std, strict=True)}
     boot = _bootstrap(base, free, x, steps, single, noise, bootstrap, seed)
-    return Calibration(values, dict(base), fitted, boot, unidentifiable, corr,
+    return Calibration(values, prior_values, fitted, boot, unidentifiable, corr,
                        float(cond), rms_before,
-                       _rms(residual_groups(values, steps, single)), noise)
+                       _rms(residual_groups(values, steps, single)), noise, at_bound)
 
 
 def _values(base: Mapping[str, float], free: Sequence[str], x: np.ndarray) -> dict[str, float]:
@@ -257,6 +266,23 @@ def _settle_noise(values, steps, single, noise) -> dict[str, float]:
 
 def _covariance(jac: np.ndarray) -> np.ndarray:
     return np.linalg.pinv(jac.T @ jac)
+
+
+def _depends_at_bound(base, free, x, i, steps, single, noise) -> float | None:
+    """The bound parameter `i` sits on, if the residuals move when it is stepped off it
+    into its range (trf gives a parameter held on a bound a zero Jacobian column, whether
+    or not the data depend on it); else None."""
+    p = _BY_KEY[free[i]]
+    lo, hi = (p.low - base[free[i]]) / p.scale, (p.high - base[free[i]]) / p.scale
+    on_low = abs(x[i] - lo) < 1e-6
+    if not (on_low or abs(x[i] - hi) < 1e-6):
+        return None
+    fun = _scaled_residuals(base, free, steps, single, noise)
+    step = np.zeros_like(x)
+    step[i] = 1e-3 if on_low else -1e-3
+    here = fun(x)
+    moved = np.linalg.norm(fun(x + step) - here) > 1e-6 * max(np.linalg.norm(here), 1.0)
+    return (p.low if on_low else p.high) if moved else None
 
 
 def _unidentified(free: Sequence[str], jac: np.ndarray) -> tuple[str, str] | None:

@@ -50,6 +50,10 @@ def overlay_text(cal: Calibration, sources: str, pot_sensor_yaml: Path | None = 
         note = f'  # +- {std:.3g} (1 sigma, Jacobian)' + (
             f'; bootstrap {boot:.3g}' if boot == boot else '')
         groups.setdefault(group, []).append(f'      {name}: {float_literal(value)}{note}')
+    for key, value in cal.at_bound.items():
+        group, name = key.split('.', 1)
+        groups.setdefault(group, []).append(f'      {name}: {float_literal(value)}  # at the '
+                                            'bound of its range: the data want it there')
     lines = ['# vsa-calibrate: fitted to ' + sources,
              '# Load after mechanism.yaml: --params-file config/mechanism.yaml '
              '--params-file calibrated.yaml',
@@ -86,9 +90,11 @@ def write_overlay(cal: Calibration, path: Path, sources: str,
 
 
 def json_summary(cal: Calibration) -> dict[str, object]:
-    """The ``--json`` object: {key: {value, std}}, RMS torque residuals, unidentifiable."""
+    """The ``--json`` object: {key: {value, std}}, RMS torque residuals, unidentifiable,
+    at_bound {key: value}."""
     out: dict[str, object] = {k: {'value': v, 'std': s} for k, (v, s) in cal.fitted.items()}
     out['rms_residual_before'] = cal.rms_before.get('torque', float('nan'))
     out['rms_residual_after'] = cal.rms_after.get('torque', float('nan'))
     out['unidentifiable'] = sorted(cal.unidentifiable)
+    out['at_bound'] = dict(cal.at_bound)
     return out

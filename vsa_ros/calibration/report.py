@@ -140,6 +140,8 @@ def write_report(cal: Calibration, steps: StepObservations, single: Sequence[Sin
     for key, (value, std) in cal.fitted.items():
         lines.append(f'| `{key}` | {cal.prior[key]:.6g} | {value:.6g} | {std:.3g} | '
                      f'{cal.bootstrap_std.get(key, float("nan")):.3g} |')
+    lines += [f'| `{key}` | {cal.prior[key]:.6g} | {value:.6g} (at bound) | — | — |'
+              for key, value in cal.at_bound.items()]
     lines += ['', 'Not identifiable from these runs (held at their prior values):', '']
     lines += [f'- `{k}`: {why}' for k, why in cal.unidentifiable.items()] or ['- none']
     lines += ['', f'Condition number of the scaled Jacobian: {cal.condition_number:.3g}.', '',

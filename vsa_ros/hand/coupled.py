@@ -30,6 +30,10 @@ from vsa_ros.model.solver import cable_stiffness_range, newton_arrays, solve_bal
 
 __all__ = ['CoupledHand', 'HandForces', 'HandSetpoint', 'HandInfeasible']
 
+#: Up to this many balances of one curve are solved one by one (plain floats: 20 µs each)
+#: rather than as arrays (whose numpy overhead costs ~0.4 ms a call).
+_SCALAR_SOLVES = 4
+
 
 class HandInfeasible(InfeasibleRequest):
     """A request one joint of the hand cannot meet; `joint` names it.
@@ -147,6 +151,13 @@ class CoupledHand:
         self._routing_sq = self.routing ** 2
         self._own = np.zeros_like(self.routing, bool)
         self._own[np.arange(2 * n), self.cable_joint] = True
+        # The solve's levels, distal first: (joints, their radii, their cables), once.
+        self._levels = []
+        for level in range(int(self.depth.max()), -1, -1):
+            at = np.flatnonzero(self.depth == level)
+            self._levels.append((at, np.array([self.joints[j].joint_radius_m for j in at]),
+                                 np.concatenate([2 * at, 2 * at + 1])))
+        self._groups = {int(at[0]): self._balance_groups(at) for at, _, _ in self._levels}
 
     @property
     def size(self) -> int:
@@ -235,12 +246,13 @@ class CoupledHand:
         return HandForces(d, t, k, self.routing.T @ t, self.chain.torque(q),
                           self.stiffness_matrix(k, q))
 
-    def stiffness_matrix(self, tension_slope_n_per_m: np.ndarray, position_rad: np.ndarray
-                         ) -> np.ndarray:
-        """K = Rᵀ diag(T') R + K_g [N·m/rad]."""
+    def stiffness_matrix(self, tension_slope_n_per_m: np.ndarray, position_rad: np.ndarray,
+                         chain_stiffness: np.ndarray | None = None) -> np.ndarray:
+        """K = Rᵀ diag(T') R + K_g [N·m/rad] (K_g of the chain at q unless given)."""
         r = self.routing
-        return r.T @ (np.asarray(tension_slope_n_per_m)[:, None] * r) \
-            + self.chain.stiffness(position_rad)
+        k_g = self.chain.stiffness(position_rad) if chain_stiffness is None else \
+            chain_stiffness
+        return r.T @ (np.asarray(tension_slope_n_per_m)[:, None] * r) + k_g
 
     def estimate(self, lever_rad: np.ndarray, position_rad: np.ndarray
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -278,27 +290,24 @@ class CoupledHand:
                            'external_torque')
         self._check(q, k)
         gravity = self.chain.torque(q)
-        k_gravity = np.diag(self.chain.stiffness(q))
+        k_chain = self.chain.stiffness(q)
+        k_gravity = np.diag(k_chain)
         deflection = np.zeros(2 * n)
         tension = np.zeros(2 * n)
         slope = np.zeros(2 * n)
         solved = np.zeros(2 * n, bool)
-        for level in range(int(self.depth.max()), -1, -1):
-            joints = np.flatnonzero(self.depth == level)
+        for joints, radius, cables in self._levels:
             # What the already solved (distal) cables put on these joints.
             load = self.routing[:, joints].T @ np.where(solved, tension, 0.0)
             extra = self._routing_sq[:, joints].T @ np.where(solved, slope, 0.0)
-            radius = np.array([self.joints[j].joint_radius_m for j in joints])
             d = -(gravity[joints] + tau[joints] + load) / radius
             s = (k[joints] - k_gravity[joints] - extra) / radius ** 2
             d_u, d_l = self._solve_level(joints, d, s, q, k, extra, k_gravity)
-            upper, lower = 2 * joints, 2 * joints + 1
-            deflection[upper], deflection[lower] = d_u, d_l
-            solved[upper] = solved[lower] = True
-            cables = np.concatenate([upper, lower])
+            deflection[cables] = np.concatenate([d_u, d_l])
+            solved[cables] = True
             tension[cables], slope[cables] = self._values(cables, deflection[cables])
         return HandSetpoint(self.motor_angles(deflection, q), deflection, tension, q, k, tau,
-                            self.stiffness_matrix(slope, q))
+                            self.stiffness_matrix(slope, q, k_chain))
 
     def solve_samples(self, position_rad: np.ndarray, stiffness_nm_per_rad: np.ndarray,
                       external_torque_nm: np.ndarray | float = 0.0) -> np.ndarray:
@@ -392,8 +401,12 @@ class CoupledHand:
         """Each joint's own two cables for its balance (D, S), joints sharing a mechanism
         curve at once; the few the vectorised Newton leaves go through the scalar solve."""
         d_u, d_l = np.zeros(joints.size), np.zeros(joints.size)
-        for model, idx in self._balance_groups(joints):
-            u, lo, done = newton_arrays(model, d[idx], s[idx])
+        for model, idx in self._groups[int(joints[0])]:
+            if idx.size <= _SCALAR_SOLVES:      # a few: the scalar solve is faster
+                u, lo = np.zeros(idx.size), np.zeros(idx.size)
+                done = np.zeros(idx.size, bool)
+            else:
+                u, lo, done = newton_arrays(model, d[idx], s[idx])
             for m in np.flatnonzero(~done):
                 i = idx[m]
                 one = solve_balance(self.joints[joints[i]], float(d[i]), float(s[i]))

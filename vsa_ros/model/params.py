@@ -55,19 +55,25 @@ MECHANISM_PARAMS: tuple[ParamSpec, ...] = (
        0.0, 1.0),
 )
 
+#: The groups MECHANISM_PARAMS own: a key of these that is none of them is a mistake.
+MECHANISM_GROUPS = ('mechanism', 'scale', 'joint', 'link', 'friction')
+
+
 def mechanism_values(path, *overlays) -> dict[str, Value]:
     """MECHANISM_PARAMS values from a ROS parameter file like config/mechanism.yaml, then
-    each overlay (e.g. a calibrated.yaml) in turn, as ``--params-file`` would apply them."""
-    import yaml
+    each overlay (e.g. a calibrated.yaml) in turn, as ``--params-file`` would apply them
+    (every node's block: the mechanism is everyone's).
+
+    Raises:
+        ParameterError: a key of the mechanism's groups that is no parameter (misspelt),
+            naming the file and the closest one.
+    """
+    from vsa_ros.params import check_known, node_file_values
     values = {s.name: s.default for s in MECHANISM_PARAMS}
     for file in (path, *overlays):
-        with open(file, encoding='utf-8') as stream:
-            data = yaml.safe_load(stream) or {}
-        for block in data.values():
-            for group, entries in (block.get('ros__parameters') or {}).items():
-                for key, value in (entries or {}).items() if isinstance(entries, dict) else ():
-                    if f'{group}.{key}' in values:
-                        values[f'{group}.{key}'] = value
+        flat = node_file_values(file, ())
+        check_known(file, flat, list(values), MECHANISM_GROUPS)
+        values.update({k: v for k, v in flat.items() if k in values})
     return values
 
 

@@ -138,10 +138,11 @@ class CommanderNode(PlannedTrajectories, Node):
             self._publish_diagnostics()
 
     def _on_setpoint(self, setter, joint: str, msg: Float64) -> None:
-        self._report(setter(joint, msg.data, self._now_s()))
-        self._publish_matrix()
+        events = setter(joint, msg.data, self._now_s())
         if self.core.single:      # answer a setpoint at once, not at the next tick (a
             self._step()          # hand's come in bursts, one per joint: the tick takes them)
+        self._report(events)
+        self._publish_matrix()
 
     def _states(self, msg: JointState, topic: str, groups, *, finite: bool = False
                 ) -> dict[str, float] | None:

@@ -8,8 +8,8 @@ import math
 
 from vsa_ros.model.antagonistic import AntagonisticJoint
 from vsa_ros.model.params import mechanism_values
+from vsa_ros.params import check_known, node_file_values, ParameterError, ParamSpec, Value
 from vsa_ros.params import float_spec as _f
-from vsa_ros.params import node_file_values, ParameterError, ParamSpec, Value
 from vsa_ros.sim.plant import (
     Faults,
     JointDynamics,
@@ -104,6 +104,7 @@ def sim_truth_values(*param_files) -> dict[str, Value]:
     truth: dict[str, Value] = {s.name: s.default for s in TRUTH_PARAMS}
     for file in files:
         flat = node_file_values(file, ('**', 'sim_plant'))
+        check_known(file, flat, list(truth), ('truth',))
         truth.update({k: v for k, v in flat.items() if k in truth})
     return true_mechanism_values(mechanism_values(*files), truth)
 
