@@ -58,6 +58,7 @@ def test_a_joint_of_the_hand_is_measured_and_calibrated_to_its_truth(tmp_path):
                          text=True, timeout=120)
     assert fit.returncode == 0, fit.stderr
     summary = json.loads(fit.stdout.strip().splitlines()[-1])['index_dip']
+    assert 'scale.spring_rate_n_per_mm' in summary, summary
     true_hand, calibrated = hand_from_file(truth), hand_from_file(out)
     i = true_hand.joint_names.index('index_dip')
     true_rate = true_hand.joints[i].curve.scale.spring_rate_n_per_mm
