@@ -315,3 +315,40 @@ def test_csp_follows_a_streamed_velocity_between_commands_then_holds(rig):
             drive.set_target(0.2, velocity_rad_s=math.nan)
     finally:
         bus.close()
+
+
+@pytest.mark.parametrize('name, value, code', [
+    ('rpdo1_count', 13, 0x06040042),                 # more than 12 entries
+    ('tpdo1_count', 13, 0x06040042),
+    ('tpdo2_count', 13, 0x06040042),
+    ('rpdo1_entry1', 0x60410010, 0x06040041),        # the read-only statusword in an RPDO
+    ('rpdo1_entry1', 0x60400020, 0x06040043),        # the U16 controlword as 32 bits
+    ('tpdo1_entry1', 0x10170010, 0x06040041),        # the heartbeat time: not mappable
+    ('tpdo1_entry1', 0x2FFF0020, 0x06040041),        # no such object
+])
+def test_the_drive_refuses_a_pdo_mapping_an_epos4_refuses(rig, name, value, code):
+    bus, (drive,) = rig(UPPER)
+    try:
+        with pytest.raises(SdoAbort, match=f'0x{code:08X}'):
+            bus.master.write(1, OBJECTS[name], value)
+        assert bus.master.read(1, OBJECTS['statusword']) == drive._sw()     # still alive
+    finally:
+        bus.master.close()
+
+
+def test_a_pdo_longer_than_a_can_frame_is_refused_and_bad_frames_do_not_kill_the_drive(rig):
+    bus, (drive,) = rig(UPPER)
+    master = bus.master
+    try:
+        master.write(1, OBJECTS['tpdo2_count'], 0)
+        for sub in (1, 2, 3):                         # 3 x I32 = 96 bits
+            master.write(1, OBJECTS[f'tpdo2_entry{sub}'], 0x60640020)
+        with pytest.raises(SdoAbort, match='0x06040042'):
+            master.write(1, OBJECTS['tpdo2_count'], 3)
+        master.write(1, OBJECTS['tpdo2_count'], 2)   # 64 bits: one frame, accepted
+        assert master.read(1, OBJECTS['tpdo2_count']) == 2
+        drive.handle(can.Message(arbitration_id=0x601, data=b'\x40\x00'), time.monotonic())
+        drive.handle(can.Message(arbitration_id=0x000, data=b'\x01'), time.monotonic())
+        assert master.read(1, OBJECTS['statusword']) == drive._sw()      # it answers on
+    finally:
+        master.close()

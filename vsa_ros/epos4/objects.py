@@ -5,7 +5,8 @@ from __future__ import annotations
 import dataclasses
 import struct
 
-__all__ = ['Obj', 'OBJECTS', 'DEVICE_TYPE_402', 'Mode']
+__all__ = ['Obj', 'OBJECTS', 'DEVICE_TYPE_402', 'Mode', 'PDO_MAPPABLE', 'MAX_PDO_ENTRIES',
+           'MAX_PDO_BITS']
 
 
 @dataclasses.dataclass(frozen=True)
@@ -74,3 +75,15 @@ def mapping_entry(name: str) -> int:
     """PDO mapping value of an object: index << 16 | subindex << 8 | bit length."""
     o = OBJECTS[name]
     return (o.index << 16) | (o.subindex << 8) | (o.size * 8)
+
+#: The objects above an EPOS4 lets a PDO map (the PDOMapping flags of maxon's DCF for
+#: firmware 0x0170); a read-only one only into a TPDO. The communication objects
+#: (0x1000-0x1FFF) and the encoder's configuration are not mappable.
+PDO_MAPPABLE = frozenset({
+    'error_code', 'controlword', 'statusword', 'modes_of_operation', 'modes_display',
+    'position_actual', 'following_error_window', 'velocity_actual', 'target_position',
+    'software_limit_min', 'software_limit_max', 'profile_velocity', 'profile_acceleration',
+    'profile_deceleration', 'quick_stop_deceleration', 'supported_drive_modes',
+    'analog_input_1', 'analog_input_2'})
+#: What one PDO may map: entries (0x1600..:00 ≤ 12) and bits (one classic CAN frame).
+MAX_PDO_ENTRIES, MAX_PDO_BITS = 12, 64

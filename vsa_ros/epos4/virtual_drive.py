@@ -38,7 +38,7 @@ from vsa_ros.epos4.cia402 import (
     SW_SETPOINT_ACK,
     SW_TARGET_REACHED,
 )
-from vsa_ros.epos4.objects import Mode, OBJECTS
+from vsa_ros.epos4.objects import MAX_PDO_BITS, MAX_PDO_ENTRIES, Mode, OBJECTS, PDO_MAPPABLE
 
 __all__ = ['VirtualEpos4', 'VirtualEpos4Rack']
 
@@ -122,6 +122,8 @@ class VirtualEpos4:
         self.send_heartbeat = True    # fault injection: heartbeat producer silent
         self.ignored_setpoints = 0    # PPM set-points raised outside Operation enabled
         self.ignored_rpdos = 0        # RPDOs while not Operational or to a disabled COB-ID
+        self.bad_frames = 0           # frames it could not process (`handle`)
+        self.last_bad_frame = ''
         self._last_update = time.monotonic()
         self._mappings: dict[int, list] = {}   # cache: by 0x1600/0x1Axx, -1 the SYNC TPDOs
         self._reset_communication()
@@ -149,10 +151,17 @@ class VirtualEpos4:
 
     def handle(self, msg: can.Message | None, now: float) -> None:
         """One frame (or none), then the motion and timers if an update period has passed
-        (what its own thread or a rack calls; frames come far more often than updates)."""
+        (what its own thread or a rack calls; frames come far more often than updates).
+        A frame it cannot process is counted (`bad_frames`, `last_bad_frame`), never fatal:
+        a drive does not die of process data."""
         with self._lock:
             if msg is not None and not msg.is_error_frame:
-                self._on_frame(msg.arbitration_id, bytes(msg.data), now)
+                try:
+                    self._on_frame(msg.arbitration_id, bytes(msg.data), now)
+                except (ValueError, KeyError, struct.error) as exc:
+                    self.bad_frames += 1
+                    self.last_bad_frame = f'0x{msg.arbitration_id:03X} {bytes(msg.data).hex()}: '\
+                        f'{exc}'
             dt = now - self._last_update
             if dt >= self.UPDATE_PERIOD_S:
                 self._update(now, dt)
@@ -284,6 +293,11 @@ class VirtualEpos4:
         if key == (0x6060, 0) and value not in Mode.SUPPORTED_BIT:
             self._send(f.sdo_abort(self.node_id, req.index, req.subindex, 0x06090030))
             return
+        code = self._mapping_error(req.index, req.subindex, value) \
+            if (req.index & 0xFFFC) in (0x1600, 0x1A00) else 0
+        if code:
+            self._send(f.sdo_abort(self.node_id, req.index, req.subindex, code))
+            return
         entry.value = value
         if 0x1400 <= req.index <= 0x1BFF:
             self._mappings.clear()
@@ -294,6 +308,34 @@ class VirtualEpos4:
             self._set('modes_display', value)
 
     # PDOs
+    def _mapping_error(self, index: int, subindex: int, value: int) -> int:
+        """The abort code an EPOS4 answers a PDO mapping write with (0: accepted): a count
+        above 12 entries or 64 bits (0x06040042); an entry of no object, of one no PDO may
+        map, of a read-only one in an RPDO (0x06040041), or of another length than the
+        object's (0x06040043)."""
+        receive = index & 0xFFFC == 0x1600
+        if subindex != 0:
+            return self._entry_error(receive, value) if value else 0
+        if value > MAX_PDO_ENTRIES:
+            return 0x06040042
+        bits = 0
+        for sub in range(1, value + 1):
+            entry = self._od.get((index, sub))
+            mapped = entry.value if entry is not None else 0
+            if mapped and (code := self._entry_error(receive, mapped)):
+                return code
+            bits += mapped & 0xFF
+        return 0x06040042 if bits > MAX_PDO_BITS else 0
+
+    def _entry_error(self, receive: bool, mapped: int) -> int:
+        index, subindex, bits = mapped >> 16, (mapped >> 8) & 0xFF, mapped & 0xFF
+        target = self._od.get((index, subindex))
+        name = next((o.name for o in OBJECTS.values()
+                     if (o.index, o.subindex) == (index, subindex)), '')
+        if target is None or name not in PDO_MAPPABLE or (receive and not target.writable):
+            return 0x06040041
+        return 0x06040043 if bits != 8 * struct.calcsize('<' + target.fmt) else 0
+
     def _mapping(self, count_index: int) -> list[tuple[int, int, str]]:
         """The objects a PDO maps (cached; SDO writes to the PDO objects clear the cache)."""
         cached = self._mappings.get(count_index)
