@@ -5,18 +5,31 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
+import tempfile
+import time
 
 PREFIX = Path(sys.prefix)
+#: How long a bringup may take to show every finger running (well inside the test timeout).
+START_S = 120.0
 
 
 def _start(*args):
-    return subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), *args],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    """The bringup in its own process, its output kept (`log_of`)."""
+    log = tempfile.NamedTemporaryFile('w+', prefix='bringup_', suffix='.log', delete=False)
+    proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), *args], stdout=log,
+                            stderr=subprocess.STDOUT)
+    proc.log_path = log.name
+    return proc
+
+
+def log_of(proc, lines: int = 40) -> str:
+    return ''.join(Path(proc.log_path).read_text().splitlines(True)[-lines:])
 
 
 def _stop(proc):
     proc.send_signal(signal.SIGINT)
     proc.wait(timeout=30)
+    Path(proc.log_path).unlink(missing_ok=True)
 
 
 def ctl(*args, timeout=90):
@@ -31,10 +44,20 @@ def _rows(out: str) -> dict[str, list[str]]:
             if cells and cells[0].startswith(('finger_', 'index_'))}
 
 
-def _wait_running(*description, fingers=1):
-    """Until the watch table shows every finger running (the commander's diagnostics)."""
-    for _ in range(10):
-        code, out, _ = ctl(*description, 'watch', '--count', '1')
+def _wait_running(*description, fingers=1, proc=None):
+    """Until the watch table shows every finger running (the commander's diagnostics);
+    failing with the bringup's log when it stopped or did not come up in START_S."""
+    deadline, out = time.monotonic() + START_S, ''
+    while time.monotonic() < deadline:
+        if proc is not None and proc.poll() is not None:
+            raise AssertionError(f'the bringup exited ({proc.returncode}):\n{log_of(proc)}')
+        try:
+            _, out, _ = ctl(*description, 'watch', '--count', '1',
+                            timeout=max(deadline - time.monotonic(), 5.0) + 40.0)
+        except subprocess.TimeoutExpired:
+            out = 'vsa-ctl watch did not end'
+            continue
         if out.count(': running') == fingers:
             return
-    raise AssertionError(f'not running: {out}')
+    raise AssertionError(f'not running after {START_S:g} s: {out}\n'
+                         + (log_of(proc) if proc is not None else ''))

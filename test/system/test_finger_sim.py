@@ -19,7 +19,7 @@ def finger(tmp_path_factory):
     bags = tmp_path_factory.mktemp('finger_bags')
     proc = _start('finger', 'sim', '--namespace', 'fingertest', '--record', '--bag-dir',
                   str(bags))
-    _wait_running(*FINGER)
+    _wait_running(*FINGER, proc=proc)
     yield bags
     _stop(proc)
 

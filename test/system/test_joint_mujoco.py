@@ -13,7 +13,7 @@ def test_the_joint_in_mujoco_keeps_the_single_joints_names(mode):
     ns = f'jointmj_{mode}'
     proc = _start('joint', mode, '--plant', 'mujoco', '--namespace', ns)
     try:
-        _wait_running('--namespace', ns, '--description', 'joint')
+        _wait_running('--namespace', ns, '--description', 'joint', proc=proc)
         # No description given: vsa-ctl speaks the single joint's topics and names.
         code, out, err = ctl('--namespace', ns, 'set', '--stiffness', '0.5',
                              '--position', '0.2')
