@@ -113,8 +113,6 @@ def _messages(bag: Path, suffixes: tuple[str, ...]):
                 yield connection.topic, stamp, _TYPESTORE.deserialize_cdr(data,
                                                                           connection.msgtype)
     except (ReaderError, OSError, ValueError, KeyError) as exc:
-        if isinstance(exc, AnalysisError):
-            raise
         raise AnalysisError(f'{bag}: cannot read it ({type(exc).__name__}: {exc}): empty, '
                             'truncated or not a rosbag2 bag (vsa-bag check says more)') from exc
 

@@ -93,15 +93,20 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         print(json.dumps(json_summary(cal)))
     else:
-        for key, (value, std) in cal.fitted.items():
-            print(f'{key:34s} {value:12.6g} +- {std:.3g}  (was {cal.prior[key]:.6g})')
-        for key, value in cal.at_bound.items():
-            print(f'{key:34s} {value:12.6g} at bound  (was {cal.prior[key]:.6g})')
-        for key, why in cal.unidentifiable.items():
-            print(f'{key:34s} not identifiable: {why}')
+        _print_result(cal)
         print(f'RMS torque residual {cal.rms_before.get("torque", float("nan")):.3g} -> '
               f'{cal.rms_after.get("torque", float("nan")):.3g} N*m; wrote {args.out}')
     return 0
+
+
+def _print_result(cal, prefix: str = '', width: int = 34) -> None:
+    """A line per key: fitted (value +- σ), at a bound, or why not identifiable."""
+    for key, (value, std) in cal.fitted.items():
+        print(f'{prefix}{key:{width}s} {value:12.6g} +- {std:.3g}  (was {cal.prior[key]:.6g})')
+    for key, value in cal.at_bound.items():
+        print(f'{prefix}{key:{width}s} {value:12.6g} at bound  (was {cal.prior[key]:.6g})')
+    for key, why in cal.unidentifiable.items():
+        print(f'{prefix}{key:{width}s} not identifiable: {why}')
 
 
 def _calibrate_description(runs, args) -> int:
@@ -124,18 +129,12 @@ def _calibrate_description(runs, args) -> int:
         print(f'vsa-calibrate: {exc}', file=sys.stderr)
         return 1
     out = args.out if args.out.suffix == '.yaml' else args.out / f'calibrated_{path.stem}.yaml'
-    write_variant(out, path, {j: {**{k: v for k, (v, _) in c.fitted.items()}, **c.at_bound}
-                              for j, c in results.items()})
+    write_variant(out, path, {j: c.estimates for j, c in results.items()})
     if args.json:
         print(json.dumps({j: json_summary(c) for j, c in results.items()}))
         return 0
     for joint, cal in results.items():
-        for key, (value, std) in cal.fitted.items():
-            print(f'{joint:14s} {key:30s} {value:12.6g} +- {std:.3g}  (was {cal.prior[key]:.6g})')
-        for key, value in cal.at_bound.items():
-            print(f'{joint:14s} {key:30s} {value:12.6g} at bound')
-        for key, why in cal.unidentifiable.items():
-            print(f'{joint:14s} {key:30s} not identifiable: {why}')
+        _print_result(cal, f'{joint:14s} ', 30)
     print(f'wrote {out} (hand_file of the commander)')
     return 0
 

@@ -167,6 +167,11 @@ class Calibration:
     noise: dict[str, float]
     at_bound: dict[str, float] = dataclasses.field(default_factory=dict)
 
+    @property
+    def estimates(self) -> dict[str, float]:
+        """Every key the data set: the fitted ones and those held at a bound."""
+        return {**{k: v for k, (v, _) in self.fitted.items()}, **self.at_bound}
+
 
 def calibrate(prior: Mapping[str, float], steps: StepObservations,
               single: Sequence[SingleSided] = (), keys: Sequence[str] | None = None,

@@ -98,8 +98,7 @@ def _frequency_response(args) -> int:
         args.stiffness, args.frequencies, cycles=args.cycles)
 
     def body(session, bags):
-        if args.hold_stiffness is not None:
-            _coupling(session, args.hold_stiffness)
+        _hold(session, args.hold_stiffness)
         inertia = args.inertia or session.target.inertia_kg_m2(protocol.position_rad)
         for k in protocol.stiffnesses_nm_per_rad:
             fn = natural_frequency_hz(k, inertia)
@@ -180,8 +179,7 @@ def _track(args) -> int:
         ramp_to_nm_per_rad=args.ramp_to)
 
     def body(session, bags):
-        if args.hold_stiffness is not None:
-            _coupling(session, args.hold_stiffness)
+        _hold(session, args.hold_stiffness)
         motions = (
             ('sine', protocol.sine_stiffness_nm_per_rad, 0.0, protocol.sine()),
             ('ramp', protocol.ramp_from_nm_per_rad, protocol.ramp_position_rad,
@@ -214,6 +212,13 @@ def _coupling(session, hold_stiffness_nm_per_rad: float | None):
     from vsa_ros.cli.experiment_session import held_setpoints
     held = held_setpoints(session, hold_stiffness_nm_per_rad)
     return session.target.coupling(held) if held else None
+
+
+def _hold(session, stiffness_nm_per_rad: float | None) -> None:
+    """--hold-stiffness: the other joints of the finger set to it first."""
+    if stiffness_nm_per_rad is not None:
+        from vsa_ros.cli.experiment_session import held_setpoints
+        held_setpoints(session, stiffness_nm_per_rad)
 
 
 def _with_session(args, body) -> int:

@@ -54,8 +54,9 @@ def main(argv: list[str] | None = None) -> int:
     name, argv = (argv[0], argv[1:]) if argv[:1] and not argv[0].startswith('-') \
         else ('joint', argv)
     joint = name == 'joint'
+    prog = 'vsa-zero' + ('' if joint else f' {name}')
     parser = argparse.ArgumentParser(
-        prog='vsa-zero' + ('' if joint else f' {name}'),
+        prog=prog,
         description=__doc__.split('\n')[0] + " (vsa-zero finger|hand|FILE: a description's)."
         ' Wind every cable in until its lever moves (a stiffness setpoint on every joint '
         'does it), then run this.')
@@ -85,7 +86,6 @@ def main(argv: list[str] | None = None) -> int:
     from vsa_ros.model.params import joint_from_yaml
     from vsa_ros.params import ParameterError
     from vsa_ros.paths import config_file
-    prog = 'vsa-zero' + ('' if joint else f' {name}')
     try:   # the joint: the mechanism its commander believes (mechanism.yaml or --mechanism)
         hand = joint_hand(joint_from_yaml(args.mechanism)) if joint else \
             hand_from_file(args.hand_file or description_path(name), args.routing)

@@ -37,6 +37,7 @@ from vsa_ros.control.planning import PendingPlan, PlanJob
 from vsa_ros.control.setpoints import position_setpoint_error, stiffness_setpoint_error
 from vsa_ros.control.trajectory import (
     check_request,
+    CLAMP_MARGIN,
     DesiredState,
     MotionLimits,
     Plan,
@@ -52,12 +53,6 @@ from vsa_ros.pacing import PreviousTick
 __all__ = ['CommanderConfig', 'Commander', 'Mode', 'Event', 'Level', 'TrajectoryStatus',
            'TrajectoryState', 'FingerState', 'Estimate']
 
-#: A stiffness clamped into its band stays this fraction inside it, so that a torque of
-#: rounding size (a feed-forward of 1e-7 N*m along a trajectory) does not push it out again.
-CLAMP_MARGIN = 1e-9
-#: A lever reading this little below 0 is a slack cable's lever at rest (pot noise; the
-#: pots' valid band starts at -0.05 rad): read as 0 [rad].
-LEVER_REST_BAND_RAD = 0.05
 
 
 class Level(enum.IntEnum):
@@ -435,10 +430,9 @@ class Commander:
         estimate = None
         if len(angles) == len(self._channels) and not events:
             try:
-                levers = np.array([angles[n] for n in self.lever_names])
-                levers[(levers < 0.0) & (levers >= -LEVER_REST_BAND_RAD)] = 0.0
                 estimate = Estimate(*self.hand.estimate(
-                    levers, np.array([angles[n] for n in self.hand.joint_names])))
+                    np.array([angles[n] for n in self.lever_names]),
+                    np.array([angles[n] for n in self.hand.joint_names])))
             except ModelError as exc:
                 field = exc.field
                 for cable, lever in zip(self.hand.cable_names, self.lever_names, strict=True):

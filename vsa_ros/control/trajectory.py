@@ -34,6 +34,9 @@ __all__ = ['STIFFNESS_SUFFIX', 'TrajectoryRequest', 'TrajectoryRejected', 'Desir
 
 #: A joint's stiffness column is its name with this suffix.
 STIFFNESS_SUFFIX = '_stiffness'
+#: A stiffness clamped into its band stays this fraction inside it (a setpoint, or a held
+#: column along a trajectory), so that a torque of rounding size does not push it out.
+CLAMP_MARGIN = 1e-9
 #: Velocity scale of the smooth sign used for the dry-friction feed-forward [rad/s].
 _COULOMB_SMOOTHING_RAD_S = 0.01
 
@@ -295,7 +298,7 @@ def _solve_sample(hand: CoupledHand, q: np.ndarray, k: np.ndarray, tau: np.ndarr
             if exc.what != 'stiffness' or exc.reachable is None or not held[j]:
                 raise
             low, high = exc.reachable      # onto the edge itself: the column stays continuous
-            k[j] = min(max(k[j], low * (1 + 1e-9)), high * (1 - 1e-9))
+            k[j] = min(max(k[j], low * (1 + CLAMP_MARGIN)), high * (1 - CLAMP_MARGIN))
     return hand.solve(q, k, external_torque_nm=-tau).motor_rad
 
 

@@ -42,6 +42,9 @@ from vsa_ros.epos4.objects import MAX_PDO_BITS, MAX_PDO_ENTRIES, Mode, OBJECTS, 
 
 __all__ = ['VirtualEpos4', 'VirtualEpos4Rack']
 
+#: The name of each object the emulator has, by (index, subindex).
+_NAMES = {(o.index, o.subindex): o.name for o in OBJECTS.values()}
+
 
 @dataclasses.dataclass
 class _Entry:
@@ -330,9 +333,8 @@ class VirtualEpos4:
     def _entry_error(self, receive: bool, mapped: int) -> int:
         index, subindex, bits = mapped >> 16, (mapped >> 8) & 0xFF, mapped & 0xFF
         target = self._od.get((index, subindex))
-        name = next((o.name for o in OBJECTS.values()
-                     if (o.index, o.subindex) == (index, subindex)), '')
-        if target is None or name not in PDO_MAPPABLE or (receive and not target.writable):
+        if target is None or _NAMES.get((index, subindex)) not in PDO_MAPPABLE or \
+                (receive and not target.writable):
             return 0x06040041
         return 0x06040043 if bits != 8 * struct.calcsize('<' + target.fmt) else 0
 

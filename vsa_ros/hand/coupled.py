@@ -30,6 +30,9 @@ from vsa_ros.model.solver import cable_stiffness_range, newton_arrays, solve_bal
 
 __all__ = ['CoupledHand', 'HandForces', 'HandSetpoint', 'HandInfeasible']
 
+#: A lever reading this little below 0 is a slack cable's lever at rest (pot noise; the
+#: pots' valid band starts at -0.05 rad): the estimate reads it as 0 [rad].
+LEVER_REST_BAND_RAD = 0.05
 #: Up to this many balances of one curve are solved one by one (plain floats: 20 µs each)
 #: rather than as arrays (whose numpy overhead costs ~0.4 ms a call).
 _SCALAR_SOLVES = 4
@@ -258,13 +261,16 @@ class CoupledHand:
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The hand as a torque and stiffness sensor: (external torque per joint [N·m],
         K [N·m/rad], the half-width of the band each joint's friction leaves around its
-        torque [N·m]) from every lever angle (cable order) and joint angle.
+        torque [N·m]) from every lever angle (cable order) and joint angle; a lever up to
+        LEVER_REST_BAND_RAD below 0 is at rest (0).
 
         Raises:
             ModelError: a lever angle not finite or outside its travel (names the cable).
         """
         q = np.asarray(position_rad, float)
-        t, k = self.tensions(self.deflections_from_levers(lever_rad), extrapolate=False)
+        levers = np.asarray(lever_rad, float).copy()
+        levers[(levers < 0.0) & (levers >= -LEVER_REST_BAND_RAD)] = 0.0
+        t, k = self.tensions(self.deflections_from_levers(levers), extrapolate=False)
         band = np.array([j.friction.band_nm(j.joint_radius_m, t[2 * i], t[2 * i + 1])
                          for i, j in enumerate(self.joints)])
         return -(self.routing.T @ t + self.chain.torque(q)), self.stiffness_matrix(k, q), band
@@ -334,20 +340,15 @@ class CoupledHand:
         deflection = np.zeros((q.shape[0], 2 * n))
         tension = np.zeros_like(deflection)
         slope = np.zeros_like(deflection)
-        radius = np.array([j.joint_radius_m for j in self.joints])
-        for level in range(int(self.depth.max()), -1, -1):
-            joints = np.flatnonzero(self.depth == level)
+        for joints, r, cables in self._levels:
             # What the already solved (distal) cables put on these joints (0 where unsolved).
             load = tension @ self.routing[:, joints]
             extra = slope @ self._routing_sq[:, joints]
-            r = radius[joints]
             d = -(gravity[:, joints] + tau[:, joints] + load) / r
             s = (k[:, joints] - k_gravity[:, joints] - extra) / r ** 2
             d_u, d_l, ok = self._balance_samples(joints, d, s)
             failed |= ~ok.all(axis=1)
-            upper, lower = 2 * joints, 2 * joints + 1
-            deflection[:, upper], deflection[:, lower] = d_u, d_l
-            cables = np.concatenate([upper, lower])
+            deflection[:, cables] = np.concatenate([d_u, d_l], axis=1)
             tension[:, cables], slope[:, cables] = self._values_samples(
                 cables, deflection[:, cables])
         motors = (deflection + q_ok @ self.routing.T) / self.motor_radius_m
@@ -360,7 +361,7 @@ class CoupledHand:
         sharing a curve and a travel at once; a safe 0 where there is no answer."""
         d_u, d_l = np.zeros_like(d), np.zeros_like(d)
         ok = np.ones(d.shape, bool)
-        for model, idx in self._balance_groups(joints):
+        for model, idx in self._groups[int(joints[0])]:
             u, lo, done = newton_arrays(model, d[:, idx], s[:, idx])
             for row, col in zip(*np.nonzero(~done), strict=True):
                 one = solve_balance(model, float(d[row, idx[col]]), float(s[row, idx[col]])) \

@@ -194,26 +194,26 @@ def _drive_plan(b: Bringup) -> None:
     from vsa_ros.epos4.params import build_bus_configs, epos4_driver_values
     path = drive_plan_file(b.args.hardware, b.args.config_dir, b.hand)
     if b.analytic:
-        plan = build_bus_configs(epos4_driver_values(path))
+        values = epos4_driver_values(path)
+        plan = build_bus_configs(values)
         b.drives_only = not set(b.hand.cable_names) & {d.joint for bus in plan
                                                        for d in bus.drives}
         if b.drives_only:
-            b.parts = ['drivers']
-            b.plan, b.driver_values = plan, epos4_driver_values(path)
+            b.parts, b.plan, b.driver_values = ['drivers'], plan, values
             return
     b.plan, b.driver_values = checked_plan(path, b.hand, b.args.mode, b.args.fingers)
 
 
 def _nodes(b: Bringup) -> list[LaunchNode]:
-    """The launch plan's nodes of the chosen parts (virtual_can: hardware's, and MuJoCo's
-    plant closing the loop)."""
+    """The launch plan's nodes of the chosen parts and the bridge (virtual_can:
+    hardware's, and MuJoCo's plant closing the loop)."""
     sim = b.args.mode == 'sim'
     nodes = launch_nodes(b.hand, sim, routing=b.args.routing, sim_time=b.sim_time,
-                         plant=b.plant)
+                         plant=b.plant, foxglove=b.args.foxglove)
     if b.args.mode == 'virtual_can' and not b.analytic:    # the plant first: the analog
         nodes = [n for n in launch_nodes(b.hand, True, routing=b.args.routing,   # inputs
                                          plant=b.plant) if n.part == 'plant'] + nodes
-    return [n for n in nodes if n.part in b.parts]
+    return [n for n in nodes if n.part in (*b.parts, 'foxglove')]
 
 
 def _config(b: Bringup, name: str) -> Path:
@@ -224,7 +224,7 @@ def _ros_args(b: Bringup, extra: list[str]) -> list[str]:
     """Every node's parameter files (the drivers take their plan as overrides: a finger's
     driver has a name of its own, which the file's /**/epos4_driver misses)."""
     names = [f for n in b.nodes if n.part != 'drivers' for f in n.files]
-    names += ['recorder.yaml'] * b.args.record + ['foxglove_bridge.yaml'] * b.args.foxglove
+    names += ['recorder.yaml'] * b.args.record
     args = ['--ros-args']
     for name in dict.fromkeys(names):
         path = _config(b, name)
@@ -255,6 +255,12 @@ def node_factories(b: Bringup, *, virtual=None, channels: dict[str, str] | None 
         if node.part == 'drivers':
             factories.append(_driver(b, channels, clock, context))
             continue
+        if node.part == 'foxglove':
+            # Imported only when asked for: the SDK starts its own runtime.
+            from vsa_ros.nodes.foxglove_bridge import FoxgloveBridgeNode
+            classes['foxglove_bridge'] = FoxgloveBridgeNode
+            overrides += [Parameter('port', value=int(args.foxglove_port))] \
+                * (args.foxglove_port is not None)
         extra: dict[str, object] = {}
         if node.executable == 'hand_sim':
             overrides += [Parameter('with_object', value=False)] * args.no_object
@@ -264,15 +270,6 @@ def node_factories(b: Bringup, *, virtual=None, channels: dict[str, str] | None 
         cls = classes[node.executable]
         factories.append(lambda cls=cls, o=overrides, e=extra: cls(
             **e, namespace=ns, context=context, parameter_overrides=o))
-    if args.foxglove:       # (imported only when asked for: the SDK starts its own runtime)
-        from vsa_ros.nodes.foxglove_bridge import FoxgloveBridgeNode
-        (bridge,) = launch_nodes(b.hand, True, sim_time=b.sim_time, plant=b.plant,
-                                 foxglove=True)[-1:]
-        port = [] if args.foxglove_port is None else \
-            [Parameter('port', value=int(args.foxglove_port))]
-        overrides = [Parameter(k, value=v) for k, v in bridge.parameters.items()] + port
-        factories.append(lambda: FoxgloveBridgeNode(namespace=ns, context=context,
-                                                    parameter_overrides=overrides))
     if args.record:         # first, so that it is destroyed last: it closes the bag after
         factories.insert(0, _recorder(b, clock, context))    # the others stop publishing
     return factories
@@ -324,7 +321,7 @@ def _summary(b: Bringup) -> None:
               flush=True)
     folder = hand.joint_topic(hand.joint_names[0], '') if len(hand.joint_names) == 1 \
         else '<joint>/'
-    for node in b.nodes:
+    for node in (n for n in b.nodes if n.part != 'foxglove'):    # (said below)
         key = {'pots': 'pots', 'drivers': 'epos4_driver',
                'commander': 'commander'}.get(node.part, node.executable)
         print(f'  {node.executable:14s} ' + ', '.join(

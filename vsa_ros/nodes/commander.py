@@ -76,6 +76,11 @@ class CommanderNode(PlannedTrajectories, Node):
         self._worst: dict[str, Level] = {}                 # finger -> worst since the report
         self._fingers = [f.name for f in self.core.fingers]
         self._estimate: Estimate | None = None
+        # Per finger, the names a motor_states / joint_states message must give whole.
+        channels = [*self.core.lever_names, *hand.joint_names]
+        self._motor_groups = [[self.core.motor_names[c] for c in f.motors]
+                              for f in self.core.fingers]
+        self._pot_groups = [[channels[c] for c in f.channels] for f in self.core.fingers]
         names = hand.joint_names
         self._commands = publisher(self, JointState, 'motor_commands')
         self._matrix = publisher(self, Float64MultiArray, 'stiffness_matrix')
@@ -164,17 +169,13 @@ class CommanderNode(PlannedTrajectories, Node):
             return None
 
     def _on_motor_states(self, msg: JointState) -> None:
-        names = self.core.motor_names
-        values = self._states(msg, 'motor_states', [[names[c] for c in f.motors]
-                                                    for f in self.core.fingers], finite=True)
+        values = self._states(msg, 'motor_states', self._motor_groups, finite=True)
         if values is not None:
             self._report(self.core.on_motor_states(values, self._now_s()))
 
     def _on_joint_states(self, msg: JointState) -> None:
         core = self.core
-        channels = [*core.lever_names, *core.hand.joint_names]
-        values = self._states(msg, 'joint_states', [[channels[c] for c in f.channels]
-                                                    for f in core.fingers])
+        values = self._states(msg, 'joint_states', self._pot_groups)
         if values is None:
             return
         estimate, events = core.on_joint_states(values, self._now_s())
@@ -186,8 +187,8 @@ class CommanderNode(PlannedTrajectories, Node):
                 estimate.torque_band_nm)
         # The joints of the fingers this message brought (a front end may send each
         # finger's pots on their own: the others' estimates went out with theirs).
-        fresh = [i for f in core.fingers if any(channels[c] in values for c in f.channels)
-                 for i in f.joints]
+        fresh = [i for f, group in zip(core.fingers, self._pot_groups, strict=True)
+                 if any(n in values for n in group) for i in f.joints]
         for pubs, row in zip(self._estimate_pubs, rows, strict=True):
             for i in fresh:
                 pubs[i].publish(Float64(data=float(row[i])))

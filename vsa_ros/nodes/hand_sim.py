@@ -27,6 +27,7 @@ from collections.abc import Callable
 import json
 import math
 
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped, Vector3
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
@@ -114,7 +115,8 @@ class HandSimNode(Node):
         self.create_service(Trigger, 'sim/measure_stiffness', self._on_measure)
         self.create_service(Trigger, 'sim/restoring_stiffness', self._on_restoring)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        period = self._steps_per_tick * self.plant.dt / float(v['realtime_factor'])
+        self._step_wall_s = self.plant.dt / float(v['realtime_factor'])  # a step, off /clock
+        period = self._steps_per_tick * self._step_wall_s
         self.create_timer(period, self._on_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
         if pot_sink is not None:       # the analog inputs read the pots from power-on
             out = self.plant.readout()
@@ -251,12 +253,12 @@ class HandSimNode(Node):
         excitation = self.excitation
         fast = excitation is not None and excitation.active(self.plant.time_s)
         n, now_s = self._steps_per_tick, self.get_clock().now().nanoseconds * 1e-9
+        excited = self.joint_names.index(excitation.joint) if fast else -1
         for step in range(n):
             torque = self._joint_torque
             if fast:
                 torque = torque.copy()
-                torque[self.joint_names.index(excitation.joint)] += \
-                    excitation.torque(self.plant.time_s)
+                torque[excited] += excitation.torque(self.plant.time_s)
             self.plant.step(self._targets, target_velocity_rad_s=self._target_velocity,
                             joint_torque_nm=torque, object_force_n=self._object_force)
             if fast:        # every physics step, stamped where it lies on the clock
@@ -313,24 +315,17 @@ class HandSimNode(Node):
     def _step_stamp(self, now_s: float, steps_before_end: int):
         """The stamp of a physics step of this tick: its physics time when the node drives
         /clock, else spread back from now over the tick's wall period."""
-        if self._clock_pub is not None:
-            t = self.plant.time_s
-        else:
-            t = now_s - steps_before_end * self.plant.dt / float(self._values['realtime_factor'])
-        msg = ClockMsg()
-        msg.clock.sec, msg.clock.nanosec = divmod(int(round(t * 1e9)), 1_000_000_000)
-        return msg.clock
+        return _time_msg(self.plant.time_s if self._clock_pub is not None else
+                         now_s - steps_before_end * self._step_wall_s)
 
     def _stamp(self):
         """Now: the physics' time when the node drives /clock (published here, before
         anything stamped with it), else the node's clock."""
         if self._clock_pub is None:
             return self.get_clock().now().to_msg()
-        msg = ClockMsg()
-        msg.clock.sec, msg.clock.nanosec = divmod(int(round(self.plant.time_s * 1e9)),
-                                                  1_000_000_000)
-        self._clock_pub.publish(msg)
-        return msg.clock
+        stamp = _time_msg(self.plant.time_s)
+        self._clock_pub.publish(ClockMsg(clock=stamp))
+        return stamp
 
     def _pot_volts(self, angles: np.ndarray) -> np.ndarray:
         """Angles as the pots (gain, 2.5 V at 0 rad) and a 12-bit 0-5 V ADC read them [V]."""
@@ -338,6 +333,11 @@ class HandSimNode(Node):
         if self._noise_v > 0:
             volts = volts + self._rng.normal(0.0, self._noise_v, angles.size)
         return np.round(np.clip(volts, 0.0, 5.0) / self._lsb_v) * self._lsb_v
+
+
+def _time_msg(t_s: float) -> Time:
+    sec, nanosec = divmod(int(round(t_s * 1e9)), 1_000_000_000)
+    return Time(sec=sec, nanosec=nanosec)
 
 
 def main() -> None:
