@@ -7,8 +7,9 @@
    the load step) and the torque estimate vs the true load.
 3. Runs the shortened thesis stiffness experiment (``vsa-experiment stiffness --short``),
    one bag per run, and analyses the bags (``vsa-analyze``): report, CSV and figures.
-Finishes by itself in about two minutes. ``vsa-demo hand``: the hand grasps the cylinder
-(`vsa_ros.cli.hand_demo`).
+Finishes by itself in about two minutes. ``vsa-demo DESCRIPTION`` (``finger``, ``hand``,
+``joint --plant mujoco``, a description file): that description in MuJoCo
+(`vsa_ros.cli.description_demo`; the hand grasps the cylinder).
 """
 
 from __future__ import annotations
@@ -106,9 +107,12 @@ def _experiment(out: Path, namespace: str) -> list[Path]:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    if argv[:1] == ['hand']:
-        from vsa_ros.cli import hand_demo
-        return hand_demo.main(argv[1:])
+    named = bool(argv) and not argv[0].startswith('-')
+    name, rest = (argv[0], argv[1:]) if named else ('joint', argv)
+    if name != 'joint' or any(a.startswith('--plant') for a in rest):
+        from vsa_ros.cli import description_demo
+        return description_demo.main(name, rest)
+    argv = rest
     parser = argparse.ArgumentParser(prog='vsa-demo', description=__doc__.split('\n')[0])
     parser.add_argument('--out', type=Path, default=Path('demo_output'),
                         help='where bags, reports and figures go (demo_output/)')

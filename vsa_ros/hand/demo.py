@@ -1,4 +1,5 @@
-"""The hand demo's grasp (vsa-demo hand, bench_hand): postures, stiffnesses, disturbance.
+"""The demo's postures and stiffnesses (vsa-demo DESCRIPTION, bench_hand): the hand's grasp,
+and the same bend of any description's fingers.
 
 The fingers close on the standing cylinder to just past contact (the contact posture of
 config/hand.yaml's fingers is about q = (0, 0.25, 0.3) rad), so the force each finger puts
@@ -20,8 +21,8 @@ from vsa_ros.control.trajectory import (
 )
 from vsa_ros.hand.coupled import CoupledHand
 
-__all__ = ['GRASP_POSITION_RAD', 'OPEN_POSITION_RAD', 'grasp_stiffness', 'THUMB',
-           'move_duration_s']
+__all__ = ['GRASP_POSITION_RAD', 'OPEN_POSITION_RAD', 'grasp_stiffness', 'bend_position',
+           'THUMB', 'move_duration_s']
 
 #: Per finger (mcp, pip, dip): where the grasp asks the joints to go [rad].
 GRASP_POSITION_RAD = (0.05, 0.4, 0.45)
@@ -34,9 +35,20 @@ _HIGH = (1.0, 0.4, 0.2)
 
 
 def grasp_stiffness(hand: CoupledHand, *, low: bool) -> np.ndarray:
-    """Requested stiffness per joint [N·m/rad]: compliant (`low`) or firm; the thumb twice."""
-    per_finger = np.array(_LOW if low else _HIGH)
-    return np.concatenate([per_finger * (2.0 if f.name == THUMB else 1.0)
+    """Requested stiffness per joint [N·m/rad]: compliant (`low`) or firm; the thumb twice.
+    A finger of other than three joints takes (mcp, pip, dip)'s from its tip inward."""
+    return _per_finger(hand, np.array(_LOW if low else _HIGH), 2.0)
+
+
+def bend_position(hand: CoupledHand) -> np.ndarray:
+    """The grasp's posture of every finger [rad] (from the tip inward, as
+    `grasp_stiffness`): the bend of the demo of a description with no object."""
+    return _per_finger(hand, np.array(GRASP_POSITION_RAD), 1.0)
+
+
+def _per_finger(hand: CoupledHand, values: np.ndarray, thumb_factor: float) -> np.ndarray:
+    return np.concatenate([np.resize(values[::-1], len(f.joint_names))[::-1]
+                           * (thumb_factor if f.name == THUMB else 1.0)
                            for f in hand.description.fingers])
 
 
