@@ -2,6 +2,7 @@
 
 Layers: `frames` (CANopen frames, byte-exact), `cia402` (state machine tables), `objects`
 (the object dictionary entries used), `master` (SDO client, NMT, SYNC, heartbeats),
+`dictionary` (the drive's own: types, access, mappability, limits, from a maxon DCF),
 `drive` (one axis; all axes of one bus and its cycle), `busload` (the bit budget),
 `network` (many buses, the plan checked against the budget), `virtual_drive` (the emulator).
 """

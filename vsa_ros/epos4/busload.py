@@ -4,9 +4,11 @@ for many drives: how many fit one bus at a rate, how fast a bus with N drives ma
 from __future__ import annotations
 
 from collections.abc import Sequence
+import math
 
 __all__ = ['frame_bits', 'cycle_bits', 'bus_load_pct', 'heartbeat_bits_per_s',
-           'fastest_cycle_hz', 'drives_per_bus', 'buses_needed']
+           'fastest_cycle_hz', 'drives_per_bus', 'buses_needed', 'interpolation_period_ms',
+           'whole_ms_rate_hz']
 
 
 def frame_bits(data_bytes: int, *, worst_case: bool = True) -> int:
@@ -67,3 +69,30 @@ def buses_needed(drives: int, cycle_hz: float, bitrate: float, limit_pct: float,
         raise ValueError(f'cycle_hz={cycle_hz}: not one drive fits {bitrate:.0f} bit/s within '
                          f'{limit_pct} %')
     return -(-drives // per_bus)
+
+
+#: The EPOS4's interpolation time period (0x60C2:01, index -3: ms) is 1 ... 100 ms (its
+#: dictionary's limit; 0 switches interpolation off).
+INTERPOLATION_MS = (1, 100)
+
+
+def whole_ms_rate_hz(cycle_hz: float) -> float:
+    """The fastest rate at or below `cycle_hz` whose period is whole milliseconds."""
+    return 1000.0 / min(max(math.ceil(1000.0 / cycle_hz - 1e-9), INTERPOLATION_MS[0]),
+                        INTERPOLATION_MS[1])
+
+
+def interpolation_period_ms(cycle_hz: float) -> int:
+    """0x60C2:01 [ms] for a CSP cycle: the SYNC period, which must be whole milliseconds.
+
+    Raises:
+        ValueError: a period that is not (names the rate, the period and one that is).
+    """
+    period = 1000.0 / cycle_hz
+    ms = round(period)
+    if abs(period - ms) > 1e-6 or not INTERPOLATION_MS[0] <= ms <= INTERPOLATION_MS[1]:
+        raise ValueError(f'cycle_hz={cycle_hz:g}: a CSP drive interpolates over a whole number '
+                         f'of milliseconds ({INTERPOLATION_MS[0]} ... {INTERPOLATION_MS[1]}, '
+                         f'0x60C2), not {period:.4g} ms; {whole_ms_rate_hz(cycle_hz):g} Hz is '
+                         'the nearest slower rate that is')
+    return ms

@@ -30,7 +30,9 @@ import time
 import can
 
 from vsa_ros.epos4 import frames as f
+from vsa_ros.epos4.busload import interpolation_period_ms
 from vsa_ros.epos4.cia402 import Cw, decode_state, next_controlword, State, SW_SETPOINT_ACK
+from vsa_ros.epos4.dictionary import drive_dictionary, type_range
 from vsa_ros.epos4.errors import (
     COMMUNICATION_FAULTS,
     CommunicationTimeout,
@@ -40,7 +42,13 @@ from vsa_ros.epos4.errors import (
     HeartbeatLost,
 )
 from vsa_ros.epos4.master import CanopenMaster
-from vsa_ros.epos4.objects import DEVICE_TYPE_402, mapping_entry, Mode, OBJECTS
+from vsa_ros.epos4.objects import (
+    DEVICE_TYPE_402,
+    mapping_entry,
+    Mode,
+    OBJECTS,
+    VELOCITY_UNIT_RPM,
+)
 from vsa_ros.epos4.units import AxisUnits
 from vsa_ros.pacing import wait_next
 
@@ -82,6 +90,37 @@ class DriveConfig:
             raise ValueError(f'{self.joint}.mode={self.mode!r}: must be one of {sorted(MODES)}')
         if not self.min_rad < self.max_rad:
             raise ValueError(f'{self.joint}.max_rad={self.max_rad}: must be above min_rad')
+        self._check_drive_ranges()
+
+    def _check_drive_ranges(self) -> None:
+        """Every value boot writes within what the drive takes (its dictionary's limits,
+        else its type's), said in the parameter's own unit."""
+        u, entries = self.units, drive_dictionary()
+        window = max(1, round(self.following_error_window_rad * u.inc_per_rad))
+        for param, obj, value, scale, unit in (
+                ('profile_velocity_rad_s', 'profile_velocity',
+                 u.rpm_from_rad_s(self.profile_velocity_rad_s), u.rad_s_from_rpm(1), 'rad/s'),
+                ('profile_acceleration_rad_s2', 'profile_acceleration',
+                 u.rpm_from_rad_s(self.profile_acceleration_rad_s2), u.rad_s_from_rpm(1),
+                 'rad/s^2'),
+                ('quick_stop_deceleration_rad_s2', 'quick_stop_deceleration',
+                 u.rpm_from_rad_s(self.quick_stop_deceleration_rad_s2), u.rad_s_from_rpm(1),
+                 'rad/s^2'),
+                ('min_rad', 'software_limit_min', u.to_inc(self.min_rad), 1 / u.inc_per_rad,
+                 'rad'),
+                ('max_rad', 'software_limit_max', u.to_inc(self.max_rad), 1 / u.inc_per_rad,
+                 'rad'),
+                ('following_error_window_rad', 'following_error_window', window,
+                 1 / u.inc_per_rad, 'rad')):
+            o = OBJECTS[obj]
+            entry = entries[(o.index, o.subindex)]
+            low, high = type_range(entry)
+            if not low <= value <= high:
+                raise ValueError(
+                    f'{self.joint}.{param}={getattr(self, param)}: {value} {o.unit} at the '
+                    f'drive (0x{o.index:04X} {entry.name}), beyond its {low} ... {high}: at '
+                    f'most {high * scale:.4g} {unit} with gear_ratio {self.gear_ratio:g} and '
+                    f'{self.encoder_pulses} encoder lines')
 
     @property
     def units(self) -> AxisUnits:
@@ -116,9 +155,10 @@ class Epos4Drive:
     FAULT_RESET_WINDOW_S = 60.0
 
     def __init__(self, master: CanopenMaster, config: DriveConfig, *,
-                 slow_tpdo_every: int = SLOW_TPDO_EVERY) -> None:
+                 slow_tpdo_every: int = SLOW_TPDO_EVERY, cycle_hz: float = 500.0) -> None:
         self.master, self.config, self.units = master, config, config.units
         self._slow_every = slow_tpdo_every
+        self._cycle_hz = cycle_hz
         n = config.node_id
         self._lock = threading.Lock()
         self.statusword: int | None = None
@@ -250,10 +290,8 @@ class Epos4Drive:
         mode = MODES[c.mode]
         if not m.read(n, OD['supported_drive_modes']) >> Mode.SUPPORTED_BIT[mode] & 1:
             raise Epos4Error(n, f'{c.joint}.mode={c.mode!r} not supported by the drive (0x6502)')
-        pulses = m.read(n, OD['encoder_pulses'])
-        if pulses != c.encoder_pulses:
-            raise Epos4Error(n, f'{c.joint}.encoder_pulses={c.encoder_pulses} but the drive is '
-                                f'configured for {pulses} (0x3010:01)')
+        self._check_units(m.read(n, OD['encoder_pulses']), m.read(n, OD['main_sensor_resolution']),
+                          m.read(n, OD['velocity_unit']))
         u = self.units
         for name, value in (
                 ('producer_heartbeat_time', c.heartbeat_ms),
@@ -268,6 +306,9 @@ class Epos4Drive:
                  max(1, round(c.following_error_window_rad * u.inc_per_rad)))):
             m.write(n, OD[name], value)
         self._map_pdos()
+        if c.mode == 'csp':       # the drive interpolates over one SYNC period
+            m.write(n, OD['interpolation_period'], interpolation_period_ms(self._cycle_hz))
+            m.write(n, OD['interpolation_index'], -3)
         m.write(n, OD['modes_of_operation'], mode)
         if m.read(n, OD['modes_display']) != mode:
             raise Epos4Error(n, f'{c.joint}: mode {c.mode} did not take (0x6061)')
@@ -276,6 +317,26 @@ class Epos4Drive:
         with self._lock:
             self._started = True
         m.nmt(f.NMT_START, n)
+
+    def _check_units(self, pulses: int, resolution: int, velocity_unit: int) -> None:
+        """The drive's encoder and units as our conversions assume: our lines (0x3010:01)
+        counted four times (0x3000:05) and speeds in rpm (0x60A9).
+
+        Raises:
+            Epos4Error: any of them otherwise (the parameter and the drive's value).
+        """
+        c, n = self.config, self.config.node_id
+        if pulses != c.encoder_pulses:
+            raise Epos4Error(n, f'{c.joint}.encoder_pulses={c.encoder_pulses} but the drive is '
+                                f'configured for {pulses} (0x3010:01)')
+        if resolution != 4 * pulses:
+            raise Epos4Error(n, f'{c.joint}: main sensor resolution (0x3000:05) = {resolution} '
+                                f'inc/rev, not 4 x {pulses} lines: the drive counts its '
+                                'encoder otherwise than the driver converts it')
+        if velocity_unit != VELOCITY_UNIT_RPM:
+            raise Epos4Error(n, f'{c.joint}: velocity unit (0x60A9) = 0x{velocity_unit:08X}, '
+                                f'not rpm (0x{VELOCITY_UNIT_RPM:08X}): the driver writes and '
+                                'reads its speeds in rpm')
 
     def _read_fault_state(self) -> None:
         """A drive found in Fault (after a power cut, a crash): keep its code and say so.
@@ -496,7 +557,7 @@ class Epos4Bus:
         if len(set(ids)) != len(ids):
             raise ValueError(f'node ids {ids}: must differ')
         self.master = CanopenMaster(bus, master_id)
-        self.drives = {c.joint: Epos4Drive(self.master, c) for c in configs}
+        self.drives = {c.joint: Epos4Drive(self.master, c, cycle_hz=cycle_hz) for c in configs}
         self.cycle_hz = cycle_hz
         self._master_heartbeat_s = master_heartbeat_ms / 1000.0
         self._thread: threading.Thread | None = None

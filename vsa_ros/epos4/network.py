@@ -12,11 +12,19 @@ import dataclasses
 
 import can
 
-from vsa_ros.epos4.busload import bus_load_pct, cycle_bits, fastest_cycle_hz, heartbeat_bits_per_s
+from vsa_ros.epos4.busload import (
+    bus_load_pct,
+    cycle_bits,
+    fastest_cycle_hz,
+    heartbeat_bits_per_s,
+    interpolation_period_ms,
+    whole_ms_rate_hz,
+)
 from vsa_ros.epos4.drive import DriveConfig, Epos4Bus, Epos4Drive
 from vsa_ros.epos4.errors import Epos4Error
 
-__all__ = ['BusConfig', 'BusOverload', 'bus_load', 'check_plan', 'Epos4Network']
+__all__ = ['BusConfig', 'BusOverload', 'BusCycleError', 'bus_load', 'check_plan',
+           'Epos4Network']
 
 #: Default worst-case load limit of one bus [% of its bit rate].
 DEFAULT_LOAD_LIMIT_PCT = 70.0
@@ -54,8 +62,17 @@ class BusOverload(ValueError):
         super().__init__(
             f'bus {bus.name!r} at {bus.cycle_hz:g} Hz: {len(bus.drives)} drives on channel '
             f'{bus.channel!r} need {load_pct:.1f} % of {bus.bitrate} bit/s worst case, above '
-            f'the {limit_pct:g} % limit; the fastest rate that fits is {fastest:.0f} Hz '
+            f'the {limit_pct:g} % limit; the fastest rate that fits is {fastest:.0f} Hz, '
+            f'{whole_ms_rate_hz(fastest):g} Hz in whole milliseconds '
             '(or move drives to another bus)')
+
+
+class BusCycleError(ValueError):
+    """A bus cycle the drives on it cannot run (CSP: not whole milliseconds); names it."""
+
+    def __init__(self, bus: BusConfig, reason: str) -> None:
+        self.bus = bus
+        super().__init__(f'bus {bus.name!r}: {reason}')
 
 
 def _heartbeat_bits_s(bus: BusConfig) -> float:
@@ -73,7 +90,8 @@ def bus_load(bus: BusConfig) -> float:
 def check_plan(buses: Sequence[BusConfig], limit_pct: float = DEFAULT_LOAD_LIMIT_PCT
                ) -> dict[str, float]:
     """Load of every bus [%]; raises `BusOverload` for the first one above `limit_pct`,
-    ValueError for a drive name or CAN channel used twice."""
+    `BusCycleError` for a CSP bus whose period is not whole milliseconds, ValueError for a
+    drive name or CAN channel used twice."""
     names = [d.joint for b in buses for d in b.drives]
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
@@ -86,6 +104,11 @@ def check_plan(buses: Sequence[BusConfig], limit_pct: float = DEFAULT_LOAD_LIMIT
         loads[bus.name] = bus_load(bus)
         if loads[bus.name] > limit_pct:
             raise BusOverload(bus, loads[bus.name], limit_pct)
+        if any(d.mode == 'csp' for d in bus.drives):
+            try:
+                interpolation_period_ms(bus.cycle_hz)
+            except ValueError as exc:
+                raise BusCycleError(bus, str(exc)) from exc
     return loads
 
 

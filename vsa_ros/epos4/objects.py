@@ -1,12 +1,13 @@
-"""The EPOS4 object-dictionary entries this driver uses: index, subindex, type, unit."""
+"""The EPOS4 object-dictionary entries this driver uses: index, subindex, type, unit (their
+access, mappability and limits as the drive has them: `vsa_ros.epos4.dictionary`)."""
 
 from __future__ import annotations
 
 import dataclasses
 import struct
 
-__all__ = ['Obj', 'OBJECTS', 'DEVICE_TYPE_402', 'Mode', 'PDO_MAPPABLE', 'MAX_PDO_ENTRIES',
-           'MAX_PDO_BITS']
+__all__ = ['Obj', 'OBJECTS', 'DEVICE_TYPE_402', 'Mode', 'MAX_PDO_ENTRIES', 'MAX_PDO_BITS',
+           'VELOCITY_UNIT_RPM', 'MAXON_VENDOR_ID']
 
 
 @dataclasses.dataclass(frozen=True)
@@ -37,6 +38,10 @@ class Mode:
 
 
 DEVICE_TYPE_402 = 0x0192      # low 16 bits of 0x1000: CiA 402 drive profile
+MAXON_VENDOR_ID = 0x000000FB  # 0x1018:01
+#: 0x60A9 for revolutions per minute (CiA 402 SI unit: prefix 0, rev 0xB4, min 0x47): the
+#: unit of the driver's 0x606C, 0x6081, 0x6083 ...
+VELOCITY_UNIT_RPM = 0x00B44700
 
 _O = Obj
 OBJECTS = {o.name: o for o in (
@@ -44,6 +49,8 @@ OBJECTS = {o.name: o for o in (
     _O(0x1001, 0, 'B', 'error_register'),
     _O(0x1016, 1, 'I', 'consumer_heartbeat_time'),     # (node << 16) | ms
     _O(0x1017, 0, 'H', 'producer_heartbeat_time', 'ms'),
+    _O(0x1018, 1, 'I', 'vendor_id'), _O(0x1018, 2, 'I', 'product_code'),
+    _O(0x1018, 3, 'I', 'revision_number'), _O(0x1018, 4, 'I', 'serial_number'),
     _O(0x1400, 1, 'I', 'rpdo1_cob_id'), _O(0x1400, 2, 'B', 'rpdo1_transmission'),
     _O(0x1600, 0, 'B', 'rpdo1_count'), _O(0x1600, 1, 'I', 'rpdo1_entry1'),
     _O(0x1600, 2, 'I', 'rpdo1_entry2'),
@@ -53,7 +60,10 @@ OBJECTS = {o.name: o for o in (
     _O(0x1801, 1, 'I', 'tpdo2_cob_id'), _O(0x1801, 2, 'B', 'tpdo2_transmission'),
     _O(0x1A01, 0, 'B', 'tpdo2_count'), _O(0x1A01, 1, 'I', 'tpdo2_entry1'),
     _O(0x1A01, 2, 'I', 'tpdo2_entry2'), _O(0x1A01, 3, 'I', 'tpdo2_entry3'),
+    _O(0x3000, 5, 'I', 'main_sensor_resolution', 'inc/rev'),
     _O(0x3010, 1, 'I', 'encoder_pulses', 'pulses/rev'),
+    _O(0x30D1, 1, 'i', 'current_actual_averaged', 'mA'),
+    _O(0x30D1, 2, 'i', 'current_actual', 'mA'),
     _O(0x3160, 1, 'h', 'analog_input_1', 'mV'), _O(0x3160, 2, 'h', 'analog_input_2', 'mV'),
     _O(0x603F, 0, 'H', 'error_code'),
     _O(0x6040, 0, 'H', 'controlword'), _O(0x6041, 0, 'H', 'statusword'),
@@ -67,6 +77,9 @@ OBJECTS = {o.name: o for o in (
     _O(0x6083, 0, 'I', 'profile_acceleration', 'rpm/s'),
     _O(0x6084, 0, 'I', 'profile_deceleration', 'rpm/s'),
     _O(0x6085, 0, 'I', 'quick_stop_deceleration', 'rpm/s'),
+    _O(0x60A9, 0, 'I', 'velocity_unit'),
+    _O(0x60C2, 1, 'B', 'interpolation_period', 'ms'),
+    _O(0x60C2, 2, 'b', 'interpolation_index'),
     _O(0x6502, 0, 'I', 'supported_drive_modes'),
 )}
 
@@ -76,14 +89,5 @@ def mapping_entry(name: str) -> int:
     o = OBJECTS[name]
     return (o.index << 16) | (o.subindex << 8) | (o.size * 8)
 
-#: The objects above an EPOS4 lets a PDO map (the PDOMapping flags of maxon's DCF for
-#: firmware 0x0170); a read-only one only into a TPDO. The communication objects
-#: (0x1000-0x1FFF) and the encoder's configuration are not mappable.
-PDO_MAPPABLE = frozenset({
-    'error_code', 'controlword', 'statusword', 'modes_of_operation', 'modes_display',
-    'position_actual', 'following_error_window', 'velocity_actual', 'target_position',
-    'software_limit_min', 'software_limit_max', 'profile_velocity', 'profile_acceleration',
-    'profile_deceleration', 'quick_stop_deceleration', 'supported_drive_modes',
-    'analog_input_1', 'analog_input_2'})
 #: What one PDO may map: entries (0x1600..:00 ≤ 12) and bits (one classic CAN frame).
 MAX_PDO_ENTRIES, MAX_PDO_BITS = 12, 64

@@ -208,10 +208,10 @@ def build_bus_configs(values: Mapping[str, Value]):
 def check_bus_plan(buses, values: Mapping[str, Value]) -> dict[str, float]:
     """Worst-case load per bus [%]; raises `ParameterError` naming the bus's cycle_hz
     (with its load and the fastest rate that fits) or the drive used twice."""
-    from vsa_ros.epos4.network import BusOverload, check_plan
+    from vsa_ros.epos4.network import BusCycleError, BusOverload, check_plan
     try:
         return check_plan(buses, float(values['bus_load_limit_pct']))
-    except BusOverload as exc:
+    except (BusOverload, BusCycleError) as exc:
         name = f'bus.{exc.bus.name}.cycle_hz'
         raise ParameterError(name, values[name], str(exc)) from exc
     except ValueError as exc:

@@ -38,12 +38,19 @@ from vsa_ros.epos4.cia402 import (
     SW_SETPOINT_ACK,
     SW_TARGET_REACHED,
 )
-from vsa_ros.epos4.objects import MAX_PDO_BITS, MAX_PDO_ENTRIES, Mode, OBJECTS, PDO_MAPPABLE
+from vsa_ros.epos4.dictionary import drive_dictionary
+from vsa_ros.epos4.objects import (
+    MAX_PDO_BITS,
+    MAX_PDO_ENTRIES,
+    MAXON_VENDOR_ID,
+    Mode,
+    OBJECTS,
+)
 
-__all__ = ['VirtualEpos4', 'VirtualEpos4Rack']
+__all__ = ['VirtualEpos4', 'VirtualEpos4Rack', 'EPOS4_PRODUCT_CODE']
 
-#: The name of each object the emulator has, by (index, subindex).
-_NAMES = {(o.index, o.subindex): o.name for o in OBJECTS.values()}
+#: 0x1018:02 and :03 of the drive the dictionary comes from (an EPOS4 Module 50/15, 0x0170).
+EPOS4_PRODUCT_CODE, EPOS4_REVISION = 0x65520000, 0x01700000
 
 
 @dataclasses.dataclass
@@ -53,15 +60,18 @@ class _Entry:
     writable: bool = True
     low: int | None = None
     high: int | None = None
+    mappable: bool = False
 
 
-def _default_od(node_id: int, encoder_pulses: int, supported_modes: int) -> dict:
-    od = {(o.index, o.subindex): _Entry(o.fmt, 0) for o in OBJECTS.values()}
-    for name in ('device_type', 'error_register', 'statusword', 'modes_display',
-                 'position_actual', 'velocity_actual', 'supported_drive_modes', 'error_code',
-                 'analog_input_1', 'analog_input_2'):
-        o = OBJECTS[name]
-        od[(o.index, o.subindex)].writable = False
+def _default_od(node_id: int, encoder_pulses: int, supported_modes: int,
+                product_code: int) -> dict:
+    """Every object the emulator has, with the drive's access, limits, mappability and
+    factory default (`vsa_ros.epos4.dictionary`), then this drive's own values."""
+    od = {}
+    for o in OBJECTS.values():
+        d = drive_dictionary()[(o.index, o.subindex)]
+        od[(o.index, o.subindex)] = _Entry(o.fmt, d.default or 0, d.writable, d.low, d.high,
+                                           d.pdo_mapping)
 
     def put(name, value, **kw):
         o = OBJECTS[name]
@@ -70,17 +80,15 @@ def _default_od(node_id: int, encoder_pulses: int, supported_modes: int) -> dict
         for k, v in kw.items():
             setattr(entry, k, v)
     put('device_type', 0x00020192)
+    put('vendor_id', MAXON_VENDOR_ID)
+    put('product_code', product_code)
+    put('revision_number', EPOS4_REVISION)
+    put('serial_number', 0x4A000000 + node_id)
     put('supported_drive_modes', supported_modes)
     put('statusword', STATUSWORD[State.SWITCH_ON_DISABLED])
-    put('modes_of_operation', 1, low=-128, high=127)
     put('modes_display', 1)
-    put('encoder_pulses', encoder_pulses, low=16, high=2_500_000)
-    put('following_error_window', 2000)
-    put('profile_velocity', 1000, low=1, high=50000)
-    put('profile_acceleration', 10000, low=1, high=4_294_967_295)
-    put('profile_deceleration', 10000, low=1, high=4_294_967_295)
-    put('quick_stop_deceleration', 10000, low=1, high=4_294_967_295)
-    put('producer_heartbeat_time', 0)
+    put('encoder_pulses', encoder_pulses)
+    put('main_sensor_resolution', 4 * encoder_pulses)
     # factory PDO set (simplified): RPDO1 = controlword, TPDO1 = statusword
     put('rpdo1_cob_id', 0x200 + node_id)
     put('rpdo1_transmission', 255)
@@ -104,16 +112,19 @@ class VirtualEpos4:
         encoder_pulses: encoder lines per motor turn (the drive counts 4 per line).
         supported_modes: 0x6502 (default: PPM, PVM, HMM, CSP, CSV, CST as in the maxon DCF).
         max_csp_speed_inc_s: how fast the motor can follow CSP demands [inc/s].
+        product_code: its 0x1018:02 (another product: commissioning names it).
     """
 
     UPDATE_PERIOD_S = 0.001       # motion and timers; CSP demands still latch at each SYNC
 
     def __init__(self, bus: can.BusABC, node_id: int, *, encoder_pulses: int = 512,
-                 supported_modes: int = 0x3A5, max_csp_speed_inc_s: float = 2.0e6) -> None:
+                 supported_modes: int = 0x3A5, max_csp_speed_inc_s: float = 2.0e6,
+                 product_code: int = EPOS4_PRODUCT_CODE) -> None:
         if not 1 <= node_id <= 127:
             raise ValueError(f'node_id={node_id}: must be 1-127')
         self.bus, self.node_id = bus, node_id
         self._encoder_pulses, self._supported = encoder_pulses, supported_modes
+        self._product = product_code
         self._max_csp = max_csp_speed_inc_s
         self._lock = threading.Lock()
         self._thread: threading.Thread | None = None
@@ -130,7 +141,8 @@ class VirtualEpos4:
         self._last_update = time.monotonic()
         self._mappings: dict[int, list] = {}   # cache: by 0x1600/0x1Axx, -1 the SYNC TPDOs
         self._reset_communication()
-        self._od = _default_od(node_id, encoder_pulses, supported_modes)
+        self._stored: dict[str, int] = {}       # `configure`d: held over resets
+        self._od = self._fresh_od()
         self.nmt_state = 0x00
 
     # -- public, thread-safe ---------------------------------------------------------
@@ -169,6 +181,20 @@ class VirtualEpos4:
             if dt >= self.UPDATE_PERIOD_S:
                 self._update(now, dt)
                 self._last_update = now
+
+    def configure(self, name: str, value: int) -> None:
+        """Set an object as a drive configured otherwise holds it (stored, as EPOS Studio
+        saves it: it survives resets), e.g. another velocity unit or sensor resolution."""
+        with self._lock:
+            self._stored[name] = value
+            self._set(name, value)
+
+    def _fresh_od(self) -> dict:
+        od = _default_od(self.node_id, self._encoder_pulses, self._supported, self._product)
+        for name, value in self._stored.items():
+            o = OBJECTS[name]
+            od[(o.index, o.subindex)].value = value
+        return od
 
     def inject_fault(self, error_code: int, error_register: int = 0x01) -> None:
         """Raise a device error now (e.g. 0x3210 overvoltage)."""
@@ -256,7 +282,7 @@ class VirtualEpos4:
             self.nmt_state = 0x7F
         elif command in (f.NMT_RESET_COMMUNICATION, f.NMT_RESET_NODE):
             keep = {k: v for k, v in self._od.items() if k[0] >= 0x2000}
-            self._od = _default_od(self.node_id, self._encoder_pulses, self._supported)
+            self._od = self._fresh_od()
             if command == f.NMT_RESET_COMMUNICATION:      # application objects survive
                 self._od.update(keep)
             self._mappings.clear()
@@ -289,15 +315,14 @@ class VirtualEpos4:
             self._send(f.sdo_abort(self.node_id, req.index, req.subindex, 0x06070010))
             return
         value = struct.unpack('<' + entry.fmt, req.data)[0]
-        if (entry.low is not None and value < entry.low) or \
-                (entry.high is not None and value > entry.high):
-            self._send(f.sdo_abort(self.node_id, req.index, req.subindex, 0x06090030))
-            return
-        if key == (0x6060, 0) and value not in Mode.SUPPORTED_BIT:
-            self._send(f.sdo_abort(self.node_id, req.index, req.subindex, 0x06090030))
-            return
+        # A mapping's own refusal first (a count of 13 exceeds the PDO: 0x06040042), then
+        # the dictionary's limits (0x06090030), then the modes this drive has.
         code = self._mapping_error(req.index, req.subindex, value) \
             if (req.index & 0xFFFC) in (0x1600, 0x1A00) else 0
+        if not code and ((entry.low is not None and value < entry.low) or (
+                entry.high is not None and value > entry.high) or (
+                key == (0x6060, 0) and value not in Mode.SUPPORTED_BIT)):
+            code = 0x06090030
         if code:
             self._send(f.sdo_abort(self.node_id, req.index, req.subindex, code))
             return
@@ -309,6 +334,8 @@ class VirtualEpos4:
             self._on_controlword(value)
         elif key == (0x6060, 0):
             self._set('modes_display', value)
+        elif key == (0x3010, 1):              # the resolution follows the encoder's lines
+            self._set('main_sensor_resolution', 4 * value)
 
     # PDOs
     def _mapping_error(self, index: int, subindex: int, value: int) -> int:
@@ -333,8 +360,7 @@ class VirtualEpos4:
     def _entry_error(self, receive: bool, mapped: int) -> int:
         index, subindex, bits = mapped >> 16, (mapped >> 8) & 0xFF, mapped & 0xFF
         target = self._od.get((index, subindex))
-        if target is None or _NAMES.get((index, subindex)) not in PDO_MAPPABLE or \
-                (receive and not target.writable):
+        if target is None or not target.mappable or (receive and not target.writable):
             return 0x06040041
         return 0x06040043 if bits != 8 * struct.calcsize('<' + target.fmt) else 0
 
