@@ -44,7 +44,7 @@ def test_the_demo_commands_measures_and_records_the_description(tmp_path, argv, 
     topics = {t['topic_metadata']['name']: t['message_count']
               for t in info['topics_with_message_count']}
     assert topics[f'/demo_{label}/joint_states'] > 100, topics
-    assert not (out / 'realtime.yaml').exists()
+    assert not list(out.glob('realtime*.yaml'))
 
 
 def test_an_unknown_description_is_named(tmp_path):

@@ -167,18 +167,18 @@ def main(name: str, argv: list[str]) -> int:
     started = time.monotonic()
     command = [name, 'sim', '--plant', 'mujoco', '--namespace', args.namespace, '--record',
                '--bag-dir', str(out / 'bags')]
-    pace = out / 'realtime.yaml'
-    pace.write_text(f'/**/hand_sim:\n  ros__parameters:\n    realtime_factor: '
-                    f'{float(args.realtime_factor)!r}\n')
+    from vsa_ros.cli.experiment_session import pace_file
+    pace = pace_file(out, args.realtime_factor)
     print(f'== {label}: vsa-bringup {" ".join(command)} ==', flush=True)
     bringup = subprocess.Popen(
-        [sys.executable, '-m', 'vsa_ros.nodes.bringup', *command, '--ros-args',
-         '--params-file', str(pace)],
+        [sys.executable, '-m', 'vsa_ros.nodes.bringup', *command,
+         *(['--ros-args', '--params-file', str(pace)] if pace else [])],
         stdout=open(out / 'bringup.log', 'w'), stderr=subprocess.STDOUT)
     try:
         return _drive(args, out, label, hand, started)
     finally:                      # whatever happened: the description's processes stop
-        pace.unlink(missing_ok=True)
+        if pace is not None:
+            pace.unlink(missing_ok=True)
         bringup.send_signal(signal.SIGINT)
         try:
             bringup.wait(timeout=30)

@@ -54,16 +54,9 @@ class Session:
         self.publish_step = self.client.text_publisher(STEP_TOPIC)
 
     def _pace_file(self, args) -> list[Path]:
-        """A parameter file giving the plant `--realtime-factor` (a node's value in a file
-        is not overridden by a global ``-p``); removed at `close`."""
-        self._pace = None
-        if args.realtime_factor == 1.0:
-            return []
-        self._pace = args.out / f'realtime_{os.getpid()}.yaml'
-        self._pace.write_text(''.join(
-            f'/**/{node}:\n  ros__parameters:\n    realtime_factor: '
-            f'{float(args.realtime_factor)!r}\n' for node in ('sim_plant', 'hand_sim')))
-        return [self._pace]
+        """`pace_file` for `--realtime-factor`; removed at `close`."""
+        self._pace = pace_file(args.out, args.realtime_factor)
+        return [self._pace] if self._pace else []
 
     def close(self) -> None:
         if getattr(self, '_pace', None) is not None:
@@ -75,6 +68,17 @@ class Session:
                 self.bringup.wait(timeout=20)
             except subprocess.TimeoutExpired:
                 self.bringup.kill()
+
+
+def pace_file(folder: Path, realtime_factor: float) -> Path | None:
+    """A parameter file giving the plant (either kind) `realtime_factor` (a node's value in
+    a file is not overridden by a global ``-p``); None at 1.0. The caller removes it."""
+    if realtime_factor == 1.0:
+        return None
+    path = folder / f'realtime_{os.getpid()}.yaml'
+    path.write_text(''.join(f'/**/{node}:\n  ros__parameters:\n    realtime_factor: '
+                            f'{float(realtime_factor)!r}\n' for node in ('sim_plant', 'hand_sim')))
+    return path
 
 
 @contextlib.contextmanager

@@ -92,26 +92,30 @@ class DriveConfig:
             raise ValueError(f'{self.joint}.max_rad={self.max_rad}: must be above min_rad')
         self._check_drive_ranges()
 
+    def drive_settings(self) -> list[tuple[str, str, int, float, str]]:
+        """What boot writes from this config, in the drive's units: (parameter, object,
+        value, SI per drive unit, SI unit) each."""
+        u = self.units
+        per_rpm, per_inc = u.rad_s_from_rpm(1), 1 / u.inc_per_rad
+        return [
+            ('profile_velocity_rad_s', 'profile_velocity',
+             u.rpm_from_rad_s(self.profile_velocity_rad_s), per_rpm, 'rad/s'),
+            ('profile_acceleration_rad_s2', 'profile_acceleration',
+             u.rpm_from_rad_s(self.profile_acceleration_rad_s2), per_rpm, 'rad/s^2'),
+            ('profile_acceleration_rad_s2', 'profile_deceleration',
+             u.rpm_from_rad_s(self.profile_acceleration_rad_s2), per_rpm, 'rad/s^2'),
+            ('quick_stop_deceleration_rad_s2', 'quick_stop_deceleration',
+             u.rpm_from_rad_s(self.quick_stop_deceleration_rad_s2), per_rpm, 'rad/s^2'),
+            ('min_rad', 'software_limit_min', u.to_inc(self.min_rad), per_inc, 'rad'),
+            ('max_rad', 'software_limit_max', u.to_inc(self.max_rad), per_inc, 'rad'),
+            ('following_error_window_rad', 'following_error_window',
+             max(1, round(self.following_error_window_rad * u.inc_per_rad)), per_inc, 'rad')]
+
     def _check_drive_ranges(self) -> None:
         """Every value boot writes within what the drive takes (its dictionary's limits,
         else its type's), said in the parameter's own unit."""
-        u, entries = self.units, drive_dictionary()
-        window = max(1, round(self.following_error_window_rad * u.inc_per_rad))
-        for param, obj, value, scale, unit in (
-                ('profile_velocity_rad_s', 'profile_velocity',
-                 u.rpm_from_rad_s(self.profile_velocity_rad_s), u.rad_s_from_rpm(1), 'rad/s'),
-                ('profile_acceleration_rad_s2', 'profile_acceleration',
-                 u.rpm_from_rad_s(self.profile_acceleration_rad_s2), u.rad_s_from_rpm(1),
-                 'rad/s^2'),
-                ('quick_stop_deceleration_rad_s2', 'quick_stop_deceleration',
-                 u.rpm_from_rad_s(self.quick_stop_deceleration_rad_s2), u.rad_s_from_rpm(1),
-                 'rad/s^2'),
-                ('min_rad', 'software_limit_min', u.to_inc(self.min_rad), 1 / u.inc_per_rad,
-                 'rad'),
-                ('max_rad', 'software_limit_max', u.to_inc(self.max_rad), 1 / u.inc_per_rad,
-                 'rad'),
-                ('following_error_window_rad', 'following_error_window', window,
-                 1 / u.inc_per_rad, 'rad')):
+        entries = drive_dictionary()
+        for param, obj, value, scale, unit in self.drive_settings():
             o = OBJECTS[obj]
             entry = entries[(o.index, o.subindex)]
             low, high = type_range(entry)
@@ -292,18 +296,10 @@ class Epos4Drive:
             raise Epos4Error(n, f'{c.joint}.mode={c.mode!r} not supported by the drive (0x6502)')
         self._check_units(m.read(n, OD['encoder_pulses']), m.read(n, OD['main_sensor_resolution']),
                           m.read(n, OD['velocity_unit']))
-        u = self.units
         for name, value in (
                 ('producer_heartbeat_time', c.heartbeat_ms),
                 ('consumer_heartbeat_time', (m.master_id << 16) | c.master_heartbeat_timeout_ms),
-                ('profile_velocity', u.rpm_from_rad_s(c.profile_velocity_rad_s)),
-                ('profile_acceleration', u.rpm_from_rad_s(c.profile_acceleration_rad_s2)),
-                ('profile_deceleration', u.rpm_from_rad_s(c.profile_acceleration_rad_s2)),
-                ('quick_stop_deceleration', u.rpm_from_rad_s(c.quick_stop_deceleration_rad_s2)),
-                ('software_limit_min', u.to_inc(c.min_rad)),
-                ('software_limit_max', u.to_inc(c.max_rad)),
-                ('following_error_window',
-                 max(1, round(c.following_error_window_rad * u.inc_per_rad)))):
+                *((obj, value) for _, obj, value, _, _ in c.drive_settings())):
             m.write(n, OD[name], value)
         self._map_pdos()
         if c.mode == 'csp':       # the drive interpolates over one SYNC period

@@ -38,7 +38,7 @@ from vsa_ros.epos4.cia402 import (
     SW_SETPOINT_ACK,
     SW_TARGET_REACHED,
 )
-from vsa_ros.epos4.dictionary import drive_dictionary
+from vsa_ros.epos4.dictionary import DictEntry, drive_dictionary
 from vsa_ros.epos4.objects import (
     MAX_PDO_BITS,
     MAX_PDO_ENTRIES,
@@ -55,30 +55,45 @@ EPOS4_PRODUCT_CODE, EPOS4_REVISION = 0x65520000, 0x01700000
 
 @dataclasses.dataclass
 class _Entry:
-    fmt: str
+    """An object's value, and what the drive's dictionary says of it."""
+
     value: int
-    writable: bool = True
-    low: int | None = None
-    high: int | None = None
-    mappable: bool = False
+    spec: DictEntry
+
+    @property
+    def fmt(self) -> str:
+        return self.spec.fmt
+
+    @property
+    def writable(self) -> bool:
+        return self.spec.writable
+
+    @property
+    def low(self) -> int | None:
+        return self.spec.low
+
+    @property
+    def high(self) -> int | None:
+        return self.spec.high
+
+    @property
+    def mappable(self) -> bool:
+        return self.spec.pdo_mapping
 
 
 def _default_od(node_id: int, encoder_pulses: int, supported_modes: int,
                 product_code: int) -> dict:
     """Every object the emulator has, with the drive's access, limits, mappability and
     factory default (`vsa_ros.epos4.dictionary`), then this drive's own values."""
+    entries = drive_dictionary()
     od = {}
     for o in OBJECTS.values():
-        d = drive_dictionary()[(o.index, o.subindex)]
-        od[(o.index, o.subindex)] = _Entry(o.fmt, d.default or 0, d.writable, d.low, d.high,
-                                           d.pdo_mapping)
+        d = entries[(o.index, o.subindex)]
+        od[(o.index, o.subindex)] = _Entry(d.default or 0, d)
 
-    def put(name, value, **kw):
+    def put(name, value):
         o = OBJECTS[name]
-        entry = od[(o.index, o.subindex)]
-        entry.value = value
-        for k, v in kw.items():
-            setattr(entry, k, v)
+        od[(o.index, o.subindex)].value = value
     put('device_type', 0x00020192)
     put('vendor_id', MAXON_VENDOR_ID)
     put('product_code', product_code)
@@ -319,8 +334,7 @@ class VirtualEpos4:
         # the dictionary's limits (0x06090030), then the modes this drive has.
         code = self._mapping_error(req.index, req.subindex, value) \
             if (req.index & 0xFFFC) in (0x1600, 0x1A00) else 0
-        if not code and ((entry.low is not None and value < entry.low) or (
-                entry.high is not None and value > entry.high) or (
+        if not code and (not entry.spec.accepts(value) or (
                 key == (0x6060, 0) and value not in Mode.SUPPORTED_BIT)):
             code = 0x06090030
         if code:
