@@ -164,9 +164,9 @@ def virtual_send_us(receivers: int = 1, n: int = 20000) -> float:
 
 def main() -> None:
     worst, nominal = cycle_bits(2), cycle_bits(2, worst_case=False)
-    print(f'per CSP cycle, 2 drives: SYNC + 2 RPDO1 (6 B) + 2 TPDO1 (6 B) + 2 TPDO2 (8 B) every '
-          f'10th = 5.2 frames, {nominal:.0f} bits nominal, {worst:.0f} bits worst-case stuffing '
-          f'(8-byte frame {frame_bits(8)} bits)')
+    print(f'per CSP cycle, 2 drives: SYNC + 2 RPDO1 (6 B) + 2 TPDO1 (6 B) + 2 TPDO2 (8 B) and '
+          f'2 TPDO3 (4 B, the current) every 10th = 5.4 frames, {nominal:.0f} bits nominal, '
+          f'{worst:.0f} bits worst-case stuffing (8-byte frame {frame_bits(8)} bits)')
     load_1k, load_500 = bus_load_pct(worst, 1000), bus_load_pct(worst, 500)
     print(f'bus load at 1 Mbit/s (worst case): {load_1k:.1f} % at 1 kHz, {load_500:.1f} % at '
           f'500 Hz; at 500 kbit/s: {bus_load_pct(worst, 1000, 5e5):.0f} % at 1 kHz')

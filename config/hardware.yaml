@@ -35,6 +35,9 @@
       following_error_window_rad: 0.05
       heartbeat_ms: 50
       master_heartbeat_timeout_ms: 300
+      pulley_radius_m: 0.011972        # R_M: motor current -> cable tension (effort)
+      gear_efficiency: 0.7             # driving the load; back-driven, up to 1/0.7^2 more
+      jam_tension_n: 65.0              # held above this: a jammed cable (springs: 44 N at 80 deg)
     motor_lower:
       node_id: 2
       mode: csp
@@ -49,6 +52,9 @@
       following_error_window_rad: 0.05
       heartbeat_ms: 50
       master_heartbeat_timeout_ms: 300
+      pulley_radius_m: 0.011972
+      gear_efficiency: 0.7
+      jam_tension_n: 65.0
     analog:                            # pots wired to the drives' analog inputs
       lever_upper: 'motor_upper:1'
       finger_joint: 'motor_upper:2'

@@ -5,9 +5,12 @@ import os
 
 # Set before anything imports rclpy: Fast DDS reads these when the first context starts.
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-# xdist workers (gw0, gw1) share their controller's pid, which picks a pair of domains;
-# the worker's number picks one of the pair. Without xdist: this process's pid.
+# xdist workers (gw0 ... gw3) share their controller's pid, which picks a block of four
+# domains; the worker's number picks one of the block. Without xdist: this process's pid.
+# (Domains 10 ... 209: Fast DDS's ports stay below 65 535 up to domain 232.)
 _worker = os.environ.get('PYTEST_XDIST_WORKER', '')
-_index = int(_worker[2:]) % 2 if _worker[2:].isdigit() else 0
+_index = int(_worker[2:]) if _worker[2:].isdigit() else 0
+if _index >= 4:
+    raise RuntimeError(f'{_worker}: at most 4 xdist workers (one ROS domain each)')
 _session = os.getppid() if _worker else os.getpid()
-os.environ['ROS_DOMAIN_ID'] = str(10 + 2 * (_session % 100) + _index)
+os.environ['ROS_DOMAIN_ID'] = str(10 + 4 * (_session % 50) + _index)

@@ -28,6 +28,8 @@ entries:
   0x1800:2: {name: Transmission type TxPDO 1, type: U8, access: rw, pdo: false, default: 255}
   0x1801:1: {name: COB-ID used by TxPDO 2, type: U32, access: rw, pdo: false, default: 3221226112}
   0x1801:2: {name: Transmission type TxPDO 2, type: U8, access: rw, pdo: false, default: 255}
+  0x1802:1: {name: COB-ID used by TxPDO 3, type: U32, access: rw, pdo: false, default: 3221226368}
+  0x1802:2: {name: Transmission type TxPDO 3, type: U8, access: rw, pdo: false, default: 255}
   0x1A00:0: {name: Number of mapped objects in TxPDO 1, type: U8, access: rw, pdo: false, low: 0, high: 12, default: 1}
   0x1A00:1: {name: 1st mapped object in TxPDO 1, type: U32, access: rw, pdo: false, default: 1614872592}
   0x1A00:2: {name: 2nd mapped object in TxPDO 1, type: U32, access: rw, pdo: false, default: 0}
@@ -35,7 +37,12 @@ entries:
   0x1A01:1: {name: 1st mapped object in TxPDO 2, type: U32, access: rw, pdo: false, default: 1614872592}
   0x1A01:2: {name: 2nd mapped object in TxPDO 2, type: U32, access: rw, pdo: false, default: 1616969736}
   0x1A01:3: {name: 3rd mapped object in TxPDO 2, type: U32, access: rw, pdo: false, default: 0}
+  0x1A02:0: {name: Number of mapped objects in TxPDO 3, type: U8, access: rw, pdo: false, low: 0, high: 12, default: 2}
+  0x1A02:1: {name: 1st mapped object in TxPDO 3, type: U32, access: rw, pdo: false, default: 1614872592}
   0x3000:5: {name: Main sensor resolution, type: U32, access: ro, pdo: false}
+  0x3001:1: {name: Nominal current, type: U32, access: rww, pdo: true, low: 0, high: 15000, default: 15000}
+  0x3001:2: {name: Output current limit, type: U32, access: rww, pdo: true, low: 0, high: 30000, default: 30000}
+  0x3001:5: {name: Torque constant, type: U32, access: rw, pdo: false, low: 0, high: 10000000, default: 0}
   0x3010:1: {name: Digital incremental encoder 1 number of pulses, type: U32, access: rw, pdo: false, low: 16, high: 2500000, default: 500}
   0x30D1:1: {name: Current actual value averaged, type: I32, access: ro, pdo: true}
   0x30D1:2: {name: Current actual value, type: I32, access: ro, pdo: true}

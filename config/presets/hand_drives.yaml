@@ -1,5 +1,5 @@
 # epos4_driver for the hand of the thesis' next step (§5.3): 3 fingers x 3 joints, 18 EPOS4.
-# At 1 kHz one 1 Mbit/s bus carries two drives within the 70 % worst-case limit (54 % with
+# At 1 kHz one 1 Mbit/s bus carries two drives within the 70 % worst-case limit (56 % with
 # heartbeats), so each joint's pair of motors has a bus of its own: 9 buses.
 # (benchmarks/bench_can.py: `hand_buses`). Start it against 18 VirtualEpos4 with
 #   vsa-bringup virtual_can --hardware config/presets/hand_drives.yaml

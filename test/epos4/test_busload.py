@@ -23,7 +23,8 @@ def test_frame_bits(n, nominal, worst):
 
 def test_two_drives_at_1khz_fit_1_mbit():
     bits = cycle_bits(2)
-    assert bits == pytest.approx(55 + 4 * 115 + 2 * 135 / 10)
+    # SYNC, RPDO1 + TPDO1 per drive, TPDO2 (8 B) + TPDO3 (4 B: the current) every 10th
+    assert bits == pytest.approx(55 + 4 * 115 + 2 * (135 + 95) / 10)
     assert bus_load_pct(bits, 1000) < 60.0
     assert bus_load_pct(cycle_bits(2, slow_tpdo_every=1), 1000) > 60.0
 
@@ -45,8 +46,8 @@ def test_fastest_rate_is_the_rate_at_the_limit():
 def test_plan_checks_name_the_bus_and_refuse_reuse():
     drives = (DriveConfig(1, 'a_upper'), DriveConfig(2, 'a_lower'), DriveConfig(3, 'a_extra'))
     ok = BusConfig('a', drives[:2], channel='can0', cycle_hz=1000.0)
-    assert check_plan([ok])['a'] == pytest.approx(54.2 + 0.325, abs=0.01)
-    with pytest.raises(BusOverload, match="bus 'a' at 1000 Hz: 3 drives .* fits is 885 Hz"):
+    assert check_plan([ok])['a'] == pytest.approx(56.1 + 0.325, abs=0.01)
+    with pytest.raises(BusOverload, match="bus 'a' at 1000 Hz: 3 drives .* fits is 854 Hz"):
         check_plan([BusConfig('a', drives, cycle_hz=1000.0)])
     with pytest.raises(ValueError, match='more than one bus'):
         check_plan([ok, BusConfig('b', drives[:1], channel='can1')])

@@ -149,3 +149,61 @@ def test_drive_fault_is_reported_and_cleared_by_service(driver):
     future = quick.call_async(Trigger.Request())
     assert _wait(future.done) and future.result().success
     assert _wait(lambda: joint.upper.state is State.QUICK_STOP_ACTIVE)
+
+
+def _stream(pub, upper, lower, until, timeout=5.0):
+    """Command (upper, lower) at 50 Hz (commands older than 0.3 s are stale) until `until`."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and not until():
+        _command(pub, upper, lower)
+        time.sleep(0.02)
+    return until()
+
+
+def test_effort_is_the_cable_tension_and_a_stall_holds_the_motor_until_cleared(driver):
+    node, probe, commands, got, joint = driver
+    assert _wait(lambda: commands.get_subscription_count() > 0)
+    assert _stream(commands, 2.0, 2.0, lambda: got['states'] and      # both taut (24 mm)
+                   abs(got['states'][-1].position[0] - 2.0) < 1e-3)
+    tension = node.drives['motor_upper'].status().tension_n        # N, from the current
+    assert tension > 1.0
+    # effort: the torque the cable puts on the pulley [N·m], as sim_plant's
+    assert got['states'][-1].effort[0] == pytest.approx(tension * 0.011972, rel=0.05)
+    joint.upper.stalled = True
+    deadline = time.monotonic() + 5.0
+    while time.monotonic() < deadline and \
+            not any('motor_upper stalled' in s.message for s in got['diag']):
+        _command(commands, 2.03, 2.0)                # inside the following-error window
+        time.sleep(0.02)
+    named = [s for s in got['diag'] if 'motor_upper stalled' in s.message]
+    assert named and named[-1].level == b'\x02', [s.message for s in got['diag']][-4:]
+    assert 'A limit' in named[-1].message and 'drives/clear_faults' in named[-1].message
+    assert node.drives['motor_upper'].state is State.OPERATION_ENABLED   # held, no fault
+    joint.upper.stalled = False
+    for _ in range(10):                              # ignored while latched
+        _command(commands, 2.03, 2.0)
+        time.sleep(0.02)
+    assert joint.upper.position_rad(150.0) == pytest.approx(2.0, abs=2e-3)
+    client = probe.create_client(Trigger, 'drives/clear_faults')
+    assert client.wait_for_service(timeout_sec=5.0)
+    future = client.call_async(Trigger.Request())
+    assert _wait(future.done) and future.result().success
+    assert _stream(commands, 2.03, 2.0, lambda: abs(joint.upper.position_rad(150.0) - 2.03) < 1e-3)
+
+
+def test_a_jammed_cable_is_named_from_its_tension_and_held(driver):
+    node, probe, commands, got, joint = driver
+    assert _wait(lambda: commands.get_subscription_count() > 0)
+    assert _stream(commands, 2.0, 2.0, lambda: got['states'] and
+                   abs(got['states'][-1].position[1] - 2.0) < 1e-3)
+    load = node.drives['motor_lower'].load
+    joint.lower.jam_torque_nm = load.current_a(100.0) * load.torque_constant_nm_per_a
+    deadline = time.monotonic() + 5.0
+    while time.monotonic() < deadline and \
+            not any('motor_lower: cable tension' in s.message for s in got['diag']):
+        _command(commands, 2.0, 2.0)
+        time.sleep(0.02)
+    named = [s for s in got['diag'] if 'motor_lower: cable tension' in s.message]
+    assert named and 'jammed' in named[-1].message and '65 N' in named[-1].message, \
+        [s.message for s in got['diag']][-4:]
+    assert named[-1].level == b'\x02'

@@ -190,8 +190,8 @@ def test_an_overloaded_bus_is_refused_naming_bus_load_and_fastest_rate(tmp_path)
     with pytest.raises(ParameterError) as info:
         check_bus_plan(build_bus_configs(values), values)
     text = str(info.value)
-    assert 'bus.can0.cycle_hz=1000' in text and '109.1 % of 500000 bit/s' in text
-    assert 'fastest rate that fits is 640 Hz' in text
+    assert 'bus.can0.cycle_hz=1000' in text and '112.9 % of 500000 bit/s' in text
+    assert 'fastest rate that fits is 618 Hz' in text
 
 
 def test_the_node_refuses_an_overloaded_bus_before_opening_it():

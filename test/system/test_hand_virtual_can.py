@@ -37,8 +37,15 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen():
     node = rclpy.create_node('can_probe', namespace=ns, context=context)
     truth: dict[str, float] = {}
     sensed: dict[str, float] = {}
-    node.create_subscription(JointState, 'sim/ground_truth',
-                             lambda m: truth.update(zip(m.name, m.position, strict=True)), 10)
+    tension: dict[str, float] = {}          # the sim's cable tensions [N]
+    effort: dict[str, float] = {}           # the driver's, from the motor currents [N·m]
+
+    def on_truth(m):
+        truth.update(zip(m.name, m.position, strict=True))
+        tension.update(zip(m.name, m.effort, strict=True))
+    node.create_subscription(JointState, 'sim/ground_truth', on_truth, 10)
+    node.create_subscription(JointState, 'motor_states',
+                             lambda m: effort.update(zip(m.name, m.effort, strict=True)), 10)
     node.create_subscription(JointState, 'joint_states',
                              lambda m: sensed.update(zip(m.name, m.position, strict=True)), 10)
     executor = SingleThreadedExecutor(context=context)
@@ -74,6 +81,9 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen():
         while not sensing_agrees() and time.monotonic() < deadline:
             time.sleep(0.1)
         agreed = sensing_agrees()
+        time.sleep(0.5)
+        motors = [f'{j}_{side}' for j in JOINTS for side in ('upper', 'lower')]
+        torque = {m: (effort.get(m, np.nan), tension[m] * 0.011972) for m in motors}
     finally:
         executor.shutdown(timeout_sec=2.0)
         node.destroy_node()
@@ -83,6 +93,9 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen():
     assert reached, out
     assert sorted(sensed) == sorted(JOINTS + levers), sorted(sensed)
     assert agreed, (pots_error(), {lever: sensed.get(lever) for lever in levers})
+    # every motor's current (TPDO3) as the torque its cable puts on the pulley: the sim's
+    # within 5 % and 1 mA (0.002 N·m)
+    assert all(abs(e - t) < 0.05 * abs(t) + 0.002 for e, t in torque.values()), torque
     assert proc.returncode == 0, out
     assert '18 drives up on 9 bus(es)' in out and 'Traceback' not in out, out
     assert 'index_mcp 250 Hz' in out, out

@@ -15,7 +15,7 @@ from vsa_ros.model.params import build_joint, mechanism_values
 from vsa_ros.nodes.bringup import node_factories, prepare
 from vsa_ros.paths import config_file
 from vsa_ros.sim.can_joint import VirtualCanJoint
-from vsa_ros.sim.plant import PlantParams
+from vsa_ros.sim.plant import PlantParams, readout
 
 _n = itertools.count()
 
@@ -37,6 +37,8 @@ def test_setpoints_reach_the_joint_through_canopen():
         seen = {}
         probe.create_subscription(JointState, 'joint_states',
                                   lambda m: seen.__setitem__('q', m.position[2]), 10)
+        probe.create_subscription(JointState, 'motor_states',
+                                  lambda m: seen.__setitem__('effort', tuple(m.effort)), 10)
         probe.create_subscription(Float64, 'stiffness_estimate',
                                   lambda m: seen.__setitem__('k', m.data), 10)
         pubs = {t: probe.create_publisher(Float64, t, 10)
@@ -61,6 +63,10 @@ def test_setpoints_reach_the_joint_through_canopen():
         assert virtual.state.position_rad == pytest.approx(0.3, abs=0.01)
         assert seen['q'] == pytest.approx(0.3, abs=0.01)        # measured via the drives' AIs
         assert seen['k'] == pytest.approx(0.5, rel=0.05)
+        # the drives' motor currents (TPDO3) as the cables' torque on the motor pulleys
+        truth, r_m = readout(plant, virtual.state), plant.joint.motor_radius_m
+        assert seen['effort'] == pytest.approx(
+            (truth.tension_upper_n * r_m, truth.tension_lower_n * r_m), rel=0.03)
         executor.shutdown()
     finally:
         for node in nodes:

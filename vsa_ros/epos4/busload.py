@@ -22,10 +22,11 @@ def frame_bits(data_bytes: int, *, worst_case: bool = True) -> int:
 
 def cycle_bits(drives: int, *, slow_tpdo_every: int = 10, worst_case: bool = True) -> float:
     """Bits per control cycle of our PDO set: SYNC, RPDO1 (6 B) and TPDO1 (6 B) per drive
-    every cycle, TPDO2 (8 B) per drive every `slow_tpdo_every` cycles."""
+    every cycle, TPDO2 (8 B) and TPDO3 (4 B) per drive every `slow_tpdo_every` cycles."""
     per_cycle = frame_bits(0, worst_case=worst_case) + drives * 2 * frame_bits(
         6, worst_case=worst_case)
-    return per_cycle + drives * frame_bits(8, worst_case=worst_case) / slow_tpdo_every
+    slow = frame_bits(8, worst_case=worst_case) + frame_bits(4, worst_case=worst_case)
+    return per_cycle + drives * slow / slow_tpdo_every
 
 
 def bus_load_pct(bits_per_cycle: float, cycle_hz: float, bitrate: float = 1e6) -> float:

@@ -4,6 +4,7 @@ PDO set written at boot (in Pre-operational):
     RPDO1  controlword (U16) + target position (I32)         every cycle
     TPDO1  statusword (U16) + position actual (I32)           every SYNC
     TPDO2  velocity actual (I32) + analog input 1, 2 (I16)    every `slow_tpdo_every` SYNCs
+    TPDO3  current actual averaged (I32, mA)                  every `slow_tpdo_every` SYNCs
 Positions are rad at the gearhead output; the zero offset is applied here (the drive's own
 position is never modified). The first target is the measured position: no jerk.
 
@@ -42,6 +43,7 @@ from vsa_ros.epos4.errors import (
     HeartbeatLost,
 )
 from vsa_ros.epos4.master import CanopenMaster
+from vsa_ros.epos4.motor_load import MotorLoad
 from vsa_ros.epos4.objects import (
     DEVICE_TYPE_402,
     mapping_entry,
@@ -57,6 +59,7 @@ __all__ = ['DriveConfig', 'DriveStatus', 'Epos4Drive', 'Epos4Bus']
 OD = OBJECTS
 #: The PDO layouts mapped at boot (`_map_pdos`), precompiled: they are decoded every cycle.
 _RPDO1, _TPDO1, _TPDO2 = struct.Struct('<Hi'), struct.Struct('<Hi'), struct.Struct('<ihh')
+_TPDO3 = struct.Struct('<i')
 #: How long a streamed target's velocity is extrapolated before the demand holds [s].
 MAX_EXTRAPOLATION_S = 0.05
 #: Heartbeat timeouts are checked every this many cycles, not every cycle.
@@ -82,6 +85,9 @@ class DriveConfig:
     following_error_window_rad: float = 0.05
     heartbeat_ms: int = 50
     master_heartbeat_timeout_ms: int = 300
+    pulley_radius_m: float = 0.011972
+    gear_efficiency: float = 0.7
+    jam_tension_n: float = 65.0
 
     def __post_init__(self) -> None:
         if not 1 <= self.node_id <= 127:
@@ -90,6 +96,12 @@ class DriveConfig:
             raise ValueError(f'{self.joint}.mode={self.mode!r}: must be one of {sorted(MODES)}')
         if not self.min_rad < self.max_rad:
             raise ValueError(f'{self.joint}.max_rad={self.max_rad}: must be above min_rad')
+        if not 0 < self.gear_efficiency <= 1:
+            raise ValueError(f'{self.joint}.gear_efficiency={self.gear_efficiency}: must be in '
+                             '(0, 1]')
+        if not self.pulley_radius_m > 0:
+            raise ValueError(f'{self.joint}.pulley_radius_m={self.pulley_radius_m}: must be '
+                             'above 0')
         self._check_drive_ranges()
 
     def drive_settings(self) -> list[tuple[str, str, int, float, str]]:
@@ -140,6 +152,9 @@ class DriveStatus:
     velocity_rad_s: float
     analog_v: tuple[float, float]        # [V]; NaN until the drive has sent them
     analog_age_s: float                  # since the last TPDO2 (inf: none yet)
+    current_a: float                     # motor current [A]; NaN until the first TPDO3
+    tension_n: float                     # the cable tension it implies (NaN: no k_t)
+    lag_rad: float                       # demand - position [rad] (0 before a demand)
     error_code: int
     last_emcy: str
     heartbeat_age_s: float
@@ -170,6 +185,10 @@ class Epos4Drive:
         self.velocity_rpm = 0
         self.analog_mv: tuple[int, int] | None = None     # None until the first TPDO2
         self.analog_time: float | None = None
+        self.current_ma: int | None = None                # None until the first TPDO3
+        self.load = MotorLoad(0.0, config.gear_ratio, config.gear_efficiency,
+                              config.pulley_radius_m)      # k_t read at boot
+        self.current_limit_a = 0.0                          # 0x3001:02, read at boot
         self.error_code = 0
         self.last_emcy = ''
         self.last_heartbeat: float | None = None
@@ -188,6 +207,7 @@ class Epos4Drive:
         self.nmt_state: int | None = None   # from the drive's heartbeat
         master.register(f.COB.TPDO1 + n, self._on_tpdo1)
         master.register(f.COB.TPDO2 + n, self._on_tpdo2)
+        master.register(f.COB.TPDO3 + n, self._on_tpdo3)
         master.register(f.COB.EMCY + n, self._on_emcy)
         master.register(f.COB.HEARTBEAT + n, self._on_heartbeat)
 
@@ -209,6 +229,11 @@ class Epos4Drive:
         vel, ai1, ai2 = _TPDO2.unpack(data)
         with self._lock:
             self.velocity_rpm, self.analog_mv, self.analog_time = vel, (ai1, ai2), now
+
+    def _on_tpdo3(self, _cob, data, _now):
+        if len(data) == _TPDO3.size:
+            with self._lock:
+                self.current_ma = _TPDO3.unpack(data)[0]
 
     def _on_emcy(self, _cob, data, _now):
         try:
@@ -252,13 +277,18 @@ class Epos4Drive:
             pos = math.nan if self.position_inc is None else self.units.to_rad(self.position_inc)
             age = math.inf if self.last_heartbeat is None else now - self.last_heartbeat
             state = None if self.statusword is None else decode_state(self.statusword)
+            current = math.nan if self.current_ma is None else self.current_ma / 1000.0
+            demand = self._demand_inc if self.config.mode == 'csp' else self._target_inc
+            lag = 0.0 if demand is None or self.position_inc is None else \
+                (demand - self.position_inc) / self.units.inc_per_rad
             return DriveStatus(
                 self.config.joint, self.config.node_id, state, pos,
                 self.units.rad_s_from_rpm(self.velocity_rpm),
                 (math.nan, math.nan) if self.analog_mv is None else
                 (self.analog_mv[0] / 1000.0, self.analog_mv[1] / 1000.0),
                 math.inf if self.analog_time is None else now - self.analog_time,
-                self.error_code, self.last_emcy, age, not self.heartbeat_lost)
+                current, self.load.tension_n(current), lag, self.error_code, self.last_emcy,
+                age, not self.heartbeat_lost)
 
     def check_heartbeat(self, now: float) -> None:
         """Raises HeartbeatLost once when the drive's heartbeat has stopped."""
@@ -296,6 +326,9 @@ class Epos4Drive:
             raise Epos4Error(n, f'{c.joint}.mode={c.mode!r} not supported by the drive (0x6502)')
         self._check_units(m.read(n, OD['encoder_pulses']), m.read(n, OD['main_sensor_resolution']),
                           m.read(n, OD['velocity_unit']))
+        self.load = dataclasses.replace(
+            self.load, torque_constant_nm_per_a=m.read(n, OD['torque_constant']) * 1e-6)
+        self.current_limit_a = m.read(n, OD['output_current_limit']) / 1000.0
         for name, value in (
                 ('producer_heartbeat_time', c.heartbeat_ms),
                 ('consumer_heartbeat_time', (m.master_id << 16) | c.master_heartbeat_timeout_ms),
@@ -366,7 +399,8 @@ class Epos4Drive:
              ('controlword', 'target_position')),
             ('tpdo1', f.COB.TPDO1, 1, ('statusword', 'position_actual')),
             ('tpdo2', f.COB.TPDO2, self._slow_every,
-             ('velocity_actual', 'analog_input_1', 'analog_input_2')))
+             ('velocity_actual', 'analog_input_1', 'analog_input_2')),
+            ('tpdo3', f.COB.TPDO3, self._slow_every, ('current_actual_averaged',)))
         for name, cob, transmission, entries in pdos:
             m.write(n, OD[f'{name}_cob_id'], 0x80000000 | (cob + n))      # disable
             m.write(n, OD[f'{name}_transmission'], transmission)

@@ -29,7 +29,7 @@ class COB:
     """Function codes of the predefined connection set (add the node id)."""
 
     NMT, SYNC, EMCY = 0x000, 0x080, 0x080
-    TPDO1, RPDO1, TPDO2, RPDO2 = 0x180, 0x200, 0x280, 0x300
+    TPDO1, RPDO1, TPDO2, RPDO2, TPDO3 = 0x180, 0x200, 0x280, 0x300, 0x380
     SDO_TX, SDO_RX, HEARTBEAT = 0x580, 0x600, 0x700
 
 

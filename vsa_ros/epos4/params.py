@@ -37,6 +37,12 @@ def _drive_specs(joint: str, node_id: int) -> tuple[ParamSpec, ...]:
                   'ms', 10, 10000),
         ParamSpec(f'{joint}.master_heartbeat_timeout_ms', 300, f'{joint} watches the master '
                   'heartbeat with this timeout (0x1016)', 'ms', 10, 60000),
+        _f(f'{joint}.pulley_radius_m', 0.011972, f'{joint} motor pulley radius (its cable '
+           'tension from the motor current)', 'm', 1e-4, 1.0),
+        _f(f'{joint}.gear_efficiency', 0.7, f'{joint} gearhead efficiency driving the load '
+           '(tension from current; 1/efficiency^2 wide when back-driven)', '', 0.05, 1.0),
+        _f(f'{joint}.jam_tension_n', 65.0, f'{joint} a cable tension above this, held, is a '
+           'jammed cable (above what the springs give; 0 = not watched)', 'N', 0.0, 1e4),
     )
 
 

@@ -6,7 +6,8 @@ the master's (0x1016), serves expedited SDO for the objects the driver uses (abo
 read-only), maps RPDO/TPDO as configured over SDO (PDOs only in Operational, TPDOs every
 N-th SYNC), runs the CiA 402 state machine on the controlword, moves in profile position
 (trapezoid, set-point handshake) and cyclic synchronous position (per SYNC), checks the
-following error, and raises faults on request, with EMCY. Its thread owns all state.
+following error, measures a motor current (from the load a plant sets, at the current
+limit when stalled), and raises faults on request, with EMCY. Its thread owns all state.
 
 It is strict where a real EPOS4 is (msg_docs/virtual_epos4.md): a new PPM set-point (rising
 bit 4) counts only in Operation enabled (otherwise ignored, no acknowledge); PDOs reach it
@@ -47,10 +48,13 @@ from vsa_ros.epos4.objects import (
     OBJECTS,
 )
 
-__all__ = ['VirtualEpos4', 'VirtualEpos4Rack', 'EPOS4_PRODUCT_CODE']
+__all__ = ['VirtualEpos4', 'VirtualEpos4Rack', 'EPOS4_PRODUCT_CODE', 'MOTOR_DATA']
 
 #: 0x1018:02 and :03 of the drive the dictionary comes from (an EPOS4 Module 50/15, 0x0170).
 EPOS4_PRODUCT_CODE, EPOS4_REVISION = 0x65520000, 0x01700000
+#: The motor data (0x3001) of an emulated drive, as EPOS Studio would have set them: an
+#: example small DC motor (k_t 17.8 mN·m/A, 1 A nominal, 2 A limit).
+MOTOR_DATA = {'torque_constant': 17_800, 'nominal_current': 1000, 'output_current_limit': 2000}
 
 
 @dataclasses.dataclass
@@ -115,6 +119,10 @@ def _default_od(node_id: int, encoder_pulses: int, supported_modes: int,
     put('tpdo1_entry1', 0x60410010)
     put('tpdo2_cob_id', 0xC0000280 + node_id)
     put('tpdo2_transmission', 255)
+    put('tpdo3_cob_id', 0xC0000380 + node_id)
+    put('tpdo3_count', 0)
+    for name, value in MOTOR_DATA.items():
+        put(name, value)
     return od
 
 
@@ -147,6 +155,9 @@ class VirtualEpos4:
         self.position = 0.0           # motor position [inc], float internally
         self.velocity = 0.0           # [inc/s]
         self.stalled = False          # fault injection: the motor cannot move
+        self.load_torque_nm = 0.0     # on the motor shaft, from a plant (`set_load`)
+        self.jam_torque_nm = 0.0      # fault injection: a jammed cable's extra load [N·m]
+        self._pushing = 0.0           # stalled: the sign it pushes with (current at limit)
         self.reply_sdo = True         # fault injection: SDO server silent
         self.send_heartbeat = True    # fault injection: heartbeat producer silent
         self.ignored_setpoints = 0    # PPM set-points raised outside Operation enabled
@@ -215,6 +226,12 @@ class VirtualEpos4:
         """Raise a device error now (e.g. 0x3210 overvoltage)."""
         with self._lock:
             self._fault(error_code, error_register)
+
+    def set_load(self, torque_nm: float) -> None:
+        """The load torque on the motor shaft [N·m] (a plant's cable through gear and
+        pulley): the current the drive measures holds it (0x30D1)."""
+        with self._lock:
+            self.load_torque_nm = torque_nm
 
     def set_analog_input(self, channel: int, volts: float) -> None:
         """What the analog input `channel` (1 or 2) reads, as 0x3160:0channel [mV]."""
@@ -434,7 +451,8 @@ class VirtualEpos4:
             return cached
         out = []
         for cob_name, trans_name, count_index in (('tpdo1_cob_id', 'tpdo1_transmission', 0x1A00),
-                                                  ('tpdo2_cob_id', 'tpdo2_transmission', 0x1A01)):
+                                                  ('tpdo2_cob_id', 'tpdo2_transmission', 0x1A01),
+                                                  ('tpdo3_cob_id', 'tpdo3_transmission', 0x1A02)):
             cob, every = self._val(cob_name), self._val(trans_name)
             if cob & 0x80000000 or not 1 <= every <= 240:
                 continue
@@ -518,10 +536,27 @@ class VirtualEpos4:
                 self._fault(0x8130, 0x10)
             self.nmt_state = 0x7F                          # 0x1029 default: to Pre-op
         self._move(dt)
+        self._measure_current()
         self._set('position_actual', int(round(self.position)))
         self._set('velocity_actual', int(round(self.velocity * 60 / (4 * self._encoder_pulses))))
 
+    def _measure_current(self) -> None:
+        """0x30D1: the current that holds the load (k_t from 0x3001:05), the limit
+        (0x3001:02) when stalled against its demand; none with the power stage off."""
+        limit = self._val('output_current_limit')
+        kt = self._val('torque_constant') * 1e-6
+        if self._state() is not State.OPERATION_ENABLED:
+            ma = 0
+        elif self._pushing:
+            ma = int(math.copysign(limit, self._pushing))
+        else:
+            load = self.load_torque_nm + self.jam_torque_nm
+            ma = 0 if kt <= 0 else int(round(min(max(load / kt * 1000, -limit), limit)))
+        self._set('current_actual_averaged', ma)
+        self._set('current_actual', ma)
+
     def _move(self, dt: float) -> None:
+        self._pushing = 0.0
         if self._state() is not State.OPERATION_ENABLED or dt <= 0:
             self.velocity = 0.0
             return
@@ -534,6 +569,7 @@ class VirtualEpos4:
             demand = self.position
         if self.stalled:
             step = 0.0
+            self._pushing = demand - self.position if abs(demand - self.position) > 1 else 0.0
         elif mode == Mode.CYCLIC_SYNC_POSITION:
             limit = self._max_csp * dt
             step = min(max(demand - self.position, -limit), limit)

@@ -145,6 +145,21 @@ def analog_inputs(virtual, driver_values) -> Callable[[dict[str, float]], None]:
     return sink
 
 
+def motor_loads(hand, virtual, driver_values) -> Callable[[np.ndarray], None]:
+    """Where the sim's cable torques on the motor pulleys [N·m at the output] go: each
+    emulated drive's motor shaft, through its gearhead (the plan's ratio and efficiency),
+    so that the drives measure the current that holds them."""
+    drives = [virtual.drive(name) for name in hand.cable_names]
+    shaft = np.array([1.0 / (float(driver_values[f'{n}.gear_ratio'])
+                             * float(driver_values[f'{n}.gear_efficiency']))
+                      for n in hand.cable_names])
+
+    def sink(torque_nm: np.ndarray) -> None:
+        for drive, value in zip(drives, torque_nm * shaft, strict=True):
+            drive.set_load(float(value))
+    return sink
+
+
 def drive_plan_file(hardware: Path | None, config_dir: Path | None,
                     hand: HandDescription) -> Path:
     """--hardware, else the description's drive plan (under config/, or `config_dir`).

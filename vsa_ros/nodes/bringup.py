@@ -53,6 +53,7 @@ from vsa_ros.hand.bringup_plan import (
     launch_nodes,
     LaunchNode,
     MODE_PARTS,
+    motor_loads,
     PARTS,
     parts_of,
 )
@@ -266,7 +267,8 @@ def node_factories(b: Bringup, *, virtual=None, channels: dict[str, str] | None 
             overrides += [Parameter('with_object', value=False)] * args.no_object
             if virtual is not None:
                 extra = {'motor_source': drive_positions(b.hand, virtual),
-                         'pot_sink': analog_inputs(virtual, b.driver_values)}
+                         'pot_sink': analog_inputs(virtual, b.driver_values),
+                         'load_sink': motor_loads(b.hand, virtual, b.driver_values)}
         cls = classes[node.executable]
         factories.append(lambda cls=cls, o=overrides, e=extra: cls(
             **e, namespace=ns, context=context, parameter_overrides=o))

@@ -4,7 +4,11 @@ Thin over `vsa_ros.epos4` (CANopen, CiA 402, one SYNC/RPDO cycle thread per bus)
 plan (`buses`, `bus.<name>.*`) is checked against the CAN bit budget before any bus opens.
 Also publishes the drives' analog inputs as pot_raw/<channel> (V) and /diagnostics per
 drive; services drives/{enable,disable,clear_faults,quick_stop} (std_srvs/Trigger).
-Stale commands hold the motors; bad targets are rejected naming drive and value; a drive
+Stale commands hold the motors; bad targets are rejected naming drive and value; a stall
+or a jammed cable (from the motor current, `epos4.motor_load`) holds that motor and ignores
+its commands until drives/clear_faults; motor_states effort is the torque each cable puts
+on its motor pulley [N·m] as the motor current implies it (tension and band in
+/diagnostics); a drive
 found in fault at start is reported (a communication fault, left by an absent master, is
 reset within the recovery policy); on shutdown the drives go to their safe state in the
 order a drive accepts (Epos4Bus.close) before the buses close.
@@ -25,6 +29,7 @@ from vsa_ros.epos4 import Epos4Error, Epos4Network
 from vsa_ros.epos4.cia402 import State
 from vsa_ros.epos4.drive import SLOW_TPDO_EVERY
 from vsa_ros.epos4.errors import COMMUNICATION_FAULTS
+from vsa_ros.epos4.motor_load import LoadWatch
 from vsa_ros.epos4.params import (
     analog_wiring,
     build_bus_configs,
@@ -81,6 +86,14 @@ class Epos4DriverNode(Node):
         self._auto_reset = bool(v['auto_reset_faults'])
         self._reported: dict[str, str] = {}
         self._recover_found_faults()
+        self._watches = {name: LoadWatch(name, d.current_limit_a, d.config.jam_tension_n)
+                         for name, d in self.drives.items()}
+        self._latched: dict[str, str] = {}        # held for a stall / jam until cleared
+        unknown = [n for n, d in self.drives.items() if not d.load.known]
+        if unknown:
+            self.get_logger().warning(
+                f'{unknown}: torque constant (0x3001:05) 0, the motor data are not set (EPOS '
+                'Studio): motor_states effort NaN, no stall or jam watch')
         if v['enable_on_start']:
             for name, drive in self.drives.items():
                 if not drive.found_faulted:
@@ -164,8 +177,9 @@ class Epos4DriverNode(Node):
             return
         now = time.monotonic()
         for name, target in targets.items():
-            self.drives[name].set_target(target, velocities.get(name))
             self._last_command[name] = now
+            if name not in self._latched:
+                self.drives[name].set_target(target, velocities.get(name))
         fresh = self._stale & targets.keys()
         if fresh:
             self._stale -= fresh
@@ -189,18 +203,30 @@ class Epos4DriverNode(Node):
             self._report(f'node{exc.node_id}', f'{exc}: motors held')
         statuses = [self.drives[m].status(now) for m in self._motors]
         for s in statuses:
+            self._watch_load(s, now)
             if s.state is State.FAULT:
                 self._report(s.joint, f'{s.joint} (node {s.node_id}) in fault: {s.last_emcy}')
                 if self._auto_reset:
                     self._service('clear_faults', self._clear_faults, Trigger.Response())
         self._states.publish(make_joint_state(
             self.get_clock().now().to_msg(), self._motors, [s.position_rad for s in statuses],
-            [s.velocity_rad_s for s in statuses]))
+            [s.velocity_rad_s for s in statuses],
+            [s.tension_n * self.drives[s.joint].config.pulley_radius_m for s in statuses]))
         by_joint = {s.joint: s for s in statuses}
         for ch, (motor, channel) in self._analog.items():
             status = by_joint[motor]
             if status.analog_age_s <= self._analog_max_age_s[motor]:   # none before the first
                 self._pots[ch].publish(Float64(data=status.analog_v[channel - 1]))
+
+    def _watch_load(self, s, now: float) -> None:
+        """A stall or a jammed cable (`LoadWatch`): hold the motor and name it."""
+        if s.state is not State.OPERATION_ENABLED or s.current_a != s.current_a:
+            return
+        problem = self._watches[s.joint].update(now, s.current_a, s.tension_n, s.lag_rad)
+        if problem:
+            self.drives[s.joint].hold()
+            self._latched[s.joint] = problem
+            self._report(s.joint, problem + ' (its commands ignored until drives/clear_faults)')
 
     def _report(self, key: str, message: str) -> None:
         if self._reported.get(key) != message:
@@ -232,6 +258,7 @@ class Epos4DriverNode(Node):
             drive.quick_stop()
 
     def _clear_faults(self) -> None:
+        self._latched.clear()
         for drive in self.drives.values():
             if drive.state is State.FAULT or drive.heartbeat_lost:
                 drive.clear_fault()
@@ -246,8 +273,10 @@ class Epos4DriverNode(Node):
                    **{f'{b}.load_pct': f'{load:.1f}'
                       for b, load in self.network.loads_pct.items()}})]
         for joint in self._motors:
-            s = self.drives[joint].status()
-            bad = s.state in (State.FAULT, None) or not s.alive
+            drive = self.drives[joint]
+            s = drive.status()
+            low, high = drive.load.band_n(s.current_a)
+            bad = s.state in (State.FAULT, None) or not s.alive or joint in self._latched
             message = self._reported.get(joint) or (s.state.value if s.state else 'no status')
             if not s.alive:
                 message = f'heartbeat lost ({s.heartbeat_age_s:.2f} s)'
@@ -258,6 +287,9 @@ class Epos4DriverNode(Node):
                                     'error_code': f'0x{s.error_code:04X}',
                                     'last_emcy': s.last_emcy,
                                     'heartbeat_age_s': f'{s.heartbeat_age_s:.3f}',
+                                    'current_a': f'{s.current_a:.3f}',
+                                    'tension_n': f'{s.tension_n:.2f}',
+                                    'tension_band_n': f'{low:.2f} ... {high:.2f}',
                                     'commands_stale': stale}))
         self._diagnostics.publish(diagnostic_array(self, items))
 

@@ -3,7 +3,8 @@
 The drives' motor positions drive the sim's link physics at 1 kHz; the potentiometers are
 wired to the drives' analog inputs (as on the bench: lever_upper and finger_joint on the
 upper drive's AI1/AI2, lever_lower on the lower drive's AI1), so the epos4_driver publishes
-pot_raw/<channel> from TPDOs exactly as it would on hardware. No ROS.
+pot_raw/<channel> from TPDOs exactly as it would on hardware; each cable's tension loads its
+motor through pulley and gearhead, so the drives measure the current that holds it. No ROS.
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ import time
 
 import can
 
-from vsa_ros.epos4.virtual_drive import VirtualEpos4
+from vsa_ros.epos4.motor_load import MotorLoad
+from vsa_ros.epos4.virtual_drive import MOTOR_DATA, VirtualEpos4
 from vsa_ros.pacing import wait_next
 from vsa_ros.sim.plant import PlantParams, PlantState, PotAdc, readout, step_link
 
@@ -26,8 +28,11 @@ class VirtualCanJoint:
 
     def __init__(self, channel: str, plant: PlantParams, *, upper_node: int = 1,
                  lower_node: int = 2, encoder_pulses: int = 512, gear_ratio: float = 150.0,
-                 seed: int = 0, lower_channel: str | None = None) -> None:
+                 seed: int = 0, lower_channel: str | None = None,
+                 gear_efficiency: float = 0.7) -> None:
         self.plant, self.gear_ratio = plant, gear_ratio
+        self._load = MotorLoad(MOTOR_DATA['torque_constant'] * 1e-6, gear_ratio,
+                               gear_efficiency, plant.joint.motor_radius_m)
         self._buses = [can.Bus(interface='virtual', channel=c)
                        for c in (channel, lower_channel or channel)]
         self.upper = VirtualEpos4(self._buses[0], upper_node, encoder_pulses=encoder_pulses)
@@ -65,6 +70,9 @@ class VirtualCanJoint:
                 self.upper.set_analog_input(1, volts['lever_upper'])
                 self.upper.set_analog_input(2, volts['finger_joint'])
                 self.lower.set_analog_input(1, volts['lever_lower'])
+                kt = self._load.torque_constant_nm_per_a
+                self.upper.set_load(self._load.current_a(truth.tension_upper_n) * kt)
+                self.lower.set_load(self._load.current_a(truth.tension_lower_n) * kt)
             next_t = wait_next(next_t, dt)
 
     def stop(self) -> None:
