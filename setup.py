@@ -40,6 +40,7 @@ setup(
             'vsa-zero = vsa_ros.nodes.entry:zero',
             'vsa-ctl = vsa_ros.nodes.entry:ctl',
             'vsa-calibrate = vsa_ros.calibration.cli:main',
+            'vsa-commission = vsa_ros.cli.commission:main',
         ],
     },
 )

@@ -3,7 +3,8 @@ rate / jitter the driver sustains against two VirtualEpos4 in one process; then 
 18 drives at 1 kHz on the buses the plan needs, every bus cycling against its emulators.
 
 Last line: one JSON object (bus_load_1khz_pct, bus_load_500hz_pct, cycle_hz, jitter_ms_p99,
-hand_buses, hand_cycle_hz_min, hand_emulator_cpu_pct, driver_us_per_drive_cycle).
+hand_buses, hand_cycle_hz_min, hand_emulator_cpu_pct, driver_us_per_drive_cycle,
+commission_hand_survey_s: vsa-commission hand's survey, the motion checks not yet there).
 """
 
 from __future__ import annotations
@@ -162,6 +163,38 @@ def virtual_send_us(receivers: int = 1, n: int = 20000) -> float:
     return spent
 
 
+def survey_hand_s() -> float:
+    """vsa-commission hand's survey (reset, boot-ups, identity of all 18, report) against
+    the 18 drives emulated on 9 virtual buses [s]."""
+    import tempfile
+
+    import yaml
+
+    from vsa_ros.cli.commission import main as commission
+    data = yaml.safe_load(config_file('presets/hand_drives.yaml').read_text())
+    params = data['/**/epos4_driver']['ros__parameters']
+    tag, racks, buses = f'bench_survey_{time.monotonic_ns()}', [], []
+    for name, bus in params['bus'].items():
+        bus.update(interface='virtual', channel=f'{tag}_{name}')
+        buses.append(can.Bus(interface='virtual', channel=bus['channel']))
+        racks.append(VirtualEpos4Rack(buses[-1], [1, 2]))
+        racks[-1].start()
+    with tempfile.TemporaryDirectory() as tmp:
+        plan = f'{tmp}/hand_drives.yaml'
+        with open(plan, 'w') as out:
+            yaml.safe_dump(data, out)
+        start = time.monotonic()
+        code = commission(['hand', '--hardware', plan, '--report', f'{tmp}/report.yaml'])
+        seconds = time.monotonic() - start
+    for rack in racks:
+        rack.stop()
+    for bus in buses:
+        bus.shutdown()
+    if code != 0:
+        raise RuntimeError(f'the survey of a correctly emulated hand failed (exit {code})')
+    return seconds
+
+
 def main() -> None:
     worst, nominal = cycle_bits(2), cycle_bits(2, worst_case=False)
     print(f'per CSP cycle, 2 drives: SYNC + 2 RPDO1 (6 B) + 2 TPDO1 (6 B) + 2 TPDO2 (8 B) and '
@@ -195,6 +228,8 @@ def main() -> None:
           f'one python-can virtual send costs {send_us:.1f} µs (a deep copy per receiver), '
           f'about {1.5 * send_us:.0f} µs of the driver figure per drive per cycle (its RPDO '
           'and half a SYNC)')
+    survey_s = survey_hand_s()
+    print(f'vsa-commission hand, survey of the 18 emulated drives (9 buses): {survey_s:.1f} s')
     print(json.dumps({'bus_load_1khz_pct': round(load_1k, 1),
                       'bus_load_500hz_pct': round(load_500, 1),
                       'cycle_hz': round(rate, 1), 'jitter_ms_p99': round(jitter, 3),
@@ -205,7 +240,8 @@ def main() -> None:
                       'hand_emulator_cpu_pct': round(best['emulator_cpu_pct'], 1),
                       'hand_rate_hz_held_095': held,
                       'driver_us_per_drive_cycle': round(best['driver_us_per_drive_cycle'], 1),
-                      'virtual_send_us': round(send_us, 1)}))
+                      'virtual_send_us': round(send_us, 1),
+                      'commission_hand_survey_s': round(survey_s, 1)}))
 
 
 if __name__ == '__main__':

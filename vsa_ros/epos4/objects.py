@@ -7,7 +7,7 @@ import dataclasses
 import struct
 
 __all__ = ['Obj', 'OBJECTS', 'DEVICE_TYPE_402', 'Mode', 'MAX_PDO_ENTRIES', 'MAX_PDO_BITS',
-           'VELOCITY_UNIT_RPM', 'MAXON_VENDOR_ID']
+           'VELOCITY_UNIT_RPM', 'MAXON_VENDOR_ID', 'EPOS4_PRODUCT_CODE', 'EPOS4_REVISION']
 
 
 @dataclasses.dataclass(frozen=True)
@@ -39,6 +39,9 @@ class Mode:
 
 DEVICE_TYPE_402 = 0x0192      # low 16 bits of 0x1000: CiA 402 drive profile
 MAXON_VENDOR_ID = 0x000000FB  # 0x1018:01
+#: 0x1018:02 and :03 of the drive the dictionary comes from (an EPOS4 Module 50/15, firmware
+#: 0x0170: maxon puts the firmware version in the revision's high word).
+EPOS4_PRODUCT_CODE, EPOS4_REVISION = 0x65520000, 0x01700000
 #: 0x60A9 for revolutions per minute (CiA 402 SI unit: prefix 0, rev 0xB4, min 0x47): the
 #: unit of the driver's 0x606C, 0x6081, 0x6083 ...
 VELOCITY_UNIT_RPM = 0x00B44700

@@ -41,6 +41,8 @@ from vsa_ros.epos4.cia402 import (
 )
 from vsa_ros.epos4.dictionary import DictEntry, drive_dictionary
 from vsa_ros.epos4.objects import (
+    EPOS4_PRODUCT_CODE,
+    EPOS4_REVISION,
     MAX_PDO_BITS,
     MAX_PDO_ENTRIES,
     MAXON_VENDOR_ID,
@@ -50,8 +52,6 @@ from vsa_ros.epos4.objects import (
 
 __all__ = ['VirtualEpos4', 'VirtualEpos4Rack', 'EPOS4_PRODUCT_CODE', 'MOTOR_DATA']
 
-#: 0x1018:02 and :03 of the drive the dictionary comes from (an EPOS4 Module 50/15, 0x0170).
-EPOS4_PRODUCT_CODE, EPOS4_REVISION = 0x65520000, 0x01700000
 #: The motor data (0x3001) of an emulated drive, as EPOS Studio would have set them: an
 #: example small DC motor (k_t 17.8 mN·m/A, 1 A nominal, 2 A limit).
 MOTOR_DATA = {'torque_constant': 17_800, 'nominal_current': 1000, 'output_current_limit': 2000}
