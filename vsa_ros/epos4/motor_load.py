@@ -85,9 +85,7 @@ class LoadWatch:
     def __init__(self, motor: str, current_limit_a: float, jam_tension_n: float) -> None:
         self.motor, self.current_limit_a, self.jam_tension_n = motor, current_limit_a, \
             jam_tension_n
-        self._stall_since: float | None = None
-        self._jam_since: float | None = None
-        self._named: set[str] = set()       # episodes already named (once each)
+        self._stall, self._jam = _Episode(STALL_TIME_S), _Episode(JAM_TIME_S)
 
     def update(self, now_s: float, current_a: float, tension_n: float, lag_rad: float
                ) -> str | None:
@@ -97,26 +95,38 @@ class LoadWatch:
         stalling = self.current_limit_a > 0 and \
             abs(current_a) >= STALL_CURRENT_FRACTION * self.current_limit_a and \
             abs(lag_rad) > STALL_LAG_RAD
-        self._stall_since = (self._stall_since if self._stall_since is not None else now_s) \
-            if stalling else None
-        if self._stall_since is None:
-            self._named.discard('stall')
-        elif now_s - self._stall_since >= STALL_TIME_S and 'stall' not in self._named:
-            self._named.add('stall')
+        lasted = self._stall.update(stalling, now_s)
+        if lasted is not None:
             return (f'{self.motor} stalled: {abs(current_a):.2f} A, at '
                     f'{100 * abs(current_a) / self.current_limit_a:.0f} % of its '
                     f'{self.current_limit_a:.2f} A limit, {abs(lag_rad):.3f} rad short of its '
-                    f'target for {now_s - self._stall_since:.2f} s: held where it is')
+                    f'target for {lasted:.2f} s: held where it is')
         # A motor held back at its limit is a stall, whatever tension that implies.
         jammed = self.jam_tension_n > 0 and math.isfinite(tension_n) and \
             tension_n > self.jam_tension_n and not stalling
-        self._jam_since = (self._jam_since if self._jam_since is not None else now_s) \
-            if jammed else None
-        if self._jam_since is None:
-            self._named.discard('jam')
-        elif now_s - self._jam_since >= JAM_TIME_S and 'jam' not in self._named:
-            self._named.add('jam')
+        lasted = self._jam.update(jammed, now_s)
+        if lasted is not None:
             return (f'{self.motor}: cable tension {tension_n:.1f} N (from {current_a:.3f} A) '
                     f'above the {self.jam_tension_n:g} N the springs can give, for '
-                    f'{now_s - self._jam_since:.2f} s: cable jammed? held where it is')
+                    f'{lasted:.2f} s: cable jammed? held where it is')
         return None
+
+
+class _Episode:
+    """A condition that counts once it has lasted `after_s`, and is said once per episode."""
+
+    def __init__(self, after_s: float) -> None:
+        self.after_s = after_s
+        self._since: float | None = None
+        self._said = False
+
+    def update(self, active: bool, now_s: float) -> float | None:
+        """How long it has lasted, the first time that is `after_s` or more; else None."""
+        if not active:
+            self._since, self._said = None, False
+            return None
+        self._since = now_s if self._since is None else self._since
+        if self._said or now_s - self._since < self.after_s:
+            return None
+        self._said = True
+        return now_s - self._since

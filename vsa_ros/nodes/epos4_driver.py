@@ -16,6 +16,7 @@ order a drive accepts (Epos4Bus.close) before the buses close.
 
 from __future__ import annotations
 
+import math
 import time
 
 import can
@@ -220,7 +221,7 @@ class Epos4DriverNode(Node):
 
     def _watch_load(self, s, now: float) -> None:
         """A stall or a jammed cable (`LoadWatch`): hold the motor and name it."""
-        if s.state is not State.OPERATION_ENABLED or s.current_a != s.current_a:
+        if s.state is not State.OPERATION_ENABLED or math.isnan(s.current_a):
             return
         problem = self._watches[s.joint].update(now, s.current_a, s.tension_n, s.lag_rad)
         if problem:
