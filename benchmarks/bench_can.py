@@ -4,7 +4,7 @@ rate / jitter the driver sustains against two VirtualEpos4 in one process; then 
 
 Last line: one JSON object (bus_load_1khz_pct, bus_load_500hz_pct, cycle_hz, jitter_ms_p99,
 hand_buses, hand_cycle_hz_min, hand_emulator_cpu_pct, driver_us_per_drive_cycle,
-commission_hand_survey_s: vsa-commission hand's survey, the motion checks not yet there).
+commission_hand_survey_s, commission_hand_s: vsa-commission hand, its survey and all).
 """
 
 from __future__ import annotations
@@ -163,36 +163,41 @@ def virtual_send_us(receivers: int = 1, n: int = 20000) -> float:
     return spent
 
 
-def survey_hand_s() -> float:
-    """vsa-commission hand's survey (reset, boot-ups, identity of all 18, report) against
-    the 18 drives emulated on 9 virtual buses [s]."""
+def commission_hand_s() -> tuple[float, float]:
+    """vsa-commission hand against the hand on a quasi-static bench (sim/static_bench: 18
+    emulated drives on 9 virtual buses, wired as planned): (survey only, everything: survey,
+    every motor wound in and back, zeroing, report) [s]."""
     import tempfile
 
     import yaml
 
+    from vsa_ros.cli.commission import load_plan
     from vsa_ros.cli.commission import main as commission
+    from vsa_ros.sim.static_bench import StaticBench
     data = yaml.safe_load(config_file('presets/hand_drives.yaml').read_text())
-    params = data['/**/epos4_driver']['ros__parameters']
-    tag, racks, buses = f'bench_survey_{time.monotonic_ns()}', [], []
-    for name, bus in params['bus'].items():
+    tag = f'bench_commission_{time.monotonic_ns()}'
+    for name, bus in data['/**/epos4_driver']['ros__parameters']['bus'].items():
         bus.update(interface='virtual', channel=f'{tag}_{name}')
-        buses.append(can.Bus(interface='virtual', channel=bus['channel']))
-        racks.append(VirtualEpos4Rack(buses[-1], [1, 2]))
-        racks[-1].start()
+    seconds = []
     with tempfile.TemporaryDirectory() as tmp:
         plan = f'{tmp}/hand_drives.yaml'
         with open(plan, 'w') as out:
             yaml.safe_dump(data, out)
-        start = time.monotonic()
-        code = commission(['hand', '--hardware', plan, '--report', f'{tmp}/report.yaml'])
-        seconds = time.monotonic() - start
-    for rack in racks:
-        rack.stop()
-    for bus in buses:
-        bus.shutdown()
-    if code != 0:
-        raise RuntimeError(f'the survey of a correctly emulated hand failed (exit {code})')
-    return seconds
+        _, _, buses, hand, wiring, calibrations = load_plan('hand', plan, None)
+        bench = StaticBench(hand, buses, wiring, calibrations)
+        bench.start()
+        try:
+            for extra in (['--survey-only'], []):
+                start = time.monotonic()
+                code = commission(['hand', '--hardware', plan, '--report',
+                                   f'{tmp}/report.yaml', *extra])
+                seconds.append(time.monotonic() - start)
+                if code != 0:
+                    raise RuntimeError(f'commissioning a hand wired as planned failed (exit '
+                                       f'{code})')
+        finally:
+            bench.stop()
+    return seconds[0], seconds[1]
 
 
 def main() -> None:
@@ -228,8 +233,9 @@ def main() -> None:
           f'one python-can virtual send costs {send_us:.1f} µs (a deep copy per receiver), '
           f'about {1.5 * send_us:.0f} µs of the driver figure per drive per cycle (its RPDO '
           'and half a SYNC)')
-    survey_s = survey_hand_s()
-    print(f'vsa-commission hand, survey of the 18 emulated drives (9 buses): {survey_s:.1f} s')
+    survey_s, commission_s = commission_hand_s()
+    print(f'vsa-commission hand against its 18 emulated drives (9 buses): survey {survey_s:.1f} '
+          f's, all (survey, 18 motors wound in and back, zeroing, report) {commission_s:.1f} s')
     print(json.dumps({'bus_load_1khz_pct': round(load_1k, 1),
                       'bus_load_500hz_pct': round(load_500, 1),
                       'cycle_hz': round(rate, 1), 'jitter_ms_p99': round(jitter, 3),
@@ -241,7 +247,8 @@ def main() -> None:
                       'hand_rate_hz_held_095': held,
                       'driver_us_per_drive_cycle': round(best['driver_us_per_drive_cycle'], 1),
                       'virtual_send_us': round(send_us, 1),
-                      'commission_hand_survey_s': round(survey_s, 1)}))
+                      'commission_hand_survey_s': round(survey_s, 1),
+                      'commission_hand_s': round(commission_s, 1)}))
 
 
 if __name__ == '__main__':

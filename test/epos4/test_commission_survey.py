@@ -1,5 +1,5 @@
-"""vsa-commission's survey against emulated drives on python-can virtual buses: a plan
-wired as it says passes; a missing drive, a wrong node id, two drives on one id and another
+"""vsa-commission's survey (--survey-only: bare emulated drives, no pots) against emulated
+drives on python-can virtual buses: a plan wired as it says passes; a missing drive, a wrong node id, two drives on one id and another
 product are each named, with exit 1 and the report written."""
 
 import itertools
@@ -52,11 +52,12 @@ def test_a_bench_wired_as_planned_passes(bench, capsys):
     plan, power, report = bench
     power(AS_PLANNED)
     assert main(['finger', '--hardware', str(plan), '--report', str(report),
-                 '--listen-s', '0.2']) == 0
+                 '--listen-s', '0.2', '--survey-only']) == 0
     out = capsys.readouterr().out
     assert out.count('PASS') == 6 and 'FAIL' not in out, out
     assert 'finger_pip_lower (node 2, bus finger_pip): EPOS4 found, product 0x65520000, ' \
            'firmware 0x0170' in out
+    assert 'motion checks not run: asked for (--survey-only)' in out
     written = yaml.safe_load(report.read_text())
     assert written['verdict'] == 'pass' and len(written['drives']) == 6
 

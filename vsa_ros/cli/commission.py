@@ -6,9 +6,16 @@ description file: its drive plan) surveys every bus of the plan (`vsa_ros.epos4.
 resets each bus's nodes, counts their boot-ups, reads each one's identity (0x1000,
 0x1018) and names what differs from the plan: a missing drive, an unexpected node (and the
 planned drive it may be, with a wrong node id), two nodes on one id, another vendor,
-product or firmware. Nothing moves. It prints one line per drive and node and writes the
-report (YAML) to ``--report``. Exit 0: every drive passed; 1: something failed (named);
-2: the plan or a bus could not be used.
+product or firmware. Then, when every drive is as planned (and on hardware only with
+``--yes``), the motion checks (`vsa_ros.hand.commissioning`): each motor winds its cable in
+by ``--travel`` (0.15 rad at the output, at most 0.5) at ``--speed`` (0.5 rad/s) and back,
+the others holding; from how the inputs of its joint's drives respond, per joint
+(`vsa_ros.hand.wiring`): a reversed motor, a reversed pot, a pot on another input (swapped
+analog inputs), a pot found nowhere; then the zero offsets from the pots as found. Any fault
+stops every motion. It prints one line per drive, node and pot, writes the report (YAML) to
+``--report`` and, with ``--write FILE``, the plan corrected (the inputs the pots were found
+on, the zero offsets). Exit 0: everything passed; 1: something failed (named); 2: the plan,
+the pots' file or a bus could not be used.
 """
 
 from __future__ import annotations
@@ -18,7 +25,7 @@ from pathlib import Path
 import sys
 import time
 
-__all__ = ['main']
+__all__ = ['main', 'load_plan']
 
 
 def _plan_file(name: str, hardware: Path | None) -> Path:
@@ -30,6 +37,108 @@ def _plan_file(name: str, hardware: Path | None) -> Path:
     if name == 'joint':
         return config_file('hardware.yaml')
     return config_file(hand_from_file(description_path(name)).description.drives)
+
+
+def _pot_file(name: str, pots: Path | None) -> tuple[Path, str]:
+    from vsa_ros.paths import config_file
+    if pots:
+        return pots, 'pot_sensor' if name == 'joint' else 'hand_pots'
+    return (config_file('pot_sensor.yaml'), 'pot_sensor') if name == 'joint' else \
+        (config_file('hand_pots.yaml'), 'hand_pots')
+
+
+def load_plan(name: str, hardware: Path | None, pots: Path | None):
+    """(plan file, driver values, buses, hand, pot wiring, calibrations); raises OSError,
+    ModelError, ParameterError, ValueError."""
+    from vsa_ros.epos4.params import analog_wiring, build_bus_configs, epos4_driver_values
+    from vsa_ros.hand import hand_from_file
+    from vsa_ros.hand.build import joint_hand
+    from vsa_ros.hand.description import description_path
+    from vsa_ros.hand.params import pot_channel_specs
+    from vsa_ros.model.params import joint_from_yaml
+    from vsa_ros.params import node_file_values
+    from vsa_ros.sensing.params import build_calibrations, POT_SENSOR_PARAMS
+    path = _plan_file(name, hardware)
+    values = epos4_driver_values(path)
+    buses = build_bus_configs(values)
+    hand = joint_hand(joint_from_yaml(None)) if name == 'joint' else \
+        hand_from_file(description_path(name))
+    pot_path, node = _pot_file(name, pots)
+    flat = node_file_values(pot_path, (node,))
+    specs = (*POT_SENSOR_PARAMS, *pot_channel_specs(hand.description, name == 'joint'))
+    calibrations = build_calibrations({p.name: flat.get(p.name, p.default) for p in specs},
+                                      hand.description.pot_channels)
+    return path, values, buses, hand, analog_wiring(values), calibrations
+
+
+def _open(config):
+    import can
+    try:
+        return can.Bus(interface=config.interface, channel=config.channel,
+                       bitrate=config.bitrate)
+    except (can.CanError, OSError, ValueError, ImportError) as exc:
+        raise OSError(f'bus.{config.name}.interface={config.interface!r} '
+                      f'channel={config.channel!r}: cannot open ({exc})') from exc
+
+
+def _motion_checks(args, prog, values, buses, hand, wiring, calibrations):
+    """(findings, corrected pot inputs, zero offsets or None); raises Stopped."""
+    from vsa_ros.epos4.network import Epos4Network
+    from vsa_ros.epos4.survey import Finding
+    from vsa_ros.hand.commissioning import (
+        joint_plans,
+        Motion,
+        slow_buses,
+        wind_each,
+        zero_offsets,
+    )
+    from vsa_ros.hand.wiring import diagnose, findings
+    from vsa_ros.model.errors import ModelError
+    motion = Motion(args.travel, args.speed)
+    plans = joint_plans(hand, wiring)
+    opened = []
+    try:
+        for config in buses:
+            opened.append(_open(config))
+        network = Epos4Network(zip(opened, slow_buses(buses, motion), strict=True),
+                               master_id=int(values['master_node_id']))
+        network.start()
+        try:
+            print(f'{prog}: winding each motor in by {motion.travel_rad:g} rad at '
+                  f'{motion.speed_rad_s:g} rad/s and back, the others holding', flush=True)
+            responses = wind_each(network, plans, motion, lambda line: print(line, flush=True))
+            diagnoses = [diagnose(p, responses[p.joint], motion.threshold_v) for p in plans]
+            out = [f for d in diagnoses for f in findings(d)]
+            found = {pot: where for d in diagnoses for pot, where in d.found.items()}
+            try:
+                zeros = zero_offsets(network, hand, diagnoses, calibrations, motion)
+                out.append(Finding('pass', 'zeroing', ', '.join(
+                    f'{c} {z} inc' for c, z in zeros.items())))
+            except (ValueError, ModelError) as exc:
+                zeros = None
+                out.append(Finding('fail', 'zeroing', f'not done: {exc}'))
+        finally:
+            network.close()
+    finally:
+        for bus in opened:
+            bus.shutdown()
+    return out, found, zeros
+
+
+def _write_plan(source: Path, target: Path, found, zeros) -> None:
+    """The plan file with the pots on the inputs they were found on and the zero offsets."""
+    import yaml
+    data = yaml.safe_load(source.read_text(encoding='utf-8'))
+    params = next(v['ros__parameters'] for k, v in data.items() if 'epos4_driver' in k)
+    analog = params.setdefault('analog', {})
+    for pot, where in found.items():
+        if where is not None:
+            analog[pot] = where
+    for drive, offset in (zeros or {}).items():
+        params.setdefault(drive, {})['zero_offset_inc'] = int(offset)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    target.write_text(f'# {source} as vsa-commission found it\n'
+                      + yaml.safe_dump(data, sort_keys=False, width=100), encoding='utf-8')
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -44,21 +153,30 @@ def main(argv: list[str] | None = None) -> int:
                         help='where the report goes (YAML)')
     parser.add_argument('--listen-s', type=float, default=None,
                         help='how long boot-ups are collected after the reset [s]')
+    parser.add_argument('--pots', type=Path, help="the pots' calibrations (default: "
+                        'config/pot_sensor.yaml for the joint, config/hand_pots.yaml)')
+    parser.add_argument('--travel', type=float, default=0.15,
+                        help='how far each motor winds in [rad at the output, at most 0.5]')
+    parser.add_argument('--speed', type=float, default=0.5,
+                        help='how fast [rad/s at the output, at most 1]')
+    parser.add_argument('--yes', action='store_true', help='move the motors on hardware '
+                        '(virtual buses move without it)')
+    parser.add_argument('--survey-only', action='store_true', help='move nothing')
+    parser.add_argument('--write', type=Path, help='the plan as found (pot inputs, zero '
+                        'offsets) to this file')
     args = parser.parse_args(argv)
 
-    import can
     import yaml
 
     from vsa_ros.epos4.errors import Epos4Error
     from vsa_ros.epos4.master import CanopenMaster
-    from vsa_ros.epos4.params import build_bus_configs, epos4_driver_values
-    from vsa_ros.epos4.survey import failed, LISTEN_S, survey_bus
+    from vsa_ros.epos4.survey import failed, Finding, LISTEN_S, survey_bus
+    from vsa_ros.hand.commissioning import Motion, Stopped
     from vsa_ros.model.errors import ModelError
     from vsa_ros.params import ParameterError
     try:
-        path = _plan_file(name, args.hardware)
-        values = epos4_driver_values(path)
-        buses = build_bus_configs(values)
+        Motion(args.travel, args.speed)
+        path, values, buses, hand, wiring, calibrations = load_plan(name, args.hardware, args.pots)
     except (OSError, ModelError, ParameterError, ValueError) as exc:
         print(f'{prog}: error: {exc}', file=sys.stderr)
         return 2
@@ -69,11 +187,9 @@ def main(argv: list[str] | None = None) -> int:
     findings = []
     for config in buses:
         try:
-            bus = can.Bus(interface=config.interface, channel=config.channel,
-                          bitrate=config.bitrate)
-        except (can.CanError, OSError, ValueError, ImportError) as exc:
-            print(f'{prog}: error: bus.{config.name}.interface={config.interface!r} '
-                  f'channel={config.channel!r}: cannot open ({exc})', file=sys.stderr)
+            bus = _open(config)
+        except OSError as exc:
+            print(f'{prog}: error: {exc}', file=sys.stderr)
             return 2
         master = CanopenMaster(bus, int(values['master_node_id']))
         try:
@@ -86,11 +202,38 @@ def main(argv: list[str] | None = None) -> int:
             bus.shutdown()
     for finding in findings:
         print(finding.line(), flush=True)
+    hardware = any(b.interface != 'virtual' for b in buses)
+    found = zeros = None
+    if args.survey_only:
+        why = 'asked for (--survey-only)'
+    elif failed(findings):
+        why = 'the survey failed: nothing moves until every drive is as planned'
+    elif hardware and not args.yes:
+        why = (f'on hardware they move every motor by up to {args.travel:g} rad: add --yes '
+               'to run them')
+    else:
+        why = ''
+        try:
+            moved, found, zeros = _motion_checks(args, prog, values, buses, hand, wiring,
+                                                 calibrations)
+        except (Stopped, Epos4Error) as exc:
+            moved = [Finding('fail', 'motion', f'stopped, every motor held and disabled: '
+                             f'{exc}')]
+        for finding in moved:
+            print(finding.line(), flush=True)
+        findings += moved
+    if why:
+        print(f'{prog}: motion checks not run: {why}', flush=True)
     verdict = 'fail' if failed(findings) else 'pass'
     report = {'plan': str(path), 'verdict': verdict,
               'seconds': round(time.monotonic() - started, 2),
+              'motion_checks': why or 'run',
               'drives': [{'level': x.level, 'subject': x.subject, 'text': x.text}
                          for x in findings]}
+    if args.write and found is not None:
+        _write_plan(path, args.write, found, zeros)
+        report['written'] = str(args.write)
+        print(f'{prog}: the plan as found: {args.write}')
     args.report.parent.mkdir(parents=True, exist_ok=True)
     args.report.write_text(yaml.safe_dump(report, sort_keys=False, width=100),
                            encoding='utf-8')
