@@ -1,6 +1,6 @@
-"""vsa-commission's survey (--survey-only: bare emulated drives, no pots) against emulated
-drives on python-can virtual buses: a plan wired as it says passes; a missing drive, a wrong node id, two drives on one id and another
-product are each named, with exit 1 and the report written."""
+"""vsa-commission's survey (--survey-only: bare emulated drives, no pots) on python-can
+virtual buses: a plan wired as it says passes; a missing drive, a wrong node id, two drives
+on one id and another product are each named, with exit 1 and the report written."""
 
 import itertools
 import time

@@ -1,7 +1,8 @@
 """vsa-commission's motion checks against a quasi-static bench (sim/static_bench: the
 description's model on emulated drives over python-can virtual buses, wired as a bench may
-be): a bench wired as planned passes and is zeroed; swapped analog inputs, a reversed motor
-and a reversed pot are each named; the plan it writes passes; a fault stops every motion."""
+be): a bench wired as planned passes and is zeroed; swapped analog inputs, a reversed motor,
+a reversed pot and a pot on another joint's drive are each named; the plan it writes passes;
+a fault stops every motion."""
 
 from pathlib import Path
 import time
@@ -100,16 +101,20 @@ def test_a_reversed_motor_is_named_and_nothing_is_zeroed(bench, tmp_path, capsys
     assert lines['zeroing'].startswith('FAIL  zeroing: not done')
 
 
-def test_a_reversed_pot_on_a_finger_is_named_and_the_rest_passes(bench, tmp_path, capsys):
+def test_on_a_finger_a_reversed_pot_and_a_pot_on_another_joints_drive_are_named(
+        bench, tmp_path, capsys):
     plan, _ = bench('finger', 'presets/finger_drives.yaml',
-                    Bench(reversed_pots=frozenset({'finger_pip_lever_lower'})),
+                    Bench(reversed_pots=frozenset({'finger_pip_lever_lower'}),
+                          analog={'finger_mcp': 'finger_pip_lower:2'}),
                     stiffness=(1.5, 0.8, 0.4))            # mcp, pip, dip: with gravity
     code, report = _run('finger', plan, tmp_path)
     lines = _lines(capsys.readouterr().out)
     assert code == 1
     assert 'reading backwards' in lines['finger_pip_lever_lower']
+    assert 'on finger_pip_lower:2, not finger_mcp_upper:2 as planned (a drive of another ' \
+           'joint than finger_mcp)' in lines['finger_mcp']
     fails = [d['subject'] for d in report['drives'] if d['level'] != 'pass']
-    assert fails == ['finger_pip_lever_lower', 'zeroing'], report['drives']
+    assert fails == ['finger_mcp', 'finger_pip_lever_lower', 'zeroing'], report['drives']
 
 
 def test_a_fault_stops_every_motion_and_leaves_the_drives_disabled(bench, tmp_path, capsys):
@@ -128,3 +133,20 @@ def test_a_travel_beyond_the_limit_is_refused_before_anything(tmp_path, capsys):
     assert main(['--travel', '0.8', '--report', str(tmp_path / 'r.yaml')]) == 2
     assert 'travel_rad=0.8: must be in (0, 0.5]' in capsys.readouterr().err
     assert not Path(tmp_path / 'r.yaml').exists()
+
+
+def test_on_hardware_nothing_moves_without_yes_nor_after_a_failed_survey():
+    from vsa_ros.cli.commission import why_not_move
+    from vsa_ros.epos4 import BusConfig, DriveConfig
+    from vsa_ros.epos4.survey import Finding
+    drives = (DriveConfig(1, 'motor_upper'), DriveConfig(2, 'motor_lower'))
+    real = [BusConfig('can0', drives, interface='socketcan')]
+    ok = [Finding('pass', 'motor_upper', 'EPOS4 found')]
+    said = why_not_move(real, ok, travel_rad=0.15, yes=False, survey_only=False)
+    assert "buses ['can0'] are hardware" in said and 'add --yes' in said
+    assert why_not_move(real, ok, travel_rad=0.15, yes=True, survey_only=False) == ''
+    bad = ok + [Finding('fail', 'motor_lower', 'missing')]
+    assert 'survey failed' in why_not_move(real, bad, travel_rad=0.15, yes=True,
+                                           survey_only=False)
+    virtual = [BusConfig('can0', drives, interface='virtual')]
+    assert why_not_move(virtual, ok, travel_rad=0.15, yes=False, survey_only=False) == ''

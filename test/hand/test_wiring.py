@@ -48,3 +48,16 @@ def test_both_motors_reversed_is_the_simpler_story_than_three_reversed_pots():
                {'up:1': LEVER, 'up:2': JOINT, 'low:1': LEVER, 'low:2': NONE}.items()}
     d, _ = _run(flipped)
     assert d.reversed_motors == ('up', 'low') and not d.reversed_pots
+
+
+def test_a_pot_found_nowhere_is_looked_for_on_the_inputs_no_joint_explains():
+    from vsa_ros.hand.wiring import locate_elsewhere
+    responses = {'up:1': LEVER, 'up:2': NONE, 'low:1': LEVER, 'low:2': NONE,
+                 'other:1': (0.0, 0.0), 'other:2': (-0.03, 0.03)}     # q, mounted reversed
+    d = diagnose(PLAN, responses, threshold_v=0.005)
+    assert d.found['q'] is None
+    (moved,) = locate_elsewhere([d], {'j': responses}, threshold_v=0.005)
+    assert moved.found['q'] == 'other:2' and moved.reversed_pots == ('q',)
+    said = {f.subject: f for f in findings(moved)}
+    assert 'a drive of another joint than j' in said['q'].text
+    assert 'reading backwards' in said['q'].text

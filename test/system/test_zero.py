@@ -44,7 +44,13 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys):
     from vsa_ros.sim.plant import PlantParams
 
     hardware = yaml.safe_load(config_file('hardware.yaml').read_text())
-    hardware['/**/epos4_driver']['ros__parameters']['motor_upper']['zero_offset_inc'] = 3000
+    params = hardware['/**/epos4_driver']['ros__parameters']
+    params['motor_upper']['zero_offset_inc'] = 3000
+    # One process emulates the drives beside the nodes: a GIL stall of their start-up on a
+    # busy machine (seen: 0x8130 at 0.4 s) is no lost master; the watch itself is tested in
+    # test/epos4 and test/nodes.
+    for motor in ('motor_upper', 'motor_lower'):
+        params[motor]['master_heartbeat_timeout_ms'] = 2000
     (tmp_path / 'hardware.yaml').write_text(yaml.safe_dump(hardware))
     channel, ns = f'zero_{time.monotonic_ns()}', '/zerocan'
     virtual = VirtualCanJoint(channel, PlantParams(build_joint(mechanism_values(

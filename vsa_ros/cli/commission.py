@@ -25,7 +25,7 @@ from pathlib import Path
 import sys
 import time
 
-__all__ = ['main', 'load_plan']
+__all__ = ['main', 'load_plan', 'why_not_move']
 
 
 def _plan_file(name: str, hardware: Path | None) -> Path:
@@ -92,7 +92,7 @@ def _motion_checks(args, prog, values, buses, hand, wiring, calibrations):
         wind_each,
         zero_offsets,
     )
-    from vsa_ros.hand.wiring import diagnose, findings
+    from vsa_ros.hand.wiring import diagnose, findings, locate_elsewhere
     from vsa_ros.model.errors import ModelError
     motion = Motion(args.travel, args.speed)
     plans = joint_plans(hand, wiring)
@@ -107,7 +107,9 @@ def _motion_checks(args, prog, values, buses, hand, wiring, calibrations):
             print(f'{prog}: winding each motor in by {motion.travel_rad:g} rad at '
                   f'{motion.speed_rad_s:g} rad/s and back, the others holding', flush=True)
             responses = wind_each(network, plans, motion, lambda line: print(line, flush=True))
-            diagnoses = [diagnose(p, responses[p.joint], motion.threshold_v) for p in plans]
+            diagnoses = locate_elsewhere(
+                [diagnose(p, responses[p.joint], motion.threshold_v) for p in plans],
+                responses, motion.threshold_v)
             out = [f for d in diagnoses for f in findings(d)]
             found = {pot: where for d in diagnoses for pot, where in d.found.items()}
             try:
@@ -139,6 +141,21 @@ def _write_plan(source: Path, target: Path, found, zeros) -> None:
     target.parent.mkdir(parents=True, exist_ok=True)
     target.write_text(f'# {source} as vsa-commission found it\n'
                       + yaml.safe_dump(data, sort_keys=False, width=100), encoding='utf-8')
+
+
+def why_not_move(buses, findings, *, travel_rad: float, yes: bool, survey_only: bool) -> str:
+    """Why the motion checks do not run ('' when they do): asked not to, a survey that
+    failed, or hardware (a bus that is not python-can's virtual one) without --yes."""
+    from vsa_ros.epos4.survey import failed
+    if survey_only:
+        return 'asked for (--survey-only)'
+    if failed(findings):
+        return 'the survey failed: nothing moves until every drive is as planned'
+    hardware = [b.name for b in buses if b.interface != 'virtual']
+    if hardware and not yes:
+        return (f'buses {hardware} are hardware and the checks move every motor by up to '
+                f'{travel_rad:g} rad: add --yes to run them')
+    return ''
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -202,17 +219,10 @@ def main(argv: list[str] | None = None) -> int:
             bus.shutdown()
     for finding in findings:
         print(finding.line(), flush=True)
-    hardware = any(b.interface != 'virtual' for b in buses)
     found = zeros = None
-    if args.survey_only:
-        why = 'asked for (--survey-only)'
-    elif failed(findings):
-        why = 'the survey failed: nothing moves until every drive is as planned'
-    elif hardware and not args.yes:
-        why = (f'on hardware they move every motor by up to {args.travel:g} rad: add --yes '
-               'to run them')
-    else:
-        why = ''
+    why = why_not_move(buses, findings, travel_rad=args.travel, yes=args.yes,
+                       survey_only=args.survey_only)
+    if not why:
         try:
             moved, found, zeros = _motion_checks(args, prog, values, buses, hand, wiring,
                                                  calibrations)

@@ -128,26 +128,26 @@ def _go(network: Epos4Network, motor: str, target: float, motion: Motion) -> Non
 def wind_each(network: Epos4Network, plans: Sequence[JointPlan], motion: Motion,
               say: Callable[[str], None] = lambda _: None
               ) -> dict[str, dict[str, tuple[float, float]]]:
-    """Per joint: each input's change [V] when its upper, then its lower motor winds in by
-    `travel_rad` (and back), the others holding where they are."""
+    """Per joint: every input's (AI1, AI2 of every drive) change [V] when its upper, then
+    its lower motor winds in by `travel_rad` (and back), the others holding."""
     for drive in network.drives.values():
         drive.enable()
     _check(network)
+    every = [f'{name}:{n}' for name in network.drives for n in (1, 2)]
     out = {}
     for plan in plans:
         changes = []
         for motor in plan.motors:
             start = network.drives[motor].status().position_rad
-            before = _average(network, plan.inputs, motion.average_s)
+            before = _average(network, every, motion.average_s)
             _go(network, motor, start + motion.travel_rad, motion)
-            after = _average(network, plan.inputs, motion.average_s)
+            change = _average(network, every, motion.average_s) - before
             _go(network, motor, start, motion)
-            changes.append(after - before)
+            changes.append(change)
             say(f'  {motor}: +{motion.travel_rad:g} rad and back, ' + ', '.join(
-                f'{p} {1000 * c:+.0f} mV' for p, c in zip(plan.inputs, after - before,
-                                                       strict=True)))
+                f'{p} {1000 * change[every.index(p)]:+.0f} mV' for p in plan.inputs))
         out[plan.joint] = {p: (float(u), float(lo)) for p, u, lo in
-                           zip(plan.inputs, *changes, strict=True)}
+                           zip(every, *changes, strict=True)}
     return out
 
 

@@ -17,7 +17,8 @@ from collections.abc import Mapping, Sequence
 import dataclasses
 import itertools
 
-__all__ = ['JointPlan', 'JointDiagnosis', 'diagnose', 'MISSING_COST']
+__all__ = ['JointPlan', 'JointDiagnosis', 'diagnose', 'locate_elsewhere', 'findings',
+           'MISSING_COST']
 
 #: What a pot found on no input costs a hypothesis (more than any single departure).
 MISSING_COST = 3
@@ -84,6 +85,51 @@ def diagnose(plan: JointPlan, response_v: Mapping[str, tuple[float, float]],
     return dataclasses.replace(lowest, ambiguous=bool(rivals))
 
 
+def _pattern(k: int, s_u: int, s_l: int) -> tuple[int, int]:
+    """The response signs of pot k (lever upper, lower, joint) to the upper and the lower
+    motor winding in, the motors' signs s_u, s_l: levers rise, the joint turns + then -."""
+    return (s_u, s_l) if k < 2 else (s_u, -s_l)
+
+
+def locate_elsewhere(diagnoses: Sequence[JointDiagnosis],
+                     responses_v: Mapping[str, Mapping[str, tuple[float, float]]],
+                     threshold_v: float) -> list[JointDiagnosis]:
+    """Pots found on none of their joint's inputs, looked for on every other input no
+    diagnosis explains: the one that responds to their joint's motors as they would (the
+    largest response) is where they are (a pot on another joint's drive).
+
+    Args:
+        responses_v: per joint, every input's change [V] when its upper, then its lower
+            motor wound in.
+    """
+    taken = {w for d in diagnoses for w in d.found.values() if w is not None}
+    out = []
+    for d in diagnoses:
+        found, reversed_pots = dict(d.found), list(d.reversed_pots)
+        s_u, s_l = (-1 if m in d.reversed_motors else 1 for m in d.plan.motors)
+        for k, pot in enumerate(d.plan.pots):
+            if found[pot] is not None:
+                continue
+            pattern = _pattern(k, s_u, s_l)
+            best, size = None, 0.0
+            for place, (u, low) in responses_v[d.plan.joint].items():
+                signs = (_sign(u, threshold_v), _sign(low, threshold_v))
+                if place in taken or signs not in (pattern, (-pattern[0], -pattern[1])):
+                    continue
+                if abs(u) + abs(low) > size:
+                    best, size = place, abs(u) + abs(low)
+            if best is not None:
+                u, low = responses_v[d.plan.joint][best]
+                found[pot] = best
+                taken.add(best)
+                if (_sign(u, threshold_v), _sign(low, threshold_v)) != pattern:
+                    reversed_pots.append(pot)
+        out.append(dataclasses.replace(d, found=found, reversed_pots=tuple(reversed_pots)))
+    elsewhere = {w for d in out for w in d.found.values()}
+    return [dataclasses.replace(d, unexplained=tuple(u for u in d.unexplained
+                                                     if u not in elsewhere)) for d in out]
+
+
 def _explain(plan: JointPlan, observed: Mapping[str, tuple[int, int]],
              responding: Sequence[str], s_u: int, s_l: int, where
              ) -> JointDiagnosis | None:
@@ -93,7 +139,7 @@ def _explain(plan: JointPlan, observed: Mapping[str, tuple[int, int]],
     for k, (pot, place) in enumerate(zip(plan.pots, where, strict=True)):
         if place is None:
             continue
-        pattern = (s_u, s_l) if k < 2 else (s_u, -s_l)      # levers rise; the joint turns
+        pattern = _pattern(k, s_u, s_l)
         if observed[place] == pattern:
             continue
         if observed[place] == (-pattern[0], -pattern[1]):
@@ -137,6 +183,8 @@ def findings(d: JointDiagnosis) -> list:
             continue
         where = f'on {found}' + (' as planned' if found == planned else
                                  f', not {planned or "unwired"} as planned')
+        if found not in p.inputs:
+            where += f' (a drive of another joint than {p.joint})'
         if found != planned and planned and found.split(':')[0] == planned.split(':')[0]:
             where += f' (swapped analog inputs on {found.split(":")[0]})'
         if pot in d.reversed_pots:
