@@ -352,3 +352,46 @@ def test_a_pdo_longer_than_a_can_frame_is_refused_and_bad_frames_do_not_kill_the
         assert master.read(1, OBJECTS['statusword']) == drive._sw()      # it answers on
     finally:
         master.close()
+
+
+def test_the_current_comes_in_the_process_data_as_the_tension_it_implies(rig):
+    from vsa_ros.epos4.virtual_drive import MOTOR_DATA
+    bus, (emulated,) = rig(UPPER)
+    try:
+        bus.start()
+        drive = bus.drives['motor_upper']
+        assert drive.load.torque_constant_nm_per_a == pytest.approx(
+            MOTOR_DATA['torque_constant'] * 1e-6)               # read at boot (0x3001:05)
+        assert drive.current_limit_a == pytest.approx(
+            MOTOR_DATA['output_current_limit'] / 1000)
+        drive.enable()
+        amps = drive.load.current_a(30.0)                      # a 30 N cable
+        emulated.set_load(amps * drive.load.torque_constant_nm_per_a)
+        assert _wait(lambda: abs(drive.status().current_a - amps) < 0.0015, 3.0)
+        assert drive.status().tension_n == pytest.approx(30.0, abs=0.15)
+    finally:
+        bus.close()
+
+
+def test_a_stalled_motor_shows_its_current_limit_and_its_lag(rig):
+    from vsa_ros.epos4.motor_load import LoadWatch, STALL_TIME_S
+    bus, (emulated,) = rig(UPPER)
+    try:
+        bus.start()
+        drive = bus.drives['motor_upper']
+        drive.enable()
+        emulated.stalled = True
+        drive.set_target(drive.status().position_rad + 0.03)   # inside the error window
+        assert _wait(lambda: drive.status().current_a >= 0.9 * drive.current_limit_a, 3.0)
+        s = drive.status()
+        assert s.lag_rad > 0.005 and s.state is State.OPERATION_ENABLED
+        watch = LoadWatch('motor_upper', drive.current_limit_a, 65.0)
+        now = time.monotonic()
+        assert watch.update(now, s.current_a, s.tension_n, s.lag_rad) is None
+        later = now + STALL_TIME_S + 0.01
+        assert 'stalled' in watch.update(later, s.current_a, s.tension_n, s.lag_rad)
+        drive.hold()                                # what the node does: no more push
+        assert _wait(lambda: abs(drive.status().current_a) < 0.9 * drive.current_limit_a,
+                     3.0)
+    finally:
+        bus.close()
