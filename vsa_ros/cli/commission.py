@@ -28,44 +28,28 @@ import time
 __all__ = ['main', 'load_plan', 'why_not_move']
 
 
-def _plan_file(name: str, hardware: Path | None) -> Path:
-    from vsa_ros.hand import hand_from_file
-    from vsa_ros.hand.description import description_path
-    from vsa_ros.paths import config_file
-    if hardware:
-        return hardware
-    if name == 'joint':
-        return config_file('hardware.yaml')
-    return config_file(hand_from_file(description_path(name)).description.drives)
-
-
-def _pot_file(name: str, pots: Path | None) -> tuple[Path, str]:
-    from vsa_ros.paths import config_file
-    if pots:
-        return pots, 'pot_sensor' if name == 'joint' else 'hand_pots'
-    return (config_file('pot_sensor.yaml'), 'pot_sensor') if name == 'joint' else \
-        (config_file('hand_pots.yaml'), 'hand_pots')
-
-
 def load_plan(name: str, hardware: Path | None, pots: Path | None):
-    """(plan file, driver values, buses, hand, pot wiring, calibrations); raises OSError,
-    ModelError, ParameterError, ValueError."""
-    from vsa_ros.epos4.params import analog_wiring, build_bus_configs, epos4_driver_values
+    """(plan file, driver values, buses, hand, pot wiring, calibrations) of a description
+    (its drive plan unless `hardware`; its pots' file unless `pots`): a plan that does not
+    drive every motor or read every pot is refused. Raises OSError, ModelError,
+    ParameterError, ValueError."""
+    from vsa_ros.epos4.params import analog_wiring
     from vsa_ros.hand import hand_from_file
+    from vsa_ros.hand.bringup_plan import checked_plan, drive_plan_file
     from vsa_ros.hand.build import joint_hand
     from vsa_ros.hand.description import description_path
     from vsa_ros.hand.params import pot_channel_specs
     from vsa_ros.model.params import joint_from_yaml
     from vsa_ros.params import node_file_values
+    from vsa_ros.paths import config_file
     from vsa_ros.sensing.params import build_calibrations, POT_SENSOR_PARAMS
-    path = _plan_file(name, hardware)
-    values = epos4_driver_values(path)
-    buses = build_bus_configs(values)
-    hand = joint_hand(joint_from_yaml(None)) if name == 'joint' else \
-        hand_from_file(description_path(name))
-    pot_path, node = _pot_file(name, pots)
-    flat = node_file_values(pot_path, (node,))
-    specs = (*POT_SENSOR_PARAMS, *pot_channel_specs(hand.description, name == 'joint'))
+    joint = name == 'joint'
+    hand = joint_hand(joint_from_yaml(None)) if joint else hand_from_file(description_path(name))
+    path = drive_plan_file(hardware, None, hand.description)
+    buses, values = checked_plan(path, hand.description, 'virtual_can')
+    node = 'pot_sensor' if joint else 'hand_pots'
+    flat = node_file_values(pots or config_file(f'{node}.yaml'), (node,))
+    specs = (*POT_SENSOR_PARAMS, *pot_channel_specs(hand.description, joint))
     calibrations = build_calibrations({p.name: flat.get(p.name, p.default) for p in specs},
                                       hand.description.pot_channels)
     return path, values, buses, hand, analog_wiring(values), calibrations

@@ -55,10 +55,20 @@ class MotorLoad:
         """The cable tension a motor current implies [N] (NaN without k_t)."""
         return current_a * self.newton_per_amp if self.known else math.nan
 
+    def pulley_torque_nm(self, current_a: float) -> float:
+        """The torque the cable puts on the pulley a motor current implies [N·m at the
+        output] (motor_states effort; NaN without k_t)."""
+        return self.tension_n(current_a) * self.pulley_radius_m
+
     def current_a(self, tension_n: float) -> float:
         """The motor current that holds `tension_n` while winding (what an emulated drive
         measures) [A]."""
         return tension_n / self.newton_per_amp
+
+    def shaft_torque_nm(self, tension_n: float) -> float:
+        """The load `tension_n` puts on the motor shaft through pulley and gearhead while
+        winding [N·m] (what an emulated drive's plant sets; needs no k_t)."""
+        return tension_n * self.pulley_radius_m / (self.gear_ratio * self.gear_efficiency)
 
     def band_n(self, current_a: float) -> tuple[float, float]:
         """(lowest, highest) tension consistent with `current_a` [N]: winding in (η) up

@@ -28,7 +28,7 @@ from vsa_ros.epos4.objects import (
 )
 
 __all__ = ['Identity', 'Finding', 'Expected', 'scan', 'identify', 'check_bus', 'survey_bus',
-           'LISTEN_S']
+           'failed', 'LISTEN_S']
 
 #: How long boot-ups are collected after the reset [s] (an EPOS4 answers within ~20 ms).
 LISTEN_S = 0.5

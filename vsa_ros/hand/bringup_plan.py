@@ -146,17 +146,18 @@ def analog_inputs(virtual, driver_values) -> Callable[[dict[str, float]], None]:
 
 
 def motor_loads(hand, virtual, driver_values) -> Callable[[np.ndarray], None]:
-    """Where the sim's cable torques on the motor pulleys [N·m at the output] go: each
-    emulated drive's motor shaft, through its gearhead (the plan's ratio and efficiency),
-    so that the drives measure the current that holds them."""
+    """Where the sim's cable tensions [N] go: each emulated drive's motor shaft, through
+    the plan's pulley and gearhead (`MotorLoad`), so that the drives measure the current
+    that holds them."""
+    from vsa_ros.epos4.motor_load import MotorLoad
     drives = [virtual.drive(name) for name in hand.cable_names]
-    shaft = np.array([1.0 / (float(driver_values[f'{n}.gear_ratio'])
-                             * float(driver_values[f'{n}.gear_efficiency']))
-                      for n in hand.cable_names])
+    loads = [MotorLoad(0.0, float(driver_values[f'{n}.gear_ratio']),
+                       float(driver_values[f'{n}.gear_efficiency']),
+                       float(driver_values[f'{n}.pulley_radius_m'])) for n in hand.cable_names]
 
-    def sink(torque_nm: np.ndarray) -> None:
-        for drive, value in zip(drives, torque_nm * shaft, strict=True):
-            drive.set_load(float(value))
+    def sink(tension_n: np.ndarray) -> None:
+        for drive, load, tension in zip(drives, loads, tension_n, strict=True):
+            drive.set_load(load.shaft_torque_nm(float(tension)))
     return sink
 
 

@@ -89,7 +89,7 @@ class Epos4DriverNode(Node):
         self._recover_found_faults()
         self._watches = {name: LoadWatch(name, d.current_limit_a, d.config.jam_tension_n)
                          for name, d in self.drives.items()}
-        self._latched: dict[str, str] = {}        # held for a stall / jam until cleared
+        self._latched: set[str] = set()           # held for a stall / jam until cleared
         unknown = [n for n, d in self.drives.items() if not d.load.known]
         if unknown:
             self.get_logger().warning(
@@ -212,7 +212,7 @@ class Epos4DriverNode(Node):
         self._states.publish(make_joint_state(
             self.get_clock().now().to_msg(), self._motors, [s.position_rad for s in statuses],
             [s.velocity_rad_s for s in statuses],
-            [s.tension_n * self.drives[s.joint].config.pulley_radius_m for s in statuses]))
+            [self.drives[s.joint].load.pulley_torque_nm(s.current_a) for s in statuses]))
         by_joint = {s.joint: s for s in statuses}
         for ch, (motor, channel) in self._analog.items():
             status = by_joint[motor]
@@ -226,7 +226,7 @@ class Epos4DriverNode(Node):
         problem = self._watches[s.joint].update(now, s.current_a, s.tension_n, s.lag_rad)
         if problem:
             self.drives[s.joint].hold()
-            self._latched[s.joint] = problem
+            self._latched.add(s.joint)
             self._report(s.joint, problem + ' (its commands ignored until drives/clear_faults)')
 
     def _report(self, key: str, message: str) -> None:

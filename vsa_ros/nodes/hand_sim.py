@@ -63,8 +63,8 @@ class HandSimNode(Node):
     the motors are, per hand motor [rad at the output], read once per tick — the
     VirtualEpos4s the epos4_driver talks CANopen to. The node then neither takes
     motor_commands nor publishes motor_states (the driver does); `pot_sink` takes the
-    pots' volts and `load_sink` each cable's torque on its motor pulley [N·m] (the drives'
-    analog inputs and motor loads)."""
+    pots' volts and `load_sink` each cable's tension [N] (the drives' analog inputs and
+    motor loads)."""
 
     def __init__(self, motor_source: Callable[[], np.ndarray] | None = None,
                  pot_sink: Callable[[dict[str, float]], None] | None = None,
@@ -277,11 +277,11 @@ class HandSimNode(Node):
         motor_names = self.motor_names
         silent = self._silent_joints
         live_m = [i for i, n in enumerate(motor_names) if n.rsplit('_', 1)[0] not in silent]
-        torque_at_motor = out.tension_n * self.hand.motor_radius_m
         if self._load_sink is not None:
-            self._load_sink(torque_at_motor)
+            self._load_sink(out.tension_n)
         if self._motor_states is not None:
             encoder = np.round(out.motor_rad * self._counts_per_rad) / self._counts_per_rad
+            torque_at_motor = out.tension_n * self.hand.motor_radius_m
             self._motor_states.publish(make_joint_state(
                 stamp, [motor_names[i] for i in live_m], encoder[live_m],
                 out.motor_rad_s[live_m], torque_at_motor[live_m]))

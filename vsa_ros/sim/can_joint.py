@@ -15,7 +15,7 @@ import time
 import can
 
 from vsa_ros.epos4.motor_load import MotorLoad
-from vsa_ros.epos4.virtual_drive import MOTOR_DATA, VirtualEpos4
+from vsa_ros.epos4.virtual_drive import VirtualEpos4
 from vsa_ros.pacing import wait_next
 from vsa_ros.sim.plant import PlantParams, PlantState, PotAdc, readout, step_link
 
@@ -31,8 +31,7 @@ class VirtualCanJoint:
                  seed: int = 0, lower_channel: str | None = None,
                  gear_efficiency: float = 0.7) -> None:
         self.plant, self.gear_ratio = plant, gear_ratio
-        self._load = MotorLoad(MOTOR_DATA['torque_constant'] * 1e-6, gear_ratio,
-                               gear_efficiency, plant.joint.motor_radius_m)
+        self._load = MotorLoad(0.0, gear_ratio, gear_efficiency, plant.joint.motor_radius_m)
         self._buses = [can.Bus(interface='virtual', channel=c)
                        for c in (channel, lower_channel or channel)]
         self.upper = VirtualEpos4(self._buses[0], upper_node, encoder_pulses=encoder_pulses)
@@ -70,9 +69,8 @@ class VirtualCanJoint:
                 self.upper.set_analog_input(1, volts['lever_upper'])
                 self.upper.set_analog_input(2, volts['finger_joint'])
                 self.lower.set_analog_input(1, volts['lever_lower'])
-                kt = self._load.torque_constant_nm_per_a
-                self.upper.set_load(self._load.current_a(truth.tension_upper_n) * kt)
-                self.lower.set_load(self._load.current_a(truth.tension_lower_n) * kt)
+                self.upper.set_load(self._load.shaft_torque_nm(truth.tension_upper_n))
+                self.lower.set_load(self._load.shaft_torque_nm(truth.tension_lower_n))
             next_t = wait_next(next_t, dt)
 
     def stop(self) -> None:
