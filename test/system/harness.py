@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import queue
 from pathlib import Path
 import threading
 import time
@@ -76,6 +77,9 @@ class JointHarness:
             return [Parameter(k, value=v) for k, v in merged.get(node, {}).items()]
 
         self.nodes = {}
+        self._thread = None
+        self._stopping = False
+        self._changes: queue.Queue = queue.Queue()
         self.executor = SingleThreadedExecutor(context=self.context)
         for name, cls in (('sim_plant', SimPlantNode), ('pot_sensor', PotSensorNode),
                           ('commander', CommanderNode)):
@@ -88,17 +92,37 @@ class JointHarness:
         assert self.probe.wait_for_joint(30.0)
 
     def add(self, name, node):
-        self.nodes[name] = node
-        self.executor.add_node(node)
+        """Add a node; while spinning, between two turns of the executor (rclpy's executor
+        and node destruction are not safe across threads)."""
+        def add():
+            self.nodes[name] = node
+            self.executor.add_node(node)
+        self._between_turns(add)
 
     def remove(self, name):
-        node = self.nodes.pop(name)
-        self.executor.remove_node(node)
-        node.destroy_node()
+        """Remove and destroy a node (a node that dies), between two turns of the executor."""
+        def remove():
+            node = self.nodes.pop(name)
+            self.executor.remove_node(node)
+            node.destroy_node()
+        self._between_turns(remove)
+
+    def _between_turns(self, change) -> None:
+        if self._thread is None:
+            change()
+            return
+        done = threading.Event()
+        self._changes.put((change, done))
+        assert done.wait(30.0), 'the executor thread did not take the change'
 
     def _spin(self):
         try:
-            self.executor.spin()
+            while self.context.ok() and not self._stopping:
+                self.executor.spin_once(timeout_sec=0.05)
+                while not self._changes.empty():
+                    change, done = self._changes.get()
+                    change()
+                    done.set()
         except Exception:   # noqa: BLE001 - shutdown of the context ends the spin
             pass
 
@@ -132,8 +156,9 @@ class JointHarness:
         return next(kv.value for kv in status.values if kv.key == key)
 
     def close(self) -> None:
+        self._stopping = True
+        self._thread.join(timeout=5.0)
         self.executor.shutdown(timeout_sec=2.0)
         for node in list(self.nodes.values()) + [self.probe]:
             node.destroy_node()
         rclpy.shutdown(context=self.context)
-        self._thread.join(timeout=5.0)
