@@ -10,12 +10,12 @@ express, raising `ParameterError` naming the parameter.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 import dataclasses
 import math
 from pathlib import Path
 
-__all__ = ['check_known', 'ParamSpec', 'ParameterError', 'Value', 'float_spec',
+__all__ = ['check_known', 'misspelt_names', 'ParamSpec', 'ParameterError', 'Value', 'float_spec',
            'node_file_values']
 
 Value = float | int | str | bool | list[str]
@@ -82,6 +82,29 @@ def check_known(path, flat: Mapping[str, Value], known: Sequence[str],
             close = difflib.get_close_matches(key, known, n=1, cutoff=0.5)
             hint = f'; did you mean {close[0]}?' if close else ''
             raise ParameterError(key, value, f'{path}: no such parameter{hint}')
+
+
+def misspelt_names(given: Iterable[str], declared: Sequence[str]) -> list[tuple[str, str]]:
+    """The names of `given` (a node's parameter overrides: its file blocks, the wildcard
+    block, -p) that look like a parameter of `declared` and are none: a dotted name in a
+    group (`motor.`, `scale.` ...) the node declares, or a plain name close to a declared
+    one. With the closest declared name ('' if none). Other names may be meant for other
+    nodes of the same wildcard block, and pass."""
+    import difflib
+    groups = {d.split('.', 1)[0] for d in declared if '.' in d}
+    plain = [d for d in declared if '.' not in d]
+    known = set(declared)
+    out = []
+    for name in given:
+        if name in known:
+            continue
+        if '.' in name:
+            if name.split('.', 1)[0] in groups:
+                close = difflib.get_close_matches(name, declared, n=1, cutoff=0.5)
+                out.append((name, close[0] if close else ''))
+        elif close := difflib.get_close_matches(name, plain, n=1, cutoff=0.85):
+            out.append((name, close[0]))
+    return out
 
 
 def node_file_values(path, nodes: Sequence[str]) -> dict[str, Value]:

@@ -60,6 +60,13 @@ def test_unknown_key_and_missing_file(tmp_path, capsys):
     bad.write_text(yaml.safe_dump({**BUILT_LEVER.as_dict(), 'motor_radiu': 0.2}))
     assert main(['curve', '--params', str(bad)]) == 2
     assert 'motor_radiu' in capsys.readouterr().err
+    # In a ROS parameter file like mechanism.yaml, whose other keys were ignored before.
+    ros = tmp_path / 'mechanism.yaml'
+    ros.write_text((REPO / 'config' / 'mechanism.yaml').read_text().replace(
+        'cable_constant:', 'cable_constantt:'))
+    assert main(['curve', '--params', str(ros)]) == 2
+    assert 'mechanism.cable_constantt' in (err := capsys.readouterr().err) and \
+        'did you mean mechanism.cable_constant?' in err
     assert main(['curve', '--params', str(tmp_path / 'none.yaml')]) == 2
 
 

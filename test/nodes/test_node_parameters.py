@@ -68,3 +68,46 @@ def test_descriptors_carry_description_unit_and_range(context):
 def test_iio_source_without_device_fails_clearly(context, tmp_path):
     with pytest.raises(FileNotFoundError, match='iio_device'):
         _make(PotSensorNode, context, source='iio', iio_device=str(tmp_path / 'nope'))
+
+
+@pytest.mark.parametrize('cls, name, closest', [
+    (CommanderNode, 'max_motor_speed_rad_ss', 'max_motor_speed_rad_s'),
+    (CommanderNode, 'scale.spring_rate_n_per_mmm', 'scale.spring_rate_n_per_mm'),
+    (SimPlantNode, 'motor.profile_velocity_rad', 'motor.profile_velocity_rad_s'),
+    (PotSensorNode, 'lever_upper.volts_bb', 'lever_upper.volts_b'),
+])
+def test_a_misspelt_override_is_refused_naming_the_closest(context, cls, name, closest):
+    from vsa_ros.nodes._ros import refuse_misspelt_overrides
+    node = _make(cls, context, **{name: 1.0})
+    try:
+        with pytest.raises(ParameterError, match=f'did you mean {closest}') as info:
+            refuse_misspelt_overrides(node)
+        assert info.value.name == name and node.get_name() in str(info.value)
+    finally:
+        node.destroy_node()
+
+
+def test_overrides_meant_for_other_nodes_pass(context):
+    """The wildcard block gives every node the mechanism; the pots declare none of it."""
+    from vsa_ros.nodes._ros import refuse_misspelt_overrides
+    node = _make(PotSensorNode, context, **{'scale.spring_rate_n_per_mm': 2.0,
+                                            'max_motor_speed_rad_s': 3.0})
+    try:
+        refuse_misspelt_overrides(node)
+    finally:
+        node.destroy_node()
+
+
+def test_a_misspelt_parameter_file_stops_the_bringup(tmp_path, capfd):
+    """Through the real start-up path (run_nodes): exit 1 and one line naming it."""
+    from vsa_ros.nodes._ros import run_nodes
+    from vsa_ros.paths import config_file
+    bad = tmp_path / 'calibrated.yaml'
+    bad.write_text('/**:\n  ros__parameters:\n    joint:\n      radius_mm: 0.02\n')
+    code = run_nodes([lambda: CommanderNode(namespace='/misspelt')],
+                     ['--ros-args', '--params-file', str(config_file('mechanism.yaml')),
+                      '--params-file', str(config_file('commander.yaml')),
+                      '--params-file', str(bad)])
+    assert code == 1
+    err = capfd.readouterr().err
+    assert 'cannot start: parameter joint.radius_mm=0.02' in err and 'did you mean' in err

@@ -51,4 +51,46 @@ def test_not_mcap(tmp_path):
     path.write_bytes(b'hello')
     with pytest.raises(McapFormatError, match='not an MCAP file'):
         read_mcap_channels(path)
-    assert check_bag(tmp_path / 'nothing')[1] == [f'{tmp_path / "nothing"}: no .mcap file']
+    with pytest.raises(McapFormatError, match='nothing: no such file'):
+        check_bag(tmp_path / 'nothing')
+    (tmp_path / 'folder').mkdir()
+    with pytest.raises(McapFormatError, match=r'folder: not a bag \(no .mcap file'):
+        check_bag(tmp_path / 'folder')
+
+
+def _empty(tmp_path):
+    (tmp_path / 'bag').mkdir()
+    return tmp_path / 'bag'
+
+
+def _truncated(tmp_path):
+    bag = _bag(tmp_path)
+    mcap = next(bag.glob('*.mcap'))
+    mcap.write_bytes(mcap.read_bytes()[:40])
+    return bag
+
+
+def _not_a_bag(tmp_path):
+    (tmp_path / 'notes.txt').write_text('a lab note, not a bag')
+    return tmp_path / 'notes.txt'
+
+
+#: input -> what the one line says about it
+BAD = {'empty': (_empty, 'not a bag'), 'truncated': (_truncated, ''),
+       'not_a_bag': (_not_a_bag, 'not an MCAP file'),
+       'missing': (lambda tmp_path: tmp_path / 'nowhere', 'no such file')}
+
+
+@pytest.mark.parametrize('case', sorted(BAD))
+@pytest.mark.parametrize('command', ('check', 'repair'))
+def test_vsa_bag_refuses_it_with_exit_2_naming_the_file(tmp_path, capsys, case, command):
+    from vsa_ros.recording.cli import main
+    make, says = BAD[case]
+    path = make(tmp_path)
+    before = sorted(p.name for p in tmp_path.rglob('*'))
+    assert main([command, str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(path) in err[0], err
+    if command == 'check':
+        assert says in err[0], err
+    assert sorted(p.name for p in tmp_path.rglob('*')) == before      # nothing written

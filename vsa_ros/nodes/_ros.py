@@ -21,15 +21,20 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 
 from vsa_ros.control.planning import Planner
-from vsa_ros.params import ParameterError, ParamSpec
+from vsa_ros.params import misspelt_names, ParameterError, ParamSpec
 from vsa_ros.recording.bag import BagError
 
 __all__ = ['declare_parameters', 'diagnostic_array', 'run_nodes', 'QUEUE_DEPTH', 'log_event',
-           'ThrottledEventLog', 'ControlClock', 'PlannedTrajectories', 'sim_time_parameters',
-           'quiet_logger', 'ros_class', 'STARTUP_ERRORS', 'publisher', 'subscription']
+           'TRUTH_DEPTH', 'ThrottledEventLog', 'ControlClock', 'PlannedTrajectories',
+           'sim_time_parameters',
+           'quiet_logger', 'refuse_misspelt_overrides', 'ros_class', 'STARTUP_ERRORS',
+           'publisher', 'subscription']
 
 #: History depth of every publisher and subscription (reliable, volatile).
 QUEUE_DEPTH = 10
+#: sim/ground_truth's history: while an excitation runs, every physics step is published
+#: (10 a tick at 1 kHz), and a recorder starved for a moment must still get them.
+TRUTH_DEPTH = 1000
 #: Exceptions that mean "the configuration is wrong": reported, exit code 1.
 STARTUP_ERRORS = (ParameterError, InvalidParameterValueException,
                   InvalidParameterTypeException, FileNotFoundError, BagError)
@@ -40,14 +45,16 @@ def sim_time_parameters(sim_time: bool) -> list[Parameter]:
     return [Parameter('use_sim_time', value=True)] if sim_time else []
 
 
-def publisher(node: Node, msg_type, topic: str):
+def publisher(node: Node, msg_type, topic: str, depth: int = QUEUE_DEPTH):
     """A reliable publisher without rclpy's default QoS-event handlers.
 
     Those handlers only log QoS mismatches, but each is one more entity the executor
     polls on every wake-up: without them the whole joint in one process needs about half
-    the CPU (45 % vs 80 % of a core, measured). All our endpoints share one QoS.
+    the CPU (45 % vs 80 % of a core, measured). All our endpoints share one QoS. `depth`:
+    the history a slow reader can still be sent (a topic published in bursts needs more
+    than a burst, or a recorder starved of CPU for a moment loses it).
     """
-    return node.create_publisher(msg_type, topic, QUEUE_DEPTH, event_callbacks=(
+    return node.create_publisher(msg_type, topic, depth, event_callbacks=(
         PublisherEventCallbacks(use_default_callbacks=False)))
 
 
@@ -93,6 +100,22 @@ def declare_parameters(node: Node, specs: Iterable[ParamSpec],
         spec.check(param.value)
         values[spec.name] = param.value
     return values
+
+
+def refuse_misspelt_overrides(node: Node) -> None:
+    """After a node declared its parameters: an override (from a parameter file or -p)
+    that looks like one of them and is none is refused, naming the closest; rclpy would
+    keep it unused, and the node run on the default.
+
+    Raises:
+        ParameterError: the first such name.
+    """
+    # rclpy keeps a node's overrides and declared parameters in these two dicts.
+    overrides, declared = node._parameter_overrides, list(node._parameters)
+    for name, closest in misspelt_names(overrides, declared):
+        hint = f'; did you mean {closest}?' if closest else ''
+        raise ParameterError(name, overrides[name].value,
+                             f'node {node.get_name()} has no such parameter{hint}')
 
 
 def diagnostic_array(node: Node, statuses: Iterable[tuple[str, int, str, dict]]
@@ -215,6 +238,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
         try:
             for factory in factories:
                 nodes.append(factory())
+                refuse_misspelt_overrides(nodes[-1])
         except STARTUP_ERRORS as exc:
             rclpy.logging.get_logger('vsa_ros').fatal(f'cannot start: {exc}')
             _close(nodes)

@@ -140,10 +140,18 @@ def _types_from_schema(name: str, text: str) -> dict:
 
 
 def check_bag(bag: Path) -> tuple[list[McapChannel], list[str]]:
-    """(channels, problems) of every .mcap file of a bag; no problems: Foxglove decodes it."""
-    files = sorted(Path(bag).glob('*.mcap'))
+    """(channels, problems) of every .mcap file of a bag (a bag folder, or one .mcap file);
+    no problems: Foxglove decodes it.
+
+    Raises:
+        McapFormatError: `bag` is missing, or neither a .mcap file nor a folder holding one.
+    """
+    bag = Path(bag)
+    if not bag.exists():
+        raise McapFormatError(f'{bag}: no such file or folder')
+    files = [bag] if bag.is_file() else sorted(bag.glob('*.mcap'))
     if not files:
-        return [], [f'{bag}: no .mcap file']
+        raise McapFormatError(f'{bag}: not a bag (no .mcap file in it)')
     channels: list[McapChannel] = []
     problems: list[str] = []
     for path in files:
