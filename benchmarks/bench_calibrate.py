@@ -19,6 +19,14 @@ time from the first recording to that file (goal <= 300 s). Every joint is then 
 the sim's K measured (sim/measure_stiffness) with the believed and with the calibrated
 hand: hand_stiffness_err_pct_before / _after are the worst |K_ii - commanded| / commanded
 (goal after <= 3).
+
+Then coverage (issue 20), offline (`calibration.rehearsal`: the plant's physics stepped
+without ROS): `COVERAGE_TRUTHS` random perturbed joints (spring rate ±10 %, pretension
++0…1 mm, radius ±5 %, dry friction 0.1–1 mN·m, tension friction 0–0.5 %), each run through
+the shortened protocol and calibrated: friction_err_pct_after is the worst |fitted − true|
+/ true dry friction (goal <= 20), coverage_2sigma_pct the share of (truth, key) estimates
+within 2σ (goal >= 90; coverage_2sigma_pct_worst_key for the worst key alone),
+coverage_3sigma_pct within 3σ. ``--coverage-only`` runs just that part.
 """
 
 from __future__ import annotations
@@ -115,7 +123,44 @@ def hand_part(work: Path) -> dict[str, float]:
             'hand_stiffness_err_pct_after': round(max(after.values()), 2)}
 
 
+COVERAGE_TRUTHS = 20
+
+
+def coverage_part() -> dict[str, float]:
+    """friction_err_pct_after and the coverage of σ over random truths, offline."""
+    import numpy as np
+
+    from vsa_ros.calibration import calibrate
+    from vsa_ros.calibration.rehearsal import random_truth, rehearse
+    believed = mechanism_values(config_file('mechanism.yaml'))
+    rng = np.random.default_rng(2026)
+    z: dict[str, list[float]] = {}
+    friction_err = []
+    start = time.perf_counter()
+    for i in range(COVERAGE_TRUTHS):
+        truth = random_truth(believed, rng)
+        cal = calibrate(believed, rehearse(truth, believed, SHORT_PROTOCOL, seed=i).steps,
+                        bootstrap=20, seed=i)
+        true = truth.values()
+        for key, (value, _) in cal.fitted.items():
+            z.setdefault(key, []).append(abs(value - true[key]) / cal.sigma[key])
+        friction = cal.estimates.get('friction.coulomb_nm', math.nan)
+        friction_err.append(100 * abs(friction - truth.coulomb_nm) / truth.coulomb_nm)
+    every = np.concatenate([np.array(v) for v in z.values()])
+    per_key = {k: 100 * float(np.mean(np.array(v) <= 2.0)) for k, v in z.items()}
+    print('coverage within 2 sigma per key [%]:', {k: round(v) for k, v in per_key.items()})
+    return {'coverage_truths': COVERAGE_TRUTHS,
+            'coverage_s': round(time.perf_counter() - start, 1),
+            'friction_err_pct_after': round(max(friction_err), 2),
+            'coverage_2sigma_pct': round(100 * float(np.mean(every <= 2.0)), 1),
+            'coverage_2sigma_pct_worst_key': round(min(per_key.values()), 1),
+            'coverage_3sigma_pct': round(100 * float(np.mean(every <= 3.0)), 1)}
+
+
 def main() -> None:
+    if '--coverage-only' in sys.argv[1:]:
+        print(json.dumps(coverage_part()))
+        return
     work = Path(tempfile.mkdtemp(prefix='bench_calibrate_'))
     sim_truth = write_truth_files(
         work, spring_rate_scale=TRUTH['spring'], pretension_offset_mm=TRUTH['pretension_mm'],
@@ -148,14 +193,19 @@ def main() -> None:
     print('error before [%]:', [round(e, 2) for e in before])
     print('error after  [%]:', [round(e, 2) for e in after])
     spring = summary.get('scale.spring_rate_n_per_mm', {}).get('value', math.nan)
+    friction = summary.get('friction.coulomb_nm', {}).get('value', math.nan)
+    friction_ros_pct = 100 * abs(friction - TRUTH['coulomb_nm']) / TRUTH['coulomb_nm']
     print(f'spring rate fitted {spring:.4f} N/mm (true '
           f'{1.892 * TRUTH["spring"]:.4f}); unidentifiable {summary["unidentifiable"]}')
     hand = hand_part(work)
+    coverage = coverage_part()
     print(json.dumps({'calibrate_s': round(calibrate_s, 2),
+                      'friction_err_pct_ros': round(friction_ros_pct, 2),
                       'stiffness_err_pct_before': round(max(before), 2),
                       'stiffness_err_pct_after': round(max(after), 2),
                       'rms_residual_before': summary['rms_residual_before'],
-                      'rms_residual_after': summary['rms_residual_after'], **hand}))
+                      'rms_residual_after': summary['rms_residual_after'], **hand,
+                      **coverage}))
 
 
 if __name__ == '__main__':

@@ -58,11 +58,13 @@ def test_every_identifiable_parameter_is_recovered(case):
 
 def test_friction_is_found_and_viscous_is_named_unidentifiable(case):
     _, _, _, cal = case
-    # Static runs see the band the link comes to rest in; it coasts a little into it after
-    # each load, so the fit reads the friction up to ~20 % low (not within 2 sigma).
+    # The loads crept on (experiment.loading): the joint rests at its band's edge, and the
+    # fit reads the band within 2 sigma and 10 %.
     for key, true in (('friction.coulomb_nm', FRICTION['coulomb_nm']),
                       ('friction.tension_ratio', FRICTION['tension_ratio'])):
-        assert cal.fitted[key][0] == pytest.approx(true, rel=0.25), key
+        value = cal.fitted[key][0]
+        assert value == pytest.approx(true, rel=0.1), key
+        assert abs(value - true) <= 2 * cal.sigma[key], (key, value, cal.sigma[key])
     assert 'friction.viscous_nm_s_per_rad' in cal.unidentifiable
     assert 'do not depend' in cal.unidentifiable['friction.viscous_nm_s_per_rad']
 

@@ -18,13 +18,14 @@ from vsa_ros.sim.truth import write_truth_files
 PREFIX = Path(sys.prefix)
 NS = 'calsim'
 SETTINGS = ((0.075, 0.0), (0.5, 0.2))            # (N*m/rad, rad): low stiffness, and not
+COULOMB_NM = 5e-4                                # the plant's dry friction
 
 
 @pytest.fixture(scope='module')
 def calibrated(tmp_path_factory):
     work = tmp_path_factory.mktemp('calsim')
     truth = write_truth_files(work, spring_rate_scale=1.08, pretension_offset_mm=1.0,
-                              joint_radius_scale=0.95, coulomb_nm=5e-4, tension_ratio=0.002)
+                              joint_radius_scale=0.95, coulomb_nm=COULOMB_NM, tension_ratio=0.002)
     bags = work / 'bags'
     bags.mkdir()
     run = subprocess.run([str(PREFIX / 'bin/vsa-experiment'), 'stiffness', '--out', str(bags),
@@ -52,6 +53,10 @@ def test_the_fit_finds_the_true_mechanism(calibrated):
     assert abs(pretension - true['mechanism.pretension']) * 50.0 < 0.2        # mm
     assert summary['rms_residual_after'] < 0.3 * summary['rms_residual_before']
     assert 'friction.viscous_nm_s_per_rad' in summary['unidentifiable']
+    # The loads crept on (sim, 3x real time, the ramp sent at the clock's pace): the dry
+    # friction is read at the band's edge, not 61-70 % low as with a staircase.
+    friction = summary['friction.coulomb_nm']
+    assert friction['value'] == pytest.approx(COULOMB_NM, rel=0.2), friction
 
 
 def test_the_calibrated_commander_reaches_its_stiffness(calibrated):

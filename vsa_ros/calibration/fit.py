@@ -6,11 +6,14 @@ Residuals (each divided by its noise level, re-estimated from the fit's own resi
 
 - torque balance of every load step but a run's first: cables + gravity + external
   torque + the known torque of whatever else acts there (`StepObservations.
-  extra_torque_nm`). Where the joint moved into the step (by more than `MOVED_RAD`)
-  friction holds it at the edge of its band, so the balance is one band short in the
-  direction the load moved; where it did not move (a load reversal smaller than the
-  band's width) the balance only has to lie inside the band, and what lies outside is the
-  residual (`vsa_ros.model.friction`);
+  extra_torque_nm`). Where the joint moved into the step (by more than `MOVED_RAD`) under
+  a load that crept on (`experiment.loading`), friction holds it at the edge of its band,
+  so the balance is one band short in the direction the load moved; where it did not
+  move (a load reversal smaller than the band's width) the balance only has to lie inside
+  the band, and what lies outside is the residual (`vsa_ros.model.friction`). A mass hung
+  by hand leaves the link ringing, to stop anywhere in its band: there the balance is
+  taken at the band's middle, the band adding to its noise, and says nothing of friction.
+  Each residual's noise is a floor plus the joint angle's noise times the stiffness there;
 - both lever angles of every step: potentiometer (minus its offset) vs the lever angle the
   model gives for the cable deflection the encoders and the joint angle imply;
 - single-sided runs: measured deflection vs the model's deflection at that force.
@@ -29,7 +32,7 @@ import dataclasses
 import math
 
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import least_squares, nnls
 
 from vsa_ros.calibration.observations import (
     CalibrationError,
@@ -51,7 +54,15 @@ MAX_CORRELATION = 0.98
 #: A joint angle change above this says the joint moved into the step [rad].
 MOVED_RAD = 5e-4
 #: Initial noise levels of the residual groups (re-estimated after a first fit).
-NOISE = {'torque': 5e-4, 'lever': 2e-3, 'single_sided': 0.5e-3 / math.sqrt(12.0)}
+#: 'torque_angle_rad' is the joint angle noise behind the torque residuals (`_torque_noise`).
+NOISE = {'torque': 5e-4, 'torque_angle_rad': 0.0, 'lever': 2e-3,
+         'single_sided': 0.5e-3 / math.sqrt(12.0)}
+
+
+_DRY_FRICTION = ('friction.coulomb_nm', 'friction.tension_ratio')
+_HUNG_BY_HAND = ('every load was hung by hand (load_application: hand): the link rings and '
+                 'stops anywhere in its friction band, so where it stopped says nothing of '
+                 'the band; creep the loads on (as the sim does) to measure it')
 
 
 @dataclasses.dataclass(frozen=True)
@@ -112,17 +123,25 @@ def step_balance(joint: AntagonisticJoint, values: Mapping[str, float],
 def residual_groups(values: Mapping[str, float], steps: StepObservations,
                     single: Sequence[SingleSided]) -> dict[str, np.ndarray]:
     """Unscaled residuals by group: torque [N·m], lever [rad], single_sided [m]."""
+    return _residuals(values, steps, single)[0]
+
+
+def _residuals(values: Mapping[str, float], steps: StepObservations,
+               single: Sequence[SingleSided]) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """`residual_groups`, and the joint stiffness at each torque residual's step
+    [N·m/rad] (an error of the measured joint angle shows in the balance times it)."""
     joint = joint_for(values)
     off_u, off_l, _ = _offsets(values)
-    out = {}
+    out, stiffness = {}, np.array([])
     if len(steps):
         f, band = step_balance(joint, values, steps)
         net = f.cable_torque_nm + f.gravity_torque_nm + steps.torque_nm + steps.extra_torque_nm
         loaded = steps.direction != 0.0
-        moved = _moved(steps)
-        residual = np.where(moved, net - steps.direction * band,
-                            net - np.clip(net, -band, band))
+        inside = net - np.clip(net, -band, band)
+        residual = np.where(steps.creep, np.where(_moved(steps), net - steps.direction * band,
+                                                  inside), net)
         out['torque'] = residual[loaded]
+        stiffness = np.asarray(f.stiffness_nm_per_rad, dtype=float)[loaded]
         curve = joint.curve
         psi_u = curve.lever_angle(np.minimum(f.deflection_upper_m, curve.max_deflection_m))
         psi_l = curve.lever_angle(np.minimum(f.deflection_lower_m, curve.max_deflection_m))
@@ -133,7 +152,13 @@ def residual_groups(values: Mapping[str, float], steps: StepObservations,
         tension = joint.curve.tension(grid)
         out['single_sided'] = np.concatenate([
             s.deflection_m - np.interp(s.force_n, tension, grid) for s in single])
-    return out
+    return out, stiffness
+
+
+def _torque_noise(noise: Mapping[str, float], stiffness: np.ndarray) -> np.ndarray:
+    """Each torque residual's noise level [N·m]: a floor, and the joint angle's noise
+    times the stiffness there (stiff settings turn the same pot noise into more torque)."""
+    return np.hypot(noise['torque'], stiffness * noise['torque_angle_rad'])
 
 
 @dataclasses.dataclass
@@ -166,6 +191,15 @@ class Calibration:
     rms_after: dict[str, float]
     noise: dict[str, float]
     at_bound: dict[str, float] = dataclasses.field(default_factory=dict)
+
+    @property
+    def sigma(self) -> dict[str, float]:
+        """key -> the standard deviation to read: the larger of the Jacobian's and the
+        bootstrap's (the Jacobian's alone misses errors shared by the residual groups,
+        such as the joint pot's noise in the balance and in the lever angles)."""
+        return {k: max(s, self.bootstrap_std.get(k, math.nan))
+                if math.isfinite(self.bootstrap_std.get(k, math.nan)) else s
+                for k, (_, s) in self.fitted.items()}
 
     @property
     def estimates(self) -> dict[str, float]:
@@ -210,7 +244,8 @@ def calibrate(prior: Mapping[str, float], steps: StepObservations,
         if bound is not None:
             at_bound[key] = base[key] = bound       # held there for the rest
         else:
-            unidentifiable[key] = why
+            unidentifiable[key] = _HUNG_BY_HAND if key in _DRY_FRICTION and \
+                len(steps) and not steps.creep.any() else why
         x = np.delete(x, i)
         free.remove(key)
         if not free:
@@ -237,9 +272,12 @@ def _values(base: Mapping[str, float], free: Sequence[str], x: np.ndarray) -> di
 def _scaled_residuals(base, free, steps, single, noise) -> Callable[[np.ndarray], np.ndarray]:
     def fun(x: np.ndarray) -> np.ndarray:
         try:
-            groups = residual_groups(_values(base, free, x), steps, single)
+            groups, stiffness = _residuals(_values(base, free, x), steps, single)
         except (ModelError, ValueError):
             return np.full(_count(steps, single), 1e3)    # outside the model's domain
+        if 'torque' in groups:
+            groups['torque'] = groups['torque'] / _torque_noise(noise, stiffness) * \
+                noise['torque']
         return np.concatenate([groups[g] / noise[g] for g in sorted(groups)])
     return fun
 
@@ -264,9 +302,21 @@ def _solve(base, free, steps, single, noise, x0=None):
 
 
 def _settle_noise(values, steps, single, noise) -> dict[str, float]:
-    """Each group's noise level from the residuals of a first fit (never below a floor)."""
-    rms = _rms(residual_groups(values, steps, single))
-    return {g: max(rms.get(g, noise[g]), noise[g] * 0.05) for g in noise}
+    """Each group's noise level from the residuals of a first fit (never below a floor);
+    the torque's as a floor and an angle noise times the stiffness, from a regression of
+    the squared residuals on the squared stiffness."""
+    groups, stiffness = _residuals(values, steps, single)
+    rms = _rms(groups)
+    settled = {g: max(rms.get(g, noise[g]), noise[g] * 0.05) for g in noise
+               if g != 'torque_angle_rad'}
+    settled['torque_angle_rad'] = 0.0
+    torque = groups.get('torque', np.array([]))
+    if torque.size >= 3 and np.ptp(stiffness) > 0.0:
+        (floor_sq, angle_sq), _ = nnls(np.column_stack([np.ones_like(stiffness),
+                                                         stiffness ** 2]), torque ** 2)
+        settled['torque'] = max(math.sqrt(floor_sq), noise['torque'] * 0.05)
+        settled['torque_angle_rad'] = math.sqrt(angle_sq)
+    return settled
 
 
 def _covariance(jac: np.ndarray) -> np.ndarray:

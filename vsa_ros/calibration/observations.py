@@ -48,10 +48,16 @@ class StepObservations:
     #: load [N·m]: on a joint of a coupled finger, the cables crossing it and the weight of
     #: the links beyond (`calibration.coupled`); None: none (zeros).
     extra_torque_nm: np.ndarray | None = None
+    #: Per step: the load went on along a slow creep (the sim's S-curve), so a joint that
+    #: moved rests at the edge of its band. False (masses hung by hand): the link may ring
+    #: and stop anywhere inside it, and the step only bounds the band. None: all True.
+    creep: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.extra_torque_nm is None:
             object.__setattr__(self, 'extra_torque_nm', np.zeros_like(self.torque_nm))
+        if self.creep is None:
+            object.__setattr__(self, 'creep', np.ones(self.torque_nm.shape, dtype=bool))
 
     def __len__(self) -> int:
         return int(self.torque_nm.size)
@@ -86,11 +92,18 @@ def steps_from_runs(runs: Sequence[RunData]) -> StepObservations:
             rows.append((i, step.torque_nm, step.position_rad, step.lever_upper_rad,
                          step.lever_lower_rad, step.motor_upper_rad, step.motor_lower_rad,
                          direction, _setting(run, 'lever_angle_deg'),
-                         _setting(run, 'joint_angle_deg')))
-    data = np.array(rows, dtype=float).reshape(-1, 10)
+                         _setting(run, 'joint_angle_deg'), _crept(run)))
+    data = np.array(rows, dtype=float).reshape(-1, 11)
     keep = np.all(np.isfinite(data[:, 1:7]), axis=1)
     data = data[keep]
-    return StepObservations(data[:, 0].astype(int), *(data[:, k] for k in range(1, 10)))
+    return StepObservations(data[:, 0].astype(int), *(data[:, k] for k in range(1, 10)),
+                            creep=data[:, 10] > 0.5)
+
+
+def _crept(run: RunData) -> float:
+    """1: the run's loads went on along a creep ('load_application' creep, or a bag from
+    before the setting, whose sim ramp the fit took for one); 0: hung by hand."""
+    return 0.0 if str(run.settings.get('load_application', 'creep')) == 'hand' else 1.0
 
 
 def _setting(run: RunData, key: str) -> float:

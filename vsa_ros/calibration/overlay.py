@@ -47,8 +47,8 @@ def overlay_text(cal: Calibration, sources: str, pot_sensor_yaml: Path | None = 
             continue
         group, name = key.split('.', 1)
         boot = cal.bootstrap_std.get(key, float('nan'))
-        note = f'  # +- {std:.3g} (1 sigma, Jacobian)' + (
-            f'; bootstrap {boot:.3g}' if boot == boot else '')
+        note = f'  # +- {cal.sigma[key]:.3g} (1 sigma; Jacobian {std:.3g}' + (
+            f', bootstrap {boot:.3g})' if boot == boot else ')')
         groups.setdefault(group, []).append(f'      {name}: {float_literal(value)}{note}')
     for key, value in cal.at_bound.items():
         group, name = key.split('.', 1)
@@ -90,9 +90,12 @@ def write_overlay(cal: Calibration, path: Path, sources: str,
 
 
 def json_summary(cal: Calibration) -> dict[str, object]:
-    """The ``--json`` object: {key: {value, std}}, RMS torque residuals, unidentifiable,
-    at_bound {key: value}."""
-    out: dict[str, object] = {k: {'value': v, 'std': s} for k, (v, s) in cal.fitted.items()}
+    """The ``--json`` object: {key: {value, std (`Calibration.sigma`), std_jacobian,
+    std_bootstrap}}, RMS torque residuals, unidentifiable, at_bound {key: value}."""
+    out: dict[str, object] = {
+        k: {'value': v, 'std': cal.sigma[k], 'std_jacobian': s,
+            'std_bootstrap': cal.bootstrap_std.get(k, float('nan'))}
+        for k, (v, s) in cal.fitted.items()}
     out['rms_residual_before'] = cal.rms_before.get('torque', float('nan'))
     out['rms_residual_after'] = cal.rms_after.get('torque', float('nan'))
     out['unidentifiable'] = sorted(cal.unidentifiable)

@@ -49,7 +49,7 @@ def _figure_curve(cal: Calibration, single: Sequence[SingleSided], path: Path) -
     ax.fill_between(d * 1e3, band.min(axis=0), band.max(axis=0), color='tab:gray', alpha=0.3,
                     label='before: ±1 mm pretension, ±5 % spring rate')
     ax.plot(d * 1e3, _curve(prior, d), color='tab:gray', label='model before')
-    fitted = [dict(after, **{k: after[k] + sign * 2 * cal.fitted[k][1]})
+    fitted = [dict(after, **{k: after[k] + sign * 2 * cal.sigma[k]})
               for k in ('mechanism.pretension', 'scale.spring_rate_n_per_mm')
               if k in cal.fitted for sign in (-1, 1)]
     if fitted:
@@ -135,12 +135,12 @@ def write_report(cal: Calibration, steps: StepObservations, single: Sequence[Sin
     out_dir.mkdir(parents=True, exist_ok=True)
     _figure_curve(cal, single, out_dir / 'calibration_curve.png')
     lines = ['# Calibration', '', f'Fitted to {sources}.', '',
-             '| parameter | before | after | σ (Jacobian) | σ (bootstrap) |',
-             '|---|---|---|---|---|']
+             '| parameter | before | after | σ | σ (Jacobian) | σ (bootstrap) |',
+             '|---|---|---|---|---|---|']
     for key, (value, std) in cal.fitted.items():
-        lines.append(f'| `{key}` | {cal.prior[key]:.6g} | {value:.6g} | {std:.3g} | '
-                     f'{cal.bootstrap_std.get(key, float("nan")):.3g} |')
-    lines += [f'| `{key}` | {cal.prior[key]:.6g} | {value:.6g} (at bound) | — | — |'
+        lines.append(f'| `{key}` | {cal.prior[key]:.6g} | {value:.6g} | {cal.sigma[key]:.3g} | '
+                     f'{std:.3g} | {cal.bootstrap_std.get(key, float("nan")):.3g} |')
+    lines += [f'| `{key}` | {cal.prior[key]:.6g} | {value:.6g} (at bound) | — | — | — |'
               for key, value in cal.at_bound.items()]
     lines += ['', 'Not identifiable from these runs (held at their prior values):', '']
     lines += [f'- `{k}`: {why}' for k, why in cal.unidentifiable.items()] or ['- none']
@@ -149,7 +149,11 @@ def write_report(cal: Calibration, steps: StepObservations, single: Sequence[Sin
     for group in cal.rms_after:
         lines.append(f'| {group} | {cal.rms_before.get(group, float("nan")):.3g} | '
                      f'{cal.rms_after[group]:.3g} | {cal.noise.get(group, float("nan")):.3g} |')
-    lines += ['', '![tension vs deflection](calibration_curve.png)', '']
+    lines += ['', "The torque residuals' noise grows with the stiffness at their step: "
+              f'{cal.noise.get("torque", float("nan")):.3g} N·m, plus '
+              f'{cal.noise.get("torque_angle_rad", float("nan")):.3g} rad of joint angle '
+              'times the stiffness there.', '',
+              '![tension vs deflection](calibration_curve.png)', '']
     if len(steps):
         _figure_runs(cal, steps, out_dir / 'calibration_runs.png')
         before, after = _figure_residuals(cal, steps, out_dir / 'calibration_residuals.png')

@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable
 import dataclasses
+import math
 import os
 from pathlib import Path
 import sys
@@ -39,7 +40,6 @@ from vsa_ros.sim.params import sim_truth_values
 __all__ = ['main']
 
 WINDOW_S = 0.5          # the measurement window after the joint has settled
-LOAD_RAMP_STEPS = 20    # increments of a gently hung load (sim)
 
 
 def _float_list(text: str) -> tuple[float, ...]:
@@ -63,8 +63,9 @@ def _parser() -> argparse.ArgumentParser:
                     help='loading steps only (default: the load also comes off, in reverse '
                          'order, so that the friction band is measured)')
     st.add_argument('--load-ramp-s', type=float, default=1.0,
-                    help='sim: put each load on over this time, as a careful hand does (the '
-                         'joint then comes to rest at the edge of its friction band)')
+                    help='sim: put each load on over this time along an S-curve, as a careful '
+                         'hand lowers a mass (the joint then comes to rest at the edge of its '
+                         'friction band, which the calibration assumes)')
     st.add_argument('--short', action='store_true', help='the demo protocol (overrides above)')
     st.add_argument('--hold-stiffness', type=float, metavar='K',
                     help='a joint of a description: first set the other joints of its finger '
@@ -151,6 +152,7 @@ def _stiffness(args) -> int:
     from tqdm import tqdm
 
     from vsa_ros.experiment import hanging_mass_torque, plan_runs
+    from vsa_ros.experiment.loading import predicted_hanging_torque
     target = args.joint_target
     if args.operator and target.plant != 'analytic':
         raise ValueError('--operator: the hardware protocol runs on the single joint so far')
@@ -181,17 +183,13 @@ def _stiffness(args) -> int:
                     input(f'Hang {step.mass_kg * 1000:.0f} g at {step.arm_m * 1000:.0f} mm, '
                           'then press Enter ')
                 return hanging_mass_torque(step.mass_kg, step.arm_m, client.settle())
-            torque = hanging_mass_torque(step.mass_kg, step.arm_m, client.position())
-            _ramp_torque(client, applied[0], torque, args.load_ramp_s)
-            for _ in range(2):         # the load's torque follows the link's angle
-                client.apply_torque(torque)
-                time.sleep(0.2)
-                torque = hanging_mass_torque(step.mass_kg, step.arm_m, client.settle())
-            client.apply_torque(torque)
-            applied[0] = torque
+            torque = predicted_hanging_torque(step.mass_kg, step.arm_m, client.position(),
+                                              applied[0], met[0])
+            applied[0] = _ramp_torque(client, applied[0], torque, args.load_ramp_s)
             return torque
 
         applied = [0.0]                # the torque on the link now (the ramp starts there)
+        met = [math.inf]               # the stiffness this run's loads meet [N*m/rad]
 
         def settle():
             q = client.settle()
@@ -199,21 +197,27 @@ def _stiffness(args) -> int:
             return q
 
         for run in runs:
-            expected = {} if coupling is None else {
-                'stiffness_expected_nm_per_rad': coupling.met_nm_per_rad(
-                    run.stiffness_nm_per_rad, run.position_rad)}
+            met[0] = run.stiffness_nm_per_rad if coupling is None else \
+                coupling.met_nm_per_rad(run.stiffness_nm_per_rad, run.position_rad)
+            expected = {'load_application': 'hand' if args.operator else 'creep'}
+            if coupling is not None:
+                expected['stiffness_expected_nm_per_rad'] = met[0]
             bags.append(_record_run(session, run, args.out, settle, apply_load, expected))
         bar.close()
     return run_with_session(args, body, sim=not args.operator)
 
 
 def _ramp_torque(client, start_nm: float, target_nm: float, ramp_s: float) -> float:
-    """Change the sim's load from `start_nm` to `target_nm` over `ramp_s` (gently, as a
-    careful hand hangs or takes off a mass); returns the torque now on the link."""
+    """Change the sim's load from `start_nm` to `target_nm` over `ramp_s` of the joint's
+    clock, along `experiment.loading`'s S-curve; returns the torque now on the link."""
+    from vsa_ros.experiment.loading import ramp_torque, RATE_HZ
     if ramp_s > 0.0 and target_nm != start_nm:
-        for i in range(1, LOAD_RAMP_STEPS + 1):
-            client.apply_torque(start_nm + (target_nm - start_nm) * i / LOAD_RAMP_STEPS)
-            client.sleep(ramp_s / LOAD_RAMP_STEPS)
+        # Where the curve is at the clock's time, not one update per sleep: a sleep ends
+        # at a poll of the clock, and a slow poll must not stretch the ramp.
+        start = client.now_ns()
+        while (elapsed_s := (client.now_ns() - start) * 1e-9) < ramp_s:
+            client.apply_torque(ramp_torque(start_nm, target_nm, elapsed_s, ramp_s))
+            client.sleep(1.0 / RATE_HZ)
     client.apply_torque(target_nm)
     return target_nm
 

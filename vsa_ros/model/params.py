@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+import functools
 import math
 
 from vsa_ros.model.antagonistic import AntagonisticJoint, LinkParams
@@ -101,6 +102,14 @@ def _slot_sweep(geometry: LeverGeometry, path_file: str):
     return as_sweep(geometry, radius[keep], theta[keep])
 
 
+@functools.lru_cache(maxsize=16)
+def _lever_curve(geometry: LeverGeometry, scale: PhysicalScale, n: int) -> MechanismCurve:
+    """A lever's curve, kept for the next joint of the same lever and springs (a fit's
+    Jacobian steps friction, radius and pot offsets too, and the curve is most of the
+    joint's cost). Curves are not changed after they are built."""
+    return MechanismCurve.from_geometry(geometry, scale, n=n)
+
+
 def build_joint(values: Mapping[str, Value],
                 sweep_points: int = CONTROL_SWEEP_POINTS) -> AntagonisticJoint:
     """The joint model from MECHANISM_PARAMS values (a lever curve from a sweep of
@@ -117,7 +126,7 @@ def build_joint(values: Mapping[str, Value],
             curve = MechanismCurve(_slot_sweep(geometry, str(values['mechanism.path_file'])),
                                    geometry, scale)
         else:
-            curve = MechanismCurve.from_geometry(geometry, scale, n=sweep_points)
+            curve = _lever_curve(geometry, scale, sweep_points)
     except ModelError as exc:
         prefix = 'scale.' if exc.field in ('unit_length_mm', 'spring_rate_n_per_mm') \
             else 'mechanism.'
