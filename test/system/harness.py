@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import itertools
-import queue
 from pathlib import Path
+import queue
 import threading
 import time
 

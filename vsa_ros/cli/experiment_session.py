@@ -13,7 +13,6 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
-import time
 
 __all__ = ['STEP_TOPIC', 'Session', 'recording', 'mark_step', 'run_with_session',
            'held_setpoints']
@@ -52,6 +51,7 @@ class Session:
             channels=channels, context=context))
         self.client = self.spinner.node
         self.publish_step = self.client.text_publisher(STEP_TOPIC)
+        self.steps_marked = 0                   # experiment/step records published
 
     def _pace_file(self, args) -> list[Path]:
         """`pace_file` for `--realtime-factor`; removed at `close`."""
@@ -95,13 +95,23 @@ def recording(session, name: str, metadata: dict[str, object], out: Path,
             'discovery_period_s': 0.1, 'use_sim_time': session.sim_time}) as recorder:
         topics = {session.client.resolve_topic_name(t) for t in wanted}
         session.client.wait_until(lambda: topics <= set(recorder.bag.counts), 10.0)
+        marked = session.steps_marked
         yield recorder
-        time.sleep(0.2)                              # let the last messages reach the bag
+        # The run's last messages may still be on their way (a loaded machine): wait until
+        # every stamped topic it needs has reached the joint's time now, and every step
+        # record is in.
+        end_ns = session.client.now_ns()
+        stamped = topics & set(recorder.latest_stamp_ns)
+        steps = session.client.resolve_topic_name(STEP_TOPIC)
+        session.client.wait_until(
+            lambda: all(recorder.latest_stamp_ns[t] >= end_ns for t in stamped) and
+            recorder.bag.counts.get(steps, 0) >= session.steps_marked - marked, 5.0)
 
 
 def mark_step(session, **record) -> None:
     """One experiment/step record (JSON) into the bag."""
     session.publish_step(json.dumps(record))
+    session.steps_marked += 1
 
 
 def run_with_session(args, body: Callable, *, sim: bool) -> int:

@@ -49,7 +49,13 @@ from vsa_ros.nodes._convert import (
     MalformedMessage,
     matrix_message,
 )
-from vsa_ros.nodes._ros import declare_parameters, main_for, publisher, subscription
+from vsa_ros.nodes._ros import (
+    declare_parameters,
+    main_for,
+    publisher,
+    subscription,
+    TRUTH_DEPTH,
+)
 from vsa_ros.params import ParameterError
 from vsa_ros.sensing.params import HAND_POT_OFFSET_V
 from vsa_ros.sim.excitation import Excitation, ExcitationError, parse_excitation
@@ -106,7 +112,7 @@ class HandSimNode(Node):
             if motor_source is None else None
         self._joint_states = publisher(self, JointState, 'joint_states') \
             if pot_sink is None else None
-        self._truth = publisher(self, JointState, 'sim/ground_truth')
+        self._truth = publisher(self, JointState, 'sim/ground_truth', TRUTH_DEPTH)
         self._contacts = publisher(self, JointState, 'sim/contact_forces')
         self._object_pose = publisher(self, PoseStamped, 'sim/object_pose')
         self._stiffness = publisher(self, Float64MultiArray, 'sim/stiffness')

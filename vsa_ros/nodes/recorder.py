@@ -35,6 +35,7 @@ from vsa_ros.nodes._ros import (
 )
 from vsa_ros.recording.bag import BagError, BagRecorder, new_bag_path
 from vsa_ros.recording.params import RECORDER_PARAMS
+from vsa_ros.recording.stamps import has_header, header_stamp_ns
 
 #: Subscription history: bursts are absorbed here while the bag is being written.
 RECORDER_QUEUE_DEPTH = 1000
@@ -61,6 +62,8 @@ class RecorderNode(Node):
     def _set_up(self, discovery_period_s: float) -> None:
         self._subscriptions_by_topic = {}
         self._types: dict[str, str] = {}
+        #: topic (of a type with a header) -> the latest header stamp written [ns]
+        self.latest_stamp_ns: dict[str, int] = {}
         self._error = ''
         self.paused = False
         self.skipped_while_paused = 0
@@ -90,6 +93,8 @@ class RecorderNode(Node):
                     continue
                 self.bag.add_topic(topic, msgtype)
                 self._types[topic] = msgtype
+                if has_header(msgtype):
+                    self.latest_stamp_ns[topic] = -1
                 self._subscriptions_by_topic[topic] = subscribed
                 self.get_logger().info(f'recording {topic} [{msgtype}]')
 
@@ -116,6 +121,10 @@ class RecorderNode(Node):
             self.bag.write(topic, self.get_clock().now().nanoseconds, data)
         except BagError as exc:
             self._stop(f'recording stopped: {exc}')
+            return
+        if topic in self.latest_stamp_ns:
+            self.latest_stamp_ns[topic] = max(self.latest_stamp_ns[topic],
+                                              header_stamp_ns(data))
 
     def _stop(self, reason: str) -> None:
         self._error = reason

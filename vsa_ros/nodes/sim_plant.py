@@ -30,7 +30,13 @@ from vsa_ros.nodes._convert import (
     MalformedMessage,
     stamp_s,
 )
-from vsa_ros.nodes._ros import declare_parameters, main_for, publisher, subscription
+from vsa_ros.nodes._ros import (
+    declare_parameters,
+    main_for,
+    publisher,
+    subscription,
+    TRUTH_DEPTH,
+)
 from vsa_ros.params import ParameterError
 from vsa_ros.sim.command_stream import CommandStream, MotorCommand
 from vsa_ros.sim.excitation import Excitation, ExcitationError, parse_excitation
@@ -80,7 +86,7 @@ class SimPlantNode(Node):
         self._motor_states = publisher(self, JointState, 'motor_states')
         self._pots = {ch: publisher(self, Float64, f'pot_raw/{ch}')
                       for ch in POT_CHANNELS}
-        self._truth = publisher(self, JointState, 'sim/ground_truth')
+        self._truth = publisher(self, JointState, 'sim/ground_truth', TRUTH_DEPTH)
         self._stiffness = publisher(self, Float64, 'sim/stiffness')
         self._clock_pub = publisher(self, ClockMsg, '/clock') \
             if self._publish_clock else None
