@@ -125,6 +125,24 @@ def test_stale_motor_states_hold(core):
     assert core.mode is Mode.HOLDING and events[0].field == 'motor_states'
 
 
+def test_still_holding_for_another_topic_says_which(core):
+    """joint_states stale first, then motor_states stop too and the pots come back: still
+    holding, now named for motor_states (once)."""
+    core.set_stiffness(J, 1.0)
+    _, t = _run(core, 0.0, 0.3)
+    _, t = _run(core, t, 1.0, joints=False)
+    assert core.mode is Mode.HOLDING
+    events = []
+    for i in range(150):                      # motors silent; the pots back after 0.5 s
+        t += 0.01
+        if i >= 50:
+            _joints(core, 0.3, 0.3, 0.0, t)
+        events += core.step(t, 0.01)[1]
+    stale = [e for e in events if 'stale' in e.message]
+    assert core.mode is Mode.HOLDING and [e.field for e in stale] == ['motor_states']
+    assert not any('resuming' in e.message for e in events)
+
+
 def test_nan_or_out_of_travel_joint_state_is_ignored(core):
     est, events = _joints(core, math.nan, 0.2, 0.0, 0.0)
     assert est is None and events[0].field == 'joint_states.lever_upper'

@@ -63,8 +63,12 @@ def test_dropped_motor_feedback_holds(joint):
     joint.nodes['sim_plant'].set_parameters(
         [Parameter('fault.drop_motor_feedback', value=True)])
     _wait_mode(joint, Mode.HOLDING)
-    last = joint.nodes['commander']._last_event
-    assert last.field == 'motor_states' and 'stale' in last.message
+    # (On a loaded machine joint_states may lapse for a moment first: the commander then
+    # names motor_states once they are what keeps it holding.)
+    commander = joint.nodes['commander']
+    assert joint.wait_until(lambda: commander._last_event.field == 'motor_states', 4.0), \
+        commander._last_event
+    assert 'stale' in commander._last_event.message and commander.core.mode is Mode.HOLDING
 
 
 def test_stalled_motor_latches_a_fault_until_cleared(joint):

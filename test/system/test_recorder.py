@@ -104,10 +104,14 @@ def test_signal_leaves_a_closed_bag_with_every_topic(tmp_path, sig):
             proc.kill()
     bag = next(tmp_path.iterdir())
     with Reader(bag) as reader:
-        topics = {c.topic for c in reader.connections}
-        assert reader.message_count > 500
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    # However slowly a loaded machine ran the sim in those 1.5 s: every topic is in, and
+    # the 100 Hz ones with at least a tenth of a second of it.
     assert {'/recjoint/motor_commands', '/recjoint/joint_states',
-            '/recjoint/sim/ground_truth', '/diagnostics'} <= topics
+            '/recjoint/sim/ground_truth', '/diagnostics'} <= set(counts)
+    assert min(counts[f'/recjoint/{t}'] for t in ('motor_commands', 'joint_states',
+                                                  'sim/ground_truth')) >= 10, counts
+    assert counts['/diagnostics'] >= 1, counts
 
 
 def test_sigkill_then_repair_loses_at_most_the_last_second(tmp_path, capsys):

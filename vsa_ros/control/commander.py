@@ -128,6 +128,7 @@ class FingerState:
     mode: Mode = Mode.WAITING
     motor_time_s: float | None = None
     tracking_since_s: float | None = None
+    stale: str = ''                  # while holding: the topic that is stale
 
 
 @dataclasses.dataclass(frozen=True)
@@ -527,16 +528,18 @@ class Commander:
                 judged_s - seen > c.joint_state_timeout_s:
             stale = 'joint_states'
         if stale:
-            if finger.mode is Mode.HOLDING:
+            if finger.mode is Mode.HOLDING and finger.stale == stale:
                 return []
-            finger.mode = Mode.HOLDING
+            holding, finger.mode, finger.stale = finger.mode is Mode.HOLDING, Mode.HOLDING, stale
             message = f'{who}{stale} stale (no valid message for longer than its timeout): ' \
                 'holding the motors where they are'
-            return [Event(Level.ERROR, self._field(name, stale), None, message)] + \
-                self._cancel_plan(TrajectoryState.ABORTED, message, now_s)
+            events = [Event(Level.ERROR, self._field(name, stale), None, message)]
+            # Still holding, for another topic now (the first came back): say which.
+            return events if holding else \
+                events + self._cancel_plan(TrajectoryState.ABORTED, message, now_s)
         events = []
         if finger.mode is Mode.HOLDING:
-            finger.mode = Mode.RUNNING
+            finger.mode, finger.stale = Mode.RUNNING, ''
             events.append(Event(Level.OK, self._field(name, 'sensors'), None,
                                 f'{who}sensor data fresh again: resuming'))
         m = finger.motors
