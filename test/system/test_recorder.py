@@ -133,3 +133,33 @@ def test_sigkill_then_repair_loses_at_most_the_last_second(tmp_path, capsys):
     with Reader(bag) as reader:
         assert reader.message_count > 300
         assert killed_ns - reader.end_time < 1_000_000_000
+
+
+def test_a_watchers_wrong_guess_of_a_type_does_not_stop_the_recorded_finger(tmp_path):
+    """A client already subscribed to the finger's sim/stiffness as the single joint's
+    Float64 (MuJoCo's is a Float64MultiArray): the recording bringup still starts, and
+    records the topic with its publisher's type."""
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    watcher = rclpy.create_node('watcher', namespace='/recguess', context=ctx)
+    watcher.create_subscription(Float64, 'sim/stiffness', lambda _: None, 10)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(watcher)
+    threading.Thread(target=executor.spin, daemon=True).start()
+    proc = subprocess.Popen(
+        [str(PREFIX / 'bin/vsa-bringup'), 'finger', 'sim', '--namespace', 'recguess',
+         '--record', '--bag-dir', str(tmp_path)],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        _wait_for(proc, 'sensors up: running', timeout=60)
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=30) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        executor.shutdown()
+        watcher.destroy_node()
+        rclpy.shutdown(context=ctx)
+    with Reader(next(tmp_path.iterdir())) as reader:
+        types = {c.topic: c.msgtype for c in reader.connections}
+    assert types['/recguess/sim/stiffness'] == 'std_msgs/msg/Float64MultiArray', types

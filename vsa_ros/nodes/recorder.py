@@ -71,15 +71,25 @@ class RecorderNode(Node):
         self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
         self.create_service(SetBool, 'recorder/pause', self._on_pause)
         self.create_service(Trigger, 'recorder/split', self._on_split)
-        self._discover()
+        # Now, only topics with a publisher; the guess from subscribers' types once the
+        # executor turns: the nodes built after this one in the same process (vsa-bringup
+        # --record) have their publishers by then (a client's Float64 subscription to
+        # MuJoCo's Float64MultiArray sim/stiffness, taken for its type, made hand_sim's
+        # publisher fail).
+        self._discover(guess=False)
+        self._first_look = self.create_timer(0.0, self._look_first)
         self._discovery = self.create_timer(discovery_period_s, self._discover)
         self.create_timer(1.0, self._publish_diagnostics)
         self.get_logger().info(f'recording {len(self._wanted)} topics into {self.bag.path}')
 
-    def _discover(self) -> None:
+    def _look_first(self) -> None:
+        self._first_look.cancel()
+        self._discover()
+
+    def _discover(self, guess: bool = True) -> None:
         for topic, types in self.get_topic_names_and_types():
             if topic in self._wanted and topic not in self._subscriptions_by_topic and types:
-                msgtype = self._type_of(topic, types)
+                msgtype = self._type_of(topic, types, guess)
                 if not msgtype:
                     continue
                 try:
@@ -98,10 +108,10 @@ class RecorderNode(Node):
                 self._subscriptions_by_topic[topic] = subscribed
                 self.get_logger().info(f'recording {topic} [{msgtype}]')
 
-    def _type_of(self, topic: str, types: list[str]) -> str:
+    def _type_of(self, topic: str, types: list[str], guess: bool = True) -> str:
         """The type its publishers use (a client may subscribe with another one: a
-        watcher's guess); with no publisher yet, the graph's only type ('' when it has
-        several: wait for a publisher)."""
+        watcher's guess); with no publisher yet and `guess`, the graph's only type ('' when
+        it has several, or not `guess`: wait for a publisher)."""
         published = sorted({info.topic_type for info in
                             self.get_publishers_info_by_topic(topic)})
         if len(published) > 1:
@@ -109,7 +119,7 @@ class RecorderNode(Node):
                                       f'recording {published[0]}', once=True)
         if published:
             return published[0]
-        return types[0] if len(types) == 1 else ''
+        return types[0] if guess and len(types) == 1 else ''
 
     def _write(self, topic: str, data: bytes) -> None:
         if self._error:
