@@ -130,17 +130,13 @@ def coverage_part() -> dict[str, float]:
     """friction_err_pct_after and the coverage of σ over random truths, offline."""
     import numpy as np
 
-    from vsa_ros.calibration import calibrate
-    from vsa_ros.calibration.rehearsal import random_truth, rehearse
+    from vsa_ros.calibration.rehearsal import calibrate_random_truths
     believed = mechanism_values(config_file('mechanism.yaml'))
-    rng = np.random.default_rng(2026)
     z: dict[str, list[float]] = {}
     friction_err = []
     start = time.perf_counter()
-    for i in range(COVERAGE_TRUTHS):
-        truth = random_truth(believed, rng)
-        cal = calibrate(believed, rehearse(truth, believed, SHORT_PROTOCOL, seed=i).steps,
-                        bootstrap=20, seed=i)
+    for truth, cal in calibrate_random_truths(believed, SHORT_PROTOCOL, COVERAGE_TRUTHS,
+                                              seed=2026):
         true = truth.values()
         for key, (value, _) in cal.fitted.items():
             z.setdefault(key, []).append(abs(value - true[key]) / cal.sigma[key])

@@ -15,8 +15,8 @@ import dataclasses
 import math
 from pathlib import Path
 
-__all__ = ['check_known', 'misspelt_names', 'ParamSpec', 'ParameterError', 'Value', 'float_spec',
-           'node_file_values']
+__all__ = ['check_known', 'closest_name', 'did_you_mean', 'misspelt_names', 'ParamSpec',
+           'ParameterError', 'Value', 'float_spec', 'node_file_values']
 
 Value = float | int | str | bool | list[str]
 
@@ -68,6 +68,19 @@ def float_spec(name: str, default: float, description: str, unit: str, low: floa
     """A float parameter with its range (integers in the arguments become floats)."""
     return ParamSpec(name, float(default), description, unit, float(low), float(high))
 
+def closest_name(name: str, known: Iterable[str], cutoff: float = 0.5) -> str:
+    """The name of `known` closest to `name` ('' when none is close)."""
+    import difflib
+    close = difflib.get_close_matches(name, list(known), n=1, cutoff=cutoff)
+    return close[0] if close else ''
+
+
+def did_you_mean(name: str, known: Iterable[str]) -> str:
+    """'; did you mean <closest>?' for an error message ('' when nothing is close)."""
+    close = closest_name(name, known)
+    return f'; did you mean {close}?' if close else ''
+
+
 def check_known(path, flat: Mapping[str, Value], known: Sequence[str],
                 groups: Sequence[str]) -> None:
     """Refuse a key of a file's `groups` (e.g. `scale`) that is none of `known`, naming
@@ -76,12 +89,10 @@ def check_known(path, flat: Mapping[str, Value], known: Sequence[str],
     Raises:
         ParameterError: the first unknown key.
     """
-    import difflib
     for key, value in flat.items():
         if key.split('.')[0] in groups and key not in known:
-            close = difflib.get_close_matches(key, known, n=1, cutoff=0.5)
-            hint = f'; did you mean {close[0]}?' if close else ''
-            raise ParameterError(key, value, f'{path}: no such parameter{hint}')
+            raise ParameterError(key, value,
+                                 f'{path}: no such parameter{did_you_mean(key, known)}')
 
 
 def misspelt_names(given: Iterable[str], declared: Sequence[str]) -> list[tuple[str, str]]:
@@ -90,7 +101,6 @@ def misspelt_names(given: Iterable[str], declared: Sequence[str]) -> list[tuple[
     group (`motor.`, `scale.` ...) the node declares, or a plain name close to a declared
     one. With the closest declared name ('' if none). Other names may be meant for other
     nodes of the same wildcard block, and pass."""
-    import difflib
     groups = {d.split('.', 1)[0] for d in declared if '.' in d}
     plain = [d for d in declared if '.' not in d]
     known = set(declared)
@@ -100,10 +110,9 @@ def misspelt_names(given: Iterable[str], declared: Sequence[str]) -> list[tuple[
             continue
         if '.' in name:
             if name.split('.', 1)[0] in groups:
-                close = difflib.get_close_matches(name, declared, n=1, cutoff=0.5)
-                out.append((name, close[0] if close else ''))
-        elif close := difflib.get_close_matches(name, plain, n=1, cutoff=0.85):
-            out.append((name, close[0]))
+                out.append((name, closest_name(name, declared)))
+        elif close := closest_name(name, plain, cutoff=0.85):
+            out.append((name, close))
     return out
 
 

@@ -9,7 +9,7 @@ import pytest
 from synthetic import believed_values, perturbed_truth, SHORT
 
 from vsa_ros.calibration import calibrate
-from vsa_ros.calibration.rehearsal import random_truth, rehearse, Truth
+from vsa_ros.calibration.rehearsal import calibrate_random_truths, rehearse, Truth
 from vsa_ros.experiment.protocol import Protocol
 
 SETTINGS = Protocol(lever_angles_deg=(10.0, 30.0, 50.0, 70.0), joint_angles_deg=(0.0, 20.0),
@@ -41,13 +41,8 @@ TRUTHS = 10
 
 @pytest.fixture(scope='module')
 def coverage():
-    believed, rng = believed_values(), np.random.default_rng(20)
-    cases = []
-    for i in range(TRUTHS):
-        truth = random_truth(believed, rng)
-        run = rehearse(truth, believed, SHORT, seed=i)
-        cases.append((truth.values(), calibrate(believed, run.steps, bootstrap=20, seed=i)))
-    return cases
+    return [(truth.values(), cal) for truth, cal in
+            calibrate_random_truths(believed_values(), SHORT, TRUTHS, seed=20)]
 
 
 def test_every_identified_key_is_within_2_sigma_in_90_pct_and_3_sigma_in_all(coverage):

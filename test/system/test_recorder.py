@@ -82,6 +82,19 @@ def _recorded_joint(tmp_path, *options):
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
+def _run_then_signal(proc, sig, seconds=0.0, timeout=30, exit_timeout=30):
+    """Until the joint runs (`seconds` more), then `sig`: it must exit 0 within
+    `exit_timeout` s (killed if not)."""
+    try:
+        _wait_for(proc, 'sensors up: running', timeout)
+        time.sleep(seconds)
+        proc.send_signal(sig)
+        assert proc.wait(timeout=exit_timeout) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
 def _wait_for(proc, text, timeout=30):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -93,15 +106,7 @@ def _wait_for(proc, text, timeout=30):
 
 @pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT])
 def test_signal_leaves_a_closed_bag_with_every_topic(tmp_path, sig):
-    proc = _recorded_joint(tmp_path)
-    try:
-        _wait_for(proc, 'sensors up: running')
-        time.sleep(1.5)
-        proc.send_signal(sig)
-        assert proc.wait(timeout=20) == 0
-    finally:
-        if proc.poll() is None:
-            proc.kill()
+    _run_then_signal(_recorded_joint(tmp_path), sig, 1.5, exit_timeout=20)
     bag = next(tmp_path.iterdir())
     with Reader(bag) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
@@ -151,12 +156,8 @@ def test_a_watchers_wrong_guess_of_a_type_does_not_stop_the_recorded_finger(tmp_
          '--record', '--bag-dir', str(tmp_path)],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
-        _wait_for(proc, 'sensors up: running', timeout=60)
-        proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=30) == 0
+        _run_then_signal(proc, signal.SIGINT, timeout=60)
     finally:
-        if proc.poll() is None:
-            proc.kill()
         executor.shutdown()
         watcher.destroy_node()
         rclpy.shutdown(context=ctx)

@@ -197,8 +197,7 @@ class Calibration:
         """key -> the standard deviation to read: the larger of the Jacobian's and the
         bootstrap's (the Jacobian's alone misses errors shared by the residual groups,
         such as the joint pot's noise in the balance and in the lever angles)."""
-        return {k: max(s, self.bootstrap_std.get(k, math.nan))
-                if math.isfinite(self.bootstrap_std.get(k, math.nan)) else s
+        return {k: float(np.fmax(s, self.bootstrap_std.get(k, math.nan)))    # NaN: none
                 for k, (_, s) in self.fitted.items()}
 
     @property
@@ -275,10 +274,8 @@ def _scaled_residuals(base, free, steps, single, noise) -> Callable[[np.ndarray]
             groups, stiffness = _residuals(_values(base, free, x), steps, single)
         except (ModelError, ValueError):
             return np.full(_count(steps, single), 1e3)    # outside the model's domain
-        if 'torque' in groups:
-            groups['torque'] = groups['torque'] / _torque_noise(noise, stiffness) * \
-                noise['torque']
-        return np.concatenate([groups[g] / noise[g] for g in sorted(groups)])
+        return np.concatenate([groups[g] / (_torque_noise(noise, stiffness) if g == 'torque'
+                                            else noise[g]) for g in sorted(groups)])
     return fun
 
 

@@ -59,6 +59,13 @@ class StepObservations:
         if self.creep is None:
             object.__setattr__(self, 'creep', np.ones(self.torque_nm.shape, dtype=bool))
 
+    @classmethod
+    def from_rows(cls, rows, creep: np.ndarray | None = None) -> StepObservations:
+        """From rows of (run, torque, position, lever_upper, lever_lower, motor_upper,
+        motor_lower, direction, lever_angle_deg, joint_angle_deg)."""
+        data = np.asarray(rows, dtype=float).reshape(-1, 10)
+        return cls(data[:, 0].astype(int), *(data[:, k] for k in range(1, 10)), creep=creep)
+
     def __len__(self) -> int:
         return int(self.torque_nm.size)
 
@@ -96,8 +103,7 @@ def steps_from_runs(runs: Sequence[RunData]) -> StepObservations:
     data = np.array(rows, dtype=float).reshape(-1, 11)
     keep = np.all(np.isfinite(data[:, 1:7]), axis=1)
     data = data[keep]
-    return StepObservations(data[:, 0].astype(int), *(data[:, k] for k in range(1, 10)),
-                            creep=data[:, 10] > 0.5)
+    return StepObservations.from_rows(data[:, :10], creep=data[:, 10] > 0.5)
 
 
 def _crept(run: RunData) -> float:

@@ -16,15 +16,17 @@ import dataclasses
 
 import numpy as np
 
-from vsa_ros.calibration.fit import joint_for, MOVED_RAD
+from vsa_ros.calibration.fit import calibrate, Calibration, joint_for, MOVED_RAD
 from vsa_ros.calibration.observations import StepObservations
 from vsa_ros.experiment.loading import predicted_hanging_torque, ramp_torques, RATE_HZ
 from vsa_ros.experiment.protocol import plan_runs, Protocol
+from vsa_ros.model.friction import Friction
 from vsa_ros.model.solver import solve_setpoint
 from vsa_ros.sim.params import true_mechanism_values
 from vsa_ros.sim.plant import JointDynamics, PlantParams, PlantState, readout, step
 
-__all__ = ['Truth', 'Rehearsal', 'rehearse', 'random_truth', 'CHANNELS']
+__all__ = ['Truth', 'Rehearsal', 'rehearse', 'random_truth', 'calibrate_random_truths',
+           'CHANNELS']
 
 CHANNELS = ('lever_upper', 'lever_lower', 'finger_joint')
 
@@ -96,9 +98,7 @@ def rehearse(truth: Truth, believed: Mapping[str, float], protocol: Protocol, *,
                          out.lever_lower_rad + off[1] + noisy[1],
                          state.motor_upper_rad, state.motor_lower_rad, direction,
                          run.lever_angle_deg, run.joint_angle_deg))
-    data = np.array(rows)
-    steps = StepObservations(data[:, 0].astype(int), *(data[:, k] for k in range(1, 10)))
-    return Rehearsal(steps, np.array(fractions), np.array(moved))
+    return Rehearsal(StepObservations.from_rows(rows), np.array(fractions), np.array(moved))
 
 
 def _band_fraction(params: PlantParams, state: PlantState, torque_nm: float,
@@ -108,8 +108,8 @@ def _band_fraction(params: PlantParams, state: PlantState, torque_nm: float,
     joint = params.joint
     f = joint.forces(state.motor_upper_rad, state.motor_lower_rad, state.position_rad)
     net = float(f.cable_torque_nm + f.gravity_torque_nm) + torque_nm
-    band = params.dynamics.coulomb_nm + params.slot_friction * joint.joint_radius_m * (
-        float(f.tension_upper_n) + float(f.tension_lower_n))
+    band = float(Friction(params.dynamics.coulomb_nm, params.slot_friction).band_nm(
+        joint.joint_radius_m, f.tension_upper_n, f.tension_lower_n))
     return direction * net / band if band > 0.0 else float('nan')
 
 
@@ -127,3 +127,17 @@ def random_truth(believed: Mapping[str, float], rng: np.random.Generator) -> Tru
     return Truth(mechanism, coulomb_nm=float(np.exp(rng.uniform(np.log(1e-4), np.log(1e-3)))),
                  tension_ratio=rng.uniform(0.0, 0.005),
                  offsets_rad=tuple(rng.uniform(-0.02, 0.02, 3)))
+
+
+def calibrate_random_truths(believed: Mapping[str, float], protocol: Protocol, count: int,
+                            seed: int, bootstrap: int = 20
+                            ) -> list[tuple[Truth, Calibration]]:
+    """`count` random truths (`random_truth`, from `seed`), each rehearsed and calibrated
+    from `believed`: what a coverage check compares."""
+    rng = np.random.default_rng(seed)
+    cases = []
+    for i in range(count):
+        truth = random_truth(believed, rng)
+        run = rehearse(truth, believed, protocol, seed=i)
+        cases.append((truth, calibrate(believed, run.steps, bootstrap=bootstrap, seed=i)))
+    return cases

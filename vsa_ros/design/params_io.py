@@ -8,6 +8,7 @@ import yaml
 
 from vsa_ros.model.errors import ModelError
 from vsa_ros.model.geometry import GEOMETRY_KEYS, LeverGeometry
+from vsa_ros.model.params import mechanism_values
 
 __all__ = ['load_geometry', 'dump_geometry']
 
@@ -27,7 +28,7 @@ def load_geometry(path: str | Path) -> LeverGeometry:
     if not isinstance(data, dict):
         raise ModelError('params', str(path), 'is not a YAML mapping')
     if not set(data) & set(GEOMETRY_KEYS):
-        _refuse_unknown_mechanism_keys(path)
+        mechanism_values(path)        # refuses a misspelt mechanism key, naming the closest
         for block in data.values():
             if isinstance(block, dict) and isinstance(block.get('ros__parameters'), dict):
                 mechanism = block['ros__parameters'].get('mechanism')
@@ -37,15 +38,6 @@ def load_geometry(path: str | Path) -> LeverGeometry:
         else:
             raise ModelError('params', str(path), 'holds no lever geometry keys')
     return LeverGeometry.from_mapping(data)
-
-
-def _refuse_unknown_mechanism_keys(path: str | Path) -> None:
-    """A ROS parameter file's mechanism keys are read as mechanism_values reads them: a
-    misspelt one is refused, naming the closest (it would be ignored)."""
-    from vsa_ros.model.params import MECHANISM_GROUPS, MECHANISM_PARAMS
-    from vsa_ros.params import check_known, node_file_values
-    check_known(path, node_file_values(path, ()), [s.name for s in MECHANISM_PARAMS],
-                MECHANISM_GROUPS)
 
 
 def dump_geometry(geometry: LeverGeometry, header: str = '') -> str:

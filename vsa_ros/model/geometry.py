@@ -80,10 +80,9 @@ class LeverGeometry:
         """
         unknown = sorted(set(values) - set(GEOMETRY_KEYS))
         if unknown:
-            import difflib
-            close = difflib.get_close_matches(unknown[0], GEOMETRY_KEYS, n=1, cutoff=0.5)
+            from vsa_ros.params import did_you_mean
             raise ModelError(unknown[0], values[unknown[0]], 'unknown geometry key' +
-                             (f'; did you mean {close[0]}?' if close else ''))
+                             did_you_mean(unknown[0], GEOMETRY_KEYS))
         missing = [k for k in GEOMETRY_KEYS[:7] if k not in values]
         if missing:
             raise ModelError(missing[0], None, 'missing geometry key')

@@ -26,9 +26,8 @@ from vsa_ros.recording.bag import BagError
 
 __all__ = ['declare_parameters', 'diagnostic_array', 'run_nodes', 'QUEUE_DEPTH', 'log_event',
            'TRUTH_DEPTH', 'ThrottledEventLog', 'ControlClock', 'PlannedTrajectories',
-           'sim_time_parameters',
-           'quiet_logger', 'refuse_misspelt_overrides', 'ros_class', 'STARTUP_ERRORS',
-           'publisher', 'subscription']
+           'sim_time_parameters', 'quiet_logger', 'refuse_misspelt_overrides', 'ros_class',
+           'STARTUP_ERRORS', 'publisher', 'subscription']
 
 #: History depth of every publisher and subscription (reliable, volatile).
 QUEUE_DEPTH = 10
