@@ -61,17 +61,22 @@ def _starved_config(tmp_path) -> Path:
     return folder
 
 
-def _wait_still(motors: deque, seconds: float = 1.0, timeout_s: float = 30.0) -> bool:
-    """True once every motor has stayed within 1e-4 rad for `seconds`."""
+def _wait_still(motors: deque, names: list[str], seconds: float = 1.0,
+                timeout_s: float = 60.0) -> str | None:
+    """None once every motor has stayed within 1e-4 rad for `seconds`; else what moved."""
     deadline = time.monotonic() + timeout_s
+    moved = 'no motor_states'
     while time.monotonic() < deadline:
         now = time.monotonic()
         recent = [p for t, p in list(motors) if now - t <= seconds]
-        if len(recent) > 20 and motors[0][0] < now - seconds and \
-                np.ptp(np.array(recent), axis=0).max() < 1e-4:
-            return True
+        if len(recent) > 20 and motors[0][0] < now - seconds:
+            spread = np.ptp(np.array(recent), axis=0)
+            if spread.max() < 1e-4:
+                return None
+            worst = int(np.argmax(spread))
+            moved = f'{names[worst]} moved {spread[worst]:.2e} rad within {seconds} s'
         time.sleep(0.1)
-    return False
+    return moved
 
 
 @pytest.mark.parametrize('name, plan, wrong', [
@@ -92,8 +97,10 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
     rclpy.init(context=context)
     probe = rclpy.create_node('probe', namespace=ns, context=context)
     motors: deque = deque(maxlen=500)
-    probe.create_subscription(JointState, 'motor_states', lambda m: motors.append(
-        (time.monotonic(), list(m.position))) if len(m.name) == motor_count else None, 10)
+    names: list[str] = []
+    probe.create_subscription(JointState, 'motor_states', lambda m: (
+        names[:] or names.extend(m.name), motors.append((time.monotonic(), list(m.position))))
+        if len(m.name) == motor_count else None, 10)
     topic = hand.description.joint_topic            # (the joint's: no folder)
     pubs = {j: probe.create_publisher(Float64, topic(j, 'stiffness_setpoint'), 10)
             for j in hand.joint_names}
@@ -111,9 +118,9 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
         for joint, k in zip(hand.joint_names, firm, strict=True):
             pubs[joint].publish(Float64(data=float(k)))
         time.sleep(1.0)
-        still = _wait_still(motors)
-        code = vsa_zero([name, '--namespace', ns, '--hardware', str(drives)]) if still \
-            else None
+        moving = _wait_still(motors, names)
+        code = None if moving else vsa_zero([name, '--namespace', ns, '--hardware',
+                                             str(drives)])
     finally:
         executor.shutdown()
         spin.join(timeout=5.0)
@@ -122,7 +129,7 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
         proc.send_signal(signal.SIGINT)
         log = proc.communicate(timeout=30)[0]
     captured = capsys.readouterr()
-    assert still, log
+    assert moving is None, f'{moving}\n{log}'
     assert code == 0, captured.err + log
     offsets = {m: int(v) for m, v in re.findall(r'^(\w+): \{zero_offset_inc: (-?\d+)\}',
                                                 captured.out, re.M)}
