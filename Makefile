@@ -22,7 +22,17 @@ $(VENV)/.deps-installed: requirements.txt constraints.txt
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt -c constraints.txt
 	touch $@
 
-$(STAMP): $(VENV)/.deps-installed $(SOURCES)
+# control_msgs and tf2_msgs (no wheels on PyPI): built from interfaces/ with the pinned rosidl
+# tool chain and Debian's cmake/g++, packed as wheels, installed into the venv. Rebuilt when
+# a pin or an interface file changes (a few minutes; see README).
+INTERFACES := $(VENV)/.interfaces-installed
+$(INTERFACES): $(VENV)/.deps-installed interfaces/requirements.txt $(shell find interfaces -type f)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r interfaces/requirements.txt -c constraints.txt
+	$(PY) interfaces/build_wheels.py $(VENV)/interfaces
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --force-reinstall $(VENV)/interfaces/*.whl
+	touch $@
+
+$(STAMP): $(INTERFACES) $(SOURCES)
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation .
 	touch $@
 

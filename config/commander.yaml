@@ -16,3 +16,9 @@
       inertia_kg_m2: 2.0e-5            # link inertia (the sim's default link) [kg*m^2]
       viscous_nm_s_per_rad: 1.0e-3     # viscous friction [N*m*s/rad]
       coulomb_nm: 1.0e-4               # dry friction [N*m]
+    action:                   # follow_joint_trajectory (msg_docs/follow_joint_trajectory.md)
+      path_tolerance_rad: 0.0          # default of every joint position, 0: unchecked [rad]
+      path_tolerance_stiffness_nm_per_rad: 0.0   # default of every joint stiffness [N*m/rad]
+      goal_tolerance_rad: 0.0          # at the end, 0: unchecked [rad]
+      goal_tolerance_stiffness_nm_per_rad: 0.0   # at the end, 0: unchecked [N*m/rad]
+      goal_time_tolerance_s: 1.0       # the goal tolerance met within this after the end [s]

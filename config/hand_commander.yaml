@@ -20,3 +20,9 @@
                                        # need (links' inertia from hand.yaml) ...
       viscous_nm_s_per_rad: 0.001      # ... plus joint damping [N*m*s/rad]
       coulomb_nm: 0.0001               # ... and dry friction [N*m]
+    action:                   # follow_joint_trajectory (msg_docs/follow_joint_trajectory.md)
+      path_tolerance_rad: 0.0          # default of every joint position, 0: unchecked [rad]
+      path_tolerance_stiffness_nm_per_rad: 0.0   # default of every joint stiffness [N*m/rad]
+      goal_tolerance_rad: 0.0          # at the end, 0: unchecked [rad]
+      goal_tolerance_stiffness_nm_per_rad: 0.0   # at the end, 0: unchecked [N*m/rad]
+      goal_time_tolerance_s: 1.0       # the goal tolerance met within this after the end [s]

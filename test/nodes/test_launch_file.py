@@ -33,7 +33,8 @@ def test_the_joint_starts_the_bringup_node_set_with_its_files(mode):
     from vsa_ros.nodes.bringup import CONFIG_FILES
     nodes = _plan('joint', mode == 'sim')
     drives = {'sim': 'sim_plant', 'hardware': 'epos4_driver'}[mode]
-    assert set(nodes) == {drives, 'pot_sensor', 'commander'}
+    # (robot_state_publisher: the URDF and /tf, wherever the commander runs)
+    assert set(nodes) == {drives, 'pot_sensor', 'commander', 'robot_state_publisher'}
     assert {f for n in nodes.values() for f in n.files} == set(CONFIG_FILES[mode])
     assert all('hand_file' not in n.parameters for n in nodes.values())
 
@@ -43,7 +44,9 @@ def test_the_joint_starts_the_bringup_node_set_with_its_files(mode):
 def test_a_description_starts_the_parts_of_its_mode_on_its_own_file(name, mode):
     hand = load_hand(description_path(name))
     nodes = _plan(name, mode == 'sim', routing='through_axis')
-    assert set(nodes) == {NODES['mujoco'][p] for p in MODE_PARTS[mode]}
+    assert set(nodes) == {NODES['mujoco'][p] for p in MODE_PARTS[mode]} | \
+        {'robot_state_publisher'}
+    assert nodes['robot_state_publisher'].parameters['hand_file'] == str(hand.source)
     for part in MODE_PARTS[mode]:
         node = nodes[NODES['mujoco'][part]]
         assert node.files == ((PARTS[part],) if PARTS[part] else (hand.drives,))
@@ -56,7 +59,7 @@ def test_a_description_starts_the_parts_of_its_mode_on_its_own_file(name, mode):
 def test_drivers_off_and_the_joint_in_mujoco():
     assert 'epos4_driver' not in _plan('hand', False, drivers=False)
     nodes = _plan('joint', plant='mujoco')
-    assert set(nodes) == {'hand_sim', 'hand_commander'}
+    assert set(nodes) == {'hand_sim', 'hand_commander', 'robot_state_publisher'}
     assert nodes['hand_commander'].parameters['hand_file'].endswith('joint.yaml')
 
 

@@ -166,6 +166,10 @@ class Commander:
         self.plan: Plan | None = None
         self.trajectory_id = 0            # of the running (or last) trajectory
         self._last_id = 0                 # of the last one received
+        #: Counts what was asked of the joints (a setpoint or a trajectory that passed its
+        #: first checks); `last_request` names the latest: what preempted an action goal.
+        self.requests = 0
+        self.last_request = ''
         self.status_updates: list[TrajectoryStatus] = []   # drained by the node
         self._executing = False
         self._pending = PendingPlan()
@@ -231,8 +235,13 @@ class Commander:
                           f'{"" if stiffness else " rad"}')]
         events = self._cancel_plan(TrajectoryState.PREEMPTED, f'cancelled by {topic}', now_s)
         events += self._drop_pending(f'cancelled by {topic}')
+        self._asked(self._topic[joint][topic])
         (self.requested_stiffness if stiffness else self.requested_position)[i] = value
         return events + self._resolve()
+
+    def _asked(self, what: str) -> None:
+        self.requests += 1
+        self.last_request = what
 
     def _resolve(self) -> list[Event]:
         """Solve the whole description for the requests, clamping what cannot be met."""
@@ -287,7 +296,8 @@ class Commander:
             return events
         return events + self.finish_trajectory(job.trajectory_id, job.result(), now_s)
 
-    def request_trajectory(self, request: TrajectoryRequest, now_s: float
+    def request_trajectory(self, request: TrajectoryRequest, now_s: float,
+                           source: str = 'joint_trajectory'
                            ) -> tuple[list[Event], PlanJob | None]:
         """A trajectory arrives: the quick checks now (one that fails them changes
         nothing: the joints keep doing what they did); if it passes, the running
@@ -305,6 +315,7 @@ class Commander:
         events = self._cancel_plan(TrajectoryState.PREEMPTED, f'preempted by trajectory {tid}',
                                    now_s)
         events += self._drop_pending(f'preempted by trajectory {tid}')
+        self._asked(f'{source} (trajectory {tid})')
         start, hand, limits = self.desired(now_s), self.hand, self.limits
         self._pending.hold(tid, request)
         return events, PlanJob(tid, lambda: plan_trajectory(hand, request, start, limits,
@@ -336,6 +347,17 @@ class Commander:
         self.plan, self.trajectory_id, self._executing = plan, trajectory_id, False
         return [Event(Level.OK, 'joint_trajectory', trajectory_id,
                       f'joint_trajectory {trajectory_id} accepted ({plan.duration_s:.3g} s)')]
+
+    @property
+    def last_trajectory_id(self) -> int:
+        """The id given to the latest trajectory request (accepted or not)."""
+        return self._last_id
+
+    def stop_trajectory(self, state: TrajectoryState, reason: str, now_s: float
+                        ) -> list[Event]:
+        """Stop the running (or still planning) trajectory, the joints held where it had
+        them now: an action goal cancelled or out of its path tolerance."""
+        return self._cancel_plan(state, reason, now_s) + self._drop_pending(reason)
 
     def _not_running(self) -> str:
         if self.single:

@@ -6,11 +6,13 @@ from collections.abc import Mapping
 import dataclasses
 
 from vsa_ros.control.commander import CommanderConfig
+from vsa_ros.control.follow import Tolerances
 from vsa_ros.control.trajectory import MotionLimits
 from vsa_ros.params import float_spec as _f
 from vsa_ros.params import ParamSpec, Value
 
-__all__ = ['COMMANDER_PARAMS', 'build_commander_config', 'build_motion_limits']
+__all__ = ['ACTION_PARAMS', 'COMMANDER_PARAMS', 'build_commander_config',
+           'build_default_tolerances', 'build_motion_limits']
 
 
 COMMANDER_PARAMS: tuple[ParamSpec, ...] = (
@@ -35,6 +37,29 @@ COMMANDER_PARAMS: tuple[ParamSpec, ...] = (
        'N*m*s/rad', 0.0, 10.0),
     _f('motion.coulomb_nm', 1.0e-4, 'dry friction for the feed-forward', 'N*m', 0.0, 10.0),
 )
+
+ACTION_PARAMS = (
+    _f('action.path_tolerance_rad', 0.0, 'default path tolerance of every joint position '
+       '(0: unchecked)', 'rad', 0.0, 10.0),
+    _f('action.path_tolerance_stiffness_nm_per_rad', 0.0, 'default path tolerance of every '
+       'joint stiffness (0: unchecked)', 'N*m/rad', 0.0, 100.0),
+    _f('action.goal_tolerance_rad', 0.0, 'default goal tolerance of every joint position '
+       '(0: unchecked)', 'rad', 0.0, 10.0),
+    _f('action.goal_tolerance_stiffness_nm_per_rad', 0.0, 'default goal tolerance of every '
+       'joint stiffness (0: unchecked)', 'N*m/rad', 0.0, 100.0),
+    _f('action.goal_time_tolerance_s', 1.0, 'default time after the end within which the goal '
+       'tolerance must be met', 's', 0.0, 3600.0),
+)
+
+
+def build_default_tolerances(values: Mapping[str, Value], joints: int) -> Tolerances:
+    """The action server's default tolerances (`action.*`), the same for every joint."""
+    return Tolerances.uniform(joints, float(values['action.path_tolerance_rad']),
+                              float(values['action.path_tolerance_stiffness_nm_per_rad']),
+                              float(values['action.goal_tolerance_rad']),
+                              float(values['action.goal_tolerance_stiffness_nm_per_rad']),
+                              float(values['action.goal_time_tolerance_s']))
+
 
 def build_commander_config(values: Mapping[str, Value]) -> CommanderConfig:
     names = [f.name for f in dataclasses.fields(CommanderConfig)]

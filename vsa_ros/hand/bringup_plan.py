@@ -75,6 +75,11 @@ def launch_nodes(hand: HandDescription, use_sim: bool, *, drivers: bool = True,
         nodes.append(LaunchNode(NODES[plant][part],
                                 ('mechanism.yaml',) * analytic + (files[part],),
                                 {**shared, **extra}, part))
+        if part == 'commander':      # the URDF and /tf go wherever the commander runs
+            nodes.append(LaunchNode('robot_state_publisher', ('robot_state_publisher.yaml',),
+                                    clock if analytic else {**clock,
+                                                            'hand_file': str(hand.source)},
+                                    part))
     if foxglove:
         from vsa_ros.hand.topics import client_publish_topics, hand_topics
         bridge = clock if analytic else {**clock, 'topics': hand_topics(hand),

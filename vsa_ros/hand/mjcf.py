@@ -18,7 +18,7 @@ import xml.etree.ElementTree as ET
 
 from vsa_ros.hand.description import FingerDescription, HandDescription, SIDES
 
-__all__ = ['hand_mjcf', 'tendon_name', 'joint_name', 'OBJECT_BODY']
+__all__ = ['hand_mjcf', 'tendon_name', 'joint_name', 'OBJECT_BODY', 'base_quaternion']
 
 OBJECT_BODY = 'object'
 # Contact pairs (MuJoCo: a pair collides when contype of one & conaffinity of the other):
@@ -90,7 +90,7 @@ def hand_mjcf(description: HandDescription, *, with_object: bool = True,
 def _finger(world: ET.Element, tendons: ET.Element, actuators: ET.Element,
             finger: FingerDescription, width: float) -> None:
     base = ET.SubElement(world, 'body', name=f'{finger.name}_base', pos=_f(*finger.base_xyz_m),
-                         quat=_f(*_base_quat(finger)))
+                         quat=_f(*base_quaternion(finger)))
     ET.SubElement(base, 'geom', type='box', size=_f(0.012, width / 2, 0.012),
                   pos=_f(-0.014, 0, 0), material='link', contype='0', conaffinity='0')
     # Where each cable leaves the palm toward the first joint.
@@ -113,7 +113,7 @@ def _finger(world: ET.Element, tendons: ET.Element, actuators: ET.Element,
         _tendon(finger, c, cable, [base, *bodies], tendons, actuators)
 
 
-def _base_quat(finger: FingerDescription) -> tuple[float, float, float, float]:
+def base_quaternion(finger: FingerDescription) -> tuple[float, float, float, float]:
     """Yaw about z, after (for a horizontal finger) a quarter turn about the finger's x:
     its joint axes (−y) then point down, positive q turning it clockwise seen from above."""
     yaw = finger.base_yaw_rad

@@ -64,10 +64,11 @@ from vsa_ros.paths import config_file
 __all__ = ['Bringup', 'prepare', 'node_factories', 'main', 'CONFIG_FILES']
 
 #: The analytic joint's parameter files per mode (those of launch_nodes; virtual_can:
-#: hardware's), its drive plan last.
+#: hardware's): its parts', then the robot_state_publisher's (beside the commander).
 CONFIG_FILES = {mode: ('mechanism.yaml', *(JOINT_PARTS[p] or 'hardware.yaml' for p in
                                            JOINT_MODE_PARTS['sim' if mode == 'sim' else
-                                                            'hardware']))
+                                                            'hardware']),
+                       'robot_state_publisher.yaml')
                 for mode in ('sim', 'virtual_can', 'hardware')}
 #: MuJoCo's emulated buses' cycle unless --cycle-hz says otherwise: on two cores the 18
 #: emulated drives at the plan's 1 kHz fall behind their commands (a tracking fault in
@@ -76,7 +77,9 @@ VIRTUAL_CYCLE_HZ = 250.0
 #: What each node serves, for the start-up summary (`{j}`: a joint's own topic folder).
 TOPICS = {
     'commander': ('{j}stiffness_setpoint', '{j}position_setpoint', 'joint_trajectory',
-                  'motor_commands', '{j}stiffness_estimate', 'clear_faults (service)'),
+                  'motor_commands', '{j}stiffness_estimate', 'clear_faults (service)',
+                  'follow_joint_trajectory (action)', 'controller_state'),
+    'robot_state_publisher': ('robot_description', '/tf', '/tf_static'),
     'pots': ('pot_raw/<channel> (V) -> joint_states',),
     'sim_plant': ('motor_states', 'pot_raw/<channel>', 'sim/external_torque',
                   'sim/ground_truth', 'sim/stiffness'),
@@ -217,8 +220,15 @@ def _nodes(b: Bringup) -> list[LaunchNode]:
     return [n for n in nodes if n.part in (*b.parts, 'foxglove')]
 
 
+#: Files a --config-dir made before they existed may lack: the installed one is used.
+INSTALLED_IF_MISSING = {'robot_state_publisher.yaml'}
+
+
 def _config(b: Bringup, name: str) -> Path:
-    return (b.args.config_dir / name) if b.args.config_dir else config_file(name)
+    if not b.args.config_dir:
+        return config_file(name)
+    path = b.args.config_dir / name
+    return config_file(name) if name in INSTALLED_IF_MISSING and not path.is_file() else path
 
 
 def _ros_args(b: Bringup, extra: list[str]) -> list[str]:
@@ -243,10 +253,12 @@ def node_factories(b: Bringup, *, virtual=None, channels: dict[str, str] | None 
     from vsa_ros.nodes.commander import CommanderNode, HandCommanderNode
     from vsa_ros.nodes.hand_sim import HandSimNode
     from vsa_ros.nodes.pot_sensor import HandPotsNode, PotSensorNode
+    from vsa_ros.nodes.robot_state_publisher import RobotStatePublisherNode
     from vsa_ros.nodes.sim_plant import SimPlantNode
     classes = {'commander': CommanderNode, 'hand_commander': HandCommanderNode,
                'pot_sensor': PotSensorNode, 'hand_pots': HandPotsNode,
-               'sim_plant': SimPlantNode, 'hand_sim': HandSimNode}
+               'sim_plant': SimPlantNode, 'hand_sim': HandSimNode,
+               'robot_state_publisher': RobotStatePublisherNode}
     ns, args = b.args.namespace, b.args
     channels = channels if channels is not None else (virtual.channels if virtual else {})
     clock = [Parameter('use_sim_time', value=b.sim_time)]
@@ -324,8 +336,9 @@ def _summary(b: Bringup) -> None:
     folder = hand.joint_topic(hand.joint_names[0], '') if len(hand.joint_names) == 1 \
         else '<joint>/'
     for node in (n for n in b.nodes if n.part != 'foxglove'):    # (said below)
-        key = {'pots': 'pots', 'drivers': 'epos4_driver',
-               'commander': 'commander'}.get(node.part, node.executable)
+        key = node.executable if node.executable == 'robot_state_publisher' else {
+            'pots': 'pots', 'drivers': 'epos4_driver', 'commander': 'commander'}.get(
+            node.part, node.executable)
         print(f'  {node.executable:14s} ' + ', '.join(
             f'{ns}/{t.format(j=folder.lstrip("/"))}' for t in TOPICS[key]), flush=True)
     if args.record:

@@ -28,7 +28,13 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from vsa_ros.control.commander import Commander, Estimate, Event, Level, Mode
-from vsa_ros.control.params import build_commander_config, build_motion_limits, COMMANDER_PARAMS
+from vsa_ros.control.params import (
+    ACTION_PARAMS,
+    build_commander_config,
+    build_default_tolerances,
+    build_motion_limits,
+    COMMANDER_PARAMS,
+)
 from vsa_ros.control.trajectory import STIFFNESS_SUFFIX
 from vsa_ros.hand.build import build_commander_hand, build_hand_description
 from vsa_ros.hand.params import HAND_PARAMS, mechanism_specs
@@ -40,6 +46,7 @@ from vsa_ros.nodes._convert import (
     matrix_message,
     trajectory_status_message,
 )
+from vsa_ros.nodes._follow import TrajectoryActionServer
 from vsa_ros.nodes._ros import (
     ControlClock,
     declare_parameters,
@@ -65,7 +72,8 @@ class CommanderNode(PlannedTrajectories, Node):
         super().__init__(self.NAME, **kwargs)
         v = declare_parameters(self, HAND_PARAMS)
         description = build_hand_description(v, self.DEFAULT_DESCRIPTION)
-        v.update(declare_parameters(self, COMMANDER_PARAMS + mechanism_specs(description)))
+        v.update(declare_parameters(self, COMMANDER_PARAMS + ACTION_PARAMS +
+                                    mechanism_specs(description)))
         hand = build_commander_hand(description, v)
         self.core = Commander(hand, build_commander_config(v), build_motion_limits(v))
         self._control_clock = ControlClock(self, 1.0 / float(v['rate_hz']))
@@ -102,6 +110,7 @@ class CommanderNode(PlannedTrajectories, Node):
         subscription(self, JointState, 'motor_states', self._on_motor_states)
         subscription(self, JointState, 'joint_states', self._on_joint_states)
         self.create_service(Trigger, 'clear_faults', self._on_clear_faults)
+        self._follow = TrajectoryActionServer(self, build_default_tolerances(v, len(names)))
         self.create_timer(self._control_clock.period_s, self._step)
         self.create_timer(float(v['diagnostics_period_s']), self._publish_diagnostics)
         self.get_logger().info(self._start_line())
@@ -130,6 +139,7 @@ class CommanderNode(PlannedTrajectories, Node):
         for update in updates:
             self._status.publish(trajectory_status_message(
                 update, self.get_namespace().strip('/') or 'vsa', self._now_s()))
+            self._follow.on_status(update)
         for event in events:
             self._last_event = event
             part = event.field.split('/')[0]
@@ -208,6 +218,7 @@ class CommanderNode(PlannedTrajectories, Node):
         self._desired.publish(make_joint_state(
             stamp, self._desired_names, np.concatenate([d.position_rad, d.stiffness_nm_per_rad]),
             np.concatenate([d.velocity_rad_s, d.stiffness_rate_nm_per_rad_s])))
+        self._follow.step(now, stamp)
 
     def _publish_matrix(self) -> None:
         self._matrix.publish(matrix_message(self.core.setpoint.stiffness_matrix_nm_per_rad,

@@ -22,7 +22,9 @@ _STOP = {signal.SIGINT, signal.SIGTERM}
 
 
 def run(module: str, function: str = 'main', *, runs_nodes: bool = True) -> int:
-    """Import `module` and call its `function`; exit code (0 when interrupted).
+    """Import `module` and call its `function`; exit code. Interrupted: a node's 0 (the
+    ROS way: Ctrl-C is how a node stops), a program's 130 (the shell's, for a run cut
+    short), also when the interrupt comes while the program is already closing down.
 
     With `runs_nodes` the signals stay held until `run_nodes` has built its nodes;
     otherwise they are let through once the imports are done.
@@ -31,12 +33,12 @@ def run(module: str, function: str = 'main', *, runs_nodes: bool = True) -> int:
     try:
         main = getattr(importlib.import_module(module), function)
         if signal.sigpending() & _STOP:
-            return 0
+            return 0 if runs_nodes else 130
         if not runs_nodes:
             signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP)
         code = main()
     except KeyboardInterrupt:
-        return 0
+        return 0 if runs_nodes else 130
     return int(code or 0)
 
 
