@@ -312,9 +312,9 @@ class Commander:
             check_request(self.hand, request)
         except TrajectoryRejected as exc:
             return self._rejected(tid, exc, 'keeps doing what it did'), None
-        events = self._cancel_plan(TrajectoryState.PREEMPTED, f'preempted by trajectory {tid}',
-                                   now_s)
-        events += self._drop_pending(f'preempted by trajectory {tid}')
+        by = f'preempted by {source} (trajectory {tid})'
+        events = self._cancel_plan(TrajectoryState.PREEMPTED, by, now_s)
+        events += self._drop_pending(by)
         self._asked(f'{source} (trajectory {tid})')
         start, hand, limits = self.desired(now_s), self.hand, self.limits
         self._pending.hold(tid, request)

@@ -194,8 +194,10 @@ class GoalTracker:
             self.phase = Phase.SETTLING
         elif state == 'rejected':
             self._ended = Outcome(error_code_for(field), reason)
-        elif state in ('aborted', 'preempted'):
-            self._ended = Outcome(ErrorCode.INVALID_GOAL, f'{state}: {reason}')
+        elif state == 'preempted':         # 'preempted by ...', a setpoint's 'cancelled by'
+            self._ended = Outcome(ErrorCode.INVALID_GOAL, reason)
+        elif state == 'aborted':
+            self._ended = Outcome(ErrorCode.INVALID_GOAL, f'aborted: {reason}')
 
     def step(self, now_s: float, desired: np.ndarray, actual: np.ndarray, request_serial: int,
              last_request: str) -> Outcome | None:

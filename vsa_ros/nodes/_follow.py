@@ -129,8 +129,10 @@ class TrajectoryActionServer:
         if update.state is TrajectoryState.ACCEPTED and plan is not None and \
                 core.trajectory_id == update.trajectory_id:
             end_s = plan.start_s + plan.duration_s
-        self._goal.tracker.on_status(update.trajectory_id, update.state.value, update.reason,
-                                     update.field, end_s)
+        tracker, reason = self._goal.tracker, update.reason
+        if update.state is TrajectoryState.PREEMPTED and core.requests != tracker.request_serial:
+            reason = f'preempted by {core.last_request}'     # the joint's own topic name
+        tracker.on_status(update.trajectory_id, update.state.value, reason, update.field, end_s)
 
     # -- every control step -------------------------------------------------------------
     def _actual(self) -> np.ndarray:
