@@ -71,19 +71,30 @@ class TrajectoryActionServer:
         self._goal: _Goal | None = None
         self._state = node.create_publisher(JointTrajectoryControllerState,
                                             'controller_state', 10)
+        self._refused: dict[bytes, Outcome] = {}     # goal id -> why it did not start
+        self._running: dict[bytes, Future] = {}      # goal id -> its result, once ended
         self._server = ActionServer(
             node, FollowJointTrajectory, 'follow_joint_trajectory',
             execute_callback=self._execute,
             goal_callback=lambda goal: GoalResponse.ACCEPT,
+            handle_accepted_callback=self._accepted,
             cancel_callback=lambda handle: CancelResponse.ACCEPT)
 
     # -- goals ----------------------------------------------------------------------------
-    async def _execute(self, handle) -> FollowJointTrajectory.Result:
+    def _accepted(self, handle) -> None:
+        # Started here, in the callback that took the goal: the execute task rclpy
+        # schedules would run an executor turn later (a goal's motion starts sooner).
         outcome = self._start(handle)
+        if outcome is not None:
+            self._refused[bytes(handle.goal_id.uuid)] = outcome
+        handle.execute()
+
+    async def _execute(self, handle) -> FollowJointTrajectory.Result:
+        outcome = self._refused.pop(bytes(handle.goal_id.uuid), None)
         if outcome is not None:
             handle.abort()
             return self._result(outcome)
-        return await self._goal.done
+        return await self._running.pop(bytes(handle.goal_id.uuid))
 
     def _start(self, handle) -> Outcome | None:
         """Check the goal and send its trajectory to the commander: None when it runs,
@@ -113,6 +124,7 @@ class TrajectoryActionServer:
             self._end(Outcome(ErrorCode.INVALID_GOAL, f'preempted by a '
                               f'follow_joint_trajectory goal (trajectory {tid})'))
         self._goal = _Goal(handle, GoalTracker(tid, self.columns, tolerances, core.requests))
+        self._running[bytes(handle.goal_id.uuid)] = self._goal.done
         node._planner.submit(job)
         return None
 
