@@ -73,7 +73,7 @@ def main() -> int:
             outcome = client.run(g)
             succeeded += outcome.code == 0
             if outcome.code:
-                print(f"goal {i}: {outcome.code} {outcome.message}", file=sys.stderr)
+                print(f'goal {i}: {outcome.code} {outcome.message}', file=sys.stderr)
             if first_motion:
                 latencies_ms.append((first_motion[0] - sent) * 1e3)
         count = len(tf_stamps)

@@ -3,8 +3,8 @@
 0.36.4 (jazzy), computed from the upstream definitions with the same rosidl generator."""
 
 import json
-import sys
 from pathlib import Path
+import sys
 
 import pytest
 

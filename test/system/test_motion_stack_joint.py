@@ -6,12 +6,12 @@ forward kinematics."""
 
 from __future__ import annotations
 
+from motion_client import goal, MotionClient
 import numpy as np
 import pytest
-from rclpy.parameter import parameter_value_to_python
 from rcl_interfaces.srv import GetParameters
+from rclpy.parameter import parameter_value_to_python
 from stack_cli import _start, _stop
-from motion_client import goal, MotionClient
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from vsa_ros.hand.description import description_path, load_hand
