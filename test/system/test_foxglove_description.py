@@ -58,3 +58,39 @@ def test_a_client_drives_one_joint_of_the_finger_and_is_refused_a_bad_setpoint()
         out, _ = proc.communicate(timeout=30)
     assert proc.returncode == 0, out
     assert 'Traceback' not in out, out
+
+
+def test_the_3d_panel_gets_the_urdf_and_the_frames_of_the_finger():
+    """What the layout's 3D panel subscribes to: robot_description and /tf_static (latched:
+    a client that comes later still gets them) and /tf, moving with the joints."""
+    from vsa_ros.hand.description import description_path, load_hand
+    from vsa_ros.hand.urdf import hand_urdf
+    port = free_port()
+    proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'finger', 'sim', '--namespace',
+                             'fg3d', '--no-object', '--foxglove', '--foxglove-port', str(port)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    client = None
+    try:
+        client = connect_when_listening(port)
+        assert client is not None, 'the bridge never listened'
+        topics = ('/fg3d/robot_description', '/tf_static', '/tf')
+        assert client.wait_for(lambda c: all(t in c.channels for t in topics), 30), \
+            client.channels
+        time.sleep(1.0)                     # well after they were published
+        urdf = decode_cdr('std_msgs/msg/String',
+                          client.next_message(client.subscribe(topics[0]), 10)[1]).data
+        assert urdf == hand_urdf(load_hand(description_path('finger')))
+        static = decode_cdr('tf2_msgs/msg/TFMessage',
+                            client.next_message(client.subscribe(topics[1]), 10)[1])
+        assert {t.child_frame_id for t in static.transforms} == {'finger_base', 'finger_tip'}
+        tf = client.subscribe(topics[2])
+        moving = decode_cdr('tf2_msgs/msg/TFMessage', client.next_message(tf, 10)[1])
+        assert {t.child_frame_id for t in moving.transforms} == \
+            {'finger_mcp_link', 'finger_pip_link', 'finger_dip_link'}
+    finally:
+        if client is not None:
+            client.close()
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=30)
+    assert proc.returncode == 0, out
+    assert 'Traceback' not in out, out

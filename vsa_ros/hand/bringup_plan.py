@@ -82,7 +82,8 @@ def launch_nodes(hand: HandDescription, use_sim: bool, *, drivers: bool = True,
                                     part))
     if foxglove:
         from vsa_ros.hand.topics import client_publish_topics, hand_topics
-        bridge = clock if analytic else {**clock, 'topics': hand_topics(hand),
+        from vsa_ros.live.params import MOTION_TOPICS
+        bridge = clock if analytic else {**clock, 'topics': hand_topics(hand) + MOTION_TOPICS,
                                           'publish_topics': client_publish_topics(hand)}
         nodes.append(LaunchNode('foxglove_bridge', ('mechanism.yaml',) * analytic +
                                 ('foxglove_bridge.yaml',), bridge, 'foxglove'))

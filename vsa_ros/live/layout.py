@@ -5,8 +5,9 @@ The joint's: four plots (commanded vs estimated vs true stiffness; commanded vs 
 true position; torque estimate vs true torque; lever angles), the diagnostics panels, a
 Publish panel per setpoint and a button for clear_faults. A description's: per finger, its
 joints' stiffness and position; the diagnostics; a joint_trajectory Publish panel and
-clear_faults. ``python -m vsa_ros.live.layout [--description D] [--namespace NS]`` writes
-one.
+clear_faults. Both: a 3D panel of the robot (its URDF from `robot_description`, moved by
+/tf: msg_docs/robot_description.md).
+``python -m vsa_ros.live.layout [--description D] [--namespace NS]`` writes one.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import foxglove.layouts as fl
 
 from vsa_ros.control.trajectory import STIFFNESS_SUFFIX
 from vsa_ros.hand.description import HandDescription
+from vsa_ros.hand.urdf import ROOT_LINK
 
 __all__ = ['PLOTS', 'PUBLISH', 'joint_layout', 'description_plots', 'description_layout',
            'layout_json']
@@ -69,9 +71,21 @@ def _clear_faults(namespace: str) -> fl.SplitItem:
             button_text='Clear faults')))
 
 
-def _arrange(plots: list[fl.SplitItem], controls: list[fl.SplitItem]) -> fl.Layout:
-    """Plots on the left; the diagnostics above the controls on the right."""
-    side = [fl.SplitItem(proportion=2, content=fl.DiagnosticsSummaryPanel(
+def _three_d(namespace: str) -> fl.SplitItem:
+    """The robot in 3D: the URDF of `robot_description`, its links where /tf puts them."""
+    return fl.SplitItem(proportion=3, content=fl.ThreeDeePanel(title='Robot', config=(
+        fl.ThreeDeeConfig(follow_tf=ROOT_LINK, fixed_frame=ROOT_LINK, layers={
+            'robot': fl.BaseRendererUrdfLayerSettings(
+                label='robot_description', source_type='topic',
+                topic=_topic(namespace, 'robot_description'), control_mode='transforms',
+                display_mode='visual')}))))
+
+
+def _arrange(plots: list[fl.SplitItem], controls: list[fl.SplitItem],
+             namespace: str) -> fl.Layout:
+    """Plots on the left; the robot in 3D, the diagnostics and the controls on the
+    right."""
+    side = [_three_d(namespace), fl.SplitItem(proportion=2, content=fl.DiagnosticsSummaryPanel(
         title='Diagnostics', config=fl.DiagnosticsSummaryConfig(
             topic_to_render='/diagnostics', sort_by_level=True))),
         fl.SplitItem(proportion=3, content=fl.SplitContainer(direction='column',
@@ -90,7 +104,7 @@ def joint_layout(namespace: str = 'vsa') -> fl.Layout:
             topic_name=_topic(namespace, topic), datatype=msgtype, value=value,
             button_text=f'Publish {topic}', advanced_view=True)))
         for topic, msgtype, value in PUBLISH]
-    return _arrange(plots, controls + [_clear_faults(namespace)])
+    return _arrange(plots, controls + [_clear_faults(namespace)], namespace)
 
 
 def description_plots(hand: HandDescription) -> dict[str, list[tuple[str, str, str]]]:
@@ -132,7 +146,7 @@ def description_layout(hand: HandDescription, namespace: str | None = None) -> f
             topic_name=_topic(namespace, 'joint_trajectory'),
             datatype='trajectory_msgs/msg/JointTrajectory', value=json.dumps(template),
             button_text='Publish joint_trajectory', advanced_view=True)))
-    return _arrange(plots, [publish, _clear_faults(namespace)])
+    return _arrange(plots, [publish, _clear_faults(namespace)], namespace)
 
 
 def layout_json(namespace: str = 'vsa', hand: HandDescription | None = None) -> str:

@@ -6,15 +6,18 @@ from vsa_ros.params import float_spec as _f
 from vsa_ros.params import ParamSpec
 from vsa_ros.recording.params import JOINT_TOPICS
 
-__all__ = ['FOXGLOVE_BRIDGE_PARAMS']
+__all__ = ['FOXGLOVE_BRIDGE_PARAMS', 'MOTION_TOPICS']
+
+#: The robot_state_publisher's topics, for the 3D panel (served, not recorded).
+MOTION_TOPICS = ['robot_description', '/tf', '/tf_static']
 
 
 FOXGLOVE_BRIDGE_PARAMS: tuple[ParamSpec, ...] = (
     ParamSpec('host', '127.0.0.1', 'interface the Foxglove WebSocket server binds; anything '
               'but loopback exposes the joint to the network (a warning is logged)'),
     ParamSpec('port', 8765, 'WebSocket port (0: any free port, logged)', '', 0, 65535),
-    ParamSpec('topics', list(JOINT_TOPICS), 'topics served to clients (relative names: in '
-              'the namespace)'),
+    ParamSpec('topics', list(JOINT_TOPICS) + MOTION_TOPICS, 'topics served to clients '
+              '(relative names: in the namespace)'),
     ParamSpec('publish_topics', ['stiffness_setpoint', 'position_setpoint', 'joint_trajectory'],
               'topics clients may publish to (checked as the commander checks them)'),
     ParamSpec('services', ['clear_faults', 'drives/enable', 'drives/disable',

@@ -22,7 +22,7 @@ import time
 
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 __all__ = ['Forwarder']
 
@@ -58,9 +58,11 @@ class Forwarder:
     def topics(self) -> list[str]:
         return sorted(self._subscriptions)
 
-    def add(self, topic: str, msg_type) -> None:
-        """Start forwarding `topic` (thread-safe)."""
-        self._requests.append(('add', topic, msg_type))
+    def add(self, topic: str, msg_type, latched: bool = False) -> None:
+        """Start forwarding `topic` (thread-safe); `latched`: its publishers keep their last
+        message for late subscribers (transient local: /tf_static, robot_description),
+        which a subscription of that durability then gets at once."""
+        self._requests.append(('add', topic, (msg_type, latched)))
         self._wake.trigger()
 
     def remove(self, topic: str) -> None:
@@ -78,10 +80,14 @@ class Forwarder:
     # -- the forwarder thread -------------------------------------------------------------
     def _apply(self) -> None:
         while self._requests:
-            action, topic, msg_type = self._requests.popleft()
+            action, topic, what = self._requests.popleft()
             if action == 'add' and topic not in self._subscriptions:
+                msg_type, latched = what
+                qos = QoSProfile(depth=self._qos.depth, reliability=ReliabilityPolicy.RELIABLE,
+                                 durability=DurabilityPolicy.TRANSIENT_LOCAL) if latched \
+                    else self._qos
                 self._subscriptions[topic] = self.node.create_subscription(
-                    msg_type, topic, lambda _: None, self._qos, raw=True)
+                    msg_type, topic, lambda _: None, qos, raw=True)
             elif action == 'remove' and topic in self._subscriptions:
                 self.node.destroy_subscription(self._subscriptions.pop(topic))
 

@@ -32,6 +32,7 @@ from foxglove import (
     StatusLevel,
 )
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy
 from rclpy.serialization import deserialize_message, serialize_message
 
 from vsa_ros.control.setpoints import SETPOINT_RULES
@@ -185,7 +186,10 @@ class FoxgloveBridgeNode(Node):
         if msgtype is None:
             return
         if change > 0 and count == 1:
-            self.forwarder.add(topic, ros_class(msgtype))
+            publishers = self.get_publishers_info_by_topic(topic)
+            latched = bool(publishers) and all(
+                p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in publishers)
+            self.forwarder.add(topic, ros_class(msgtype), latched)
         elif change < 0 and count == 0:
             self.forwarder.remove(topic)
 
