@@ -2,7 +2,7 @@
 
 The simulated hand runs as ``vsa-bringup hand sim --no-object`` in its own process; this
 process is the action client (as MoveIt would be). For each of `--goals` nine-joint goals
-(every joint to a new angle in 1.5 s, alternating) it takes the wall time from sending the
+(every joint to a new angle in 2 s, alternating) it takes the wall time from sending the
 goal to the first motor_commands message of its trajectory (the first with velocities: the
 commander sends those only along a trajectory), after the previous goal's result. /tf is
 counted over `--tf-seconds` of the wall, and per second of the hand's clock (its stamps).
@@ -66,7 +66,7 @@ def main() -> int:
         latencies_ms, succeeded = [], 0
         for i in range(args.goals):
             angle = 0.1 if i % 2 else 0.25
-            g = goal([(1.5, {n: angle for n in joints})])
+            g = goal([(2.0, {n: angle for n in joints})])
             first_motion.clear()
             armed.set()
             sent = time.monotonic()
@@ -87,6 +87,7 @@ def main() -> int:
             'action_goal_to_motion_ms_p90': round(float(np.percentile(latencies_ms, 90)), 2),
             'action_goal_to_motion_ms_max': round(max(latencies_ms), 2),
             'goals': args.goals, 'goals_succeeded': succeeded,
+            'latencies_ms': [round(x, 1) for x in latencies_ms],
             'tf_rate_hz': round(len(recent) / wall, 1),
             'tf_rate_hz_sim': round((len(recent) - 1) / sim_s, 1),
         }

@@ -298,3 +298,26 @@ def test_statuses_name_the_trajectory_they_belong_to(serial_hand):
     updates = [(u.trajectory_id, u.state) for u in c.status_updates]
     assert updates == [(1, S.ACCEPTED), (2, S.REJECTED), (1, S.EXECUTING), (1, S.SUCCEEDED),
                        (3, S.ACCEPTED), (3, S.PREEMPTED), (4, S.ACCEPTED)]
+
+
+def test_a_trajectory_accepted_while_the_motors_are_on_their_way_does_not_jump_them(
+        serial_hand):
+    """Just after start-up the motors are still slewing to the setpoint (rate-limited): a
+    trajectory planned from the setpoint then starts far from where they are. The targets
+    go there at the motion's speed (with headroom), not in one step (seen: every finger's
+    distal motor 2 rad behind at once, a tracking fault a second later)."""
+    c = HandCommander(serial_hand, CONFIG, MotionLimits())
+    start = np.zeros(len(c.motor_names))             # the motors at 0, not at the setpoint
+    c.on_motor_states(dict(zip(c.motor_names, start, strict=True)), 0.0)
+    c.on_joint_states(pots(c), 0.0)
+    c.step(0.0, 0.01)
+    assert all(f.mode is Mode.RUNNING for f in c.fingers)
+    assert np.abs(c.setpoint.motor_rad - start).max() > 1.0
+    names = tuple(serial_hand.joint_names)
+    c.set_trajectory(TrajectoryRequest(names, (2.0,), ((0.1,) * len(names),)), 0.01)
+    assert c.plan is not None
+    before = c.output.copy()
+    out, _ = c.step(0.02, 0.01)
+    limit = 1.2 * max(CONFIG.max_motor_speed_rad_s, MotionLimits().max_motor_speed_rad_s) * 0.01
+    assert np.abs(out - before).max() <= limit + 1e-12
+    assert c.output_velocity is not None              # still along the trajectory

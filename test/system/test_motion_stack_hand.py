@@ -39,7 +39,7 @@ def _last(outcome, part: str) -> dict[str, float]:
 def test_a_nine_joint_goal_moves_every_joint_and_succeeds(hand):
     target = {n: 0.15 + 0.05 * (i % 3) for i, n in enumerate(JOINTS)}
     columns = {**target, 'index_pip_stiffness': 0.25}
-    outcome = hand.run(goal([(2.0, columns)], tolerance={n: 0.05 for n in JOINTS},
+    outcome = hand.run(goal([(3.0, columns)], tolerance={n: 0.05 for n in JOINTS},
                             goal_time_s=3.0))
     assert (outcome.status, outcome.code) == (SUCCEEDED, 0), outcome.message
     actual = _last(outcome, 'actual')

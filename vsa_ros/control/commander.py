@@ -20,7 +20,9 @@ msg_docs/stiffness_setpoint.md, position_setpoint.md, hand.md), per joint and pe
 Trajectories (msg_docs/joint_trajectory.md): checked whole (`plan_trajectory`); a new one
 preempts the running one from the current desired state, a setpoint cancels it (the
 other quantities stay where the trajectory had them), stale sensors or a tracking fault
-abort it (hold, as above). Each change of a trajectory's execution comes back as a
+abort it (hold, as above). Along a trajectory the motor targets move at most 1.2 × the
+motion's motor speed limit per second: a plan that starts while the motors are still on
+their way to the setpoint takes them there at that speed instead of in one step. Each change of a trajectory's execution comes back as a
 `TrajectoryStatus`; every reaction as an `Event` naming the field and the value (the
 node logs it and publishes it on /diagnostics).
 """
@@ -70,6 +72,8 @@ class Mode(enum.Enum):
     FAULT = 'fault: a motor is not following'
 
 
+#: How much faster than the motion limit a motor target may move along a trajectory.
+_TRAJECTORY_HEADROOM = 1.2
 #: The worst first: what a description's mode is when its fingers' differ.
 _WORST_FIRST = (Mode.FAULT, Mode.HOLDING, Mode.WAITING, Mode.RUNNING)
 
@@ -493,6 +497,11 @@ class Commander:
         events: list[Event] = []
         targets, velocity = self._targets(now_s, events)
         limit = self.config.max_motor_speed_rad_s * dt_s
+        # Along a trajectory the plan's own speed (checked against motion's limit), with
+        # headroom for its interpolation: a plan that starts while the motors are still on
+        # their way to the setpoint (just after start-up) does not make them jump there.
+        along = _TRAJECTORY_HEADROOM * max(self.config.max_motor_speed_rad_s,
+                                           self.limits.max_motor_speed_rad_s) * dt_s
         # Sensor age is judged at the previous step (`PreviousTick`).
         judged_s = self._sensor_ages.judge(now_s)
         for finger in self.fingers:
@@ -500,10 +509,8 @@ class Commander:
             m = finger.motors
             if finger.mode is not Mode.RUNNING or np.isnan(self.output[m]).any():
                 continue
-            if velocity is not None:
-                self.output[m] = targets[m]
-            else:
-                self.output[m] += np.clip(targets[m] - self.output[m], -limit, limit)
+            step = limit if velocity is None else along
+            self.output[m] += np.clip(targets[m] - self.output[m], -step, step)
         self.output_velocity = velocity
         return self.output.copy(), events
 

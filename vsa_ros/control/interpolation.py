@@ -18,22 +18,27 @@ __all__ = ['QuinticPath', 'knot_derivatives', 'hermite_between']
 
 
 def knot_derivatives(times_s: np.ndarray, positions: np.ndarray,
-                     velocities: np.ndarray | None = None, *, start_velocity: float = 0.0
+                     velocities: np.ndarray | None = None, *,
+                     start_velocity: float | np.ndarray = 0.0
                      ) -> tuple[np.ndarray, np.ndarray]:
     """(velocity, acceleration) at each knot; the path starts at `start_velocity` and ends
-    at rest unless `velocities` are given."""
+    at rest unless `velocities` are given. `positions` may hold several paths, one per
+    column (knots × paths; `start_velocity` then one per path): all solved at once."""
     t, p = np.asarray(times_s, float), np.asarray(positions, float)
+    start = np.broadcast_to(np.asarray(start_velocity, float), p.shape[1:])
     if len(t) == 1:
-        return np.array([start_velocity if velocities is None else velocities[0]]), np.zeros(1)
+        v0 = start if velocities is None else np.asarray(velocities, float)[0]
+        return np.asarray(v0, float)[None, ...].copy(), np.zeros((1,) + p.shape[1:])
     if velocities is None:
-        spline = CubicSpline(t, p, bc_type=((1, start_velocity), (1, 0.0)))
+        spline = CubicSpline(t, p, bc_type=((1, start), (1, np.zeros_like(start))))
         v, a = spline(t, 1), spline(t, 2)
         a[0] = a[-1] = 0.0
         return v, a
     v = np.asarray(velocities, float)
     a = np.zeros_like(v)
     if len(t) > 2:
-        a[1:-1] = (v[2:] - v[:-2]) / (t[2:] - t[:-2])
+        span = (t[2:] - t[:-2]).reshape((-1,) + (1,) * (v.ndim - 1))
+        a[1:-1] = (v[2:] - v[:-2]) / span
     return v, a
 
 
@@ -47,8 +52,8 @@ class QuinticPath:
     accelerations: np.ndarray
 
     @classmethod
-    def through(cls, times_s, positions, velocities=None, *, start_velocity: float = 0.0
-                ) -> QuinticPath:
+    def through(cls, times_s, positions, velocities=None, *,
+                start_velocity: float | np.ndarray = 0.0) -> QuinticPath:
         t, p = np.asarray(times_s, float), np.asarray(positions, float)
         v, a = knot_derivatives(t, p, velocities, start_velocity=start_velocity)
         return cls(t, p, v, a)
@@ -58,16 +63,19 @@ class QuinticPath:
         return float(self.times_s[-1] - self.times_s[0])
 
     def __call__(self, t_s: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(position, velocity, acceleration) at times `t_s` (held at the ends outside)."""
+        """(position, velocity, acceleration) at times `t_s` (held at the ends outside);
+        with several paths, samples × paths."""
         knots = self.times_s
         t = np.clip(np.asarray(t_s, float), knots[0], knots[-1])
         if len(knots) == 1:
-            shape = np.shape(t)
-            return (np.full(shape, self.positions[0]), np.full(shape, self.velocities[0]),
-                    np.zeros(shape))
+            shape = np.shape(t) + self.positions.shape[1:]
+            return (np.broadcast_to(self.positions[0], shape).copy(),
+                    np.broadcast_to(self.velocities[0], shape).copy(), np.zeros(shape))
         i = np.clip(np.searchsorted(knots, t, side='right') - 1, 0, len(knots) - 2)
         h = knots[i + 1] - knots[i]
         s = (t - knots[i]) / h
+        if self.positions.ndim == 2:            # one column per path
+            h, s = h[..., None], s[..., None]
         p0, p1 = self.positions[i], self.positions[i + 1]
         v0, v1 = self.velocities[i] * h, self.velocities[i + 1] * h
         a0, a1 = self.accelerations[i] * h * h, self.accelerations[i + 1] * h * h

@@ -261,18 +261,25 @@ def _check_points(hand: CoupledHand, request: TrajectoryRequest,
                                          f'beyond the joint range +-{limit:.4g} rad')
 
 
-def _samples(request: TrajectoryRequest, columns: dict[str, int], name: str, start: float,
-             start_rate: float, times: np.ndarray) -> tuple[np.ndarray, ...]:
-    """(value, rate, second rate) of one column at the sample times (held when omitted)."""
-    if name not in columns:
-        return np.full(times.size, start), np.zeros(times.size), np.zeros(times.size)
-    col = columns[name]
+def _samples(request: TrajectoryRequest, columns: dict[str, int], names: list[str],
+             start: np.ndarray, start_rate: np.ndarray, times: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(value, rate, second rate) of the columns `names` at the sample times, samples ×
+    names, all paths interpolated at once; a column the request omits is held."""
+    shape = (times.size, len(names))
+    values, rates, second = np.tile(start, (times.size, 1)), np.zeros(shape), np.zeros(shape)
+    given = [j for j, n in enumerate(names) if n in columns]
+    if not given:
+        return values, rates, second
+    cols = [columns[names[j]] for j in given]
     knots = np.concatenate([[0.0], request.times_s])
-    values = np.concatenate([[start], [row[col] for row in request.positions]])
+    points = np.vstack([start[given], np.asarray(request.positions, float)[:, cols]])
     rows = request.velocities
-    given = np.concatenate([[start_rate], [r[col] for r in rows]]) \
+    velocities = np.vstack([start_rate[given], np.asarray(rows, float)[:, cols]]) \
         if rows and all(len(r) for r in rows) else None
-    return QuinticPath.through(knots, values, given, start_velocity=start_rate)(times)
+    path = QuinticPath.through(knots, points, velocities, start_velocity=start_rate[given])
+    values[:, given], rates[:, given], second[:, given] = path(times)
+    return values, rates, second
 
 
 def _solvable(hand: CoupledHand, position_rad: np.ndarray, stiffness: np.ndarray) -> bool:
@@ -343,13 +350,10 @@ def plan_trajectory(hand: CoupledHand, request: TrajectoryRequest, start: Desire
     count = max(int(math.ceil(duration / limits.sample_dt_s - 1e-9)), 1)
     times = np.linspace(0.0, duration, count + 1)
     names = hand.joint_names
-    q, qd, qdd = (np.column_stack(c) for c in zip(*(
-        _samples(request, columns, n, start.position_rad[j], start.velocity_rad_s[j], times)
-        for j, n in enumerate(names)), strict=True))
-    k, kd = (np.column_stack(c) for c in zip(*(
-        _samples(request, columns, n + STIFFNESS_SUFFIX, start.stiffness_nm_per_rad[j],
-                 start.stiffness_rate_nm_per_rad_s[j], times)[:2]
-        for j, n in enumerate(names)), strict=True))
+    q, qd, qdd = _samples(request, columns, list(names), start.position_rad,
+                          start.velocity_rad_s, times)
+    k, kd, _ = _samples(request, columns, [n + STIFFNESS_SUFFIX for n in names],
+                        start.stiffness_nm_per_rad, start.stiffness_rate_nm_per_rad_s, times)
     segment = np.minimum(np.searchsorted(np.asarray(request.times_s), times, side='left'),
                          len(request.times_s) - 1)
     outside = np.argwhere(np.abs(q) > hand.limit_rad)       # between points: an overshoot

@@ -340,7 +340,8 @@ def _summary(b: Bringup) -> None:
             'pots': 'pots', 'drivers': 'epos4_driver', 'commander': 'commander'}.get(
             node.part, node.executable)
         print(f'  {node.executable:14s} ' + ', '.join(
-            f'{ns}/{t.format(j=folder.lstrip("/"))}' for t in TOPICS[key]), flush=True)
+            t if t.startswith('/') else f'{ns}/{t.format(j=folder.lstrip("/"))}'
+            for t in TOPICS[key]), flush=True)
     if args.record:
         print("  recorder       the description's topics -> bags/ (rosbag2, MCAP)", flush=True)
     if args.foxglove:
