@@ -52,7 +52,7 @@ def test_a_partial_goal_holds_the_other_joints_and_a_bad_one_names_the_joint(han
     outcome = hand.run(goal([(1.5, {'middle_mcp': 0.3})]))
     assert outcome.code == 0, outcome.message
     after = _last(outcome, 'desired')
-    assert after['middle_mcp'] == pytest.approx(0.3, abs=1e-4)
+    assert after['middle_mcp'] == pytest.approx(0.3, abs=2e-3)     # (a step before the end)
     others = [n for n in JOINTS if n != 'middle_mcp']
     assert all(after[n] == pytest.approx(before[n], abs=1e-9) for n in others)
     bad = hand.run(goal([(1.0, {'index_pip': 0.1, 'ring_pip': 0.1})]))

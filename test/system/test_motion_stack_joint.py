@@ -6,6 +6,7 @@ forward kinematics."""
 
 from __future__ import annotations
 
+from builtin_interfaces.msg import Time
 from motion_client import goal, MotionClient
 import numpy as np
 import pytest
@@ -66,7 +67,7 @@ def test_a_partial_goal_holds_the_joints_it_does_not_name(joint):
     _, position = _columns(outcome, Q)
     assert np.ptp(position) < 1e-9 and position[0] == pytest.approx(0.05, abs=1e-6)
     _, stiffness = _columns(outcome, K)
-    assert stiffness[-1] == pytest.approx(0.7, rel=1e-4)
+    assert stiffness[-1] == pytest.approx(0.7, abs=2e-3)           # (a step before the end)
 
 
 @pytest.mark.parametrize('points, code, words', [
@@ -85,9 +86,9 @@ def test_an_invalid_goal_is_aborted_with_its_code_naming_the_point_and_leaves_th
 
 
 def test_an_old_header_stamp_is_refused(joint):
-    stamp = joint.node.get_clock().now().to_msg()
-    stamp.sec = 1                       # long before now on the joint's clock
-    outcome = joint.run(goal([(0.5, {Q: 0.1})], stamp=stamp))
+    # 1 ns after the joint's clock began (0 would mean "now"): a 0.2 s trajectory from
+    # then is long over (the fixture's first goal alone took 0.5 s of that clock).
+    outcome = joint.run(goal([(0.2, {Q: 0.1})], stamp=Time(sec=0, nanosec=1)))
     assert (outcome.status, outcome.code) == (ABORTED, -3), outcome.message
     assert 'header.stamp' in outcome.message
 

@@ -23,8 +23,9 @@ other quantities stay where the trajectory had them), stale sensors or a trackin
 abort it (hold, as above). Along a trajectory the motor targets move at most 1.2 × the
 motion's motor speed limit per second: a plan that starts while the motors are still on
 their way to the setpoint takes them there at that speed instead of in one step. Each
-change of a trajectory's execution comes back as a `TrajectoryStatus`; every reaction as an `Event` naming the field and the value (the
-node logs it and publishes it on /diagnostics).
+change of a trajectory's execution comes back as a `TrajectoryStatus`; every reaction as
+an `Event` naming the field and the value (the node logs it and publishes it on
+/diagnostics).
 """
 
 from __future__ import annotations

@@ -124,16 +124,28 @@ def _link_body(link: ET.Element, joint, width_m: float) -> None:
             ET.SubElement(part, 'material', name='link')
 
 
+def _quaternion_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton products a ⊗ b of quaternions (x, y, z, w), row by row."""
+    ax, ay, az, aw = a.T
+    bx, by, bz, bw = b.T
+    return np.stack([aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw,
+                     aw * bw - ax * bx - ay * by - az * bz], axis=-1)
+
+
 def joint_transforms(joints: list[TreeJoint], angles_rad: np.ndarray
                      ) -> tuple[np.ndarray, np.ndarray]:
     """(translations (n, 3) [m], rotations as quaternions x, y, z, w (n, 4)) of `joints`'
     parent → child transforms, a revolute joint at its angle in `angles_rad` (one per
-    joint; ignored for fixed ones)."""
+    joint; ignored for fixed ones). Closed form (a turn about `AXIS`): /tf at 100 Hz."""
     xyz = np.array([j.xyz_m for j in joints], float)
-    origin = Rotation.from_quat([j.quat_xyzw for j in joints])
-    q = np.where([j.revolute for j in joints], np.asarray(angles_rad, float), 0.0)
-    turn = Rotation.from_rotvec(np.outer(q, AXIS))
-    return xyz, (origin * turn).as_quat()
+    origin = np.array([j.quat_xyzw for j in joints], float)
+    half = 0.5 * np.where([j.revolute for j in joints], np.asarray(angles_rad, float), 0.0)
+    turn = np.zeros((len(joints), 4))
+    turn[:, :3] = np.outer(np.sin(half), AXIS)
+    turn[:, 3] = np.cos(half)
+    return xyz, _quaternion_product(origin, turn)
 
 
 def frame_poses(description: HandDescription, angles_rad: Mapping[str, float]

@@ -158,6 +158,9 @@ class TrajectoryActionServer:
         return np.concatenate([angles, stiffness])
 
     def step(self, now_s: float, stamp) -> None:
+        """controller_state (while anyone listens) and the running goal's progress."""
+        if self._goal is None and self._state.get_subscription_count() == 0:
+            return
         core = self._node.core
         d = core.desired(now_s)
         desired = np.concatenate([d.position_rad, d.stiffness_nm_per_rad])

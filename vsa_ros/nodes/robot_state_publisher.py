@@ -8,8 +8,8 @@ transient local: a late subscriber gets it); the fixed frames (each finger's bas
 once on /tf_static (transient local); and on /tf, for every `joint_states` message, the
 transforms of the joints it names (the pots' measured angles; lever channels and names
 the tree does not have are passed over), stamped with the message's stamp, at most
-`publish_frequency_hz` per second. A joint state with a non-finite angle is not published
-(its frame keeps the last good one), said once per joint.
+`publish_frequency_hz` per second (while anyone subscribes to /tf). A joint state with a
+non-finite angle is not published (its frame keeps the last good one), said once per joint.
 """
 
 from __future__ import annotations
@@ -93,6 +93,8 @@ class RobotStatePublisherNode(Node):
         stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
         if len(msg.name) != len(msg.position) or \
                 stamp_ns - self._last_ns < self._min_period_ns and stamp_ns >= self._last_ns:
+            return
+        if self._tf.get_subscription_count() == 0:     # nobody listens: the next one will do
             return
         rows, angles = [], []
         for name, angle in zip(msg.name, msg.position, strict=True):
