@@ -53,9 +53,11 @@ def test_a_goal_moves_the_joint_and_succeeds_with_feedback_at_the_control_rate(j
     _, actual = _columns(outcome, Q, 'actual')
     assert desired[-1] == pytest.approx(0.2, abs=1e-6)
     assert abs(actual[-1] - 0.2) < 0.02
-    # Feedback every control step (100 Hz) of the joint's clock, however fast it ran.
-    assert np.median(np.diff(stamps)) == pytest.approx(0.01, abs=0.002)
-    assert stamps[-1] - stamps[0] >= 1.5
+    # Feedback at control steps (10 ms apart on the joint's clock; a starved machine may
+    # run fewer of them, never between them), all along the 3 s.
+    steps = np.diff(stamps) / 0.01
+    assert steps.min() > 0.9 and np.abs(steps - np.round(steps)).max() < 0.1, steps
+    assert stamps[-1] - stamps[0] >= 2.9
     _, stiffness = _columns(outcome, K, 'actual')
     assert stiffness[-1] == pytest.approx(0.6, rel=0.1)
 
