@@ -176,6 +176,27 @@ class MotionClient:
             frame = tf.header.frame_id
         return pose
 
+    def check_tf(self, description, frames: set[str], messages: int = 20) -> dict[str, float]:
+        """The last `messages` /tf messages, each matched with the joint_states message of
+        the same stamp: every frame of `frames` where the description's forward kinematics
+        put it at those angles (at least half of them matched). The last angles."""
+        from vsa_ros.hand.urdf import frame_poses, ROOT_LINK
+        assert self.wait_until(lambda: len(self.tf) > messages, 30)
+        checked, angles = 0, {}
+        for msg in list(self.tf)[-messages:]:
+            stamp = msg.transforms[0].header.stamp
+            angles = self.joint_states.get(stamp_s(stamp), angles)
+            if stamp_s(stamp) not in self.joint_states:
+                continue
+            dynamic = {t.child_frame_id: t for t in msg.transforms}
+            expected = frame_poses(description, angles)
+            for frame in frames:
+                np.testing.assert_allclose(self.pose(frame, ROOT_LINK, dynamic),
+                                           expected[frame], atol=1e-9)
+            checked += 1
+        assert checked >= messages // 2, checked
+        return angles
+
     def close(self) -> None:
         self.executor.shutdown()
         self._thread.join(timeout=5.0)

@@ -22,6 +22,26 @@ def _start(*args):
     return proc
 
 
+def starved_drive_plan(tmp_path, plan: str, **drive_values) -> Path:
+    """The installed drive plan `plan` (under config/) with every drive's watchdogs set
+    for an emulation starved of CPU: the one process that emulates 18 drives beside MuJoCo
+    and the nodes on a loaded 2-core machine stalls for a few tenths of a second at times
+    (seen: the master's heartbeat missed, 0x8130; a drive's 50 ms heartbeat 0.16 s late).
+    `drive_values` go on top, per drive."""
+    import yaml
+
+    from vsa_ros.paths import config_file
+    data = yaml.safe_load(config_file(plan).read_text())
+    params = data['/**/epos4_driver']['ros__parameters']
+    for drive in (v for v in params.values() if isinstance(v, dict) and 'node_id' in v):
+        drive.update({'master_heartbeat_timeout_ms': 1500, 'heartbeat_ms': 200})
+    for name, values in drive_values.items():
+        params[name].update(values)
+    path = Path(tmp_path) / Path(plan).name
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
 def log_of(proc, lines: int = 40) -> str:
     return ''.join(Path(proc.log_path).read_text().splitlines(True)[-lines:])
 

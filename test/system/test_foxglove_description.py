@@ -17,6 +17,16 @@ PREFIX = Path(sys.prefix)
 NS = 'fgfinger'
 
 
+def _stop(proc, client) -> None:
+    """Close the client, stop the bringup: it must exit 0, without a traceback."""
+    if client is not None:
+        client.close()
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=30)
+    assert proc.returncode == 0, out
+    assert 'Traceback' not in out, out
+
+
 def _latest(client, sub, wait_s=0.3) -> float:
     deadline, value = time.monotonic() + wait_s, None
     while time.monotonic() < deadline or value is None:
@@ -52,12 +62,7 @@ def test_a_client_drives_one_joint_of_the_finger_and_is_refused_a_bad_setpoint()
         time.sleep(1.0)
         assert _latest(client, estimate) == pytest.approx(0.15, rel=0.05)   # did not move
     finally:
-        if client is not None:
-            client.close()
-        proc.send_signal(signal.SIGINT)
-        out, _ = proc.communicate(timeout=30)
-    assert proc.returncode == 0, out
-    assert 'Traceback' not in out, out
+        _stop(proc, client)
 
 
 def test_the_3d_panel_gets_the_urdf_and_the_frames_of_the_finger():
@@ -88,9 +93,4 @@ def test_the_3d_panel_gets_the_urdf_and_the_frames_of_the_finger():
         assert {t.child_frame_id for t in moving.transforms} == \
             {'finger_mcp_link', 'finger_pip_link', 'finger_dip_link'}
     finally:
-        if client is not None:
-            client.close()
-        proc.send_signal(signal.SIGINT)
-        out, _ = proc.communicate(timeout=30)
-    assert proc.returncode == 0, out
-    assert 'Traceback' not in out, out
+        _stop(proc, client)

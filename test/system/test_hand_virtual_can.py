@@ -15,6 +15,7 @@ import numpy as np
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
+from stack_cli import starved_drive_plan
 from std_msgs.msg import Float64
 
 PREFIX = Path(sys.prefix)
@@ -22,7 +23,7 @@ JOINTS = [f'{f}_{j}' for f in ('index', 'middle', 'thumb') for j in ('mcp', 'pip
 Q = dict(zip(JOINTS, np.tile([0.2, 0.4, 0.3], 3), strict=True))
 
 
-def test_virtual_can_hand_reaches_its_positions_over_canopen():
+def test_virtual_can_hand_reaches_its_positions_over_canopen(tmp_path):
     """vsa-bringup hand virtual_can: 18 VirtualEpos4 on 9 virtual buses, the driver over
     CANopen, MuJoCo on the emulated drives' motors; a clean stop disables the drives."""
     ns = 'handcan'
@@ -30,7 +31,8 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen():
     # and three nodes on two cores fall behind (bench_can: the hand's buses hold ~0.9 of
     # 1 kHz with nothing else running).
     proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'hand', 'virtual_can',
-                             '--no-object', '--namespace', ns],
+                             '--no-object', '--namespace', ns, '--hardware',
+                             str(starved_drive_plan(tmp_path, 'presets/hand_drives.yaml'))],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     context = rclpy.Context()
     rclpy.init(context=context)

@@ -17,6 +17,7 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
+from stack_cli import starved_drive_plan
 from std_msgs.msg import Float64
 import yaml
 
@@ -29,16 +30,7 @@ PREFIX = Path(sys.prefix)
 
 
 def _wrong_offset_file(tmp_path, plan: str, wrong: str):
-    data = yaml.safe_load(config_file(plan).read_text())
-    params = data['/**/epos4_driver']['ros__parameters']
-    params[wrong]['zero_offset_inc'] = 3000
-    # Emulated drives on a loaded 2-core machine: the master's heartbeat may stall longer
-    # than a bench's 300 ms while every node starts (seen: whole fingers faulted, 0x8130).
-    for drive in (v for v in params.values() if isinstance(v, dict) and 'node_id' in v):
-        drive['master_heartbeat_timeout_ms'] = 1500
-    path = tmp_path / Path(plan).name
-    path.write_text(yaml.safe_dump(data))
-    return path
+    return starved_drive_plan(tmp_path, plan, **{wrong: {'zero_offset_inc': 3000}})
 
 
 #: A loaded 2-core machine starves the one process that emulates 18 drives beside MuJoCo

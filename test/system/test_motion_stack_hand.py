@@ -6,12 +6,11 @@ against the description's forward kinematics."""
 from __future__ import annotations
 
 from motion_client import goal, MotionClient
-import numpy as np
 import pytest
 from stack_cli import _start, _stop
 
 from vsa_ros.hand.description import description_path, load_hand
-from vsa_ros.hand.urdf import frame_poses, ROOT_LINK, tip_frame
+from vsa_ros.hand.urdf import tip_frame
 
 NS = 'motion_hand'
 SUCCEEDED, ABORTED = 4, 6
@@ -72,17 +71,4 @@ def test_a_setpoint_preempts_a_hand_goal(hand):
 def test_the_fingertips_on_tf_are_the_forward_kinematics(hand):
     tips = {tip_frame(f.name) for f in HAND.fingers}
     assert hand.wait_until(lambda: tips <= set(hand.static), 30)
-    assert hand.wait_until(lambda: len(hand.tf) > 20, 30)
-    checked = 0
-    for msg in list(hand.tf)[-20:]:
-        stamp = msg.transforms[0].header.stamp
-        angles = hand.joint_states.get(stamp.sec + stamp.nanosec * 1e-9)
-        if angles is None:
-            continue
-        dynamic = {t.child_frame_id: t for t in msg.transforms}
-        expected = frame_poses(HAND, {n: angles[n] for n in JOINTS})
-        for tip in tips:
-            np.testing.assert_allclose(hand.pose(tip, ROOT_LINK, dynamic), expected[tip],
-                                       atol=1e-9)
-        checked += 1
-    assert checked >= 10
+    hand.check_tf(HAND, tips)

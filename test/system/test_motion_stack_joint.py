@@ -16,7 +16,7 @@ from stack_cli import _start, _stop
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from vsa_ros.hand.description import description_path, load_hand
-from vsa_ros.hand.urdf import frame_poses, hand_urdf, ROOT_LINK
+from vsa_ros.hand.urdf import hand_urdf
 
 NS = 'motion_joint'
 Q, K = 'finger_joint', 'finger_joint_stiffness'
@@ -174,17 +174,5 @@ def test_robot_description_and_tf_follow_the_description(joint):
     assert str(info.topic_type_hash) == TF_HASH
     # Move, then match a /tf message with the joint_states message of the same stamp.
     assert joint.run(goal([(1.5, {Q: 0.25, K: 0.5})])).code == 0
-    assert joint.wait_until(lambda: len(joint.tf) > 20, 30)
-    checked = 0
-    for msg in list(joint.tf)[-20:]:
-        stamp = msg.transforms[0].header.stamp
-        angles = joint.joint_states.get(stamp.sec + stamp.nanosec * 1e-9)
-        if angles is None:
-            continue
-        dynamic = {t.child_frame_id: t for t in msg.transforms}
-        seen = joint.pose('finger_tip', ROOT_LINK, dynamic)
-        expected = frame_poses(description, {Q: angles[Q]})['finger_tip']
-        np.testing.assert_allclose(seen, expected, atol=1e-9)
-        checked += 1
-    assert checked >= 10
+    angles = joint.check_tf(description, {'finger_tip'})
     assert abs(angles[Q] - 0.25) < 0.03            # and it is where the goal put it

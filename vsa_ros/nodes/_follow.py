@@ -69,6 +69,7 @@ class TrajectoryActionServer:
         core = node.core
         self.columns = action_columns(core.hand.joint_names)
         self._goal: _Goal | None = None
+        self._published_s = -math.inf       # the clock time of the last state published
         self._state = node.create_publisher(JointTrajectoryControllerState,
                                             'controller_state', 10)
         self._refused: dict[bytes, Outcome] = {}     # goal id -> why it did not start
@@ -161,6 +162,9 @@ class TrajectoryActionServer:
         """controller_state (while anyone listens) and the running goal's progress."""
         if self._goal is None and self._state.get_subscription_count() == 0:
             return
+        if now_s <= self._published_s:     # a second step at the same time (a plan that
+            return                         # arrived, a setpoint): said once
+        self._published_s = now_s
         core = self._node.core
         d = core.desired(now_s)
         desired = np.concatenate([d.position_rad, d.stiffness_nm_per_rad])
