@@ -15,11 +15,11 @@ from vsa_ros.analysis import analyse_run, read_run
 PREFIX = Path(sys.prefix)
 
 
-def _experiment(tmp_path, *args, namespace):
+def _experiment(tmp_path, *args, namespace, **popen):
     return subprocess.Popen(
         [str(PREFIX / 'bin/vsa-experiment'), 'stiffness', '--out', str(tmp_path),
          '--namespace', namespace, '--no-progress', *args],
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **popen)
 
 
 def test_short_experiment_recovers_the_commanded_stiffness(tmp_path):
@@ -48,12 +48,12 @@ def test_short_experiment_recovers_the_commanded_stiffness(tmp_path):
 
 
 def test_ctrl_c_leaves_valid_bags(tmp_path):
-    # Six runs: however far this test's reading of the output lags behind a loaded
-    # machine's experiment, the interrupt comes before the last run is over (with three,
-    # the experiment had sometimes finished by then: exit 0).
-    proc = _experiment(tmp_path, '--load-ramp-s', '0', '--lever-angles', '20,30,40,50,60,70',
+    # Started with SIGINT ignored, as a shell script's `vsa-experiment ... &` starts it
+    # (no job control): Ctrl-C must still stop it.
+    proc = _experiment(tmp_path, '--load-ramp-s', '0', '--lever-angles', '20,30,40',
                        '--joint-angles', '0', '--realtime-factor', '3',
-                       '--repeats', '1', namespace='exp_interrupt')
+                       '--repeats', '1', namespace='exp_interrupt',
+                       preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
     try:
         deadline = time.monotonic() + 120
         topics = {0: 0, 1: 0}                         # run -> topics its recorder took
@@ -66,14 +66,14 @@ def test_ctrl_c_leaves_valid_bags(tmp_path):
                 topics[min(closed, 1)] += 1
         assert closed and topics[1] == topics[0], ('no second run recording', topics)
         time.sleep(0.5)                               # its messages flowing (300/s)
-        os.kill(proc.pid, signal.SIGINT)              # in the middle of a run
+        os.kill(proc.pid, signal.SIGINT)              # in the middle of the second run
         out = proc.communicate(timeout=60)[0]
         assert proc.returncode == 130, out[-3000:]
     finally:
         if proc.poll() is None:
             proc.kill()
     bags = [p for p in tmp_path.iterdir() if p.is_dir()]
-    assert 2 <= len(bags) < 6                         # the one in progress closed too
+    assert len(bags) == 2
     for bag in bags:
         assert (bag / 'metadata.yaml').is_file(), f'{bag} was left open'
         with Reader(bag) as reader:

@@ -197,6 +197,9 @@ def test_a_hand_trajectory_moves_the_index_finger_and_reports_its_progress(hand)
               for s in statuses for kv in s.values if kv.key == 'state'}
     assert stamps['succeeded'] - stamps['executing'] == pytest.approx(2.0, abs=0.025)
     assert stamps['executing'] - stamps['accepted'] < 0.025
+    # (trajectory_status goes out before the step's trajectory_desired: wait for that too)
+    assert probe.wait(lambda: dict(zip(desired[-1].name, desired[-1].position, strict=True))
+                      ['index_pip_stiffness'] == pytest.approx(0.4), 5.0)
     last = dict(zip(desired[-1].name, desired[-1].position, strict=True))
     assert len(last) == 18 and last['index_pip_stiffness'] == pytest.approx(0.4)
     assert last['middle_pip'] == pytest.approx(Q['middle_pip'])       # held

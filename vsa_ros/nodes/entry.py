@@ -35,6 +35,9 @@ def run(module: str, function: str = 'main', *, runs_nodes: bool = True) -> int:
         if signal.sigpending() & _STOP:
             return 0 if runs_nodes else 130
         if not runs_nodes:
+            # Ctrl-C interrupts a program even when it was started where SIGINT is ignored
+            # (a shell script's `prog &` without job control): its runs stop cleanly.
+            signal.signal(signal.SIGINT, signal.default_int_handler)
             signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP)
         code = main()
     except KeyboardInterrupt:
