@@ -61,7 +61,9 @@ def _wait_still(motors: deque, names: list[str], seconds: float = 1.0,
     while time.monotonic() < deadline:
         now = time.monotonic()
         recent = [p for t, p in list(motors) if now - t <= seconds]
-        if len(recent) > 20 and motors[0][0] < now - seconds:
+        moved = f'{len(recent)} motor_states in the last {seconds} s ({len(motors)} in all)'
+        # A few will do: a starved emulation publishes at a fraction of its 100 Hz.
+        if len(recent) >= 5 and motors[0][0] < now - seconds:
             spread = np.ptp(np.array(recent), axis=0)
             if spread.max() < 1e-4:
                 return None
