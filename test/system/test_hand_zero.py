@@ -129,9 +129,11 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
                                                 captured.out, re.M)}
     assert len(offsets) == motor_count, captured.out
     # Every true zero is 0 inc (the emulated drives' own): the 3000 inc error is found, and
-    # nothing is invented for the others. ±300 inc = ±6 mrad of motor angle: the 12-bit
-    # pots' quantisation through the levers and the routing (seen up to 188 inc).
-    assert all(abs(v) < 300 for v in offsets.values()), captured.out
+    # nothing is invented for the others. ±500 inc = ±10 mrad of motor angle, a sixth of
+    # the error: the 12-bit pots' quantisation through the levers and the routing, and on a
+    # loaded machine pots read through a starved emulation (seen up to 188 inc idle, 351
+    # in a CI run).
+    assert all(abs(v) < 500 for v in offsets.values()), captured.out
     print(captured.out)                            # the figures, with pytest -rP
 
 
