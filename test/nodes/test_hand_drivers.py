@@ -46,7 +46,7 @@ def test_finger_drivers_take_their_own_motors_from_the_hands_commands():
     try:
         assert [n.get_name() for n in nodes] == ['epos4_driver_index', 'epos4_driver_thumb']
         targets = np.linspace(0.1, 0.6, len(MOTORS))
-        deadline = time.monotonic() + 10
+        deadline = time.monotonic() + 30            # (a wall deadline for a starved box)
         while time.monotonic() < deadline:
             msg = JointState(name=MOTORS, position=targets.tolist())
             commands.publish(msg)

@@ -22,6 +22,31 @@ def _start(*args):
     return proc
 
 
+#: A loaded 2-core machine starves the one process that emulates 18 drives beside MuJoCo
+#: and the nodes for half a second at times (seen: motor_commands 0.5 s old, pots
+#: "frozen"): the fingers then hold and resume. Tests about something else (the zeroing,
+#: the CANopen chain) give its sensors a starved emulation's timeouts.
+STARVED_TIMEOUTS = {
+    'hand_pots.yaml': {'freeze_timeout_s': 2.0, 'sample_timeout_s': 1.0},
+    'hand_commander.yaml': {'joint_state_timeout_s': 2.0, 'motor_state_timeout_s': 2.0}}
+
+
+def starved_config(tmp_path) -> Path:
+    """The installed config folder with `STARVED_TIMEOUTS`'s timeouts."""
+    import shutil
+
+    import yaml
+
+    from vsa_ros.paths import config_file
+    folder = tmp_path / 'config'
+    shutil.copytree(config_file('hand.yaml').parent, folder)
+    for name, values in STARVED_TIMEOUTS.items():
+        data = yaml.safe_load((folder / name).read_text())
+        next(iter(data.values()))['ros__parameters'].update(values)
+        (folder / name).write_text(yaml.safe_dump(data))
+    return folder
+
+
 def starved_drive_plan(tmp_path, plan: str, **drive_values) -> Path:
     """The installed drive plan `plan` (under config/) with every drive's watchdogs set
     for an emulation starved of CPU: the one process that emulates 18 drives beside MuJoCo

@@ -15,7 +15,7 @@ import numpy as np
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
-from stack_cli import starved_drive_plan
+from stack_cli import starved_config, starved_drive_plan
 from std_msgs.msg import Float64
 
 PREFIX = Path(sys.prefix)
@@ -32,7 +32,8 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen(tmp_path):
     # 1 kHz with nothing else running).
     proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'hand', 'virtual_can',
                              '--no-object', '--namespace', ns, '--hardware',
-                             str(starved_drive_plan(tmp_path, 'presets/hand_drives.yaml'))],
+                             str(starved_drive_plan(tmp_path, 'presets/hand_drives.yaml')),
+                             '--config-dir', str(starved_config(tmp_path))],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     context = rclpy.Context()
     rclpy.init(context=context)

@@ -17,9 +17,8 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
-from stack_cli import starved_drive_plan
+from stack_cli import starved_config, starved_drive_plan
 from std_msgs.msg import Float64
-import yaml
 
 from vsa_ros.cli.zero import main as vsa_zero
 from vsa_ros.hand import hand_from_file
@@ -31,26 +30,6 @@ PREFIX = Path(sys.prefix)
 
 def _wrong_offset_file(tmp_path, plan: str, wrong: str):
     return starved_drive_plan(tmp_path, plan, **{wrong: {'zero_offset_inc': 3000}})
-
-
-#: A loaded 2-core machine starves the one process that emulates 18 drives beside MuJoCo
-#: and the nodes for half a second at times (seen: motor_commands 0.5 s old, pots
-#: "frozen"): the fingers then hold and resume, and the motors are never still for 1 s.
-#: This test is about the zeroing, so its sensors get a starved emulation's timeouts.
-STARVED = {'hand_pots.yaml': {'freeze_timeout_s': 2.0, 'sample_timeout_s': 1.0},
-           'hand_commander.yaml': {'joint_state_timeout_s': 2.0, 'motor_state_timeout_s': 2.0}}
-
-
-def _starved_config(tmp_path) -> Path:
-    """The installed config folder with `STARVED`'s timeouts."""
-    import shutil
-    folder = tmp_path / 'config'
-    shutil.copytree(config_file('hand.yaml').parent, folder)
-    for name, values in STARVED.items():
-        data = yaml.safe_load((folder / name).read_text())
-        next(iter(data.values()))['ros__parameters'].update(values)
-        (folder / name).write_text(yaml.safe_dump(data))
-    return folder
 
 
 def _wait_still(motors: deque, names: list[str], seconds: float = 1.0,
@@ -83,7 +62,7 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
     proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), name, 'virtual_can',
                              '--plant', 'mujoco', '--no-object', '--namespace', ns,
                              '--hardware', str(drives),
-                             '--config-dir', str(_starved_config(tmp_path))],
+                             '--config-dir', str(starved_config(tmp_path))],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     hand = hand_from_file(config_file(f'{name}.yaml'))
     motor_count = len(hand.cable_names)
