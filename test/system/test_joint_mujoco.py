@@ -5,13 +5,16 @@ without a description drives it as it drives the analytic joint. (A module of it
 two sims in one ROS domain would both drive /clock.)"""
 
 import pytest
-from stack_cli import _rows, _start, _stop, _wait_running, ctl
+from stack_cli import _rows, _start, _stop, _wait_running, ctl, starved_config
 
 
 @pytest.mark.parametrize('mode', ['sim', 'virtual_can'])
-def test_the_joint_in_mujoco_keeps_the_single_joints_names(mode):
+def test_the_joint_in_mujoco_keeps_the_single_joints_names(mode, tmp_path):
     ns = f'jointmj_{mode}'
-    proc = _start('joint', mode, '--plant', 'mujoco', '--namespace', ns)
+    # (a starved emulation's sensor timeouts: CI saw the joint holding, sensor data stale,
+    # when vsa-ctl's trajectory came; this test is about the names)
+    proc = _start('joint', mode, '--plant', 'mujoco', '--namespace', ns, '--config-dir',
+                  str(starved_config(tmp_path)))
     try:
         _wait_running('--namespace', ns, '--description', 'joint', proc=proc)
         # No description given: vsa-ctl speaks the single joint's topics and names.
