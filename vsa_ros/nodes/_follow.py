@@ -205,13 +205,11 @@ class TrajectoryActionServer:
 
     def _end(self, outcome: Outcome, *, cancelled: bool = False) -> None:
         goal, self._goal = self._goal, None
-        if not goal.handle.is_active:
-            pass
-        elif cancelled:
+        if goal.handle.is_active and cancelled:
             goal.handle.canceled()
-        elif outcome.succeeded:
+        elif goal.handle.is_active and outcome.succeeded:
             goal.handle.succeed()
-        else:
+        elif goal.handle.is_active:
             goal.handle.abort()
             self._node.get_logger().warning(
                 f'follow_joint_trajectory goal aborted ({outcome.code.name}): '
