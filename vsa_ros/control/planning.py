@@ -61,8 +61,8 @@ class Planner:
     (id, plan or the exception it raised), on the caller's thread.
 
     Args:
-        on_done: called from the worker after each job (e.g. trigger a guard condition
-            so the executor calls `take` at once).
+        on_done: called from the worker after each job (e.g. hand the executor a task
+            that calls `take` at once).
     """
 
     def __init__(self, on_done: Callable[[], None] = lambda: None) -> None:

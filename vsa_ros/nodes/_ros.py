@@ -15,7 +15,8 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 import rclpy
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
@@ -157,9 +158,9 @@ class ControlClock:
 class PlannedTrajectories:
     """Mixin of the commander nodes (before `Node` in the bases): `joint_trajectory` is
     checked as it arrives (`core.request_trajectory`) and planned by a `Planner` thread
-    while the control loop keeps ticking; the worker triggers a guard condition, whose
-    callback, on the executor, accepts or rejects the plan (`core.finish_trajectory`) and
-    steps at once. Needs `core`, `_now_s()`, `_report(events)` and `_step()`."""
+    while the control loop keeps ticking; the worker hands the executor a task that
+    accepts or rejects the plan (`core.finish_trajectory`) and steps at once. Needs `core`,
+    `_now_s()`, `_report(events)` and `_step()`."""
 
     def _start_planner(self) -> None:
         def deliver() -> None:
@@ -167,8 +168,11 @@ class PlannedTrajectories:
                 self._report(self.core.finish_trajectory(trajectory_id, result,
                                                          self._now_s()))
                 self._step()      # the first command of an accepted trajectory goes out now
-        ready = self.create_guard_condition(deliver)
-        self._planner = Planner(on_done=ready.trigger)
+        def on_done() -> None:          # from the worker: create_task is thread-safe
+            executor = self.executor
+            if executor is not None:
+                executor.create_task(deliver)
+        self._planner = Planner(on_done=on_done)
 
     def _on_trajectory(self, msg) -> None:
         from vsa_ros.nodes._convert import trajectory_request
@@ -248,7 +252,10 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
         except Exception:
             _close(nodes)
             raise
-        executor = SingleThreadedExecutor()
+        # rclpy's events executor: the default one rebuilds the wait set of every entity
+        # of every node at each wake-up, and that was half the CPU of a whole sim stack
+        # (the joint 89 -> 48 % of a core). It takes no guard conditions: none here.
+        executor = EventsExecutor()
         for node in nodes:
             executor.add_node(node)
         stop = _StopWaiter(executor)
@@ -272,7 +279,7 @@ class _StopWaiter(threading.Event):
     threads from its imports that do not hold them, and there Python's own handler takes
     the signal, in the main thread, and does the same."""
 
-    def __init__(self, executor: SingleThreadedExecutor) -> None:
+    def __init__(self, executor: Executor) -> None:
         super().__init__()
         self._executor = executor
         for sig in _STOP_SIGNALS:
