@@ -24,11 +24,14 @@ def _start(*args):
 
 #: A loaded 2-core machine starves the one process that emulates 18 drives beside MuJoCo
 #: and the nodes for half a second at times (seen: motor_commands 0.5 s old, pots
-#: "frozen"): the fingers then hold and resume. Tests about something else (the zeroing,
-#: the CANopen chain) give its sensors a starved emulation's timeouts.
+#: "frozen": a still pot's reading, repeated by a drive whose plant ticks seldom; motors
+#: lagging their targets by 0.3 rad for a second while the firm grasp winds them in): the
+#: fingers then hold (and a tracking fault latches). Tests about
+#: something else (the zeroing, the CANopen chain) give it a starved emulation's timeouts.
 STARVED_TIMEOUTS = {
-    'hand_pots.yaml': {'freeze_timeout_s': 2.0, 'sample_timeout_s': 1.0},
-    'hand_commander.yaml': {'joint_state_timeout_s': 2.0, 'motor_state_timeout_s': 2.0}}
+    'hand_pots.yaml': {'freeze_timeout_s': 10.0, 'sample_timeout_s': 1.0},
+    'hand_commander.yaml': {'joint_state_timeout_s': 2.0, 'motor_state_timeout_s': 2.0,
+                            'tracking_timeout_s': 5.0}}
 
 
 def starved_config(tmp_path) -> Path:

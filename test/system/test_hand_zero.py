@@ -32,22 +32,37 @@ def _wrong_offset_file(tmp_path, plan: str, wrong: str):
     return starved_drive_plan(tmp_path, plan, **{wrong: {'zero_offset_inc': 3000}})
 
 
-def _wait_still(motors: deque, names: list[str], seconds: float = 1.0,
-                timeout_s: float = 60.0) -> str | None:
-    """None once every motor has stayed within 1e-4 rad for `seconds`; else what moved."""
+def _spread(series: deque, seconds: float, now: float) -> np.ndarray | None:
+    """Each channel's spread over the last `seconds` (None while fewer than 5 samples came
+    or the series is younger: a starved emulation publishes at a fraction of its 100 Hz)."""
+    recent = [p for t, p in list(series) if now - t <= seconds]
+    if len(recent) < 5 or series[0][0] > now - seconds:
+        return None
+    return np.ptp(np.array(recent), axis=0)
+
+
+def _wait_still(motors: deque, pots: deque, names: dict[str, list[str]],
+                seconds: float = 1.5, timeout_s: float = 60.0) -> str | None:
+    """None once every motor has stayed within 1e-4 rad and every pot (levers, joints)
+    within 10 mrad (half what vsa-zero allows) for `seconds`; else what moved. The motors
+    come to rest first: the fingers in MuJoCo swing on after them, and vsa-zero refuses a
+    hand still moving."""
     deadline = time.monotonic() + timeout_s
-    moved = 'no motor_states'
+    moved = 'no motor_states or joint_states'
     while time.monotonic() < deadline:
         now = time.monotonic()
-        recent = [p for t, p in list(motors) if now - t <= seconds]
-        moved = f'{len(recent)} motor_states in the last {seconds} s ({len(motors)} in all)'
-        # A few will do: a starved emulation publishes at a fraction of its 100 Hz.
-        if len(recent) >= 5 and motors[0][0] < now - seconds:
-            spread = np.ptp(np.array(recent), axis=0)
-            if spread.max() < 1e-4:
-                return None
-            worst = int(np.argmax(spread))
-            moved = f'{names[worst]} moved {spread[worst]:.2e} rad within {seconds} s'
+        moved = ''
+        for kind, series, limit in (('motor', motors, 1e-4), ('pot', pots, 1e-2)):
+            spread = _spread(series, seconds, now)
+            if spread is None:
+                moved = f'{len(series)} {kind} samples, not yet {seconds} s of them'
+            elif spread.max() >= limit:
+                worst = int(np.argmax(spread))
+                moved = f'{names[kind][worst]} moved {spread[worst]:.2e} rad within {seconds} s'
+            if moved:
+                break
+        if not moved:
+            return None
         time.sleep(0.1)
     return moved
 
@@ -70,10 +85,19 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
     rclpy.init(context=context)
     probe = rclpy.create_node('probe', namespace=ns, context=context)
     motors: deque = deque(maxlen=500)
-    names: list[str] = []
-    probe.create_subscription(JointState, 'motor_states', lambda m: (
-        names[:] or names.extend(m.name), motors.append((time.monotonic(), list(m.position))))
-        if len(m.name) == motor_count else None, 10)
+    pots: deque = deque(maxlen=500)
+    names: dict[str, list[str]] = {'motor': [], 'pot': []}
+
+    def keep(kind: str, series: deque, count: int):
+        def on_state(m: JointState) -> None:
+            if len(m.name) == count and all(np.isfinite(m.position)):
+                names[kind][:] = m.name
+                series.append((time.monotonic(), list(m.position)))
+        return on_state
+    probe.create_subscription(JointState, 'motor_states', keep('motor', motors, motor_count),
+                              10)
+    probe.create_subscription(JointState, 'joint_states',
+                              keep('pot', pots, len(hand.description.pot_channels)), 10)
     topic = hand.description.joint_topic            # (the joint's: no folder)
     pubs = {j: probe.create_publisher(Float64, topic(j, 'stiffness_setpoint'), 10)
             for j in hand.joint_names}
@@ -91,7 +115,7 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
         for joint, k in zip(hand.joint_names, firm, strict=True):
             pubs[joint].publish(Float64(data=float(k)))
         time.sleep(1.0)
-        moving = _wait_still(motors, names)
+        moving = _wait_still(motors, pots, names)
         code = None if moving else vsa_zero([name, '--namespace', ns, '--hardware',
                                              str(drives)])
     finally:

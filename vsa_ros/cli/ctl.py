@@ -207,10 +207,10 @@ def _watch(c: _Client, args) -> tuple[int, str]:
 
 def _status(c: _Client, args) -> tuple[int, str]:
     from vsa_ros.client.table import status_lines
-    # The first status may take a while (a new participant is discovered first); after
-    # it, one more period of the 1 Hz diagnostics brings every node's.
-    if c.node.wait_until(lambda: c.node.seen()[1], args.timeout):
-        c.node.wait_until(lambda: False, 1.2)
+    # Every node that publishes /diagnostics here, heard from once: the first status waits
+    # for discovery, and a node on a slow simulated clock speaks seldom on the wall.
+    c.node.wait_until(lambda: c.node.seen()[1] and not c.node.silent_diagnosers(),
+                      args.timeout)
     items = [(name, level, message) for name, (level, message, _) in
              c.node.seen()[1].items()]
     if not items:

@@ -57,6 +57,9 @@ class JointClient(Node):
             from rclpy.parameter import Parameter
             kwargs['parameter_overrides'] = [*kwargs.get('parameter_overrides', []),
                                              Parameter('use_sim_time', value=True)]
+        # No parameter services: a client has nothing to set, and six services fewer is
+        # a sixth of the wait set its executor rebuilds at every message.
+        kwargs.setdefault('start_parameter_services', False)
         super().__init__(name, namespace=namespace, **kwargs)
         self.lock = threading.Lock()
         self.latest: dict[str, object] = {}
@@ -77,7 +80,8 @@ class JointClient(Node):
         subscription(self, JointState, 'motor_states', self._on_positions)
         subscription(self, DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
         self.trajectories = publisher(self, JointTrajectory, 'joint_trajectory')
-        subscription(self, DiagnosticStatus, 'trajectory_status', self._on_status)
+        self._status_sub = subscription(self, DiagnosticStatus, 'trajectory_status',
+                                        self._on_status)
         subscription(self, JointState, 'trajectory_desired', self._on_desired)
         #: (stamp s, state) per trajectory id; and, while `recording`, time series.
         self.status: dict[int, list[tuple[str, str]]] = {}
@@ -126,6 +130,11 @@ class JointClient(Node):
         states in `until`: (its id or None if the commander never answered, the states
         seen, the last status message)."""
         from vsa_ros.nodes._convert import make_trajectory
+        # Both ways matched before sending: a commander found through its subscription only
+        # may not have our status reader yet, and its answer to a short one is then lost.
+        if not self.wait_until(lambda: self.trajectories.get_subscription_count() > 0 and
+                               self._status_sub.get_publisher_count() > 0, timeout_s):
+            return None, [], 'no commander answers on joint_trajectory / trajectory_status'
         known = set(self.status)
         self.trajectories.publish(make_trajectory(times_s, columns, velocities))
         if not self.wait_until(lambda: set(self.status) - known, timeout_s):
@@ -169,6 +178,17 @@ class JointClient(Node):
                     self.diagnostics_by_name[s.name] = (
                         s.level[0] if isinstance(s.level, bytes) else int(s.level),
                         s.message, {kv.key: kv.value for kv in s.values})
+
+    def silent_diagnosers(self) -> list[str]:
+        """The nodes of this namespace that publish /diagnostics (the graph's view) but have
+        not been heard from yet; each names its statuses under its own full name."""
+        ns = self.get_namespace()
+        nodes = {f'{ns.rstrip("/")}/{info.node_name}' for info in
+                 self.get_publishers_info_by_topic('/diagnostics') if info.node_namespace == ns}
+        with self.lock:
+            heard = list(self.diagnostics_by_name)
+        return sorted(n for n in nodes if not any(h == n or h.startswith(n + '/')
+                                                   for h in heard))
 
     def seen(self) -> tuple[dict[str, float], dict[str, tuple[int, str, dict[str, str]]]]:
         """Copies of `angles` and `diagnostics`, as they are now."""
