@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Sequence
 import importlib
+import io
 import math
 import signal
 import sys
@@ -17,6 +18,7 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.experimental import EventsExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
@@ -25,10 +27,11 @@ from vsa_ros.control.planning import Planner
 from vsa_ros.params import misspelt_names, ParameterError, ParamSpec
 from vsa_ros.recording.bag import BagError
 
-__all__ = ['declare_parameters', 'diagnostic_array', 'run_nodes', 'QUEUE_DEPTH', 'log_event',
-           'TRUTH_DEPTH', 'ThrottledEventLog', 'ControlClock', 'PlannedTrajectories',
-           'sim_time_parameters', 'quiet_logger', 'refuse_misspelt_overrides', 'ros_class',
-           'STARTUP_ERRORS', 'publisher', 'subscription']
+__all__ = ['declare_parameters', 'diagnostic_array', 'events_executor', 'run_nodes',
+           'QUEUE_DEPTH', 'log_event', 'TRUTH_DEPTH', 'ThrottledEventLog', 'ControlClock',
+           'PlannedTrajectories', 'sim_time_parameters', 'quiet_logger',
+           'refuse_misspelt_overrides', 'ros_class', 'STARTUP_ERRORS', 'publisher',
+           'subscription']
 
 #: History depth of every publisher and subscription (reliable, volatile).
 QUEUE_DEPTH = 10
@@ -38,6 +41,19 @@ TRUTH_DEPTH = 1000
 #: Exceptions that mean "the configuration is wrong": reported, exit code 1.
 STARTUP_ERRORS = (ParameterError, InvalidParameterValueException,
                   InvalidParameterTypeException, FileNotFoundError, BagError)
+
+
+def events_executor(context: rclpy.Context | None = None) -> Executor:
+    """rclpy's events executor (C++: no wait set rebuilt at each wake-up). Its factory
+    enables faulthandler on sys.stderr, which a captured stderr (pytest's capsys) cannot
+    give a file descriptor to: there it is built as the factory builds it, without."""
+    try:
+        return EventsExecutor(context=context)
+    except io.UnsupportedOperation:
+        context = context or rclpy.get_default_context()
+        executor = _rclpy.EventsExecutor(context)
+        context.on_shutdown(executor.wake)
+        return executor
 
 
 def sim_time_parameters(sim_time: bool) -> list[Parameter]:
@@ -255,7 +271,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
         # rclpy's events executor: the default one rebuilds the wait set of every entity
         # of every node at each wake-up, and that was half the CPU of a whole sim stack
         # (the joint 89 -> 48 % of a core). It takes no guard conditions: none here.
-        executor = EventsExecutor()
+        executor = events_executor()
         for node in nodes:
             executor.add_node(node)
         stop = _StopWaiter(executor)

@@ -16,7 +16,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
@@ -25,7 +25,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from vsa_ros.hand.description import JointChannels, SINGLE_JOINT
 from vsa_ros.nodes._convert import make_joint_state, stamp_s
-from vsa_ros.nodes._ros import publisher, subscription
+from vsa_ros.nodes._ros import events_executor, publisher, subscription
 from vsa_ros.pacing import wait_on_clock
 
 __all__ = ['JointClient', 'NotSettled', 'Spinner']
@@ -359,29 +359,29 @@ class Spinner:
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
         self.node = make(self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        # The events executor, as run_nodes: a client watching the joint took 30 % of a
+        # core on the default one, 11 % on this. Its shutdown() from another thread while
+        # it spins deadlocks, so the spin thread stops itself (`_stop`) and is joined first.
+        self.executor = events_executor(self.context)
         self.executor.add_node(self.node)
-        self._closing = False
+        self._stop = threading.Event()
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
 
     def _spin(self) -> None:
         try:
-            self.executor.spin()
+            while not self._stop.is_set() and self.context.ok():
+                self.executor.spin_once(timeout_sec=0.5)
         except (ExternalShutdownException, KeyboardInterrupt):
             pass
-        except AttributeError:
-            # rclpy 7.1's Executor.shutdown() drops its guard condition under a callback in
-            # flight ('NoneType' object has no attribute 'trigger'): harmless when closing.
-            if not self._closing:
-                raise
 
     def close(self) -> None:
         """Stop spinning and wait for it, then tear down (a spin thread still inside rcl at
         interpreter exit aborts the process)."""
-        self._closing = True
-        self.executor.shutdown()
+        self._stop.set()
+        self.executor.wake()
         self._thread.join(timeout=5.0)
+        self.executor.shutdown()
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
 
