@@ -133,9 +133,18 @@ class MotionClient:
             outcome.handle = future.result()
             outcome.handle.get_result_async().add_done_callback(on_result)
 
-        self.client.send_goal_async(g, feedback_callback=outcome.feedback.append
-                                    ).add_done_callback(on_goal)
+        def send_now() -> None:
+            self.client.send_goal_async(g, feedback_callback=outcome.feedback.append
+                                        ).add_done_callback(on_goal)
+        # From the executor's thread: rclpy's ActionClient notes a goal only after sending
+        # it, and an answer taken in between by the executor thread is dropped ("unexpected
+        # goal response"), the goal then never seen to end (CI, against a quick server).
+        self.executor.create_task(send_now)
         return outcome
+
+    def cancel(self, outcome: Outcome) -> None:
+        """Cancel a running goal (from the executor's thread, as `send`)."""
+        self.executor.create_task(outcome.handle.cancel_goal_async)
 
     def run(self, g: FollowJointTrajectory.Goal, timeout_s: float = RESULT_S) -> Outcome:
         outcome = self.send(g)

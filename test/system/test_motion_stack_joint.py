@@ -118,7 +118,7 @@ def test_a_cancelled_goal_holds_where_it_was(joint):
     assert joint.run(goal([(1.5, {Q: 0.0, K: 0.5})])).code == 0
     outcome = joint.send(goal([(4.0, {Q: 0.4})]))
     assert joint.wait_until(lambda: len(outcome.feedback) > 80, 60)
-    outcome.handle.cancel_goal_async()
+    joint.cancel(outcome)
     assert outcome.done.wait(60)
     assert outcome.status == CANCELED and outcome.code == 0
     _, desired = _columns(outcome, Q)
