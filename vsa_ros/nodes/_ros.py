@@ -188,6 +188,9 @@ class PlannedTrajectories:
             executor = self.executor
             if executor is not None:
                 executor.create_task(deliver)
+                # The events executor runs a task from another thread at its next event
+                # only: without a wake, a goal's first motor command waited 60-90 ms.
+                executor.wake()
         self._planner = Planner(on_done=on_done)
 
     def _on_trajectory(self, msg) -> None:
