@@ -34,8 +34,9 @@ STARVED_TIMEOUTS = {
                             'tracking_timeout_s': 5.0}}
 
 
-def starved_config(tmp_path) -> Path:
-    """The installed config folder with `STARVED_TIMEOUTS`'s timeouts."""
+def starved_config(tmp_path, timeouts: dict[str, dict] | None = None) -> Path:
+    """The installed config folder with `timeouts` (file -> parameter values; by default
+    `STARVED_TIMEOUTS`) in its node files."""
     import shutil
 
     import yaml
@@ -43,7 +44,7 @@ def starved_config(tmp_path) -> Path:
     from vsa_ros.paths import config_file
     folder = tmp_path / 'config'
     shutil.copytree(config_file('hand.yaml').parent, folder)
-    for name, values in STARVED_TIMEOUTS.items():
+    for name, values in (STARVED_TIMEOUTS if timeouts is None else timeouts).items():
         data = yaml.safe_load((folder / name).read_text())
         next(iter(data.values()))['ros__parameters'].update(values)
         (folder / name).write_text(yaml.safe_dump(data))

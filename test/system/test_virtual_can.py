@@ -9,6 +9,7 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
+from stack_cli import starved_config
 from std_msgs.msg import Float64
 
 from vsa_ros.model.params import build_joint, mechanism_values
@@ -20,21 +21,12 @@ from vsa_ros.sim.plant import PlantParams, readout
 _n = itertools.count()
 
 
-def _starved_config(tmp_path):
-    """The installed config folder with the commander's tracking timeout for an emulation
-    starved of CPU: on a loaded 2-core machine the emulated drives, the plant and the nodes
-    in this one process lag a motor behind its target for more than 1 s at times (seen: a
-    tracking fault, latched, the joint never reaching 0.3 rad). This test is about the
-    setpoints reaching the joint over CANopen; the fault has tests of its own."""
-    import shutil
-
-    import yaml
-    folder = tmp_path / 'config'
-    shutil.copytree(config_file('commander.yaml').parent, folder)
-    data = yaml.safe_load((folder / 'commander.yaml').read_text())
-    data['/**/commander']['ros__parameters']['tracking_timeout_s'] = 5.0
-    (folder / 'commander.yaml').write_text(yaml.safe_dump(data))
-    return folder
+#: The commander's tracking timeout for an emulation starved of CPU: on a loaded 2-core
+#: machine the emulated drives, the plant and the nodes in this one process lag a motor
+#: behind its target for more than 1 s at times (seen: a tracking fault, latched, the joint
+#: never reaching 0.3 rad). This test is about the setpoints reaching the joint over
+#: CANopen; the fault has tests of its own.
+STARVED_TRACKING = {'commander.yaml': {'tracking_timeout_s': 5.0}}
 
 
 def test_setpoints_reach_the_joint_through_canopen(tmp_path):
@@ -44,7 +36,7 @@ def test_setpoints_reach_the_joint_through_canopen(tmp_path):
     virtual.start()
     ctx = rclpy.Context()
     bringup = prepare(['virtual_can', '--namespace', ns, '--config-dir',
-                       str(_starved_config(tmp_path))])
+                       str(starved_config(tmp_path, STARVED_TRACKING))])
     rclpy.init(context=ctx, args=['x', *bringup.ros_args])
     nodes = []
     try:

@@ -87,8 +87,6 @@ def _send_trajectory(c: _Client, times, columns, velocities, timeout: float,
                      wait: bool) -> tuple[int, str]:
     """(exit code, message) of one trajectory: accepted/succeeded, or the node's reason."""
     node = c.node
-    if not node.wait_until(lambda: node.trajectories.get_subscription_count() > 0, timeout):
-        return NO_ANSWER, f'no commander is listening on {c.namespace}/joint_trajectory'
     final = frozenset({'succeeded', 'rejected', 'aborted', 'preempted'} if wait else
                       {'accepted', 'rejected'})
     tid, states, message = node.run_trajectory(times, columns, velocities,

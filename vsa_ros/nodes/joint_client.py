@@ -57,8 +57,7 @@ class JointClient(Node):
             from rclpy.parameter import Parameter
             kwargs['parameter_overrides'] = [*kwargs.get('parameter_overrides', []),
                                              Parameter('use_sim_time', value=True)]
-        # No parameter services: a client has nothing to set, and six services fewer is
-        # a sixth of the wait set its executor rebuilds at every message.
+        # No parameter services: a client has nothing to set (six entities fewer).
         kwargs.setdefault('start_parameter_services', False)
         super().__init__(name, namespace=namespace, **kwargs)
         self.lock = threading.Lock()
@@ -134,7 +133,8 @@ class JointClient(Node):
         # may not have our status reader yet, and its answer to a short one is then lost.
         if not self.wait_until(lambda: self.trajectories.get_subscription_count() > 0 and
                                self._status_sub.get_publisher_count() > 0, timeout_s):
-            return None, [], 'no commander answers on joint_trajectory / trajectory_status'
+            return None, [], (f'no commander is listening on {self.get_namespace()}/'
+                              'joint_trajectory (and answering on trajectory_status)')
         known = set(self.status)
         self.trajectories.publish(make_trajectory(times_s, columns, velocities))
         if not self.wait_until(lambda: set(self.status) - known, timeout_s):
