@@ -116,8 +116,10 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
             pubs[joint].publish(Float64(data=float(k)))
         time.sleep(1.0)
         moving = _wait_still(motors, pots, names)
+        # Three seconds of averaging: a starved emulation sends the pots seldom (CI: one
+        # zero 591 inc off with the default second).
         code = None if moving else vsa_zero([name, '--namespace', ns, '--hardware',
-                                             str(drives)])
+                                             str(drives), '--seconds', '3'])
     finally:
         executor.shutdown()
         spin.join(timeout=5.0)

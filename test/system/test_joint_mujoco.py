@@ -21,8 +21,9 @@ def test_the_joint_in_mujoco_keeps_the_single_joints_names(mode, tmp_path):
         code, out, err = ctl('--namespace', ns, 'set', '--stiffness', '0.5',
                              '--position', '0.2')
         assert code == 0 and 'succeeded' in out, out + err
-        code, out, err = ctl('--namespace', ns, '--description', 'joint', 'watch',
-                             '--count', '1')
+        # (--timeout: a new participant on a loaded machine may wait long for every value)
+        code, out, err = ctl('--namespace', ns, '--description', 'joint', '--timeout', '30',
+                             'watch', '--count', '1')
         assert code == 0, out + err
         (row,) = _rows(out).values()
         assert float(row[0]) == pytest.approx(0.2, abs=0.01), out
