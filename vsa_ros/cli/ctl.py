@@ -205,10 +205,13 @@ def _watch(c: _Client, args) -> tuple[int, str]:
 
 def _status(c: _Client, args) -> tuple[int, str]:
     from vsa_ros.client.table import status_lines
-    # Every node that publishes /diagnostics here, heard from once: the first status waits
-    # for discovery, and a node on a slow simulated clock speaks seldom on the wall.
-    c.node.wait_until(lambda: c.node.seen()[1] and not c.node.silent_diagnosers(),
-                      args.timeout)
+    # The first status waits for discovery; a period of the 1 Hz diagnostics more lets the
+    # graph learn every publisher (it learns them one by one); then every node that
+    # publishes /diagnostics here is waited for, as one on a slow simulated clock speaks
+    # seldom on the wall.
+    if c.node.wait_until(lambda: c.node.seen()[1], args.timeout):
+        c.node.wait_until(lambda: False, 1.2)
+        c.node.wait_until(lambda: not c.node.silent_diagnosers(), args.timeout)
     items = [(name, level, message) for name, (level, message, _) in
              c.node.seen()[1].items()]
     if not items:
