@@ -11,9 +11,9 @@ SOURCES := $(shell find vsa_ros config launch msg_docs resource -type f -not -na
 # Keep DDS discovery on this machine for every node these targets start.
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 
-# The suite over both cores (pytest-xdist: three workers, since many tests wait on simulated
-# time), one ROS domain per worker (test/conftest.py).
-PYTEST_ARGS := -n 3 --dist loadfile
+# The suite over both cores (pytest-xdist: two workers; a third starved the emulated hands
+# of CPU for no gain in time: both 8:10 in all), one ROS domain per worker (test/conftest.py).
+PYTEST_ARGS := -n 2 --dist loadfile
 
 .PHONY: demo test test-loaded bench lint clean
 
