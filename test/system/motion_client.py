@@ -28,6 +28,11 @@ from vsa_ros.nodes._convert import stamp_s
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 #: How long a goal may take on a loaded machine (the sim slows down with it: waits stretch).
 RESULT_S = 120.0
+SUCCEEDED = 4                   # action_msgs GoalStatus
+#: A control step of the server (its first feedback may come a step after the start).
+FEEDBACK_STEP_S = 0.015
+#: How long a succeeded goal's last feedback may trail its result.
+FEEDBACK_CATCH_UP_S = 10.0
 
 
 def duration(seconds: float) -> Duration:
@@ -52,6 +57,13 @@ def goal(points: list[tuple[float, dict[str, float]]], *, path=None, tolerance=N
                         for n, v in (tolerance or {}).items()]
     g.goal_time_tolerance = duration(goal_time_s)
     return g
+
+
+def _feedback_span_s(outcome: 'Outcome') -> float:
+    """Seconds on the server's clock from the goal's first feedback to its last."""
+    fb = list(outcome.feedback)
+    return stamp_s(fb[-1].feedback.header.stamp) - stamp_s(fb[0].feedback.header.stamp) \
+        if fb else -math.inf
 
 
 class Outcome:
@@ -96,8 +108,15 @@ class MotionClient:
         self._setpoints: dict[str, object] = {}
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(n)
-        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
+
+    def _spin(self) -> None:
+        # Stops itself before close() shuts the executor down: shut down while spinning,
+        # the executor may trigger its destroyed guard condition (InvalidHandle, CI).
+        while not self._stop.is_set():
+            self.executor.spin_once(timeout_sec=0.1)
 
     def _on_tf(self, msg: TFMessage) -> None:
         with self._lock:
@@ -149,6 +168,12 @@ class MotionClient:
     def run(self, g: FollowJointTrajectory.Goal, timeout_s: float = RESULT_S) -> Outcome:
         outcome = self.send(g)
         assert outcome.done.wait(timeout_s), 'no result'
+        if outcome.status == SUCCEEDED and g.trajectory.points:
+            # The result and the feedback come on different DDS entities: on a loaded
+            # machine the result may overtake the goal's last feedback (sent before it, at
+            # the step that ended the goal, at or after the trajectory's end).
+            span_s = stamp_s(g.trajectory.points[-1].time_from_start) - FEEDBACK_STEP_S
+            self.wait_until(lambda: _feedback_span_s(outcome) >= span_s, FEEDBACK_CATCH_UP_S)
         return outcome
 
     def wait_running(self, column: str, value: float, timeout_s: float = 120.0) -> None:
@@ -207,8 +232,9 @@ class MotionClient:
         return angles
 
     def close(self) -> None:
-        self.executor.shutdown()
+        self._stop.set()
         self._thread.join(timeout=5.0)
+        self.executor.shutdown()
         self.client.destroy()
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)

@@ -191,12 +191,14 @@ class TrajectoryActionServer:
                               'had the joints'), cancelled=True)
             return
         outcome = goal.tracker.step(now_s, desired, actual, core.requests, core.last_request)
+        # Feedback at every step of the goal, the one that ends it included (as JTC): its
+        # client sees the state the outcome was judged on.
+        feedback = FollowJointTrajectory.Feedback()
+        feedback.header, feedback.joint_names = state.header, state.joint_names
+        feedback.desired, feedback.actual, feedback.error = \
+            state.reference, state.feedback, state.error
+        handle.publish_feedback(feedback)
         if outcome is None:
-            feedback = FollowJointTrajectory.Feedback()
-            feedback.header, feedback.joint_names = state.header, state.joint_names
-            feedback.desired, feedback.actual, feedback.error = \
-                state.reference, state.feedback, state.error
-            handle.publish_feedback(feedback)
             return
         if outcome.code is ErrorCode.PATH_TOLERANCE_VIOLATED:
             node._report(core.stop_trajectory(TrajectoryState.ABORTED,
