@@ -38,8 +38,8 @@ import subprocess
 import sys
 import time
 
+from _cpu import tree_cpu_pct
 import numpy as np
-import psutil
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 50))
@@ -107,10 +107,7 @@ def bringup_cpu_pct(hand, mode: str = 'sim') -> float:
         if mode == 'sim':
             _command_grasp(ns, hand)
         time.sleep(4.0)
-        process = psutil.Process(proc.pid)
-        process.cpu_percent()
-        time.sleep(CPU_MEASURE_S)
-        return process.cpu_percent()
+        return tree_cpu_pct(proc.pid, CPU_MEASURE_S)
     finally:
         proc.send_signal(signal.SIGINT)
         proc.wait(timeout=30)

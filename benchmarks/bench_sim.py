@@ -18,8 +18,8 @@ import sys
 import threading
 import time
 
+from _cpu import tree_cpu_pct
 import numpy as np
-import psutil
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 50))
@@ -80,10 +80,7 @@ def main() -> None:
                 if arrivals:
                     latencies.append((arrivals[0] - sent) * 1e3)
             time.sleep(0.03)
-        joint_proc = psutil.Process(proc.pid)
-        joint_proc.cpu_percent()
-        time.sleep(10.0)
-        cpu = joint_proc.cpu_percent()
+        cpu = tree_cpu_pct(proc.pid, 10.0)
     finally:
         executor.shutdown()
         client.destroy_node()

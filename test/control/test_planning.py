@@ -1,5 +1,8 @@
 """Planning off the control loop's thread, and the trajectory's clock (JTC semantics)."""
 
+import functools
+import os
+import signal
 import threading
 
 import pytest
@@ -53,6 +56,78 @@ def test_jobs_overtaken_while_one_runs_are_skipped_for_the_newest():
     gate.set()
     results = _wait_results(planner, 2)
     assert results == [(1, 'first'), (4, 'job 4')]
+    planner.close()
+
+
+class _Unpicklable:
+    """A constant that cannot be pickled (a lock): it reaches the child by reference only."""
+
+    def __init__(self, value):
+        self.value, self.lock = value, threading.Lock()
+
+
+def _in_child(constant, extra):
+    return os.getpid(), constant.value + extra
+
+
+def _unpicklable_result():
+    return threading.Lock()
+
+
+def _reject():
+    raise TrajectoryRejected(3, 'positions[finger_joint]', 9.0, 'out of range')
+
+
+def _child_planner(*constants):
+    woken = threading.Event()
+    planner = Planner(on_done=woken.set, in_child_process=True, constants=constants)
+    return planner, woken
+
+
+def test_in_a_child_process_a_job_runs_there_with_its_constants_by_reference():
+    shared = _Unpicklable(40)
+    planner, _ = _child_planner(shared)
+    planner.submit(PlanJob(1, functools.partial(_in_child, shared, 2)))
+    ((tid, (pid, value)),) = _wait_results(planner, 1)
+    assert tid == 1 and value == 42
+    assert pid != os.getpid() and pid == planner.child_pid
+    planner.close()
+    assert planner.child_pid is None
+
+
+def test_a_childs_exception_and_unpicklable_result_come_back_as_exceptions():
+    planner, _ = _child_planner()
+    planner.submit(PlanJob(1, _reject))
+    ((_, rejected),) = _wait_results(planner, 1)
+    assert isinstance(rejected, TrajectoryRejected)
+    assert (rejected.index, rejected.field, rejected.value) == (3, 'positions[finger_joint]', 9.0)
+    planner.submit(PlanJob(2, _unpicklable_result))
+    ((_, error),) = _wait_results(planner, 1)
+    assert isinstance(error, RuntimeError) and 'lock' in str(error)
+    planner.close()
+
+
+def test_a_job_that_does_not_pickle_runs_on_the_worker_thread():
+    planner, _ = _child_planner()
+    planner.submit(PlanJob(1, lambda: os.getpid()))
+    assert _wait_results(planner, 1) == [(1, os.getpid())]
+    planner.close()
+
+
+def test_a_child_that_died_is_replaced_at_the_next_job():
+    planner, _ = _child_planner()
+    planner.submit(PlanJob(1, os.getpid))
+    ((_, first),) = _wait_results(planner, 1)
+    os.kill(first, signal.SIGKILL)
+    gone = threading.Event()
+    for _ in range(500):                           # until the parent has seen it die
+        if planner.child_pid is None:
+            break
+        gone.wait(0.01)
+    assert planner.child_pid is None
+    planner.submit(PlanJob(2, os.getpid))
+    ((tid, second),) = _wait_results(planner, 1)
+    assert tid == 2 and second not in (first, os.getpid())
     planner.close()
 
 

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import functools
 import math
 
 import numpy as np
@@ -323,8 +324,8 @@ class Commander:
         self._asked(f'{source} (trajectory {tid})')
         start, hand, limits = self.desired(now_s), self.hand, self.limits
         self._pending.hold(tid, request)
-        return events, PlanJob(tid, lambda: plan_trajectory(hand, request, start, limits,
-                                                            now_s))
+        return events, PlanJob(tid, functools.partial(plan_trajectory, hand, request, start,
+                                                      limits, now_s))
 
     def finish_trajectory(self, trajectory_id: int, result: Plan | Exception, now_s: float
                           ) -> list[Event]:

@@ -49,6 +49,9 @@ class TrajectoryRejected(ValueError):
         where = f'point {index} ' if index >= 0 else ''
         super().__init__(f'{where}{field}={value!r}: {reason}')
 
+    def __reduce__(self):               # pickles (from a planner's child process)
+        return type(self), (self.index, self.field, self.value, self.reason)
+
 
 @dataclasses.dataclass(frozen=True)
 class TrajectoryRequest:

@@ -191,7 +191,8 @@ class PlannedTrajectories:
                 # The events executor runs a task from another thread at its next event
                 # only: without a wake, a goal's first motor command waited 60-90 ms.
                 executor.wake()
-        self._planner = Planner(on_done=on_done)
+        self._planner = Planner(on_done=on_done, in_child_process=True,
+                                constants=(self.core.hand,))
 
     def _on_trajectory(self, msg) -> None:
         from vsa_ros.nodes._convert import trajectory_request
