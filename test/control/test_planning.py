@@ -87,10 +87,12 @@ def _child_planner(*constants):
 def test_in_a_child_process_a_job_runs_there_with_its_constants_by_reference():
     shared = _Unpicklable(40)
     planner, _ = _child_planner(shared)
+    forked = planner.child_pid
+    assert forked not in (None, os.getpid())                 # at start, not at a job
     planner.submit(PlanJob(1, functools.partial(_in_child, shared, 2)))
     ((tid, (pid, value)),) = _wait_results(planner, 1)
     assert tid == 1 and value == 42
-    assert pid != os.getpid() and pid == planner.child_pid
+    assert pid == forked == planner.child_pid
     planner.close()
     assert planner.child_pid is None
 

@@ -5,9 +5,11 @@ to the loop's thread. No ROS: the node says how it is woken (`on_done`).
 A node's process is busy with Python threads (executor, sim, sensing); numpy hands the GIL
 back and forth on every operation of a plan, and each time waits for a busy thread to let
 go of it. A nine-joint plan that takes 5 ms alone took 10-150 ms there. So a `Planner` may
-run its jobs in a child process of its own (`in_child_process`): forked at the first job,
-it shares no GIL with the node. Objects the jobs share (the hand's model: 0.5 MB pickled)
-are given as `constants`: the child has them from the fork, and a job refers to them.
+run its jobs in a child process of its own (`in_child_process`), which shares no GIL with
+the node. It is forked as the planner is made, at start: forked while the joints move, the
+parent copies every page it then writes, and motor commands once came 41 ms apart. Objects
+the jobs share (the hand's model: 0.5 MB pickled) are given as `constants`: the child has
+them from the fork, and a job refers to them.
 """
 
 from __future__ import annotations
@@ -142,8 +144,9 @@ class Planner:
     Args:
         on_done: called from the worker after each job (e.g. hand the executor a task
             that calls `take` at once).
-        in_child_process: run the jobs in a child process, forked at the first job (a job
-            that does not pickle, or a child that died, runs on the worker thread).
+        in_child_process: run the jobs in a child process, forked now (a job that does not
+            pickle runs on the worker thread; a child that died is forked again at the
+            next job, which runs on the worker thread if that fails too).
         constants: objects the jobs share, which then go to the child by reference; they
             must not change once given.
     """
@@ -155,13 +158,13 @@ class Planner:
         self._on_done = on_done
         self._in_child = in_child_process
         self._constants = tuple(constants)
-        self._child: _ChildProcess | None = None
+        self._child = _ChildProcess(self._constants) if in_child_process else None
         self._thread = threading.Thread(target=self._work, name='planner', daemon=True)
         self._thread.start()
 
     @property
     def child_pid(self) -> int | None:
-        """The child process's pid while it runs jobs (None before the first job)."""
+        """The child process's pid while it lives (None in a thread-only planner)."""
         child = self._child
         return child._process.pid if child is not None and child.alive else None
 
@@ -196,7 +199,12 @@ class Planner:
 
     def _run(self, job: PlanJob) -> object:
         if self._in_child and (self._child is None or not self._child.alive):
-            self._child = _ChildProcess(self._constants)
+            if self._child is not None:
+                self._child.close(0.0)
+            try:
+                self._child = _ChildProcess(self._constants)
+            except OSError:                     # no fork now (out of processes, memory)
+                self._child = None
         if self._child is not None:
             sent, result = self._child.run(job)
             if sent:
