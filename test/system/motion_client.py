@@ -29,8 +29,6 @@ LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 #: How long a goal may take on a loaded machine (the sim slows down with it: waits stretch).
 RESULT_S = 120.0
 SUCCEEDED = 4                   # action_msgs GoalStatus
-#: A control step of the server (its first feedback may come a step after the start).
-FEEDBACK_STEP_S = 0.015
 #: How long a succeeded goal's last feedback may trail its result.
 FEEDBACK_CATCH_UP_S = 10.0
 
@@ -59,11 +57,15 @@ def goal(points: list[tuple[float, dict[str, float]]], *, path=None, tolerance=N
     return g
 
 
-def _feedback_span_s(outcome: 'Outcome') -> float:
-    """Seconds on the server's clock from the goal's first feedback to its last."""
+def _at_last_point(outcome: 'Outcome', g: FollowJointTrajectory.Goal) -> bool:
+    """The goal's latest feedback desires its last point, in every column it names."""
     fb = list(outcome.feedback)
-    return stamp_s(fb[-1].feedback.header.stamp) - stamp_s(fb[0].feedback.header.stamp) \
-        if fb else -math.inf
+    if not fb:
+        return False
+    last = fb[-1].feedback
+    desired = dict(zip(last.joint_names, last.desired.positions, strict=True))
+    return all(abs(desired.get(n, math.nan) - v) < 1e-9 for n, v in
+               zip(g.trajectory.joint_names, g.trajectory.points[-1].positions, strict=True))
 
 
 class Outcome:
@@ -171,9 +173,8 @@ class MotionClient:
         if outcome.status == SUCCEEDED and g.trajectory.points:
             # The result and the feedback come on different DDS entities: on a loaded
             # machine the result may overtake the goal's last feedback (sent before it, at
-            # the step that ended the goal, at or after the trajectory's end).
-            span_s = stamp_s(g.trajectory.points[-1].time_from_start) - FEEDBACK_STEP_S
-            self.wait_until(lambda: _feedback_span_s(outcome) >= span_s, FEEDBACK_CATCH_UP_S)
+            # the step that ended the goal, past the trajectory's end: its last point).
+            self.wait_until(lambda: _at_last_point(outcome, g), FEEDBACK_CATCH_UP_S)
         return outcome
 
     def wait_running(self, column: str, value: float, timeout_s: float = 120.0) -> None:

@@ -51,7 +51,9 @@ def test_a_goal_moves_the_joint_and_succeeds_with_feedback_at_the_control_rate(j
     assert (outcome.status, outcome.code) == (SUCCEEDED, 0), outcome.message
     stamps, desired = _columns(outcome, Q)
     _, actual = _columns(outcome, Q, 'actual')
-    assert desired[-1] == pytest.approx(0.2, abs=1e-6)
+    # The last feedback is that of the step that ended the goal, past the trajectory's end:
+    # its last point itself (a step before the end is 1e-7 rad short of it).
+    assert desired[-1] == pytest.approx(0.2, abs=1e-9)
     assert abs(actual[-1] - 0.2) < 0.02
     # Feedback at control steps (10 ms apart on the joint's clock; a starved machine may
     # run fewer of them, never between them), all along the 3 s.
