@@ -41,18 +41,20 @@ def _spread(series: deque, seconds: float, now: float) -> np.ndarray | None:
     return np.ptp(np.array(recent), axis=0)
 
 
-def _wait_still(motors: deque, pots: deque, names: dict[str, list[str]],
+def _wait_still(commands: deque, motors: deque, pots: deque, names: dict[str, list[str]],
                 seconds: float = 1.5, timeout_s: float = 60.0) -> str | None:
-    """None once every motor has stayed within 1e-4 rad and every pot (levers, joints)
-    within 10 mrad (half what vsa-zero allows) for `seconds`; else what moved. The motors
-    come to rest first: the fingers in MuJoCo swing on after them, and vsa-zero refuses a
-    hand still moving."""
+    """None once every motor command and motor has stayed within 1e-4 rad and every pot
+    (levers, joints) within 10 mrad (half what vsa-zero allows) for `seconds`; else what
+    moved. The commander must be running and done (CI: a starved hand still, not yet
+    running, then moving under vsa-zero); the motors come to rest after it, and the
+    fingers in MuJoCo swing on after them: vsa-zero refuses a hand still moving."""
     deadline = time.monotonic() + timeout_s
-    moved = 'no motor_states or joint_states'
+    moved = 'no motor_commands, motor_states or joint_states'
     while time.monotonic() < deadline:
         now = time.monotonic()
         moved = ''
-        for kind, series, limit in (('motor', motors, 1e-4), ('pot', pots, 1e-2)):
+        for kind, series, limit in (('command', commands, 1e-4), ('motor', motors, 1e-4),
+                                    ('pot', pots, 1e-2)):
             spread = _spread(series, seconds, now)
             if spread is None:
                 moved = f'{len(series)} {kind} samples, not yet {seconds} s of them'
@@ -84,9 +86,10 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
     context = rclpy.Context()
     rclpy.init(context=context)
     probe = rclpy.create_node('probe', namespace=ns, context=context)
+    commands: deque = deque(maxlen=500)
     motors: deque = deque(maxlen=500)
     pots: deque = deque(maxlen=500)
-    names: dict[str, list[str]] = {'motor': [], 'pot': []}
+    names: dict[str, list[str]] = {'command': [], 'motor': [], 'pot': []}
 
     def keep(kind: str, series: deque, count: int):
         def on_state(m: JointState) -> None:
@@ -94,6 +97,8 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
                 names[kind][:] = m.name
                 series.append((time.monotonic(), list(m.position)))
         return on_state
+    probe.create_subscription(JointState, 'motor_commands',
+                              keep('command', commands, motor_count), 10)
     probe.create_subscription(JointState, 'motor_states', keep('motor', motors, motor_count),
                               10)
     probe.create_subscription(JointState, 'joint_states',
@@ -115,7 +120,7 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
         for joint, k in zip(hand.joint_names, firm, strict=True):
             pubs[joint].publish(Float64(data=float(k)))
         time.sleep(1.0)
-        moving = _wait_still(motors, pots, names)
+        moving = _wait_still(commands, motors, pots, names)
         # Three seconds of averaging: a starved emulation sends the pots seldom (CI: one
         # zero 591 inc off with the default second).
         code = None if moving else vsa_zero([name, '--namespace', ns, '--hardware',
