@@ -79,14 +79,12 @@ def _reject():
 
 
 def _child_planner(*constants):
-    woken = threading.Event()
-    planner = Planner(on_done=woken.set, in_child_process=True, constants=constants)
-    return planner, woken
+    return Planner(in_child_process=True, constants=constants)
 
 
 def test_in_a_child_process_a_job_runs_there_with_its_constants_by_reference():
     shared = _Unpicklable(40)
-    planner, _ = _child_planner(shared)
+    planner = _child_planner(shared)
     forked = planner.child_pid
     assert forked not in (None, os.getpid())                 # at start, not at a job
     planner.submit(PlanJob(1, functools.partial(_in_child, shared, 2)))
@@ -98,7 +96,7 @@ def test_in_a_child_process_a_job_runs_there_with_its_constants_by_reference():
 
 
 def test_a_childs_exception_and_unpicklable_result_come_back_as_exceptions():
-    planner, _ = _child_planner()
+    planner = _child_planner()
     planner.submit(PlanJob(1, _reject))
     ((_, rejected),) = _wait_results(planner, 1)
     assert isinstance(rejected, TrajectoryRejected)
@@ -110,14 +108,14 @@ def test_a_childs_exception_and_unpicklable_result_come_back_as_exceptions():
 
 
 def test_a_job_that_does_not_pickle_runs_on_the_worker_thread():
-    planner, _ = _child_planner()
+    planner = _child_planner()
     planner.submit(PlanJob(1, lambda: os.getpid()))
     assert _wait_results(planner, 1) == [(1, os.getpid())]
     planner.close()
 
 
 def test_a_child_that_died_is_replaced_at_the_next_job():
-    planner, _ = _child_planner()
+    planner = _child_planner()
     planner.submit(PlanJob(1, os.getpid))
     ((_, first),) = _wait_results(planner, 1)
     os.kill(first, signal.SIGKILL)

@@ -15,7 +15,7 @@ from control_msgs.msg import JointTolerance
 import numpy as np
 import rclpy
 from rclpy.action import ActionClient
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
@@ -24,6 +24,7 @@ from tf2_msgs.msg import TFMessage
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from vsa_ros.nodes._convert import stamp_s
+from vsa_ros.nodes.joint_client import Spinner
 
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 #: How long a goal may take on a loaded machine (the sim slows down with it: waits stretch).
@@ -89,17 +90,20 @@ class Outcome:
 
 class MotionClient:
     def __init__(self, namespace: str) -> None:
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context)
-        self.node = rclpy.create_node('motion_client', namespace=namespace,
-                                      context=self.context)
-        self.client = ActionClient(self.node, FollowJointTrajectory, 'follow_joint_trajectory')
         self.tf: list[TFMessage] = []
         self.static: dict[str, object] = {}
         self.joint_states: dict[float, dict[str, float]] = {}
         self.description: str | None = None
         self._lock = threading.Lock()
-        n = self.node
+        self._setpoints: dict[str, object] = {}
+        self._spinner = Spinner(lambda context: self._build(namespace, context))
+        self.context, self.executor = self._spinner.context, self._spinner.executor
+
+    def _build(self, namespace: str, context: rclpy.Context) -> Node:
+        """The client's node, every entity made before it spins."""
+        n = self.node = rclpy.create_node('motion_client', namespace=namespace,
+                                          context=context)
+        self.client = ActionClient(n, FollowJointTrajectory, 'follow_joint_trajectory')
         n.create_subscription(TFMessage, '/tf', self._on_tf, 100)
         n.create_subscription(TFMessage, '/tf_static', lambda m: self.static.update(
             {t.child_frame_id: t for t in m.transforms}), LATCHED)
@@ -107,18 +111,12 @@ class MotionClient:
                               lambda m: setattr(self, 'description', m.data), LATCHED)
         n.create_subscription(JointState, 'joint_states', self._on_joint_states, 100)
         self.trajectories = n.create_publisher(JointTrajectory, 'joint_trajectory', 10)
-        self._setpoints: dict[str, object] = {}
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(n)
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._spin, daemon=True)
-        self._thread.start()
+        return n
 
-    def _spin(self) -> None:
-        # Stops itself before close() shuts the executor down: shut down while spinning,
-        # the executor may trigger its destroyed guard condition (InvalidHandle, CI).
-        while not self._stop.is_set():
-            self.executor.spin_once(timeout_sec=0.1)
+    def _on_executor(self, call) -> None:
+        """Run `call` on the executor's thread, now (its next event, else)."""
+        self.executor.create_task(call)
+        self.executor.wake()
 
     def _on_tf(self, msg: TFMessage) -> None:
         with self._lock:
@@ -160,12 +158,12 @@ class MotionClient:
         # From the executor's thread: rclpy's ActionClient notes a goal only after sending
         # it, and an answer taken in between by the executor thread is dropped ("unexpected
         # goal response"), the goal then never seen to end (CI, against a quick server).
-        self.executor.create_task(send_now)
+        self._on_executor(send_now)
         return outcome
 
     def cancel(self, outcome: Outcome) -> None:
         """Cancel a running goal (from the executor's thread, as `send`)."""
-        self.executor.create_task(outcome.handle.cancel_goal_async)
+        self._on_executor(outcome.handle.cancel_goal_async)
 
     def run(self, g: FollowJointTrajectory.Goal, timeout_s: float = RESULT_S) -> Outcome:
         outcome = self.send(g)
@@ -233,9 +231,5 @@ class MotionClient:
         return angles
 
     def close(self) -> None:
-        self._stop.set()
-        self._thread.join(timeout=5.0)
-        self.executor.shutdown()
-        self.client.destroy()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
+        self.client.destroy()           # (a node's destroy leaves its action clients)
+        self._spinner.close()

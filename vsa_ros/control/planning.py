@@ -129,6 +129,10 @@ class _ChildProcess:
     def alive(self) -> bool:
         return self._process.is_alive()
 
+    @property
+    def pid(self) -> int | None:
+        return self._process.pid
+
     def close(self, timeout_s: float) -> None:
         self._conn.close()
         self._process.join(timeout_s)
@@ -166,7 +170,7 @@ class Planner:
     def child_pid(self) -> int | None:
         """The child process's pid while it lives (None in a thread-only planner)."""
         child = self._child
-        return child._process.pid if child is not None and child.alive else None
+        return child.pid if child is not None and child.alive else None
 
     def submit(self, job: PlanJob) -> None:
         self._jobs.put(job)
