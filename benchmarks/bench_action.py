@@ -34,7 +34,7 @@ from tf2_msgs.msg import TFMessage  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test' / 'system'))
 from motion_client import goal, MotionClient  # noqa: E402
 
-from vsa_ros.hand.description import description_path, load_hand  # noqa: E402
+from vsa_ros.description.description import description_path, load_description  # noqa: E402
 
 NS = 'bench_action'
 
@@ -44,7 +44,7 @@ def main() -> int:
     parser.add_argument('--goals', type=int, default=20)
     parser.add_argument('--tf-seconds', type=float, default=5.0)
     args = parser.parse_args()
-    joints = [n for f in load_hand(description_path('hand')).fingers for n in f.joint_names]
+    joints = [n for f in load_description(description_path('hand')).fingers for n in f.joint_names]
     proc = subprocess.Popen([str(Path(sys.prefix) / 'bin/vsa-bringup'), 'hand', 'sim',
                              '--no-object', '--namespace', NS],
                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)

@@ -70,8 +70,8 @@ HOLD_NM_PER_RAD = 1.2
 
 def hand_part(work: Path) -> dict[str, float]:
     """calibrate_hand_s and the hand's stiffness errors before and after."""
-    from vsa_ros.hand import hand_from_file
-    hand = hand_from_file(config_file('hand.yaml'))
+    from vsa_ros.model.build import model_from_file
+    hand = model_from_file(config_file('hand.yaml'))
     changes = {}
     for joint in hand.joint_names:
         spring, radius, pretension = HAND_TRUTH[joint.rsplit('_', 1)[1]]

@@ -1,8 +1,8 @@
 """Hand benchmark: the coupled inverse solve, the MuJoCo hand, the whole simulated hand.
 
-- hand_solve_ms_median: `CoupledHand.solve` for the 9 joints of config/hand.yaml (serial
+- hand_solve_ms_median: `CoupledModel.solve` for the 9 joints of config/hand.yaml (serial
   routing), 400 requests spread over the joints' working range. Goal ≤ 2 ms.
-- hand_sim_realtime_factor: `HandPlant` (9 joints, 18 tendons, motors, the object and its
+- hand_sim_realtime_factor: `MujocoPlant` (9 joints, 18 tendons, motors, the object and its
   contacts) at 1 kHz, headless, while the fingers close on the object and hold it (the
   demo's grasp): simulated / wall time. Goal ≥ 10.
 - hand_cpu_pct: ``vsa-bringup hand sim`` (plant, sensing, commander in one process) at 1×
@@ -44,10 +44,10 @@ import numpy as np
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 50))
 
-from vsa_ros.hand import hand_from_file  # noqa: E402
-from vsa_ros.hand.demo import GRASP_POSITION_RAD, grasp_stiffness  # noqa: E402
-from vsa_ros.hand.mujoco_plant import HandPlant  # noqa: E402
+from vsa_ros.cli.demo_postures import GRASP_POSITION_RAD, grasp_stiffness  # noqa: E402
+from vsa_ros.model.build import model_from_file  # noqa: E402
 from vsa_ros.paths import config_file  # noqa: E402
+from vsa_ros.sim.mujoco_plant import MujocoPlant  # noqa: E402
 
 PREFIX = Path(sys.prefix)
 CPU_MEASURE_S = 10.0
@@ -66,7 +66,7 @@ def solve_ms(hand) -> float:
 
 
 def sim_realtime_factor(hand) -> float:
-    plant = HandPlant(hand)
+    plant = MujocoPlant(hand)
     k = grasp_stiffness(hand, low=True)
     start = hand.solve(np.zeros(hand.size), k).motor_rad
     end = hand.solve(np.tile(GRASP_POSITION_RAD, len(hand.description.fingers)), k).motor_rad
@@ -149,7 +149,7 @@ def _request(hand, times, rows):
 
 def plan_ms_per_s(hand) -> float:
     from vsa_ros.control.trajectory import DesiredState, plan_trajectory
-    from vsa_ros.hand.params import hand_motion_limits
+    from vsa_ros.description.params import hand_motion_limits
     (q0, k0), (q1, _) = _poses(hand)
     k1 = grasp_stiffness(hand, low=False)
     request = _request(hand, (3.5, 7.0, 10.0), ((q1, k0), (q1, k1), (q0, k0)))
@@ -295,10 +295,10 @@ def trajectory_figures(hand, count: int = 20) -> dict[str, float]:
 
 
 def main() -> None:
-    hand = hand_from_file(config_file('hand.yaml'))
+    hand = model_from_file(config_file('hand.yaml'))
     np.set_printoptions(precision=4, suppress=True, linewidth=120)
     for routing in ('serial', 'through_axis'):
-        h = hand_from_file(config_file('hand.yaml'), routing)
+        h = model_from_file(config_file('hand.yaml'), routing)
         q = np.tile(GRASP_POSITION_RAD, 3)
         solved = h.solve(q, np.tile([0.9, 0.45, 0.25], 3))
         print(f'K of the index finger, {routing} routing, at q = {q[:3]} [N*m/rad]:')

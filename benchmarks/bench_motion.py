@@ -43,7 +43,7 @@ from vsa_ros.control.trajectory import (  # noqa: E402
     TrajectoryRequest,
 )
 from vsa_ros.experiment.dynamic import sine_frequencies, TrackProtocol  # noqa: E402
-from vsa_ros.hand.build import joint_hand  # noqa: E402
+from vsa_ros.model.build import joint_hand  # noqa: E402
 from vsa_ros.model.params import joint_from_yaml  # noqa: E402
 from vsa_ros.nodes.joint_client import JointClient  # noqa: E402
 from vsa_ros.paths import config_file  # noqa: E402

@@ -1,6 +1,6 @@
 # The hand of the thesis' next step (§5.3): three fingers of three antagonistic joints,
 # nine lever mechanisms, 18 motors. One description feeds the coupled model
-# (vsa_ros.hand.finger), the MuJoCo model generated from it (vsa_ros.hand.mjcf) and the
+# (vsa_ros.hand.finger), the MuJoCo model generated from it (vsa_ros.description.mjcf) and the
 # nodes (parameter hand_file). Lengths in m, masses in kg, angles in rad.
 #
 # Joint convention as the single joint (DESIGN §3): q = 0 with the link straight along its
@@ -75,7 +75,7 @@ routings:
       upper: [{joint: mcp, side: axis, radius_m: 0.0}, {joint: pip, side: axis, radius_m: 0.0}]
       lower: [{joint: mcp, side: axis, radius_m: 0.0}, {joint: pip, side: axis, radius_m: 0.0}]
 
-# MuJoCo model (vsa_ros.hand.mjcf): joint damping and dry friction as the single joint's
+# MuJoCo model (vsa_ros.description.mjcf): joint damping and dry friction as the single joint's
 # sim (config/sim.yaml dynamics), link inertia about the axis, the object to grasp.
 sim:
   timestep_s: 0.001

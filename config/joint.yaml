@@ -1,6 +1,6 @@
 # The single joint of the thesis (Chapter 2) as a description: one finger of one joint,
 # two cables through the two lever mechanisms of mechanism.yaml. The same format as
-# finger.yaml and hand.yaml (vsa_ros.hand.description); its names give the single joint's
+# finger.yaml and hand.yaml (vsa_ros.description.description); its names give the single joint's
 # contract (DESIGN §4): joint finger_joint, motors motor_upper/motor_lower, lever pots
 # lever_upper/lever_lower, its topics (stiffness_setpoint, ...) in the namespace vsa.
 #

@@ -2,7 +2,7 @@
 ``ros2 launch vsa_ros vsa.launch.py [description:=joint|finger|hand|FILE] [use_sim:=true]``.
 
 The node set of ``vsa-bringup DESCRIPTION sim|hardware`` (which this environment uses,
-having no launch_ros), from the same plan (`vsa_ros.hand.bringup_plan.launch_nodes`): the
+having no launch_ros), from the same plan (`vsa_ros.launch_plan.launch_nodes`): the
 joint (the default) starts sim_plant, pot_sensor and commander, or the epos4_driver of
 config/hardware.yaml in place of sim_plant with use_sim:=false; a finger or the hand starts
 hand_sim (MuJoCo), or the drivers of its drive plan and hand_pots, and hand_commander.
@@ -35,13 +35,13 @@ ARGUMENTS = {
 
 
 def _nodes(context):
-    from vsa_ros.hand.bringup_plan import launch_nodes
-    from vsa_ros.hand.description import description_path, load_hand
+    from vsa_ros.description.description import description_path, load_description
+    from vsa_ros.launch_plan import launch_nodes
 
     def arg(name):
         return LaunchConfiguration(name).perform(context)
     config = os.path.join(get_package_share_directory('vsa_ros'), 'config')
-    hand = load_hand(description_path(arg('description')), arg('routing'))
+    hand = load_description(description_path(arg('description')), arg('routing'))
     namespace = arg('namespace') or hand.namespace
     return [Node(package='vsa_ros', executable=n.executable, name=n.executable,
                  namespace=namespace, output='screen',

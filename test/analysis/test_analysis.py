@@ -103,8 +103,8 @@ def test_bags_that_cannot_be_analysed(tmp_path, capsys):
 
 
 def test_a_joint_of_a_description_is_read_by_the_names_its_bag_keeps(tmp_path):
-    from vsa_ros.hand.description import description_path, load_hand
-    channels = load_hand(description_path('hand')).channels('index_pip')
+    from vsa_ros.description.description import description_path, load_description
+    channels = load_description(description_path('hand')).channels('index_pip')
     bag = write_run(tmp_path / 'hand_run', 0.4, channels=channels,
                     extra={'stiffness_expected_nm_per_rad': 0.25})
     run = read_run(bag)          # a 'finger_joint' at 9 rad in the same message: not it

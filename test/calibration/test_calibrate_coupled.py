@@ -15,7 +15,7 @@ from vsa_ros.calibration.coupled import (
 )
 from vsa_ros.calibration.fit import joint_for
 from vsa_ros.calibration.observations import StepObservations
-from vsa_ros.hand.build import hand_from_file
+from vsa_ros.model.build import model_from_file
 from vsa_ros.paths import config_file
 from vsa_ros.sim.truth import write_truth_description
 
@@ -65,8 +65,8 @@ def _runs(believed, truth, joint):
 
 @pytest.fixture(scope='module')
 def finger(tmp_path_factory):
-    believed = hand_from_file(config_file('finger.yaml'))
-    truth = hand_from_file(write_truth_description(tmp_path_factory.mktemp('truth'),
+    believed = model_from_file(config_file('finger.yaml'))
+    truth = model_from_file(write_truth_description(tmp_path_factory.mktemp('truth'),
                                                    'finger', CHANGES))
     return believed, truth
 

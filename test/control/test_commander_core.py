@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from vsa_ros.control import Commander, CommanderConfig, Level, Mode
-from vsa_ros.hand.build import joint_hand
 from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve, stiffness_range
+from vsa_ros.model.build import joint_hand
 
 J = 'finger_joint'
 

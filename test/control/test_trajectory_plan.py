@@ -14,7 +14,7 @@ from vsa_ros.control.trajectory import (
     TrajectoryRejected,
     TrajectoryRequest,
 )
-from vsa_ros.hand.build import joint_hand
+from vsa_ros.model.build import joint_hand
 from vsa_ros.model.params import joint_from_yaml
 from vsa_ros.model.solver import solve_setpoint
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from vsa_ros.control.zeroing import motor_zero
+from vsa_ros.commissioning.zeroing import motor_zero
 from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve, ModelError
 
 
@@ -31,7 +31,7 @@ def test_slack_lever_cannot_zero(joint):
 
 
 def test_a_reading_that_moved_while_averaged_is_named():
-    from vsa_ros.control.zeroing import check_still
+    from vsa_ros.commissioning.zeroing import check_still
     steady = {'motor_upper': [1.0, 1.0005], 'lever_upper': [0.3, 0.31]}
     check_still(steady, ['motor_upper'])
     with pytest.raises(ModelError, match='motor_upper=0.003: moved 0.0030 rad'):

@@ -2,10 +2,10 @@
 
 import pytest
 
+from vsa_ros.description.description import JointChannels, SINGLE_JOINT
 from vsa_ros.experiment import plan_runs, Protocol
 from vsa_ros.experiment.protocol import GRAVITY
 from vsa_ros.experiment.target import experiment_target
-from vsa_ros.hand.description import JointChannels, SINGLE_JOINT
 
 PROTOCOL = Protocol(lever_angles_deg=(20.0, 40.0), joint_angles_deg=(0.0,), repeats=1)
 

@@ -1,6 +1,6 @@
 import pytest
 
-from vsa_ros.hand import hand_from_file
+from vsa_ros.model.build import model_from_file
 from vsa_ros.paths import config_file
 
 
@@ -11,9 +11,9 @@ def hand_file():
 
 @pytest.fixture(scope='session')
 def serial_hand(hand_file):
-    return hand_from_file(hand_file, 'serial')
+    return model_from_file(hand_file, 'serial')
 
 
 @pytest.fixture(scope='session')
 def axis_hand(hand_file):
-    return hand_from_file(hand_file, 'through_axis')
+    return model_from_file(hand_file, 'through_axis')

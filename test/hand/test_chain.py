@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from vsa_ros.hand.chain import Chain
 from vsa_ros.model.antagonistic import LinkParams
+from vsa_ros.model.chain import Chain
 
 
 def test_one_link_is_the_single_joint_link():
@@ -37,11 +37,11 @@ def test_inverse_dynamics_is_mujocos():
     MJCF of config/hand.yaml, at random states of all nine joints."""
     import mujoco
 
-    from vsa_ros.hand import hand_from_file
-    from vsa_ros.hand.mujoco_plant import HandPlant
+    from vsa_ros.model.build import model_from_file
     from vsa_ros.paths import config_file
-    hand = hand_from_file(config_file('hand.yaml'))
-    plant = HandPlant(hand, with_object=False)
+    from vsa_ros.sim.mujoco_plant import MujocoPlant
+    hand = model_from_file(config_file('hand.yaml'))
+    plant = MujocoPlant(hand, with_object=False)
     model, data = plant.model, plant.data
     model.opt.gravity[:] = 0.0
     dofs = np.array([model.jnt_dofadr[model.joint(n).id] for n in hand.joint_names])

@@ -6,8 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from vsa_ros.hand import build_hand, HandInfeasible
-from vsa_ros.hand.description import hand_from_mapping
+from vsa_ros.description.description import description_from_mapping
+from vsa_ros.model.build import build_model
+from vsa_ros.model.coupled import JointInfeasible
 from vsa_ros.model.errors import ModelError
 from vsa_ros.model.params import joint_from_yaml
 from vsa_ros.model.solver import solve_setpoint
@@ -21,7 +22,7 @@ def one_joint_hand():
     """The single joint of config/mechanism.yaml as a hand of one finger of one joint."""
     single = joint_from_yaml()
     link = single.link
-    return build_hand(hand_from_mapping({
+    return build_model(description_from_mapping({
         'routing': 'none', 'routings': {'none': {}},
         'mechanisms': {'m': str(config_file('mechanism.yaml'))},
         'fingers': {'f': {'joints': [{
@@ -44,7 +45,7 @@ def test_one_joint_is_the_single_joint_to_1e9(k, q, tau):
 
 def test_one_joint_refuses_what_the_single_joint_refuses():
     hand, single = one_joint_hand()
-    with pytest.raises(HandInfeasible) as caught:
+    with pytest.raises(JointInfeasible) as caught:
         hand.solve([0.2], [50.0])
     assert caught.value.joint == 'f_j' and caught.value.field == 'f_j.stiffness'
     assert 'outside the reachable' in str(caught.value)
@@ -104,7 +105,7 @@ def test_distal_cables_raise_the_least_proximal_stiffness(serial_hand, axis_hand
     k = K.copy()
     k[0] = 0.2
     axis_hand.solve(Q, k)                    # reachable when the cables pass the axis
-    with pytest.raises(HandInfeasible) as caught:
+    with pytest.raises(JointInfeasible) as caught:
         serial_hand.solve(Q, k)
     assert caught.value.joint == 'index_mcp'
     assert 'from the distal cables crossing it' in caught.value.reason
@@ -119,7 +120,7 @@ def test_distal_cables_raise_the_least_proximal_stiffness(serial_hand, axis_hand
 def test_bad_requests_name_joint_field_and_value(serial_hand, joint, field, value, reason):
     q, k = Q.copy(), K.copy()
     (q if field == 'position' else k)[joint] = value
-    with pytest.raises(HandInfeasible) as caught:
+    with pytest.raises(JointInfeasible) as caught:
         serial_hand.solve(q, k)
     name = serial_hand.joint_names[joint]
     assert caught.value.field == f'{name}.{field}' and reason in str(caught.value)
@@ -133,16 +134,16 @@ def test_a_request_of_the_wrong_size_is_refused(serial_hand):
 def test_a_load_no_cable_can_hold_names_the_joint(serial_hand):
     tau = np.zeros(9)
     tau[5] = -5.0
-    with pytest.raises(HandInfeasible) as caught:
+    with pytest.raises(JointInfeasible) as caught:
         serial_hand.solve(Q, K, tau)
     assert caught.value.joint == 'middle_dip' and 'cable tension' in caught.value.reason
 
 
 @pytest.mark.parametrize('routing', ['serial', 'through_axis'])
 def test_the_batched_solve_is_the_solve_of_each_sample(hand_file, routing):
-    from vsa_ros.hand import hand_from_file
-    from vsa_ros.hand.coupled import HandInfeasible
-    hand = hand_from_file(hand_file, routing)
+    from vsa_ros.model.build import model_from_file
+    from vsa_ros.model.coupled import JointInfeasible
+    hand = model_from_file(hand_file, routing)
     rng = np.random.default_rng(3)
     q = rng.uniform(0.0, 0.6, (120, hand.size))
     k = rng.uniform(0.6, 1.0, (120, hand.size))
@@ -153,7 +154,7 @@ def test_the_batched_solve_is_the_solve_of_each_sample(hand_file, routing):
     for s in range(q.shape[0]):
         try:
             want = hand.solve(q[s], k[s], external_torque_nm=-tau[s]).motor_rad
-        except HandInfeasible:
+        except JointInfeasible:
             assert np.isnan(batched[s]).all(), s
             continue
         solvable += 1

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 import yaml
 
-from vsa_ros.hand.description import hand_from_mapping, load_hand
+from vsa_ros.description.description import description_from_mapping, load_description
 from vsa_ros.model.errors import ModelError
 
 
 def test_the_shipped_hand_has_nine_joints_and_18_cables(hand_file):
-    hand = load_hand(hand_file)
+    hand = load_description(hand_file)
     assert [f.name for f in hand.fingers] == ['index', 'middle', 'thumb']
     assert len(hand.joint_names) == 9 and len(hand.cable_names) == 18
     assert hand.routing_name == 'serial'
@@ -26,13 +26,13 @@ def test_the_shipped_hand_has_nine_joints_and_18_cables(hand_file):
 
 
 def test_the_routing_can_be_chosen(hand_file):
-    hand = load_hand(hand_file, 'through_axis')
+    hand = load_description(hand_file, 'through_axis')
     r = hand.finger('thumb').routing
     assert np.count_nonzero(r) == 6 and hand.routing_name == 'through_axis'
 
 
 def test_fingers_can_be_picked(hand_file):
-    hand = load_hand(hand_file, fingers=['thumb'])
+    hand = load_description(hand_file, fingers=['thumb'])
     assert hand.joint_names == ['thumb_mcp', 'thumb_pip', 'thumb_dip']
 
 
@@ -60,5 +60,5 @@ def test_a_malformed_entry_is_named(hand_file, change, field):
     data['fingers']['index']['joints'] = copy.deepcopy(data['fingers']['index']['joints'])
     change(data)
     with pytest.raises(ModelError) as caught:
-        hand_from_mapping(data)
+        description_from_mapping(data)
     assert caught.value.field == field

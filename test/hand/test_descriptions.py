@@ -8,35 +8,35 @@ import pytest
 import yaml
 
 from vsa_ros.client.trajectory_csv import read_trajectory_csv, TrajectoryFileError
-from vsa_ros.epos4.params import analog_wiring, epos4_driver_values
-from vsa_ros.hand.build import build_hand
-from vsa_ros.hand.description import (
+from vsa_ros.description.description import (
     check_drive_plan,
     description_path,
     DescriptionError,
-    load_hand,
+    load_description,
 )
-from vsa_ros.hand.topics import hand_topics
+from vsa_ros.description.topics import description_topics
+from vsa_ros.epos4.params import analog_wiring, epos4_driver_values
+from vsa_ros.model.build import build_model
 from vsa_ros.model.params import joint_from_yaml
 from vsa_ros.model.solver import solve_setpoint
 from vsa_ros.paths import config_file
 
 
 def test_joint_yaml_names_the_single_joints_contract():
-    joint = load_hand(description_path('joint'))
+    joint = load_description(description_path('joint'))
     assert (joint.namespace, joint.plant) == ('vsa', 'analytic')
     assert joint.joint_names == ['finger_joint']
     assert joint.cable_names == ['motor_upper', 'motor_lower']
     assert joint.pot_channels == ['lever_upper', 'lever_lower', 'finger_joint']
     assert joint.joint_topic('finger_joint', 'stiffness_setpoint') == 'stiffness_setpoint'
-    topics = hand_topics(joint)
+    topics = description_topics(joint)
     assert {'stiffness_setpoint', 'position_setpoint', 'stiffness_estimate',
             'pot_raw/lever_upper', 'joint_trajectory'} <= set(topics)
 
 
 def test_joint_yaml_is_the_single_joints_model():
     single = joint_from_yaml()
-    hand = build_hand(load_hand(description_path('joint')))
+    hand = build_model(load_description(description_path('joint')))
     for k, q in ((0.3, 0.0), (0.8, 0.25), (1.5, -0.4)):
         s = solve_setpoint(single, k, q)
         h = hand.solve(np.array([q]), np.array([k]))
@@ -45,19 +45,19 @@ def test_joint_yaml_is_the_single_joints_model():
 
 
 def test_finger_yaml_is_one_vertical_finger_of_three_coupled_joints():
-    finger = load_hand(description_path('finger'))
+    finger = load_description(description_path('finger'))
     (only,) = finger.fingers
     assert only.plane == 'vertical' and finger.namespace == 'finger'
     assert finger.joint_names == ['finger_mcp', 'finger_pip', 'finger_dip']
     assert len(finger.cable_names) == 6 and finger.lever_names[0] == 'finger_mcp_lever_upper'
     assert only.routing[4, 0] != 0                      # the dip cables cross the mcp
-    torque = build_hand(finger).chain.torque(np.zeros(3))
+    torque = build_model(finger).chain.torque(np.zeros(3))
     assert np.all(torque < 0)                           # its weight loads every joint
     assert torque[0] < torque[1] < torque[2]            # the mcp carries the most
 
 
 def test_the_hand_keeps_its_names():
-    hand = load_hand(description_path('hand'))
+    hand = load_description(description_path('hand'))
     assert hand.namespace == 'hand' and hand.joint_names[0] == 'index_mcp'
     assert hand.cable_names[:2] == ['index_mcp_upper', 'index_mcp_lower']
     assert hand.lever_names[0] == 'index_mcp_lever_upper'
@@ -107,7 +107,7 @@ def test_a_bad_description_is_refused_naming_file_key_and_value(tmp_path, change
                                                                 value):
     path = _finger(tmp_path, change)
     with pytest.raises(DescriptionError) as caught:
-        load_hand(path)
+        load_description(path)
     assert caught.value.field == field and caught.value.value == value
     assert str(path) in str(caught.value) and field in str(caught.value)
 
@@ -119,12 +119,12 @@ def test_a_name_given_twice_is_refused_not_dropped(tmp_path):
     body = text[text.index('  finger:\n'):text.index('\nrouting:')]
     path = _write(tmp_path, text.replace(body, body + '\n' + body))
     with pytest.raises(DescriptionError, match='finger.*given twice') as caught:
-        load_hand(path)
+        load_description(path)
     assert str(path) in str(caught.value)
 
 
 def test_a_drive_plan_must_drive_every_motor_and_read_every_pot():
-    finger = load_hand(description_path('finger'))
+    finger = load_description(description_path('finger'))
     plan = config_file('presets/finger_drives.yaml')
     values = epos4_driver_values(plan)
     drives = [d for b in values['buses'] for d in values[f'bus.{b}.drives']]
@@ -140,7 +140,7 @@ def test_a_drive_plan_must_drive_every_motor_and_read_every_pot():
     with pytest.raises(DescriptionError, match='finger_dip_lever_lower') as caught:
         check_drive_plan(finger, drives, list(analog_wiring(values))[:-1], str(plan))
     assert caught.value.field == 'analog_channels'
-    joint = load_hand(description_path('joint'))
+    joint = load_description(description_path('joint'))
     hardware = epos4_driver_values(config_file('hardware.yaml'))
     check_drive_plan(joint, hardware['bus.can0.drives'], list(analog_wiring(hardware)),
                      'hardware.yaml')

@@ -10,14 +10,14 @@ from vsa_ros.control.trajectory import (
     plan_trajectory,
     TrajectoryRequest,
 )
-from vsa_ros.hand import hand_from_file
-from vsa_ros.hand.mujoco_plant import HandPlant
+from vsa_ros.model.build import model_from_file
 from vsa_ros.paths import config_file
+from vsa_ros.sim.mujoco_plant import MujocoPlant
 
 
 @pytest.fixture(scope='module')
 def hand():
-    return hand_from_file(config_file('hand.yaml'))
+    return model_from_file(config_file('hand.yaml'))
 
 
 def _track(hand, feedforward: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -30,7 +30,7 @@ def _track(hand, feedforward: bool) -> tuple[np.ndarray, np.ndarray]:
                                 positions=((0.6, 0.8, 0.7),))
     plan = plan_trajectory(hand, request, DesiredState(q0, k), MotionLimits(
         max_motor_speed_rad_s=3.0, feedforward=feedforward), 0.0)
-    plant = HandPlant(hand, with_object=False)
+    plant = MujocoPlant(hand, with_object=False)
     start = hand.solve(q0, k).motor_rad
     plant.set_state(q0, start)
     for _ in range(300):

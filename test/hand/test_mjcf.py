@@ -4,8 +4,8 @@ of the model (one description, no second copy); the plant holds a solved request
 import numpy as np
 import pytest
 
-from vsa_ros.hand.mjcf import hand_mjcf
-from vsa_ros.hand.mujoco_plant import HandPlant
+from vsa_ros.description.mjcf import description_mjcf
+from vsa_ros.sim.mujoco_plant import MujocoPlant
 
 Q = np.tile([0.2, 0.4, 0.3], 3)
 K = np.tile([0.6, 0.3, 0.2], 3)
@@ -14,7 +14,7 @@ K = np.tile([0.6, 0.3, 0.2], 3)
 @pytest.mark.parametrize('routing', ['serial_hand', 'axis_hand'])
 def test_mujoco_moment_arms_are_the_routing_matrix(request, routing):
     hand = request.getfixturevalue(routing)
-    plant = HandPlant(hand, with_object=False)
+    plant = MujocoPlant(hand, with_object=False)
     rng = np.random.default_rng(1)
     for q in [np.zeros(9), *rng.uniform(-1.3, 1.3, (20, 9))]:
         plant.set_state(q, np.zeros(18))
@@ -23,7 +23,7 @@ def test_mujoco_moment_arms_are_the_routing_matrix(request, routing):
 
 def test_the_model_has_what_the_description_says(serial_hand):
     import mujoco
-    model = mujoco.MjModel.from_xml_string(hand_mjcf(serial_hand.description))
+    model = mujoco.MjModel.from_xml_string(description_mjcf(serial_hand.description))
     assert model.ntendon == 18 and model.nu == 18
     assert [model.tendon(i).name for i in range(18)] == serial_hand.cable_names
     assert model.njnt == 9 + 1                  # the hinges and the object's free joint
@@ -34,7 +34,7 @@ def test_the_model_has_what_the_description_says(serial_hand):
 
 def test_the_plant_holds_a_solved_request_and_reads_its_levers(serial_hand):
     solved = serial_hand.solve(Q, K)
-    plant = HandPlant(serial_hand, with_object=False)
+    plant = MujocoPlant(serial_hand, with_object=False)
     plant.set_state(Q, solved.motor_rad)
     for _ in range(300):
         plant.step(solved.motor_rad)
@@ -48,7 +48,7 @@ def test_the_plant_holds_a_solved_request_and_reads_its_levers(serial_hand):
 
 def test_a_stalled_motor_stays_where_it_was(serial_hand):
     solved = serial_hand.solve(Q, K)
-    plant = HandPlant(serial_hand, with_object=False)
+    plant = MujocoPlant(serial_hand, with_object=False)
     plant.set_state(Q, solved.motor_rad)
     plant.stalled[4] = True
     target = solved.motor_rad + 0.2
@@ -62,7 +62,7 @@ def test_probing_the_sim_gives_the_models_stiffness_matrix(serial_hand):
     """What a tester measures (±torque on each joint, motors held) is K of the model,
     off-diagonals included."""
     solved = serial_hand.solve(Q, K)
-    plant = HandPlant(serial_hand, with_object=False)
+    plant = MujocoPlant(serial_hand, with_object=False)
     plant.set_state(Q, solved.motor_rad)
     measured = plant.measure_stiffness(0.005)
     model = solved.stiffness_matrix_nm_per_rad
@@ -75,7 +75,7 @@ def test_probing_the_sim_gives_the_models_stiffness_matrix(serial_hand):
 def test_mujocos_restoring_torques_give_the_models_stiffness_matrix(request, routing):
     hand = request.getfixturevalue(routing)
     solved = hand.solve(Q, K)
-    plant = HandPlant(hand, with_object=False)
+    plant = MujocoPlant(hand, with_object=False)
     plant.set_state(Q, solved.motor_rad)
     measured = plant.restoring_stiffness(1e-3)
     assert np.abs(measured - solved.stiffness_matrix_nm_per_rad).max() < 1e-5

@@ -5,13 +5,13 @@ frequency, each within 2 %."""
 import numpy as np
 import pytest
 
-from vsa_ros.hand import build_hand
-from vsa_ros.hand.description import hand_from_mapping
-from vsa_ros.hand.mujoco_plant import HandPlant
+from vsa_ros.description.description import description_from_mapping
+from vsa_ros.model.build import build_model
 from vsa_ros.model.params import joint_from_yaml
 from vsa_ros.model.solver import solve_setpoint
 from vsa_ros.paths import config_file
 from vsa_ros.sim import plant as single_sim
+from vsa_ros.sim.mujoco_plant import MujocoPlant
 
 Q0 = 0.2
 
@@ -22,7 +22,7 @@ def pair():
     single = joint_from_yaml()
     dynamics = single_sim.JointDynamics()
     link = single.link
-    hand = build_hand(hand_from_mapping({
+    hand = build_model(description_from_mapping({
         'routing': 'none', 'routings': {'none': {}},
         'mechanisms': {'m': str(config_file('mechanism.yaml'))},
         'fingers': {'f': {'joints': [{
@@ -51,7 +51,7 @@ def run_single(params, start, targets, torque, steps):
 
 
 def run_mujoco(hand, start, targets, torque, steps):
-    plant = HandPlant(hand, with_object=False)
+    plant = MujocoPlant(hand, with_object=False)
     plant.set_state([Q0], start)
     out = np.empty(steps)
     for i in range(steps):

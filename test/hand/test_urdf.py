@@ -7,18 +7,24 @@ import mujoco
 import numpy as np
 import pytest
 
-from vsa_ros.hand.description import description_path, load_hand
-from vsa_ros.hand.mjcf import hand_mjcf
-from vsa_ros.hand.urdf import frame_poses, hand_urdf, kinematic_tree, ROOT_LINK, tip_frame
+from vsa_ros.description.description import description_path, load_description
+from vsa_ros.description.mjcf import description_mjcf
+from vsa_ros.description.urdf import (
+    description_urdf,
+    frame_poses,
+    kinematic_tree,
+    ROOT_LINK,
+    tip_frame,
+)
 
 
 @pytest.fixture(params=['joint', 'finger', 'hand'])
 def description(request):
-    return load_hand(description_path(request.param))
+    return load_description(description_path(request.param))
 
 
 def test_every_joint_is_a_revolute_joint_with_its_range_and_its_link(description):
-    robot = ET.fromstring(hand_urdf(description))
+    robot = ET.fromstring(description_urdf(description))
     joints = {j.get('name'): j for j in robot.iter('joint')}
     links = {link.get('name'): link for link in robot.iter('link')}
     assert ROOT_LINK in links
@@ -47,7 +53,7 @@ def test_every_joint_is_a_revolute_joint_with_its_range_and_its_link(description
 
 
 def test_the_forward_kinematics_are_mujocos(description):
-    model = mujoco.MjModel.from_xml_string(hand_mjcf(description, with_object=False))
+    model = mujoco.MjModel.from_xml_string(description_mjcf(description, with_object=False))
     data = mujoco.MjData(model)
     rng = np.random.default_rng(3)
     names = [n for f in description.fingers for n in f.joint_names]
@@ -66,7 +72,7 @@ def test_the_forward_kinematics_are_mujocos(description):
 
 
 def test_a_tip_is_its_last_link_s_length_out_along_the_link():
-    finger = load_hand(description_path('finger'))
+    finger = load_description(description_path('finger'))
     angles = {'finger_mcp': 0.3, 'finger_pip': 0.4, 'finger_dip': 0.2}
     poses = frame_poses(finger, angles)
     (f,) = finger.fingers

@@ -4,7 +4,7 @@ responses to its two motors (levers rise with either; the joint turns + with the
 
 import pytest
 
-from vsa_ros.hand.wiring import diagnose, findings, JointPlan
+from vsa_ros.commissioning.wiring import diagnose, findings, JointPlan
 
 PLAN = JointPlan('j', ('up', 'low'), ('lever_u', 'lever_l', 'q'),
                  {'lever_u': 'up:1', 'q': 'up:2', 'lever_l': 'low:1'},
@@ -51,7 +51,7 @@ def test_both_motors_reversed_is_the_simpler_story_than_three_reversed_pots():
 
 
 def test_a_pot_found_nowhere_is_looked_for_on_the_inputs_no_joint_explains():
-    from vsa_ros.hand.wiring import locate_elsewhere
+    from vsa_ros.commissioning.wiring import locate_elsewhere
     responses = {'up:1': LEVER, 'up:2': NONE, 'low:1': LEVER, 'low:2': NONE,
                  'other:1': (0.0, 0.0), 'other:2': (-0.03, 0.03)}     # q, mounted reversed
     d = diagnose(PLAN, responses, threshold_v=0.005)

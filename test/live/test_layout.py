@@ -70,16 +70,16 @@ DESCRIPTION_TYPES = {'trajectory_desired': 'sensor_msgs/msg/JointState',
 
 @pytest.mark.parametrize('name', ['finger', 'hand'])
 def test_a_descriptions_shipped_layout_is_current_and_plots_its_own_topics(name):
-    from vsa_ros.hand.description import description_path, load_hand
-    from vsa_ros.hand.topics import hand_topics
+    from vsa_ros.description.description import description_path, load_description
+    from vsa_ros.description.topics import description_topics
     from vsa_ros.live.layout import description_layout, description_plots
-    hand = load_hand(description_path(name))
+    hand = load_description(description_path(name))
     shipped = SHIPPED.parent / f'{name}.json'
     assert shipped.read_text(encoding='utf-8') == layout_json(hand.namespace, hand), \
         f'regenerate: python -m vsa_ros.live.layout --description {name} > {shipped.name}'
     plots = description_plots(hand)
     assert len(plots) == 2 * len(hand.fingers)
-    topics = set(hand_topics(hand))
+    topics = set(description_topics(hand))
     plotted = set()
     for series in plots.values():
         for _label, topic, path in series:
@@ -99,7 +99,7 @@ def test_a_descriptions_shipped_layout_is_current_and_plots_its_own_topics(name)
 
 
 def test_the_joint_description_gets_the_joints_layout():
-    from vsa_ros.hand.description import description_path, load_hand
+    from vsa_ros.description.description import description_path, load_description
     from vsa_ros.live.layout import description_layout
-    hand = load_hand(description_path('joint'))
+    hand = load_description(description_path('joint'))
     assert description_layout(hand).to_json() == joint_layout('vsa').to_json()

@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from vsa_ros.hand.bringup_plan import launch_nodes, MODE_PARTS, NODES, PARTS
-from vsa_ros.hand.description import description_path, load_hand
+from vsa_ros.description.description import description_path, load_description
+from vsa_ros.launch_plan import launch_nodes, MODE_PARTS, NODES, PARTS
 
 LAUNCH = Path(__file__).resolve().parents[2] / 'launch' / 'vsa.launch.py'
 HAND_LAUNCH = LAUNCH.parent / 'hand.launch.py'
@@ -14,8 +14,8 @@ CONFIG = LAUNCH.parents[1] / 'config'
 
 
 def _plan(name, use_sim=True, **kwargs):
-    return {n.executable: n for n in launch_nodes(load_hand(description_path(name)), use_sim,
-                                                  **kwargs)}
+    hand = load_description(description_path(name))
+    return {n.executable: n for n in launch_nodes(hand, use_sim, **kwargs)}
 
 
 def test_the_launch_file_takes_a_description_and_starts_the_plan_of_it():
@@ -42,7 +42,7 @@ def test_the_joint_starts_the_bringup_node_set_with_its_files(mode):
 @pytest.mark.parametrize('name', ['finger', 'hand'])
 @pytest.mark.parametrize('mode', ['sim', 'hardware'])
 def test_a_description_starts_the_parts_of_its_mode_on_its_own_file(name, mode):
-    hand = load_hand(description_path(name))
+    hand = load_description(description_path(name))
     nodes = _plan(name, mode == 'sim', routing='through_axis')
     assert set(nodes) == {NODES['mujoco'][p] for p in MODE_PARTS[mode]} | \
         {'robot_state_publisher'}

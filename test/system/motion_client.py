@@ -213,7 +213,7 @@ class MotionClient:
         """The last `messages` /tf messages, each matched with the joint_states message of
         the same stamp: every frame of `frames` where the description's forward kinematics
         put it at those angles (at least half of them matched). The last angles."""
-        from vsa_ros.hand.urdf import frame_poses, ROOT_LINK
+        from vsa_ros.description.urdf import frame_poses, ROOT_LINK
         assert self.wait_until(lambda: len(self.tf) > messages, 30)
         checked, angles = 0, {}
         for msg in list(self.tf)[-messages:]:

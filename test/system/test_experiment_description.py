@@ -23,7 +23,7 @@ def _experiment(tmp_path, *args, timeout=240):
 
 
 def test_a_joint_of_the_hand_is_measured_and_calibrated_to_its_truth(tmp_path):
-    from vsa_ros.hand.build import hand_from_file
+    from vsa_ros.model.build import model_from_file
     from vsa_ros.sim.truth import write_truth_description
     truth = write_truth_description(tmp_path / 'truth', 'hand', {
         'index_dip': {'spring_rate_scale': 1.1, 'joint_radius_scale': 0.95}})
@@ -59,7 +59,7 @@ def test_a_joint_of_the_hand_is_measured_and_calibrated_to_its_truth(tmp_path):
     assert fit.returncode == 0, fit.stderr
     summary = json.loads(fit.stdout.strip().splitlines()[-1])['index_dip']
     assert 'scale.spring_rate_n_per_mm' in summary, summary
-    true_hand, calibrated = hand_from_file(truth), hand_from_file(out)
+    true_hand, calibrated = model_from_file(truth), model_from_file(out)
     i = true_hand.joint_names.index('index_dip')
     true_rate = true_hand.joints[i].curve.scale.spring_rate_n_per_mm
     assert summary['scale.spring_rate_n_per_mm']['value'] == pytest.approx(true_rate,

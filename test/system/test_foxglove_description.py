@@ -68,8 +68,8 @@ def test_a_client_drives_one_joint_of_the_finger_and_is_refused_a_bad_setpoint()
 def test_the_3d_panel_gets_the_urdf_and_the_frames_of_the_finger():
     """What the layout's 3D panel subscribes to: robot_description and /tf_static (latched:
     a client that comes later still gets them) and /tf, moving with the joints."""
-    from vsa_ros.hand.description import description_path, load_hand
-    from vsa_ros.hand.urdf import hand_urdf
+    from vsa_ros.description.description import description_path, load_description
+    from vsa_ros.description.urdf import description_urdf
     port = free_port()
     proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'finger', 'sim', '--namespace',
                              'fg3d', '--no-object', '--foxglove', '--foxglove-port', str(port)],
@@ -84,7 +84,7 @@ def test_the_3d_panel_gets_the_urdf_and_the_frames_of_the_finger():
         time.sleep(1.0)                     # well after they were published
         urdf = decode_cdr('std_msgs/msg/String',
                           client.next_message(client.subscribe(topics[0]), 10)[1]).data
-        assert urdf == hand_urdf(load_hand(description_path('finger')))
+        assert urdf == description_urdf(load_description(description_path('finger')))
         static = decode_cdr('tf2_msgs/msg/TFMessage',
                             client.next_message(client.subscribe(topics[1]), 10)[1])
         assert {t.child_frame_id for t in static.transforms} == {'finger_base', 'finger_tip'}

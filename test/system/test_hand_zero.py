@@ -20,9 +20,9 @@ from sensor_msgs.msg import JointState
 from stack_cli import starved_config, starved_drive_plan
 from std_msgs.msg import Float64
 
+from vsa_ros.cli.demo_postures import grasp_stiffness
 from vsa_ros.cli.zero import main as vsa_zero
-from vsa_ros.hand import hand_from_file
-from vsa_ros.hand.demo import grasp_stiffness
+from vsa_ros.model.build import model_from_file
 from vsa_ros.paths import config_file
 
 PREFIX = Path(sys.prefix)
@@ -81,7 +81,7 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
                              '--hardware', str(drives),
                              '--config-dir', str(starved_config(tmp_path))],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    hand = hand_from_file(config_file(f'{name}.yaml'))
+    hand = model_from_file(config_file(f'{name}.yaml'))
     motor_count = len(hand.cable_names)
     context = rclpy.Context()
     rclpy.init(context=context)

@@ -9,12 +9,12 @@ from motion_client import goal, MotionClient
 import pytest
 from stack_cli import _start, _stop
 
-from vsa_ros.hand.description import description_path, load_hand
-from vsa_ros.hand.urdf import tip_frame
+from vsa_ros.description.description import description_path, load_description
+from vsa_ros.description.urdf import tip_frame
 
 NS = 'motion_hand'
 SUCCEEDED, ABORTED = 4, 6
-HAND = load_hand(description_path('hand'))
+HAND = load_description(description_path('hand'))
 JOINTS = [n for f in HAND.fingers for n in f.joint_names]
 
 

@@ -15,8 +15,8 @@ from rclpy.parameter import parameter_value_to_python
 from stack_cli import _start, _stop
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from vsa_ros.hand.description import description_path, load_hand
-from vsa_ros.hand.urdf import hand_urdf
+from vsa_ros.description.description import description_path, load_description
+from vsa_ros.description.urdf import description_urdf
 
 NS = 'motion_joint'
 Q, K = 'finger_joint', 'finger_joint_stiffness'
@@ -162,8 +162,8 @@ def test_a_topic_trajectory_preempts_the_goal(joint):
 
 
 def test_robot_description_and_tf_follow_the_description(joint):
-    description = load_hand(description_path('joint'))
-    urdf = hand_urdf(description)
+    description = load_description(description_path('joint'))
+    urdf = description_urdf(description)
     assert joint.wait_until(lambda: joint.description is not None, 30)
     assert joint.description == urdf
     client = joint.node.create_client(GetParameters, 'robot_state_publisher/get_parameters')

@@ -11,7 +11,7 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import get_typestore, Stores
 import yaml
 
-from vsa_ros.hand.description import JointChannels
+from vsa_ros.description.description import JointChannels
 
 __all__ = ['RunData', 'StepData', 'read_run', 'AnalysisError', 'Series', 'DynamicRun',
            'read_dynamic_run', 'protocol_of']

@@ -114,14 +114,14 @@ def _calibrate_description(runs, args) -> int:
     from vsa_ros.calibration import CalibrationError
     from vsa_ros.calibration.coupled import calibrate_joints, coupled_steps
     from vsa_ros.calibration.overlay import json_summary
-    from vsa_ros.hand.build import hand_from_file
-    from vsa_ros.hand.description import description_path
-    from vsa_ros.hand.variant import write_variant
+    from vsa_ros.description.description import description_path
+    from vsa_ros.description.variant import write_variant
+    from vsa_ros.model.build import model_from_file
     names = {r.settings.get('description', '') for r in runs}
     if len(names) != 1:
         raise ValueError(f'runs of several descriptions {sorted(names)}: calibrate them apart')
     path = description_path(names.pop())
-    hand = hand_from_file(path)
+    hand = model_from_file(path)
     try:
         results, _ = calibrate_joints(hand, coupled_steps(runs, hand),
                                       bootstrap=args.bootstrap)

@@ -19,9 +19,9 @@ import numpy as np
 from vsa_ros.analysis.bags import RunData
 from vsa_ros.calibration.fit import calibrate, Calibration, joint_for
 from vsa_ros.calibration.observations import CalibrationError, StepObservations, steps_from_runs
-from vsa_ros.hand.coupled import CoupledHand
-from vsa_ros.hand.description import mechanism_file
+from vsa_ros.description.description import mechanism_file
 from vsa_ros.model.antagonistic import AntagonisticJoint
+from vsa_ros.model.coupled import CoupledModel
 from vsa_ros.model.params import mechanism_values
 
 __all__ = ['CoupledSteps', 'joint_prior', 'own_view', 'calibration_order',
@@ -48,7 +48,7 @@ class CoupledSteps:
     motor_rad: np.ndarray
 
 
-def joint_prior(hand: CoupledHand, joint: str) -> dict[str, float]:
+def joint_prior(hand: CoupledModel, joint: str) -> dict[str, float]:
     """The mechanism values one joint of `hand` is built from (its mechanism file, with
     the description's radius, limit and link)."""
     description = hand.description
@@ -64,7 +64,7 @@ def joint_prior(hand: CoupledHand, joint: str) -> dict[str, float]:
     return values
 
 
-def own_view(hand: CoupledHand, joint: str, position_rad: np.ndarray, motor_rad: np.ndarray
+def own_view(hand: CoupledModel, joint: str, position_rad: np.ndarray, motor_rad: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The joint as if alone, per state (rows): its two motors' angles with the other joints'
     part of its cables' deflection moved onto them (a cable crossing a proximal joint
@@ -87,21 +87,21 @@ def own_view(hand: CoupledHand, joint: str, position_rad: np.ndarray, motor_rad:
     return motors[:, 0], motors[:, 1], extra
 
 
-def _own_cables(hand: CoupledHand, joint: str) -> tuple[str, str]:
+def _own_cables(hand: CoupledModel, joint: str) -> tuple[str, str]:
     channels = hand.description.channels(joint)
     return channels.motor_upper, channels.motor_lower
 
 
-def calibration_order(hand: CoupledHand, joints: Sequence[str]) -> list[str]:
+def calibration_order(hand: CoupledModel, joints: Sequence[str]) -> list[str]:
     """Distal joints first (their cables cross the proximal ones), fingers in order."""
     depth = {name: d for f in hand.description.fingers
              for d, name in enumerate(f.joint_names)}
     return sorted(joints, key=lambda j: -depth[j])
 
 
-def calibrate_joints(hand: CoupledHand, runs: Mapping[str, CoupledSteps], *,
+def calibrate_joints(hand: CoupledModel, runs: Mapping[str, CoupledSteps], *,
                      keys: Sequence[str] = MECHANISM_KEYS, bootstrap: int = 0
-                     ) -> tuple[dict[str, Calibration], CoupledHand]:
+                     ) -> tuple[dict[str, Calibration], CoupledModel]:
     """Fit each joint of `runs` (joint -> its steps), distal first, each with the crossing
     cables of the mechanisms fitted before it; (joint -> its calibration, the hand with
     every fitted joint).
@@ -113,7 +113,7 @@ def calibrate_joints(hand: CoupledHand, runs: Mapping[str, CoupledSteps], *,
     joints = list(hand.joints)
     for joint in calibration_order(hand, list(runs)):
         data = runs[joint]
-        current = CoupledHand(hand.description, joints, hand.gravity_m_per_s2)
+        current = CoupledModel(hand.description, joints, hand.gravity_m_per_s2)
         upper, lower, extra = own_view(current, joint, data.position_rad, data.motor_rad)
         steps = dataclasses.replace(data.steps, motor_upper_rad=upper, motor_lower_rad=lower,
                                     extra_torque_nm=extra)
@@ -125,10 +125,10 @@ def calibrate_joints(hand: CoupledHand, runs: Mapping[str, CoupledSteps], *,
                                       link=old.link, joint_limit_rad=old.joint_limit_rad,
                                       max_lever_angle_rad=old.max_lever_angle_rad,
                                       friction=fitted.friction)
-    return results, CoupledHand(hand.description, joints, hand.gravity_m_per_s2)
+    return results, CoupledModel(hand.description, joints, hand.gravity_m_per_s2)
 
 
-def coupled_steps(runs: Sequence[RunData], hand: CoupledHand) -> dict[str, CoupledSteps]:
+def coupled_steps(runs: Sequence[RunData], hand: CoupledModel) -> dict[str, CoupledSteps]:
     """The load steps of stiffness runs on joints of `hand`, by joint (the runs' bags name
     it: `channel.joint`), with the whole finger's state at each (steps without every
     angle are left out, as `steps_from_runs` leaves them).

@@ -80,10 +80,10 @@ def hand_stiffness_errors_pct(description: Path, param_files: Sequence[Path],
     """
     import numpy as np
 
-    from vsa_ros.hand.description import load_hand
+    from vsa_ros.description.description import load_description
     from vsa_ros.nodes.hand_client import HandClient
     from vsa_ros.nodes.joint_client import NotSettled
-    hand = load_hand(description)
+    hand = load_description(description)
     names = hand.joint_names
     want = np.array([setting[n][1] for n in names])
     with _bringup([str(description), 'sim', '--no-object'], namespace, param_files,

@@ -7,10 +7,10 @@ resets each bus's nodes, counts their boot-ups, reads each one's identity (0x100
 0x1018) and names what differs from the plan: a missing drive, an unexpected node (and the
 planned drive it may be, with a wrong node id), two nodes on one id, another vendor,
 product or firmware. Then, when every drive is as planned (and on hardware only with
-``--yes``), the motion checks (`vsa_ros.hand.commissioning`): each motor winds its cable in
+``--yes``), the motion checks (`vsa_ros.commissioning.motion`): each motor winds its cable in
 by ``--travel`` (0.15 rad at the output, at most 0.5) at ``--speed`` (0.5 rad/s) and back,
 the others holding; from how the inputs of its joint's drives respond, per joint
-(`vsa_ros.hand.wiring`): a reversed motor, a reversed pot, a pot on another input (swapped
+(`vsa_ros.commissioning.wiring`): a reversed motor, a reversed pot, a pot on another input (swapped
 analog inputs), a pot found nowhere; then the zero offsets from the pots as found. Any fault
 stops every motion. It prints one line per drive, node and pot, writes the report (YAML) to
 ``--report`` and, with ``--write FILE``, the plan corrected (the inputs the pots were found
@@ -33,18 +33,17 @@ def load_plan(name: str, hardware: Path | None, pots: Path | None):
     (its drive plan unless `hardware`; its pots' file unless `pots`): a plan that does not
     drive every motor or read every pot is refused. Raises OSError, ModelError,
     ParameterError, ValueError."""
+    from vsa_ros.description.description import description_path
+    from vsa_ros.description.params import pot_channel_specs
     from vsa_ros.epos4.params import analog_wiring
-    from vsa_ros.hand import hand_from_file
-    from vsa_ros.hand.bringup_plan import checked_plan, drive_plan_file
-    from vsa_ros.hand.build import joint_hand
-    from vsa_ros.hand.description import description_path
-    from vsa_ros.hand.params import pot_channel_specs
+    from vsa_ros.launch_plan import checked_plan, drive_plan_file
+    from vsa_ros.model.build import joint_hand, model_from_file
     from vsa_ros.model.params import joint_from_yaml
     from vsa_ros.params import node_file_values
     from vsa_ros.paths import config_file
     from vsa_ros.sensing.params import build_calibrations, POT_SENSOR_PARAMS
     joint = name == 'joint'
-    hand = joint_hand(joint_from_yaml(None)) if joint else hand_from_file(description_path(name))
+    hand = joint_hand(joint_from_yaml(None)) if joint else model_from_file(description_path(name))
     path = drive_plan_file(hardware, None, hand.description)
     buses, values = checked_plan(path, hand.description, 'virtual_can')
     node = 'pot_sensor' if joint else 'hand_pots'
@@ -67,16 +66,16 @@ def _open(config):
 
 def _motion_checks(args, prog, values, buses, hand, wiring, calibrations):
     """(findings, corrected pot inputs, zero offsets or None); raises Stopped."""
-    from vsa_ros.epos4.network import Epos4Network
-    from vsa_ros.epos4.survey import Finding
-    from vsa_ros.hand.commissioning import (
+    from vsa_ros.commissioning.motion import (
         joint_plans,
         Motion,
         slow_buses,
         wind_each,
         zero_offsets,
     )
-    from vsa_ros.hand.wiring import diagnose, findings, locate_elsewhere
+    from vsa_ros.commissioning.wiring import diagnose, findings, locate_elsewhere
+    from vsa_ros.epos4.network import Epos4Network
+    from vsa_ros.epos4.survey import Finding
     from vsa_ros.model.errors import ModelError
     motion = Motion(args.travel, args.speed)
     plans = joint_plans(hand, wiring)
@@ -169,10 +168,10 @@ def main(argv: list[str] | None = None) -> int:
 
     import yaml
 
+    from vsa_ros.commissioning.motion import Motion, Stopped
     from vsa_ros.epos4.errors import Epos4Error
     from vsa_ros.epos4.master import CanopenMaster
     from vsa_ros.epos4.survey import failed, Finding, LISTEN_S, survey_bus
-    from vsa_ros.hand.commissioning import Motion, Stopped
     from vsa_ros.model.errors import ModelError
     from vsa_ros.params import ParameterError
     try:

@@ -251,10 +251,10 @@ def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     description = None
     if args.description:
-        from vsa_ros.hand.description import description_path, load_hand
+        from vsa_ros.description.description import description_path, load_description
         from vsa_ros.model.errors import ModelError
         try:
-            description = load_hand(description_path(args.description))
+            description = load_description(description_path(args.description))
         except (FileNotFoundError, ModelError) as exc:
             print(f'vsa-ctl: --description: {exc}', file=sys.stderr)
             return USAGE

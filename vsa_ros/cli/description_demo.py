@@ -72,9 +72,9 @@ class Pictures:
         try:
             import mujoco
 
-            from vsa_ros.hand.mjcf import hand_mjcf
+            from vsa_ros.description.mjcf import description_mjcf
             self._mujoco = mujoco
-            self.model = mujoco.MjModel.from_xml_string(hand_mjcf(hand.description))
+            self.model = mujoco.MjModel.from_xml_string(description_mjcf(hand.description))
             self.data = mujoco.MjData(self.model)
             self.renderer = mujoco.Renderer(self.model, 480, 640)
             self._joints = [self.model.joint(n).qposadr[0] for n in hand.joint_names]
@@ -151,12 +151,12 @@ def main(name: str, argv: list[str]) -> int:
                         help='the sim this many times faster than the wall (all on its clock)')
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    from vsa_ros.hand import hand_from_file
-    from vsa_ros.hand.description import description_path
+    from vsa_ros.description.description import description_path
+    from vsa_ros.model.build import model_from_file
     from vsa_ros.model.errors import ModelError
     try:
         path = description_path(name)
-        hand = hand_from_file(path)
+        hand = model_from_file(path)
     except (FileNotFoundError, ValueError, ModelError) as exc:
         print(f'vsa-demo {name}: error: {exc}', file=sys.stderr)
         return 2
@@ -188,8 +188,8 @@ def main(name: str, argv: list[str]) -> int:
 
 def _drive(args: argparse.Namespace, out: Path, label: str, hand, started: float) -> int:
     """The demo proper, against the running description: drives it, writes the report."""
-    from vsa_ros.hand.demo import bend_position, grasp_stiffness, move_duration_s
-    from vsa_ros.hand.params import hand_motion_limits
+    from vsa_ros.cli.demo_postures import bend_position, grasp_stiffness, move_duration_s
+    from vsa_ros.description.params import hand_motion_limits
     limits = hand_motion_limits()
     names = hand.joint_names
     grasp = hand.description.sim.object is not None

@@ -7,8 +7,9 @@ motor_states for a second and prints, per motor, the ``zero_offset_inc`` that pu
 drives' own positions are not touched.
 
 ``vsa-zero hand`` does the same for the hand's 18 motors from its 27 pots (every cable's
-deflection from its lever, through the routing: `vsa_ros.hand.zeroing`, which the joint's
-two motors go through as well), for config/presets/hand_drives.yaml; ``vsa-zero finger``
+deflection from its lever, through the routing: `vsa_ros.commissioning.zeroing`, which
+the joint's two motors go through as well), for config/presets/hand_drives.yaml;
+``vsa-zero finger``
 (or any description, ``vsa-zero FILE.yaml``) for that description's motors and its drive
 plan, in its namespace; ``vsa-zero`` (``vsa-zero joint``) the joint's, for hardware.yaml,
 whichever plant runs it.
@@ -35,7 +36,7 @@ def _average(namespace: str, seconds: float, timeout_s: float, names: tuple[str,
         TimeoutError: a name never came.
         ModelError: a reading moved while averaged (`check_still`).
     """
-    from vsa_ros.control.zeroing import check_still
+    from vsa_ros.commissioning.zeroing import check_still
     from vsa_ros.nodes.joint_client import JointClient, Spinner
     with Spinner(lambda context: JointClient(namespace, name='vsa_zero', watched=(),
                                              context=context)) as client:
@@ -76,19 +77,18 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
+    from vsa_ros.commissioning.hand_zeroing import hand_motor_zero
+    from vsa_ros.description.description import description_path
     from vsa_ros.epos4.params import epos4_driver_values
     from vsa_ros.epos4.units import AxisUnits
-    from vsa_ros.hand import hand_from_file
-    from vsa_ros.hand.build import joint_hand
-    from vsa_ros.hand.description import description_path
-    from vsa_ros.hand.zeroing import hand_motor_zero
+    from vsa_ros.model.build import joint_hand, model_from_file
     from vsa_ros.model.errors import ModelError
     from vsa_ros.model.params import joint_from_yaml
     from vsa_ros.params import ParameterError
     from vsa_ros.paths import config_file
     try:   # the joint: the mechanism its commander believes (mechanism.yaml or --mechanism)
         hand = joint_hand(joint_from_yaml(args.mechanism)) if joint else \
-            hand_from_file(args.hand_file or description_path(name), args.routing)
+            model_from_file(args.hand_file or description_path(name), args.routing)
         drives = epos4_driver_values(args.hardware or config_file(hand.description.drives))
     except (OSError, ModelError, ParameterError) as exc:
         print(f'{prog}: error: {exc}', file=sys.stderr)

@@ -3,7 +3,7 @@ of one finger): per-joint setpoints and trajectories in, rate-limited motor targ
 
 A per-joint commander cannot run a finger: a distal joint's cables also act on the
 proximal joints. Every change of any request is solved for the whole description at once
-(`CoupledHand.solve`; with one joint, the single joint's solve). Reactions (documented in
+(`CoupledModel.solve`; with one joint, the single joint's solve). Reactions (documented in
 msg_docs/stiffness_setpoint.md, position_setpoint.md, hand.md), per joint and per finger
 (the unit that holds or faults, since its joints share cables):
 
@@ -50,7 +50,7 @@ from vsa_ros.control.trajectory import (
     TrajectoryRejected,
     TrajectoryRequest,
 )
-from vsa_ros.hand.coupled import CoupledHand, HandInfeasible, HandSetpoint
+from vsa_ros.model.coupled import CoupledModel, JointInfeasible, Setpoint
 from vsa_ros.model.errors import ModelError
 from vsa_ros.pacing import PreviousTick
 
@@ -156,7 +156,7 @@ class Commander:
     with more they carry the joint's or finger's name (`index_pip/stiffness_setpoint`).
     """
 
-    def __init__(self, hand: CoupledHand, config: CommanderConfig,
+    def __init__(self, hand: CoupledModel, config: CommanderConfig,
                  limits: MotionLimits = MotionLimits()) -> None:
         self.hand = hand
         self.config = config
@@ -165,7 +165,7 @@ class Commander:
         n = hand.size
         self.requested_stiffness = np.full(n, config.initial_stiffness_nm_per_rad)
         self.requested_position = np.full(n, config.initial_position_rad)
-        self.setpoint: HandSetpoint | None = None
+        self.setpoint: Setpoint | None = None
         self.output: np.ndarray = np.full(2 * n, math.nan)       # NaN: no motor state yet
         self.output_velocity: np.ndarray | None = None
         self.measured_motors = np.full(2 * n, math.nan)
@@ -267,7 +267,7 @@ class Commander:
             try:
                 self.setpoint = self.hand.solve(q, k)
                 return events
-            except HandInfeasible as exc:
+            except JointInfeasible as exc:
                 failure = exc
                 if exc.what != 'stiffness' or exc.reachable is None:
                     break

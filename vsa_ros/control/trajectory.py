@@ -10,7 +10,7 @@ strictly increasing times, positions in the joint ranges, stiffness reachable al
 path, motor speeds within the limit) and raises `TrajectoryRejected` naming point index,
 field and value. A plan starts at the current desired state (no jump, its rates carried
 on), interpolates every column C² (quintic Hermite, through the given velocities when
-every point has them), and solves the hand at every sample (`CoupledHand.solve_samples`:
+every point has them), and solves the hand at every sample (`CoupledModel.solve_samples`:
 a proximal joint's reachable stiffness depends on its distal joints' along the path)
 with the torque the chains' dynamics need there as a known load (feed-forward: the
 links' inverse dynamics plus joint damping and dry friction, so that the equilibrium
@@ -25,7 +25,7 @@ import math
 import numpy as np
 
 from vsa_ros.control.interpolation import hermite_between, QuinticPath
-from vsa_ros.hand.coupled import CoupledHand, HandInfeasible
+from vsa_ros.model.coupled import CoupledModel, JointInfeasible
 from vsa_ros.model.errors import ModelError
 
 __all__ = ['STIFFNESS_SUFFIX', 'TrajectoryRequest', 'TrajectoryRejected', 'DesiredState',
@@ -123,7 +123,7 @@ def feedforward_torque(limits: MotionLimits, velocity_rad_s: np.ndarray,
         limits.coulomb_nm * np.tanh(v / _COULOMB_SMOOTHING_RAD_S)
 
 
-def path_torque(hand: CoupledHand, limits: MotionLimits, position_rad: np.ndarray,
+def path_torque(hand: CoupledModel, limits: MotionLimits, position_rad: np.ndarray,
                 velocity_rad_s: np.ndarray, acceleration_rad_s2: np.ndarray) -> np.ndarray:
     """Torque the cables must add per joint to move the fingers along the path [N·m]
     ((samples, joints); 0 when off): the chains' inverse dynamics (the description's links)
@@ -203,7 +203,7 @@ def trajectory_start(request: TrajectoryRequest, duration_s: float, now_s: float
     return request.start_s
 
 
-def check_request(hand: CoupledHand, request: TrajectoryRequest) -> None:
+def check_request(hand: CoupledModel, request: TrajectoryRequest) -> None:
     """What can be checked without planning: names, numbers, time order, the joint ranges
     at the points (fast: done as the message arrives).
 
@@ -213,7 +213,7 @@ def check_request(hand: CoupledHand, request: TrajectoryRequest) -> None:
     _check_points(hand, request, _columns(hand, request))
 
 
-def _columns(hand: CoupledHand, request: TrajectoryRequest) -> dict[str, int]:
+def _columns(hand: CoupledModel, request: TrajectoryRequest) -> dict[str, int]:
     names, joints = list(request.names), hand.joint_names
     known = [*joints, *(n + STIFFNESS_SUFFIX for n in joints)]
     if not names:
@@ -228,7 +228,7 @@ def _columns(hand: CoupledHand, request: TrajectoryRequest) -> dict[str, int]:
     return {n: i for i, n in enumerate(names)}
 
 
-def _check_points(hand: CoupledHand, request: TrajectoryRequest,
+def _check_points(hand: CoupledModel, request: TrajectoryRequest,
                   columns: dict[str, int]) -> None:
     n, times = len(columns), request.times_s
     if not times:
@@ -285,7 +285,7 @@ def _samples(request: TrajectoryRequest, columns: dict[str, int], names: list[st
     return values, rates, second
 
 
-def _solvable(hand: CoupledHand, position_rad: np.ndarray, stiffness: np.ndarray) -> bool:
+def _solvable(hand: CoupledModel, position_rad: np.ndarray, stiffness: np.ndarray) -> bool:
     """Whether the hand can hold this still (a motion it cannot follow is too fast)."""
     try:
         hand.solve(position_rad, stiffness)
@@ -294,16 +294,16 @@ def _solvable(hand: CoupledHand, position_rad: np.ndarray, stiffness: np.ndarray
     return True
 
 
-def _solve_sample(hand: CoupledHand, q: np.ndarray, k: np.ndarray, tau: np.ndarray,
+def _solve_sample(hand: CoupledModel, q: np.ndarray, k: np.ndarray, tau: np.ndarray,
                   held: np.ndarray) -> np.ndarray:
     """One sample the batch left, solved alone: a stiffness the request does not name
     (`held`) is kept inside the band the motion leaves it (as a setpoint is clamped), so
     a joint held at the edge of its band does not make the motion infeasible. `k` is
-    changed in place. Raises HandInfeasible / ModelError for what the request asks."""
+    changed in place. Raises JointInfeasible / ModelError for what the request asks."""
     for _ in range(2 * hand.size + 1):
         try:
             return hand.solve(q, k, external_torque_nm=-tau).motor_rad
-        except HandInfeasible as exc:
+        except JointInfeasible as exc:
             j = hand.joint_names.index(exc.joint)
             if exc.what != 'stiffness' or exc.reachable is None or not held[j]:
                 raise
@@ -312,12 +312,12 @@ def _solve_sample(hand: CoupledHand, q: np.ndarray, k: np.ndarray, tau: np.ndarr
     return hand.solve(q, k, external_torque_nm=-tau).motor_rad
 
 
-def _rejection(hand: CoupledHand, request: TrajectoryRequest, exc: ModelError, sample: int,
+def _rejection(hand: CoupledModel, request: TrajectoryRequest, exc: ModelError, sample: int,
                times: np.ndarray, segment: np.ndarray, q: np.ndarray, k: np.ndarray,
                tau: np.ndarray) -> TrajectoryRejected:
     """Why sample `sample` has no answer, naming the point, field and value."""
     s, point = sample, int(segment[sample])
-    if not isinstance(exc, HandInfeasible):
+    if not isinstance(exc, JointInfeasible):
         return TrajectoryRejected(point, exc.field, exc.value,
                                   f'at t={times[s]:.3f} s: {exc.reason}')
     j = hand.joint_names.index(exc.joint)
@@ -334,11 +334,11 @@ def _rejection(hand: CoupledHand, request: TrajectoryRequest, exc: ModelError, s
                               f'{exc.reason}')
 
 
-def plan_trajectory(hand: CoupledHand, request: TrajectoryRequest, start: DesiredState,
+def plan_trajectory(hand: CoupledModel, request: TrajectoryRequest, start: DesiredState,
                     limits: MotionLimits, now_s: float) -> Plan:
     """Check `request` whole and sample it from the current desired state `start`.
 
-    Every sample is solved in one vectorised pass (`CoupledHand.solve_samples`); the few
+    Every sample is solved in one vectorised pass (`CoupledModel.solve_samples`); the few
     it leaves are solved alone, where a stiffness the request does not name is kept in its
     band and anything else is a rejection.
 

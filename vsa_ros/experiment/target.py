@@ -10,14 +10,14 @@ from pathlib import Path
 
 import numpy as np
 
-from vsa_ros.hand.coupled import CoupledHand, HandInfeasible, HandSetpoint
-from vsa_ros.hand.description import (
+from vsa_ros.description.description import (
+    Description,
     description_path,
-    HandDescription,
     JointChannels,
-    load_hand,
+    load_description,
 )
 from vsa_ros.model.antagonistic import AntagonisticJoint
+from vsa_ros.model.coupled import CoupledModel, JointInfeasible, Setpoint
 
 __all__ = ['ExperimentTarget', 'FingerCoupling', 'experiment_target', 'LOAD_TOPICS']
 
@@ -31,7 +31,7 @@ class ExperimentTarget:
 
     name: str                      # as given: joint, finger, hand or a file
     path: Path
-    description: HandDescription
+    description: Description
     channels: JointChannels
     plant: str                     # analytic (the single joint's physics) or mujoco
 
@@ -49,8 +49,8 @@ class ExperimentTarget:
 
     @functools.cached_property
     def _finger_model(self):
-        from vsa_ros.hand.build import build_hand
-        return build_hand(load_hand(self.path, self.description.routing_name,
+        from vsa_ros.model.build import build_model
+        return build_model(load_description(self.path, self.description.routing_name,
                                     fingers=[self.finger]))
 
     def model(self) -> AntagonisticJoint:
@@ -87,10 +87,10 @@ class ExperimentTarget:
 
     def topics(self) -> list[str]:
         """What a run's bag records (relative names)."""
-        from vsa_ros.hand.topics import hand_topics
+        from vsa_ros.description.topics import description_topics
         from vsa_ros.recording.params import JOINT_TOPICS
         return list(JOINT_TOPICS) if self.plant == 'analytic' else \
-            hand_topics(self.description)
+            description_topics(self.description)
 
     def bringup(self) -> list[str]:
         """The vsa-bringup arguments that start it in simulation."""
@@ -108,17 +108,17 @@ class FingerCoupling:
     """A joint of a coupled finger, the others held: what the thesis' lever-angle
     settings stand for there, and what a load meets (`plan_runs`' `coupling`)."""
 
-    hand: CoupledHand           # the finger alone
+    hand: CoupledModel           # the finger alone
     index: int
     held: dict[str, tuple[float, float]]
 
-    def _setpoint(self, stiffness_nm_per_rad: float, position_rad: float) -> HandSetpoint:
+    def _setpoint(self, stiffness_nm_per_rad: float, position_rad: float) -> Setpoint:
         names, i = self.hand.joint_names, self.index
         k = [stiffness_nm_per_rad if j == i else self.held[n][0] for j, n in enumerate(names)]
         q = [position_rad if j == i else self.held[n][1] for j, n in enumerate(names)]
         try:
             return self.hand.solve(q, k)
-        except HandInfeasible as exc:
+        except JointInfeasible as exc:
             if exc.joint == names[i]:
                 raise
             raise ValueError(f'{exc}: with {names[i]} at {stiffness_nm_per_rad:.4g} N*m/rad the '
@@ -130,7 +130,7 @@ class FingerCoupling:
         distal cables crossing it and the chain's gravity (independent of its own k)."""
         try:       # its own k: any in reach will do; the least asks least of the others
             setpoint = self._setpoint(1e-6, position_rad)
-        except HandInfeasible as exc:
+        except JointInfeasible as exc:
             if exc.reachable is None or exc.joint != self.hand.joint_names[self.index]:
                 raise
             setpoint = self._setpoint(exc.reachable[0] * (1 + 1e-9), position_rad)
@@ -158,7 +158,7 @@ def experiment_target(description: str, joint: str | None = None,
             plant for a description other than the single joint's.
     """
     path = description_path(description)
-    hand = load_hand(path)
+    hand = load_description(path)
     names = hand.joint_names
     if joint is None:
         if len(names) > 1:

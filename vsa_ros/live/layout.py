@@ -19,8 +19,8 @@ import sys
 import foxglove.layouts as fl
 
 from vsa_ros.control.trajectory import STIFFNESS_SUFFIX
-from vsa_ros.hand.description import HandDescription
-from vsa_ros.hand.urdf import ROOT_LINK
+from vsa_ros.description.description import Description
+from vsa_ros.description.urdf import ROOT_LINK
 
 __all__ = ['PLOTS', 'PUBLISH', 'joint_layout', 'description_plots', 'description_layout',
            'layout_json']
@@ -107,7 +107,7 @@ def joint_layout(namespace: str = 'vsa') -> fl.Layout:
     return _arrange(plots, controls + [_clear_faults(namespace)], namespace)
 
 
-def description_plots(hand: HandDescription) -> dict[str, list[tuple[str, str, str]]]:
+def description_plots(hand: Description) -> dict[str, list[tuple[str, str, str]]]:
     """Per finger: its joints' stiffness (commanded, estimated) and position (commanded,
     measured, true) as (label, topic relative to the namespace, message path). Indices
     are those of msg_docs/hand.md: trajectory_desired [joints, <joint>_stiffness ...],
@@ -127,7 +127,7 @@ def description_plots(hand: HandDescription) -> dict[str, list[tuple[str, str, s
     return plots
 
 
-def description_layout(hand: HandDescription, namespace: str | None = None) -> fl.Layout:
+def description_layout(hand: Description, namespace: str | None = None) -> fl.Layout:
     """The layout of a description's nodes in `namespace` (default: its own): the plots of
     `description_plots`, the diagnostics, a joint_trajectory Publish panel (every joint
     and its stiffness, to fill in) and clear_faults. The single joint (plant analytic)
@@ -149,7 +149,7 @@ def description_layout(hand: HandDescription, namespace: str | None = None) -> f
     return _arrange(plots, [publish, _clear_faults(namespace)], namespace)
 
 
-def layout_json(namespace: str = 'vsa', hand: HandDescription | None = None) -> str:
+def layout_json(namespace: str = 'vsa', hand: Description | None = None) -> str:
     """The layout (of the joint, or of `hand`) as the indented JSON file Foxglove imports."""
     layout = joint_layout(namespace) if hand is None else description_layout(hand, namespace)
     return json.dumps(json.loads(layout.to_json()), indent=2, ensure_ascii=False) + '\n'
@@ -163,8 +163,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     hand = None
     if args.description:
-        from vsa_ros.hand.description import description_path, load_hand
-        hand = load_hand(description_path(args.description))
+        from vsa_ros.description.description import description_path, load_description
+        hand = load_description(description_path(args.description))
     namespace = args.namespace if args.namespace is not None else \
         (hand.namespace if hand else 'vsa')
     sys.stdout.write(layout_json(namespace, hand))

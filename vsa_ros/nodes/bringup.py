@@ -1,6 +1,6 @@
 """``vsa-bringup [DESCRIPTION] sim|virtual_can|hardware``: a description's nodes in one
 process, one executor (no launch_ros here): the node set `launch/vsa.launch.py` starts,
-from the same plan (`vsa_ros.hand.bringup_plan.launch_nodes`).
+from the same plan (`vsa_ros.launch_plan.launch_nodes`).
 
 DESCRIPTION is `joint` (the default), `finger`, `hand` (config/) or a description file,
 named and namespaced as it says; its plant is the single joint's own physics (`analytic`,
@@ -42,7 +42,8 @@ import sys
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from vsa_ros.hand.bringup_plan import (
+from vsa_ros.description.description import Description
+from vsa_ros.launch_plan import (
     analog_inputs,
     checked_plan,
     drive_plan_file,
@@ -57,7 +58,6 @@ from vsa_ros.hand.bringup_plan import (
     PARTS,
     parts_of,
 )
-from vsa_ros.hand.description import HandDescription
 from vsa_ros.nodes._ros import run_nodes
 from vsa_ros.paths import config_file
 
@@ -95,7 +95,7 @@ class Bringup:
 
     args: argparse.Namespace
     name: str
-    hand: HandDescription
+    hand: Description
     plant: str
     parts: list[str]
     nodes: list[LaunchNode]
@@ -160,7 +160,7 @@ def prepare(argv: list[str]) -> Bringup:
     Raises:
         FileNotFoundError, ValueError, ModelError: what is missing or wrong, named.
     """
-    from vsa_ros.hand.description import description_path, load_hand
+    from vsa_ros.description.description import description_path, load_description
     ours, extra = (argv[:argv.index('--ros-args')], argv[argv.index('--ros-args') + 1:]) \
         if '--ros-args' in argv else (argv, [])
     named = bool(ours) and ours[0] not in MODE_PARTS and not ours[0].startswith('-')
@@ -171,7 +171,7 @@ def prepare(argv: list[str]) -> Bringup:
     path = args.hand_file or description_path(name)
     if not path.is_file():
         raise FileNotFoundError(f'{path}: no such description file')
-    hand = load_hand(path, args.routing)
+    hand = load_description(path, args.routing)
     plant = args.plant or hand.plant
     if plant == 'analytic' and path.resolve() != config_file('joint.yaml').resolve():
         raise ValueError(f'{path}: plant=analytic: the analytic plant runs the joint of '
@@ -314,8 +314,8 @@ def _recorder(b: Bringup, clock, context) -> Callable[[], Node]:
     from vsa_ros.nodes.recorder import RecorderNode
     overrides = list(clock)
     if not b.analytic:          # (the analytic joint's: recorder.yaml's fixed list)
-        from vsa_ros.hand.topics import hand_topics
-        overrides += [Parameter('topics', value=hand_topics(b.hand)),
+        from vsa_ros.description.topics import description_topics
+        overrides += [Parameter('topics', value=description_topics(b.hand)),
                       Parameter('experiment', value=Path(b.hand.source).stem)]
     if b.args.bag_dir:
         overrides.append(Parameter('output_dir', value=str(b.args.bag_dir)))

@@ -4,7 +4,7 @@ default; `hand_commander` is the same node under the hand's name).
 
 Thin over `vsa_ros.control.commander.Commander` (the logic and its reactions to bad
 input), `vsa_ros.control.trajectory` (trajectories checked whole, planned, sampled) and
-`vsa_ros.hand.coupled` (the coupled inverse and the estimate). Per joint, under the
+`vsa_ros.model.coupled` (the coupled inverse and the estimate). Per joint, under the
 namespace (the description's topic naming: the single joint's have no folder):
 `<joint>/stiffness_setpoint`, `<joint>/position_setpoint` (Float64), `<joint>/
 stiffness_estimate`, `<joint>/torque_estimate`, `<joint>/torque_estimate_band` (Float64).
@@ -36,8 +36,8 @@ from vsa_ros.control.params import (
     COMMANDER_PARAMS,
 )
 from vsa_ros.control.trajectory import STIFFNESS_SUFFIX
-from vsa_ros.hand.build import build_commander_hand, build_hand_description
-from vsa_ros.hand.params import HAND_PARAMS, mechanism_specs
+from vsa_ros.description.params import HAND_PARAMS, mechanism_specs
+from vsa_ros.model.build import build_commander_model, build_description
 from vsa_ros.model.solver import stiffness_range
 from vsa_ros.nodes._convert import (
     joint_positions,
@@ -71,10 +71,10 @@ class CommanderNode(PlannedTrajectories, Node):
     def __init__(self, **kwargs) -> None:
         super().__init__(self.NAME, **kwargs)
         v = declare_parameters(self, HAND_PARAMS)
-        description = build_hand_description(v, self.DEFAULT_DESCRIPTION)
+        description = build_description(v, self.DEFAULT_DESCRIPTION)
         v.update(declare_parameters(self, COMMANDER_PARAMS + ACTION_PARAMS +
                                     mechanism_specs(description)))
-        hand = build_commander_hand(description, v)
+        hand = build_commander_model(description, v)
         self.core = Commander(hand, build_commander_config(v), build_motion_limits(v))
         self._control_clock = ControlClock(self, 1.0 / float(v['rate_hz']))
         self._log = ThrottledEventLog(self, LOG_THROTTLE_S)

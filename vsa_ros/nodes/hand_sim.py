@@ -1,7 +1,7 @@
 """hand_sim: the simulated hand (MuJoCo): 18 EPOS4-like motors, nine lever pairs, the
 fingers, the object, the potentiometers.
 
-Thin over `vsa_ros.hand.mujoco_plant` (the physics) and `vsa_ros.hand` (the model).
+Thin over `vsa_ros.sim.mujoco_plant` (the physics) and `vsa_ros.hand` (the model).
 Subscribes `motor_commands` (any subset of the hand's motor names: each finger's commands
 may come from a publisher of their own), `sim/joint_torque` (JointState: effort = an
 external torque on each named joint) and `sim/object_force` (Vector3, world frame, N).
@@ -39,9 +39,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, String
 from std_srvs.srv import Trigger
 
-from vsa_ros.hand.build import build_true_hand
-from vsa_ros.hand.mujoco_plant import HandPlant
-from vsa_ros.hand.params import HAND_SIM_PARAMS
+from vsa_ros.description.params import HAND_SIM_PARAMS
+from vsa_ros.model.build import build_true_model
 from vsa_ros.nodes._convert import (
     joint_positions,
     joint_velocities,
@@ -59,6 +58,7 @@ from vsa_ros.nodes._ros import (
 from vsa_ros.params import ParameterError
 from vsa_ros.sensing.params import HAND_POT_OFFSET_V
 from vsa_ros.sim.excitation import Excitation, ExcitationError, parse_excitation
+from vsa_ros.sim.mujoco_plant import MujocoPlant
 from vsa_ros.sim.params import build_motor_params
 
 FAULT_PARAMS = ('fault.stall_motor', 'fault.drop_finger')
@@ -81,9 +81,9 @@ class HandSimNode(Node):
         self._pot_sink = pot_sink
         self._load_sink = load_sink
         v = declare_parameters(self, HAND_SIM_PARAMS, mutable=FAULT_PARAMS)
-        self.hand = build_true_hand(v)                 # the truth the physics runs
+        self.hand = build_true_model(v)                 # the truth the physics runs
         motors = build_motor_params(v)
-        self.plant = HandPlant(self.hand, motors, with_object=bool(v['with_object']))
+        self.plant = MujocoPlant(self.hand, motors, with_object=bool(v['with_object']))
         self.motor_names = self.hand.cable_names
         self.joint_names = self.hand.joint_names
         self._finger_names = [f.name for f in self.hand.description.fingers]

@@ -23,7 +23,7 @@ from std_msgs.msg import Float64, String
 from std_srvs.srv import SetBool, Trigger
 from trajectory_msgs.msg import JointTrajectory
 
-from vsa_ros.hand.description import JointChannels, SINGLE_JOINT
+from vsa_ros.description.description import JointChannels, SINGLE_JOINT
 from vsa_ros.nodes._convert import make_joint_state, stamp_s
 from vsa_ros.nodes._ros import events_executor, publisher, subscription
 from vsa_ros.pacing import wait_on_clock

@@ -20,8 +20,8 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from vsa_ros.hand.build import build_hand_description
-from vsa_ros.hand.params import pot_channel_specs, POTS_PARAMS
+from vsa_ros.description.params import pot_channel_specs, POTS_PARAMS
+from vsa_ros.model.build import build_description
 from vsa_ros.nodes._convert import make_joint_state
 from vsa_ros.nodes._ros import (
     declare_parameters,
@@ -46,7 +46,7 @@ class PotSensorNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__(self.NAME, **kwargs)
         v = declare_parameters(self, POTS_PARAMS)
-        description = build_hand_description(v, self.DEFAULT_DESCRIPTION)
+        description = build_description(v, self.DEFAULT_DESCRIPTION)
         analytic = self.SIM_POTS == 'analytic' and description.plant == 'analytic'
         v.update(declare_parameters(self, pot_channel_specs(description, analytic)))
         self.channels = channels = description.pot_channels

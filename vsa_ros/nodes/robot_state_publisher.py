@@ -2,7 +2,7 @@
 
 What ROS 2's robot_state_publisher does, for a vsa_ros description (the single joint by
 default; `hand_file` names another) without a URDF file to write by hand: the URDF
-(`vsa_ros.hand.urdf`, generated from the same description as the MJCF) as the read-only
+(`vsa_ros.description.urdf`, generated from the same description as the MJCF) as the read-only
 parameter `robot_description` and on the topic `robot_description` (std_msgs/String,
 transient local: a late subscriber gets it); the fixed frames (each finger's base and tip)
 once on /tf_static (transient local); and on /tf, for every `joint_states` message, the
@@ -25,9 +25,9 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 
-from vsa_ros.hand.build import build_hand_description
-from vsa_ros.hand.params import HAND_PARAMS
-from vsa_ros.hand.urdf import hand_urdf, joint_transforms, kinematic_tree
+from vsa_ros.description.params import HAND_PARAMS
+from vsa_ros.description.urdf import description_urdf, joint_transforms, kinematic_tree
+from vsa_ros.model.build import build_description
 from vsa_ros.nodes._ros import declare_parameters, main_for, subscription
 from vsa_ros.params import float_spec, ParamSpec
 
@@ -48,8 +48,8 @@ class RobotStatePublisherNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('robot_state_publisher', **kwargs)
         v = declare_parameters(self, STATE_PUBLISHER_PARAMS)
-        description = build_hand_description(v, 'joint.yaml')
-        urdf = hand_urdf(description)
+        description = build_description(v, 'joint.yaml')
+        urdf = description_urdf(description)
         self.declare_parameter('robot_description', urdf, ParameterDescriptor(
             description='the URDF generated from the description (read-only)',
             read_only=True))

@@ -20,7 +20,7 @@ import numpy as np
 
 from vsa_ros.epos4.network import BusConfig
 from vsa_ros.epos4.virtual_drive import VirtualEpos4, VirtualEpos4Rack
-from vsa_ros.hand.coupled import CoupledHand
+from vsa_ros.model.coupled import CoupledModel
 from vsa_ros.sensing.potentiometer import Calibration
 
 __all__ = ['Bench', 'StaticBench', 'settle']
@@ -51,7 +51,7 @@ class Bench:
     zero_offset_inc: Mapping[str, int] = dataclasses.field(default_factory=dict)
 
 
-def settle(hand: CoupledHand, motor_rad: np.ndarray, position_rad: np.ndarray,
+def settle(hand: CoupledModel, motor_rad: np.ndarray, position_rad: np.ndarray,
            iterations: int = 6) -> np.ndarray:
     """The joint angles at which the cables' and gravity's torques balance [rad]."""
     q = np.array(position_rad, float)
@@ -66,7 +66,7 @@ class StaticBench:
     plan's pot wiring {channel: (drive, input)}, the pots' calibrations, how the bench
     differs (`Bench`), the posture it starts in (every joint's angle and stiffness)."""
 
-    def __init__(self, hand: CoupledHand, buses: Sequence[BusConfig],
+    def __init__(self, hand: CoupledModel, buses: Sequence[BusConfig],
                  wiring: Mapping[str, tuple[str, int]], calibrations: Mapping[str, Calibration],
                  bench: Bench = Bench(), *, position_rad: float = 0.1,
                  stiffness_nm_per_rad: float | Sequence[float] = 0.3, noise_v: float = 0.001,

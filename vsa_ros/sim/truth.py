@@ -55,12 +55,12 @@ def write_truth_description(directory: Path, description: str | Path = 'hand',
     Raises:
         ValueError: a joint or key it does not have.
     """
-    from vsa_ros.hand.build import hand_from_file
-    from vsa_ros.hand.description import description_path
-    from vsa_ros.hand.variant import write_variant
+    from vsa_ros.description.description import description_path
+    from vsa_ros.description.variant import write_variant
+    from vsa_ros.model.build import model_from_file
     keys = {'spring_rate_scale', 'pretension_offset_mm', 'cable_constant_scale',
             'joint_radius_scale'}
-    hand = hand_from_file(description_path(description))
+    hand = model_from_file(description_path(description))
     values = {}
     for joint, change in (changes or {}).items():
         if joint not in hand.joint_names:

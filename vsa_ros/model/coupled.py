@@ -1,7 +1,7 @@
 """The hand's cable-coupled joints: forward model, stiffness matrix, inverse solve.
 
 With N joints, 2N cables and the routing matrix R (2N × N, R[c, i] the signed moment arm
-of cable c at joint i, `vsa_ros.hand.description`):
+of cable c at joint i, `vsa_ros.description.description`):
 
     δ = R_M φ − R q        τ = Rᵀ T(δ) + τ_g(q)        K = Rᵀ diag(T'(δ)) R + K_g(q)
 
@@ -22,13 +22,13 @@ import math
 
 import numpy as np
 
-from vsa_ros.hand.chain import Chain
-from vsa_ros.hand.description import HandDescription, PLANES
+from vsa_ros.description.description import Description, PLANES
 from vsa_ros.model.antagonistic import AntagonisticJoint
+from vsa_ros.model.chain import Chain
 from vsa_ros.model.errors import InfeasibleRequest, ModelError
 from vsa_ros.model.solver import cable_stiffness_range, newton_arrays, solve_balance
 
-__all__ = ['CoupledHand', 'HandForces', 'HandSetpoint', 'HandInfeasible']
+__all__ = ['CoupledModel', 'CoupledForces', 'Setpoint', 'JointInfeasible']
 
 #: A lever reading this little below 0 is a slack cable's lever at rest (pot noise; the
 #: pots' valid band starts at -0.05 rad): the estimate reads it as 0 [rad].
@@ -38,7 +38,7 @@ LEVER_REST_BAND_RAD = 0.05
 _SCALAR_SOLVES = 4
 
 
-class HandInfeasible(InfeasibleRequest):
+class JointInfeasible(InfeasibleRequest):
     """A request one joint of the hand cannot meet; `joint` names it.
 
     The field is ``<joint>.<what>`` (e.g. ``index_pip.stiffness``)."""
@@ -52,7 +52,7 @@ class HandInfeasible(InfeasibleRequest):
 
 
 @dataclasses.dataclass(frozen=True)
-class HandForces:
+class CoupledForces:
     """Forward model at one state (arrays over cables, joints; K is N × N).
 
     Attributes:
@@ -70,7 +70,7 @@ class HandForces:
 
 
 @dataclasses.dataclass(frozen=True)
-class HandSetpoint:
+class Setpoint:
     """A solved hand request.
 
     Attributes:
@@ -95,17 +95,17 @@ class HandSetpoint:
         return k - np.diag(np.diag(k))
 
 
-class CoupledHand:
+class CoupledModel:
     """The hand's joints and cables as one model.
 
     Args:
-        description: fingers, links and routing (`load_hand`).
+        description: fingers, links and routing (`load_description`).
         joints: one single-joint model per hand joint (its mechanism curve, radius, limits:
-            `vsa_ros.hand.build.build_hand`), in `description.joint_names` order.
+            `vsa_ros.model.build.build_hand`), in `description.joint_names` order.
         gravity_m_per_s2: g for the chain.
     """
 
-    def __init__(self, description: HandDescription, joints: list[AntagonisticJoint],
+    def __init__(self, description: Description, joints: list[AntagonisticJoint],
                  gravity_m_per_s2: float = 9.81) -> None:
         names = description.joint_names
         if len(joints) != len(names):
@@ -241,12 +241,12 @@ class CoupledHand:
                                  exc.reason) from exc
         return d
 
-    def forces(self, motor_rad: np.ndarray, position_rad: np.ndarray) -> HandForces:
+    def forces(self, motor_rad: np.ndarray, position_rad: np.ndarray) -> CoupledForces:
         """Forward model at motor angles and joint positions."""
         q = np.asarray(position_rad, float)
         d = self.deflections(motor_rad, q)
         t, k = self.tensions(d)
-        return HandForces(d, t, k, self.routing.T @ t, self.chain.torque(q),
+        return CoupledForces(d, t, k, self.routing.T @ t, self.chain.torque(q),
                           self.stiffness_matrix(k, q))
 
     def stiffness_matrix(self, tension_slope_n_per_m: np.ndarray, position_rad: np.ndarray,
@@ -277,7 +277,7 @@ class CoupledHand:
 
     # -- inverse --------------------------------------------------------------------------
     def solve(self, position_rad, stiffness_nm_per_rad, external_torque_nm=0.0
-              ) -> HandSetpoint:
+              ) -> Setpoint:
         """Motor angles holding every joint at q₀ with the requested diagonal stiffness.
 
         Args:
@@ -285,7 +285,7 @@ class CoupledHand:
             external_torque_nm: known torque on each joint (N, or a scalar) [N·m].
 
         Raises:
-            HandInfeasible: the first joint (distal first) whose request cannot be met, its
+            JointInfeasible: the first joint (distal first) whose request cannot be met, its
                 field and value and why (with the range it could have).
             ModelError: inputs of the wrong size; a solve that did not converge.
         """
@@ -312,7 +312,7 @@ class CoupledHand:
             deflection[cables] = np.concatenate([d_u, d_l])
             solved[cables] = True
             tension[cables], slope[cables] = self._values(cables, deflection[cables])
-        return HandSetpoint(self.motor_angles(deflection, q), deflection, tension, q, k, tau,
+        return Setpoint(self.motor_angles(deflection, q), deflection, tension, q, k, tau,
                             self.stiffness_matrix(slope, q, k_chain))
 
     def solve_samples(self, position_rad: np.ndarray, stiffness_nm_per_rad: np.ndarray,
@@ -422,7 +422,7 @@ class CoupledHand:
         name, model = self.joint_names[joint], self.joints[joint]
         t_max = float(model.curve.tension(model.max_deflection_m))
         if abs(d) > t_max:
-            return HandInfeasible(name, 'position', float(q[joint]),
+            return JointInfeasible(name, 'position', float(q[joint]),
                                   f'holding it needs {abs(d):.4g} N of cable tension (the '
                                   f'chain, the load and the distal cables), more than the '
                                   f'{t_max:.4g} N at the lever-angle limit')
@@ -431,7 +431,7 @@ class CoupledHand:
         if not low <= k[joint] <= high:
             distal = f' ({extra:.4g} of it from the distal cables crossing it)' \
                 if extra > 0 else ''
-            return HandInfeasible(name, 'stiffness', float(k[joint]),
+            return JointInfeasible(name, 'stiffness', float(k[joint]),
                                   f'outside the reachable {low:.4g} ... {high:.4g} N*m/rad '
                                   f'at position {q[joint]:.4g} rad{distal}', (low, high))
         return ModelError(f'{name}.stiffness', float(k[joint]),
@@ -451,10 +451,10 @@ class CoupledHand:
         i = int(np.flatnonzero(bad)[0])
         name = self.joint_names[i]
         if not math.isfinite(q[i]):
-            raise HandInfeasible(name, 'position', float(q[i]), 'not a finite number')
+            raise JointInfeasible(name, 'position', float(q[i]), 'not a finite number')
         if abs(q[i]) > self.limit_rad[i]:
-            raise HandInfeasible(name, 'position', float(q[i]), f'beyond the joint range '
+            raise JointInfeasible(name, 'position', float(q[i]), f'beyond the joint range '
                                  f'+-{self.limit_rad[i]:.4g} rad')
         if not math.isfinite(k[i]):
-            raise HandInfeasible(name, 'stiffness', float(k[i]), 'not a finite number')
-        raise HandInfeasible(name, 'stiffness', float(k[i]), 'must be > 0 N*m/rad')
+            raise JointInfeasible(name, 'stiffness', float(k[i]), 'not a finite number')
+        raise JointInfeasible(name, 'stiffness', float(k[i]), 'must be > 0 N*m/rad')

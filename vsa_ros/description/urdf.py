@@ -1,6 +1,6 @@
 """The URDF of a description, its kinematic tree and forward kinematics, without ROS.
 
-From the same description as the MJCF (`vsa_ros.hand.mjcf`): a root link `base_link`; per
+From the same description as the MJCF (`vsa_ros.description.mjcf`): a root link `base_link`; per
 finger a fixed joint to `<finger>_base` (the finger's base position and orientation), then
 per joint a revolute joint about −y (positive q lifts the link, DESIGN §3) at the previous
 link's end, its limits the description's range, and a link with the described mass, centre
@@ -23,10 +23,10 @@ import xml.etree.ElementTree as ET
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from vsa_ros.hand.description import HandDescription
-from vsa_ros.hand.mjcf import base_quaternion
+from vsa_ros.description.description import Description
+from vsa_ros.description.mjcf import base_quaternion
 
-__all__ = ['ROOT_LINK', 'TreeJoint', 'kinematic_tree', 'hand_urdf', 'joint_transforms',
+__all__ = ['ROOT_LINK', 'TreeJoint', 'kinematic_tree', 'description_urdf', 'joint_transforms',
            'frame_poses', 'tip_frame']
 
 ROOT_LINK = 'base_link'
@@ -55,7 +55,7 @@ def tip_frame(finger_name: str) -> str:
     return f'{finger_name}_tip'
 
 
-def kinematic_tree(description: HandDescription) -> list[TreeJoint]:
+def kinematic_tree(description: Description) -> list[TreeJoint]:
     """Every joint of the tree, parents before children."""
     joints = []
     for finger in description.fingers:
@@ -78,7 +78,7 @@ def _f(*values: float) -> str:
     return ' '.join(f'{v:.9g}' for v in values)
 
 
-def hand_urdf(description: HandDescription, name: str = 'vsa_hand') -> str:
+def description_urdf(description: Description, name: str = 'vsa_hand') -> str:
     """URDF text of the description."""
     robot = ET.Element('robot', name=name)
     ET.SubElement(robot, 'material', name='link').append(
@@ -148,7 +148,7 @@ def joint_transforms(joints: list[TreeJoint], angles_rad: np.ndarray
     return xyz, _quaternion_product(origin, turn)
 
 
-def frame_poses(description: HandDescription, angles_rad: Mapping[str, float]
+def frame_poses(description: Description, angles_rad: Mapping[str, float]
                 ) -> dict[str, np.ndarray]:
     """Every link's pose in `base_link` (4 × 4) at the given joint angles (0 if not given)."""
     joints = kinematic_tree(description)

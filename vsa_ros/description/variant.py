@@ -8,7 +8,7 @@ from pathlib import Path
 
 import yaml
 
-from vsa_ros.hand.description import description_path, load_hand, mechanism_file
+from vsa_ros.description.description import description_path, load_description, mechanism_file
 
 __all__ = ['write_variant']
 
@@ -24,7 +24,7 @@ def write_variant(out: Path, description: str | Path,
         ValueError: a joint the description does not have.
     """
     source = description_path(description)
-    hand = load_hand(source)
+    hand = load_description(source)
     raw = yaml.safe_load(source.read_text(encoding='utf-8'))
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)

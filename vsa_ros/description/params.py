@@ -8,7 +8,7 @@ from pathlib import Path
 
 from vsa_ros.control.params import build_motion_limits, COMMANDER_PARAMS
 from vsa_ros.control.trajectory import MotionLimits
-from vsa_ros.hand.description import HandDescription
+from vsa_ros.description.description import Description
 from vsa_ros.params import float_spec as _f
 from vsa_ros.params import node_file_values, ParameterError, ParamSpec, Value
 from vsa_ros.sensing.params import (
@@ -60,7 +60,7 @@ POTS_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + tuple(
     s for s in POT_SENSOR_PARAMS if '.' not in s.name)
 
 
-def pot_channel_specs(description: HandDescription, analytic: bool
+def pot_channel_specs(description: Description, analytic: bool
                       ) -> tuple[ParamSpec, ...]:
     """Every channel's calibration (`<channel>.volts_a` ...), with the defaults of the sim
     that feeds it: the single joint's own (`analytic`: 0.5 V at lever angle 0, 2.5 V at
@@ -86,14 +86,14 @@ def pot_channel_specs(description: HandDescription, analytic: bool
 HAND_COMMANDER_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + COMMANDER_PARAMS
 
 
-def mechanism_specs(description: HandDescription) -> tuple[ParamSpec, ...]:
+def mechanism_specs(description: Description) -> tuple[ParamSpec, ...]:
     """For a one-joint description, the single joint's mechanism parameters
     (MECHANISM_PARAMS), their defaults its mechanism file's and its joint's radius, range
     and link, so that a node's parameter files (mechanism.yaml, calibrated.yaml) override
     them as they do on the single joint; none for more joints (their mechanism files)."""
     import dataclasses
 
-    from vsa_ros.hand.description import mechanism_file, PLANES
+    from vsa_ros.description.description import mechanism_file, PLANES
     from vsa_ros.model.params import MECHANISM_PARAMS, mechanism_values
     if len(description.joint_names) != 1:
         return ()

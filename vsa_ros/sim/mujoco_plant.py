@@ -16,11 +16,11 @@ import dataclasses
 
 import numpy as np
 
-from vsa_ros.hand.coupled import CoupledHand
-from vsa_ros.hand.mjcf import hand_mjcf, OBJECT_BODY
+from vsa_ros.description.mjcf import description_mjcf, OBJECT_BODY
+from vsa_ros.model.coupled import CoupledModel
 from vsa_ros.sim.plant import CSP_SERVO_TIME_S, MAX_EXTRAPOLATION_S, MotorParams
 
-__all__ = ['HandPlant', 'HandReadout', 'profile_step', 'moment_arms']
+__all__ = ['MujocoPlant', 'MujocoReadout', 'profile_step', 'moment_arms']
 
 
 def profile_step(position: np.ndarray, velocity: np.ndarray, target: np.ndarray,
@@ -57,7 +57,7 @@ def moment_arms(model, data) -> np.ndarray:
 
 
 @dataclasses.dataclass(frozen=True)
-class HandReadout:
+class MujocoReadout:
     """True values of the simulated hand (sensors and ground truth), in hand order.
 
     Attributes:
@@ -80,7 +80,7 @@ class HandReadout:
     contact_force_n: np.ndarray
 
 
-class HandPlant:
+class MujocoPlant:
     """The hand in MuJoCo, driven by motor targets.
 
     Args:
@@ -90,14 +90,14 @@ class HandPlant:
         substeps: MuJoCo steps per `step` (the description's timestep each).
     """
 
-    def __init__(self, hand: CoupledHand, motors: MotorParams = MotorParams(), *,
+    def __init__(self, hand: CoupledModel, motors: MotorParams = MotorParams(), *,
                  with_object: bool = True, substeps: int = 1) -> None:
         import mujoco
         self._mujoco = mujoco
         self.hand = hand
         self.motors = motors
         self.substeps = int(substeps)
-        self.model = mujoco.MjModel.from_xml_string(hand_mjcf(hand.description,
+        self.model = mujoco.MjModel.from_xml_string(description_mjcf(hand.description,
                                                               with_object=with_object))
         self.data = mujoco.MjData(self.model)
         m = self.model
@@ -208,13 +208,13 @@ class HandPlant:
             data.xfrc_applied[self._object, :3] = loads[1]
 
     # -- readout ------------------------------------------------------------------------
-    def readout(self) -> HandReadout:
+    def readout(self) -> MujocoReadout:
         data = self.data
         deflection = self.hand.motor_radius_m * self.motor_rad \
             + (data.ten_length[self.tendon] - self.rest_length_m)
         tension = self.hand.tensions(deflection)[0]
         obj = np.array(data.xpos[self._object]) if self._object >= 0 else np.zeros(0)
-        return HandReadout(
+        return MujocoReadout(
             float(data.time), np.array(data.qpos[self.joint_qpos]),
             np.array(data.qvel[self.joint_dof]), self.motor_rad.copy(),
             self.motor_rad_s.copy(), deflection, tension, self.hand.lever_angles(deflection),

@@ -5,17 +5,17 @@ from __future__ import annotations
 from collections.abc import Mapping
 import dataclasses
 
-from vsa_ros.hand.coupled import CoupledHand
-from vsa_ros.hand.description import HandDescription, load_hand, mechanism_file
+from vsa_ros.description.description import Description, load_description, mechanism_file
 from vsa_ros.model.antagonistic import AntagonisticJoint, LinkParams
+from vsa_ros.model.coupled import CoupledModel
 from vsa_ros.model.errors import ModelError
 
-__all__ = ['build_hand', 'hand_from_file', 'build_hand_description',
-           'build_coupled_hand', 'build_true_hand', 'one_joint_hand', 'joint_hand',
-           'build_commander_hand']
+__all__ = ['build_model', 'model_from_file', 'build_description',
+           'build_model_of_values', 'build_true_model', 'one_joint_hand', 'joint_hand',
+           'build_commander_model']
 
 
-def build_hand(description: HandDescription, gravity_m_per_s2: float = 9.81) -> CoupledHand:
+def build_model(description: Description, gravity_m_per_s2: float = 9.81) -> CoupledModel:
     """Each hand joint gets its mechanism's curve and lever limit with its own radius,
     range and link.
 
@@ -36,11 +36,11 @@ def build_hand(description: HandDescription, gravity_m_per_s2: float = 9.81) -> 
                 link=LinkParams(j.mass_kg, j.com_m, gravity_m_per_s2),
                 joint_limit_rad=j.limit_rad, max_lever_angle_rad=model.max_lever_angle_rad,
                 friction=model.friction))
-    return CoupledHand(description, joints, gravity_m_per_s2)
+    return CoupledModel(description, joints, gravity_m_per_s2)
 
 
-def one_joint_hand(description: HandDescription, joint: AntagonisticJoint,
-                   inertia_kg_m2: float) -> CoupledHand:
+def one_joint_hand(description: Description, joint: AntagonisticJoint,
+                   inertia_kg_m2: float) -> CoupledModel:
     """A one-joint description driven by a single-joint model: the model's radius, range
     and link (mass, centre of mass, gravity) stand for the description's, and its link
     inertia is `inertia_kg_m2` (the single joint's parameters, which a calibrated.yaml
@@ -51,18 +51,18 @@ def one_joint_hand(description: HandDescription, joint: AntagonisticJoint,
                                radius_m=joint.joint_radius_m, limit_rad=joint.joint_limit_rad,
                                inertia_kg_m2=inertia_kg_m2)
     finger = dataclasses.replace(finger, joints=(spec,))
-    return CoupledHand(dataclasses.replace(description, fingers=(finger,)), [joint],
+    return CoupledModel(dataclasses.replace(description, fingers=(finger,)), [joint],
                        link.gravity_m_per_s2)
 
 
-def joint_hand(joint: AntagonisticJoint, inertia_kg_m2: float = 2.0e-5) -> CoupledHand:
+def joint_hand(joint: AntagonisticJoint, inertia_kg_m2: float = 2.0e-5) -> CoupledModel:
     """The single joint (config/joint.yaml's names) as `one_joint_hand` of this model."""
     from vsa_ros.paths import config_file
-    return one_joint_hand(load_hand(config_file('joint.yaml')), joint, inertia_kg_m2)
+    return one_joint_hand(load_description(config_file('joint.yaml')), joint, inertia_kg_m2)
 
 
-def build_commander_hand(description: HandDescription, values: Mapping[str, object]
-                         ) -> CoupledHand:
+def build_commander_model(description: Description, values: Mapping[str, object]
+                         ) -> CoupledModel:
     """What a commander believes: a one-joint description from its node's mechanism
     parameters (`hand.params.mechanism_specs`, with `motion.inertia_kg_m2`), any other
     from its mechanism files.
@@ -76,50 +76,50 @@ def build_commander_hand(description: HandDescription, values: Mapping[str, obje
         return one_joint_hand(description, build_joint(values),
                               float(values['motion.inertia_kg_m2']))
     try:
-        return build_hand(description)
+        return build_model(description)
     except ModelError as exc:
         raise ParameterError('hand_file', description.source, str(exc)) from exc
 
 
-def hand_from_file(path, routing: str = '', fingers: list[str] | None = None) -> CoupledHand:
-    """`build_hand(load_hand(path, routing, fingers=fingers))`."""
-    return build_hand(load_hand(path, routing, fingers=fingers))
+def model_from_file(path, routing: str = '', fingers: list[str] | None = None) -> CoupledModel:
+    """`build_model(load_description(path, routing, fingers=fingers))`."""
+    return build_model(load_description(path, routing, fingers=fingers))
 
 
-def build_hand_description(values: Mapping[str, object], default: str = 'hand.yaml'
-                           ) -> HandDescription:
+def build_description(values: Mapping[str, object], default: str = 'hand.yaml'
+                           ) -> Description:
     """The description of HAND_PARAMS values (what a node needs that only names the
     parts; hand_file '': `default` in config/).
 
     Raises:
         ParameterError: naming hand_file/routing and the entry that is wrong.
     """
-    from vsa_ros.hand.params import hand_file_values
+    from vsa_ros.description.params import hand_file_values
     from vsa_ros.params import ParameterError
     path, routing = hand_file_values(values, default)
     try:
-        return load_hand(path, routing)
+        return load_description(path, routing)
     except ModelError as exc:
         name = 'routing' if exc.field == 'routing' else 'hand_file'
         raise ParameterError(name, values[name] or str(path), str(exc)) from exc
 
 
-def build_coupled_hand(values: Mapping[str, object]) -> CoupledHand:
+def build_model_of_values(values: Mapping[str, object]) -> CoupledModel:
     """The coupled hand model of HAND_PARAMS values.
 
     Raises:
         ParameterError: naming hand_file/routing and the entry that is wrong.
     """
     from vsa_ros.params import ParameterError
-    description = build_hand_description(values)
+    description = build_description(values)
     try:
-        return build_hand(description)
+        return build_model(description)
     except ModelError as exc:
         raise ParameterError('hand_file', values['hand_file'] or description.source,
                              str(exc)) from exc
 
 
-def build_true_hand(values: Mapping[str, object]) -> CoupledHand:
+def build_true_model(values: Mapping[str, object]) -> CoupledModel:
     """The hand a simulation runs: `truth_file`'s when HAND_SIM_PARAMS name one (the same
     joints and motors, other mechanisms), else hand_file's.
 
@@ -128,10 +128,10 @@ def build_true_hand(values: Mapping[str, object]) -> CoupledHand:
     """
     from vsa_ros.params import ParameterError
     if not values.get('truth_file'):
-        return build_coupled_hand(values)
-    believed = build_hand_description(values)       # its names only: no curves built
+        return build_model_of_values(values)
+    believed = build_description(values)       # its names only: no curves built
     try:
-        truth = build_coupled_hand({**values, 'hand_file': values['truth_file']})
+        truth = build_model_of_values({**values, 'hand_file': values['truth_file']})
     except ParameterError as exc:
         raise ParameterError('truth_file', values['truth_file'], str(exc)) from exc
     for what in ('joint_names', 'cable_names'):

@@ -16,11 +16,11 @@ import time
 
 import numpy as np
 
+from vsa_ros.commissioning.hand_zeroing import hand_motor_zero
+from vsa_ros.commissioning.wiring import JointDiagnosis, JointPlan
 from vsa_ros.epos4.cia402 import State
 from vsa_ros.epos4.network import BusConfig, Epos4Network
-from vsa_ros.hand.coupled import CoupledHand
-from vsa_ros.hand.wiring import JointDiagnosis, JointPlan
-from vsa_ros.hand.zeroing import hand_motor_zero
+from vsa_ros.model.coupled import CoupledModel
 from vsa_ros.sensing.potentiometer import Calibration
 
 __all__ = ['Motion', 'Stopped', 'MAX_TRAVEL_RAD', 'MAX_SPEED_RAD_S', 'joint_plans',
@@ -54,7 +54,7 @@ class Motion:
                              f'{MAX_SPEED_RAD_S}]')
 
 
-def joint_plans(hand: CoupledHand, wiring: Mapping[str, tuple[str, int]]) -> list[JointPlan]:
+def joint_plans(hand: CoupledModel, wiring: Mapping[str, tuple[str, int]]) -> list[JointPlan]:
     """Per joint of the description: its motors, pots, their planned inputs, and the inputs
     (AI1, AI2) of its two drives."""
     d = hand.description
@@ -151,7 +151,7 @@ def wind_each(network: Epos4Network, plans: Sequence[JointPlan], motion: Motion,
     return out
 
 
-def zero_offsets(network: Epos4Network, hand: CoupledHand,
+def zero_offsets(network: Epos4Network, hand: CoupledModel,
                  diagnoses: Sequence[JointDiagnosis],
                  calibrations: Mapping[str, Calibration], motion: Motion) -> dict[str, int]:
     """Every drive's zero_offset_inc from the pots on the inputs the diagnosis found them

@@ -1,5 +1,5 @@
 """The hand's motor zero offsets from its potentiometers (the single joint's
-`vsa_ros.control.zeroing`, for every cable at once). No ROS.
+`vsa_ros.commissioning.zeroing`, for every cable at once). No ROS.
 
 Our motor angle 0 is "cable just taut with every joint it crosses at 0". With the cables
 pulled in a little, each lever angle says its deflection δ_c, and δ = R_M φ − R q (R: the
@@ -11,14 +11,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from vsa_ros.control.zeroing import MIN_LEVER_ANGLE_RAD
-from vsa_ros.hand.coupled import CoupledHand
+from vsa_ros.commissioning.zeroing import MIN_LEVER_ANGLE_RAD
+from vsa_ros.model.coupled import CoupledModel
 from vsa_ros.model.errors import ModelError
 
 __all__ = ['hand_motor_zero']
 
 
-def hand_motor_zero(hand: CoupledHand, motor_rad: np.ndarray, lever_rad: np.ndarray,
+def hand_motor_zero(hand: CoupledModel, motor_rad: np.ndarray, lever_rad: np.ndarray,
                     position_rad: np.ndarray) -> np.ndarray:
     """Where each motor's 0 lies in its present reading [rad at the output] (cable order):
     add it to the drive's zero offset.

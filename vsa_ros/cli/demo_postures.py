@@ -19,7 +19,7 @@ from vsa_ros.control.trajectory import (
     TrajectoryRejected,
     TrajectoryRequest,
 )
-from vsa_ros.hand.coupled import CoupledHand
+from vsa_ros.model.coupled import CoupledModel
 
 __all__ = ['GRASP_POSITION_RAD', 'OPEN_POSITION_RAD', 'grasp_stiffness', 'bend_position',
            'THUMB', 'move_duration_s']
@@ -34,25 +34,25 @@ _LOW = (0.4, 0.15, 0.08)
 _HIGH = (1.0, 0.4, 0.2)
 
 
-def grasp_stiffness(hand: CoupledHand, *, low: bool) -> np.ndarray:
+def grasp_stiffness(hand: CoupledModel, *, low: bool) -> np.ndarray:
     """Requested stiffness per joint [N·m/rad]: compliant (`low`) or firm; the thumb twice.
     A finger of other than three joints takes (mcp, pip, dip)'s from its tip inward."""
     return _per_finger(hand, np.array(_LOW if low else _HIGH), 2.0)
 
 
-def bend_position(hand: CoupledHand) -> np.ndarray:
+def bend_position(hand: CoupledModel) -> np.ndarray:
     """The grasp's posture of every finger [rad] (from the tip inward, as
     `grasp_stiffness`): the bend of the demo of a description with no object."""
     return _per_finger(hand, np.array(GRASP_POSITION_RAD), 1.0)
 
 
-def _per_finger(hand: CoupledHand, values: np.ndarray, thumb_factor: float) -> np.ndarray:
+def _per_finger(hand: CoupledModel, values: np.ndarray, thumb_factor: float) -> np.ndarray:
     return np.concatenate([np.resize(values[::-1], len(f.joint_names))[::-1]
                            * (thumb_factor if f.name == THUMB else 1.0)
                            for f in hand.description.fingers])
 
 
-def move_duration_s(hand: CoupledHand, from_q: np.ndarray, from_k: np.ndarray,
+def move_duration_s(hand: CoupledModel, from_q: np.ndarray, from_k: np.ndarray,
                     to_q: np.ndarray, to_k: np.ndarray, limits: MotionLimits,
                     margin: float = 1.3, minimum_s: float = 1.5) -> float:
     """A trajectory time the commander accepts for this move [s]: planned here as the

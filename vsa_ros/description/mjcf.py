@@ -7,7 +7,7 @@ routing: over a wrapping cylinder of the given radius on the given side at every
 crosses (through a site on the axis where the routing says 'axis'), ending on its own
 link. MuJoCo then computes the lengths L(q) and moment arms ∂L/∂q of the cables
 (R = −∂L/∂q: a cable that shortens as q rises pulls q positive). Each tendon has a motor
-actuator of gear −1 whose control is the cable tension [N] (`vsa_ros.hand.mujoco_plant`).
+actuator of gear −1 whose control is the cable tension [N] (`vsa_ros.sim.mujoco_plant`).
 An object to grasp (a cylinder standing on a stand) and a floor complete it.
 """
 
@@ -16,9 +16,9 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 
-from vsa_ros.hand.description import FingerDescription, HandDescription, SIDES
+from vsa_ros.description.description import Description, FingerDescription, SIDES
 
-__all__ = ['hand_mjcf', 'tendon_name', 'joint_name', 'OBJECT_BODY', 'base_quaternion']
+__all__ = ['description_mjcf', 'tendon_name', 'joint_name', 'OBJECT_BODY', 'base_quaternion']
 
 OBJECT_BODY = 'object'
 # Contact pairs (MuJoCo: a pair collides when contype of one & conaffinity of the other):
@@ -43,7 +43,7 @@ def _f(*values: float) -> str:
     return ' '.join(f'{v:.9g}' for v in values)
 
 
-def hand_mjcf(description: HandDescription, *, with_object: bool = True,
+def description_mjcf(description: Description, *, with_object: bool = True,
               gravity_m_per_s2: float = 9.81) -> str:
     """MJCF text of the hand (and the object, when the description has one)."""
     sim = description.sim

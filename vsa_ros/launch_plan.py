@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from vsa_ros.hand.description import check_drive_plan, HandDescription
+from vsa_ros.description.description import check_drive_plan, Description
 
 __all__ = ['PARTS', 'MODE_PARTS', 'JOINT_PARTS', 'JOINT_MODE_PARTS', 'NODES', 'LaunchNode',
            'launch_nodes', 'parts_of', 'finger_buses', 'drive_plan_file',
@@ -46,7 +46,7 @@ class LaunchNode:
     part: str = ''
 
 
-def launch_nodes(hand: HandDescription, use_sim: bool, *, drivers: bool = True,
+def launch_nodes(hand: Description, use_sim: bool, *, drivers: bool = True,
                  routing: str = '', sim_time: bool = False, plant: str = '',
                  foxglove: bool = False) -> list[LaunchNode]:
     """What `ros2 launch vsa_ros vsa.launch.py description:=...` starts: the nodes of the
@@ -81,10 +81,11 @@ def launch_nodes(hand: HandDescription, use_sim: bool, *, drivers: bool = True,
                                                             'hand_file': str(hand.source)},
                                     part))
     if foxglove:
-        from vsa_ros.hand.topics import client_publish_topics, hand_topics
+        from vsa_ros.description.topics import client_publish_topics, description_topics
         from vsa_ros.live.params import MOTION_TOPICS
-        bridge = clock if analytic else {**clock, 'topics': hand_topics(hand) + MOTION_TOPICS,
-                                          'publish_topics': client_publish_topics(hand)}
+        bridge = clock if analytic else {
+            **clock, 'topics': description_topics(hand) + MOTION_TOPICS,
+            'publish_topics': client_publish_topics(hand)}
         nodes.append(LaunchNode('foxglove_bridge', ('mechanism.yaml',) * analytic +
                                 ('foxglove_bridge.yaml',), bridge, 'foxglove'))
     return nodes
@@ -168,7 +169,7 @@ def motor_loads(hand, virtual, driver_values) -> Callable[[np.ndarray], None]:
 
 
 def drive_plan_file(hardware: Path | None, config_dir: Path | None,
-                    hand: HandDescription) -> Path:
+                    hand: Description) -> Path:
     """--hardware, else the description's drive plan (under config/, or `config_dir`).
 
     Raises:
@@ -184,7 +185,7 @@ def drive_plan_file(hardware: Path | None, config_dir: Path | None,
     return config_dir / hand.drives if config_dir else config_file(hand.drives)
 
 
-def checked_plan(path: Path, hand: HandDescription, mode: str, fingers: str = ''):
+def checked_plan(path: Path, hand: Description, mode: str, fingers: str = ''):
     """(the bus plan, the driver values) of a drive plan file, refused unless it drives
     every motor of the description (and, in virtual_can, reads every pot on an analog
     input) and, with `fingers`, has buses of their own for them."""

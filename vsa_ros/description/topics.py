@@ -3,9 +3,9 @@ records and the bringup lists."""
 
 from __future__ import annotations
 
-from vsa_ros.hand.description import HandDescription
+from vsa_ros.description.description import Description
 
-__all__ = ['hand_topics', 'client_publish_topics', 'JOINT_TOPICS_PER_JOINT',
+__all__ = ['description_topics', 'client_publish_topics', 'JOINT_TOPICS_PER_JOINT',
            'HAND_WIDE_TOPICS']
 
 #: Under <namespace>/<joint>/.
@@ -19,7 +19,7 @@ HAND_WIDE_TOPICS = ('joint_trajectory', 'trajectory_desired', 'trajectory_status
                     'sim/excitation', '/diagnostics')
 
 
-def hand_topics(description: HandDescription) -> list[str]:
+def description_topics(description: Description) -> list[str]:
     """Every topic of a description's nodes (relative names; its joints' own topics where
     its `names.topics` puts them, the pots' raw volts on pot_raw/<channel>)."""
     return [description.joint_topic(j, t) for j in description.joint_names
@@ -27,7 +27,7 @@ def hand_topics(description: HandDescription) -> list[str]:
         [f'pot_raw/{ch}' for ch in description.pot_channels]
 
 
-def client_publish_topics(description: HandDescription) -> list[str]:
+def client_publish_topics(description: Description) -> list[str]:
     """What a Foxglove client may publish to: each joint's setpoints, joint_trajectory."""
     return [description.joint_topic(j, t) for j in description.joint_names
             for t in ('stiffness_setpoint', 'position_setpoint')] + ['joint_trajectory']

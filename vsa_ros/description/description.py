@@ -1,8 +1,8 @@
 """A description of fingers of cable-coupled joints: config/joint.yaml (the single joint),
 config/finger.yaml (one finger of three), config/hand.yaml (three of three).
 
-One description feeds the coupled model (`vsa_ros.hand.coupled`), the MuJoCo model
-(`vsa_ros.hand.mjcf`) and the nodes: which fingers, joints, links, routings and mechanism
+One description feeds the coupled model (`vsa_ros.model.coupled`), the MuJoCo model
+(`vsa_ros.description.mjcf`) and the nodes: which fingers, joints, links, routings and mechanism
 files there are, how its joints, motors and lever pots are named (`names`), the namespace
 its nodes run in, the plant a simulation uses and its drive plan. Every error names the
 file, the YAML key and the value; a key given twice is refused, not silently dropped.
@@ -20,10 +20,10 @@ import numpy as np
 
 from vsa_ros.model.errors import ModelError
 
-__all__ = ['HandDescription', 'FingerDescription', 'JointDescription', 'Crossing',
+__all__ = ['Description', 'FingerDescription', 'JointDescription', 'Crossing',
            'CableRoute', 'SimDescription', 'ObjectDescription', 'Naming', 'DescriptionError',
            'JointChannels', 'SINGLE_JOINT',
-           'load_hand', 'description_path', 'check_drive_plan', 'mechanism_file',
+           'load_description', 'description_path', 'check_drive_plan', 'mechanism_file',
            'DESCRIPTIONS', 'PLANTS', 'SIDES', 'PLANES']
 
 #: Signed moment-arm factor of a cable passing a joint on this side (DESIGN §3: the
@@ -207,7 +207,7 @@ class SimDescription:
 
 
 @dataclasses.dataclass(frozen=True)
-class HandDescription:
+class Description:
     """Fingers in order, the routing they use, the mechanism files by name, the sim."""
 
     fingers: tuple[FingerDescription, ...]
@@ -285,7 +285,7 @@ class HandDescription:
                 for n in (*f.joint_names, *f.cable_names, *f.lever_names)}
 
 
-def check_drive_plan(description: HandDescription, drives: Sequence[str],
+def check_drive_plan(description: Description, drives: Sequence[str],
                      analog_channels: Sequence[str] | None, plan_file: str) -> None:
     """A drive plan covers a description: a drive for every motor, and (when
     `analog_channels` is given: the pots read on the drives' inputs) every pot wired.
@@ -326,8 +326,8 @@ def description_path(name: str | Path) -> Path:
                                 f'{list(DESCRIPTIONS)} in config/') from None
 
 
-def load_hand(path: str | Path, routing: str = '', *, fingers: list[str] | None = None
-              ) -> HandDescription:
+def load_description(path: str | Path, routing: str = '', *, fingers: list[str] | None = None
+              ) -> Description:
     """Read a hand description (config/hand.yaml).
 
     Args:
@@ -343,7 +343,7 @@ def load_hand(path: str | Path, routing: str = '', *, fingers: list[str] | None 
         data = _strict_yaml(Path(path).read_text(encoding='utf-8')) or {}
         if not isinstance(data, Mapping):
             raise ModelError('(top level)', type(data).__name__, 'must be a mapping')
-        description = hand_from_mapping(data, routing, fingers=fingers, source=source)
+        description = description_from_mapping(data, routing, fingers=fingers, source=source)
         for name in sorted({j.mechanism for f in description.fingers for j in f.joints}):
             mechanism_file(description, name)
         return description
@@ -353,7 +353,7 @@ def load_hand(path: str | Path, routing: str = '', *, fingers: list[str] | None 
         raise DescriptionError(source, exc.field, exc.value, exc.reason) from exc
 
 
-def mechanism_file(description: HandDescription, mechanism: str) -> Path:
+def mechanism_file(description: Description, mechanism: str) -> Path:
     """The parameter file of a named mechanism: absolute, beside the description, or under
     the installed config/.
 
@@ -394,9 +394,9 @@ def _strict_yaml(text: str) -> object:
     return yaml.load(text, Loader=StrictLoader)   # noqa: S506 (a SafeLoader)
 
 
-def hand_from_mapping(data: Mapping, routing: str = '', *, fingers: list[str] | None = None,
-                      source: str = '') -> HandDescription:
-    """`load_hand` for an already parsed mapping."""
+def description_from_mapping(data: Mapping, routing: str = '', *, fingers: list[str] | None = None,
+                      source: str = '') -> Description:
+    """`load_description` for an already parsed mapping."""
     routing_name = routing or str(data.get('routing', ''))
     routings = _mapping(data, 'routings')
     if routing_name not in routings:
@@ -415,7 +415,7 @@ def hand_from_mapping(data: Mapping, routing: str = '', *, fingers: list[str] | 
     if not built:
         raise ModelError('fingers', list(finger_data), 'no finger to build')
     _check_unique_names(built)
-    return HandDescription(built, routing_name, mechanisms, _sim(data.get('sim') or {}),
+    return Description(built, routing_name, mechanisms, _sim(data.get('sim') or {}),
                            source, *_node_settings(data, built, naming))
 
 
