@@ -82,17 +82,19 @@ def did_you_mean(name: str, known: Iterable[str]) -> str:
 
 
 def check_known(path, flat: Mapping[str, Value], known: Sequence[str],
-                groups: Sequence[str]) -> None:
+                groups: Sequence[str], lines: Mapping[str, int] | None = None) -> None:
     """Refuse a key of a file's `groups` (e.g. `scale`) that is none of `known`, naming
-    the file, the key and the closest known one: a misspelt parameter would be ignored.
+    the file (and the line: `lines` of `node_file_values`), the key and the closest known
+    one: a misspelt parameter would be ignored.
 
     Raises:
         ParameterError: the first unknown key.
     """
     for key, value in flat.items():
         if key.split('.')[0] in groups and key not in known:
+            where = f'{path}:{lines[key]}' if lines and lines.get(key) else path
             raise ParameterError(key, value,
-                                 f'{path}: no such parameter{did_you_mean(key, known)}')
+                                 f'{where}: no such parameter{did_you_mean(key, known)}')
 
 
 def misspelt_names(given: Iterable[str], declared: Sequence[str]) -> list[tuple[str, str]]:
@@ -116,11 +118,13 @@ def misspelt_names(given: Iterable[str], declared: Sequence[str]) -> list[tuple[
     return out
 
 
-def node_file_values(path, nodes: Sequence[str]) -> dict[str, Value]:
+def node_file_values(path, nodes: Sequence[str], lines: dict[str, int] | None = None
+                     ) -> dict[str, Value]:
     """The parameters a ROS parameter file gives nodes of these names (`**` for every
-    node; none named: every block), flattened to dotted names as they are declared."""
-    import yaml
-    data = yaml.safe_load(Path(path).read_text(encoding='utf-8')) or {}
+    node; none named: every block), flattened to dotted names as they are declared;
+    `lines` (when given) gets the line of each."""
+    from vsa_ros.yaml_files import read_lined
+    data = read_lined(Path(path).read_text(encoding='utf-8')) or {}
     flat: dict[str, Value] = {}
     if not isinstance(data, Mapping):
         raise ParameterError('file', str(path), 'not a ROS parameter file (node: '
@@ -131,13 +135,16 @@ def node_file_values(path, nodes: Sequence[str]) -> dict[str, Value]:
             raise ParameterError('file', str(path), f'not a ROS parameter file ({key!r} is no '
                                  'node: {ros__parameters: ...})')
         if not nodes or key.split('/')[-1] in nodes:
-            _flatten((block or {}).get('ros__parameters') or {}, '', flat)
+            _flatten((block or {}).get('ros__parameters') or {}, '', flat,
+                     {} if lines is None else lines)
     return flat
 
 
-def _flatten(tree: Mapping, prefix: str, out: dict[str, Value]) -> None:
+def _flatten(tree: Mapping, prefix: str, out: dict[str, Value], lines: dict[str, int]
+             ) -> None:
     for key, value in tree.items():
         if isinstance(value, Mapping):
-            _flatten(value, f'{prefix}{key}.', out)
+            _flatten(value, f'{prefix}{key}.', out, lines)
         else:
             out[f'{prefix}{key}'] = value
+            lines[f'{prefix}{key}'] = getattr(tree, 'key_lines', {}).get(key)

@@ -30,7 +30,8 @@ def bench(tmp_path):
         for bus_name, bus in params['bus'].items():
             bus.update(interface='virtual', channel=f'{tag}_{bus_name}')
         plan = tmp_path / f'{name}_plan.yaml'
-        plan.write_text(yaml.safe_dump(data))
+        plan.write_text('# the bench as planned: a comment --write keeps\n' +
+                        yaml.safe_dump(data, sort_keys=False))
         _, _, buses, hand, wiring, calibrations = load_plan(name, plan, None)
         emulated = StaticBench(hand, buses, wiring, calibrations, wired,
                                stiffness_nm_per_rad=stiffness)
@@ -67,6 +68,7 @@ def test_a_joint_wired_as_planned_passes_and_is_zeroed(bench, tmp_path, capsys):
         assert lines[pot].startswith(f'PASS  {pot}: on {where} as planned'), lines[pot]
     assert 'not checked' in lines['lever_upper']          # the levers respond alike
     values = epos4_driver_values(written)                 # a plan the driver takes
+    assert '# the bench as planned: a comment --write keeps' in written.read_text()
     assert values['motor_upper.zero_offset_inc'] == pytest.approx(3000, abs=250)
     assert values['motor_lower.zero_offset_inc'] == pytest.approx(0, abs=250)
 

@@ -112,8 +112,8 @@ def _motion_checks(args, prog, values, buses, hand, wiring, calibrations):
 
 def _write_plan(source: Path, target: Path, found, zeros) -> None:
     """The plan file with the pots on the inputs they were found on and the zero offsets."""
-    import yaml
-    data = yaml.safe_load(source.read_text(encoding='utf-8'))
+    from vsa_ros.yaml_files import round_trip_load, round_trip_write
+    data = round_trip_load(source)
     params = next(v['ros__parameters'] for k, v in data.items() if 'epos4_driver' in k)
     analog = params.setdefault('analog', {})
     for pot, where in found.items():
@@ -121,9 +121,7 @@ def _write_plan(source: Path, target: Path, found, zeros) -> None:
             analog[pot] = where
     for drive, offset in (zeros or {}).items():
         params.setdefault(drive, {})['zero_offset_inc'] = int(offset)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    target.write_text(f'# {source} as vsa-commission found it\n'
-                      + yaml.safe_dump(data, sort_keys=False, width=100), encoding='utf-8')
+    round_trip_write(data, target, f'{source} as vsa-commission found it (its comments kept)')
 
 
 def why_not_move(buses, findings, *, travel_rad: float, yes: bool, survey_only: bool) -> str:

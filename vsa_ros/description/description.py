@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vsa_ros.description.schema import check_shape
 from vsa_ros.model.errors import ModelError
 
 __all__ = ['Description', 'FingerDescription', 'JointDescription', 'Crossing',
@@ -33,18 +34,21 @@ SIDES = {'upper': 1.0, 'lower': -1.0, 'axis': 0.0}
 PLANES = {'vertical': 1.0, 'horizontal': 0.0}
 #: The descriptions shipped in config/ (`description_path` takes these names).
 DESCRIPTIONS = ('joint', 'finger', 'hand')
-#: The simulations a description may ask for: the single joint's own physics (one joint
-#: only) or MuJoCo (any description).
-PLANTS = ('analytic', 'mujoco')
+#: The simulations a description may ask for, with the most joints each simulates: the
+#: single joint's own physics (one) or MuJoCo (any: None).
+PLANTS = {'analytic': 1, 'mujoco': None}
 
 
 class DescriptionError(ModelError):
-    """A description entry is wrong: names the file as well as the key and the value."""
+    """A description entry is wrong: names the file and its line as well as the key and
+    the value (``finger.yaml:14: fingers.finger.joints[0].lenght_m: unknown key ...``)."""
 
-    def __init__(self, source: str, field: str, value: object, reason: str) -> None:
+    def __init__(self, source: str, field: str, value: object, reason: str,
+                 line: int | None = None, *, message: str = '') -> None:
         super().__init__(field, value, reason)
-        self.source = source
-        self.args = (f'{source}: {self.args[0]}',)
+        self.source, self.line = source, line
+        where = f'{source}:{line}' if line else source
+        self.args = (f'{where}: {message or self.args[0]}',)
 
     def __str__(self) -> str:
         return self.args[0]
@@ -326,31 +330,49 @@ def description_path(name: str | Path) -> Path:
                                 f'{list(DESCRIPTIONS)} in config/') from None
 
 
-def load_description(path: str | Path, routing: str = '', *, fingers: list[str] | None = None
-              ) -> Description:
-    """Read a hand description (config/hand.yaml).
+def load_description(path: str | Path, routing: str = '', *,
+                     fingers: list[str] | None = None) -> Description:
+    """Read a description file strictly: every level refuses an unknown key, a value of
+    the wrong kind or a key given twice; every value is checked; every mechanism file it
+    names must exist and hold valid mechanism parameters.
 
     Args:
         routing: a routing name to use instead of the file's ``routing``.
         fingers: keep only these fingers (in the file's order); None for all.
 
     Raises:
-        ModelError: a missing or invalid entry (the field is its YAML path).
+        DescriptionError: what is wrong, with the file, the line and the key path.
         OSError: the file cannot be read.
     """
+    from vsa_ros.yaml_files import DuplicateKey, line_of, read_lined
     source = str(path)
     try:
-        data = _strict_yaml(Path(path).read_text(encoding='utf-8')) or {}
-        if not isinstance(data, Mapping):
-            raise ModelError('(top level)', type(data).__name__, 'must be a mapping')
+        data = read_lined(Path(path).read_text(encoding='utf-8')) or {}
+    except DuplicateKey as exc:
+        raise DescriptionError(source, str(exc.key), exc.key, str(exc).split(': ', 1)[1],
+                               exc.line) from exc
+    try:
+        check_shape(data)
         description = description_from_mapping(data, routing, fingers=fingers, source=source)
         for name in sorted({j.mechanism for f in description.fingers for j in f.joints}):
-            mechanism_file(description, name)
+            _check_mechanism(description, name)
         return description
-    except DescriptionError:
-        raise
     except ModelError as exc:
-        raise DescriptionError(source, exc.field, exc.value, exc.reason) from exc
+        raise DescriptionError(source, exc.field, exc.value, exc.reason,
+                               line_of(data, exc.field), message=str(exc)) from exc
+
+
+def _check_mechanism(description: Description, name: str) -> None:
+    """A mechanism file exists and its values are mechanism parameters in their ranges
+    (the file's own line named)."""
+    from vsa_ros.model.params import mechanism_values
+    from vsa_ros.params import ParameterError
+    path = mechanism_file(description, name)
+    try:
+        mechanism_values(path)
+    except (ParameterError, OSError) as exc:
+        raise ModelError(f'mechanisms.{name}', str(description.mechanisms[name]),
+                         str(exc)) from exc
 
 
 def mechanism_file(description: Description, mechanism: str) -> Path:
@@ -372,31 +394,15 @@ def mechanism_file(description: Description, mechanism: str) -> Path:
                      f'no such file (looked at {", ".join(map(str, places))})')
 
 
-def _strict_yaml(text: str) -> object:
-    """YAML with every mapping key given once: PyYAML keeps the last of repeated keys
-    silently, which would drop a finger or a joint of the same name."""
-    import yaml
+def description_from_mapping(data: Mapping, routing: str = '', *,
+                             fingers: list[str] | None = None, source: str = ''
+                             ) -> Description:
+    """`load_description` for an already parsed mapping (its mechanism files unread).
 
-    class StrictLoader(yaml.SafeLoader):
-        pass
-
-    def mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bool = False):
-        seen: dict[object, int] = {}
-        for key_node, _ in node.value:
-            key = loader.construct_object(key_node, deep=deep)
-            if key in seen:
-                raise ModelError(str(key), key, f'given twice (lines {seen[key]} and '
-                                 f'{key_node.start_mark.line + 1}): names must be unique')
-            seen[key] = key_node.start_mark.line + 1
-        return loader.construct_mapping(node, deep)
-
-    StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, mapping)
-    return yaml.load(text, Loader=StrictLoader)   # noqa: S506 (a SafeLoader)
-
-
-def description_from_mapping(data: Mapping, routing: str = '', *, fingers: list[str] | None = None,
-                      source: str = '') -> Description:
-    """`load_description` for an already parsed mapping."""
+    Raises:
+        ModelError: the first key, kind or value that is wrong (its field the key path).
+    """
+    check_shape(data)
     routing_name = routing or str(data.get('routing', ''))
     routings = _mapping(data, 'routings')
     if routing_name not in routings:
@@ -415,8 +421,8 @@ def description_from_mapping(data: Mapping, routing: str = '', *, fingers: list[
     if not built:
         raise ModelError('fingers', list(finger_data), 'no finger to build')
     _check_unique_names(built)
-    return Description(built, routing_name, mechanisms, _sim(data.get('sim') or {}),
-                           source, *_node_settings(data, built, naming))
+    return Description(built, routing_name, mechanisms, _sim(data.get('sim') or {}), source,
+                       *_node_settings(data, built, naming))
 
 
 def _node_settings(data: Mapping, fingers: tuple[FingerDescription, ...],
@@ -427,12 +433,12 @@ def _node_settings(data: Mapping, fingers: tuple[FingerDescription, ...],
     if len(set(folders)) != len(folders):
         raise ModelError('names.topics', naming.topics, f'gives the joints the topic folders '
                          f"{folders}: each joint needs its own ('' only with one joint)")
-    plant = str(data.get('plant', 'mujoco'))
+    plant = data.get('plant', 'mujoco')
     if plant not in PLANTS:
         raise ModelError('plant', plant, f'not one of {list(PLANTS)}')
-    if plant == 'analytic' and len(folders) != 1:
-        raise ModelError('plant', plant, 'the analytic plant simulates one joint only '
-                         '(use mujoco)')
+    if len(folders) > (PLANTS[plant] or len(folders)):
+        raise ModelError('plant', plant, f'simulates {PLANTS[plant]} joint(s) at most, not '
+                         f'{len(folders)} (mujoco simulates any)')
     namespace = str(data.get('namespace', 'hand')).strip('/')
     if not all(part.isidentifier() for part in namespace.split('/')):
         raise ModelError('namespace', namespace, 'must be a ROS namespace (names of letters, '
@@ -441,13 +447,8 @@ def _node_settings(data: Mapping, fingers: tuple[FingerDescription, ...],
 
 
 def _naming(spec: Mapping) -> Naming:
-    if not isinstance(spec, Mapping):
-        raise ModelError('names', spec, 'must be a mapping {joint, motor, lever, topics}')
     known = [f.name for f in dataclasses.fields(Naming)]
-    unknown = [k for k in spec if k not in known]
-    if unknown:
-        raise ModelError(f'names.{unknown[0]}', spec[unknown[0]], f'not one of {known}')
-    naming = Naming(**{k: str(v) for k, v in spec.items()})
+    naming = Naming(**spec)
     for key in known:
         template = getattr(naming, key)
         try:
@@ -484,11 +485,9 @@ def _mapping(data: Mapping, key: str) -> Mapping:
 
 def _number(spec: Mapping, key: str, field: str, low: float = 0.0, *,
             strict: bool = True) -> float:
-    try:
-        value = float(spec[key])
-    except (KeyError, TypeError, ValueError) as exc:
-        raise ModelError(field, spec.get(key) if isinstance(spec, Mapping) else spec,
-                         'missing or not a number') from exc
+    if key not in spec:
+        raise ModelError(field, None, 'missing (a number)')
+    value = float(spec[key])
     if not math.isfinite(value) or value < low or (strict and value == low):
         raise ModelError(field, value, f'must be a finite number {">" if strict else ">="} '
                          f'{low:g}')
@@ -496,10 +495,10 @@ def _number(spec: Mapping, key: str, field: str, low: float = 0.0, *,
 
 
 def _joint(spec: Mapping, field: str, mechanisms: Mapping[str, str]) -> JointDescription:
-    name = str(spec.get('name', ''))
+    name = spec.get('name', '')
     if not name.isidentifier():
         raise ModelError(f'{field}.name', name, 'must be a plain name')
-    mechanism = str(spec.get('mechanism', ''))
+    mechanism = spec.get('mechanism', '')
     if mechanism not in mechanisms:
         raise ModelError(f'{field}.mechanism', mechanism, f'not one of {sorted(mechanisms)}')
     limit = _number(spec, 'limit_rad', f'{field}.limit_rad')
@@ -524,9 +523,9 @@ def _joint(spec: Mapping, field: str, mechanisms: Mapping[str, str]) -> JointDes
 def _finger(name: str, spec: Mapping, routing: Mapping, routing_name: str,
             mechanisms: Mapping[str, str], naming: Naming = Naming()) -> FingerDescription:
     field = f'fingers.{name}'
-    joint_specs = spec.get('joints') if isinstance(spec, Mapping) else None
-    if not isinstance(joint_specs, list) or not joint_specs:
-        raise ModelError(f'{field}.joints', joint_specs, 'missing or not a list')
+    joint_specs = spec.get('joints')
+    if not joint_specs:
+        raise ModelError(f'{field}.joints', joint_specs, 'missing or empty (a list of joints)')
     joints = tuple(_joint(j, f'{field}.joints[{i}]', mechanisms)
                    for i, j in enumerate(joint_specs))
     names = [j.name for j in joints]
@@ -534,11 +533,10 @@ def _finger(name: str, spec: Mapping, routing: Mapping, routing_name: str,
         raise ModelError(f'{field}.joints', names, 'joint names repeat')
     base = spec.get('base') or {}
     xyz = base.get('xyz', [0.0, 0.0, 0.0])
-    if not (isinstance(xyz, list) and len(xyz) == 3
-            and all(isinstance(v, (int, float)) and math.isfinite(v) for v in xyz)):
+    if not all(math.isfinite(v) for v in xyz):
         raise ModelError(f'{field}.base.xyz', xyz, 'must be three finite numbers [m]')
-    yaw = float(base.get('yaw', 0.0))
-    plane = str(base.get('plane', 'vertical'))
+    yaw = _number(base, 'yaw', f'{field}.base.yaw', -math.inf) if 'yaw' in base else 0.0
+    plane = base.get('plane', 'vertical')
     if plane not in PLANES:
         raise ModelError(f'{field}.base.plane', plane, f'not one of {list(PLANES)}')
     cables = _cables(joints, routing, f'routings.{routing_name}')
@@ -574,9 +572,7 @@ def _cables(joints: tuple[JointDescription, ...], routing: Mapping,
 
 
 def _crossing(entry: Mapping, field: str, proximal: list[str]) -> Crossing:
-    if not isinstance(entry, Mapping):
-        raise ModelError(field, entry, 'must be a mapping {joint, side, radius_m}')
-    joint, side = str(entry.get('joint', '')), str(entry.get('side', ''))
+    joint, side = entry.get('joint', ''), entry.get('side', '')
     if joint not in proximal:
         raise ModelError(f'{field}.joint', joint, f'not a joint proximal to this one '
                          f'({proximal}): a cable crosses only the joints before its own')

@@ -6,9 +6,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
-import yaml
-
 from vsa_ros.description.description import description_path, load_description, mechanism_file
+from vsa_ros.yaml_files import round_trip_load, round_trip_write
 
 __all__ = ['write_variant']
 
@@ -18,27 +17,27 @@ def write_variant(out: Path, description: str | Path,
     """`out`: `description` with each joint of `joints` given a mechanism file of its own
     beside it (`<out stem>_<joint>.yaml`: its mechanism file with the dotted values given,
     e.g. ``scale.spring_rate_n_per_mm``) and, with ``joint.radius_m``, its radius. The
-    other mechanisms are referenced where they are. Returns `out`.
+    other mechanisms are referenced where they are. Both files keep the comments and the
+    order of the ones they copy (a person keeps them). Returns `out`.
 
     Raises:
         ValueError: a joint the description does not have.
     """
     source = description_path(description)
     hand = load_description(source)
-    raw = yaml.safe_load(source.read_text(encoding='utf-8'))
+    raw = round_trip_load(source)
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
     entries = {name: (spec, raw['fingers'][finger.name]['joints'][i])
                for finger in hand.fingers
                for i, (spec, name) in enumerate(zip(finger.joints, finger.joint_names,
                                                     strict=True))}
-    raw['mechanisms'] = {name: str(mechanism_file(hand, name)) for name in hand.mechanisms}
+    for name in hand.mechanisms:
+        raw['mechanisms'][name] = str(mechanism_file(hand, name))
     for joint, values in joints.items():
         if joint not in entries:
             raise ValueError(f'{joint!r} is not a joint of {source} ({list(entries)})')
         spec, entry = entries[joint]
-        mechanism = yaml.safe_load(Path(raw['mechanisms'][spec.mechanism]).read_text(
-            encoding='utf-8'))
+        mechanism = round_trip_load(Path(raw['mechanisms'][spec.mechanism]))
         params = next(iter(mechanism.values()))['ros__parameters']
         for key, value in values.items():
             if key == 'joint.radius_m':
@@ -46,9 +45,9 @@ def write_variant(out: Path, description: str | Path,
                 continue
             group, _, name = key.partition('.')
             params.setdefault(group, {})[name] = float(value)
-        path = out.with_name(f'{out.stem}_{joint}.yaml')
-        path.write_text(yaml.safe_dump(mechanism), encoding='utf-8')
+        path = round_trip_write(mechanism, out.with_name(f'{out.stem}_{joint}.yaml'),
+                                f'{joint} of {out.name}: {", ".join(values)} changed')
         raw['mechanisms'][path.stem] = str(path.resolve())
         entry['mechanism'] = path.stem
-    out.write_text(yaml.safe_dump(raw, sort_keys=False), encoding='utf-8')
-    return out
+    return round_trip_write(raw, out, f'{source} with the mechanisms of '
+                            f'{", ".join(joints) or "none"} of their own')

@@ -66,15 +66,27 @@ def mechanism_values(path, *overlays) -> dict[str, Value]:
     (every node's block: the mechanism is everyone's).
 
     Raises:
-        ParameterError: a key of the mechanism's groups that is no parameter (misspelt),
-            naming the file and the closest one.
+        ParameterError: a key of the mechanism's groups that is no parameter (misspelt,
+            with the closest one) or a value outside its range (a pretension that would
+            compress the spring, a negative mass), naming the file and its line.
     """
     from vsa_ros.params import check_known, node_file_values
+    specs = {s.name: s for s in MECHANISM_PARAMS}
     values = {s.name: s.default for s in MECHANISM_PARAMS}
     for file in (path, *overlays):
-        flat = node_file_values(file, ())
-        check_known(file, flat, list(values), MECHANISM_GROUPS)
-        values.update({k: v for k, v in flat.items() if k in values})
+        lines: dict[str, int] = {}
+        flat = node_file_values(file, (), lines)
+        check_known(file, flat, list(values), MECHANISM_GROUPS, lines)
+        for key, value in flat.items():
+            if key not in specs:
+                continue
+            try:
+                specs[key].check(value)
+            except ParameterError as exc:
+                raise ParameterError(key, value, f'{file}:{lines.get(key)}: '
+                                     f'{str(exc).split(": ", 1)[1]} '
+                                     f'({specs[key].description})') from exc
+            values[key] = value
     return values
 
 
