@@ -43,7 +43,7 @@ from vsa_ros.control.trajectory import (  # noqa: E402
     TrajectoryRequest,
 )
 from vsa_ros.experiment.dynamic import sine_frequencies, TrackProtocol  # noqa: E402
-from vsa_ros.model.build import joint_hand  # noqa: E402
+from vsa_ros.model.build import joint_model  # noqa: E402
 from vsa_ros.model.params import joint_from_yaml  # noqa: E402
 from vsa_ros.nodes.joint_client import JointClient  # noqa: E402
 from vsa_ros.paths import config_file  # noqa: E402
@@ -56,7 +56,7 @@ Q, K = 'finger_joint', 'finger_joint_stiffness'
 def sample_us(feedforward: bool, runs: int = 20) -> float:
     """Median commander CPU per trajectory sample: interpolation, inverse solve, feed-forward
     (the whole plan of a 4 s, 100 Hz trajectory, divided by its samples)."""
-    joint = joint_hand(joint_from_yaml(), INERTIA)
+    joint = joint_model(joint_from_yaml(), INERTIA)
     t, q, qd = TrackProtocol(sine_periods=2).sine()
     request = TrajectoryRequest((Q, K), tuple(t), tuple((a, 1.0) for a in q),
                                 tuple((b, 0.0) for b in qd))

@@ -50,7 +50,7 @@ def read_lined(text: str) -> object:
     """
     import yaml
 
-    class Loader(yaml.SafeLoader):
+    class Loader(getattr(yaml, 'CSafeLoader', yaml.SafeLoader)):    # (libyaml: 10x faster)
         pass
 
     def mapping(loader: yaml.SafeLoader, node: yaml.MappingNode):

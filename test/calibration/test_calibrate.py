@@ -3,6 +3,7 @@ produced (stick-slip friction included), and the commander then hits its stiffne
 
 import json
 
+from joint_solve import solve_joint
 import numpy as np
 import pytest
 from synthetic import believed_values, CONFIG, perturbed_truth, run_protocol, SHORT
@@ -12,7 +13,6 @@ from vsa_ros.calibration import calibrate, CalibrationError, joint_for
 from vsa_ros.calibration.overlay import json_summary, overlay_text
 from vsa_ros.experiment.protocol import plan_runs, Protocol
 from vsa_ros.model.params import mechanism_values
-from vsa_ros.model.solver import solve_setpoint
 
 FRICTION = {'coulomb_nm': 5e-4, 'tension_ratio': 0.002}
 OFFSETS = (0.01, -0.008, 0.0)
@@ -73,7 +73,7 @@ def _worst_stiffness_error_pct(commander_values, truth_values) -> float:
     commander, plant = joint_for(commander_values), joint_for(truth_values)
     worst = 0.0
     for run in plan_runs(commander, SHORT):
-        sp = solve_setpoint(commander, run.stiffness_nm_per_rad, run.position_rad)
+        sp = solve_joint(commander, run.stiffness_nm_per_rad, run.position_rad)
         q = plant.equilibrium(sp.motor_upper_rad, sp.motor_lower_rad)
         k = float(plant.forces(sp.motor_upper_rad, sp.motor_lower_rad, q)
                   .stiffness_nm_per_rad)

@@ -2,12 +2,13 @@
 
 import math
 
+from joint_solve import joint_band
 import numpy as np
 import pytest
 
 from vsa_ros.control import Commander, CommanderConfig, Level, Mode
-from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve, stiffness_range
-from vsa_ros.model.build import joint_hand
+from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve
+from vsa_ros.model.build import joint_model
 
 J = 'finger_joint'
 
@@ -19,7 +20,7 @@ def joint():
 
 def _commander(joint, config=CommanderConfig()):
     """The one commander over the single joint: a description of one joint."""
-    return Commander(joint_hand(joint), config)
+    return Commander(joint_model(joint), config)
 
 
 def _motors(core, upper, lower, t):
@@ -89,7 +90,7 @@ def test_bad_position_is_rejected(core, value):
 
 def test_unreachable_stiffness_is_clamped_to_the_limit(core, joint):
     events = core.set_stiffness(J, 50.0)
-    span = stiffness_range(joint, 0.0)
+    span = joint_band(joint, 0.0)
     assert core.setpoint.stiffness_nm_per_rad == pytest.approx(span.maximum_nm_per_rad)
     assert 'clamped' in events[0].message and '50' in events[0].message
     core.set_stiffness(J, 1e-5)

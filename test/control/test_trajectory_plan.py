@@ -2,6 +2,7 @@
 
 import math
 
+from joint_solve import joint_band, solve_joint
 import numpy as np
 import pytest
 
@@ -14,9 +15,8 @@ from vsa_ros.control.trajectory import (
     TrajectoryRejected,
     TrajectoryRequest,
 )
-from vsa_ros.model.build import joint_hand
+from vsa_ros.model.build import joint_model
 from vsa_ros.model.params import joint_from_yaml
-from vsa_ros.model.solver import solve_setpoint
 
 
 @pytest.fixture(scope='module')
@@ -27,7 +27,7 @@ def model():
 @pytest.fixture(scope='module')
 def joint(model):
     """The single joint as the one planner sees it: a description of one joint."""
-    return joint_hand(model)
+    return joint_model(model)
 
 
 START = DesiredState(0.0, 0.5)
@@ -82,7 +82,7 @@ def test_a_plan_starts_at_the_current_state_and_solves_every_sample(joint, model
     assert (d0.position_rad[0], d0.stiffness_nm_per_rad[0]) == (0.0, 0.5)
     assert plan.desired(1.0).position_rad[0] == pytest.approx(0.2, abs=1e-9)
     i = 137
-    one = solve_setpoint(model, float(plan.stiffness_nm_per_rad[i, 0]),
+    one = solve_joint(model, float(plan.stiffness_nm_per_rad[i, 0]),
                          float(plan.position_rad[i, 0]),
                          external_torque_nm=-float(plan.feedforward_torque_nm[i, 0]))
     assert plan.motor_rad[i, 0] == pytest.approx(one.motor_upper_rad, abs=1e-9)
@@ -140,8 +140,7 @@ def test_the_speed_rejection_says_what_speed(joint):
 def test_reachable_stiffness_is_checked_between_points(joint, model):
     """Both points inside the band, but the path between them (a given velocity makes it
     overshoot) leaves it."""
-    from vsa_ros.model.solver import stiffness_range
-    k = stiffness_range(model, 0.0).maximum_nm_per_rad - 0.1
+    k = joint_band(model, 0.0).maximum_nm_per_rad - 0.1
     request = TrajectoryRequest(('finger_joint_stiffness',), (1.0, 2.0), ((k,), (k,)),
                                 velocities=((2.0,), (0.0,)))
     with pytest.raises(TrajectoryRejected, match='outside the reachable') as info:

@@ -2,6 +2,7 @@
 
 import math
 
+from joint_solve import solve_joint
 import numpy as np
 import pytest
 
@@ -19,7 +20,6 @@ from vsa_ros.model import (
     InfeasibleRequest,
     LinkParams,
     MechanismCurve,
-    solve_setpoint,
 )
 
 
@@ -32,7 +32,7 @@ def test_lever_angle_setting_puts_both_levers_there_without_gravity():
     joint = AntagonisticJoint(MechanismCurve.from_geometry(BUILT_LEVER),
                               link=LinkParams(mass_kg=0.0))
     k = stiffness_for_lever_angle(joint, 30.0, 0.0)
-    sp = solve_setpoint(joint, k, 0.0)
+    sp = solve_joint(joint, k, 0.0)
     angles = joint.curve.lever_angle(np.array([sp.deflection_upper_m, sp.deflection_lower_m]))
     np.testing.assert_allclose(np.degrees(angles), 30.0, atol=1e-6)
 

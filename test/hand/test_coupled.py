@@ -11,7 +11,6 @@ from vsa_ros.model.build import build_model
 from vsa_ros.model.coupled import JointInfeasible
 from vsa_ros.model.errors import ModelError
 from vsa_ros.model.params import joint_from_yaml
-from vsa_ros.model.solver import solve_setpoint
 from vsa_ros.paths import config_file
 
 Q = np.tile([0.2, 0.4, 0.3], 3)
@@ -34,12 +33,16 @@ def one_joint_hand():
 @pytest.mark.parametrize('k, q, tau', [(0.3, 0.2, 0.0), (0.05, -0.6, 0.0), (1.2, 1.0, 0.01),
                                        (0.3, 0.0, -0.02)])
 def test_one_joint_is_the_single_joint_to_1e9(k, q, tau):
+    """A one-joint description holds the single joint's model where it was asked to: its
+    motors, in the single joint's own forward model, balance the load at q with stiffness
+    k (to 1e-9), and it comes to rest there."""
     hand, single = one_joint_hand()
     assert np.allclose(hand.routing, [[single.joint_radius_m], [-single.joint_radius_m]])
     got = hand.solve([q], [k], [tau])
-    want = solve_setpoint(single, k, q, external_torque_nm=tau)
-    assert np.allclose(got.motor_rad, [want.motor_upper_rad, want.motor_lower_rad],
-                       rtol=0, atol=1e-9)
+    f = single.forces(*got.motor_rad, q)
+    assert float(f.cable_torque_nm + f.gravity_torque_nm + tau) == pytest.approx(0, abs=1e-10)
+    assert float(f.stiffness_nm_per_rad) == pytest.approx(k, rel=1e-9)
+    assert single.equilibrium(*got.motor_rad, tau) == pytest.approx(q, abs=1e-9)
     assert got.stiffness_matrix_nm_per_rad[0, 0] == pytest.approx(k, rel=1e-9)
 
 
@@ -49,8 +52,9 @@ def test_one_joint_refuses_what_the_single_joint_refuses():
         hand.solve([0.2], [50.0])
     assert caught.value.joint == 'f_j' and caught.value.field == 'f_j.stiffness'
     assert 'outside the reachable' in str(caught.value)
-    with pytest.raises(ModelError, match='outside the reachable'):
-        solve_setpoint(single, 50.0, 0.2)
+    low, high = caught.value.reachable
+    assert high < 50.0 and single.forces(*hand.solve([0.2], [high]).motor_rad, 0.2) \
+        .stiffness_nm_per_rad == pytest.approx(high, rel=1e-9)
 
 
 @pytest.mark.parametrize('routing', ['serial', 'through_axis'])

@@ -3,6 +3,7 @@ names from joint.yaml; bad descriptions and drive plans refused naming file, key
 
 import math
 
+from joint_solve import solve_joint
 import numpy as np
 import pytest
 import yaml
@@ -18,7 +19,6 @@ from vsa_ros.description.topics import description_topics
 from vsa_ros.epos4.params import analog_wiring, epos4_driver_values
 from vsa_ros.model.build import build_model
 from vsa_ros.model.params import joint_from_yaml
-from vsa_ros.model.solver import solve_setpoint
 from vsa_ros.paths import config_file
 
 
@@ -38,7 +38,7 @@ def test_joint_yaml_is_the_single_joints_model():
     single = joint_from_yaml()
     hand = build_model(load_description(description_path('joint')))
     for k, q in ((0.3, 0.0), (0.8, 0.25), (1.5, -0.4)):
-        s = solve_setpoint(single, k, q)
+        s = solve_joint(single, k, q)
         h = hand.solve(np.array([q]), np.array([k]))
         np.testing.assert_allclose(h.motor_rad, [s.motor_upper_rad, s.motor_lower_rad],
                                    atol=1e-9)

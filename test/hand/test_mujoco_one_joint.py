@@ -2,13 +2,13 @@
 static stiffness, the response to a torque step and to a setpoint step, and the natural
 frequency, each within 2 %."""
 
+from joint_solve import solve_joint
 import numpy as np
 import pytest
 
 from vsa_ros.description.description import description_from_mapping
 from vsa_ros.model.build import build_model
 from vsa_ros.model.params import joint_from_yaml
-from vsa_ros.model.solver import solve_setpoint
 from vsa_ros.paths import config_file
 from vsa_ros.sim import plant as single_sim
 from vsa_ros.sim.mujoco_plant import MujocoPlant
@@ -36,7 +36,7 @@ def pair():
 
 
 def _motors(joint, k):
-    s = solve_setpoint(joint, k, Q0)
+    s = solve_joint(joint, k, Q0)
     return np.array([s.motor_upper_rad, s.motor_lower_rad])
 
 
@@ -99,7 +99,7 @@ def test_setpoint_step_follows_the_same_path(pair):
     profile): the joint's path in both sims agrees within 2 % of its travel."""
     params, hand = pair
     start = _motors(params.joint, 0.3)
-    end = solve_setpoint(params.joint, 1.0, 0.5)
+    end = solve_joint(params.joint, 1.0, 0.5)
     target = np.array([end.motor_upper_rad, end.motor_lower_rad])
     single = run_single(params, start, target, 0.0, 2500)
     mujoco = run_mujoco(hand, start, target, 0.0, 2500)

@@ -151,3 +151,14 @@ def test_a_calibrated_copy_keeps_the_comments_and_order_a_person_wrote(tmp_path)
     assert copy.fingers[0].joints[1].radius_m == 0.0151
     mechanism = (tmp_path / 'calibrated_finger_finger_pip.yaml').read_text()
     assert '# Thesis Table 1' in mechanism and 'spring_rate_n_per_mm: 1.7' in mechanism
+
+
+def test_a_copy_of_the_hand_changes_one_finger_not_the_fingers_an_alias_shares(tmp_path):
+    """hand.yaml's fingers share one joint list (&finger_joints, *finger_joints): a change
+    to the index's mcp stays the index's."""
+    from vsa_ros.description.variant import write_variant
+    out = write_variant(tmp_path / 'hand_copy.yaml', 'hand',
+                        {'index_mcp': {'joint.radius_m': 0.021},
+                         'thumb_mcp': {'joint.radius_m': 0.019}})
+    radii = {f.name: f.joints[0].radius_m for f in load_description(out).fingers}
+    assert radii == {'index': 0.021, 'middle': 0.02, 'thumb': 0.019}

@@ -2,6 +2,7 @@
 
 import math
 
+from joint_solve import solve_joint
 import numpy as np
 import pytest
 
@@ -12,7 +13,6 @@ from vsa_ros.model import (
     Friction,
     MechanismCurve,
     ModelError,
-    solve_setpoint,
 )
 
 CURVE = MechanismCurve.from_geometry(BUILT_LEVER)
@@ -34,7 +34,7 @@ def test_band_grows_with_the_cable_tensions():
 
 def test_estimate_carries_the_band():
     joint = _joint(Friction(coulomb_nm=2e-3, tension_ratio=0.005))
-    sp = solve_setpoint(joint, 0.5, 0.0)
+    sp = solve_joint(joint, 0.5, 0.0)
     psi = CURVE.lever_angle(np.array([sp.deflection_upper_m, sp.deflection_lower_m]))
     est = estimate_joint(joint, psi[0], psi[1], 0.0)
     expected = 2e-3 + 0.005 * joint.joint_radius_m * (est.tension_upper_n + est.tension_lower_n)
@@ -44,7 +44,7 @@ def test_estimate_carries_the_band():
 
 def test_loading_and_unloading_branches_straddle_the_frictionless_rest():
     frictionless, rough = _joint(), _joint(Friction(coulomb_nm=5e-3))
-    sp = solve_setpoint(frictionless, 0.5, 0.0)
+    sp = solve_joint(frictionless, 0.5, 0.0)
     load = -0.02                                       # a mass pulling the link down
     q = frictionless.equilibrium(sp.motor_upper_rad, sp.motor_lower_rad, load)
     loading, unloading = rough.static_band(sp.motor_upper_rad, sp.motor_lower_rad, load)

@@ -1,13 +1,14 @@
 """Lever angles -> external torque and stiffness."""
 
+from joint_solve import solve_joint
 import numpy as np
 import pytest
 
-from vsa_ros.model import estimate_joint, ModelError, solve_setpoint
+from vsa_ros.model import estimate_joint, ModelError
 
 
 def test_estimate_recovers_the_load(joint):
-    sp = solve_setpoint(joint, 0.4, 0.1)
+    sp = solve_joint(joint, 0.4, 0.1)
     load = 0.03
     q = joint.equilibrium(sp.motor_upper_rad, sp.motor_lower_rad, load)
     d_u, d_l = joint.cable_deflections(sp.motor_upper_rad, sp.motor_lower_rad, q)

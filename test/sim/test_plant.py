@@ -2,9 +2,10 @@
 
 import math
 
+from joint_solve import solve_joint
 import pytest
 
-from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve, solve_setpoint
+from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve
 from vsa_ros.sim.plant import (
     Faults,
     MotorParams,
@@ -30,14 +31,14 @@ def _run(plant, state, targets, seconds, torque=0.0, faults=Faults()):
 
 
 def test_settles_at_the_solved_position(plant):
-    sp = solve_setpoint(plant.joint, 0.3, 0.2)
+    sp = solve_joint(plant.joint, 0.3, 0.2)
     s = _run(plant, PlantState(), (sp.motor_upper_rad, sp.motor_lower_rad), 3.0)
     assert s.position_rad == pytest.approx(0.2, abs=2e-3)
     assert readout(plant, s).stiffness_nm_per_rad == pytest.approx(0.3, rel=0.01)
 
 
 def test_load_step_deflects_by_tau_over_k(plant):
-    sp = solve_setpoint(plant.joint, 0.5, 0.0)
+    sp = solve_joint(plant.joint, 0.5, 0.0)
     targets = (sp.motor_upper_rad, sp.motor_lower_rad)
     s = _run(plant, PlantState(), targets, 3.0)
     q0 = s.position_rad
@@ -59,7 +60,7 @@ def test_motor_profile_respects_velocity_and_lands_on_target(plant):
 
 def test_stable_at_the_stiffest_setting_and_past_the_lever_stop(plant):
     span_max = 3.4
-    sp = solve_setpoint(plant.joint, span_max, 0.0)
+    sp = solve_joint(plant.joint, span_max, 0.0)
     s = _run(plant, PlantState(), (sp.motor_upper_rad, sp.motor_lower_rad), 3.0, torque=0.8)
     assert math.isfinite(s.position_rad) and abs(s.velocity_rad_s) < 1e-3
     assert abs(s.position_rad) < plant.dynamics.hard_limit_rad

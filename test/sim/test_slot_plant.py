@@ -3,11 +3,11 @@ shows as hysteresis (the prototype's binding)."""
 
 import dataclasses
 
+from joint_solve import solve_joint
 import pytest
 import rclpy
 from rclpy.parameter import Parameter
 
-from vsa_ros.model import solve_setpoint
 from vsa_ros.model.params import build_joint, MECHANISM_PARAMS
 from vsa_ros.params import ParameterError
 from vsa_ros.sim.plant import PlantParams, PlantState, step
@@ -38,13 +38,13 @@ def _settle(params, targets, seconds, torque=0.0, state=None):
 
 
 def test_the_joint_holds_its_setpoint_on_the_slot_curve(slot_joint):
-    sp = solve_setpoint(slot_joint, 0.4, 0.1)
+    sp = solve_joint(slot_joint, 0.4, 0.1)
     s = _settle(PlantParams(slot_joint), (sp.motor_upper_rad, sp.motor_lower_rad), 3.0)
     assert s.position_rad == pytest.approx(0.1, abs=2e-3)
 
 
 def test_roller_friction_leaves_the_joint_where_the_load_pushed_it(slot_joint):
-    sp = solve_setpoint(slot_joint, 0.4, 0.0)
+    sp = solve_joint(slot_joint, 0.4, 0.0)
     targets = (sp.motor_upper_rad, sp.motor_lower_rad)
     offsets = []
     for friction in (0.0, 0.1):

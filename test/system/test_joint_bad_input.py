@@ -3,11 +3,10 @@
 import math
 
 from harness import JointHarness
+from joint_solve import joint_band
 import pytest
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
-
-from vsa_ros.model import stiffness_range
 
 
 @pytest.fixture(scope='module')
@@ -46,7 +45,7 @@ def test_bad_stiffness_is_rejected_and_the_last_held(joint, capfd, value, shown)
 
 
 def test_unreachable_stiffness_is_clamped(joint):
-    k_max = stiffness_range(joint.nodes['commander'].core.hand.joints[0], 0.1).maximum_nm_per_rad
+    k_max = joint_band(joint.nodes['commander'].core.hand.joints[0], 0.1).maximum_nm_per_rad
     joint.publish('stiffness_setpoint', 40.0)
     status = _commander_status(joint, 'stiffness_setpoint=40')
     assert 'clamped' in joint.diag_value(status, 'last_event')

@@ -20,8 +20,8 @@ from vsa_ros.calibration.fit import calibrate, Calibration, joint_for, MOVED_RAD
 from vsa_ros.calibration.observations import StepObservations
 from vsa_ros.experiment.loading import predicted_hanging_torque, ramp_torques, RATE_HZ
 from vsa_ros.experiment.protocol import plan_runs, Protocol
+from vsa_ros.model.build import joint_model
 from vsa_ros.model.friction import Friction
-from vsa_ros.model.solver import solve_setpoint
 from vsa_ros.sim.params import true_mechanism_values
 from vsa_ros.sim.plant import JointDynamics, PlantParams, PlantState, readout, step
 
@@ -74,9 +74,10 @@ def rehearse(truth: Truth, believed: Mapping[str, float], protocol: Protocol, *,
     hold = max(1, round(1.0 / (RATE_HZ * params.step_s)))     # physics steps per update
     rows, fractions, moved = [], [], []
     for r, run in enumerate(plan_runs(believed_joint, protocol)):
-        sp = solve_setpoint(believed_joint, run.stiffness_nm_per_rad, run.position_rad)
-        state = PlantState(position_rad=run.position_rad, motor_upper_rad=sp.motor_upper_rad,
-                           motor_lower_rad=sp.motor_lower_rad)
+        motors = joint_model(believed_joint).solve([run.position_rad],
+                                                   [run.stiffness_nm_per_rad]).motor_rad
+        state = PlantState(position_rad=run.position_rad, motor_upper_rad=motors[0],
+                           motor_lower_rad=motors[1])
         previous, applied, q_before = None, 0.0, state.position_rad
         for load in run.steps:
             torque = predicted_hanging_torque(load.mass_kg, load.arm_m, state.position_rad,
@@ -84,7 +85,7 @@ def rehearse(truth: Truth, believed: Mapping[str, float], protocol: Protocol, *,
             schedule = np.concatenate([np.repeat(ramp_torques(applied, torque, ramp_s), hold),
                                        np.full(round(settle_s / params.step_s), torque)])
             for now in schedule:
-                state = step(params, state, sp.motor_upper_rad, sp.motor_lower_rad, now)
+                state = step(params, state, *motors, now)
             applied = torque
             direction = 0.0 if previous is None else float(np.sign(torque - previous))
             fractions.append(_band_fraction(params, state, torque, direction))

@@ -37,13 +37,13 @@ def load_plan(name: str, hardware: Path | None, pots: Path | None):
     from vsa_ros.description.params import pot_channel_specs
     from vsa_ros.epos4.params import analog_wiring
     from vsa_ros.launch_plan import checked_plan, drive_plan_file
-    from vsa_ros.model.build import joint_hand, model_from_file
+    from vsa_ros.model.build import joint_model, model_from_file
     from vsa_ros.model.params import joint_from_yaml
     from vsa_ros.params import node_file_values
     from vsa_ros.paths import config_file
     from vsa_ros.sensing.params import build_calibrations, POT_SENSOR_PARAMS
     joint = name == 'joint'
-    hand = joint_hand(joint_from_yaml(None)) if joint else model_from_file(description_path(name))
+    hand = joint_model(joint_from_yaml(None)) if joint else model_from_file(description_path(name))
     path = drive_plan_file(hardware, None, hand.description)
     buses, values = checked_plan(path, hand.description, 'virtual_can')
     node = 'pot_sensor' if joint else 'hand_pots'

@@ -81,13 +81,13 @@ def main(argv: list[str] | None = None) -> int:
     from vsa_ros.description.description import description_path
     from vsa_ros.epos4.params import epos4_driver_values
     from vsa_ros.epos4.units import AxisUnits
-    from vsa_ros.model.build import joint_hand, model_from_file
+    from vsa_ros.model.build import joint_model, model_from_file
     from vsa_ros.model.errors import ModelError
     from vsa_ros.model.params import joint_from_yaml
     from vsa_ros.params import ParameterError
     from vsa_ros.paths import config_file
     try:   # the joint: the mechanism its commander believes (mechanism.yaml or --mechanism)
-        hand = joint_hand(joint_from_yaml(args.mechanism)) if joint else \
+        hand = joint_model(joint_from_yaml(args.mechanism)) if joint else \
             model_from_file(args.hand_file or description_path(name), args.routing)
         drives = epos4_driver_values(args.hardware or config_file(hand.description.drives))
     except (OSError, ModelError, ParameterError) as exc:

@@ -41,7 +41,6 @@ from vsa_ros.control.planning import PendingPlan, PlanJob
 from vsa_ros.control.setpoints import position_setpoint_error, stiffness_setpoint_error
 from vsa_ros.control.trajectory import (
     check_request,
-    CLAMP_MARGIN,
     DesiredState,
     MotionLimits,
     Plan,
@@ -50,7 +49,7 @@ from vsa_ros.control.trajectory import (
     TrajectoryRejected,
     TrajectoryRequest,
 )
-from vsa_ros.model.coupled import CoupledModel, JointInfeasible, Setpoint
+from vsa_ros.model.coupled import CoupledModel, Setpoint
 from vsa_ros.model.errors import ModelError
 from vsa_ros.pacing import PreviousTick
 
@@ -198,10 +197,12 @@ class Commander:
         self._topic = {name: {t: description.joint_topic(name, t)
                               for t in ('stiffness_setpoint', 'position_setpoint')}
                        for name in hand.joint_names}
-        events = self._resolve()
+        #: What starting said: an initial setpoint clamped into reach, named (the node logs
+        #: it); none is refused (a position that no stiffness holds raises).
+        self.start_events = self._resolve()
         if self.setpoint is None:
-            raise ModelError('initial_stiffness_nm_per_rad', config.initial_stiffness_nm_per_rad,
-                             '; '.join(e.message for e in events))
+            raise ModelError('initial_position_rad', config.initial_position_rad,
+                             '; '.join(e.message for e in self.start_events))
 
     @property
     def motor_names(self) -> list[str]:
@@ -261,30 +262,16 @@ class Commander:
                                 f'{self._who(name)}position_setpoint='
                                 f'{self.requested_position[i]:.4g} rad beyond the joint range '
                                 f'+-{limit[i]:.4g} rad: clamped to {q[i]:.4g}'))
-        k = self.requested_stiffness.copy()
-        failure: ModelError | None = None
-        for _ in range(2 * self.hand.size + 1):
-            try:
-                self.setpoint = self.hand.solve(q, k)
-                return events
-            except JointInfeasible as exc:
-                failure = exc
-                if exc.what != 'stiffness' or exc.reachable is None:
-                    break
-                i = self._joint_index[exc.joint]
-                low, high = exc.reachable
-                clamped = min(max(k[i], low * (1 + CLAMP_MARGIN)), high * (1 - CLAMP_MARGIN))
-                events.append(Event(Level.WARN, self._topic[exc.joint]['stiffness_setpoint'],
-                                    float(k[i]), f'{self._who(exc.joint)}stiffness_setpoint='
-                                    f'{k[i]:.4g} N*m/rad {exc.reason}: clamped to '
-                                    f'{clamped:.4g}'))
-                k[i] = clamped
-            except ModelError as exc:
-                failure = exc
-                break
-        events.append(Event(Level.ERROR, failure.field, failure.value,
-                            f'{failure}; holding the previous setpoint'))
-        return events
+        try:
+            self.setpoint, clamps = self.hand.solve_within_reach(q, self.requested_stiffness)
+        except ModelError as failure:
+            return events + [Event(Level.ERROR, failure.field, failure.value,
+                                   f'{failure}; holding the previous setpoint')]
+        return events + [Event(Level.WARN, self._topic[c.joint]['stiffness_setpoint'],
+                               c.requested_nm_per_rad,
+                               f'{self._who(c.joint)}stiffness_setpoint='
+                               f'{c.requested_nm_per_rad:.4g} N*m/rad {c.reason}: clamped to '
+                               f'{c.clamped_nm_per_rad:.4g}') for c in clamps]
 
     # -- trajectories ------------------------------------------------------------------
     def desired(self, now_s: float) -> DesiredState:

@@ -34,9 +34,6 @@ __all__ = ['STIFFNESS_SUFFIX', 'TrajectoryRequest', 'TrajectoryRejected', 'Desir
 
 #: A joint's stiffness column is its name with this suffix.
 STIFFNESS_SUFFIX = '_stiffness'
-#: A stiffness clamped into its band stays this fraction inside it (a setpoint, or a held
-#: column along a trajectory), so that a torque of rounding size does not push it out.
-CLAMP_MARGIN = 1e-9
 #: Velocity scale of the smooth sign used for the dry-friction feed-forward [rad/s].
 _COULOMB_SMOOTHING_RAD_S = 0.01
 
@@ -300,16 +297,9 @@ def _solve_sample(hand: CoupledModel, q: np.ndarray, k: np.ndarray, tau: np.ndar
     (`held`) is kept inside the band the motion leaves it (as a setpoint is clamped), so
     a joint held at the edge of its band does not make the motion infeasible. `k` is
     changed in place. Raises JointInfeasible / ModelError for what the request asks."""
-    for _ in range(2 * hand.size + 1):
-        try:
-            return hand.solve(q, k, external_torque_nm=-tau).motor_rad
-        except JointInfeasible as exc:
-            j = hand.joint_names.index(exc.joint)
-            if exc.what != 'stiffness' or exc.reachable is None or not held[j]:
-                raise
-            low, high = exc.reachable      # onto the edge itself: the column stays continuous
-            k[j] = min(max(k[j], low * (1 + CLAMP_MARGIN)), high * (1 - CLAMP_MARGIN))
-    return hand.solve(q, k, external_torque_nm=-tau).motor_rad
+    setpoint, _ = hand.solve_within_reach(q, k, -tau, clampable=held)
+    k[:] = setpoint.stiffness_nm_per_rad
+    return setpoint.motor_rad
 
 
 def _rejection(hand: CoupledModel, request: TrajectoryRequest, exc: ModelError, sample: int,

@@ -4,6 +4,7 @@ a perturbed truth for the sim, or a calibrated description for the commander. No
 from __future__ import annotations
 
 from collections.abc import Mapping
+import copy
 from pathlib import Path
 
 from vsa_ros.description.description import description_path, load_description, mechanism_file
@@ -26,6 +27,8 @@ def write_variant(out: Path, description: str | Path,
     source = description_path(description)
     hand = load_description(source)
     raw = round_trip_load(source)
+    for finger in raw['fingers'].values():   # a joint list shared by an alias (&, *): each
+        finger['joints'] = copy.deepcopy(finger['joints'])  # finger's own, as it changes
     out = Path(out)
     entries = {name: (spec, raw['fingers'][finger.name]['joints'][i])
                for finger in hand.fingers
@@ -33,11 +36,15 @@ def write_variant(out: Path, description: str | Path,
                                                     strict=True))}
     for name in hand.mechanisms:
         raw['mechanisms'][name] = str(mechanism_file(hand, name))
+    loaded: dict = {}
     for joint, values in joints.items():
         if joint not in entries:
             raise ValueError(f'{joint!r} is not a joint of {source} ({list(entries)})')
         spec, entry = entries[joint]
-        mechanism = round_trip_load(Path(raw['mechanisms'][spec.mechanism]))
+        source_file = Path(raw['mechanisms'][spec.mechanism])
+        if source_file not in loaded:
+            loaded[source_file] = round_trip_load(source_file)
+        mechanism = copy.deepcopy(loaded[source_file])
         params = next(iter(mechanism.values()))['ros__parameters']
         for key, value in values.items():
             if key == 'joint.radius_m':

@@ -12,12 +12,12 @@ import sys
 from vsa_ros.design.optimize import BUILT_BOUNDS, optimize_lever, UNCONSTRAINED_BOUNDS
 from vsa_ros.design.params_io import dump_geometry, load_geometry
 from vsa_ros.model.antagonistic import AntagonisticJoint
+from vsa_ros.model.build import joint_model
 from vsa_ros.model.curve import MechanismCurve
 from vsa_ros.model.errors import ModelError
 from vsa_ros.model.lever import sweep_lever
 from vsa_ros.model.objective import band_objective
 from vsa_ros.model.scaling import PhysicalScale
-from vsa_ros.model.solver import stiffness_range
 
 __all__ = ['main']
 
@@ -122,12 +122,11 @@ def _report(args) -> str:
     scale = PhysicalScale(args.unit_length_mm, args.spring_rate_n_per_mm)
     joint = AntagonisticJoint(MechanismCurve.from_geometry(geometry, scale),
                               joint_radius_m=args.joint_radius_m)
-    span = stiffness_range(joint, 0.0)
+    low, high = joint_model(joint).stiffness_band([0.0], [1.0], 'finger_joint')
     data = {'objective': result.objective, 'band_start': result.band_start,
             'band_end': result.band_end, 'force_unit_n': scale.force_unit_n(geometry),
             'cable_stiffness_n_per_mm': scale.cable_stiffness_n_per_mm(geometry),
-            'stiffness_min_nm_per_rad': span.minimum_nm_per_rad,
-            'stiffness_max_nm_per_rad': span.maximum_nm_per_rad,
+            'stiffness_min_nm_per_rad': low, 'stiffness_max_nm_per_rad': high,
             'joint_radius_m': args.joint_radius_m,
             'max_lever_angle_deg': math.degrees(joint.max_lever_angle_rad)}
     if args.json:

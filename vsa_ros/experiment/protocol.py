@@ -15,7 +15,6 @@ from typing import Protocol as Protocol_
 
 from vsa_ros.model.antagonistic import AntagonisticJoint
 from vsa_ros.model.errors import InfeasibleRequest
-from vsa_ros.model.solver import linear_range, solve_setpoint
 
 __all__ = ['Protocol', 'Run', 'LoadStep', 'stiffness_for_lever_angle', 'plan_runs',
            'hanging_mass_torque', 'THESIS_PROTOCOL', 'SHORT_PROTOCOL']
@@ -134,17 +133,18 @@ def plan_runs(joint: AntagonisticJoint, protocol: Protocol,
     Raises:
         InfeasibleRequest: a setting the joint cannot take (names lever angle or position).
     """
-    runs = []
+    from vsa_ros.model.build import joint_model
+    model, runs = joint_model(joint), []
     for q_deg in protocol.joint_angles_deg:
         for lever_deg in protocol.lever_angles_deg:
             q0 = math.radians(q_deg)
             k_own = stiffness_for_lever_angle(joint, lever_deg, q0)
             try:
-                setpoint = solve_setpoint(joint, k_own, q0)
+                setpoint = model.solve([q0], [k_own])
             except InfeasibleRequest as exc:
                 raise InfeasibleRequest('lever_angles_deg', lever_deg,
                                         f'at joint angle {q_deg} deg: {exc}') from exc
-            low, high = linear_range(joint, setpoint)
+            low, high = (float(edge[0]) for edge in model.linear_range(setpoint))
             k = k_own if coupling is None else k_own + coupling.added_nm_per_rad(q0)
             mass = protocol.mass_g / 1000.0
             if mass == 0.0:          # largest load uses `fill` of the downward range

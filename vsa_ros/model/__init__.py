@@ -2,8 +2,11 @@
 
 Layers, bottom up: `geometry` (design parameters and presets), `lever` (statics of one
 mechanism along a sweep), `objective` (design objective L*), `scaling` and `curve`
-(smooth SI force-deflection curve), `antagonistic` (the joint), `solver` (setpoint
-inverse), `torque_sensor` (lever angles -> torque), `friction` (the static band).
+(smooth SI force-deflection curve), `antagonistic` (the joint), `chain` (the links of
+fingers), `coupled` (any description's joints and cables: forward model and the one
+inverse solve, over `solver`'s balance kernel; the single joint is N = 1), `build` (a
+model from a description), `torque_sensor` (lever angles -> torque), `friction` (the
+static band).
 """
 
 from vsa_ros.model.antagonistic import AntagonisticJoint, JointForces, LinkParams
@@ -14,21 +17,12 @@ from vsa_ros.model.geometry import BUILT_LEVER, LeverGeometry, UNCONSTRAINED_LEV
 from vsa_ros.model.lever import LeverSweep, sweep_lever
 from vsa_ros.model.objective import band_objective, BandObjective
 from vsa_ros.model.scaling import PhysicalScale, PROTOTYPE_SCALE
-from vsa_ros.model.solver import (
-    linear_range,
-    MotorSetpoint,
-    solve_ideal,
-    solve_setpoint,
-    stiffness_range,
-    StiffnessRange,
-)
 from vsa_ros.model.torque_sensor import estimate_joint, JointEstimate
 
 __all__ = [
     'AntagonisticJoint', 'BandObjective', 'BUILT_LEVER', 'Friction', 'NO_FRICTION',
     'InfeasibleRequest', 'JointEstimate',
     'JointForces', 'LeverGeometry', 'LeverSweep', 'LinkParams', 'MechanismCurve', 'ModelError',
-    'MotorSetpoint', 'PhysicalScale', 'PROTOTYPE_SCALE', 'StiffnessRange', 'UNCONSTRAINED_LEVER',
-    'band_objective', 'estimate_joint', 'linear_range', 'solve_ideal', 'solve_setpoint',
-    'stiffness_range', 'sweep_lever',
+    'PhysicalScale', 'PROTOTYPE_SCALE', 'UNCONSTRAINED_LEVER', 'band_objective',
+    'estimate_joint', 'sweep_lever',
 ]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 import dataclasses
+import functools
 
 from vsa_ros.description.description import Description, load_description, mechanism_file
 from vsa_ros.model.antagonistic import AntagonisticJoint, LinkParams
@@ -11,7 +12,7 @@ from vsa_ros.model.coupled import CoupledModel
 from vsa_ros.model.errors import ModelError
 
 __all__ = ['build_model', 'model_from_file', 'build_description',
-           'build_model_of_values', 'build_true_model', 'one_joint_hand', 'joint_hand',
+           'build_model_of_values', 'build_true_model', 'one_joint_model', 'joint_model',
            'build_commander_model']
 
 
@@ -39,8 +40,8 @@ def build_model(description: Description, gravity_m_per_s2: float = 9.81) -> Cou
     return CoupledModel(description, joints, gravity_m_per_s2)
 
 
-def one_joint_hand(description: Description, joint: AntagonisticJoint,
-                   inertia_kg_m2: float) -> CoupledModel:
+def one_joint_model(description: Description, joint: AntagonisticJoint,
+                    inertia_kg_m2: float) -> CoupledModel:
     """A one-joint description driven by a single-joint model: the model's radius, range
     and link (mass, centre of mass, gravity) stand for the description's, and its link
     inertia is `inertia_kg_m2` (the single joint's parameters, which a calibrated.yaml
@@ -52,13 +53,15 @@ def one_joint_hand(description: Description, joint: AntagonisticJoint,
                                inertia_kg_m2=inertia_kg_m2)
     finger = dataclasses.replace(finger, joints=(spec,))
     return CoupledModel(dataclasses.replace(description, fingers=(finger,)), [joint],
-                       link.gravity_m_per_s2)
+                        link.gravity_m_per_s2)
 
 
-def joint_hand(joint: AntagonisticJoint, inertia_kg_m2: float = 2.0e-5) -> CoupledModel:
-    """The single joint (config/joint.yaml's names) as `one_joint_hand` of this model."""
+@functools.lru_cache(maxsize=64)
+def joint_model(joint: AntagonisticJoint, inertia_kg_m2: float = 2.0e-5) -> CoupledModel:
+    """A single-joint model as the description of config/joint.yaml (N = 1, its names):
+    what any code holding one mechanism solves and estimates with (kept per model)."""
     from vsa_ros.paths import config_file
-    return one_joint_hand(load_description(config_file('joint.yaml')), joint, inertia_kg_m2)
+    return one_joint_model(load_description(config_file('joint.yaml')), joint, inertia_kg_m2)
 
 
 def build_commander_model(description: Description, values: Mapping[str, object]
@@ -73,7 +76,7 @@ def build_commander_model(description: Description, values: Mapping[str, object]
     from vsa_ros.model.params import build_joint
     from vsa_ros.params import ParameterError
     if len(description.joint_names) == 1:
-        return one_joint_hand(description, build_joint(values),
+        return one_joint_model(description, build_joint(values),
                               float(values['motion.inertia_kg_m2']))
     try:
         return build_model(description)

@@ -24,6 +24,9 @@ import numpy as np
 
 __all__ = ['Chain']
 
+#: cos(θ − 0) and cos(θ − π/2) = sin θ: both from one call.
+_COS_SIN = np.array([0.0, np.pi / 2]).reshape(2, 1, 1)
+
 
 class Chain:
     """Links of several planar fingers, joints flattened in hand order.
@@ -45,18 +48,42 @@ class Chain:
         n = f.size
         same = f[:, None] == f[None, :]
         order = np.arange(n)
-        self._outward = same & (order[None, :] >= order[:, None])    # [i, j]: j ≥ i
-        self._before = same & (order[None, :] < order[:, None])      # [i, k]: k < i
-        self._upto = same & (order[None, :] <= order[:, None])       # [j, k]: k ≤ j
+        # As floats: a matrix product with a bool matrix takes numpy's slow casting loop.
+        self._outward = (same & (order[None, :] >= order[:, None])).astype(float)  # j ≥ i
+        self._before = (same & (order[None, :] < order[:, None])).astype(float)    # k < i
+        self._upto = (same & (order[None, :] <= order[:, None])).astype(float)     # k ≤ j
         self._pivot = np.maximum(order[:, None], order[None, :])     # p = max(i, l)
         self._same = same
         self.length_m = np.asarray(length_m, float)
         self.mass_kg = np.asarray(mass_kg, float)
         self.com_m = np.asarray(com_m, float)
-        self.gravity_m_per_s2 = np.broadcast_to(np.asarray(gravity_m_per_s2, float), (n,))
+        self.gravity_m_per_s2 = np.full(n, 0.0) + np.asarray(gravity_m_per_s2, float)
         axis = self.mass_kg * (self.length_m ** 2 / 12.0 + self.com_m ** 2) \
             if axis_inertia_kg_m2 is None else np.asarray(axis_inertia_kg_m2, float)
         self.central_inertia_kg_m2 = axis - self.mass_kg * self.com_m ** 2
+        # τ_g and the diagonal of K_g are linear in cos θ and sin θ, with one matrix:
+        # G[i, k] = −g_i (Σ_j O_ij m_j B_jk L_k + O_ik m_k c_k − M_i B_ik L_k), O: j ≥ i,
+        # B: k < i, M_i = Σ_j O_ij m_j (what `torque` and `stiffness_diagonal` sum).
+        mass = self._outward * self.mass_kg
+        spread = (mass @ self._before) * self.length_m + mass * self.com_m \
+            - (self._outward @ self.mass_kg)[:, None] * self._before * self.length_m
+        self._gravity_t = (-self.gravity_m_per_s2[:, None] * spread).T.copy()
+        self._upto_t = self._upto.T.copy()
+        self._one_link_fingers = bool(np.array_equal(self._upto, np.eye(n)))
+
+    def permuted(self, order: np.ndarray) -> Chain:
+        """The same chain with its joints in another order (joint i of it is `order[i]` of
+        this one): every per-joint array and joint-by-joint matrix reordered alike."""
+        import copy
+        out = copy.copy(self)
+        for name, value in vars(self).items():
+            if isinstance(value, np.ndarray):
+                out.__dict__[name] = value[np.ix_(order, order)] if value.ndim == 2 else \
+                    value[order]
+        out._pivot = np.argsort(order)[out._pivot]        # it holds joint numbers too
+        out._upto_t, out._gravity_t = self._upto_t[np.ix_(order, order)], \
+            self._gravity_t[np.ix_(order, order)]
+        return out
 
     def _points(self, position_rad: np.ndarray):
         """Axis and centre-of-mass coordinates; rows of a (samples, N) input are samples
@@ -70,18 +97,19 @@ class Chain:
     def torque(self, position_rad: np.ndarray) -> np.ndarray:
         """τ_g per joint [N·m] (negative: pulls the finger down); rows of a (samples, N)
         input are samples."""
-        axis_x, _, com_x, _ = self._points(np.asarray(position_rad, float))
-        m = self.mass_kg
-        return -self.gravity_m_per_s2 * ((m * com_x) @ self._outward.T - axis_x
-                                         * (self._outward @ m))
+        return self.gravity(position_rad)[0].reshape(np.shape(position_rad))
 
     def stiffness_diagonal(self, position_rad: np.ndarray) -> np.ndarray:
         """The diagonal of K_g [N·m/rad] per joint; rows of a (samples, N) input are
         samples."""
-        _, axis_z, _, com_z = self._points(np.asarray(position_rad, float))
-        m = self.mass_kg
-        return -self.gravity_m_per_s2 * ((m * com_z) @ self._outward.T - axis_z
-                                         * (self._outward @ m))
+        return self.gravity(position_rad)[1].reshape(np.shape(position_rad))
+
+    def gravity(self, position_rad: np.ndarray) -> np.ndarray:
+        """τ_g and the diagonal of K_g stacked, (2, samples, N) (what the solve needs, in
+        four numpy calls)."""
+        q = np.asarray(position_rad, float)
+        theta = q if self._one_link_fingers else q @ self._upto_t      # (θ = q there)
+        return np.cos(theta - _COS_SIN) @ self._gravity_t          # cos θ, sin θ at once
 
     def stiffness(self, position_rad: np.ndarray) -> np.ndarray:
         """K_g [N·m/rad], N × N (symmetric; zero between fingers)."""

@@ -11,13 +11,16 @@ problem (q₀ and the diagonal of K → 2N motor angles) falls apart from the fi
 inward. The distal joint's two cables solve its own balance, exactly the single joint's
 problem; each more proximal joint then solves the same problem with the known tension
 and stiffness the distal cables put on it (Σ R T and Σ R² T'). All fingers of one depth
-are solved at once (`vsa_ros.model.solver.newton_arrays`); with N = 1 it is the single
-joint's solve.
+and every sample of a request are solved at once (`vsa_ros.model.solver.balance`): one
+code path for a setpoint (one sample), a trajectory (many) and the single joint (N = 1).
+A request outside a joint's band is refused naming it and the band; `solve_within_reach`
+instead clamps it strictly inside, as the commander does with setpoints.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -26,16 +29,18 @@ from vsa_ros.description.description import Description, PLANES
 from vsa_ros.model.antagonistic import AntagonisticJoint
 from vsa_ros.model.chain import Chain
 from vsa_ros.model.errors import InfeasibleRequest, ModelError
-from vsa_ros.model.solver import cable_stiffness_range, newton_arrays, solve_balance
+from vsa_ros.model.solver import balance, band
 
-__all__ = ['CoupledModel', 'CoupledForces', 'Setpoint', 'JointInfeasible']
+__all__ = ['CoupledModel', 'CoupledForces', 'Setpoint', 'JointInfeasible', 'Clamp',
+           'CLAMP_MARGIN']
 
 #: A lever reading this little below 0 is a slack cable's lever at rest (pot noise; the
 #: pots' valid band starts at -0.05 rad): the estimate reads it as 0 [rad].
 LEVER_REST_BAND_RAD = 0.05
-#: Up to this many balances of one curve are solved one by one (plain floats: 20 µs each)
-#: rather than as arrays (whose numpy overhead costs ~0.4 ms a call).
-_SCALAR_SOLVES = 4
+#: How far inside its band a clamped stiffness lands, relative to the edge it passed (a
+#: setpoint, or a held column along a trajectory): a torque of rounding size does not
+#: push it out.
+CLAMP_MARGIN = 1e-7
 
 
 class JointInfeasible(InfeasibleRequest):
@@ -69,7 +74,7 @@ class CoupledForces:
     stiffness_nm_per_rad: np.ndarray
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass
 class Setpoint:
     """A solved hand request.
 
@@ -77,7 +82,9 @@ class Setpoint:
         motor_rad: 2N motor angles at the gearhead output, in cable order [rad].
         deflection_m, tension_n: per cable at q₀.
         position_rad, stiffness_nm_per_rad, external_torque_nm: the request (per joint).
-        stiffness_matrix_nm_per_rad: K at the solution (its diagonal is the request).
+        tension_slope_n_per_m: per cable T' at q₀.
+        stiffness_matrix_nm_per_rad: K at the solution (its diagonal is the request),
+            computed when first asked for.
     """
 
     motor_rad: np.ndarray
@@ -86,13 +93,44 @@ class Setpoint:
     position_rad: np.ndarray
     stiffness_nm_per_rad: np.ndarray
     external_torque_nm: np.ndarray
-    stiffness_matrix_nm_per_rad: np.ndarray
+    tension_slope_n_per_m: np.ndarray
+    model: CoupledModel = dataclasses.field(repr=False, compare=False)
+
+    @functools.cached_property
+    def stiffness_matrix_nm_per_rad(self) -> np.ndarray:
+        return self.model.stiffness_matrix(self.tension_slope_n_per_m, self.position_rad)
 
     @property
     def off_diagonal_nm_per_rad(self) -> np.ndarray:
         """K with its diagonal zeroed: the stiffness coupling the routing leaves."""
         k = self.stiffness_matrix_nm_per_rad
         return k - np.diag(np.diag(k))
+
+
+@dataclasses.dataclass(frozen=True)
+class Clamp:
+    """A stiffness request moved into its joint's band (`solve_within_reach`)."""
+
+    joint: str
+    requested_nm_per_rad: float
+    clamped_nm_per_rad: float
+    reason: str
+
+
+@dataclasses.dataclass(frozen=True)
+class _Level:
+    """Joints of one depth, in the solve's own order (`CoupledModel._solve_order`): their
+    slice, −1/r and 1/r² of their radii, the routing's columns of them (squared too; None
+    for the first level, which no solved cable crosses) and, per mechanism curve and
+    travel among them, (curve, travel [m], their slice within the level, their upper and
+    lower cables' slices)."""
+
+    joints: slice
+    minus_inverse_radius: np.ndarray
+    inverse_radius_sq: np.ndarray
+    routing: np.ndarray | None
+    routing_sq: np.ndarray | None
+    groups: list
 
 
 class CoupledModel:
@@ -115,7 +153,7 @@ class CoupledModel:
         self.gravity_m_per_s2 = gravity_m_per_s2
         self.joint_names = names
         self.cable_names = description.cable_names
-        n = len(names)
+        n = self._size = len(names)
         self.routing = np.zeros((2 * n, n))
         finger_of_joint, depth, offset = [], [], 0
         for f, finger in enumerate(description.fingers):
@@ -134,6 +172,7 @@ class CoupledModel:
         self.cable_joint = np.repeat(np.arange(n), 2)          # upper, lower per joint
         self.motor_radius_m = np.array([joints[j].motor_radius_m for j in self.cable_joint])
         self.limit_rad = np.array([j.joint_limit_rad for j in joints])
+        self._limits = self.limit_rad.tolist()
         self.max_deflection_m = np.array([joints[j].max_deflection_m
                                           for j in self.cable_joint])
         links = [j for f in description.fingers for j in f.joints]
@@ -148,23 +187,51 @@ class CoupledModel:
             groups.setdefault(id(joints[j].curve), []).append(c)
         self._curve_groups = [(joints[self.cable_joint[cs[0]]].curve, np.array(cs))
                               for cs in groups.values()]
-        self._cable_group = np.zeros(2 * n, int)
-        for g, (_, cables) in enumerate(self._curve_groups):
-            self._cable_group[cables] = g
-        self._routing_sq = self.routing ** 2
-        self._own = np.zeros_like(self.routing, bool)
-        self._own[np.arange(2 * n), self.cable_joint] = True
-        # The solve's levels, distal first: (joints, their radii, their cables), once.
+        self._solve_order()
+        self._no_torque = np.zeros(n)
+        self._no_torque.flags.writeable = False
+
+    def _solve_order(self) -> None:
+        """The solve's own order of the joints: by depth (distal first), then mechanism
+        curve and travel, so that every level and every group of balances is a slice. Its
+        cables: every joint's upper one, then every lower one, in that order."""
+        n = self.size
+        keys = [(-int(self.depth[j]), id(m.curve), m.max_deflection_m)
+                for j, m in enumerate(self.joints)]
+        order = sorted(range(n), key=lambda j: keys[j])
+        cables = np.array([2 * j for j in order] + [2 * j + 1 for j in order])
+        self._order = np.array(order)
+        self._in_order = bool(np.array_equal(cables, np.arange(2 * n)))
+        self._cable_order = np.argsort(cables)            # internal -> cable order
+        routing = self.routing[cables][:, order]
+        self._routing_t = routing.T.copy()
+        self._inverse_motor_radius = 1.0 / self.motor_radius_m[cables]
+        self._chain = self.chain.permuted(self._order)
         self._levels = []
-        for level in range(int(self.depth.max()), -1, -1):
-            at = np.flatnonzero(self.depth == level)
-            self._levels.append((at, np.array([self.joints[j].joint_radius_m for j in at]),
-                                 np.concatenate([2 * at, 2 * at + 1])))
-        self._groups = {int(at[0]): self._balance_groups(at) for at, _, _ in self._levels}
+        start = 0
+        while start < n:
+            stop = start
+            while stop < n and keys[order[stop]][0] == keys[order[start]][0]:
+                stop += 1
+            at = slice(start, stop)
+            groups, first = [], start
+            for i in range(start, stop + 1):
+                if i == stop or keys[order[i]] != keys[order[first]]:
+                    model = self.joints[order[first]]
+                    whole = first == start and i == stop      # (no slicing then)
+                    groups.append((model.curve, model.max_deflection_m,
+                                   None if whole else slice(first - start, i - start),
+                                   slice(first, i), slice(n + first, n + i)))
+                    first = i
+            radius = np.array([self.joints[j].joint_radius_m for j in order[at]])
+            columns = None if start == 0 else routing[:, at]
+            self._levels.append(_Level(at, -1.0 / radius, radius ** -2.0, columns,
+                                       None if start == 0 else columns ** 2, groups))
+            start = stop
 
     @property
     def size(self) -> int:
-        return len(self.joint_names)
+        return self._size
 
     # -- forward --------------------------------------------------------------------------
     def deflections(self, motor_rad: np.ndarray, position_rad: np.ndarray) -> np.ndarray:
@@ -204,17 +271,6 @@ class CoupledModel:
         for curve, cables in self._curve_groups:
             out[cables] = curve.tension_unchecked(d[cables])
         return out
-
-    def _values(self, cables: np.ndarray, deflection_m: np.ndarray
-                ) -> tuple[np.ndarray, np.ndarray]:
-        """(T, T') of some cables at deflections within their travel (no checks)."""
-        t, k = np.empty(cables.size), np.empty(cables.size)
-        group = self._cable_group[cables]
-        for g, (curve, _) in enumerate(self._curve_groups):
-            mask = group == g
-            if mask.any():
-                t[mask], k[mask], _ = curve.values_array(deflection_m[mask])
-        return t, k
 
     def lever_angles(self, deflection_m: np.ndarray) -> np.ndarray:
         """Lever angle per cable [rad] (what its potentiometer reads); 0 where slack."""
@@ -276,8 +332,7 @@ class CoupledModel:
         return -(self.routing.T @ t + self.chain.torque(q)), self.stiffness_matrix(k, q), band
 
     # -- inverse --------------------------------------------------------------------------
-    def solve(self, position_rad, stiffness_nm_per_rad, external_torque_nm=0.0
-              ) -> Setpoint:
+    def solve(self, position_rad, stiffness_nm_per_rad, external_torque_nm=0.0) -> Setpoint:
         """Motor angles holding every joint at q₀ with the requested diagonal stiffness.
 
         Args:
@@ -286,175 +341,191 @@ class CoupledModel:
 
         Raises:
             JointInfeasible: the first joint (distal first) whose request cannot be met, its
-                field and value and why (with the range it could have).
-            ModelError: inputs of the wrong size; a solve that did not converge.
+                field and value and why (with the band it could have).
+            ModelError: inputs of the wrong size.
         """
-        n = self.size
-        q = self._vector(position_rad, 'position')
-        k = self._vector(stiffness_nm_per_rad, 'stiffness')
-        tau = self._vector(np.broadcast_to(np.asarray(external_torque_nm, float), (n,)),
-                           'external_torque')
-        self._check(q, k)
-        gravity = self.chain.torque(q)
-        k_chain = self.chain.stiffness(q)
-        k_gravity = np.diag(k_chain)
-        deflection = np.zeros(2 * n)
-        tension = np.zeros(2 * n)
-        slope = np.zeros(2 * n)
-        solved = np.zeros(2 * n, bool)
-        for joints, radius, cables in self._levels:
-            # What the already solved (distal) cables put on these joints.
-            load = self.routing[:, joints].T @ np.where(solved, tension, 0.0)
-            extra = self._routing_sq[:, joints].T @ np.where(solved, slope, 0.0)
-            d = -(gravity[joints] + tau[joints] + load) / radius
-            s = (k[joints] - k_gravity[joints] - extra) / radius ** 2
-            d_u, d_l = self._solve_level(joints, d, s, q, k, extra, k_gravity)
-            deflection[cables] = np.concatenate([d_u, d_l])
-            solved[cables] = True
-            tension[cables], slope[cables] = self._values(cables, deflection[cables])
-        return Setpoint(self.motor_angles(deflection, q), deflection, tension, q, k, tau,
-                            self.stiffness_matrix(slope, q, k_chain))
+        q, k = self._requests(position_rad, stiffness_nm_per_rad)
+        loaded = not (isinstance(external_torque_nm, (int, float)) and external_torque_nm == 0)
+        tau = self._vector(np.broadcast_to(np.asarray(external_torque_nm, float),
+                                           (self.size,)), 'external_torque') if loaded else None
+        motors, deflection, tension, slope, failure = self._solve(q, k, tau)
+        if failure is not None:
+            raise self._why(*failure, q[0], k[0])
+        return Setpoint(motors[0], deflection[0], tension[0], q[0], k[0],
+                        tau[0] if loaded else self._no_torque, slope[0], self)
 
     def solve_samples(self, position_rad: np.ndarray, stiffness_nm_per_rad: np.ndarray,
                       external_torque_nm: np.ndarray | float = 0.0) -> np.ndarray:
         """`solve` for many requests at once (a trajectory's samples): (samples, N) each in,
         (samples, 2N) motor angles out [rad], a row of NaN where that sample has no answer
-        (`solve` of that row says why). One vectorised Newton per depth level and curve
-        over every sample; the few entries it leaves go through the scalar balance.
+        (`solve` of that row says why).
 
         Raises:
             ModelError: inputs of the wrong shape.
         """
         q = np.asarray(position_rad, float)
         k = np.asarray(stiffness_nm_per_rad, float)
-        n = self.size
-        if q.ndim != 2 or q.shape[1] != n or k.shape != q.shape:
-            raise ModelError('position', q.shape, f'need (samples, {n}) positions and '
+        if q.ndim != 2 or q.shape[1] != self.size or k.shape != q.shape:
+            raise ModelError('position', q.shape, f'need (samples, {self.size}) positions and '
                              'stiffnesses')
         tau = np.broadcast_to(np.asarray(external_torque_nm, float), q.shape)
-        bad = ~np.isfinite(q) | (np.abs(q) > self.limit_rad) | ~np.isfinite(k) | (k <= 0.0)
-        failed = bad.any(axis=1)
-        q_ok = np.where(bad, 0.0, q)
-        gravity = self.chain.torque(q_ok)
-        k_gravity = self.chain.stiffness_diagonal(q_ok)
-        deflection = np.zeros((q.shape[0], 2 * n))
-        tension = np.zeros_like(deflection)
-        slope = np.zeros_like(deflection)
-        for joints, r, cables in self._levels:
-            # What the already solved (distal) cables put on these joints (0 where unsolved).
-            load = tension @ self.routing[:, joints]
-            extra = slope @ self._routing_sq[:, joints]
-            d = -(gravity[:, joints] + tau[:, joints] + load) / r
-            s = (k[:, joints] - k_gravity[:, joints] - extra) / r ** 2
-            d_u, d_l, ok = self._balance_samples(joints, d, s)
-            failed |= ~ok.all(axis=1)
-            deflection[:, cables] = np.concatenate([d_u, d_l], axis=1)
-            tension[:, cables], slope[:, cables] = self._values_samples(
-                cables, deflection[:, cables])
-        motors = (deflection + q_ok @ self.routing.T) / self.motor_radius_m
-        motors[failed] = np.nan
+        bad = ~(np.abs(q) <= self.limit_rad) | ~((k > 0.0) & (k < math.inf))
+        valid = ~bad.any(axis=1)
+        motors, *_, ok = self._solve(np.where(bad, 0.0, q), np.where(bad, 1.0, k), tau,
+                                     rows=True)
+        motors[~(valid & ok)] = np.nan
         return motors
 
-    def _balance_samples(self, joints: np.ndarray, d: np.ndarray, s: np.ndarray
-                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(δ_u, δ_l, solved) for the balances (D, S) of `joints` at every sample, joints
-        sharing a curve and a travel at once; a safe 0 where there is no answer."""
-        d_u, d_l = np.zeros_like(d), np.zeros_like(d)
-        ok = np.ones(d.shape, bool)
-        for model, idx in self._groups[int(joints[0])]:
-            u, lo, done = newton_arrays(model, d[:, idx], s[:, idx])
-            for row, col in zip(*np.nonzero(~done), strict=True):
-                one = solve_balance(model, float(d[row, idx[col]]), float(s[row, idx[col]])) \
-                    if np.isfinite(d[row, idx[col]]) and np.isfinite(s[row, idx[col]]) else None
-                if one is None:
-                    u[row, col] = lo[row, col] = 0.0
-                    ok[row, idx[col]] = False
-                else:
-                    u[row, col], lo[row, col] = one
-            d_u[:, idx], d_l[:, idx] = u, lo
-        return d_u, d_l, ok
+    def solve_within_reach(self, position_rad, stiffness_nm_per_rad, external_torque_nm=0.0,
+                           clampable=None) -> tuple[Setpoint, list[Clamp]]:
+        """`solve`, a stiffness outside its joint's band clamped strictly inside it
+        (CLAMP_MARGIN from the edge) instead of refused, joint by joint as the solve meets
+        them (a distal joint's stiffness moves the band of the joints it crosses).
 
-    def _balance_groups(self, joints: np.ndarray):
-        """(a model, positions in `joints`) of the joints sharing a mechanism curve and a
-        travel: the balance needs only those, so any member's model serves for all."""
-        groups: dict[tuple[int, float], list[int]] = {}
-        for i, j in enumerate(joints):
-            model = self.joints[j]
-            groups.setdefault((id(model.curve), model.max_deflection_m), []).append(i)
-        return [(self.joints[joints[members[0]]], np.array(members))
-                for members in groups.values()]
+        Args:
+            clampable: per joint, whether its stiffness may be clamped (None: all).
 
-    def _values_samples(self, cables: np.ndarray, deflection_m: np.ndarray
-                        ) -> tuple[np.ndarray, np.ndarray]:
-        """(T, T') of some cables at (samples, cables) deflections within their travel."""
-        t, k = np.empty_like(deflection_m), np.empty_like(deflection_m)
-        group = self._cable_group[cables]
-        for g, (curve, _) in enumerate(self._curve_groups):
-            cols = np.flatnonzero(group == g)
-            if cols.size:
-                values = curve.values_array(deflection_m[:, cols].ravel())
-                t[:, cols] = values[0].reshape(-1, cols.size)
-                k[:, cols] = values[1].reshape(-1, cols.size)
-        return t, k
+        Raises:
+            JointInfeasible: a request no stiffness clamp makes feasible (a position, a
+                torque), or a stiffness that may not be clamped.
+        """
+        k = self._vector(stiffness_nm_per_rad, 'stiffness')[0].copy()
+        clamps: list[Clamp] = []
+        for _ in range(2 * self.size + 1):
+            try:
+                return self.solve(position_rad, k, external_torque_nm), clamps
+            except JointInfeasible as exc:
+                j = self.joint_names.index(exc.joint)
+                if exc.what != 'stiffness' or exc.reachable is None or \
+                        (clampable is not None and not clampable[j]):
+                    raise
+                low, high = exc.reachable
+                clamped = min(max(k[j], low * (1 + CLAMP_MARGIN)), high * (1 - CLAMP_MARGIN))
+                clamps.append(Clamp(exc.joint, float(k[j]), clamped, exc.reason))
+                k[j] = clamped
+        return self.solve(position_rad, k, external_torque_nm), clamps
 
-    def _solve_level(self, joints: np.ndarray, d: np.ndarray, s: np.ndarray, q, k, extra,
-                     k_gravity) -> tuple[np.ndarray, np.ndarray]:
-        """Each joint's own two cables for its balance (D, S), joints sharing a mechanism
-        curve at once; the few the vectorised Newton leaves go through the scalar solve."""
-        d_u, d_l = np.zeros(joints.size), np.zeros(joints.size)
-        for model, idx in self._groups[int(joints[0])]:
-            if idx.size <= _SCALAR_SOLVES:      # a few: the scalar solve is faster
-                u, lo = np.zeros(idx.size), np.zeros(idx.size)
-                done = np.zeros(idx.size, bool)
-            else:
-                u, lo, done = newton_arrays(model, d[idx], s[idx])
-            for m in np.flatnonzero(~done):
-                i = idx[m]
-                one = solve_balance(self.joints[joints[i]], float(d[i]), float(s[i]))
-                if one is None:
-                    raise self._why(int(joints[i]), float(d[i]), q, k, float(extra[i]),
-                                    k_gravity)
-                u[m], lo[m] = one
-            d_u[idx], d_l[idx] = u, lo
-        return d_u, d_l
+    def _solve(self, q: np.ndarray, k: np.ndarray, tau: np.ndarray, *, rows: bool = False):
+        """The one solve: (samples, N) requests (finite, in range) -> motor angles,
+        deflections, tensions and slopes per cable (samples, 2N), and the first failure of
+        the first sample, distal first: (joint, D, stiffness of the distal cables, of the
+        chain), or None (`rows`: instead, per sample whether it solved)."""
+        if not self._in_order:
+            q, k = q[:, self._order], k[:, self._order]
+            tau = None if tau is None else tau[:, self._order]
+        gravity, k_gravity = self._chain.gravity(q)
+        n, samples = self.size, q.shape[0]
+        cables = np.zeros((3, samples, 2 * n))       # deflection, tension, slope
+        ok, failure = True, None
+        for level in self._levels:
+            at = level.joints
+            # (d may be gravity's own view: the levels' joints are apart, nothing reads it
+            # again)
+            d = gravity[:, at] if tau is None else gravity[:, at] + tau[:, at]
+            s = k[:, at] - k_gravity[:, at]
+            if level.routing is not None:   # what the solved (distal) cables put on them
+                d += cables[1] @ level.routing
+                extra = cables[2] @ level.routing_sq
+                s -= extra
+            d *= level.minus_inverse_radius
+            s *= level.inverse_radius_sq
+            for curve, limit, within, upper, lower in level.groups:
+                solved = balance(curve, limit, d[:, within] if within else d,
+                                 s[:, within] if within else s, cables, upper, lower)
+                if solved is None:
+                    continue
+                ok = ok & solved.all(axis=1)
+                if failure is None and not solved[0].all():
+                    m = int(np.argmin(solved[0])) + (within.start if within else 0)
+                    failure = (int(self._order[at.start + m]), float(d[0, m]),
+                               float(0.0 if level.routing is None else extra[0, m]),
+                               float(k_gravity[0, at.start + m]))
+        motors = (cables[0] + q @ self._routing_t) * self._inverse_motor_radius
+        if not self._in_order:
+            motors, cables = motors[:, self._cable_order], cables[:, :, self._cable_order]
+        return motors, cables[0], cables[1], cables[2], \
+            np.broadcast_to(ok, samples) if rows else failure
 
-    def _why(self, joint: int, d: float, q, k, extra: float, k_gravity) -> ModelError:
+    def _why(self, joint: int, d: float, extra: float, k_gravity: float, q, k) -> ModelError:
+        """Why a joint's balance has no answer: its torque, or its band."""
         name, model = self.joint_names[joint], self.joints[joint]
-        t_max = float(model.curve.tension(model.max_deflection_m))
-        if abs(d) > t_max:
+        span = band(model.curve, model.max_deflection_m, d)
+        if span is None:
+            t_max = float(model.curve.tension(model.max_deflection_m))
             return JointInfeasible(name, 'position', float(q[joint]),
-                                  f'holding it needs {abs(d):.4g} N of cable tension (the '
-                                  f'chain, the load and the distal cables), more than the '
-                                  f'{t_max:.4g} N at the lever-angle limit')
-        low, high = cable_stiffness_range(model, d)
-        low, high = low + extra + k_gravity[joint], high + extra + k_gravity[joint]
-        if not low <= k[joint] <= high:
-            distal = f' ({extra:.4g} of it from the distal cables crossing it)' \
-                if extra > 0 else ''
-            return JointInfeasible(name, 'stiffness', float(k[joint]),
-                                  f'outside the reachable {low:.4g} ... {high:.4g} N*m/rad '
-                                  f'at position {q[joint]:.4g} rad{distal}', (low, high))
-        return ModelError(f'{name}.stiffness', float(k[joint]),
-                          'the lever-curve solve did not converge')
+                                   f'holding it needs {abs(d):.4g} N of cable tension (the '
+                                   f'chain, the load and the distal cables), more than the '
+                                   f'{t_max:.4g} N at the lever-angle limit')
+        r2 = model.joint_radius_m ** 2
+        low, high = (r2 * edge + extra + k_gravity for edge in span)
+        low = max(low, 0.0)                    # (a stiffness is > 0: the band starts there)
+        distal = f' ({extra:.4g} of it from the distal cables crossing it)' \
+            if extra > 0 else ''
+        return JointInfeasible(name, 'stiffness', float(k[joint]),
+                               f'outside the reachable {low:.4g} ... {high:.4g} N*m/rad '
+                               f'at position {q[joint]:.4g} rad{distal}', (low, high))
+
+    def linear_range(self, setpoint: Setpoint) -> tuple[np.ndarray, np.ndarray]:
+        """Per joint, the angles [rad] between which its own two cables stay taut and
+        within the lever limit, the others held: there it is the antagonistic spring it
+        was set to (thesis Eq. 4: |x − x_0| ≤ (x_R − x_L)/2 for the ideal model)."""
+        d = setpoint.deflection_m
+        d_u, d_l = d[0::2], d[1::2]
+        r = self.routing[2 * np.arange(self.size), np.arange(self.size)]
+        limit = self.max_deflection_m[0::2]
+        return setpoint.position_rad - np.minimum(d_l, limit - d_u) / r, \
+            setpoint.position_rad + np.minimum(d_u, limit - d_l) / r
+
+    def stiffness_band(self, position_rad, stiffness_nm_per_rad, joint: str,
+                       external_torque_nm=0.0) -> tuple[float, float]:
+        """The band [N·m/rad] of one joint's stiffness with the others as requested.
+
+        Raises:
+            JointInfeasible: the others' requests or the position cannot be met.
+        """
+        k = self._vector(stiffness_nm_per_rad, 'stiffness')[0].copy()
+        j = self.joint_names.index(joint)
+        k[j] = 1e12                    # above any band: the solve says where it is (distal
+        try:                           # first: the joints beyond it as asked)
+            self.solve(position_rad, k, external_torque_nm)
+        except JointInfeasible as exc:
+            if exc.joint == joint and exc.reachable is not None:
+                return exc.reachable
+            raise
+        raise ModelError(f'{joint}.stiffness', k[j], 'no band: every stiffness is reachable')
 
     def _vector(self, values, what: str) -> np.ndarray:
+        """One value per joint, as a (1, N) row (one sample of `_solve`)."""
         v = np.asarray(values, float)
         if v.shape != (self.size,):
             raise ModelError(what, v.shape, f'need {self.size} values, one per joint '
                              f'{self.joint_names}')
-        return v
+        return v.reshape(1, -1)
 
-    def _check(self, q: np.ndarray, k: np.ndarray) -> None:
-        bad = ~np.isfinite(q) | (np.abs(q) > self.limit_rad) | ~np.isfinite(k) | (k <= 0.0)
-        if not bad.any():
-            return
-        i = int(np.flatnonzero(bad)[0])
+    def _requests(self, position_rad, stiffness_nm_per_rad) -> tuple[np.ndarray, np.ndarray]:
+        """One request's positions and stiffnesses as (1, N) rows, checked: a position
+        beyond its range or a stiffness not > 0 is refused naming the joint."""
+        try:
+            both = np.asarray((position_rad, stiffness_nm_per_rad), float)
+        except ValueError:                     # (of different lengths)
+            both = np.zeros(0)
+        if both.shape != (2, self.size):
+            wrong, value = ('position', position_rad) \
+                if np.shape(position_rad) != (self.size,) else ('stiffness', stiffness_nm_per_rad)
+            raise ModelError(wrong, np.shape(value), f'need {self.size} values, one per joint '
+                             f'{self.joint_names}')
+        q, k = both.tolist()
+        bad = [i for i, (a, b, limit) in enumerate(zip(q, k, self._limits, strict=True))
+               if not (abs(a) <= limit and 0.0 < b < math.inf)]
+        if not bad:
+            return both[0:1], both[1:2]
+        i = bad[0]
         name = self.joint_names[i]
         if not math.isfinite(q[i]):
             raise JointInfeasible(name, 'position', float(q[i]), 'not a finite number')
         if abs(q[i]) > self.limit_rad[i]:
             raise JointInfeasible(name, 'position', float(q[i]), f'beyond the joint range '
-                                 f'+-{self.limit_rad[i]:.4g} rad')
+                                  f'+-{self.limit_rad[i]:.4g} rad')
         if not math.isfinite(k[i]):
             raise JointInfeasible(name, 'stiffness', float(k[i]), 'not a finite number')
         raise JointInfeasible(name, 'stiffness', float(k[i]), 'must be > 0 N*m/rad')

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import bisect
 import dataclasses
+import functools
 
 import numpy as np
 from scipy.interpolate import CubicSpline, PchipInterpolator
@@ -24,6 +25,8 @@ __all__ = ['MechanismCurve', 'CurvePoint']
 
 #: Sweep density used for control curves (the thesis uses 1000 for design).
 CONTROL_SWEEP_POINTS = 2000
+#: Points of the slope table of `slope_inverse`.
+SLOPE_POINTS = 256
 #: Points of the tension table of `tension_unchecked`.
 TABLE_POINTS = 20001
 #: Lever angles down to this much below 0 [rad] are read as 0 (sensor noise at the stop).
@@ -150,6 +153,20 @@ class MechanismCurve:
             raise ModelError('deflection', deflection_m,
                              f'beyond the mechanism travel {self.max_deflection_m:.6g} m')
         return CurvePoint(*self.values(deflection_m))
+
+    @functools.cached_property
+    def slope_inverse(self) -> tuple[list[float], list[float]]:
+        """(T' [N/m], δ [m]) at `SLOPE_POINTS` deflections over the travel, T' made
+        non-decreasing (a pretensioned spring's dips a little near 0): δ(T') by
+        interpolation, a solver's start."""
+        grid = np.linspace(0.0, self.max_deflection_m, SLOPE_POINTS)
+        return np.maximum.accumulate(self._d1(grid)).tolist(), grid.tolist()
+
+    @property
+    def spline_table(self) -> tuple[list[float], list[list[float]], int]:
+        """(knots, each interval's cubic coefficients (highest first), the last interval):
+        for code that evaluates the spline inline in a hot loop, as `values` does."""
+        return self._knots, self._coeffs, self._last
 
     def values(self, deflection_m: float) -> tuple[float, float, float]:
         """(T, T', T'') at one deflection in [0, max_deflection_m]; no checks (hot path)."""

@@ -1,298 +1,232 @@
-"""The inverse problem the commander solves: (k, q_0) -> motor angles (φ_u, φ_l).
+"""The kernel of the inverse problem: a joint's own two cables, given what they must hold.
 
-Unknowns are the cable deflections at q_0. Torque balance and stiffness give
+Once the links' weight, the known load and the distal cables crossing a joint are known
+(`vsa_ros.model.coupled`), its own two cables must give
 
-    T(δ_u) − T(δ_l) = D = −(τ_g(q_0) + τ_ext) / r_j
-    T'(δ_u) + T'(δ_l) = S = (k − k_g(q_0)) / r_j²
+    T(δ_u) − T(δ_l) = D        T'(δ_u) + T'(δ_l) = S
 
-For the ideal T = K δ² this is closed form (thesis Eq. 4: δ_u + δ_l = S / 2K,
-δ_u − δ_l = D / (K (δ_u + δ_l))). For the lever curve a 2-D Newton iteration starts from
-the ideal answer. Both cables must stay taut (δ > 0) and within the lever-angle limit.
+(D [N]: the tension difference that holds the torque, S [N/m]: the stiffness the request
+leaves to them), both taut and within the lever-angle limit: 0 ≤ δ ≤ limit. For the ideal
+T = K δ² this is the thesis' Eq. 4 in closed form (δ_u + δ_l = S / 2K, δ_u − δ_l =
+D / (K (δ_u + δ_l))), which starts a 2-D Newton on the lever curve. Where Newton does not
+settle (near a band's edges) a bracketed 1-D search on the loaded cable finishes: the
+torque balance fixes the other cable, and S(δ_loaded) runs from the band's lower edge (the
+other cable just taut, δ = 0) to its upper one (the loaded cable at the limit). The edges
+themselves are solutions. `balance` takes many balances of one curve at once: a few as
+plain floats (a setpoint: about 10 µs each), many as arrays (a trajectory's samples).
 """
 
 from __future__ import annotations
 
-import dataclasses
+from bisect import bisect_right
 import math
 
 import numpy as np
 from scipy.optimize import brentq
 
-from vsa_ros.model.antagonistic import AntagonisticJoint
-from vsa_ros.model.errors import InfeasibleRequest, ModelError
+from vsa_ros.model.curve import MechanismCurve
 
-__all__ = ['MotorSetpoint', 'StiffnessRange', 'stiffness_range', 'solve_setpoint',
-           'solve_ideal', 'linear_range', 'newton_arrays', 'solve_balance',
-           'cable_stiffness_range']
+__all__ = ['balance', 'band', 'ideal_balance']
 
 _NEWTON_ITERATIONS = 30
-_NEWTON_TOL = 1e-12   # relative, on the residuals
+_TOL = 1e-12          # relative, on Newton's residuals
+_EDGE_TOL = 1e-9      # relative, on S: a request this close to a band's edge is the edge
+_TAUT_M = 1e-12       # a cable just taut [m]
+#: Up to this many balances go through the scalar path (numpy's overhead on small arrays
+#: costs more than the floats' loop).
+SCALAR_BALANCES = 4
 
 
-@dataclasses.dataclass(frozen=True)
-class MotorSetpoint:
-    """A solved setpoint.
-
-    Attributes:
-        motor_upper_rad, motor_lower_rad: motor angles at the gearhead output [rad].
-        deflection_upper_m, deflection_lower_m: cable deflections at q_0 [m].
-        stiffness_nm_per_rad: the joint stiffness it gives [N·m/rad].
-        position_rad: q_0 [rad].
-        external_torque_nm: the known external torque it was solved for [N·m].
-    """
-
-    motor_upper_rad: float
-    motor_lower_rad: float
-    deflection_upper_m: float
-    deflection_lower_m: float
-    stiffness_nm_per_rad: float
-    position_rad: float
-    external_torque_nm: float = 0.0
-
-
-@dataclasses.dataclass(frozen=True)
-class StiffnessRange:
-    """Reachable joint stiffness at one q_0 [N·m/rad] (both cables taut, levers in limit)."""
-
-    minimum_nm_per_rad: float
-    maximum_nm_per_rad: float
-
-    def contains(self, stiffness_nm_per_rad: float) -> bool:
-        return self.minimum_nm_per_rad <= stiffness_nm_per_rad <= self.maximum_nm_per_rad
-
-
-def _balance(joint: AntagonisticJoint, position_rad: float, external_torque_nm: float,
-             stiffness_nm_per_rad: float = 0.0) -> tuple[float, float]:
-    """(D [N], S [N/m]) of the module docstring."""
-    r, link = joint.joint_radius_m, joint.link
-    weight = link.mass_kg * link.gravity_m_per_s2 * link.com_m
-    d = (weight * math.cos(position_rad) - external_torque_nm) / r       # τ_g = -w cos q
-    s = (stiffness_nm_per_rad + weight * math.sin(position_rad)) / r ** 2  # k_g = -w sin q
-    return d, s
+def balance(curve: MechanismCurve, limit_m: float, d: np.ndarray, s: np.ndarray,
+            out: np.ndarray, upper: slice, lower: slice) -> np.ndarray | None:
+    """The balances (D [N], S [N/m], (samples, m) each) of cables on `curve` within
+    `limit_m`, all at once, written into `out` (deflection [m], tension [N], slope [N/m]
+    stacked: (3, samples, cables)) at the `upper` and `lower` cables' columns; 0 where
+    there is none. Returns where a balance solved (None: all of them did)."""
+    if d.size == 1:                           # a setpoint of one joint per curve
+        one = _one(curve, limit_m, d.item(), s.item())
+        if one is None:
+            return np.zeros(d.shape, bool)
+        u, lo = upper.start, lower.start
+        out[0, 0, u], out[0, 0, lo], out[1, 0, u], out[1, 0, lo], out[2, 0, u], \
+            out[2, 0, lo] = one
+        return None
+    if d.size <= SCALAR_BALANCES:
+        rows = [_one(curve, limit_m, a, b) for a, b in zip(d.ravel().tolist(),
+                                                           s.ravel().tolist(), strict=True)]
+        values = np.array([r or (0.0,) * 6 for r in rows]).T.reshape((6, *d.shape))
+        solved = None if None not in rows else \
+            np.array([r is not None for r in rows]).reshape(d.shape)
+    else:
+        values = _newton_arrays(curve, limit_m, d, s)
+        solved = values.pop()
+        for index in zip(*np.nonzero(~solved), strict=True):
+            one = _one(curve, limit_m, float(d[index]), float(s[index]))
+            if one is not None:
+                for column, value in zip(values, one, strict=True):
+                    column[index] = value
+                solved[index] = True
+        solved = None if solved.all() else solved
+        values = np.array(values)
+    out[:, :, upper], out[:, :, lower] = values[0::2], values[1::2]
+    return solved
 
 
-def _check_position(joint: AntagonisticJoint, position_rad: float) -> None:
-    if not math.isfinite(position_rad):
-        raise InfeasibleRequest('position', position_rad, 'not a finite number')
-    if abs(position_rad) > joint.joint_limit_rad:
-        raise InfeasibleRequest('position', position_rad, f'beyond the joint range '
-                                f'+-{joint.joint_limit_rad:.4g} rad')
+def band(curve: MechanismCurve, limit_m: float, d: float) -> tuple[float, float] | None:
+    """(least, greatest) S [N/m] two cables holding the tension difference `d` [N] can
+    give: the other cable just taut, or the loaded one at the limit (None: `d` needs more
+    than the limit's tension)."""
+    loaded = _deflection_at(curve, limit_m, abs(d))
+    if loaded is None:
+        return None
+    top = curve.values(limit_m)
+    other = _deflection_at(curve, limit_m, top[0] - abs(d)) or 0.0
+    return curve.values(loaded)[1] + curve.values(0.0)[1], top[1] + curve.values(other)[1]
 
 
-def _inverse_tension(joint: AntagonisticJoint, tension_n: float) -> float:
-    """δ with T(δ) = tension on [0, max_deflection] (safeguarded Newton, scalar)."""
-    curve, hi = joint.curve, joint.max_deflection_m
-    if tension_n <= 0.0:
-        return 0.0
-    if tension_n > curve.point(hi).tension_n:
-        raise ModelError('tension', tension_n, 'above the tension at the lever-angle limit')
-    lo = 0.0
-    x = min(math.sqrt(tension_n / curve.ideal_coefficient_n_per_m2), hi)
-    for _ in range(60):
-        p = curve.point(x)
-        err = p.tension_n - tension_n
-        if abs(err) <= 1e-12 * tension_n:
-            return x
-        lo, hi = (x, hi) if err < 0 else (lo, x)
-        step = x - err / p.stiffness_n_per_m if p.stiffness_n_per_m > 0 else -1.0
-        x = step if lo < step < hi else 0.5 * (lo + hi)
-    return x
+def _one(curve: MechanismCurve, limit_m: float, d: float, s: float):
+    """One balance as floats: (δ_u, δ_l, T_u, T_l, T'_u, T'_l), or None where there is
+    none (non-finite, or outside the band)."""
+    if not (math.isfinite(d) and math.isfinite(s)):
+        return None
+    return _newton(curve, limit_m, d, s) or _bracketed(curve, limit_m, d, s)
 
 
-def stiffness_range(joint: AntagonisticJoint, position_rad: float,
-                    external_torque_nm: float = 0.0) -> StiffnessRange:
-    """Least and greatest joint stiffness that hold q_0 against gravity and the load.
-
-    The least has the unloaded cable just taut (δ = 0); the greatest has the loaded cable at
-    the lever-angle limit.
-
-    Raises:
-        InfeasibleRequest: q_0 not finite or beyond the joint range, or the torque needed is
-            more than one cable can give within the lever limit.
-    """
-    _check_position(joint, position_rad)
-    d, _ = _balance(joint, position_rad, external_torque_nm)
-    curve = joint.curve
-    k_g = float(joint.link.stiffness(position_rad))
-    t_max = curve.point(joint.max_deflection_m).tension_n
-    if abs(d) > t_max:
-        raise InfeasibleRequest('external_torque', external_torque_nm,
-                                f'needs {abs(d):.4g} N of cable tension, more than the '
-                                f'{t_max:.4g} N at the lever-angle limit')
-    low, high = cable_stiffness_range(joint, d)
-    return StiffnessRange(low + k_g, high + k_g)
+def ideal_balance(curve: MechanismCurve, d, s):
+    """(δ_u, δ_l) [m] of the ideal cables T = K δ² (K of the design) in closed form, the
+    thesis' Eq. 4; a negative one is a slack cable (the ideal joint cannot do it)."""
+    k = curve.ideal_coefficient_n_per_m2
+    total = s / (2.0 * k)
+    return 0.5 * (total + d / (k * total)), 0.5 * (total - d / (k * total))
 
 
-def cable_stiffness_range(joint: AntagonisticJoint, d: float) -> tuple[float, float]:
-    """Least and greatest r_j² (T'_u + T'_l) [N·m/rad] of the joint's two cables holding
-    the tension difference `d` = T_u − T_l [N] (|d| within the lever-limit tension)."""
-    curve, r = joint.curve, joint.joint_radius_m
-    t_max = curve.point(joint.max_deflection_m).tension_n
-    loaded_min = _inverse_tension(joint, abs(d))
-    loaded_max, unloaded_max = joint.max_deflection_m, _inverse_tension(joint, t_max - abs(d))
-    return (r ** 2 * curve.point(loaded_min).stiffness_n_per_m,
-            r ** 2 * (curve.point(loaded_max).stiffness_n_per_m
-                      + curve.point(unloaded_max).stiffness_n_per_m))
+def _start(curve: MechanismCurve, d: np.ndarray, s: np.ndarray, limit_m: float):
+    """Newton's start as `_newton` has it, kept inside (0, limit]."""
+    slopes, deflections = curve.slope_inverse
+    half = 0.5 * s
+    mean = np.interp(half, slopes, deflections)
+    split = 0.5 * d / np.maximum(half, 1e-9)
+    return np.clip(mean + split, 1e-9, limit_m), np.clip(mean - split, 1e-9, limit_m)
 
 
-def solve_balance(joint: AntagonisticJoint, d: float, s: float) -> tuple[float, float] | None:
-    """(δ_u, δ_l) [m] of the two cables with T_u − T_l = d [N] and T'_u + T'_l = s [N/m]
-    (module docstring), both in (0, limit]; None where there is none."""
-    return _newton(joint, d, s) or _bracketed(joint, d, s)
-
-
-def _check_stiffness(stiffness_nm_per_rad: float) -> None:
-    if not math.isfinite(stiffness_nm_per_rad):
-        raise InfeasibleRequest('stiffness', stiffness_nm_per_rad, 'not a finite number')
-    if stiffness_nm_per_rad <= 0.0:
-        raise InfeasibleRequest('stiffness', stiffness_nm_per_rad, 'must be > 0 N*m/rad')
-
-
-def _setpoint(joint: AntagonisticJoint, d_u: float, d_l: float, k: float, q0: float,
-              tau: float) -> MotorSetpoint:
-    phi_u, phi_l = joint.motor_angles(d_u, d_l, q0)
-    return MotorSetpoint(float(phi_u), float(phi_l), d_u, d_l, k, q0, tau)
-
-
-def solve_ideal(joint: AntagonisticJoint, stiffness_nm_per_rad: float, position_rad: float,
-                *, external_torque_nm: float = 0.0) -> MotorSetpoint:
-    """Closed-form solve for the ideal quadratic cables T = K δ² (K of the design).
-
-    Raises:
-        InfeasibleRequest: stiffness not finite or ≤ 0; position out of range; a cable
-            would go slack or past the lever-angle limit.
-    """
-    _check_stiffness(stiffness_nm_per_rad)
-    _check_position(joint, position_rad)
-    d, s = _balance(joint, position_rad, external_torque_nm, stiffness_nm_per_rad)
-    k_ideal = joint.curve.ideal_coefficient_n_per_m2
-    total = s / (2.0 * k_ideal)
-    if total <= 0.0:
-        raise InfeasibleRequest('stiffness', stiffness_nm_per_rad,
-                                'too low to be made by taut cables at this position')
-    diff = d / (k_ideal * total)
-    d_u, d_l = 0.5 * (total + diff), 0.5 * (total - diff)
-    if min(d_u, d_l) <= 0.0:
-        raise InfeasibleRequest('stiffness', stiffness_nm_per_rad,
-                                'too low: a cable would go slack holding this torque')
-    if max(d_u, d_l) > joint.max_deflection_m:
-        raise InfeasibleRequest('stiffness', stiffness_nm_per_rad,
-                                'too high: a lever would pass its angle limit')
-    return _setpoint(joint, d_u, d_l, stiffness_nm_per_rad, position_rad, external_torque_nm)
-
-
-def solve_setpoint(joint: AntagonisticJoint, stiffness_nm_per_rad: float, position_rad: float,
-                   *, external_torque_nm: float = 0.0) -> MotorSetpoint:
-    """Motor angles giving stiffness k at q_0 with the real lever curve.
-
-    Raises:
-        InfeasibleRequest: stiffness not finite, ≤ 0 or outside `stiffness_range` (the
-            message gives the range); position not finite or out of range.
-    """
-    _check_stiffness(stiffness_nm_per_rad)
-    _check_position(joint, position_rad)
-    d, s = _balance(joint, position_rad, external_torque_nm, stiffness_nm_per_rad)
-    solved = solve_balance(joint, d, s)
-    if solved is None:
-        # No solution with both cables in 0 ... limit: say which bound was crossed.
-        span = stiffness_range(joint, position_rad, external_torque_nm)
-        if not span.contains(stiffness_nm_per_rad):
-            raise InfeasibleRequest(
-                'stiffness', stiffness_nm_per_rad,
-                f'outside the reachable {span.minimum_nm_per_rad:.4g} ... '
-                f'{span.maximum_nm_per_rad:.4g} N*m/rad at position {position_rad:.4g} rad')
-        raise ModelError('stiffness', stiffness_nm_per_rad,
-                         'the lever-curve solve did not converge')
-    d_u, d_l = solved
-    return _setpoint(joint, d_u, d_l, stiffness_nm_per_rad, position_rad, external_torque_nm)
-
-
-def _newton(joint: AntagonisticJoint, d: float, s: float) -> tuple[float, float] | None:
-    """Solve the two balance equations for (δ_u, δ_l) in (0, limit]; None if no solution."""
-    values, hi = joint.curve.values, joint.max_deflection_m
-    k_ideal = joint.curve.ideal_coefficient_n_per_m2
-    total = max(s / (2.0 * k_ideal), 1e-9)
-    d_u = min(max(0.5 * (total + d / (k_ideal * total)), 1e-9), hi)
-    d_l = min(max(0.5 * (total - d / (k_ideal * total)), 1e-9), hi)
-    tol_t = _NEWTON_TOL * max(abs(d), 1.0)     # 1 N: a balance of D = 0 still converges
-    tol_s = _NEWTON_TOL * max(s, 1.0)
+def _newton(curve: MechanismCurve, limit_m: float, d: float, s: float):
+    # The hot path of every setpoint, as plain floats: the spline (MechanismCurve.values)
+    # evaluated inline twice per step, clipping without min/max calls (half the time).
+    knots, coeffs, last = curve.spline_table
+    # Start: both cables at the deflection whose T' is S/2, split by D over that T'
+    # (two Newton steps from there; five from the ideal model's answer).
+    slopes, deflections = curve.slope_inverse
+    half = 0.5 * s
+    i = bisect_right(slopes, half) - 1
+    i = len(slopes) - 2 if i > len(slopes) - 2 else (i if i > 0 else 0)
+    rise = slopes[i + 1] - slopes[i]
+    mean = deflections[i] + ((half - slopes[i]) * (deflections[i + 1] - deflections[i]) / rise
+                             if rise > 0.0 else 0.0)
+    split = 0.5 * d / (half if half > 1e-9 else 1e-9)
+    d_u, d_l = mean + split, mean - split
+    d_u = limit_m if d_u > limit_m else (d_u if d_u > 1e-9 else 1e-9)
+    d_l = limit_m if d_l > limit_m else (d_l if d_l > 1e-9 else 1e-9)
+    tol_t = _TOL * (d if d > 1.0 else (-d if d < -1.0 else 1.0))   # 1 N: D = 0 converges
+    tol_s = _TOL * (s if s > 1.0 else 1.0)
     for _ in range(_NEWTON_ITERATIONS):
-        t_u, k_u, c_u = values(d_u)
-        t_l, k_l, c_l = values(d_l)
-        f1 = t_u - t_l - d
-        f2 = k_u + k_l - s
-        if abs(f1) <= tol_t and abs(f2) <= tol_s:
-            return d_u, d_l
+        i = bisect_right(knots, d_u) - 1
+        i = last if i > last else (i if i > 0 else 0)
+        a3, a2, a1, a0 = coeffs[i]
+        h = d_u - knots[i]
+        t_u, k_u, c_u = ((a3 * h + a2) * h + a1) * h + a0, (3 * a3 * h + 2 * a2) * h + a1, \
+            6 * a3 * h + 2 * a2
+        i = bisect_right(knots, d_l) - 1
+        i = last if i > last else (i if i > 0 else 0)
+        a3, a2, a1, a0 = coeffs[i]
+        h = d_l - knots[i]
+        t_l, k_l, c_l = ((a3 * h + a2) * h + a1) * h + a0, (3 * a3 * h + 2 * a2) * h + a1, \
+            6 * a3 * h + 2 * a2
+        f1, f2 = t_u - t_l - d, k_u + k_l - s
+        if -tol_t <= f1 <= tol_t and -tol_s <= f2 <= tol_s:
+            return d_u, d_l, t_u, t_l, k_u, k_l
         det = k_u * c_l + k_l * c_u
         if det == 0.0:
             return None
-        d_u = min(max(d_u - (f1 * c_l + k_l * f2) / det, 1e-12), hi)
-        d_l = min(max(d_l - (k_u * f2 - c_u * f1) / det, 1e-12), hi)
+        d_u -= (f1 * c_l + k_l * f2) / det
+        d_l -= (k_u * f2 - c_u * f1) / det
+        d_u = limit_m if d_u > limit_m else (d_u if d_u > 1e-12 else 1e-12)
+        d_l = limit_m if d_l > limit_m else (d_l if d_l > 1e-12 else 1e-12)
     return None
 
 
-def _bracketed(joint: AntagonisticJoint, d: float, s: float) -> tuple[float, float] | None:
-    """Slower, sure fallback: 1-D root in the loaded cable's deflection.
-
-    The torque balance fixes the unloaded cable from the loaded one; the stiffness
-    residual is then monotone (T' rises with δ) and bracketed by the reachable range.
-    """
-    values, hi = joint.curve.values, joint.max_deflection_m
-    t_max = values(hi)[0]
-    if abs(d) > t_max:
-        return None
-
-    def split(loaded: float) -> tuple[float, float]:
-        unloaded = _inverse_tension(joint, max(values(loaded)[0] - abs(d), 0.0))
-        return (loaded, unloaded) if d >= 0 else (unloaded, loaded)
-
-    def residual(loaded: float) -> float:
-        d_u, d_l = split(loaded)
-        return values(d_u)[1] + values(d_l)[1] - s
-
-    low = _inverse_tension(joint, abs(d))
-    if residual(low) > 0 or residual(hi) < 0:
-        return None
-    return split(brentq(residual, low, hi, xtol=1e-15, rtol=1e-13))
-
-
-def newton_arrays(joint: AntagonisticJoint, d: np.ndarray, s: np.ndarray
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """`_newton` on arrays of balances (D [N], S [N/m], module docstring) at once:
-    (δ_u, δ_l, converged) — entries not converged are left for the scalar solve."""
-    values, hi = joint.curve.values_array, joint.max_deflection_m
-    k_ideal = joint.curve.ideal_coefficient_n_per_m2
-    total = np.maximum(s / (2.0 * k_ideal), 1e-9)
-    d_u = np.clip(0.5 * (total + d / (k_ideal * total)), 1e-9, hi)
-    d_l = np.clip(0.5 * (total - d / (k_ideal * total)), 1e-9, hi)
-    tol_t = _NEWTON_TOL * np.maximum(np.abs(d), 1.0)
-    tol_s = _NEWTON_TOL * np.maximum(s, 1.0)
-    done = np.zeros(np.shape(d), bool)
-    n = done.size
+def _newton_arrays(curve: MechanismCurve, limit_m: float, d: np.ndarray, s: np.ndarray):
+    """`_newton` on arrays: [δ_u, δ_l, T_u, T_l, T'_u, T'_l, converged] (entries not
+    converged are left for `_one`)."""
+    d_u, d_l = _start(curve, d, s, limit_m)
+    tol_t, tol_s = _TOL * np.maximum(np.abs(d), 1.0), _TOL * np.maximum(s, 1.0)
+    shape, n = d.shape, d.size
+    done = np.zeros(shape, bool)
     for _ in range(_NEWTON_ITERATIONS):
-        t, k, c = values(np.concatenate([np.ravel(d_u), np.ravel(d_l)]))   # one call for both
-        t_u, t_l = t[:n].reshape(done.shape), t[n:].reshape(done.shape)
-        k_u, k_l = k[:n].reshape(done.shape), k[n:].reshape(done.shape)
-        c_u, c_l = c[:n].reshape(done.shape), c[n:].reshape(done.shape)
+        t, k, c = curve.values_array(np.concatenate([d_u.ravel(), d_l.ravel()]))
+        t_u, t_l = t[:n].reshape(shape), t[n:].reshape(shape)
+        k_u, k_l = k[:n].reshape(shape), k[n:].reshape(shape)
+        c_u, c_l = c[:n].reshape(shape), c[n:].reshape(shape)
         f1, f2 = t_u - t_l - d, k_u + k_l - s
         done = (np.abs(f1) <= tol_t) & (np.abs(f2) <= tol_s)
         if done.all():
             break
         det = k_u * c_l + k_l * c_u
         safe = np.where(det == 0.0, 1.0, det)
-        d_u = np.where(done, d_u, np.clip(d_u - (f1 * c_l + k_l * f2) / safe, 1e-12, hi))
-        d_l = np.where(done, d_l, np.clip(d_l - (k_u * f2 - c_u * f1) / safe, 1e-12, hi))
-    return d_u, d_l, done
+        d_u = np.where(done, d_u, np.clip(d_u - (f1 * c_l + k_l * f2) / safe, 1e-12, limit_m))
+        d_l = np.where(done, d_l, np.clip(d_l - (k_u * f2 - c_u * f1) / safe, 1e-12, limit_m))
+    keep = [np.where(done, x, 0.0) for x in (d_u, d_l, t_u, t_l, k_u, k_l)]
+    return [*keep, done]
 
 
-def linear_range(joint: AntagonisticJoint, setpoint: MotorSetpoint) -> tuple[float, float]:
-    """Joint angles [rad] between which both cables stay taut and within the lever limit.
+def _deflection_at(curve: MechanismCurve, limit_m: float, tension_n: float) -> float | None:
+    """δ in [0, limit] with T(δ) = tension (safeguarded Newton), None above T(limit)."""
+    if tension_n <= 0.0:
+        return 0.0
+    top = curve.values(limit_m)[0]
+    if tension_n > top * (1 + _TOL):
+        return None
+    lo, hi = 0.0, limit_m
+    x = min(math.sqrt(tension_n / curve.ideal_coefficient_n_per_m2), hi)
+    for _ in range(60):
+        t, k, _ = curve.values(x)
+        err = t - tension_n
+        if abs(err) <= 1e-12 * tension_n:
+            break
+        lo, hi = (x, hi) if err < 0 else (lo, x)
+        step = x - err / k if k > 0 else -1.0
+        x = step if lo < step < hi else 0.5 * (lo + hi)
+    return x
 
-    Inside it the joint behaves as the antagonistic spring it was set to (thesis Eq. 4:
-    |x − x_0| ≤ (x_R − x_L)/2 for the ideal model).
-    """
-    r, lim = joint.joint_radius_m, joint.max_deflection_m
-    d_u, d_l = setpoint.deflection_upper_m, setpoint.deflection_lower_m
-    up = min(d_u, lim - d_l) / r
-    down = min(d_l, lim - d_u) / r
-    return setpoint.position_rad - down, setpoint.position_rad + up
+
+def _bracketed(curve: MechanismCurve, limit_m: float, d: float, s: float):
+    """The loaded cable's deflection by a bracketed root of S(δ_loaded) − s; at an edge,
+    the edge."""
+    values = curve.values
+    low = _deflection_at(curve, limit_m, abs(d))
+    if low is None:
+        return None
+
+    def pair(loaded: float) -> tuple:
+        # At the lower edge a cable is just taut: δ = 0⁺, where T' is the curve's (at 0
+        # it would read as slack, T' = 0); with D = 0 both are.
+        loaded = max(loaded, _TAUT_M)
+        t_a, k_a, _ = values(loaded)
+        other = max(_deflection_at(curve, limit_m, max(t_a - abs(d), 0.0)) or 0.0, _TAUT_M)
+        t_b, k_b, _ = values(other)
+        a, b = (loaded, t_a, k_a), (other, t_b, k_b)
+        (du, tu, ku), (dl, tl, kl) = (a, b) if d >= 0 else (b, a)
+        return du, dl, tu, tl, ku, kl
+
+    def residual(loaded: float) -> float:
+        p = pair(loaded)
+        return p[4] + p[5] - s
+
+    tol = _EDGE_TOL * max(abs(s), 1.0)
+    r_low, r_high = residual(low), residual(limit_m)
+    if abs(r_low) <= tol:
+        return pair(low)
+    if abs(r_high) <= tol:
+        return pair(limit_m)
+    if r_low > 0 or r_high < 0:
+        return None
+    return pair(brentq(residual, low, limit_m, xtol=1e-15, rtol=1e-13))

@@ -38,7 +38,6 @@ from vsa_ros.control.params import (
 from vsa_ros.control.trajectory import STIFFNESS_SUFFIX
 from vsa_ros.description.params import HAND_PARAMS, mechanism_specs
 from vsa_ros.model.build import build_commander_model, build_description
-from vsa_ros.model.solver import stiffness_range
 from vsa_ros.nodes._convert import (
     joint_positions,
     make_joint_state,
@@ -114,21 +113,19 @@ class CommanderNode(PlannedTrajectories, Node):
         self.create_timer(self._control_clock.period_s, self._step)
         self.create_timer(float(v['diagnostics_period_s']), self._publish_diagnostics)
         self.get_logger().info(self._start_line())
+        self._report(self.core.start_events)      # an initial setpoint clamped into reach
 
     def _start_line(self) -> str:
-        core, sp = self.core, self.core.setpoint
-        holding = ', '.join(f'{n} {k:.4g} N*m/rad at {q:.4g} rad' for n, k, q in zip(
-            core.hand.joint_names, sp.stiffness_nm_per_rad, sp.position_rad, strict=True))
-        if not core.single:
-            return f'{len(core.hand.joint_names)} joints ' \
-                f'({core.hand.description.routing_name} routing): holding {holding} ' \
-                'until setpoints arrive'
-        joint = core.hand.joints[0]
-        span = stiffness_range(joint, 0.0)
-        return f'reachable stiffness at q0 = 0: {span.minimum_nm_per_rad:.4f} ... ' \
-            f'{span.maximum_nm_per_rad:.4f} N*m/rad (joint radius {joint.joint_radius_m} m, ' \
-            f'lever limit {math.degrees(joint.max_lever_angle_rad):.0f} deg); holding ' \
-            f'{holding} until setpoints arrive'
+        """Each joint's setpoint and the band it lies in, the others held where they are."""
+        hand, sp = self.core.hand, self.core.setpoint
+        parts = []
+        for name, k, q in zip(hand.joint_names, sp.stiffness_nm_per_rad, sp.position_rad,
+                              strict=True):
+            low, high = hand.stiffness_band(sp.position_rad, sp.stiffness_nm_per_rad, name)
+            parts.append(f'{name} {k:.4g} N*m/rad at {q:.4g} rad (reachable {low:.4f} ... '
+                         f'{high:.4f})')
+        return f'{hand.size} joint(s), {hand.description.routing_name} routing: holding ' \
+            f'{", ".join(parts)} until setpoints arrive'
 
     def _now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
