@@ -31,16 +31,16 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'vsa-design = vsa_ros.design.cli:main',
+            'vsa-design = vsa_ros.nodes.entry:design',
             'vsa-bringup = vsa_ros.nodes.entry:bringup',
             'vsa-demo = vsa_ros.nodes.entry:demo',
             'vsa-bag = vsa_ros.nodes.entry:bag',
             'vsa-experiment = vsa_ros.nodes.entry:experiment',
-            'vsa-analyze = vsa_ros.analysis.cli:main',
+            'vsa-analyze = vsa_ros.nodes.entry:analyze',
             'vsa-zero = vsa_ros.nodes.entry:zero',
             'vsa-ctl = vsa_ros.nodes.entry:ctl',
-            'vsa-calibrate = vsa_ros.calibration.cli:main',
-            'vsa-commission = vsa_ros.cli.commission:main',
+            'vsa-calibrate = vsa_ros.nodes.entry:calibrate',
+            'vsa-commission = vsa_ros.nodes.entry:commission',
         ],
     },
 )

@@ -148,15 +148,15 @@ def _request(hand, times, rows):
 
 
 def plan_ms_per_s(hand) -> float:
+    from vsa_ros.control.params import motion_limits_of_file
     from vsa_ros.control.trajectory import DesiredState, plan_trajectory
-    from vsa_ros.description.params import hand_motion_limits
     (q0, k0), (q1, _) = _poses(hand)
     k1 = grasp_stiffness(hand, low=False)
     request = _request(hand, (3.5, 7.0, 10.0), ((q1, k0), (q1, k1), (q0, k0)))
     costs = []
     for _ in range(3):
         start = time.process_time()
-        plan_trajectory(hand, request, DesiredState(q0, k0), hand_motion_limits(), 0.0)
+        plan_trajectory(hand, request, DesiredState(q0, k0), motion_limits_of_file(), 0.0)
         costs.append(time.process_time() - start)
     return 1e3 * float(np.median(costs)) / 10.0
 

@@ -17,9 +17,12 @@
     pot:
       noise_std_v: 0.001               # ADC input noise [V]
       adc_bits: 12                     # 0 ... 5 V
-      volts_per_rad: 0.9549            # 5 V over 300 deg
+      # per channel, e.g. index_mcp: {volts_per_rad: 0.9549, offset_v: 2.5} (defaults: 5 V
+      # over 300 deg; 0.5 V at 0 rad for a lever, 2.5 V for a joint)
     stiffness_probe_nm: 0.005          # sim/measure_stiffness: +-this torque on each joint
     stiffness_probe_rad: 0.001         # sim/restoring_stiffness: +-this displacement [rad]
     fault:                             # switchable at run time (ros2 param set)
       stall_motor: ''                  # e.g. index_pip_upper
-      drop_finger: ''                  # e.g. thumb: its motor_states and joint_states stop
+      drop_finger: ''                  # e.g. thumb: its motor_states and pots stop
+      freeze_pot: ''                   # e.g. index_mcp_lever_upper: its reading freezes
+      drop_motor_feedback: false       # no motor_states at all

@@ -5,14 +5,20 @@
 # lever_upper/lever_lower, its topics (stiffness_setpoint, ...) in the namespace vsa.
 #
 #   vsa-bringup sim                  the joint on its own physics (plant: analytic)
-#   vsa-bringup joint sim --plant mujoco    the same joint in MuJoCo, on the hand's nodes
+#   vsa-bringup joint sim --plant mujoco    the same joint, the same nodes, in MuJoCo
 #
-# The link's mass, centre of mass, cable radius and limit are mechanism.yaml's; its inertia,
-# damping and dry friction sim.yaml's (dynamics.*), so that both plants simulate one joint.
+# The link's mass, centre of mass, cable radius and limit are mechanism.yaml's (given again
+# below); its inertia, damping and dry friction sim.yaml's (dynamics.*), so that both plants
+# simulate one joint.
 
 namespace: vsa
 plant: analytic
 drives: hardware.yaml
+# Its nodes are the single joint's own (sim_plant, pot_sensor, commander), named by their
+# last parameter file; mechanism.yaml first, as on the single joint: its joint and link
+# values are the joint's. A finger's and the hand's are hand_sim, hand_pots, hand_commander.
+nodes: {plant: [mechanism.yaml, sim.yaml], pots: [pot_sensor.yaml],
+        commander: [mechanism.yaml, commander.yaml]}
 names: {joint: '{finger}_{joint}', motor: 'motor_{side}', lever: 'lever_{side}', topics: ''}
 
 mechanisms:

@@ -13,32 +13,22 @@ import numpy as np
 
 from vsa_ros.description.description import check_drive_plan, Description
 
-__all__ = ['PARTS', 'MODE_PARTS', 'JOINT_PARTS', 'JOINT_MODE_PARTS', 'NODES', 'LaunchNode',
-           'launch_nodes', 'parts_of', 'finger_buses', 'drive_plan_file',
-           'checked_plan', 'drive_positions', 'analog_inputs']
+__all__ = ['MODE_PARTS', 'LaunchNode', 'launch_nodes', 'node_name', 'parts_of',
+           'finger_buses', 'drive_plan_file', 'checked_plan', 'drive_positions',
+           'analog_inputs', 'motor_loads']
 
-PARTS = {'plant': 'hand_sim.yaml', 'commander': 'hand_commander.yaml', 'drivers': None,
-         'pots': 'hand_pots.yaml'}
-MODE_PARTS = {'sim': ('plant', 'commander'),
+#: The parts each mode starts, for every description: in simulation the plant stands in
+#: for the drives, and the pots' volts go through the pots node as on hardware.
+MODE_PARTS = {'sim': ('plant', 'pots', 'commander'),
               'virtual_can': ('plant', 'drivers', 'pots', 'commander'),
               'hardware': ('drivers', 'pots', 'commander')}
-#: The single joint on its own (analytic) physics: the plant publishes the pots' volts.
-JOINT_PARTS = {'plant': 'sim.yaml', 'pots': 'pot_sensor.yaml', 'commander': 'commander.yaml',
-               'drivers': None}
-JOINT_MODE_PARTS = {'sim': ('plant', 'pots', 'commander'),
-                    'hardware': ('drivers', 'pots', 'commander')}
-#: The node (executable) of each part, by plant.
-NODES = {'analytic': {'plant': 'sim_plant', 'pots': 'pot_sensor', 'commander': 'commander',
-                      'drivers': 'epos4_driver'},
-         'mujoco': {'plant': 'hand_sim', 'pots': 'hand_pots', 'commander': 'hand_commander',
-                    'drivers': 'epos4_driver'}}
 
 
 @dataclasses.dataclass(frozen=True)
 class LaunchNode:
     """One node of a launch: its executable (also its name), its parameter files (under
-    config/, in order), the parameters set on top, and the part it is (`PARTS`; the
-    bridge: 'foxglove')."""
+    config/, in order), the parameters set on top, and the part it is (`MODE_PARTS`; the
+    URDF's: 'commander' too; the bridge: 'foxglove')."""
 
     executable: str
     files: tuple[str, ...]
@@ -46,53 +36,62 @@ class LaunchNode:
     part: str = ''
 
 
+def node_name(parameter_file: str, config_dir: Path | None = None) -> str:
+    """The node a parameter file is for (its one ``/**/<node>`` block).
+
+    Raises:
+        ValueError: no such block, or several.
+    """
+    import yaml
+
+    from vsa_ros.paths import config_file
+    path = config_dir / parameter_file if config_dir else config_file(parameter_file)
+    names = [key.rsplit('/', 1)[-1] for key in yaml.safe_load(path.read_text(encoding='utf-8'))
+             if key.startswith('/**/')]
+    if len(names) != 1:
+        raise ValueError(f'{path}: names {names or "no"} node(s); one /**/<node> block expected')
+    return names[0]
+
+
 def launch_nodes(hand: Description, use_sim: bool, *, drivers: bool = True,
                  routing: str = '', sim_time: bool = False, plant: str = '',
-                 foxglove: bool = False) -> list[LaunchNode]:
+                 foxglove: bool = False, config_dir: Path | None = None) -> list[LaunchNode]:
     """What `ros2 launch vsa_ros vsa.launch.py description:=...` starts: the nodes of the
-    description's plant in sim (`use_sim`) or on its drives, as vsa-bringup does.
+    description's parts in sim (`use_sim`) or on its drives, as vsa-bringup does, under
+    the names of the parameter files its `nodes` gives.
 
-    `hand.source` is given to the description's nodes as `hand_file`; the analytic joint's
-    nodes read config/mechanism.yaml first. `drivers` False leaves the drivers to another
-    process; `sim_time`: the plant publishes /clock and every node runs on it; `plant`
-    replaces the description's (the joint in MuJoCo: 'mujoco'); `foxglove` adds the bridge
-    over the description's topics.
+    `hand.source` is given to every node as `hand_file`. `drivers` False leaves the
+    drivers to another process; `sim_time`: the plant publishes /clock and every node runs
+    on it; `plant` replaces the description's (the joint in MuJoCo: 'mujoco'); `foxglove`
+    adds the bridge over the description's topics.
     """
-    plant = plant or hand.plant
-    analytic = plant == 'analytic'
-    mode = 'sim' if use_sim else 'hardware'
-    parts = (JOINT_MODE_PARTS if analytic else MODE_PARTS)[mode]
-    files = JOINT_PARTS if analytic else PARTS
+    from vsa_ros.description.topics import client_publish_topics, description_topics
+    from vsa_ros.live.params import MOTION_TOPICS
     clock: dict[str, object] = {'use_sim_time': sim_time}
-    shared = clock if analytic else {**clock, 'hand_file': str(hand.source), 'routing': routing}
+    shared = {**clock, 'hand_file': str(hand.source), 'routing': routing}
     nodes = []
-    for part in parts:
+    for part in MODE_PARTS['sim' if use_sim else 'hardware']:
         if part == 'drivers':
             if drivers:
                 nodes.append(LaunchNode('epos4_driver', (hand.drives,), clock, part))
             continue
-        extra = {'publish_clock': sim_time} if part == 'plant' else {}
-        nodes.append(LaunchNode(NODES[plant][part],
-                                ('mechanism.yaml',) * analytic + (files[part],),
-                                {**shared, **extra}, part))
+        extra = {'publish_clock': sim_time, 'plant': plant} if part == 'plant' else {}
+        files = tuple(hand.nodes[part])
+        nodes.append(LaunchNode(node_name(files[-1], config_dir), files, {**shared, **extra},
+                                part))
         if part == 'commander':      # the URDF and /tf go wherever the commander runs
             nodes.append(LaunchNode('robot_state_publisher', ('robot_state_publisher.yaml',),
-                                    clock if analytic else {**clock,
-                                                            'hand_file': str(hand.source)},
-                                    part))
+                                    {**clock, 'hand_file': str(hand.source)}, part))
     if foxglove:
-        from vsa_ros.description.topics import client_publish_topics, description_topics
-        from vsa_ros.live.params import MOTION_TOPICS
-        bridge = clock if analytic else {
+        nodes.append(LaunchNode('foxglove_bridge', ('foxglove_bridge.yaml',), {
             **clock, 'topics': description_topics(hand) + MOTION_TOPICS,
-            'publish_topics': client_publish_topics(hand)}
-        nodes.append(LaunchNode('foxglove_bridge', ('mechanism.yaml',) * analytic +
-                                ('foxglove_bridge.yaml',), bridge, 'foxglove'))
+            'publish_topics': client_publish_topics(hand)}, 'foxglove'))
     return nodes
+
 
 def parts_of(args) -> list[str]:
     """The parts this process runs (`args`: mode, only, fingers as vsa-bringup takes them;
-    virtual_can: the plant and the drivers together).
+    virtual_can: the plant takes the drivers with it).
 
     Raises:
         ValueError: a part the mode does not have, or --fingers where it cannot apply.
@@ -102,7 +101,7 @@ def parts_of(args) -> list[str]:
         if args.only not in parts:
             raise ValueError(f'{args.mode} has no {args.only} (it has {parts})')
         parts = [args.only]
-        if args.mode == 'virtual_can' and args.only in ('plant', 'drivers'):
+        if args.mode == 'virtual_can' and args.only == 'plant':   # (on the drives' motors)
             parts = ['plant', 'drivers']
     if args.fingers and (args.mode != 'hardware' or 'drivers' not in parts):
         raise ValueError('--fingers applies to the drivers of hardware mode (virtual_can '

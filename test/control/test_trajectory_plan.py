@@ -9,8 +9,8 @@ import pytest
 from vsa_ros.control.interpolation import QuinticPath
 from vsa_ros.control.trajectory import (
     DesiredState,
-    feedforward_torque,
     MotionLimits,
+    path_torque,
     plan_trajectory,
     TrajectoryRejected,
     TrajectoryRequest,
@@ -60,13 +60,18 @@ def test_given_velocities_are_met():
     assert path(1.0)[1] == pytest.approx(0.3)
 
 
-def test_feedforward_is_inertia_damping_and_friction():
-    limits = MotionLimits(inertia_kg_m2=2e-5, viscous_nm_s_per_rad=1e-3, coulomb_nm=1e-4)
-    tau = feedforward_torque(limits, np.array([1.0, 0.0]), np.array([10.0, -5.0]))
+def test_feedforward_is_inertia_damping_and_friction(model):
+    """The single joint's link (inertia 2e-5 kg*m^2 about its axis): I q'' + b q' + dry
+    friction, the inertia the chain's (the model's), the rest the limits'."""
+    one = joint_model(model, 2e-5)
+    limits = MotionLimits(viscous_nm_s_per_rad=1e-3, coulomb_nm=1e-4)
+    tau = path_torque(one, limits, np.zeros((2, 1)), np.array([[1.0], [0.0]]),
+                      np.array([[10.0], [-5.0]]))[:, 0]
     assert tau[0] == pytest.approx(2e-4 + 1e-3 + 1e-4, rel=1e-6)
     assert tau[1] == pytest.approx(-1e-4)
     off = dataclasses_replace(limits, feedforward=False)
-    assert np.all(feedforward_torque(off, np.array([1.0]), np.array([10.0])) == 0.0)
+    assert np.all(path_torque(one, off, np.zeros((1, 1)), np.ones((1, 1)),
+                              np.full((1, 1), 10.0)) == 0.0)
 
 
 def dataclasses_replace(obj, **kw):

@@ -14,10 +14,14 @@ def test_the_single_joint_is_the_default_and_keeps_its_names():
     target = experiment_target('joint')
     assert (target.plant, target.namespace, target.channels) == ('analytic', 'vsa',
                                                                   SINGLE_JOINT)
-    assert target.bringup() == ['sim'] and target.load_topic == 'sim/external_torque'
+    assert target.bringup() == [str(target.path), 'sim', '--plant', 'analytic', '--no-object']
+    assert target.load_topic == 'sim/external_torque'
     assert 'stiffness_setpoint' in target.topics()
-    mujoco = experiment_target('joint', plant='mujoco')
-    assert mujoco.load_topic == 'sim/joint_torque' and '--plant' in mujoco.bringup()
+    mujoco = experiment_target('joint', plant='mujoco')          # the same names, MuJoCo
+    assert mujoco.load_topic == 'sim/external_torque' and mujoco.bringup()[2:4] == \
+        ['--plant', 'mujoco']
+    assert experiment_target('finger', 'finger_pip').load_topic == \
+        'finger_pip/sim/external_torque'                          # a joint's own topic
     # One joint: nothing couples to it; a load meets what is commanded.
     coupling = mujoco.coupling({})
     assert coupling.met_nm_per_rad(0.3, 0.1) == pytest.approx(0.3, rel=1e-9)
@@ -36,7 +40,7 @@ def test_channels_go_into_a_bags_settings_and_come_back():
 @pytest.mark.parametrize('args, message', [
     (('finger',), "give one of ['finger_mcp', 'finger_pip', 'finger_dip']"),
     (('hand', 'index_x'), '--joint index_x: not a joint of'),
-    (('finger', 'finger_dip', 'analytic'), '--plant analytic: runs the single joint'),
+    (('finger', 'finger_dip', 'analytic'), '--plant analytic: simulates 1 joint'),
 ])
 def test_what_it_cannot_run_on_is_refused_naming_it(args, message):
     with pytest.raises(ValueError, match=message.replace('[', r'\[').replace(']', r'\]')):

@@ -50,12 +50,12 @@ def test_a_stalled_motor_stays_where_it_was(serial_hand):
     solved = serial_hand.solve(Q, K)
     plant = MujocoPlant(serial_hand, with_object=False)
     plant.set_state(Q, solved.motor_rad)
-    plant.stalled[4] = True
+    plant.motors.stalled[4] = True
     target = solved.motor_rad + 0.2
     for _ in range(200):
         plant.step(target)
-    assert plant.motor_rad[4] == solved.motor_rad[4]
-    assert plant.motor_rad[5] == pytest.approx(target[5])
+    assert plant.motors.position_rad[4] == solved.motor_rad[4]
+    assert plant.motors.position_rad[5] == pytest.approx(target[5])
 
 
 def test_probing_the_sim_gives_the_models_stiffness_matrix(serial_hand):

@@ -3,25 +3,23 @@ description with per-joint changes, built, refused when it is another hand."""
 
 import pytest
 
-from vsa_ros.model.build import build_model_of_values, build_true_model
+from vsa_ros.description.description import load_description
+from vsa_ros.model.build import build_model, build_true_model
 from vsa_ros.params import ParameterError
 from vsa_ros.paths import config_file
 from vsa_ros.sim.mujoco_plant import MujocoPlant
 from vsa_ros.sim.truth import write_truth_description
 
-
-def _values(**extra):
-    return {'hand_file': str(config_file('finger.yaml')), 'routing': '', 'truth_file': '',
-            **extra}
+FINGER = load_description(config_file('finger.yaml'))
 
 
 def test_a_perturbed_joint_is_stiffer_in_the_true_plant_only(tmp_path):
     truth = write_truth_description(tmp_path, 'finger', {
         'finger_dip': {'spring_rate_scale': 1.2, 'joint_radius_scale': 0.95,
                        'pretension_offset_mm': 0.5}})
-    believed = build_model_of_values(_values())
-    true = build_true_model(_values(truth_file=str(truth)))
-    assert build_true_model(_values()).joint_names == believed.joint_names
+    believed = build_model(FINGER)
+    true = build_true_model(FINGER, str(truth))
+    assert build_true_model(FINGER).joint_names == believed.joint_names
     dip, pip = (believed.joint_names.index(j) for j in ('finger_dip', 'finger_pip'))
     assert true.joints[dip].joint_radius_m == pytest.approx(0.95 * believed.joints[dip]
                                                             .joint_radius_m)
@@ -42,9 +40,9 @@ def test_a_perturbed_joint_is_stiffer_in_the_true_plant_only(tmp_path):
 
 def test_another_hand_as_truth_or_an_unknown_joint_is_refused(tmp_path):
     with pytest.raises(ParameterError, match=r'truth_file=.*hand\.yaml.*joint_names'):
-        build_true_model(_values(truth_file=str(config_file('hand.yaml'))))
+        build_true_model(FINGER, str(config_file('hand.yaml')))
     with pytest.raises(ParameterError, match='truth_file'):
-        build_true_model(_values(truth_file=str(tmp_path / 'none.yaml')))
+        build_true_model(FINGER, str(tmp_path / 'none.yaml'))
     with pytest.raises(ValueError, match="'finger_tip' is not a joint of"):
         write_truth_description(tmp_path, 'finger', {'finger_tip': {}})
     with pytest.raises(ValueError, match=r"changes.finger_dip: \['spring'\] unknown"):

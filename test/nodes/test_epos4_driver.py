@@ -5,6 +5,7 @@ import math
 import threading
 import time
 
+from can_joint import VirtualCanJoint
 from diagnostic_msgs.msg import DiagnosticArray
 import pytest
 import rclpy
@@ -18,7 +19,6 @@ from std_srvs.srv import Trigger
 from vsa_ros.epos4.cia402 import State
 from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve
 from vsa_ros.nodes.epos4_driver import Epos4DriverNode
-from vsa_ros.sim.can_joint import VirtualCanJoint
 from vsa_ros.sim.plant import PlantParams
 
 _n = itertools.count()

@@ -5,6 +5,7 @@ import itertools
 import threading
 import time
 
+from can_joint import VirtualCanJoint
 from diagnostic_msgs.msg import DiagnosticArray
 import pytest
 import rclpy
@@ -20,7 +21,6 @@ from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve
 from vsa_ros.nodes.epos4_driver import Epos4DriverNode
 from vsa_ros.params import ParameterError
 from vsa_ros.paths import config_file
-from vsa_ros.sim.can_joint import VirtualCanJoint
 from vsa_ros.sim.plant import PlantParams
 
 _n = itertools.count()

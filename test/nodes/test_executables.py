@@ -86,9 +86,10 @@ def test_hardware_bringup_without_a_can_adapter_fails_clearly(tmp_path):
 
 def test_virtual_can_bringup_runs_the_18_drive_plan_and_stops_cleanly():
     """presets/hand_drives.yaml: 18 VirtualEpos4 on 9 virtual buses at 1 kHz, the driver
-    alone (no single-joint motors in that plan); up, enabled, then SIGTERM exits 0."""
+    alone (--only drivers: no plant); up, enabled, then SIGTERM exits 0."""
     proc = subprocess.Popen(
-        [str(PREFIX / 'bin/vsa-bringup'), 'virtual_can', '--namespace', 'hand_can_test',
+        [str(PREFIX / 'bin/vsa-bringup'), 'hand', 'virtual_can', '--only', 'drivers',
+         '--namespace', 'hand_can_test',
          '--hardware', str(PREFIX / 'share/vsa_ros/config/presets/hand_drives.yaml')],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines = []
@@ -100,7 +101,7 @@ def test_virtual_can_bringup_runs_the_18_drive_plan_and_stops_cleanly():
             if 'drives up on' in line:
                 break
         assert any('18 drives up on 9 bus(es)' in ln and 'enabled' in ln for ln in lines), lines
-        assert any('driver alone, 18 drives on 9 buses' in ln for ln in lines), lines
+        assert any('the driver alone, 18 drives on 9 buses' in ln for ln in lines), lines
         time.sleep(2.0)                                   # running, all buses cycling
         proc.send_signal(signal.SIGTERM)
         out, _ = proc.communicate(timeout=30)

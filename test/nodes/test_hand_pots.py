@@ -16,12 +16,14 @@ from std_msgs.msg import Float64
 
 from vsa_ros.nodes.hand_pots import HandPotsNode
 from vsa_ros.params import ParameterError
-from vsa_ros.sensing.params import POT_VOLTS_PER_RAD
+from vsa_ros.sensing.params import JOINT_POT_OFFSET_V, LEVER_POT_OFFSET_V, POT_VOLTS_PER_RAD
 
 JOINTS = [f'{f}_{j}' for f in ('index', 'middle', 'thumb') for j in ('mcp', 'pip', 'dip')]
 LEVERS = [f'{j}_lever_{s}' for j in JOINTS for s in ('upper', 'lower')]
 CHANNELS = JOINTS + LEVERS
 ANGLES = dict(zip(CHANNELS, np.linspace(0.05, 0.9, len(CHANNELS)), strict=True))
+#: The default calibration reads a lever's 0 rad at 0.5 V, a joint's at 2.5 V (the sims').
+OFFSET_V = {ch: JOINT_POT_OFFSET_V if ch in JOINTS else LEVER_POT_OFFSET_V for ch in CHANNELS}
 _n = itertools.count()
 
 
@@ -58,7 +60,7 @@ def _feed(raw, seconds, skip=(), override=None):
         for ch, pub in raw.items():
             if ch in skip:
                 continue
-            volts = override.get(ch, 2.5 + POT_VOLTS_PER_RAD * ANGLES[ch]
+            volts = override.get(ch, OFFSET_V[ch] + POT_VOLTS_PER_RAD * ANGLES[ch]
                                  + 0.0005 * (k % 2))
             pub.publish(Float64(data=volts))
         k += 1

@@ -3,20 +3,13 @@
 import math
 
 from joint_solve import solve_joint
+import numpy as np
 import pytest
 
 from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve
-from vsa_ros.sim.plant import (
-    Faults,
-    MotorParams,
-    PlantParams,
-    PlantState,
-    PotAdc,
-    PotParams,
-    quantise_encoder,
-    readout,
-    step,
-)
+from vsa_ros.sim.motors import MotorParams, quantise_encoder
+from vsa_ros.sim.plant import Faults, PlantParams, PlantState, readout, step
+from vsa_ros.sim.pots import PotAdc
 
 
 @pytest.fixture(scope='module')
@@ -84,13 +77,15 @@ def test_encoder_quantisation():
 
 
 def test_adc_noise_quantisation_and_freeze():
-    adc = PotAdc(PotParams(noise_std_v=0.0), seed=1)
-    angles = {'lever_upper': 0.5, 'lever_lower': 0.0, 'finger_joint': -0.2}
+    channels = ('lever_upper', 'lever_lower', 'finger_joint')
+    gain = 5 / math.radians(300)
+    adc = PotAdc(channels, [gain] * 3, [0.5, 0.5, 2.5], noise_std_v=0.0, seed=1)
+    angles = np.array([0.5, 0.0, -0.2])
     volts = adc.sample(angles)
     lsb = 5.0 / 4095
-    assert volts['lever_upper'] == pytest.approx(0.5 + 0.5 * 5 / math.radians(300), abs=lsb)
-    assert round(volts['finger_joint'] / lsb) * lsb == pytest.approx(volts['finger_joint'])
-    frozen = adc.sample({**angles, 'lever_upper': 1.0}, freeze='lever_upper')
-    assert frozen['lever_upper'] == volts['lever_upper']
-    noisy = PotAdc(PotParams(noise_std_v=0.01), seed=1)
-    assert noisy.sample(angles) != noisy.sample(angles)
+    assert volts[0] == pytest.approx(0.5 + 0.5 * gain, abs=lsb)
+    assert round(volts[2] / lsb) * lsb == pytest.approx(volts[2])
+    frozen = adc.sample(np.array([1.0, 0.0, -0.2]), np.array([True, False, False]))
+    assert frozen[0] == volts[0]
+    noisy = PotAdc(channels, [gain] * 3, [0.5, 0.5, 2.5], noise_std_v=0.01, seed=1)
+    assert not np.array_equal(noisy.sample(angles), noisy.sample(angles))

@@ -74,8 +74,8 @@ def test_sim_node_runs_a_slot_from_a_path_file(tmp_path):
             Parameter(k, value=v) for k, v in _values(**{
                 'mechanism.path_file': str(tmp_path / 'path.csv'),
                 'dynamics.slot_friction': 0.1}).items()])
-        assert node.params.slot_friction == 0.1
-        assert node.params.joint.curve.max_lever_angle_rad == pytest.approx(1.19, abs=0.02)
+        assert node.plant.params.slot_friction == 0.1
+        assert node.plant.params.joint.curve.max_lever_angle_rad == pytest.approx(1.19, abs=0.02)
         node.destroy_node()
     finally:
         rclpy.shutdown(context=ctx)

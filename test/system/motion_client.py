@@ -24,7 +24,7 @@ from tf2_msgs.msg import TFMessage
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from vsa_ros.nodes._convert import stamp_s
-from vsa_ros.nodes.joint_client import Spinner
+from vsa_ros.nodes.spinner import Spinner
 
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 #: How long a goal may take on a loaded machine (the sim slows down with it: waits stretch).

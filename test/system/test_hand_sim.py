@@ -1,5 +1,5 @@
-"""The simulated hand over DDS, the plant (MuJoCo) and the commander in processes of their
-own (vsa-bringup hand sim --only plant / --only commander): every joint reaches its
+"""The simulated hand over DDS, the plant (MuJoCo), the pots and the commander in processes
+of their own (vsa-bringup hand sim --only plant / pots / commander): every joint reaches its
 position under the coupling with the requested stiffness (measured by probing the sim),
 off-diagonals as the model predicts, bad input per joint, a stalled motor faults its
 finger only."""
@@ -47,7 +47,7 @@ class HandProbe(Node):
         self.create_subscription(JointState, 'sim/ground_truth', self._on_truth, 10)
         self.create_subscription(Float64MultiArray, 'stiffness_matrix', self._on_matrix, 10)
         self.probed: list[np.ndarray] = []
-        self.create_subscription(Float64MultiArray, 'sim/stiffness', self._on_probed, 10)
+        self.create_subscription(Float64MultiArray, 'sim/stiffness_matrix', self._on_probed, 10)
         self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 50)
         self.measure = self.create_client(Trigger, 'sim/measure_stiffness')
         self.set_sim_params = self.create_client(SetParameters, 'hand_sim/set_parameters')
@@ -114,6 +114,8 @@ def hand():
     commander = subprocess.Popen([bringup, 'hand', 'sim', '--only', 'commander', '--namespace',
                                   NS, '--ros-args', '-p', 'max_motor_speed_rad_s:=6.0'],
                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    pots = subprocess.Popen([bringup, 'hand', 'sim', '--only', 'pots', '--namespace', NS],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     context = rclpy.Context()
     rclpy.init(context=context)
     probe = HandProbe(context)
@@ -123,13 +125,13 @@ def hand():
     thread.start()
     assert probe.wait(lambda: not np.isnan(probe.positions()).any(), 30.0)
     yield probe, plant, commander
-    for proc in (commander, plant):
+    for proc in (commander, pots, plant):
         proc.send_signal(signal.SIGINT)
-    outputs = [proc.communicate(timeout=30)[0] for proc in (commander, plant)]
+    outputs = [proc.communicate(timeout=30)[0] for proc in (commander, pots, plant)]
     executor.shutdown(timeout_sec=2.0)
     probe.destroy_node()
     rclpy.shutdown(context=context)
-    for proc, out in zip((commander, plant), outputs, strict=True):
+    for proc, out in zip((commander, pots, plant), outputs, strict=True):
         assert proc.returncode == 0, out
         assert 'Traceback' not in out, out
 

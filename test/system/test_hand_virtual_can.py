@@ -40,7 +40,7 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen(tmp_path):
     node = rclpy.create_node('can_probe', namespace=ns, context=context)
     truth: dict[str, float] = {}
     sensed: dict[str, float] = {}
-    tension: dict[str, float] = {}          # the sim's cable tensions [N]
+    tension: dict[str, float] = {}          # the sim's efforts: a motor's cable torque [N·m]
     effort: dict[str, float] = {}           # the driver's, from the motor currents [N·m]
 
     def on_truth(m):
@@ -86,7 +86,7 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen(tmp_path):
         agreed = sensing_agrees()
         time.sleep(0.5)
         motors = [f'{j}_{side}' for j in JOINTS for side in ('upper', 'lower')]
-        torque = {m: (effort.get(m, np.nan), tension[m] * 0.011972) for m in motors}
+        torque = {m: (effort.get(m, np.nan), tension[m]) for m in motors}
     finally:
         executor.shutdown(timeout_sec=2.0)
         node.destroy_node()

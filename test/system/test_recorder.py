@@ -141,13 +141,13 @@ def test_sigkill_then_repair_loses_at_most_the_last_second(tmp_path, capsys):
 
 
 def test_a_watchers_wrong_guess_of_a_type_does_not_stop_the_recorded_finger(tmp_path):
-    """A client already subscribed to the finger's sim/stiffness as the single joint's
-    Float64 (MuJoCo's is a Float64MultiArray): the recording bringup still starts, and
-    records the topic with its publisher's type."""
+    """A client already subscribed to the finger's sim/stiffness_matrix as a Float64 (the
+    plant's is a Float64MultiArray): the recording bringup still starts, and records the
+    topic with its publisher's type."""
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
     watcher = rclpy.create_node('watcher', namespace='/recguess', context=ctx)
-    watcher.create_subscription(Float64, 'sim/stiffness', lambda _: None, 10)
+    watcher.create_subscription(Float64, 'sim/stiffness_matrix', lambda _: None, 10)
     executor = SingleThreadedExecutor(context=ctx)
     executor.add_node(watcher)
     threading.Thread(target=executor.spin, daemon=True).start()
@@ -163,4 +163,4 @@ def test_a_watchers_wrong_guess_of_a_type_does_not_stop_the_recorded_finger(tmp_
         rclpy.shutdown(context=ctx)
     with Reader(next(tmp_path.iterdir())) as reader:
         types = {c.topic: c.msgtype for c in reader.connections}
-    assert types['/recguess/sim/stiffness'] == 'std_msgs/msg/Float64MultiArray', types
+    assert types['/recguess/sim/stiffness_matrix'] == 'std_msgs/msg/Float64MultiArray', types

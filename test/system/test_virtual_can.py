@@ -5,6 +5,7 @@ import itertools
 import threading
 import time
 
+from can_joint import VirtualCanJoint
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -15,7 +16,6 @@ from std_msgs.msg import Float64
 from vsa_ros.model.params import build_joint, mechanism_values
 from vsa_ros.nodes.bringup import node_factories, prepare
 from vsa_ros.paths import config_file
-from vsa_ros.sim.can_joint import VirtualCanJoint
 from vsa_ros.sim.plant import PlantParams, readout
 
 _n = itertools.count()

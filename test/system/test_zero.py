@@ -32,6 +32,7 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys):
     import threading
     import time
 
+    from can_joint import VirtualCanJoint
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from std_msgs.msg import Float64
@@ -40,7 +41,6 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys):
     from vsa_ros.model.params import build_joint, mechanism_values
     from vsa_ros.nodes.bringup import node_factories, prepare
     from vsa_ros.paths import config_file
-    from vsa_ros.sim.can_joint import VirtualCanJoint
     from vsa_ros.sim.plant import PlantParams
 
     hardware = yaml.safe_load(config_file('hardware.yaml').read_text())

@@ -235,7 +235,7 @@ def _signals(c: JointChannels) -> dict[str, tuple[str, str | None, str, bool]]:
         'q_desired': ('/trajectory_desired', c.joint, 'position', False),
         'k_desired': ('/trajectory_desired', k, 'position', False),
         'k_desired_received': ('/trajectory_desired', k, 'position', True),
-        'k_truth': ('/sim/stiffness', None, 'data', True),
+        'k_truth': ('/' + c.topic('sim/stiffness'), None, 'data', True),
         'k_estimate': ('/' + c.topic('stiffness_estimate'), None, 'data', True),
     }
 
@@ -263,8 +263,7 @@ def read_dynamic_run(bag: str | Path) -> DynamicRun:
             if not topic.endswith(suffix):
                 continue
             if joint is None:
-                if np.ndim(msg.data) == 0:      # (MuJoCo's sim/stiffness is a matrix)
-                    samples[name].append((stamp * 1e-9, float(msg.data)))
+                samples[name].append((stamp * 1e-9, float(msg.data)))
                 continue
             names, values = list(msg.name), getattr(msg, field)
             if joint in names and len(values) == len(names):

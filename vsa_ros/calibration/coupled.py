@@ -113,7 +113,7 @@ def calibrate_joints(hand: CoupledModel, runs: Mapping[str, CoupledSteps], *,
     joints = list(hand.joints)
     for joint in calibration_order(hand, list(runs)):
         data = runs[joint]
-        current = CoupledModel(hand.description, joints, hand.gravity_m_per_s2)
+        current = CoupledModel(hand.description, joints)
         upper, lower, extra = own_view(current, joint, data.position_rad, data.motor_rad)
         steps = dataclasses.replace(data.steps, motor_upper_rad=upper, motor_lower_rad=lower,
                                     extra_torque_nm=extra)
@@ -125,7 +125,7 @@ def calibrate_joints(hand: CoupledModel, runs: Mapping[str, CoupledSteps], *,
                                       link=old.link, joint_limit_rad=old.joint_limit_rad,
                                       max_lever_angle_rad=old.max_lever_angle_rad,
                                       friction=fitted.friction)
-    return results, CoupledModel(hand.description, joints, hand.gravity_m_per_s2)
+    return results, CoupledModel(hand.description, joints)
 
 
 def coupled_steps(runs: Sequence[RunData], hand: CoupledModel) -> dict[str, CoupledSteps]:

@@ -46,7 +46,7 @@ def _bringup(mode: list[str], namespace: str, param_files: Sequence[Path], make_
     """`vsa-bringup MODE... --namespace NS` with `param_files` in a process of its own and a
     client (`make_client(context)`) spun beside it; yields (client, why) where `why()`
     says how the bringup is and what it printed last, for an error. Both stopped after."""
-    from vsa_ros.nodes.joint_client import Spinner
+    from vsa_ros.nodes.spinner import Spinner
     args = [a for f in param_files for a in ('--params-file', str(f))]
     log = tempfile.TemporaryFile(mode='w+')       # the bringup's output, for a failure
     proc = subprocess.Popen([str(Path(sys.prefix) / 'bin/vsa-bringup'), *mode, '--namespace',

@@ -34,21 +34,19 @@ def load_plan(name: str, hardware: Path | None, pots: Path | None):
     drive every motor or read every pot is refused. Raises OSError, ModelError,
     ParameterError, ValueError."""
     from vsa_ros.description.description import description_path
-    from vsa_ros.description.params import pot_channel_specs
     from vsa_ros.epos4.params import analog_wiring
-    from vsa_ros.launch_plan import checked_plan, drive_plan_file
-    from vsa_ros.model.build import joint_model, model_from_file
-    from vsa_ros.model.params import joint_from_yaml
+    from vsa_ros.launch_plan import checked_plan, drive_plan_file, node_name
+    from vsa_ros.model.build import model_from_file
     from vsa_ros.params import node_file_values
     from vsa_ros.paths import config_file
-    from vsa_ros.sensing.params import build_calibrations, POT_SENSOR_PARAMS
-    joint = name == 'joint'
-    hand = joint_model(joint_from_yaml(None)) if joint else model_from_file(description_path(name))
+    from vsa_ros.sensing.params import build_calibrations, pot_channel_specs, POT_SENSOR_PARAMS
+    hand = model_from_file(description_path(name))
     path = drive_plan_file(hardware, None, hand.description)
     buses, values = checked_plan(path, hand.description, 'virtual_can')
-    node = 'pot_sensor' if joint else 'hand_pots'
-    flat = node_file_values(pots or config_file(f'{node}.yaml'), (node,))
-    specs = (*POT_SENSOR_PARAMS, *pot_channel_specs(hand.description, joint))
+    file = hand.description.nodes['pots'][-1]
+    node = node_name(file)
+    flat = node_file_values(pots or config_file(file), (node,))
+    specs = (*POT_SENSOR_PARAMS, *pot_channel_specs(hand.description))
     calibrations = build_calibrations({p.name: flat.get(p.name, p.default) for p in specs},
                                       hand.description.pot_channels)
     return path, values, buses, hand, analog_wiring(values), calibrations

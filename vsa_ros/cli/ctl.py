@@ -264,7 +264,8 @@ def main(argv: list[str] | None = None) -> int:
         return USAGE
     namespace = '/' + (args.namespace or (description.namespace if description else
                                           'vsa')).strip('/')
-    from vsa_ros.nodes.joint_client import JointClient, Spinner
+    from vsa_ros.nodes.joint_client import JointClient
+    from vsa_ros.nodes.spinner import Spinner
     with Spinner(lambda context: JointClient(namespace, name=f'vsa_ctl_{os.getpid()}',
                                               context=context)) as node:
         if description is not None:

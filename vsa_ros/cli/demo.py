@@ -142,7 +142,8 @@ def _setpoint_table(args) -> int:
     print('== lever mechanism as built (thesis Table 1) ==', flush=True)
     _design_report(args.out)
 
-    from vsa_ros.nodes.joint_client import JointClient, Spinner
+    from vsa_ros.nodes.joint_client import JointClient
+    from vsa_ros.nodes.spinner import Spinner
     print(f'\n== simulated joint: vsa-bringup sim --namespace {args.namespace} ==', flush=True)
     bringup = subprocess.Popen(
         [sys.executable, '-m', 'vsa_ros.nodes.bringup', 'sim', '--namespace', args.namespace],

@@ -189,14 +189,14 @@ def main(name: str, argv: list[str]) -> int:
 def _drive(args: argparse.Namespace, out: Path, label: str, hand, started: float) -> int:
     """The demo proper, against the running description: drives it, writes the report."""
     from vsa_ros.cli.demo_postures import bend_position, grasp_stiffness, move_duration_s
-    from vsa_ros.description.params import hand_motion_limits
-    limits = hand_motion_limits()
+    from vsa_ros.control.params import motion_limits_of_file
+    limits = motion_limits_of_file()
     names = hand.joint_names
     grasp = hand.description.sim.object is not None
     open_q, bent_q = np.zeros(hand.size), bend_position(hand)
     low, high = grasp_stiffness(hand, low=True), grasp_stiffness(hand, low=False)
     from vsa_ros.nodes.hand_client import HandClient
-    from vsa_ros.nodes.joint_client import Spinner
+    from vsa_ros.nodes.spinner import Spinner
     spinner = Spinner(lambda context: HandClient('/' + args.namespace, context=context))
     client = spinner.node
     pictures = Pictures(hand, out, label)

@@ -34,8 +34,6 @@ from vsa_ros.cli.experiment_session import (
     run_with_session,
     STEP_TOPIC,
 )
-from vsa_ros.model.params import build_joint, mechanism_values
-from vsa_ros.sim.params import sim_truth_values
 
 __all__ = ['main']
 
@@ -154,15 +152,12 @@ def _stiffness(args) -> int:
     from vsa_ros.experiment import hanging_mass_torque, plan_runs
     from vsa_ros.experiment.loading import predicted_hanging_torque
     target = args.joint_target
-    if args.operator and target.plant != 'analytic':
-        raise ValueError('--operator: the hardware protocol runs on the single joint so far')
     joint = believed_joint(args)
     plan_runs(joint, _protocol(args))                   # an infeasible setting: refused now
 
     def body(session, bags):
         client = session.client
-        coupling = None if target.plant == 'analytic' else \
-            target.coupling(held_setpoints(session, args.hold_stiffness))
+        coupling = target.coupling(held_setpoints(session, args.hold_stiffness))
         runs = plan_runs(joint, _protocol(args), coupling)
         bar = tqdm(total=sum(len(r.steps) for r in runs), unit='step', desc='stiffness',
                    disable=args.no_progress, file=sys.stderr)
@@ -223,13 +218,17 @@ def _ramp_torque(client, start_nm: float, target_nm: float, ramp_s: float) -> fl
 
 
 def believed_joint(args):
-    """The joint the experiment plans with: mechanism.yaml, then each --params file (the
-    single joint), or the description's model of --joint."""
-    from vsa_ros.paths import config_file
+    """The joint the experiment plans with: the description's model of --joint, each
+    --params file (a calibrated.yaml) on top, as its commander believes it."""
+    return args.joint_target.model(tuple(args.params))
+
+
+def true_joint(args):
+    """The joint as the experiment's plant simulates it (its truth with --params)."""
+    from vsa_ros.sim.plants import true_model
     target = args.joint_target
-    if target.plant == 'analytic':
-        return build_joint(mechanism_values(config_file('mechanism.yaml'), *args.params))
-    return target.model()
+    truth = true_model(target.plant, target.finger_model().description, tuple(args.params))
+    return truth.joints[truth.joint_names.index(target.channels.joint)]
 
 
 def _single_sided(args) -> int:
@@ -245,10 +244,9 @@ def _single_sided(args) -> int:
 
     from vsa_ros.experiment.protocol import GRAVITY
     curve = believed_joint(args).curve
-    # In simulation the cable end is the true mechanism (sim.yaml's truth, --params files;
-    # a description's joint: its mechanism file).
-    truth = curve if args.operator or args.joint_target.plant != 'analytic' else \
-        build_joint(sim_truth_values(*args.params)).curve
+    # In simulation the cable end is the true mechanism (the plant's truth with the
+    # --params files: sim.yaml's truth.*, or a truth_file).
+    truth = curve if args.operator else true_joint(args).curve
     rows = []
     masses = np.arange(args.increment_g, args.max_g + 1e-9, args.increment_g) / 1000.0
     t_max = min(c.point(c.max_deflection_m).tension_n for c in (curve, truth))

@@ -25,7 +25,8 @@ class Session:
     `args.joint_target` (an `ExperimentTarget`: the single joint, or a description's)."""
 
     def __init__(self, args) -> None:
-        from vsa_ros.nodes.joint_client import JointClient, Spinner
+        from vsa_ros.nodes.joint_client import JointClient
+        from vsa_ros.nodes.spinner import Spinner
         self.namespace = '/' + args.namespace.strip('/')
         self.target = args.joint_target
         self.load_topic = self.target.load_topic
@@ -43,12 +44,10 @@ class Session:
                  '--namespace', args.namespace, *([] if self.sim_time else ['--wall-clock']),
                  *(['--ros-args', *extra] if extra else [])],
                 stdout=log, stderr=subprocess.STDOUT)
-        channels = self.target.channels         # (MuJoCo's sim/stiffness is a matrix)
-        estimates = None if self.target.plant == 'analytic' else \
-            [channels.topic(t) for t in ('stiffness_estimate', 'torque_estimate')]
+        channels = self.target.channels
         self.spinner = Spinner(lambda context: JointClient(
-            self.namespace, name='experiment', sim_time=self.sim_time, watched=estimates,
-            channels=channels, context=context))
+            self.namespace, name='experiment', sim_time=self.sim_time, channels=channels,
+            context=context))
         self.client = self.spinner.node
         self.publish_step = self.client.text_publisher(STEP_TOPIC)
         self.steps_marked = 0                   # experiment/step records published

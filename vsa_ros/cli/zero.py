@@ -37,7 +37,8 @@ def _average(namespace: str, seconds: float, timeout_s: float, names: tuple[str,
         ModelError: a reading moved while averaged (`check_still`).
     """
     from vsa_ros.commissioning.zeroing import check_still
-    from vsa_ros.nodes.joint_client import JointClient, Spinner
+    from vsa_ros.nodes.joint_client import JointClient
+    from vsa_ros.nodes.spinner import Spinner
     with Spinner(lambda context: JointClient(namespace, name='vsa_zero', watched=(),
                                              context=context)) as client:
         samples = client.sample(names, seconds, timeout_s)

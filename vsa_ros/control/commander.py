@@ -160,7 +160,9 @@ class Commander:
         self.hand = hand
         self.config = config
         self.limits = limits
-        self.single = hand.size == 1
+        #: Whether events name their joint or finger: not where the description's joints
+        #: have the namespace's own topics (the single joint's `stiffness_setpoint`).
+        self._labelled = hand.description.labelled
         n = hand.size
         self.requested_stiffness = np.full(n, config.initial_stiffness_nm_per_rad)
         self.requested_position = np.full(n, config.initial_position_rad)
@@ -215,11 +217,11 @@ class Commander:
         return next(m for m in _WORST_FIRST if m in modes)
 
     def _field(self, owner: str, field: str) -> str:
-        """An event's field: the single joint's own, else under its joint or finger."""
-        return field if self.single else f'{owner}/{field}'
+        """An event's field, under its joint or finger where the description labels them."""
+        return f'{owner}/{field}' if self._labelled else field
 
     def _who(self, owner: str) -> str:
-        return '' if self.single else f'{owner}: '
+        return f'{owner}: ' if self._labelled else ''
 
     # -- setpoints ---------------------------------------------------------------------
     def set_stiffness(self, joint: str, value: float, now_s: float = 0.0) -> list[Event]:
@@ -353,19 +355,16 @@ class Commander:
         return self._cancel_plan(state, reason, now_s) + self._drop_pending(reason)
 
     def _not_running(self) -> str:
-        if self.single:
-            return f'the joint is not running ({self.mode.value})'
-        return f'fingers {[f.name for f in self.fingers if f.mode is not Mode.RUNNING]} ' \
-            'are not running'
+        return 'not running: ' + ', '.join(f'{f.name} ({f.mode.value})' for f in self.fingers
+                                           if f.mode is not Mode.RUNNING)
 
     def _rejected(self, trajectory_id: int, exc: TrajectoryRejected, then: str) -> list[Event]:
         """A trajectory rejected: its status (point, field, value) and the event saying so
         and what the joints do `then`."""
         self.status_updates.append(TrajectoryStatus(trajectory_id, TrajectoryState.REJECTED,
                                                     str(exc), exc.index, exc.field, exc.value))
-        who = 'the joint' if self.single else 'the hand'
         return [Event(Level.WARN, f'joint_trajectory.{exc.field}', exc.value,
-                      f'joint_trajectory {trajectory_id} rejected: {exc}; {who} {then}')]
+                      f'joint_trajectory {trajectory_id} rejected: {exc}; each joint {then}')]
 
     @property
     def planning(self) -> bool:

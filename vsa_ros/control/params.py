@@ -12,7 +12,7 @@ from vsa_ros.params import float_spec as _f
 from vsa_ros.params import ParamSpec, Value
 
 __all__ = ['ACTION_PARAMS', 'COMMANDER_PARAMS', 'build_commander_config',
-           'build_default_tolerances', 'build_motion_limits']
+           'build_default_tolerances', 'build_motion_limits', 'motion_limits_of_file']
 
 
 COMMANDER_PARAMS: tuple[ParamSpec, ...] = (
@@ -32,7 +32,6 @@ COMMANDER_PARAMS: tuple[ParamSpec, ...] = (
        'rad/s', 0.01, 100.0),
     ParamSpec('motion.feedforward', True, "add the torque the link's dynamics need along a "
               'trajectory (inertia, damping, dry friction)'),
-    _f('motion.inertia_kg_m2', 2.0e-5, 'link inertia for the feed-forward', 'kg*m^2', 0.0, 1.0),
     _f('motion.viscous_nm_s_per_rad', 1.0e-3, 'viscous friction for the feed-forward',
        'N*m*s/rad', 0.0, 10.0),
     _f('motion.coulomb_nm', 1.0e-4, 'dry friction for the feed-forward', 'N*m', 0.0, 10.0),
@@ -70,6 +69,15 @@ def build_motion_limits(values: Mapping[str, Value]) -> MotionLimits:
     """Trajectory sampling (at the commander rate), motor limit and feed-forward."""
     return MotionLimits(1.0 / float(values['rate_hz']),
                         float(values['motion.max_motor_speed_rad_s']),
-                        float(values['motion.inertia_kg_m2']),
                         float(values['motion.viscous_nm_s_per_rad']),
                         float(values['motion.coulomb_nm']), bool(values['motion.feedforward']))
+
+
+def motion_limits_of_file(node: str = 'hand_commander', path=None) -> MotionLimits:
+    """`build_motion_limits` of a commander's parameter file (default: the installed
+    config/<node>.yaml): what a client plans with so that the commander accepts its
+    motions."""
+    from vsa_ros.params import node_file_values
+    from vsa_ros.paths import config_file
+    flat = node_file_values(path or config_file(f'{node}.yaml'), (node,))
+    return build_motion_limits({s.name: flat.get(s.name, s.default) for s in COMMANDER_PARAMS})

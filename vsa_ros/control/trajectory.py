@@ -29,7 +29,7 @@ from vsa_ros.model.coupled import CoupledModel, JointInfeasible
 from vsa_ros.model.errors import ModelError
 
 __all__ = ['STIFFNESS_SUFFIX', 'TrajectoryRequest', 'TrajectoryRejected', 'DesiredState',
-           'MotionLimits', 'Plan', 'plan_trajectory', 'feedforward_torque', 'path_torque',
+           'MotionLimits', 'Plan', 'plan_trajectory', 'path_torque',
            'check_request', 'trajectory_start']
 
 #: A joint's stiffness column is its name with this suffix.
@@ -96,28 +96,14 @@ class DesiredState:
 
 @dataclasses.dataclass(frozen=True)
 class MotionLimits:
-    """How a plan is sampled and fed forward (config/commander.yaml, `motion.*`;
-    `inertia_kg_m2` is the single joint's link, which a description carries as its
-    `inertia_kg_m2`)."""
+    """How a plan is sampled and fed forward (config/commander.yaml, `motion.*`; the links'
+    inertias are the model's: each joint's `motion.inertia_kg_m2`)."""
 
     sample_dt_s: float = 0.01
     max_motor_speed_rad_s: float = 2.0
-    inertia_kg_m2: float = 2.0e-5
     viscous_nm_s_per_rad: float = 1.0e-3
     coulomb_nm: float = 1.0e-4
     feedforward: bool = True
-
-
-def feedforward_torque(limits: MotionLimits, velocity_rad_s: np.ndarray,
-                       acceleration_rad_s2: np.ndarray) -> np.ndarray:
-    """Torque the cables must add to move one link along the path [N·m] (0 when off):
-    I·q̈ + b·q̇ + dry friction (a smoothed sign). Gravity is the solver's own term."""
-    if not limits.feedforward:
-        return np.zeros_like(np.asarray(velocity_rad_s, float))
-    v = np.asarray(velocity_rad_s, float)
-    return limits.inertia_kg_m2 * np.asarray(acceleration_rad_s2, float) + \
-        limits.viscous_nm_s_per_rad * v + \
-        limits.coulomb_nm * np.tanh(v / _COULOMB_SMOOTHING_RAD_S)
 
 
 def path_torque(hand: CoupledModel, limits: MotionLimits, position_rad: np.ndarray,
@@ -127,8 +113,9 @@ def path_torque(hand: CoupledModel, limits: MotionLimits, position_rad: np.ndarr
     plus joint damping and dry friction (limits'). Gravity is the solver's own term."""
     if not limits.feedforward:
         return np.zeros_like(np.asarray(position_rad, float))
-    friction = feedforward_torque(dataclasses.replace(limits, inertia_kg_m2=0.0),
-                                  velocity_rad_s, acceleration_rad_s2)
+    v = np.asarray(velocity_rad_s, float)
+    friction = limits.viscous_nm_s_per_rad * v + \
+        limits.coulomb_nm * np.tanh(v / _COULOMB_SMOOTHING_RAD_S)
     return hand.chain.inverse_dynamics(position_rad, velocity_rad_s,
                                        acceleration_rad_s2) + friction
 

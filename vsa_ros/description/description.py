@@ -32,6 +32,10 @@ __all__ = ['Description', 'FingerDescription', 'JointDescription', 'Crossing',
 SIDES = {'upper': 1.0, 'lower': -1.0, 'axis': 0.0}
 #: How a finger's plane of motion lies; the factor on g in that plane.
 PLANES = {'vertical': 1.0, 'horizontal': 0.0}
+#: Each part's node by default, by its parameter files under config/ (the last one's
+#: ``/**/<node>`` block names it): the hand's nodes.
+NODE_FILES = {'plant': ('hand_sim.yaml',), 'pots': ('hand_pots.yaml',),
+              'commander': ('hand_commander.yaml',)}
 #: The descriptions shipped in config/ (`description_path` takes these names).
 DESCRIPTIONS = ('joint', 'finger', 'hand')
 #: The simulations a description may ask for, with the most joints each simulates: the
@@ -225,6 +229,10 @@ class Description:
     plant: str = 'mujoco'
     #: Its drive plan (an epos4_driver parameter file under config/); '' for none.
     drives: str = ''
+    #: The parameter files (under config/, in order) of each of its nodes: part -> files;
+    #: the node is the one the last file's ``/**/<node>`` block names.
+    nodes: Mapping[str, tuple[str, ...]] = dataclasses.field(
+        default_factory=lambda: dict(NODE_FILES))
 
     @property
     def joint_names(self) -> list[str]:
@@ -244,6 +252,13 @@ class Description:
         """Every potentiometer: each lever's, then each joint's (the order of joint_states;
         the single joint's lever_upper, lever_lower, finger_joint)."""
         return [*self.lever_names, *self.joint_names]
+
+    @property
+    def labelled(self) -> bool:
+        """Whether its joints' topics (and what the nodes say of a joint or finger) carry
+        their names: not where the joints have the namespace's own topics (the single
+        joint's `names.topics: ''`)."""
+        return any(self._topic_folders.values())
 
     def finger(self, name: str) -> FingerDescription:
         for finger in self.fingers:
@@ -426,8 +441,9 @@ def description_from_mapping(data: Mapping, routing: str = '', *,
 
 
 def _node_settings(data: Mapping, fingers: tuple[FingerDescription, ...],
-                   naming: Naming) -> tuple[str, str, str]:
-    """(namespace, plant, drive plan) of a description, checked against its joints."""
+                   naming: Naming) -> tuple[str, str, str, dict[str, tuple[str, ...]]]:
+    """(namespace, plant, drive plan, node files) of a description, checked against its
+    joints."""
     folders = [naming.topics.format(finger=f.name, joint=j.name)
                for f in fingers for j in f.joints]
     if len(set(folders)) != len(folders):
@@ -443,7 +459,8 @@ def _node_settings(data: Mapping, fingers: tuple[FingerDescription, ...],
     if not all(part.isidentifier() for part in namespace.split('/')):
         raise ModelError('namespace', namespace, 'must be a ROS namespace (names of letters, '
                          'digits and _ separated by /)')
-    return namespace, plant, str(data.get('drives') or '')
+    return namespace, plant, str(data.get('drives') or ''), \
+        {**NODE_FILES, **{k: tuple(v) for k, v in (data.get('nodes') or {}).items()}}
 
 
 def _naming(spec: Mapping) -> Naming:

@@ -52,6 +52,8 @@ DESCRIPTION = Shape('map', {
     'routing': TEXT,
     'names': Shape('map', {k: TEXT for k in ('joint', 'motor', 'lever', 'topics')},
                    nullable=True),
+    'nodes': Shape('map', {k: Shape('list', item=TEXT) for k in ('plant', 'pots', 'commander')},
+                   nullable=True),
     'mechanisms': Shape('names', item=TEXT),
     'fingers': Shape('names', item=_FINGER),
     'routings': Shape('names', item=Shape('names', item=_CABLES), nullable=True),

@@ -8,15 +8,16 @@ from vsa_ros.description.description import Description
 __all__ = ['description_topics', 'client_publish_topics', 'JOINT_TOPICS_PER_JOINT',
            'HAND_WIDE_TOPICS']
 
-#: Under <namespace>/<joint>/.
+#: Under <namespace>/<joint>/ (the single joint's: the namespace's own).
 JOINT_TOPICS_PER_JOINT = ('stiffness_setpoint', 'position_setpoint', 'stiffness_estimate',
-                          'torque_estimate')
+                          'torque_estimate', 'torque_estimate_band', 'sim/stiffness',
+                          'sim/external_torque')
 #: Under <namespace>/ (and /diagnostics).
 HAND_WIDE_TOPICS = ('joint_trajectory', 'trajectory_desired', 'trajectory_status',
                     'motor_commands', 'motor_states', 'joint_states',
                     'stiffness_matrix', 'sim/ground_truth', 'sim/contact_forces',
-                    'sim/object_pose', 'sim/stiffness', 'sim/joint_torque', 'sim/object_force',
-                    'sim/excitation', '/diagnostics')
+                    'sim/object_pose', 'sim/stiffness_matrix', 'sim/joint_torque',
+                    'sim/object_force', 'sim/excitation', '/diagnostics')
 
 
 def description_topics(description: Description) -> list[str]:

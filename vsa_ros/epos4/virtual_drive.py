@@ -49,6 +49,7 @@ from vsa_ros.epos4.objects import (
     Mode,
     OBJECTS,
 )
+from vsa_ros.sim.motors import csp_step, profile_step
 
 __all__ = ['VirtualEpos4', 'VirtualEpos4Rack', 'EPOS4_PRODUCT_CODE', 'MOTOR_DATA']
 
@@ -570,9 +571,9 @@ class VirtualEpos4:
         if self.stalled:
             step = 0.0
             self._pushing = demand - self.position if abs(demand - self.position) > 1 else 0.0
-        elif mode == Mode.CYCLIC_SYNC_POSITION:
-            limit = self._max_csp * dt
-            step = min(max(demand - self.position, -limit), limit)
+        elif mode == Mode.CYCLIC_SYNC_POSITION:    # dead-beat: the demand within the limit
+            step = float(csp_step(self.position, demand, 0.0, self._max_csp, dt, dt)[0]) \
+                - self.position
         else:
             step = demand - self.position
         self.velocity = step / dt
@@ -595,12 +596,9 @@ class VirtualEpos4:
             self._ppm_demand, self._ppm_speed = self.position, 0.0
             return self.position
         inc_per_rev = 4 * self._encoder_pulses
-        vmax = self._val('profile_velocity') / 60 * inc_per_rev
-        acc = self._val('profile_acceleration') / 60 * inc_per_rev
-        error = target - demand
-        wanted = math.copysign(min(vmax, math.sqrt(2 * acc * abs(error)), abs(error) / dt), error)
-        speed += min(max(wanted - speed, -acc * dt), acc * dt)
-        demand += speed * dt
+        demand, speed = (float(x) for x in profile_step(
+            demand, speed, target, self._val('profile_velocity') / 60 * inc_per_rev,
+            self._val('profile_acceleration') / 60 * inc_per_rev, dt))
         self._ppm_demand, self._ppm_speed = demand, speed
         return demand
 

@@ -19,10 +19,7 @@ from vsa_ros.description.description import (
 from vsa_ros.model.antagonistic import AntagonisticJoint
 from vsa_ros.model.coupled import CoupledModel, JointInfeasible, Setpoint
 
-__all__ = ['ExperimentTarget', 'FingerCoupling', 'experiment_target', 'LOAD_TOPICS']
-
-#: The sim's external torque on the joint, by plant.
-LOAD_TOPICS = {'analytic': 'sim/external_torque', 'mujoco': 'sim/joint_torque'}
+__all__ = ['ExperimentTarget', 'FingerCoupling', 'experiment_target']
 
 
 @dataclasses.dataclass(frozen=True)
@@ -41,31 +38,29 @@ class ExperimentTarget:
 
     @property
     def load_topic(self) -> str:
-        return LOAD_TOPICS[self.plant]
+        """The sim's external torque on the joint (Float64 [N·m])."""
+        return self.channels.topic('sim/external_torque')
 
     @property
     def finger(self) -> str:
         return self.description.finger_of(self.channels.joint)
 
-    @functools.cached_property
-    def _finger_model(self):
-        from vsa_ros.model.build import build_model
-        return build_model(load_description(self.path, self.description.routing_name,
-                                    fingers=[self.finger]))
+    def finger_model(self, param_files: tuple = ()) -> CoupledModel:
+        """Its finger as the description's commander believes it: its mechanism files'
+        curves, radii, links and limits, then each parameter file (a calibrated.yaml) on
+        top, as the commander reads them."""
+        return _finger_model(self.path, self.description.routing_name, self.finger,
+                             tuple(map(str, param_files)))
 
-    def model(self) -> AntagonisticJoint:
-        """The joint's model as the description's commander believes it (its mechanism
-        file's curve, its radius, link and limits)."""
-        hand = self._finger_model
+    def model(self, param_files: tuple = ()) -> AntagonisticJoint:
+        """The joint's own model (`finger_model`'s)."""
+        hand = self.finger_model(param_files)
         return hand.joints[hand.joint_names.index(self.channels.joint)]
 
     def inertia_kg_m2(self, position_rad: float = 0.0) -> float:
         """What an excitation of the joint moves about its axis [kg·m²]: its link and the
-        links beyond it, the finger at `position_rad` elsewhere 0 (M_ii of the chain; the
-        analytic joint's: the sim's default link, 2e-5)."""
-        if self.plant == 'analytic':
-            return 2.0e-5
-        hand = self._finger_model
+        links beyond it, the finger at `position_rad` elsewhere 0 (M_ii of the chain)."""
+        hand = self.finger_model()
         i = hand.joint_names.index(self.channels.joint)
         q, unit = np.zeros(hand.size), np.zeros(hand.size)
         q[i], unit[i] = position_rad, 1.0
@@ -78,25 +73,21 @@ class ExperimentTarget:
         Raises:
             ValueError: a joint of the finger missing from `held`.
         """
-        names = self._finger_model.joint_names
+        hand = self.finger_model()
+        names = hand.joint_names
         missing = [n for n in names if n != self.channels.joint and n not in held]
         if missing:
             raise ValueError(f"no setpoint known for {missing} (the commander's diagnostics)")
-        return FingerCoupling(self._finger_model, names.index(self.channels.joint),
-                              dict(held))
+        return FingerCoupling(hand, names.index(self.channels.joint), dict(held))
 
     def topics(self) -> list[str]:
         """What a run's bag records (relative names)."""
         from vsa_ros.description.topics import description_topics
-        from vsa_ros.recording.params import JOINT_TOPICS
-        return list(JOINT_TOPICS) if self.plant == 'analytic' else \
-            description_topics(self.description)
+        return description_topics(self.description)
 
     def bringup(self) -> list[str]:
         """The vsa-bringup arguments that start it in simulation."""
-        if self.plant == 'analytic':
-            return ['sim']
-        return [str(self.path), 'sim', '--plant', 'mujoco', '--no-object']
+        return [str(self.path), 'sim', '--plant', self.plant, '--no-object']
 
     def settings(self) -> dict[str, str]:
         """What a bag's metadata keeps of it."""
@@ -168,7 +159,23 @@ def experiment_target(description: str, joint: str | None = None,
     if joint not in names:
         raise ValueError(f'--joint {joint}: not a joint of {path} ({names})')
     plant = plant or hand.plant
-    if plant == 'analytic' and hand.plant != 'analytic':
-        raise ValueError(f'--plant analytic: runs the single joint (config/joint.yaml), not '
-                         f'{path.name}')
+    from vsa_ros.description.description import PLANTS
+    if (PLANTS[plant] or len(names)) < len(names):
+        raise ValueError(f'--plant {plant}: simulates {PLANTS[plant]} joint(s), not the '
+                         f'{len(names)} of {path.name}')
     return ExperimentTarget(description, path, hand, hand.channels(joint), plant)
+
+
+@functools.lru_cache(maxsize=8)
+def _finger_model(path: str, routing: str, finger: str, param_files: tuple[str, ...]
+                  ) -> CoupledModel:
+    from vsa_ros.launch_plan import node_name
+    from vsa_ros.model.build import mechanism_specs, model_of_values
+    from vsa_ros.params import node_file_values
+    description = load_description(path, routing, fingers=[finger])
+    values = {s.name: s.default for s in mechanism_specs(description)}
+    node = node_name(description.nodes['commander'][-1])
+    for file in param_files:
+        values.update({k: v for k, v in node_file_values(file, ('**', node)).items()
+                       if k in values})
+    return model_of_values(description, values)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 import sys
 
 import foxglove.layouts as fl
@@ -130,10 +131,10 @@ def description_plots(hand: Description) -> dict[str, list[tuple[str, str, str]]
 def description_layout(hand: Description, namespace: str | None = None) -> fl.Layout:
     """The layout of a description's nodes in `namespace` (default: its own): the plots of
     `description_plots`, the diagnostics, a joint_trajectory Publish panel (every joint
-    and its stiffness, to fill in) and clear_faults. The single joint (plant analytic)
-    gets `joint_layout`."""
+    and its stiffness, to fill in) and clear_faults. A description whose joint has the
+    namespace's own topics (the single joint's) gets `joint_layout`."""
     namespace = hand.namespace if namespace is None else namespace
-    if hand.plant == 'analytic':
+    if not hand.labelled:
         return joint_layout(namespace)
     plots = [_plot(namespace, title, series)
              for title, series in description_plots(hand).items()]
@@ -147,6 +148,11 @@ def description_layout(hand: Description, namespace: str | None = None) -> fl.La
             datatype='trajectory_msgs/msg/JointTrajectory', value=json.dumps(template),
             button_text='Publish joint_trajectory', advanced_view=True)))
     return _arrange(plots, [publish, _clear_faults(namespace)], namespace)
+
+
+def layout_file(hand: Description) -> str:
+    """The shipped layout of a description, under config/foxglove/."""
+    return f'{Path(hand.source).stem}.json' if hand.labelled else 'vsa_joint.json'
 
 
 def layout_json(namespace: str = 'vsa', hand: Description | None = None) -> str:

@@ -11,9 +11,10 @@ from vsa_ros.model.antagonistic import AntagonisticJoint, LinkParams
 from vsa_ros.model.coupled import CoupledModel
 from vsa_ros.model.errors import ModelError
 
-__all__ = ['build_model', 'model_from_file', 'build_description',
-           'build_model_of_values', 'build_true_model', 'one_joint_model', 'joint_model',
-           'build_commander_model']
+__all__ = ['build_model', 'model_from_file', 'build_true_model', 'mechanism_specs',
+           'joint_prefixes', 'joint_values', 'INERTIA_PARAM',
+           'one_joint_model', 'joint_model',
+           'model_of_values']
 
 
 def build_model(description: Description, gravity_m_per_s2: float = 9.81) -> CoupledModel:
@@ -23,10 +24,12 @@ def build_model(description: Description, gravity_m_per_s2: float = 9.81) -> Cou
     Raises:
         ModelError / ParameterError: a mechanism file is missing or inconsistent.
     """
+    from vsa_ros.description.description import PLANES
     from vsa_ros.model.params import build_joint, mechanism_values
     base: dict[str, AntagonisticJoint] = {}
     joints = []
     for finger in description.fingers:
+        g = gravity_m_per_s2 * PLANES[finger.plane]
         for j in finger.joints:
             if j.mechanism not in base:
                 base[j.mechanism] = build_joint(mechanism_values(
@@ -34,10 +37,10 @@ def build_model(description: Description, gravity_m_per_s2: float = 9.81) -> Cou
             model = base[j.mechanism]
             joints.append(AntagonisticJoint(
                 model.curve, joint_radius_m=j.radius_m,
-                link=LinkParams(j.mass_kg, j.com_m, gravity_m_per_s2),
+                link=LinkParams(j.mass_kg, j.com_m, g),
                 joint_limit_rad=j.limit_rad, max_lever_angle_rad=model.max_lever_angle_rad,
                 friction=model.friction))
-    return CoupledModel(description, joints, gravity_m_per_s2)
+    return CoupledModel(description, joints)
 
 
 def one_joint_model(description: Description, joint: AntagonisticJoint,
@@ -52,8 +55,7 @@ def one_joint_model(description: Description, joint: AntagonisticJoint,
                                radius_m=joint.joint_radius_m, limit_rad=joint.joint_limit_rad,
                                inertia_kg_m2=inertia_kg_m2)
     finger = dataclasses.replace(finger, joints=(spec,))
-    return CoupledModel(dataclasses.replace(description, fingers=(finger,)), [joint],
-                        link.gravity_m_per_s2)
+    return CoupledModel(dataclasses.replace(description, fingers=(finger,)), [joint])
 
 
 @functools.lru_cache(maxsize=64)
@@ -64,24 +66,75 @@ def joint_model(joint: AntagonisticJoint, inertia_kg_m2: float = 2.0e-5) -> Coup
     return one_joint_model(load_description(config_file('joint.yaml')), joint, inertia_kg_m2)
 
 
-def build_commander_model(description: Description, values: Mapping[str, object]
-                         ) -> CoupledModel:
-    """What a commander believes: a one-joint description from its node's mechanism
-    parameters (`hand.params.mechanism_specs`, with `motion.inertia_kg_m2`), any other
-    from its mechanism files.
+#: Per joint beside its mechanism: the inertia of its link about the axis [kg·m²].
+INERTIA_PARAM = 'motion.inertia_kg_m2'
+
+
+def joint_prefixes(description) -> dict[str, str]:
+    """Each joint's prefix of its own parameters: its topic folder and a dot ('' where
+    the joint's topics are the namespace's: the single joint's plain `scale.*`)."""
+    return {name: f'{folder}.' if (folder := description.joint_topic(name, '').strip('/'))
+            else '' for name in description.joint_names}
+
+
+def mechanism_specs(description):
+    """Every joint's mechanism parameters (MECHANISM_PARAMS and its link inertia) under
+    its prefix (`joint_prefixes`), defaults its mechanism file's and the description's
+    radius, range, link: a node's parameter files (mechanism.yaml, calibrated.yaml)
+    override them, for any description as for the single joint."""
+    from vsa_ros.description.description import PLANES
+    from vsa_ros.model.params import MECHANISM_PARAMS, mechanism_values
+    from vsa_ros.params import float_spec
+    prefixes, specs = joint_prefixes(description), []
+    for finger in description.fingers:
+        for joint, name in zip(finger.joints, finger.joint_names, strict=True):
+            values = {**mechanism_values(mechanism_file(description, joint.mechanism)),
+                      'joint.radius_m': joint.radius_m, 'joint.limit_rad': joint.limit_rad,
+                      'link.mass_kg': joint.mass_kg, 'link.com_m': joint.com_m,
+                      'link.gravity_m_per_s2': 9.81 * PLANES[finger.plane]}
+            specs += [dataclasses.replace(s, name=prefixes[name] + s.name,
+                                          default=type(s.default)(values[s.name]))
+                      for s in MECHANISM_PARAMS]
+            specs.append(float_spec(prefixes[name] + INERTIA_PARAM, joint.axis_inertia_kg_m2,
+                            f'{name}: link inertia about its axis', 'kg*m^2', 1e-9, 1.0))
+    return tuple(specs)
+
+
+def joint_values(description, values: Mapping[str, object], joint: str) -> dict[str, object]:
+    """One joint's mechanism values (unprefixed) from a node's `mechanism_specs` values."""
+    from vsa_ros.model.params import MECHANISM_PARAMS
+    prefix = joint_prefixes(description)[joint]
+    return {s.name: values[prefix + s.name] for s in MECHANISM_PARAMS} | \
+        {INERTIA_PARAM: values[prefix + INERTIA_PARAM]}
+
+
+def model_of_values(description: Description, values: Mapping[str, object]) -> CoupledModel:
+    """What a node believes: every joint built from its mechanism parameters
+    (`model.params.mechanism_specs` values: its mechanism, radius, range, link, inertia),
+    the description's routing and names.
 
     Raises:
-        ParameterError: naming the parameter, or hand_file and the entry that is wrong.
+        ParameterError: naming the (prefixed) parameter that is wrong.
     """
     from vsa_ros.model.params import build_joint
     from vsa_ros.params import ParameterError
-    if len(description.joint_names) == 1:
-        return one_joint_model(description, build_joint(values),
-                              float(values['motion.inertia_kg_m2']))
-    try:
-        return build_model(description)
-    except ModelError as exc:
-        raise ParameterError('hand_file', description.source, str(exc)) from exc
+    prefixes, joints, fingers = joint_prefixes(description), [], []
+    for finger in description.fingers:
+        specs = []
+        for spec, name in zip(finger.joints, finger.joint_names, strict=True):
+            values_j = joint_values(description, values, name)
+            try:
+                model = build_joint(values_j)
+            except ParameterError as exc:
+                raise ParameterError(prefixes[name] + exc.name, exc.value,
+                                     str(exc).split(': ', 1)[1]) from exc
+            joints.append(model)
+            link = model.link
+            specs.append(dataclasses.replace(
+                spec, mass_kg=link.mass_kg, com_m=link.com_m, radius_m=model.joint_radius_m,
+                limit_rad=model.joint_limit_rad, inertia_kg_m2=float(values_j[INERTIA_PARAM])))
+        fingers.append(dataclasses.replace(finger, joints=tuple(specs)))
+    return CoupledModel(dataclasses.replace(description, fingers=tuple(fingers)), joints)
 
 
 def model_from_file(path, routing: str = '', fingers: list[str] | None = None) -> CoupledModel:
@@ -89,57 +142,23 @@ def model_from_file(path, routing: str = '', fingers: list[str] | None = None) -
     return build_model(load_description(path, routing, fingers=fingers))
 
 
-def build_description(values: Mapping[str, object], default: str = 'hand.yaml'
-                           ) -> Description:
-    """The description of HAND_PARAMS values (what a node needs that only names the
-    parts; hand_file '': `default` in config/).
+def build_true_model(description: Description, truth_file: str = '') -> CoupledModel:
+    """The model a simulation runs: `truth_file`'s when one is named (the same joints and
+    motors, other mechanisms), else the description's own.
 
     Raises:
-        ParameterError: naming hand_file/routing and the entry that is wrong.
-    """
-    from vsa_ros.description.params import hand_file_values
-    from vsa_ros.params import ParameterError
-    path, routing = hand_file_values(values, default)
-    try:
-        return load_description(path, routing)
-    except ModelError as exc:
-        name = 'routing' if exc.field == 'routing' else 'hand_file'
-        raise ParameterError(name, values[name] or str(path), str(exc)) from exc
-
-
-def build_model_of_values(values: Mapping[str, object]) -> CoupledModel:
-    """The coupled hand model of HAND_PARAMS values.
-
-    Raises:
-        ParameterError: naming hand_file/routing and the entry that is wrong.
+        ParameterError: naming truth_file and what is wrong or differs.
     """
     from vsa_ros.params import ParameterError
-    description = build_description(values)
-    try:
+    if not truth_file:
         return build_model(description)
-    except ModelError as exc:
-        raise ParameterError('hand_file', values['hand_file'] or description.source,
-                             str(exc)) from exc
-
-
-def build_true_model(values: Mapping[str, object]) -> CoupledModel:
-    """The hand a simulation runs: `truth_file`'s when HAND_SIM_PARAMS name one (the same
-    joints and motors, other mechanisms), else hand_file's.
-
-    Raises:
-        ParameterError: naming hand_file/routing, or truth_file and what differs.
-    """
-    from vsa_ros.params import ParameterError
-    if not values.get('truth_file'):
-        return build_model_of_values(values)
-    believed = build_description(values)       # its names only: no curves built
     try:
-        truth = build_model_of_values({**values, 'hand_file': values['truth_file']})
-    except ParameterError as exc:
-        raise ParameterError('truth_file', values['truth_file'], str(exc)) from exc
+        truth = build_model(load_description(truth_file, description.routing_name))
+    except (ModelError, OSError) as exc:
+        raise ParameterError('truth_file', truth_file, str(exc)) from exc
     for what in ('joint_names', 'cable_names'):
-        if getattr(truth, what) != getattr(believed, what):
-            raise ParameterError('truth_file', values['truth_file'],
+        if getattr(truth, what) != getattr(description, what):
+            raise ParameterError('truth_file', truth_file,
                                  f'its {what} {getattr(truth, what)} are not those of '
-                                 f'hand_file ({getattr(believed, what)})')
+                                 f'{description.source} ({getattr(description, what)})')
     return truth

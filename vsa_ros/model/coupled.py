@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from vsa_ros.description.description import Description, PLANES
+from vsa_ros.description.description import Description
 from vsa_ros.model.antagonistic import AntagonisticJoint
 from vsa_ros.model.chain import Chain
 from vsa_ros.model.errors import InfeasibleRequest, ModelError
@@ -138,19 +138,17 @@ class CoupledModel:
 
     Args:
         description: fingers, links and routing (`load_description`).
-        joints: one single-joint model per hand joint (its mechanism curve, radius, limits:
-            `vsa_ros.model.build.build_hand`), in `description.joint_names` order.
-        gravity_m_per_s2: g for the chain.
+        joints: one single-joint model per joint (its mechanism curve, radius, limits, its
+            link's weight in its plane: `vsa_ros.model.build`), in
+            `description.joint_names` order.
     """
 
-    def __init__(self, description: Description, joints: list[AntagonisticJoint],
-                 gravity_m_per_s2: float = 9.81) -> None:
+    def __init__(self, description: Description, joints: list[AntagonisticJoint]) -> None:
         names = description.joint_names
         if len(joints) != len(names):
             raise ModelError('joints', len(joints), f'need one per hand joint ({len(names)})')
         self.description = description
         self.joints = list(joints)
-        self.gravity_m_per_s2 = gravity_m_per_s2
         self.joint_names = names
         self.cable_names = description.cable_names
         n = self._size = len(names)
@@ -176,8 +174,7 @@ class CoupledModel:
         self.max_deflection_m = np.array([joints[j].max_deflection_m
                                           for j in self.cable_joint])
         links = [j for f in description.fingers for j in f.joints]
-        in_plane = [PLANES[f.plane] * gravity_m_per_s2 for f in description.fingers
-                    for _ in f.joints]
+        in_plane = [j.link.gravity_m_per_s2 for j in joints]
         self.chain = Chain(self.finger_of_joint, [j.length_m for j in links],
                            [j.mass_kg for j in links], [j.com_m for j in links], in_plane,
                            [j.axis_inertia_kg_m2 for j in links])

@@ -3,31 +3,34 @@ process, one executor (no launch_ros here): the node set `launch/vsa.launch.py` 
 from the same plan (`vsa_ros.launch_plan.launch_nodes`).
 
 DESCRIPTION is `joint` (the default), `finger`, `hand` (config/) or a description file,
-named and namespaced as it says; its plant is the single joint's own physics (`analytic`,
-config/joint.yaml) or MuJoCo (`--plant mujoco`: any description, the joint with the same
-names).
+named and namespaced as it says; its nodes are those its `nodes` names (the joint's
+sim_plant, pot_sensor and commander; a finger's and the hand's hand_sim, hand_pots and
+hand_commander), its plant the description's (`analytic`: the single joint's own
+physics; `mujoco`: any description) unless `--plant`. Every mode runs the same sensing:
+the pots' volts through the pots node.
 
-- ``sim``: the plant and the commander (the analytic joint: its pots' volts through
-  pot_sensor as well). The plant drives /clock and every node runs on it (use_sim_time: a
-  plant behind real time slows the whole stack together, msg_docs/sim.md); `--wall-clock`
-  runs them on the wall clock.
+- ``sim``: the plant, the pots node and the commander. The plant drives /clock and every
+  node runs on it (use_sim_time: a plant behind real time slows the whole stack together,
+  msg_docs/sim.md); `--wall-clock` runs them on the wall clock.
 - ``virtual_can``: the epos4_driver talking CANopen to a VirtualEpos4 per motor on
   python-can virtual buses (one per bus of the description's drive plan, or `--hardware
   FILE`), the plant closing the loop on the emulated drives' positions and feeding the
   pots' volts to their analog inputs, the pots node and the commander: the hardware's
-  chain, drives and pots included. MuJoCo's buses cycle at 250 Hz unless `--cycle-hz`.
-  A plan without the analytic joint's motors (presets/hand_drives.yaml) starts the
-  driver alone.
+  chain, drives and pots included. A plan of more than two drives cycles at
+  VIRTUAL_CYCLE_HZ beside the plant unless `--cycle-hz`; `--only drivers` starts the
+  emulated drives and the driver alone (`vsa-bringup hand virtual_can --only drivers`: the
+  hand's 18 drives on 9 buses at 1 kHz).
 - ``hardware``: the same against real drives.
 
-``--only plant|drivers|pots|commander`` starts one part of a MuJoCo description (the
-others in other processes or on other machines of the same domain; in virtual_can the
-plant and the drivers run together); ``--fingers index,thumb`` gives the drivers only
-those fingers' buses. ``--record`` adds the recorder (the description's topics), and
-``--foxglove [--foxglove-port N]`` the Foxglove WebSocket bridge (127.0.0.1 only). A drive
-plan without a drive for every motor of the description (or, in virtual_can, an analog
-input for every pot) is refused before anything starts, naming the file and key.
-Ctrl-C or SIGTERM shuts everything down cleanly (drives quick-stopped and disabled).
+``--only plant|drivers|pots|commander`` starts one part (the others in other processes or
+on other machines of the same domain; in virtual_can the plant takes the drivers with
+it); ``--fingers index,thumb`` gives the drivers only those fingers' buses.
+``--record`` adds the recorder (the description's topics), and ``--foxglove
+[--foxglove-port N]`` the Foxglove WebSocket bridge (127.0.0.1 only). A description, a
+mechanism file or a drive plan that is wrong (a drive plan without a drive for every
+motor of the description or, in virtual_can, an analog input for every pot) is refused
+before anything starts, naming the file, the line and the key: exit 2. Ctrl-C or SIGTERM
+shuts everything down cleanly (drives quick-stopped and disabled).
 """
 
 from __future__ import annotations
@@ -49,43 +52,32 @@ from vsa_ros.launch_plan import (
     drive_plan_file,
     drive_positions,
     finger_buses,
-    JOINT_MODE_PARTS,
-    JOINT_PARTS,
     launch_nodes,
     LaunchNode,
     MODE_PARTS,
     motor_loads,
-    PARTS,
     parts_of,
 )
 from vsa_ros.nodes._ros import run_nodes
 from vsa_ros.paths import config_file
 
-__all__ = ['Bringup', 'prepare', 'node_factories', 'main', 'CONFIG_FILES']
+__all__ = ['Bringup', 'prepare', 'node_factories', 'main']
 
-#: The analytic joint's parameter files per mode (those of launch_nodes; virtual_can:
-#: hardware's): its parts', then the robot_state_publisher's (beside the commander).
-CONFIG_FILES = {mode: ('mechanism.yaml', *(JOINT_PARTS[p] or 'hardware.yaml' for p in
-                                           JOINT_MODE_PARTS['sim' if mode == 'sim' else
-                                                            'hardware']),
-                       'robot_state_publisher.yaml')
-                for mode in ('sim', 'virtual_can', 'hardware')}
-#: MuJoCo's emulated buses' cycle unless --cycle-hz says otherwise: on two cores the 18
-#: emulated drives at the plan's 1 kHz fall behind their commands (a tracking fault in
-#: about half the starts, measured); at 250 Hz they keep up.
+#: virtual_can's cycle of a plan of more than two drives unless --cycle-hz: on two cores
+#: the 18 emulated drives at the plan's 1 kHz fall behind their commands (a tracking fault
+#: in about half the starts, measured); at 250 Hz they keep up.
 VIRTUAL_CYCLE_HZ = 250.0
-#: What each node serves, for the start-up summary (`{j}`: a joint's own topic folder).
+#: What each part serves, for the start-up summary (`{j}`: a joint's own topic folder).
 TOPICS = {
     'commander': ('{j}stiffness_setpoint', '{j}position_setpoint', 'joint_trajectory',
                   'motor_commands', '{j}stiffness_estimate', 'clear_faults (service)',
                   'follow_joint_trajectory (action)', 'controller_state'),
     'robot_state_publisher': ('robot_description', '/tf', '/tf_static'),
     'pots': ('pot_raw/<channel> (V) -> joint_states',),
-    'sim_plant': ('motor_states', 'pot_raw/<channel>', 'sim/external_torque',
-                  'sim/ground_truth', 'sim/stiffness'),
-    'hand_sim': ('motor_states', 'joint_states', 'sim/ground_truth', 'sim/joint_torque',
-                 'sim/measure_stiffness (service)'),
-    'epos4_driver': ('motor_states', 'pot_raw/<channel>', 'drives/* (services)'),
+    'plant': ('motor_states', 'pot_raw/<channel>', '{j}sim/external_torque',
+              'sim/joint_torque', 'sim/ground_truth', '{j}sim/stiffness',
+              'sim/measure_stiffness (service)'),
+    'drivers': ('motor_states', 'pot_raw/<channel>', 'drives/* (services)'),
 }
 
 
@@ -105,10 +97,6 @@ class Bringup:
     drives_only: bool = False
 
     @property
-    def analytic(self) -> bool:
-        return self.plant == 'analytic'
-
-    @property
     def sim_time(self) -> bool:
         return self.args.mode == 'sim' and not self.args.wall_clock
 
@@ -123,14 +111,14 @@ def _parser(name: str) -> argparse.ArgumentParser:
                         help="the simulation: the description's (analytic: the single "
                         "joint's own physics) or mujoco (any description)")
     parser.add_argument('--namespace', help="namespace of the nodes (the description's)")
-    parser.add_argument('--only', choices=sorted(PARTS),
+    parser.add_argument('--only', choices=sorted({p for ps in MODE_PARTS.values() for p in ps}),
                         help='start only this part (the others run in other processes)')
     parser.add_argument('--fingers', default='',
                         help="drivers: only these fingers' buses (comma-separated)")
     parser.add_argument('--hardware', type=Path, help='virtual_can/hardware: the driver '
                         "parameter file (default: the description's drives)")
     parser.add_argument('--cycle-hz', type=float, help="drivers: every bus's SYNC cycle "
-                        "instead of the file's (MuJoCo's virtual_can: "
+                        "instead of the file's (virtual_can of more than two drives: "
                         f'{VIRTUAL_CYCLE_HZ:g} Hz)')
     parser.add_argument('--routing', default='', help="cable routing of the description "
                         "(default: the file's own; config/hand.yaml has serial, through_axis)")
@@ -154,13 +142,14 @@ def _parser(name: str) -> argparse.ArgumentParser:
 
 
 def prepare(argv: list[str]) -> Bringup:
-    """Read and check everything a bringup needs: the description, its plant, the parts
-    of the mode, their nodes and parameter files, the drive plan.
+    """Read and check everything a bringup needs: the description (and its mechanism
+    files), its plant, the parts of the mode, their nodes and parameter files, the drive
+    plan.
 
     Raises:
         FileNotFoundError, ValueError, ModelError: what is missing or wrong, named.
     """
-    from vsa_ros.description.description import description_path, load_description
+    from vsa_ros.description.description import description_path, load_description, PLANTS
     ours, extra = (argv[:argv.index('--ros-args')], argv[argv.index('--ros-args') + 1:]) \
         if '--ros-args' in argv else (argv, [])
     named = bool(ours) and ours[0] not in MODE_PARTS and not ours[0].startswith('-')
@@ -173,20 +162,12 @@ def prepare(argv: list[str]) -> Bringup:
         raise FileNotFoundError(f'{path}: no such description file')
     hand = load_description(path, args.routing)
     plant = args.plant or hand.plant
-    if plant == 'analytic' and path.resolve() != config_file('joint.yaml').resolve():
-        raise ValueError(f'{path}: plant=analytic: the analytic plant runs the joint of '
-                         'config/ (mechanism.yaml, sim.yaml); give --plant mujoco for this '
-                         'description')
+    if (PLANTS[plant] or len(hand.joint_names)) < len(hand.joint_names):
+        raise ValueError(f'{path}: plant={plant} simulates {PLANTS[plant]} joint(s), not '
+                         f'{len(hand.joint_names)}: give --plant mujoco')
     args.namespace = '/' + (args.namespace or hand.namespace).strip('/')
-    if args.mode == 'virtual_can' and args.cycle_hz is None and plant != 'analytic':
-        args.cycle_hz = VIRTUAL_CYCLE_HZ
-    if plant == 'analytic' and (args.only or args.fingers):
-        raise ValueError('--only and --fingers apply to a MuJoCo description (the analytic '
-                         "joint's parts run together)")
-    parts = list(JOINT_MODE_PARTS['sim' if args.mode == 'sim' else 'hardware']) \
-        if plant == 'analytic' else parts_of(args)
-    bringup = Bringup(args, name, hand, plant, parts, [], [])
-    if 'drivers' in parts:
+    bringup = Bringup(args, name, hand, plant, parts_of(args), [], [])
+    if 'drivers' in bringup.parts:
         _drive_plan(bringup)
     bringup.nodes = _nodes(bringup)
     bringup.ros_args = _ros_args(bringup, extra)
@@ -194,29 +175,28 @@ def prepare(argv: list[str]) -> Bringup:
 
 
 def _drive_plan(b: Bringup) -> None:
-    """The checked plan; the analytic joint's plan without its motors: the driver alone."""
-    from vsa_ros.epos4.params import build_bus_configs, epos4_driver_values
+    """The checked plan (virtual_can's `--only drivers`: the emulated drives and the
+    driver alone, no plant moving them)."""
     path = drive_plan_file(b.args.hardware, b.args.config_dir, b.hand)
-    if b.analytic:
-        values = epos4_driver_values(path)
-        plan = build_bus_configs(values)
-        b.drives_only = not set(b.hand.cable_names) & {d.joint for bus in plan
-                                                       for d in bus.drives}
-        if b.drives_only:
-            b.parts, b.plan, b.driver_values = ['drivers'], plan, values
-            return
     b.plan, b.driver_values = checked_plan(path, b.hand, b.args.mode, b.args.fingers)
+    b.drives_only = b.args.mode == 'virtual_can' and b.parts == ['drivers']
+    if b.args.mode == 'virtual_can' and b.args.cycle_hz is None and not b.drives_only and \
+            sum(len(bus.drives) for bus in b.plan) > 2:
+        b.args.cycle_hz = VIRTUAL_CYCLE_HZ
 
 
 def _nodes(b: Bringup) -> list[LaunchNode]:
     """The launch plan's nodes of the chosen parts and the bridge (virtual_can:
-    hardware's, and MuJoCo's plant closing the loop)."""
+    hardware's, and the plant closing the loop)."""
     sim = b.args.mode == 'sim'
     nodes = launch_nodes(b.hand, sim, routing=b.args.routing, sim_time=b.sim_time,
-                         plant=b.plant, foxglove=b.args.foxglove)
-    if b.args.mode == 'virtual_can' and not b.analytic:    # the plant first: the analog
-        nodes = [n for n in launch_nodes(b.hand, True, routing=b.args.routing,   # inputs
-                                         plant=b.plant) if n.part == 'plant'] + nodes
+                         plant=b.args.plant or '', foxglove=b.args.foxglove,
+                         config_dir=b.args.config_dir)
+    if b.args.mode == 'virtual_can':           # the plant first: the analog inputs
+        nodes = [n for n in launch_nodes(b.hand, True, routing=b.args.routing,
+                                         plant=b.args.plant or '',
+                                         config_dir=b.args.config_dir)
+                 if n.part == 'plant'] + nodes
     return [n for n in nodes if n.part in (*b.parts, 'foxglove')]
 
 
@@ -247,19 +227,20 @@ def _ros_args(b: Bringup, extra: list[str]) -> list[str]:
 
 def node_factories(b: Bringup, *, virtual=None, channels: dict[str, str] | None = None,
                    context=None) -> list[Callable[[], Node]]:
-    """Constructors of the bringup's nodes (`virtual`: the emulated buses of virtual_can;
-    `channels`: bus name -> virtual channel, else `virtual`'s; `context`: an rclpy
-    Context, for tests)."""
+    """Constructors of the bringup's nodes (`virtual`: the emulated buses of virtual_can,
+    the plant on their motors; `channels`: bus name -> virtual channel of drives the
+    caller emulates, plant and all: no plant node then; `context`: an rclpy Context, for
+    tests)."""
     from vsa_ros.nodes.commander import CommanderNode, HandCommanderNode
-    from vsa_ros.nodes.hand_sim import HandSimNode
+    from vsa_ros.nodes.plant import HandSimNode, SimPlantNode
     from vsa_ros.nodes.pot_sensor import HandPotsNode, PotSensorNode
     from vsa_ros.nodes.robot_state_publisher import RobotStatePublisherNode
-    from vsa_ros.nodes.sim_plant import SimPlantNode
     classes = {'commander': CommanderNode, 'hand_commander': HandCommanderNode,
                'pot_sensor': PotSensorNode, 'hand_pots': HandPotsNode,
                'sim_plant': SimPlantNode, 'hand_sim': HandSimNode,
                'robot_state_publisher': RobotStatePublisherNode}
     ns, args = b.args.namespace, b.args
+    own_plant = channels is None
     channels = channels if channels is not None else (virtual.channels if virtual else {})
     clock = [Parameter('use_sim_time', value=b.sim_time)]
     factories: list[Callable[[], Node]] = []
@@ -268,14 +249,16 @@ def node_factories(b: Bringup, *, virtual=None, channels: dict[str, str] | None 
         if node.part == 'drivers':
             factories.append(_driver(b, channels, clock, context))
             continue
+        if node.part == 'plant' and not own_plant:
+            continue                             # (the caller's emulation has it)
         if node.part == 'foxglove':
             # Imported only when asked for: the SDK starts its own runtime.
             from vsa_ros.nodes.foxglove_bridge import FoxgloveBridgeNode
             classes['foxglove_bridge'] = FoxgloveBridgeNode
-            overrides += [Parameter('port', value=int(args.foxglove_port))] \
-                * (args.foxglove_port is not None)
+            if args.foxglove_port is not None:
+                overrides.append(Parameter('port', value=int(args.foxglove_port)))
         extra: dict[str, object] = {}
-        if node.executable == 'hand_sim':
+        if node.part == 'plant':
             overrides += [Parameter('with_object', value=False)] * args.no_object
             if virtual is not None:
                 extra = {'motor_source': drive_positions(b.hand, virtual),
@@ -311,12 +294,10 @@ def _driver(b: Bringup, channels: dict[str, str], clock, context) -> Callable[[]
 
 
 def _recorder(b: Bringup, clock, context) -> Callable[[], Node]:
+    from vsa_ros.description.topics import description_topics
     from vsa_ros.nodes.recorder import RecorderNode
-    overrides = list(clock)
-    if not b.analytic:          # (the analytic joint's: recorder.yaml's fixed list)
-        from vsa_ros.description.topics import description_topics
-        overrides += [Parameter('topics', value=description_topics(b.hand)),
-                      Parameter('experiment', value=Path(b.hand.source).stem)]
+    overrides = [*clock, Parameter('topics', value=description_topics(b.hand)),
+                 Parameter('experiment', value=Path(b.hand.source).stem)]
     if b.args.bag_dir:
         overrides.append(Parameter('output_dir', value=str(b.args.bag_dir)))
     return lambda: RecorderNode(namespace=b.args.namespace, context=context,
@@ -325,30 +306,26 @@ def _recorder(b: Bringup, clock, context) -> Callable[[], Node]:
 
 def _summary(b: Bringup) -> None:
     """What starts, and where, on stdout."""
+    from vsa_ros.live.layout import layout_file
     hand, ns, args = b.hand, b.args.namespace, b.args
     print(f'vsa-bringup {b.name} {args.mode}: {", ".join(b.parts)} in namespace {ns} '
           f'({len(hand.fingers)} finger(s), {len(hand.joint_names)} joint(s), '
           f'{len(hand.cable_names)} motors, plant {b.plant}: {hand.source})', flush=True)
     if b.drives_only:
-        print(f'  (no {"/".join(hand.cable_names)} in the plan: the driver alone, '
-              f'{sum(len(bus.drives) for bus in b.plan)} drives on {len(b.plan)} buses)',
-              flush=True)
-    folder = hand.joint_topic(hand.joint_names[0], '') if len(hand.joint_names) == 1 \
-        else '<joint>/'
+        print(f'  (the driver alone, {sum(len(bus.drives) for bus in b.plan)} drives on '
+              f'{len(b.plan)} buses, no plant moving them)', flush=True)
+    folder = '<joint>/' if hand.labelled else ''
     for node in (n for n in b.nodes if n.part != 'foxglove'):    # (said below)
-        key = node.executable if node.executable == 'robot_state_publisher' else {
-            'pots': 'pots', 'drivers': 'epos4_driver', 'commander': 'commander'}.get(
-            node.part, node.executable)
+        key = node.executable if node.executable == 'robot_state_publisher' else node.part
         print(f'  {node.executable:14s} ' + ', '.join(
-            t if t.startswith('/') else f'{ns}/{t.format(j=folder.lstrip("/"))}'
-            for t in TOPICS[key]), flush=True)
+            t if t.startswith('/') else f'{ns}/{t.format(j=folder)}' for t in TOPICS[key]),
+            flush=True)
     if args.record:
         print("  recorder       the description's topics -> bags/ (rosbag2, MCAP)", flush=True)
     if args.foxglove:
         port = args.foxglove_port if args.foxglove_port is not None else 8765
-        layout = 'vsa_joint' if b.analytic else Path(hand.source).stem
         print(f'  foxglove       ws://127.0.0.1:{port}: Foxglove WebSocket, layout '
-              f'config/foxglove/{layout}.json', flush=True)
+              f'config/foxglove/{layout_file(hand)}', flush=True)
     if args.mode == 'sim':
         print('  clock          ' + ('sim time: the plant drives /clock, every node follows '
                                      'it' if b.sim_time else 'the wall clock'), flush=True)
@@ -368,13 +345,7 @@ def main(argv: list[str] | None = None) -> int:
     virtual = None
     if b.args.mode == 'virtual_can' and 'drivers' in b.parts:
         from vsa_ros.sim.virtual_buses import VirtualBuses
-        physics = None
-        if b.analytic and not b.drives_only:      # the joint's own physics on its motors
-            from vsa_ros.model.params import joint_from_yaml
-            from vsa_ros.sim.plant import PlantParams
-            physics = PlantParams(joint_from_yaml(_config(b, 'mechanism.yaml')
-                                                  if b.args.config_dir else None))
-        virtual = VirtualBuses(b.plan, f'vsa_virtual_can_{os.getpid()}', physics)
+        virtual = VirtualBuses(b.plan, f'vsa_virtual_can_{os.getpid()}')
         virtual.start()
         print(f'  virtual CAN: {virtual.drive_count} VirtualEpos4 on {len(b.plan)} virtual '
               f'bus(es)' + (f' at {b.args.cycle_hz:g} Hz' if b.args.cycle_hz else '') +

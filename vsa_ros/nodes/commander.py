@@ -36,8 +36,8 @@ from vsa_ros.control.params import (
     COMMANDER_PARAMS,
 )
 from vsa_ros.control.trajectory import STIFFNESS_SUFFIX
-from vsa_ros.description.params import HAND_PARAMS, mechanism_specs
-from vsa_ros.model.build import build_commander_model, build_description
+from vsa_ros.description.params import description_of_values, DESCRIPTION_PARAMS
+from vsa_ros.model.build import joint_prefixes, mechanism_specs, model_of_values
 from vsa_ros.nodes._convert import (
     joint_positions,
     make_joint_state,
@@ -69,11 +69,11 @@ class CommanderNode(PlannedTrajectories, Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__(self.NAME, **kwargs)
-        v = declare_parameters(self, HAND_PARAMS)
-        description = build_description(v, self.DEFAULT_DESCRIPTION)
+        v = declare_parameters(self, DESCRIPTION_PARAMS)
+        description = description_of_values(v, self.DEFAULT_DESCRIPTION)
         v.update(declare_parameters(self, COMMANDER_PARAMS + ACTION_PARAMS +
                                     mechanism_specs(description)))
-        hand = build_commander_model(description, v)
+        hand = model_of_values(description, v)
         self.core = Commander(hand, build_commander_config(v), build_motion_limits(v))
         self._control_clock = ControlClock(self, 1.0 / float(v['rate_hz']))
         self._log = ThrottledEventLog(self, LOG_THROTTLE_S)
@@ -151,8 +151,7 @@ class CommanderNode(PlannedTrajectories, Node):
 
     def _on_setpoint(self, setter, joint: str, msg: Float64) -> None:
         events = setter(joint, msg.data, self._now_s())
-        if self.core.single:      # answer a setpoint at once, not at the next tick (a
-            self._step()          # hand's come in bursts, one per joint: the tick takes them)
+        self._step()              # answered at once, not at the next tick
         self._report(events)
         self._publish_matrix()
 
@@ -233,6 +232,7 @@ class CommanderNode(PlannedTrajectories, Node):
         core, sp = self.core, self.core.setpoint
         base = f'{self.get_namespace().rstrip("/")}/{self.NAME}'
         estimate = self._estimate
+        prefixes = joint_prefixes(core.hand.description)
         statuses = []
         for finger in core.fingers:
             last = self._last_events.get(finger.name)
@@ -240,7 +240,7 @@ class CommanderNode(PlannedTrajectories, Node):
                 self._worst.pop(finger.name, Level.OK)
             values: dict[str, object] = {'mode': finger.mode.value}
             for i in finger.joints:
-                key = '' if core.single else f'{core.hand.joint_names[i]}.'
+                key = prefixes[core.hand.joint_names[i]]
                 values.update({
                     f'{key}stiffness_requested_nm_per_rad': core.requested_stiffness[i],
                     f'{key}stiffness_applied_nm_per_rad': sp.stiffness_nm_per_rad[i],
@@ -256,8 +256,8 @@ class CommanderNode(PlannedTrajectories, Node):
             values['off_diagonal_max_nm_per_rad'] = float(np.abs(off).max())
             values['last_event'] = last.message if last else ''
             message = last.message if level == Level.WARN and last else finger.mode.value
-            statuses.append((base if core.single else f'{base}/{finger.name}', level, message,
-                             values))
+            statuses.append((f'{base}/{finger.name}' if core.hand.description.labelled
+                             else base, level, message, values))
         self._diagnostics.publish(diagnostic_array(self, statuses))
         self._publish_matrix()
 

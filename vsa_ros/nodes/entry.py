@@ -16,7 +16,8 @@ import importlib
 import signal
 import sys
 
-__all__ = ['run', 'bringup', 'demo', 'experiment', 'zero', 'bag', 'ctl']
+__all__ = ['run', 'bringup', 'demo', 'experiment', 'zero', 'bag', 'ctl', 'design', 'analyze',
+           'calibrate', 'commission']
 
 _STOP = {signal.SIGINT, signal.SIGTERM}
 
@@ -67,6 +68,24 @@ def bag() -> int:
 
 def ctl() -> int:
     return run('vsa_ros.cli.ctl', runs_nodes=False)
+
+
+def design() -> int:
+    return run('vsa_ros.design.cli', runs_nodes=False)
+
+
+def analyze() -> int:
+    return run('vsa_ros.analysis.cli', runs_nodes=False)
+
+
+def calibrate() -> int:
+    return run('vsa_ros.calibration.cli', runs_nodes=False)
+
+
+def commission() -> int:
+    """vsa-commission moves motors: a stop during its imports ends it before any bus is
+    open; later, the interrupt reaches its motion checks, which stop every drive."""
+    return run('vsa_ros.cli.commission', runs_nodes=False)
 
 
 def _node_main() -> int:

@@ -23,7 +23,7 @@ class HandClient(JointClient):
     """On the hand's clock (vsa-bringup hand sim drives /clock): waits are in its time."""
 
     def __init__(self, namespace: str, **kwargs) -> None:
-        # The hand's sim/stiffness is a matrix (Float64MultiArray), not the joint's Float64.
+        # What the plant measured by probing: a matrix (each joint's sim/stiffness: a Float64).
         super().__init__(namespace, name='hand_demo', sim_time=True, watched=(), **kwargs)
         self.contacts: dict[str, float] = {}
         self.object_xyz = np.full(3, math.nan)
@@ -33,7 +33,7 @@ class HandClient(JointClient):
         self._start = time.monotonic()
         subscription(self, JointState, 'sim/contact_forces', self._on_contacts)
         subscription(self, PoseStamped, 'sim/object_pose', self._on_pose)
-        subscription(self, Float64MultiArray, 'sim/stiffness', self._on_probed)
+        subscription(self, Float64MultiArray, 'sim/stiffness_matrix', self._on_probed)
         self.force = publisher(self, Vector3, 'sim/object_force')
 
     def _on_contacts(self, msg: JointState) -> None:
@@ -79,6 +79,6 @@ class HandClient(JointClient):
         if self.call(Trigger, 'sim/measure_stiffness', Trigger.Request(), 60.0) is None:
             raise RuntimeError('sim/measure_stiffness not offered or not answered')
         if not self.wait_until(lambda: len(self.probed) > before, 10.0):
-            raise RuntimeError('no sim/stiffness after sim/measure_stiffness')
+            raise RuntimeError('no sim/stiffness_matrix after sim/measure_stiffness')
         with self.lock:
             return self.probed[-1]

@@ -20,8 +20,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from vsa_ros.description.params import pot_channel_specs, POTS_PARAMS
-from vsa_ros.model.build import build_description
+from vsa_ros.description.params import description_of_values
 from vsa_ros.nodes._convert import make_joint_state
 from vsa_ros.nodes._ros import (
     declare_parameters,
@@ -31,7 +30,7 @@ from vsa_ros.nodes._ros import (
     subscription,
 )
 from vsa_ros.pacing import PreviousTick
-from vsa_ros.sensing.params import build_calibrations
+from vsa_ros.sensing.params import build_calibrations, pot_channel_specs, POTS_PARAMS
 from vsa_ros.sensing.pot_array import PotArrayFilter, reason_kind
 from vsa_ros.sensing.sources import IioChannel, SensorReadError
 
@@ -39,16 +38,15 @@ DIAGNOSTICS_PERIOD_S = 1.0
 
 
 class PotSensorNode(Node):
-    #: Its name (the section of its parameter files), the description it reads when
-    #: hand_file is '', and the sim whose pots its default calibrations are.
-    NAME, DEFAULT_DESCRIPTION, SIM_POTS = 'pot_sensor', 'joint.yaml', 'analytic'
+    #: Its name (the section of its parameter files) and the description it reads when
+    #: hand_file is ''.
+    NAME, DEFAULT_DESCRIPTION = 'pot_sensor', 'joint.yaml'
 
     def __init__(self, **kwargs) -> None:
         super().__init__(self.NAME, **kwargs)
         v = declare_parameters(self, POTS_PARAMS)
-        description = build_description(v, self.DEFAULT_DESCRIPTION)
-        analytic = self.SIM_POTS == 'analytic' and description.plant == 'analytic'
-        v.update(declare_parameters(self, pot_channel_specs(description, analytic)))
+        description = description_of_values(v, self.DEFAULT_DESCRIPTION)
+        v.update(declare_parameters(self, pot_channel_specs(description)))
         self.channels = channels = description.pot_channels
         calibrations = build_calibrations(v, channels)
         self._filter = PotArrayFilter(
@@ -168,9 +166,9 @@ class PotSensorNode(Node):
 
 
 class HandPotsNode(PotSensorNode):
-    """The same node for the hand (config/hand_pots.yaml), MuJoCo's pots by default."""
+    """The same node for the hand (config/hand_pots.yaml)."""
 
-    NAME, DEFAULT_DESCRIPTION, SIM_POTS = 'hand_pots', 'hand.yaml', 'mujoco'
+    NAME, DEFAULT_DESCRIPTION = 'hand_pots', 'hand.yaml'
 
 
 def main() -> None:

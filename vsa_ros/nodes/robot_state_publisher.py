@@ -25,15 +25,14 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 
-from vsa_ros.description.params import HAND_PARAMS
+from vsa_ros.description.params import description_of_values, DESCRIPTION_PARAMS
 from vsa_ros.description.urdf import description_urdf, joint_transforms, kinematic_tree
-from vsa_ros.model.build import build_description
 from vsa_ros.nodes._ros import declare_parameters, main_for, subscription
 from vsa_ros.params import float_spec, ParamSpec
 
 __all__ = ['RobotStatePublisherNode', 'main']
 
-STATE_PUBLISHER_PARAMS: tuple[ParamSpec, ...] = HAND_PARAMS + (
+STATE_PUBLISHER_PARAMS: tuple[ParamSpec, ...] = DESCRIPTION_PARAMS + (
     float_spec('publish_frequency_hz', 100.0, 'most /tf messages per second (one per '
                'joint_states message up to this)', 'Hz', 1.0, 1000.0),
     ParamSpec('frame_prefix', '', 'put before every frame id (several robots on one /tf)'),
@@ -48,7 +47,7 @@ class RobotStatePublisherNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('robot_state_publisher', **kwargs)
         v = declare_parameters(self, STATE_PUBLISHER_PARAMS)
-        description = build_description(v, 'joint.yaml')
+        description = description_of_values(v, 'joint.yaml')
         urdf = description_urdf(description)
         self.declare_parameter('robot_description', urdf, ParameterDescriptor(
             description='the URDF generated from the description (read-only)',

@@ -1,23 +1,32 @@
-"""The pots' parameters (source, filters; the two-point calibration of a channel, declared
-per description: `hand.params.pot_channel_specs`) and the calibrations built from them."""
+"""The pots' parameters (source, filters; the two-point calibration of every channel of a
+description: `pot_channel_specs`) and the calibrations built from them."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 import math
 
+from vsa_ros.description.params import DESCRIPTION_PARAMS
 from vsa_ros.params import float_spec as _f
 from vsa_ros.params import ParameterError, ParamSpec, Value
 from vsa_ros.sensing.potentiometer import Calibration
 
-__all__ = ['POT_VOLTS_PER_RAD', 'HAND_POT_OFFSET_V', 'calibration_specs', 'POT_SENSOR_PARAMS',
+__all__ = ['POT_VOLTS_PER_RAD', 'LEVER_POT_OFFSET_V', 'JOINT_POT_OFFSET_V', 'pot_offsets',
+           'calibration_specs', 'POT_SENSOR_PARAMS', 'POTS_PARAMS', 'pot_channel_specs',
            'build_calibrations']
 
 
 #: A 300° pot across 5 V.
 POT_VOLTS_PER_RAD = 5.0 / math.radians(300.0)
-#: What every pot of the simulated hand reads at 0 rad (hand_pots' default calibration).
-HAND_POT_OFFSET_V = 2.5
+#: What a pot reads at 0 rad, in every sim and the pots' default calibration: a lever's
+#: near the bottom (it swings one way from its zero-stiffness stop), a joint's mid-range.
+LEVER_POT_OFFSET_V, JOINT_POT_OFFSET_V = 0.5, 2.5
+
+
+def pot_offsets(description) -> list[float]:
+    """Each pot's reading at 0 rad [V], in `description.pot_channels` order."""
+    return [LEVER_POT_OFFSET_V] * len(description.lever_names) + \
+        [JOINT_POT_OFFSET_V] * len(description.joint_names)
 
 
 def calibration_specs(ch: str, v0: float, low: float, high: float, iio_index: int
@@ -50,6 +59,24 @@ POT_SENSOR_PARAMS: tuple[ParamSpec, ...] = (
     _f('sample_timeout_s', 0.2, 'no sample for this long = channel invalid', 's', 0.005, 60.0),
     ParamSpec('iio_device', '/sys/bus/iio/devices/iio:device0', 'IIO device directory'),
 )
+
+
+#: The pots node's (pot_sensor, hand_pots) without its channels' calibrations.
+POTS_PARAMS: tuple[ParamSpec, ...] = DESCRIPTION_PARAMS + tuple(
+    s for s in POT_SENSOR_PARAMS if '.' not in s.name)
+
+
+def pot_channel_specs(description) -> tuple[ParamSpec, ...]:
+    """Every channel's calibration (`<channel>.volts_a` ...), the defaults the sims'
+    pots read (`pot_offsets`, 300° across 5 V); a joint's angle band its limit plus 0.1
+    rad, a lever's -0.05 ... 2 rad; IIO channel numbers in order."""
+    limits = {name: j.limit_rad for f in description.fingers
+              for j, name in zip(f.joints, f.joint_names, strict=True)}
+    return tuple(spec for index, (ch, v0) in enumerate(zip(
+        description.pot_channels, pot_offsets(description), strict=True))
+        for spec in calibration_specs(ch, v0, *((-limits[ch] - 0.1, limits[ch] + 0.1)
+                                                 if ch in limits else (-0.05, 2.0)),
+                                      iio_index=index))
 
 
 def build_calibrations(values: Mapping[str, Value], channels: Sequence[str]

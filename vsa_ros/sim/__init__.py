@@ -1,16 +1,4 @@
-"""Simulated plant (drives, motors, mechanisms, joint, potentiometers); no ROS."""
-
-from vsa_ros.sim.plant import (
-    Faults,
-    JointDynamics,
-    MotorParams,
-    PlantParams,
-    PlantState,
-    PotAdc,
-    PotParams,
-    readout,
-    step,
-)
-
-__all__ = ['Faults', 'JointDynamics', 'MotorParams', 'PlantParams', 'PlantState', 'PotAdc',
-           'PotParams', 'readout', 'step']
+"""Simulated plants (drives' motors, mechanisms, links, potentiometers), no ROS: the plant
+interface (`plant_interface`), the analytic joint (`plant`) and MuJoCo (`mujoco_plant`),
+the shared motor model (`motors`) and pots (`pots`), and the factory a plant node builds
+its plant with (`plants`)."""

@@ -3,43 +3,46 @@ physics step, and how old it is (for the velocity extrapolation). No ROS.
 
 The plant steps in ticks of several physics steps; a command made between two ticks must
 not act on the steps before it was made (that would put the motors up to a tick ahead of
-the path): each step takes the newest command made at or before its own time.
+the path): each step takes, per motor, the newest command made at or before its own
+time. A message may carry any subset of the motors (each finger's commander its own).
 """
 
 from __future__ import annotations
 
-import dataclasses
-import math
+from collections.abc import Sequence
 
-__all__ = ['MotorCommand', 'CommandStream']
+import numpy as np
 
-
-@dataclasses.dataclass(frozen=True)
-class MotorCommand:
-    """Targets [rad], velocities [rad/s] (None: a position-only command) and when it was
-    made (its stamp, or when it arrived if it has none) on the plant's stamp clock [s]."""
-
-    positions: tuple[float, float]
-    velocities: tuple[float, float] | None
-    time_s: float
+__all__ = ['CommandStream']
 
 
 class CommandStream:
-    def __init__(self, initial: tuple[float, float] = (0.0, 0.0)) -> None:
-        self._newest = MotorCommand(initial, None, -math.inf)
-        self._previous: MotorCommand | None = None
+    """Per motor, the newest and the one before: targets [rad], velocities [rad/s] (NaN:
+    a position-only command) and when each was made [s, the plant's stamp clock]."""
 
-    @property
-    def newest(self) -> MotorCommand:
-        return self._newest
+    def __init__(self, motors: int) -> None:
+        self._position = np.zeros((2, motors))           # [previous, newest]
+        self._velocity = np.full((2, motors), np.nan)
+        self._time = np.full((2, motors), -np.inf)
 
-    def push(self, command: MotorCommand) -> None:
-        self._previous, self._newest = self._newest, command
+    def push(self, motors: Sequence[int], positions: Sequence[float],
+             velocities: Sequence[float] | None, time_s: float) -> None:
+        """A command for these motors, made at `time_s`."""
+        index = np.asarray(motors, int)
+        for table in (self._position, self._velocity, self._time):
+            table[0, index] = table[1, index]
+        self._position[1, index] = positions
+        self._velocity[1, index] = np.nan if velocities is None else velocities
+        self._time[1, index] = time_s
 
-    def at(self, t_s: float) -> tuple[MotorCommand, float]:
-        """The command in force at `t_s` and its age there [s] (≥ 0)."""
-        command = self._newest
-        if command.time_s > t_s and self._previous is not None:
-            command = self._previous
-        return command, max(t_s - command.time_s, 0.0) if math.isfinite(command.time_s) \
-            else 0.0
+    def at(self, t_s: float) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+        """The commands in force at `t_s`: targets, velocities (None where no motor has
+        one; NaN for those without) and their ages there [s] (≥ 0; 0 before any)."""
+        later = self._time[1] > t_s
+        pick = np.where(later & np.isfinite(self._time[0]), 0, 1)
+        columns = np.arange(pick.size)
+        time = self._time[pick, columns]
+        velocity = self._velocity[pick, columns]
+        age = np.where(np.isfinite(time), np.maximum(t_s - time, 0.0), 0.0)
+        return self._position[pick, columns], \
+            None if np.isnan(velocity).all() else velocity, age

@@ -1,5 +1,5 @@
-"""The simulated hand: MuJoCo for the links, cables and contacts; the lever curves, motors
-and sensors as the single joint's sim has them.
+"""The MuJoCo plant, for any description: MuJoCo for the links, cables and contacts; the
+lever curves and the shared motor model (`sim.motors`) as the analytic joint has them.
 
 Each step: the motors move toward their targets with the EPOS4-like profile (or follow a
 streamed CSP demand), MuJoCo computes every cable's length L at the current pose, the
@@ -12,37 +12,15 @@ contacts. Lever angles (what the potentiometers read) follow from δ.
 from __future__ import annotations
 
 from collections.abc import Generator
-import dataclasses
 
 import numpy as np
 
 from vsa_ros.description.mjcf import description_mjcf, OBJECT_BODY
 from vsa_ros.model.coupled import CoupledModel
-from vsa_ros.sim.plant import CSP_SERVO_TIME_S, MAX_EXTRAPOLATION_S, MotorParams
+from vsa_ros.sim.motors import MotorParams, Motors
+from vsa_ros.sim.plant_interface import Readout
 
-__all__ = ['MujocoPlant', 'MujocoReadout', 'profile_step', 'moment_arms']
-
-
-def profile_step(position: np.ndarray, velocity: np.ndarray, target: np.ndarray,
-                 motors: MotorParams, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """One step of trapezoidal moves toward `target` landing without overshoot (the single
-    joint's `_profile`, for all motors at once)."""
-    error = target - position
-    a = motors.profile_acceleration_rad_s2
-    wanted = np.sign(error) * np.minimum(np.minimum(motors.profile_velocity_rad_s,
-                                                    np.sqrt(2.0 * a * np.abs(error))),
-                                         np.abs(error) / dt)
-    velocity = velocity + np.clip(wanted - velocity, -a * dt, a * dt)
-    still = (error == 0.0) & (velocity == 0.0)
-    return np.where(still, position, position + velocity * dt), np.where(still, 0.0, velocity)
-
-
-def track_step(position: np.ndarray, demand: np.ndarray, demand_velocity: np.ndarray,
-               motors: MotorParams, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """One step of CSP with velocity feed-forward (the single joint's `_track`)."""
-    wanted = demand_velocity + (demand - position) / max(CSP_SERVO_TIME_S, dt)
-    speed = np.clip(wanted, -motors.profile_velocity_rad_s, motors.profile_velocity_rad_s)
-    return position + speed * dt, speed
+__all__ = ['MujocoPlant', 'moment_arms']
 
 
 def moment_arms(model, data) -> np.ndarray:
@@ -54,30 +32,6 @@ def moment_arms(model, data) -> np.ndarray:
     mujoco.mju_sparse2dense(dense, data.ten_J, model.ten_J_rownnz, model.ten_J_rowadr,
                             model.ten_J_colind)
     return dense
-
-
-@dataclasses.dataclass(frozen=True)
-class MujocoReadout:
-    """True values of the simulated hand (sensors and ground truth), in hand order.
-
-    Attributes:
-        time_s: sim time. position_rad, velocity_rad_s: per joint.
-        motor_rad, motor_rad_s: per cable's motor (gearhead output).
-        deflection_m, tension_n, lever_rad: per cable.
-        object_xyz_m: where the object is ([] without one).
-        contact_force_n: normal force of each finger on the object (per finger).
-    """
-
-    time_s: float
-    position_rad: np.ndarray
-    velocity_rad_s: np.ndarray
-    motor_rad: np.ndarray
-    motor_rad_s: np.ndarray
-    deflection_m: np.ndarray
-    tension_n: np.ndarray
-    lever_rad: np.ndarray
-    object_xyz_m: np.ndarray
-    contact_force_n: np.ndarray
 
 
 class MujocoPlant:
@@ -94,8 +48,7 @@ class MujocoPlant:
                  with_object: bool = True, substeps: int = 1) -> None:
         import mujoco
         self._mujoco = mujoco
-        self.hand = hand
-        self.motors = motors
+        self.hand = self.truth = hand
         self.substeps = int(substeps)
         self.model = mujoco.MjModel.from_xml_string(description_mjcf(hand.description,
                                                               with_object=with_object))
@@ -109,9 +62,7 @@ class MujocoPlant:
         mujoco.mj_forward(m, self.data)
         self.rest_length_m = np.array(self.data.ten_length[self.tendon])    # at q = 0
         self.dt = m.opt.timestep * self.substeps
-        self.motor_rad = np.zeros(2 * n)
-        self.motor_rad_s = np.zeros(2 * n)
-        self.stalled = np.zeros(2 * n, bool)
+        self.motors = Motors(2 * n, motors)
         self._tension = np.zeros(2 * n)
         self._deflection = np.zeros(2 * n)
         self._object = m.body(OBJECT_BODY).id if with_object and hand.description.sim.object \
@@ -143,8 +94,7 @@ class MujocoPlant:
         """Place the joints and motors (at rest) and recompute the pose."""
         self.data.qpos[self.joint_qpos] = position_rad
         self.data.qvel[:] = 0.0
-        self.motor_rad = np.array(motor_rad, float)
-        self.motor_rad_s = np.zeros_like(self.motor_rad)
+        self.motors.place(motor_rad)
         self._mujoco.mj_forward(self.model, self.data)
 
     @property
@@ -164,24 +114,10 @@ class MujocoPlant:
             joint_torque_nm: external torque on each joint [N·m] (+ toward +q).
             object_force_n: external force on the object's centre (world x, y, z) [N].
         """
-        dt = self.dt
-        target = np.asarray(target_rad, float)
-        if target_velocity_rad_s is None:
-            if not self.motor_rad_s.any() and np.array_equal(target, self.motor_rad):
-                phi, rate = self.motor_rad, self.motor_rad_s     # holding: nothing moves
-            else:
-                phi, rate = profile_step(self.motor_rad, self.motor_rad_s, target,
-                                         self.motors, dt)
-        else:
-            age = min(max(command_age_s, 0.0), MAX_EXTRAPOLATION_S)
-            v = np.asarray(target_velocity_rad_s, float) if command_age_s <= \
-                MAX_EXTRAPOLATION_S else np.zeros_like(self.motor_rad)
-            phi, rate = track_step(self.motor_rad, target + v * age, v,
-                                   self.motors, dt)
-        if self.stalled.any():
-            phi, rate = np.where(self.stalled, self.motor_rad, phi), \
-                np.where(self.stalled, 0.0, rate)
-        self.motor_rad, self.motor_rad_s = phi, rate
+        self.motors.step(np.asarray(target_rad, float), self.dt,
+                         target_velocity_rad_s=target_velocity_rad_s,
+                         command_age_s=command_age_s)
+        phi = self.motors.position_rad
         self._apply_loads(joint_torque_nm, object_force_n)
         mj, model, data = self._mujoco, self.model, self.data
         offset = self.hand.motor_radius_m * phi - self.rest_length_m
@@ -208,17 +144,17 @@ class MujocoPlant:
             data.xfrc_applied[self._object, :3] = loads[1]
 
     # -- readout ------------------------------------------------------------------------
-    def readout(self) -> MujocoReadout:
+    def readout(self) -> Readout:
         data = self.data
-        deflection = self.hand.motor_radius_m * self.motor_rad \
+        deflection = self.hand.motor_radius_m * self.motors.position_rad \
             + (data.ten_length[self.tendon] - self.rest_length_m)
         tension = self.hand.tensions(deflection)[0]
         obj = np.array(data.xpos[self._object]) if self._object >= 0 else np.zeros(0)
-        return MujocoReadout(
+        return Readout(
             float(data.time), np.array(data.qpos[self.joint_qpos]),
-            np.array(data.qvel[self.joint_dof]), self.motor_rad.copy(),
-            self.motor_rad_s.copy(), deflection, tension, self.hand.lever_angles(deflection),
-            obj, self.contact_forces())
+            np.array(data.qvel[self.joint_dof]), self.motors.position_rad.copy(),
+            self.motors.velocity_rad_s.copy(), deflection, tension,
+            self.hand.lever_angles(deflection), obj, self.contact_forces())
 
     def contact_forces(self) -> np.ndarray:
         """Normal force [N] each finger presses on the object with (0 without one)."""
@@ -254,7 +190,7 @@ class MujocoPlant:
             data.qpos[self.joint_qpos] = q
             data.qvel[:] = 0.0
             mj.mj_forward(model, data)
-            deflection = self.hand.motor_radius_m * self.motor_rad \
+            deflection = self.hand.motor_radius_m * self.motors.position_rad \
                 + (data.ten_length[self.tendon] - self.rest_length_m)
             data.ctrl[self.actuator] = self.hand.cable_tensions(deflection)
             mj.mj_forward(model, data)
@@ -293,7 +229,7 @@ class MujocoPlant:
         mj = self._mujoco
         model = copy.deepcopy(self.model)
         model.dof_frictionloss[:] = 0.0
-        qpos, motors = np.array(self.data.qpos), self.motor_rad.copy()
+        qpos, motors = np.array(self.data.qpos), self.motors.position_rad.copy()
         offset = self.hand.motor_radius_m * motors - self.rest_length_m
         n = self.hand.size
         compliance = np.zeros((n, n))
@@ -318,6 +254,12 @@ class MujocoPlant:
                 ends.append(np.array(data.qpos[self.joint_qpos]))
             compliance[:, i] = (ends[0] - ends[1]) / (2.0 * probe_nm)
         return np.linalg.inv(compliance)
+
+    def object_pose(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The object's position [m] and orientation (w, x, y, z), None without one."""
+        if self._object < 0:
+            return None
+        return np.array(self.data.xpos[self._object]), np.array(self.data.xquat[self._object])
 
     def moment_arms(self) -> np.ndarray:
         """R measured by MuJoCo at the current pose: −∂L/∂q (cables × joints) [m]."""

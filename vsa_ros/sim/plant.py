@@ -1,10 +1,11 @@
-"""Simulated joint: two position-servoed motors, two lever mechanisms, the link, the pots.
+"""The analytic plant: the single joint's own physics (N = 1), two motors of the shared
+motor model (`sim.motors`), two lever mechanisms, the link.
 
 Pure and deterministic: `step` advances a `PlantState` by one fixed step given the motor
-targets and the external torque; `PotAdc` turns true angles into ADC volts (seeded noise,
-quantisation, a freeze fault). The joint uses linearly implicit Euler (the cable
-stiffness is taken implicitly), so it stays stable at 1 kHz even with the levers pushed
-past the cable-taut end, where the cables alone carry the load.
+targets and the external torque. The joint uses a linearly implicit θ-method (the cable
+stiffness taken implicitly), so it stays stable at 1 kHz even with the levers pushed past
+the cable-taut end, where the cables alone carry the load. `AnalyticPlant` is the same
+physics behind the plant interface every plant node drives (`sim.plants`).
 """
 
 from __future__ import annotations
@@ -15,31 +16,18 @@ import math
 import numpy as np
 
 from vsa_ros.model.antagonistic import AntagonisticJoint
+from vsa_ros.sim.motors import (
+    CSP_SERVO_TIME_S,
+    csp_step,
+    MAX_EXTRAPOLATION_S,
+    MotorParams,
+    Motors,
+    profile_step,
+)
+from vsa_ros.sim.plant_interface import Readout
 
-__all__ = ['MotorParams', 'JointDynamics', 'PotChannel', 'PotParams', 'PlantParams',
-           'PlantState', 'PlantReadout', 'Faults', 'step', 'step_link', 'readout',
-           'quantise_encoder',
-           'PotAdc', 'POT_CHANNELS', 'MOTORS']
-
-POT_CHANNELS = ('lever_upper', 'lever_lower', 'finger_joint')
-MOTORS = ('motor_upper', 'motor_lower')
-
-
-@dataclasses.dataclass(frozen=True)
-class MotorParams:
-    """EPOS4 profile-position behaviour at the gearhead output.
-
-    Attributes:
-        profile_velocity_rad_s: cruise speed of a move [rad/s at the output].
-        profile_acceleration_rad_s2: acceleration and deceleration [rad/s²].
-        gear_ratio: motor turns per output turn (150:1 planetary).
-        encoder_counts_per_rev: quadrature counts per motor turn (4 × lines).
-    """
-
-    profile_velocity_rad_s: float = 3.0
-    profile_acceleration_rad_s2: float = 30.0
-    gear_ratio: float = 150.0
-    encoder_counts_per_rev: int = 2048
+__all__ = ['JointDynamics', 'PlantParams', 'PlantState', 'PlantReadout', 'Faults', 'step',
+           'step_link', 'readout', 'AnalyticPlant']
 
 
 @dataclasses.dataclass(frozen=True)
@@ -57,26 +45,6 @@ class JointDynamics:
     viscous_nm_s_per_rad: float = 1.0e-3
     coulomb_nm: float = 1.0e-4
     hard_limit_rad: float = 1.45
-
-
-@dataclasses.dataclass(frozen=True)
-class PotChannel:
-    """One potentiometer: volts = offset_v + volts_per_rad · angle."""
-
-    volts_per_rad: float = 5.0 / math.radians(300.0)
-    offset_v: float = 0.5
-
-
-@dataclasses.dataclass(frozen=True)
-class PotParams:
-    """The three potentiometers and their ADC."""
-
-    lever_upper: PotChannel = PotChannel()
-    lever_lower: PotChannel = PotChannel()
-    finger_joint: PotChannel = PotChannel(offset_v=2.5)
-    noise_std_v: float = 0.001
-    adc_bits: int = 12
-    adc_range_v: float = 5.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -99,7 +67,6 @@ class PlantParams:
     joint: AntagonisticJoint
     dynamics: JointDynamics = JointDynamics()
     motors: MotorParams = MotorParams()
-    pots: PotParams = PotParams()
     step_s: float = 0.001
     #: Roller friction of the spring pulleys as a fraction of the cable tension; acts as
     #: dry friction at the joint (r_j · μ · (T_u + T_l)): 0 for the lever.
@@ -130,37 +97,8 @@ class PlantReadout:
     stiffness_nm_per_rad: float
 
 
-def _profile(position: float, velocity: float, target: float, m: MotorParams,
-             dt: float) -> tuple[float, float]:
-    """One step of a trapezoidal move toward `target` that lands on it without overshoot."""
-    error = target - position
-    if error == 0.0 and velocity == 0.0:
-        return position, 0.0
-    a = m.profile_acceleration_rad_s2
-    wanted = math.copysign(min(m.profile_velocity_rad_s, math.sqrt(2.0 * a * abs(error)),
-                               abs(error) / dt), error)
-    velocity += min(max(wanted - velocity, -a * dt), a * dt)
-    return position + velocity * dt, velocity
-
-
 #: Weight of the new state in the link integration (1 = implicit Euler, ½ = trapezoid).
 LINK_THETA = 0.6
-#: Position-loop time constant of a motor in cyclic synchronous position [s].
-CSP_SERVO_TIME_S = 0.002
-#: How long a streamed command's velocity is extrapolated before the motor holds [s].
-MAX_EXTRAPOLATION_S = 0.05
-
-
-def _track(position: float, velocity: float, demand: float, demand_velocity: float,
-           m: MotorParams, dt: float) -> tuple[float, float]:
-    """One step of a motor following a streamed (position, velocity) demand, as an EPOS4
-    does in CSP with velocity feed-forward: the demand's velocity plus a stiff position
-    loop, within the profile speed."""
-    del velocity
-    wanted = demand_velocity + (demand - position) / max(CSP_SERVO_TIME_S, dt)
-    limit = m.profile_velocity_rad_s
-    speed = min(max(wanted, -limit), limit)
-    return position + speed * dt, speed
 
 
 def _cable(joint: AntagonisticJoint, deflection_m: float) -> tuple[float, float]:
@@ -194,20 +132,20 @@ def step(params: PlantParams, state: PlantState, target_upper_rad: float,
         command_age_s: time from that command to the start of this step [s]
             (extrapolated at most MAX_EXTRAPOLATION_S).
     """
-    dt = params.step_s
-    if target_velocities_rad_s is None:
-        phi_u, w_u = _profile(state.motor_upper_rad, state.motor_upper_rad_s,
-                              target_upper_rad, params.motors, dt)
-        phi_l, w_l = _profile(state.motor_lower_rad, state.motor_lower_rad_s,
-                              target_lower_rad, params.motors, dt)
-    else:
+    dt, m = params.step_s, params.motors
+    targets = (target_upper_rad, target_lower_rad)
+    phi_u, phi_l, w_u, w_l = state.motor_upper_rad, state.motor_lower_rad, \
+        state.motor_upper_rad_s, state.motor_lower_rad_s
+    if target_velocities_rad_s is not None:
         age = min(max(command_age_s, 0.0), MAX_EXTRAPOLATION_S)
-        v_u, v_l = target_velocities_rad_s if command_age_s <= MAX_EXTRAPOLATION_S \
-            else (0.0, 0.0)
-        phi_u, w_u = _track(state.motor_upper_rad, state.motor_upper_rad_s,
-                            target_upper_rad + v_u * age, v_u, params.motors, dt)
-        phi_l, w_l = _track(state.motor_lower_rad, state.motor_lower_rad_s,
-                            target_lower_rad + v_l * age, v_l, params.motors, dt)
+        v = target_velocities_rad_s if command_age_s <= MAX_EXTRAPOLATION_S else (0.0, 0.0)
+        (phi_u, phi_l), (w_u, w_l) = csp_step(
+            np.array([phi_u, phi_l]), np.add(targets, np.multiply(v, age)), np.asarray(v),
+            m.profile_velocity_rad_s, CSP_SERVO_TIME_S, dt)
+    elif (phi_u, phi_l) != targets or w_u or w_l:         # (holding: nothing moves)
+        (phi_u, phi_l), (w_u, w_l) = profile_step(
+            np.array([phi_u, phi_l]), np.array([w_u, w_l]), targets,
+            m.profile_velocity_rad_s, m.profile_acceleration_rad_s2, dt)
     if faults.stall_motor == 'motor_upper':
         phi_u, w_u = state.motor_upper_rad, 0.0
     elif faults.stall_motor == 'motor_lower':
@@ -265,39 +203,69 @@ def readout(params: PlantParams, state: PlantState) -> PlantReadout:
     return PlantReadout(float(angles[0]), float(angles[1]), t_u, t_l, stiffness)
 
 
-def quantise_encoder(position_rad: float, motors: MotorParams) -> float:
-    """The position an incremental encoder on the motor shaft reports [rad at the output]."""
-    counts_per_rad = motors.encoder_counts_per_rev * motors.gear_ratio / (2 * math.pi)
-    return round(position_rad * counts_per_rad) / counts_per_rad
-
-
-class PotAdc:
-    """Potentiometers into an ADC: gain and offset, Gaussian noise, quantisation, rails.
+class AnalyticPlant:
+    """`step` and `readout` of one joint behind the plant interface (`sim.plants.Plant`):
+    the description's one joint, its motors the shared motor model's.
 
     Args:
-        params: pots and ADC.
-        seed: noise seed (runs are reproducible).
+        params: the true joint, its dynamics and motors.
+        model: the one-joint description model of `params.joint` (its names, its forward
+            model for the readout and the stiffness probes).
     """
 
-    def __init__(self, params: PotParams, seed: int = 0) -> None:
-        self._params = params
-        self._rng = np.random.default_rng(seed)
-        self._lsb = params.adc_range_v / (2 ** params.adc_bits - 1)
-        self._last: dict[str, float] = {}
+    def __init__(self, params: PlantParams, model) -> None:
+        self.params, self.truth = params, model
+        self.dt = params.step_s
+        self.motors = Motors(2, params.motors)
+        self._q, self._v, self._time = 0.0, 0.0, 0.0
 
-    def sample(self, angles_rad: dict[str, float], freeze: str = '') -> dict[str, float]:
-        """Volts per channel for true angles; a frozen channel repeats its last value."""
-        p = self._params
-        noise = self._rng.normal(0.0, p.noise_std_v, len(POT_CHANNELS)) \
-            if p.noise_std_v > 0 else np.zeros(len(POT_CHANNELS))
-        out = {}
-        for i, name in enumerate(POT_CHANNELS):
-            if name == freeze and name in self._last:
-                out[name] = self._last[name]
-                continue
-            channel: PotChannel = getattr(p, name)
-            volts = channel.offset_v + channel.volts_per_rad * angles_rad[name] + noise[i]
-            volts = min(max(volts, 0.0), p.adc_range_v)
-            out[name] = round(volts / self._lsb) * self._lsb
-        self._last = out
-        return out
+    @property
+    def time_s(self) -> float:
+        return self._time
+
+    def set_state(self, position_rad: np.ndarray, motor_rad: np.ndarray) -> None:
+        """Place the joint and motors (at rest)."""
+        self._q, self._v = float(np.asarray(position_rad).ravel()[0]), 0.0
+        self.motors.place(motor_rad)
+
+    def step(self, target_rad: np.ndarray, *, target_velocity_rad_s=None,
+             command_age_s: float = 0.0, joint_torque_nm=None, object_force_n=None) -> None:
+        """Advance by `dt` (`object_force_n`: no object here)."""
+        self.motors.step(np.asarray(target_rad, float), self.dt,
+                         target_velocity_rad_s=target_velocity_rad_s,
+                         command_age_s=command_age_s)
+        torque = 0.0 if joint_torque_nm is None else float(np.ravel(joint_torque_nm)[0])
+        self._q, self._v = step_link(self.params, self._q, self._v,
+                                     *self.motors.position_rad.tolist(), torque)
+        self._time += self.dt
+
+    def readout(self) -> Readout:
+        phi, rate = self.motors.position_rad, self.motors.velocity_rad_s
+        state = PlantState(self._time, self._q, self._v, *phi.tolist(), *rate.tolist())
+        out = readout(self.params, state)
+        deflection = self.truth.deflections(phi, [self._q])
+        return Readout(self._time, np.array([self._q]), np.array([self._v]), phi.copy(),
+                       rate.copy(), deflection, np.array([out.tension_upper_n,
+                                                          out.tension_lower_n]),
+                       np.array([out.lever_upper_rad, out.lever_lower_rad]), np.zeros(0),
+                       np.zeros(1))
+
+    def restoring_stiffness(self, displacement_rad: float = 1e-3) -> np.ndarray:
+        """K [N·m/rad] at the current state, the motors held: −Δτ/Δq of the true joint's
+        cables and weight over ±`displacement_rad`."""
+        joint, phi = self.params.joint, self.motors.position_rad
+        torque = [float(joint.net_torque(*phi, self._q + side * displacement_rad))
+                  for side in (1.0, -1.0)]
+        return np.array([[-(torque[0] - torque[1]) / (2.0 * displacement_rad)]])
+
+    def stiffness_probe(self, probe_nm: float = 0.005, max_settle_steps: int = 3000,
+                        slice_steps: int = 200):
+        """K as a bench measures it, motors held: the static angles under ±`probe_nm`
+        (no friction), K = 2·probe / Δq (a generator, as MuJoCo's; one slice here)."""
+        joint, phi = self.params.joint, self.motors.position_rad
+        ends = [joint.equilibrium(*phi, side * probe_nm) for side in (1.0, -1.0)]
+        yield 0
+        return np.array([[2.0 * probe_nm / (ends[0] - ends[1])]])
+
+    def object_pose(self):
+        return None

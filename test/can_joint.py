@@ -1,4 +1,6 @@
-"""The joint on a virtual CAN bus: two VirtualEpos4 move the motors, the plant does the rest.
+"""For the tests: the joint on a virtual CAN bus, two VirtualEpos4 moving the motors and the
+analytic plant's link physics doing the rest, in a thread of its own (what a test of the
+driver alone runs against, without the plant node).
 
 The drives' motor positions drive the sim's link physics at 1 kHz; the potentiometers are
 wired to the drives' analog inputs (as on the bench: lever_upper and finger_joint on the
@@ -13,11 +15,14 @@ import threading
 import time
 
 import can
+import numpy as np
 
 from vsa_ros.epos4.motor_load import MotorLoad
 from vsa_ros.epos4.virtual_drive import VirtualEpos4
 from vsa_ros.pacing import wait_next
-from vsa_ros.sim.plant import PlantParams, PlantState, PotAdc, readout, step_link
+from vsa_ros.sensing.params import JOINT_POT_OFFSET_V, LEVER_POT_OFFSET_V, POT_VOLTS_PER_RAD
+from vsa_ros.sim.plant import PlantParams, PlantState, readout, step_link
+from vsa_ros.sim.pots import PotAdc
 
 __all__ = ['VirtualCanJoint']
 
@@ -38,7 +43,9 @@ class VirtualCanJoint:
         self.lower = VirtualEpos4(self._buses[1], lower_node, encoder_pulses=encoder_pulses)
         self.state = PlantState()
         self.external_torque_nm = 0.0
-        self._adc = PotAdc(plant.pots, seed=seed)
+        self._adc = PotAdc(('lever_upper', 'lever_lower', 'finger_joint'),
+                           [POT_VOLTS_PER_RAD] * 3,
+                           [LEVER_POT_OFFSET_V, LEVER_POT_OFFSET_V, JOINT_POT_OFFSET_V], seed=seed)
         self._running = False
         self._thread: threading.Thread | None = None
         self._lock = threading.Lock()
@@ -63,12 +70,11 @@ class VirtualCanJoint:
             k += 1
             if k % pot_every == 0:           # ADC at 200 Hz
                 truth = readout(self.plant, state)
-                volts = self._adc.sample({'lever_upper': truth.lever_upper_rad,
-                                          'lever_lower': truth.lever_lower_rad,
-                                          'finger_joint': state.position_rad})
-                self.upper.set_analog_input(1, volts['lever_upper'])
-                self.upper.set_analog_input(2, volts['finger_joint'])
-                self.lower.set_analog_input(1, volts['lever_lower'])
+                lever_u, lever_l, joint = self._adc.sample(np.array([
+                    truth.lever_upper_rad, truth.lever_lower_rad, state.position_rad]))
+                self.upper.set_analog_input(1, lever_u)
+                self.upper.set_analog_input(2, joint)
+                self.lower.set_analog_input(1, lever_l)
                 self.upper.set_load(self._load.shaft_torque_nm(truth.tension_upper_n))
                 self.lower.set_load(self._load.shaft_torque_nm(truth.tension_lower_n))
             next_t = wait_next(next_t, dt)
