@@ -44,10 +44,12 @@ import time
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(60 + os.getpid() % 40))
 
-from vsa_ros.cli.calibration_check import (  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test' / 'system'))
+from calibration_check import (  # noqa: E402
     hand_stiffness_errors_pct,
     true_stiffness_errors_pct,
 )
+
 from vsa_ros.experiment import plan_runs, SHORT_PROTOCOL  # noqa: E402
 from vsa_ros.model.params import build_joint, mechanism_values  # noqa: E402
 from vsa_ros.paths import config_file  # noqa: E402

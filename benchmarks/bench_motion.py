@@ -90,7 +90,8 @@ class Joint:
     def __init__(self, feedforward: bool) -> None:
         self.folder = _config(feedforward)
         self.proc = subprocess.Popen(
-            [sys.executable, '-m', 'vsa_ros.nodes.bringup', 'sim', '--namespace', 'motion',
+            [sys.executable, '-m', 'vsa_ros.nodes.entry', 'bringup', 'sim', '--namespace',
+             'motion',
              '--config-dir', str(self.folder)], stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL)
         self.client = JointClient('/motion', name='bench_motion')

@@ -1,6 +1,6 @@
 """Recorder benchmark: lossless message rate from another process, CPU, bag bytes/message.
 
-The recorder runs as its own process (``python -m vsa_ros.nodes.recorder``) recording
+The recorder runs as its own process (``python -m vsa_ros.nodes.entry recorder``) recording
 four Float64 topics; this process publishes to them at increasing aggregate rates for a
 few seconds each, then stops the recorder with SIGINT and counts what is in the bag.
 Last line: one JSON object (recorder_msgs_per_s_lossless, cpu_pct_per_1k_msgs,
@@ -34,7 +34,7 @@ SECONDS = 3.0
 
 def run(rate: int, out: Path, node) -> tuple[int, int, float, int]:
     proc = subprocess.Popen(
-        [sys.executable, '-m', 'vsa_ros.nodes.recorder', '--ros-args', '-p',
+        [sys.executable, '-m', 'vsa_ros.nodes.entry', 'recorder', '--ros-args', '-p',
          f'output_dir:={out}', '-p', f'experiment:=rate{rate}', '-p',
          'topics:=[' + ','.join(f'/{t}' for t in TOPICS) + ']', '-p',
          'discovery_period_s:=0.1'], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

@@ -29,7 +29,8 @@ from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
-from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve, solve_setpoint  # noqa
+from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve  # noqa: E402
+from vsa_ros.model.build import joint_model  # noqa: E402
 from vsa_ros.nodes.joint_client import JointClient  # noqa: E402
 from vsa_ros.sim.plant import PlantParams, PlantState, step  # noqa: E402
 
@@ -38,12 +39,11 @@ SAMPLES = 300
 
 def sim_realtime_factor(seconds: float = 5.0) -> float:
     params = PlantParams(AntagonisticJoint(MechanismCurve.from_geometry(BUILT_LEVER)))
-    sp = solve_setpoint(params.joint, 0.5, 0.1)
+    upper, lower = joint_model(params.joint).solve([0.1], [0.5]).motor_rad.tolist()
     state, n = PlantState(), int(seconds / params.step_s)
     start = time.perf_counter()
     for i in range(n):
-        state = step(params, state, sp.motor_upper_rad, sp.motor_lower_rad,
-                     0.01 if i % 2000 > 1000 else 0.0)
+        state = step(params, state, upper, lower, 0.01 if i % 2000 > 1000 else 0.0)
     return seconds / (time.perf_counter() - start)
 
 
@@ -51,7 +51,7 @@ def main() -> None:
     factor = sim_realtime_factor()
     print(f'plant stepping headless at 1 kHz: {factor:.1f}x real time')
 
-    proc = subprocess.Popen([sys.executable, '-m', 'vsa_ros.nodes.bringup', 'sim',
+    proc = subprocess.Popen([sys.executable, '-m', 'vsa_ros.nodes.entry', 'bringup', 'sim',
                              '--namespace', 'bench', '--ros-args', '-p', 'commander:rate_hz:=1.0'],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     rclpy.init()

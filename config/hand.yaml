@@ -1,6 +1,6 @@
 # The hand of the thesis' next step (§5.3): three fingers of three antagonistic joints,
 # nine lever mechanisms, 18 motors. One description feeds the coupled model
-# (vsa_ros.hand.finger), the MuJoCo model generated from it (vsa_ros.description.mjcf) and the
+# (vsa_ros.model.coupled), the MuJoCo model generated from it (vsa_ros.description.mjcf) and the
 # nodes (parameter hand_file). Lengths in m, masses in kg, angles in rad.
 #
 # Joint convention as the single joint (DESIGN §3): q = 0 with the link straight along its

@@ -3,9 +3,10 @@
 
 The node set of ``vsa-bringup DESCRIPTION sim|hardware`` (which this environment uses,
 having no launch_ros), from the same plan (`vsa_ros.launch_plan.launch_nodes`): the
-joint (the default) starts sim_plant, pot_sensor and commander, or the epos4_driver of
-config/hardware.yaml in place of sim_plant with use_sim:=false; a finger or the hand starts
-hand_sim (MuJoCo), or the drivers of its drive plan and hand_pots, and hand_commander.
+same parts for every description: the plant (or, with use_sim:=false, the drivers of its
+drive plan), the pots node and the commander, named as its `nodes` files say (the joint's
+sim_plant, pot_sensor, commander; a finger's and the hand's hand_sim, hand_pots,
+hand_commander).
 ``namespace`` ('': the description's own, /vsa for the joint) puts the topics under it;
 ``routing`` picks a cable routing of the description; ``plant:=mujoco`` runs the joint in
 MuJoCo; ``drivers:=false`` leaves the drivers to another process (``vsa-bringup hand

@@ -12,8 +12,9 @@ from pathlib import Path
 import numpy as np
 
 from vsa_ros.description.description import check_drive_plan, Description
+from vsa_ros.params import node_name
 
-__all__ = ['MODE_PARTS', 'LaunchNode', 'launch_nodes', 'node_name', 'parts_of',
+__all__ = ['MODE_PARTS', 'LaunchNode', 'launch_nodes', 'parts_of',
            'finger_buses', 'drive_plan_file', 'checked_plan', 'drive_positions',
            'analog_inputs', 'motor_loads']
 
@@ -34,23 +35,6 @@ class LaunchNode:
     files: tuple[str, ...]
     parameters: dict[str, object]
     part: str = ''
-
-
-def node_name(parameter_file: str, config_dir: Path | None = None) -> str:
-    """The node a parameter file is for (its one ``/**/<node>`` block).
-
-    Raises:
-        ValueError: no such block, or several.
-    """
-    import yaml
-
-    from vsa_ros.paths import config_file
-    path = config_dir / parameter_file if config_dir else config_file(parameter_file)
-    names = [key.rsplit('/', 1)[-1] for key in yaml.safe_load(path.read_text(encoding='utf-8'))
-             if key.startswith('/**/')]
-    if len(names) != 1:
-        raise ValueError(f'{path}: names {names or "no"} node(s); one /**/<node> block expected')
-    return names[0]
 
 
 def launch_nodes(hand: Description, use_sim: bool, *, drivers: bool = True,

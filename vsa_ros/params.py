@@ -16,7 +16,7 @@ import math
 from pathlib import Path
 
 __all__ = ['check_known', 'closest_name', 'did_you_mean', 'misspelt_names', 'ParamSpec',
-           'ParameterError', 'Value', 'float_spec', 'node_file_values']
+           'ParameterError', 'Value', 'float_spec', 'node_file_values', 'node_name']
 
 Value = float | int | str | bool | list[str]
 
@@ -116,6 +116,23 @@ def misspelt_names(given: Iterable[str], declared: Sequence[str]) -> list[tuple[
         elif close := closest_name(name, plain, cutoff=0.85):
             out.append((name, close))
     return out
+
+
+def node_name(parameter_file: str, config_dir: Path | None = None) -> str:
+    """The node a parameter file is for (its one ``/**/<node>`` block).
+
+    Raises:
+        ValueError: no such block, or several.
+    """
+    import yaml
+
+    from vsa_ros.paths import config_file
+    path = config_dir / parameter_file if config_dir else config_file(parameter_file)
+    names = [key.rsplit('/', 1)[-1] for key in yaml.safe_load(path.read_text(encoding='utf-8'))
+             if key.startswith('/**/')]
+    if len(names) != 1:
+        raise ValueError(f'{path}: names {names or "no"} node(s); one /**/<node> block expected')
+    return names[0]
 
 
 def node_file_values(path, nodes: Sequence[str], lines: dict[str, int] | None = None

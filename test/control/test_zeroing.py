@@ -7,27 +7,23 @@ import pytest
 
 from vsa_ros.commissioning.zeroing import motor_zero
 from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve, ModelError
+from vsa_ros.model.build import joint_model
 
 
 @pytest.fixture(scope='module')
 def joint():
-    return AntagonisticJoint(MechanismCurve.from_geometry(BUILT_LEVER))
+    return joint_model(AntagonisticJoint(MechanismCurve.from_geometry(BUILT_LEVER)))
 
 
-@pytest.mark.parametrize('side', ['upper', 'lower'])
-def test_recovers_the_offset(joint, side):
-    true_zero, phi, q = 12.345, 1.1, 0.2           # drive counts from an arbitrary origin
-    d_u, d_l = joint.cable_deflections(phi, phi, q)
-    lever = joint.curve.lever_angle(np.array(d_u if side == 'upper' else d_l))
-    assert motor_zero(joint, side, true_zero + phi, float(lever), q) == pytest.approx(
-        true_zero, abs=1e-6)
+def test_recovers_the_offset_of_both_motors(joint):
+    true_zero, phi, q = np.array([12.345, -3.21]), np.array([1.1, 1.1]), [0.2]
+    levers = joint.lever_angles(joint.deflections(phi, q))   # drive counts: any origin
+    assert motor_zero(joint, true_zero + phi, levers, q) == pytest.approx(true_zero, abs=1e-6)
 
 
 def test_slack_lever_cannot_zero(joint):
-    with pytest.raises(ModelError, match='wind the cable'):
-        motor_zero(joint, 'upper', 0.0, math.radians(1.0), 0.0)
-    with pytest.raises(ValueError, match='side'):
-        motor_zero(joint, 'middle', 0.0, 0.5, 0.0)
+    with pytest.raises(ModelError, match='motor_lower.lever_angle=0.01745.*wind the cable'):
+        motor_zero(joint, [0.0, 0.0], [0.5, math.radians(1.0)], [0.0])
 
 
 def test_a_reading_that_moved_while_averaged_is_named():

@@ -38,10 +38,9 @@ def test_beyond_travel_raises_unless_extrapolating(curve):
     beyond = curve.max_deflection_m * 1.01
     with pytest.raises(ModelError, match='deflection'):
         curve.tension(np.array([beyond]))
-    end = curve.point(curve.max_deflection_m)
+    end_tension, end_slope, _ = curve.values(curve.max_deflection_m)
     extended = curve.tension(np.array([beyond]), extrapolate=True)[0]
-    assert extended == pytest.approx(end.tension_n + end.stiffness_n_per_m
-                                     * (beyond - curve.max_deflection_m))
+    assert extended == pytest.approx(end_tension + end_slope * (beyond - curve.max_deflection_m))
 
 
 def test_nan_deflection_raises(curve):
@@ -77,11 +76,15 @@ def test_inverse_tension(curve):
         curve.deflection_at_tension(-1.0)
 
 
-def test_scalar_path_matches_vector_path(curve):
-    for d in (1e-4, 0.013, 0.0411, curve.max_deflection_m):
-        p = curve.point(d)
-        assert p.tension_n == pytest.approx(float(curve.tension(np.array([d]))[0]), rel=1e-12)
-        assert p.stiffness_n_per_m == pytest.approx(float(curve.stiffness(np.array([d]))[0]),
-                                                    rel=1e-12)
-    with pytest.raises(ModelError):
-        curve.point(curve.max_deflection_m * 2)
+def test_scalar_and_array_paths_match_the_vector_path(curve):
+    """`values` (the solver's and plant's floats) and `values_array` (the solver's arrays)
+    are the spline and its derivatives, as `tension` and `stiffness` are."""
+    ds = np.array([1e-4, 0.013, 0.0411, curve.max_deflection_m])
+    arrays = curve.values_array(ds)
+    for i, d in enumerate(ds.tolist()):
+        t, k, c = curve.values(d)
+        assert t == pytest.approx(float(curve.tension(np.array([d]))[0]), rel=1e-12)
+        assert k == pytest.approx(float(curve.stiffness(np.array([d]))[0]), rel=1e-12)
+        assert (t, k, c) == pytest.approx((arrays[0][i], arrays[1][i], arrays[2][i]), rel=1e-12)
+    assert curve.values(0.0013)[2] == pytest.approx(
+        (curve.values(0.0013 + 1e-7)[1] - curve.values(0.0013 - 1e-7)[1]) / 2e-7, rel=1e-4)

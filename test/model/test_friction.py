@@ -9,11 +9,11 @@ import pytest
 from vsa_ros.model import (
     AntagonisticJoint,
     BUILT_LEVER,
-    estimate_joint,
     Friction,
     MechanismCurve,
     ModelError,
 )
+from vsa_ros.model.build import joint_model
 
 CURVE = MechanismCurve.from_geometry(BUILT_LEVER)
 
@@ -35,11 +35,12 @@ def test_band_grows_with_the_cable_tensions():
 def test_estimate_carries_the_band():
     joint = _joint(Friction(coulomb_nm=2e-3, tension_ratio=0.005))
     sp = solve_joint(joint, 0.5, 0.0)
-    psi = CURVE.lever_angle(np.array([sp.deflection_upper_m, sp.deflection_lower_m]))
-    est = estimate_joint(joint, psi[0], psi[1], 0.0)
-    expected = 2e-3 + 0.005 * joint.joint_radius_m * (est.tension_upper_n + est.tension_lower_n)
-    assert float(est.torque_band_nm) == pytest.approx(expected)
-    assert float(estimate_joint(_joint(), psi[0], psi[1], 0.0).torque_band_nm) == 0.0
+    deflections = np.array([sp.deflection_upper_m, sp.deflection_lower_m])
+    psi = CURVE.lever_angle(deflections)
+    _, _, band = joint_model(joint).estimate(psi, [0.0])
+    expected = 2e-3 + 0.005 * joint.joint_radius_m * CURVE.tension(deflections).sum()
+    assert float(band[0]) == pytest.approx(expected)
+    assert float(joint_model(_joint()).estimate(psi, [0.0])[2][0]) == 0.0
 
 
 def test_loading_and_unloading_branches_straddle_the_frictionless_rest():

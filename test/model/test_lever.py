@@ -4,13 +4,13 @@ import math
 
 import numpy as np
 import pytest
+from thesis_reference import thesis_lever_static_analysis, thesis_objective
 
 from vsa_ros.model import lever as lever_module
 from vsa_ros.model.errors import ModelError
 from vsa_ros.model.geometry import BUILT_LEVER, LeverGeometry, UNCONSTRAINED_LEVER
 from vsa_ros.model.lever import lever_state, sweep_lever, taut_angle_deg
 from vsa_ros.model.objective import band_objective
-from vsa_ros.model.reference import thesis_lever_static_analysis, thesis_objective
 
 PRETENSIONED = BUILT_LEVER.replace(pretension=0.0744, spring_length=0.508)
 

@@ -26,6 +26,26 @@ def test_ament_index_layout_under_the_prefix():
         assert exe.is_file() and os.access(exe, os.X_OK), exe
 
 
+def test_every_executable_and_console_script_is_the_entrys():
+    """One entry for all: each lib/vsa_ros/<node> is a node class in entry.NODES, each
+    bin/vsa-<program> one of entry.PROGRAMS (through the entry's signal handling)."""
+    import importlib
+
+    from rclpy.node import Node
+
+    from vsa_ros.nodes import entry
+    assert sorted(p.name for p in (PREFIX / 'lib/vsa_ros').iterdir()) == sorted(entry.NODES)
+    for target in entry.NODES.values():
+        module, name = target.split(':')
+        assert issubclass(getattr(importlib.import_module(f'vsa_ros.nodes.{module}'), name),
+                          Node), target
+    for name, (module, _) in entry.PROGRAMS.items():
+        script = (PREFIX / f'bin/vsa-{name}').read_text()
+        assert f'from vsa_ros.nodes.entry import {name}' in script, script
+        assert getattr(entry, name).args == (module,)
+        assert callable(importlib.import_module(module).main)
+
+
 def test_ament_index_finds_the_package(monkeypatch):
     from ament_index_python.packages import get_package_prefix, get_package_share_directory
     monkeypatch.setenv('AMENT_PREFIX_PATH', str(PREFIX))

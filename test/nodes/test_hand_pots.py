@@ -14,7 +14,7 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from vsa_ros.nodes.hand_pots import HandPotsNode
+from vsa_ros.nodes.pot_sensor import HandPotsNode
 from vsa_ros.params import ParameterError
 from vsa_ros.sensing.params import JOINT_POT_OFFSET_V, LEVER_POT_OFFSET_V, POT_VOLTS_PER_RAD
 

@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 
 from vsa_ros.description.description import description_path, load_description
-from vsa_ros.launch_plan import launch_nodes, MODE_PARTS, node_name
+from vsa_ros.launch_plan import launch_nodes, MODE_PARTS
+from vsa_ros.params import node_name
 
 LAUNCH = Path(__file__).resolve().parents[2] / 'launch' / 'vsa.launch.py'
 HAND_LAUNCH = LAUNCH.parent / 'hand.launch.py'

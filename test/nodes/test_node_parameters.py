@@ -7,8 +7,8 @@ from rclpy.parameter import Parameter
 
 from vsa_ros.control.params import COMMANDER_PARAMS
 from vsa_ros.nodes.commander import CommanderNode
+from vsa_ros.nodes.plant import SimPlantNode
 from vsa_ros.nodes.pot_sensor import PotSensorNode
-from vsa_ros.nodes.sim_plant import SimPlantNode
 from vsa_ros.params import ParameterError
 
 

@@ -64,7 +64,7 @@ def test_slot_travel_limits_the_lever_angle_parameter():
 
 def test_sim_node_runs_a_slot_from_a_path_file(tmp_path):
     from vsa_ros.model.slot import generate_path, save_path_csv
-    from vsa_ros.nodes.sim_plant import SimPlantNode
+    from vsa_ros.nodes.plant import SimPlantNode
     geometry = build_joint(_values()).curve.geometry
     save_path_csv(generate_path(geometry), tmp_path / 'path.csv')
     ctx = rclpy.Context()

@@ -16,8 +16,8 @@ from sensor_msgs.msg import JointState
 
 from vsa_ros.nodes.commander import CommanderNode
 from vsa_ros.nodes.joint_client import JointClient
+from vsa_ros.nodes.plant import SimPlantNode
 from vsa_ros.nodes.pot_sensor import PotSensorNode
-from vsa_ros.nodes.sim_plant import SimPlantNode
 
 CONFIG = Path(__file__).resolve().parents[2] / 'config'
 FILES = ('mechanism.yaml', 'sim.yaml', 'pot_sensor.yaml', 'commander.yaml')

@@ -8,9 +8,9 @@ from pathlib import Path
 import subprocess
 import sys
 
+from calibration_check import true_stiffness_errors_pct
 import pytest
 
-from vsa_ros.cli.calibration_check import true_stiffness_errors_pct
 from vsa_ros.model.params import mechanism_values
 from vsa_ros.sim.params import sim_truth_values
 from vsa_ros.sim.truth import write_truth_files

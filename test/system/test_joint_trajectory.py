@@ -24,10 +24,10 @@ def joint():
 def _send(joint, times, columns, velocities=None):
     """Publish a trajectory; returns the id the commander gives it (ids count up)."""
     core = joint.nodes['commander'].core
-    before = core._last_id
+    before = core.last_trajectory_id
     joint.probe.trajectories.publish(make_trajectory(times, columns, velocities))
-    assert joint.wait_until(lambda: core._last_id > before, 2.0)
-    return core._last_id
+    assert joint.wait_until(lambda: core.last_trajectory_id > before, 2.0)
+    return core.last_trajectory_id
 
 
 def _states(joint, tid, final, timeout=10.0):

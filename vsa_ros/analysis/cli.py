@@ -72,7 +72,3 @@ def main(argv: list[str] | None = None) -> int:
         print(f'vsa-analyze: error: {exc}', file=sys.stderr)
         return 2
     return 0
-
-
-if __name__ == '__main__':
-    sys.exit(main())

@@ -8,7 +8,7 @@ and single-sided runs (``single_sided_*.csv`` of ``vsa-experiment single-sided``
 (`vsa_ros.calibration.fit`) and writes the overlay (`overlay`). ``--json`` prints one
 object: per fitted key ``{"value", "std"}``, ``rms_residual_before`` /
 ``rms_residual_after`` (torque, N·m) and ``unidentifiable``. Runs on joints of a
-description in MuJoCo (``vsa-experiment --description D --joint J``) fit each joint's
+description (``vsa-experiment --description D --joint J``) fit each joint's
 mechanism with the coupled model (`calibration.coupled`) and write a calibrated copy of
 the description to ``--out`` (its mechanism files beside it; the commander takes it as
 ``hand_file``); ``--json`` then gives one such object per joint. Exit 0 done, 1 nothing
@@ -65,7 +65,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         bags, csvs = _inputs(args.inputs)
         runs = [read_run(b) for b in bags]
-        coupled = [r for r in runs if r.settings.get('plant', 'analytic') != 'analytic']
+        coupled = [r for r in runs if _per_joint(r.settings.get('description', 'joint'))]
         if coupled:
             if len(coupled) < len(runs) or csvs:
                 raise ValueError('runs of the single joint (or single-sided runs) and of a '
@@ -109,6 +109,14 @@ def _print_result(cal, prefix: str = '', width: int = 34) -> None:
         print(f'{prefix}{key:{width}s} not identifiable: {why}')
 
 
+def _per_joint(description: str) -> bool:
+    """Whether a description's joints have parameters of their own (under each one's topic
+    folder), which a calibrated copy of it carries; the single joint's are its mechanism
+    file's plain ones, which the overlay gives, on either plant."""
+    from vsa_ros.description.description import description_path, load_description
+    return load_description(description_path(description)).labelled
+
+
 def _calibrate_description(runs, args) -> int:
     """Each joint of the description the runs name, distal first; the calibrated copy."""
     from vsa_ros.calibration import CalibrationError
@@ -137,7 +145,3 @@ def _calibrate_description(runs, args) -> int:
         _print_result(cal, f'{joint:14s} ', 30)
     print(f'wrote {out} (hand_file of the commander)')
     return 0
-
-
-if __name__ == '__main__':
-    sys.exit(main())

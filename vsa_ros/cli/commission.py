@@ -35,9 +35,9 @@ def load_plan(name: str, hardware: Path | None, pots: Path | None):
     ParameterError, ValueError."""
     from vsa_ros.description.description import description_path
     from vsa_ros.epos4.params import analog_wiring
-    from vsa_ros.launch_plan import checked_plan, drive_plan_file, node_name
+    from vsa_ros.launch_plan import checked_plan, drive_plan_file
     from vsa_ros.model.build import model_from_file
-    from vsa_ros.params import node_file_values
+    from vsa_ros.params import node_file_values, node_name
     from vsa_ros.paths import config_file
     from vsa_ros.sensing.params import build_calibrations, pot_channel_specs, POT_SENSOR_PARAMS
     hand = model_from_file(description_path(name))
@@ -139,9 +139,9 @@ def why_not_move(buses, findings, *, travel_rad: float, yes: bool, survey_only: 
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    name, argv = (argv[0], argv[1:]) if argv[:1] and not argv[0].startswith('-') \
-        else ('joint', argv)
-    prog = 'vsa-commission' + ('' if name == 'joint' else f' {name}')
+    named = bool(argv[:1]) and not argv[0].startswith('-')
+    name, argv = (argv[0], argv[1:]) if named else ('joint', argv)
+    prog = 'vsa-commission' + (f' {name}' if named else '')
     parser = argparse.ArgumentParser(prog=prog, description=__doc__.split('\n\n')[1])
     parser.add_argument('--hardware', type=Path, help="the drive plan (default: the "
                         "description's, config/hardware.yaml for the joint)")
@@ -229,7 +229,3 @@ def main(argv: list[str] | None = None) -> int:
     fails = sum(x.level == 'fail' for x in findings)
     print(f'{prog}: {verdict}: {fails} of {len(findings)} failed; report {args.report}')
     return 1 if fails else 0
-
-
-if __name__ == '__main__':
-    sys.exit(main())

@@ -275,7 +275,3 @@ def main(argv: list[str] | None = None) -> int:
     if message:
         print(message, file=sys.stdout if code == OK else sys.stderr)
     return code
-
-
-if __name__ == '__main__':
-    sys.exit(main())

@@ -7,9 +7,9 @@
    the load step) and the torque estimate vs the true load.
 3. Runs the shortened thesis stiffness experiment (``vsa-experiment stiffness --short``),
    one bag per run, and analyses the bags (``vsa-analyze``): report, CSV and figures.
-Finishes by itself in about two minutes. ``vsa-demo DESCRIPTION`` (``finger``, ``hand``,
-``joint --plant mujoco``, a description file): that description in MuJoCo
-(`vsa_ros.cli.description_demo`; the hand grasps the cylinder).
+Finishes by itself in about two minutes. ``vsa-demo DESCRIPTION`` (``joint``, ``finger``,
+``hand``, a description file): that description in MuJoCo (`vsa_ros.cli.description_demo`;
+the hand grasps the cylinder).
 """
 
 from __future__ import annotations
@@ -20,8 +20,6 @@ import json
 import math
 import os
 from pathlib import Path
-import signal
-import subprocess
 import sys
 import time
 
@@ -107,12 +105,9 @@ def _experiment(out: Path, namespace: str) -> list[Path]:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    named = bool(argv) and not argv[0].startswith('-')
-    name, rest = (argv[0], argv[1:]) if named else ('joint', argv)
-    if name != 'joint' or any(a.startswith('--plant') for a in rest):
+    if argv and not argv[0].startswith('-'):     # a description named: its MuJoCo demo
         from vsa_ros.cli import description_demo
-        return description_demo.main(name, rest)
-    argv = rest
+        return description_demo.main(argv[0], argv[1:])
     parser = argparse.ArgumentParser(prog='vsa-demo', description=__doc__.split('\n')[0])
     parser.add_argument('--out', type=Path, default=Path('demo_output'),
                         help='where bags, reports and figures go (demo_output/)')
@@ -145,9 +140,9 @@ def _setpoint_table(args) -> int:
     from vsa_ros.nodes.joint_client import JointClient
     from vsa_ros.nodes.spinner import Spinner
     print(f'\n== simulated joint: vsa-bringup sim --namespace {args.namespace} ==', flush=True)
-    bringup = subprocess.Popen(
-        [sys.executable, '-m', 'vsa_ros.nodes.bringup', 'sim', '--namespace', args.namespace],
-        stdout=open(args.out / 'bringup.log', 'w'), stderr=subprocess.STDOUT)
+    from vsa_ros.cli.bringup_child import BringupChild
+    bringup = BringupChild(['sim', '--namespace', args.namespace],
+                           open(args.out / 'bringup.log', 'w'))
     try:
         with Spinner(lambda context: JointClient('/' + args.namespace, name='demo',
                                                  sim_time=True, context=context)) as client:
@@ -157,11 +152,7 @@ def _setpoint_table(args) -> int:
                 return 1
             rows = _run_scenario(client, SCENARIO)
     finally:
-        bringup.send_signal(signal.SIGINT)
-        try:
-            bringup.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            bringup.kill()
+        bringup.stop(timeout_s=20.0)
     table = _table(rows)
     (args.out / 'demo_report.md').write_text(
         '# vsa-demo: simulated joint\n\n' + table + '\n', encoding='utf-8')
@@ -175,7 +166,3 @@ def _setpoint_table(args) -> int:
           f'estimate {worst_t:.1f} %; {time.monotonic() - started:.0f} s. Report: '
           f'{args.out}/demo_report.md')
     return 0 if math.isfinite(worst_q) else 1
-
-
-if __name__ == '__main__':
-    sys.exit(main())

@@ -25,8 +25,6 @@ import argparse
 import json
 import os
 from pathlib import Path
-import signal
-import subprocess
 import sys
 import time
 
@@ -167,23 +165,16 @@ def main(name: str, argv: list[str]) -> int:
     started = time.monotonic()
     command = [name, 'sim', '--plant', 'mujoco', '--namespace', args.namespace, '--record',
                '--bag-dir', str(out / 'bags')]
-    from vsa_ros.cli.experiment_session import pace_file
+    from vsa_ros.cli.bringup_child import BringupChild, pace_file
     pace = pace_file(out, args.realtime_factor)
     print(f'== {label}: vsa-bringup {" ".join(command)} ==', flush=True)
-    bringup = subprocess.Popen(
-        [sys.executable, '-m', 'vsa_ros.nodes.bringup', *command,
-         *(['--ros-args', '--params-file', str(pace)] if pace else [])],
-        stdout=open(out / 'bringup.log', 'w'), stderr=subprocess.STDOUT)
+    bringup = BringupChild(command, open(out / 'bringup.log', 'w'), [pace] if pace else [])
     try:
         return _drive(args, out, label, hand, started)
     finally:                      # whatever happened: the description's processes stop
         if pace is not None:
             pace.unlink(missing_ok=True)
-        bringup.send_signal(signal.SIGINT)
-        try:
-            bringup.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            bringup.kill()
+        bringup.stop()
 
 
 def _drive(args: argparse.Namespace, out: Path, label: str, hand, started: float) -> int:
@@ -376,7 +367,3 @@ def _report_text(report: dict, tables: dict[str, str], pictures: Pictures, grasp
     else:
         lines += [f'No pictures: this machine cannot render offscreen ({pictures.reason}).']
     return '\n'.join(lines) + '\n'
-
-
-if __name__ == '__main__':
-    sys.exit(main(sys.argv[1] if len(sys.argv) > 1 else 'hand', sys.argv[2:]))

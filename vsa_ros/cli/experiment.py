@@ -249,7 +249,7 @@ def _single_sided(args) -> int:
     truth = curve if args.operator else true_joint(args).curve
     rows = []
     masses = np.arange(args.increment_g, args.max_g + 1e-9, args.increment_g) / 1000.0
-    t_max = min(c.point(c.max_deflection_m).tension_n for c in (curve, truth))
+    t_max = min(c.values(c.max_deflection_m)[0] for c in (curve, truth))
     for mass in masses:
         force = mass * GRAVITY
         if force > t_max:
@@ -288,7 +288,3 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, RuntimeError, FileNotFoundError) as exc:
         print(f'vsa-experiment: error: {exc}', file=sys.stderr)
         return 2
-
-
-if __name__ == '__main__':
-    sys.exit(main())

@@ -10,8 +10,6 @@ import contextlib
 import json
 import os
 from pathlib import Path
-import signal
-import subprocess
 import sys
 
 __all__ = ['STEP_TOPIC', 'Session', 'recording', 'mark_step', 'run_with_session',
@@ -25,6 +23,7 @@ class Session:
     `args.joint_target` (an `ExperimentTarget`: the single joint, or a description's)."""
 
     def __init__(self, args) -> None:
+        from vsa_ros.cli.bringup_child import BringupChild
         from vsa_ros.nodes.joint_client import JointClient
         from vsa_ros.nodes.spinner import Spinner
         self.namespace = '/' + args.namespace.strip('/')
@@ -36,14 +35,11 @@ class Session:
         self.sim_time = not (getattr(args, 'operator', False) or getattr(args, 'hardware', False)
                              or args.wall_clock)
         if not (args.connect or getattr(args, 'operator', False)):
-            log = open(args.out / f'bringup_{os.getpid()}.log', 'w')
-            extra = [a for f in [*args.params, *self._pace_file(args)]
-                     for a in ('--params-file', str(f))]
-            self.bringup = subprocess.Popen(
-                [sys.executable, '-m', 'vsa_ros.nodes.bringup', *self.target.bringup(),
-                 '--namespace', args.namespace, *([] if self.sim_time else ['--wall-clock']),
-                 *(['--ros-args', *extra] if extra else [])],
-                stdout=log, stderr=subprocess.STDOUT)
+            self.bringup = BringupChild(
+                [*self.target.bringup(), '--namespace', args.namespace,
+                 *([] if self.sim_time else ['--wall-clock'])],
+                open(args.out / f'bringup_{os.getpid()}.log', 'w'),
+                [*args.params, *self._pace_file(args)])
         channels = self.target.channels
         self.spinner = Spinner(lambda context: JointClient(
             self.namespace, name='experiment', sim_time=self.sim_time, channels=channels,
@@ -54,6 +50,7 @@ class Session:
 
     def _pace_file(self, args) -> list[Path]:
         """`pace_file` for `--realtime-factor`; removed at `close`."""
+        from vsa_ros.cli.bringup_child import pace_file
         self._pace = pace_file(args.out, args.realtime_factor)
         return [self._pace] if self._pace else []
 
@@ -62,22 +59,7 @@ class Session:
             self._pace.unlink(missing_ok=True)
         self.spinner.close()
         if self.bringup is not None:
-            self.bringup.send_signal(signal.SIGINT)
-            try:
-                self.bringup.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                self.bringup.kill()
-
-
-def pace_file(folder: Path, realtime_factor: float) -> Path | None:
-    """A parameter file giving the plant (either kind) `realtime_factor` (a node's value in
-    a file is not overridden by a global ``-p``); None at 1.0. The caller removes it."""
-    if realtime_factor == 1.0:
-        return None
-    path = folder / f'realtime_{os.getpid()}.yaml'
-    path.write_text(''.join(f'/**/{node}:\n  ros__parameters:\n    realtime_factor: '
-                            f'{float(realtime_factor)!r}\n' for node in ('sim_plant', 'hand_sim')))
-    return path
+            self.bringup.stop(timeout_s=20.0)
 
 
 @contextlib.contextmanager

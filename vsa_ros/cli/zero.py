@@ -6,13 +6,11 @@ motor_states for a second and prints, per motor, the ``zero_offset_inc`` that pu
 ("cable just taut at the zero-stiffness configuration") where the levers say it is. The
 drives' own positions are not touched.
 
-``vsa-zero hand`` does the same for the hand's 18 motors from its 27 pots (every cable's
-deflection from its lever, through the routing: `vsa_ros.commissioning.zeroing`, which
-the joint's two motors go through as well), for config/presets/hand_drives.yaml;
-``vsa-zero finger``
-(or any description, ``vsa-zero FILE.yaml``) for that description's motors and its drive
-plan, in its namespace; ``vsa-zero`` (``vsa-zero joint``) the joint's, for hardware.yaml,
-whichever plant runs it.
+``vsa-zero hand`` does the same for the hand's 18 motors from its 27 pots, ``vsa-zero
+finger`` (or any description, ``vsa-zero FILE.yaml``) for that description's motors and
+its drive plan, in its namespace; ``vsa-zero`` (``vsa-zero joint``) the joint's, for
+hardware.yaml, whichever plant runs it. One code for all: every cable's deflection from its
+lever, through the routing (`vsa_ros.commissioning.zeroing`).
 """
 
 from __future__ import annotations
@@ -53,10 +51,9 @@ def main(argv: list[str] | None = None) -> int:
     """``vsa-zero [DESCRIPTION]``: every drive's zero_offset_inc from the description's pots
     (the joint's 3 by default, the finger's 9, the hand's 27)."""
     argv = sys.argv[1:] if argv is None else argv
-    name, argv = (argv[0], argv[1:]) if argv[:1] and not argv[0].startswith('-') \
-        else ('joint', argv)
-    joint = name == 'joint'
-    prog = 'vsa-zero' + ('' if joint else f' {name}')
+    named = bool(argv[:1]) and not argv[0].startswith('-')
+    name, argv = (argv[0], argv[1:]) if named else ('joint', argv)
+    prog = 'vsa-zero' + (f' {name}' if named else '')
     parser = argparse.ArgumentParser(
         prog=prog,
         description=__doc__.split('\n')[0] + " (vsa-zero finger|hand|FILE: a description's)."
@@ -66,32 +63,30 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--seconds', type=float, default=1.0, help='averaging time')
     parser.add_argument('--timeout', type=float, default=10.0,
                         help=f"how long to wait for the {name}'s topics [s]")
-    if joint:
-        parser.add_argument('--mechanism', type=Path,
-                            help='mechanism YAML (default: installed)')
-    else:
-        parser.add_argument('--hand-file', type=Path, help=f'description file (default: the '
-                            f'installed {name})')
-        parser.add_argument('--routing', default='', help="cable routing ('': the file's own)")
+    parser.add_argument('--mechanism', type=Path, action='append', default=[],
+                        help='a parameter file the commander reads on top of the '
+                        "description's (mechanism.yaml, calibrated.yaml; repeatable)")
+    parser.add_argument('--hand-file', type=Path, help=f'description file (default: the '
+                        f'installed {name})')
+    parser.add_argument('--routing', default='', help="cable routing ('': the file's own)")
     parser.add_argument('--hardware', type=Path, help='driver file (encoder lines, gear '
                         "ratios, current offsets; default: the description's drives)")
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
-    from vsa_ros.commissioning.hand_zeroing import hand_motor_zero
+    from vsa_ros.commissioning.zeroing import motor_zero
     from vsa_ros.description.description import description_path
     from vsa_ros.epos4.params import epos4_driver_values
     from vsa_ros.epos4.units import AxisUnits
-    from vsa_ros.model.build import joint_model, model_from_file
+    from vsa_ros.model.build import believed_model
     from vsa_ros.model.errors import ModelError
-    from vsa_ros.model.params import joint_from_yaml
     from vsa_ros.params import ParameterError
     from vsa_ros.paths import config_file
-    try:   # the joint: the mechanism its commander believes (mechanism.yaml or --mechanism)
-        hand = joint_model(joint_from_yaml(args.mechanism)) if joint else \
-            model_from_file(args.hand_file or description_path(name), args.routing)
+    try:   # the mechanisms its commander believes (and --mechanism's on top)
+        hand = believed_model(str(args.hand_file or description_path(name)), args.routing,
+                              param_files=tuple(map(str, args.mechanism)))
         drives = epos4_driver_values(args.hardware or config_file(hand.description.drives))
-    except (OSError, ModelError, ParameterError) as exc:
+    except (OSError, ModelError, ParameterError, ValueError) as exc:
         print(f'{prog}: error: {exc}', file=sys.stderr)
         return 2
     args.namespace = args.namespace or hand.description.namespace
@@ -104,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
         m = _average('/' + args.namespace.strip('/'), args.seconds, args.timeout,
                      (*hand.joint_names, *levers, *hand.cable_names),
                      tuple(hand.cable_names))
-        zero = hand_motor_zero(hand, [m[c] for c in hand.cable_names], [m[n] for n in levers],
+        zero = motor_zero(hand, [m[c] for c in hand.cable_names], [m[n] for n in levers],
                                [m[j] for j in hand.joint_names])
     except (TimeoutError, ModelError) as exc:
         print(f'{prog}: error: {exc}'.replace('the joint running', f'the {name} running'),
@@ -119,7 +114,3 @@ def main(argv: list[str] | None = None) -> int:
         offset = units.zero_offset_inc + round(zero_rad * units.inc_per_rad)
         print(f'{cable}: {{zero_offset_inc: {offset}}}   # moves our 0 by {zero_rad:+.4f} rad')
     return 0
-
-
-if __name__ == '__main__':
-    sys.exit(main())

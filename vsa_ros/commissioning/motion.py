@@ -16,8 +16,8 @@ import time
 
 import numpy as np
 
-from vsa_ros.commissioning.hand_zeroing import hand_motor_zero
 from vsa_ros.commissioning.wiring import JointDiagnosis, JointPlan
+from vsa_ros.commissioning.zeroing import motor_zero
 from vsa_ros.epos4.cia402 import State
 from vsa_ros.epos4.network import BusConfig, Epos4Network
 from vsa_ros.model.coupled import CoupledModel
@@ -169,7 +169,7 @@ def zero_offsets(network: Epos4Network, hand: CoupledModel,
     volts = _average(network, [found[p] for p in pots], ZERO_AVERAGE_S)
     angles = {p: calibrations[p].angle(float(v)) for p, v in zip(pots, volts, strict=True)}
     motors = [network.drives[c] for c in d.cable_names]
-    zero = hand_motor_zero(hand, [m.status().position_rad for m in motors],
+    zero = motor_zero(hand, [m.status().position_rad for m in motors],
                            [angles[n] for n in d.lever_names],
                            [angles[j] for j in d.joint_names])
     return {c: m.units.zero_offset_inc + round(z * m.units.inc_per_rad)

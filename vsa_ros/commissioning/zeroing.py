@@ -1,9 +1,11 @@
-"""Motor zero offsets from the potentiometers (instead of from configuration).
+"""Motor zero offsets from the potentiometers (instead of from configuration), for every
+cable of a description at once (the single joint's two as the hand's 18). No ROS.
 
-Our motor angle 0 is "cable just taut at the zero-stiffness configuration". With the cable
-pulled in a little, the lever angle says how far: δ = δ(ψ), and δ_u = R_M φ_u − r_j q
-(δ_l = R_M φ_l + r_j q) gives the motor angle φ we are at, hence where 0 lies in the drive's
-own position. The drive's position is never modified: the offset is applied on our side.
+Our motor angle 0 is "cable just taut with every joint it crosses at 0". With the cables
+pulled in a little, each lever angle says its deflection δ_c, and δ = R_M φ − R q (R: the
+routing, every joint a cable crosses; δ_u = R_M φ_u − r_j q on the single joint) gives the
+motor angle φ_c we are at, hence where 0 lies in the drive's own position. The drives'
+positions are never modified: the offset is applied on our side.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ import math
 
 import numpy as np
 
-from vsa_ros.model.antagonistic import AntagonisticJoint
+from vsa_ros.model.coupled import CoupledModel
 from vsa_ros.model.errors import ModelError
 
 __all__ = ['motor_zero', 'check_still', 'MIN_LEVER_ANGLE_RAD', 'STILL_MOTOR_RAD',
@@ -39,27 +41,26 @@ def check_still(samples: Mapping[str, Sequence[float]], motors: Collection[str])
                              f'(more than {limit:g} rad): let it settle, then zero')
 
 
-def motor_zero(joint: AntagonisticJoint, side: str, raw_motor_rad: float,
-               lever_angle_rad: float, joint_angle_rad: float) -> float:
-    """The raw motor reading [rad at the output, drive position / inc_per_rad] of our 0.
+def motor_zero(model: CoupledModel, motor_rad: np.ndarray, lever_rad: np.ndarray,
+               position_rad: np.ndarray) -> np.ndarray:
+    """Where each motor's 0 lies in its present reading [rad at the output] (cable order):
+    add it to the drive's zero offset.
 
     Args:
-        joint: the joint model.
-        side: 'upper' or 'lower'.
-        raw_motor_rad: the drive's position now, converted without any offset.
-        lever_angle_rad: that side's lever angle now (pot_sensor).
-        joint_angle_rad: the joint angle now.
+        motor_rad: every motor's reading now (with the offsets the driver applies now).
+        lever_rad: every lever angle now (cable order: `<joint>_lever_<side>`).
+        position_rad: every joint angle now.
 
     Raises:
-        ModelError: the lever is not deflected enough, or the angle is out of travel.
+        ModelError: a lever not deflected enough to say where its cable is, or one outside
+            its travel (names the cable).
     """
-    if side not in ('upper', 'lower'):
-        raise ValueError(f'side={side!r}: must be upper or lower')
-    if not lever_angle_rad >= MIN_LEVER_ANGLE_RAD:
-        raise ModelError('lever_angle', lever_angle_rad,
+    levers = np.asarray(lever_rad, float)
+    slack = ~(levers >= MIN_LEVER_ANGLE_RAD)
+    if slack.any():
+        c = int(np.argmax(slack))
+        raise ModelError(f'{model.cable_names[c]}.lever_angle', float(levers[c]),
                          f'below {math.degrees(MIN_LEVER_ANGLE_RAD):.0f} deg: wind the cable in '
                          'until the lever moves, then zero')
-    deflection = joint.curve.deflection_at_lever_angle(lever_angle_rad)
-    r_q = joint.joint_radius_m * joint_angle_rad
-    phi = (deflection + r_q if side == 'upper' else deflection - r_q) / joint.motor_radius_m
-    return raw_motor_rad - phi
+    phi = model.motor_angles(model.deflections_from_levers(levers), position_rad)
+    return np.asarray(motor_rad, float) - phi

@@ -25,7 +25,7 @@ import queue
 import signal
 import threading
 
-__all__ = ['PlanJob', 'Planner', 'PendingPlan']
+__all__ = ['PlanJob', 'Planner']
 
 
 @dataclasses.dataclass(frozen=True)
@@ -42,34 +42,6 @@ class PlanJob:
             return self.run()
         except Exception as exc:  # noqa: BLE001 - the caller's finish reports it
             return exc
-
-
-class PendingPlan:
-    """The trajectory being planned (a commander has one at most): its id and request."""
-
-    def __init__(self) -> None:
-        self.trajectory_id: int | None = None
-        self.request: object = None
-
-    @property
-    def active(self) -> bool:
-        return self.trajectory_id is not None
-
-    def hold(self, trajectory_id: int, request: object) -> None:
-        self.trajectory_id, self.request = trajectory_id, request
-
-    def take(self, trajectory_id: int) -> object:
-        """Its request if `trajectory_id` is the one being planned (no longer pending
-        then), else None: a job overtaken by a setpoint or a newer trajectory."""
-        if trajectory_id != self.trajectory_id:
-            return None
-        request, self.trajectory_id, self.request = self.request, None, None
-        return request
-
-    def drop(self) -> int | None:
-        """It will not run: its id (None when nothing was pending)."""
-        dropped, self.trajectory_id, self.request = self.trajectory_id, None, None
-        return dropped
 
 
 def _serve(jobs: multiprocessing.connection.Connection,

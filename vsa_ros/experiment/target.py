@@ -5,7 +5,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 import dataclasses
-import functools
 from pathlib import Path
 
 import numpy as np
@@ -49,8 +48,9 @@ class ExperimentTarget:
         """Its finger as the description's commander believes it: its mechanism files'
         curves, radii, links and limits, then each parameter file (a calibrated.yaml) on
         top, as the commander reads them."""
-        return _finger_model(self.path, self.description.routing_name, self.finger,
-                             tuple(map(str, param_files)))
+        from vsa_ros.model.build import believed_model
+        return believed_model(str(self.path), self.description.routing_name, (self.finger,),
+                              tuple(map(str, param_files)))
 
     def model(self, param_files: tuple = ()) -> AntagonisticJoint:
         """The joint's own model (`finger_model`'s)."""
@@ -164,18 +164,3 @@ def experiment_target(description: str, joint: str | None = None,
         raise ValueError(f'--plant {plant}: simulates {PLANTS[plant]} joint(s), not the '
                          f'{len(names)} of {path.name}')
     return ExperimentTarget(description, path, hand, hand.channels(joint), plant)
-
-
-@functools.lru_cache(maxsize=8)
-def _finger_model(path: str, routing: str, finger: str, param_files: tuple[str, ...]
-                  ) -> CoupledModel:
-    from vsa_ros.launch_plan import node_name
-    from vsa_ros.model.build import mechanism_specs, model_of_values
-    from vsa_ros.params import node_file_values
-    description = load_description(path, routing, fingers=[finger])
-    values = {s.name: s.default for s in mechanism_specs(description)}
-    node = node_name(description.nodes['commander'][-1])
-    for file in param_files:
-        values.update({k: v for k, v in node_file_values(file, ('**', node)).items()
-                       if k in values})
-    return model_of_values(description, values)

@@ -4,9 +4,9 @@ Layers, bottom up: `geometry` (design parameters and presets), `lever` (statics 
 mechanism along a sweep), `objective` (design objective L*), `scaling` and `curve`
 (smooth SI force-deflection curve), `antagonistic` (the joint), `chain` (the links of
 fingers), `coupled` (any description's joints and cables: forward model and the one
-inverse solve, over `solver`'s balance kernel; the single joint is N = 1), `build` (a
-model from a description), `torque_sensor` (lever angles -> torque), `friction` (the
-static band).
+inverse solve, over `solver`'s balance kernel, and the estimate from the lever angles; the
+single joint is N = 1), `build` (a model from a description), `friction` (the static
+band).
 """
 
 from vsa_ros.model.antagonistic import AntagonisticJoint, JointForces, LinkParams
@@ -17,12 +17,11 @@ from vsa_ros.model.geometry import BUILT_LEVER, LeverGeometry, UNCONSTRAINED_LEV
 from vsa_ros.model.lever import LeverSweep, sweep_lever
 from vsa_ros.model.objective import band_objective, BandObjective
 from vsa_ros.model.scaling import PhysicalScale, PROTOTYPE_SCALE
-from vsa_ros.model.torque_sensor import estimate_joint, JointEstimate
 
 __all__ = [
     'AntagonisticJoint', 'BandObjective', 'BUILT_LEVER', 'Friction', 'NO_FRICTION',
-    'InfeasibleRequest', 'JointEstimate',
+    'InfeasibleRequest',
     'JointForces', 'LeverGeometry', 'LeverSweep', 'LinkParams', 'MechanismCurve', 'ModelError',
     'PhysicalScale', 'PROTOTYPE_SCALE', 'UNCONSTRAINED_LEVER', 'band_objective',
-    'estimate_joint', 'sweep_lever',
+    'sweep_lever',
 ]

@@ -11,10 +11,9 @@ from vsa_ros.model.antagonistic import AntagonisticJoint, LinkParams
 from vsa_ros.model.coupled import CoupledModel
 from vsa_ros.model.errors import ModelError
 
-__all__ = ['build_model', 'model_from_file', 'build_true_model', 'mechanism_specs',
-           'joint_prefixes', 'joint_values', 'INERTIA_PARAM',
-           'one_joint_model', 'joint_model',
-           'model_of_values']
+__all__ = ['build_model', 'model_from_file', 'believed_model', 'build_true_model',
+           'mechanism_specs', 'joint_prefixes', 'joint_values', 'INERTIA_PARAM',
+           'one_joint_model', 'joint_model', 'model_of_values']
 
 
 def build_model(description: Description, gravity_m_per_s2: float = 9.81) -> CoupledModel:
@@ -140,6 +139,27 @@ def model_of_values(description: Description, values: Mapping[str, object]) -> C
 def model_from_file(path, routing: str = '', fingers: list[str] | None = None) -> CoupledModel:
     """`build_model(load_description(path, routing, fingers=fingers))`."""
     return build_model(load_description(path, routing, fingers=fingers))
+
+
+@functools.lru_cache(maxsize=8)
+def believed_model(path: str, routing: str = '', fingers: tuple[str, ...] | None = None,
+                   param_files: tuple[str, ...] = ()) -> CoupledModel:
+    """A description (its `fingers` only, when named) as its commander believes it: its
+    mechanism files' curves, the description's radii, links and limits, then each
+    parameter file (mechanism.yaml, a calibrated.yaml) on top, as the commander reads
+    them.
+
+    Raises:
+        FileNotFoundError, DescriptionError, ParameterError: naming what is wrong.
+    """
+    from vsa_ros.params import node_file_values, node_name
+    description = load_description(path, routing, fingers=fingers and list(fingers))
+    values = {s.name: s.default for s in mechanism_specs(description)}
+    node = node_name(description.nodes['commander'][-1])
+    for file in param_files:
+        values.update({k: v for k, v in node_file_values(file, ('**', node)).items()
+                       if k in values})
+    return model_of_values(description, values)
 
 
 def build_true_model(description: Description, truth_file: str = '') -> CoupledModel:

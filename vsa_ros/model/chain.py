@@ -63,7 +63,7 @@ class Chain:
         self.central_inertia_kg_m2 = axis - self.mass_kg * self.com_m ** 2
         # τ_g and the diagonal of K_g are linear in cos θ and sin θ, with one matrix:
         # G[i, k] = −g_i (Σ_j O_ij m_j B_jk L_k + O_ik m_k c_k − M_i B_ik L_k), O: j ≥ i,
-        # B: k < i, M_i = Σ_j O_ij m_j (what `torque` and `stiffness_diagonal` sum).
+        # B: k < i, M_i = Σ_j O_ij m_j (what `torque` and K_g's diagonal sum).
         mass = self._outward * self.mass_kg
         spread = (mass @ self._before) * self.length_m + mass * self.com_m \
             - (self._outward @ self.mass_kg)[:, None] * self._before * self.length_m
@@ -99,17 +99,19 @@ class Chain:
         input are samples."""
         return self.gravity(position_rad)[0].reshape(np.shape(position_rad))
 
-    def stiffness_diagonal(self, position_rad: np.ndarray) -> np.ndarray:
-        """The diagonal of K_g [N·m/rad] per joint; rows of a (samples, N) input are
-        samples."""
-        return self.gravity(position_rad)[1].reshape(np.shape(position_rad))
-
-    def gravity(self, position_rad: np.ndarray) -> np.ndarray:
+    def gravity(self, position_rad: np.ndarray, matrix: np.ndarray | None = None
+                ) -> np.ndarray:
         """τ_g and the diagonal of K_g stacked, (2, samples, N) (what the solve needs, in
-        four numpy calls)."""
+        four numpy calls), or each scaled per joint with a `scaled_gravity` matrix."""
         q = np.asarray(position_rad, float)
         theta = q if self._one_link_fingers else q @ self._upto_t      # (θ = q there)
-        return np.cos(theta - _COS_SIN) @ self._gravity_t          # cos θ, sin θ at once
+        return np.cos(theta - _COS_SIN) @ (self._gravity_t if matrix is None else matrix)
+
+    def scaled_gravity(self, torque_scale: np.ndarray, stiffness_scale: np.ndarray
+                       ) -> np.ndarray:
+        """`gravity`'s matrix with τ_g and K_g's diagonal multiplied by a factor per joint
+        (folded in: the solve's units for free), (2, N, N)."""
+        return np.stack([self._gravity_t * torque_scale, self._gravity_t * stiffness_scale])
 
     def stiffness(self, position_rad: np.ndarray) -> np.ndarray:
         """K_g [N·m/rad], N × N (symmetric; zero between fingers)."""

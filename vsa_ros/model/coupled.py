@@ -120,16 +120,15 @@ class Clamp:
 @dataclasses.dataclass(frozen=True)
 class _Level:
     """Joints of one depth, in the solve's own order (`CoupledModel._solve_order`): their
-    slice, −1/r and 1/r² of their radii, the routing's columns of them (squared too; None
-    for the first level, which no solved cable crosses) and, per mechanism curve and
-    travel among them, (curve, travel [m], their slice within the level, their upper and
-    lower cables' slices)."""
+    slice, r² of their radii, the routing's columns of them in the balance's units (times
+    −1/r for D, squared and times 1/r² for S; None for the first level, which no solved
+    cable crosses) and, per mechanism curve and travel among them, (curve, travel [m],
+    their slice within the level, their upper and lower cables' slices)."""
 
     joints: slice
-    minus_inverse_radius: np.ndarray
-    inverse_radius_sq: np.ndarray
-    routing: np.ndarray | None
-    routing_sq: np.ndarray | None
+    radius_sq: np.ndarray
+    routing_d: np.ndarray | None
+    routing_s: np.ndarray | None
     groups: list
 
 
@@ -204,6 +203,10 @@ class CoupledModel:
         self._routing_t = routing.T.copy()
         self._inverse_motor_radius = 1.0 / self.motor_radius_m[cables]
         self._chain = self.chain.permuted(self._order)
+        # The balances' units (D = −τ/r [N], S = k/r² [N/m]) folded into what feeds them.
+        radius = np.array([self.joints[j].joint_radius_m for j in order])
+        self._minus_inverse_radius, self._inverse_radius_sq = -1.0 / radius, radius ** -2.0
+        self._gravity_matrix = self._chain.scaled_gravity(-1.0 / radius, radius ** -2.0)
         self._levels = []
         start = 0
         while start < n:
@@ -220,10 +223,11 @@ class CoupledModel:
                                    None if whole else slice(first - start, i - start),
                                    slice(first, i), slice(n + first, n + i)))
                     first = i
-            radius = np.array([self.joints[j].joint_radius_m for j in order[at]])
-            columns = None if start == 0 else routing[:, at]
-            self._levels.append(_Level(at, -1.0 / radius, radius ** -2.0, columns,
-                                       None if start == 0 else columns ** 2, groups))
+            r = radius[at]
+            first_level = start == 0
+            self._levels.append(_Level(at, r ** 2, None if first_level else
+                                       routing[:, at] * (-1.0 / r), None if first_level
+                                       else routing[:, at] ** 2 / r ** 2, groups))
             start = stop
 
     @property
@@ -345,11 +349,11 @@ class CoupledModel:
         loaded = not (isinstance(external_torque_nm, (int, float)) and external_torque_nm == 0)
         tau = self._vector(np.broadcast_to(np.asarray(external_torque_nm, float),
                                            (self.size,)), 'external_torque') if loaded else None
-        motors, deflection, tension, slope, failure = self._solve(q, k, tau)
+        cables, failure = self._solve(q, k, tau)
         if failure is not None:
             raise self._why(*failure, q[0], k[0])
-        return Setpoint(motors[0], deflection[0], tension[0], q[0], k[0],
-                        tau[0] if loaded else self._no_torque, slope[0], self)
+        return Setpoint(cables[3, 0], cables[0, 0], cables[1, 0], q[0], k[0],
+                        tau[0] if loaded else self._no_torque, cables[2, 0], self)
 
     def solve_samples(self, position_rad: np.ndarray, stiffness_nm_per_rad: np.ndarray,
                       external_torque_nm: np.ndarray | float = 0.0) -> np.ndarray:
@@ -368,8 +372,8 @@ class CoupledModel:
         tau = np.broadcast_to(np.asarray(external_torque_nm, float), q.shape)
         bad = ~(np.abs(q) <= self.limit_rad) | ~((k > 0.0) & (k < math.inf))
         valid = ~bad.any(axis=1)
-        motors, *_, ok = self._solve(np.where(bad, 0.0, q), np.where(bad, 1.0, k), tau,
-                                     rows=True)
+        cables, ok = self._solve(np.where(bad, 0.0, q), np.where(bad, 1.0, k), tau, rows=True)
+        motors = cables[3]
         motors[~(valid & ok)] = np.nan
         return motors
 
@@ -386,46 +390,51 @@ class CoupledModel:
             JointInfeasible: a request no stiffness clamp makes feasible (a position, a
                 torque), or a stiffness that may not be clamped.
         """
+        try:                                  # (most requests: one solve, no copies)
+            return self.solve(position_rad, stiffness_nm_per_rad, external_torque_nm), []
+        except JointInfeasible as exc:
+            failure = exc
         k = self._vector(stiffness_nm_per_rad, 'stiffness')[0].copy()
         clamps: list[Clamp] = []
         for _ in range(2 * self.size + 1):
+            j = self.joint_names.index(failure.joint)
+            if failure.what != 'stiffness' or failure.reachable is None or \
+                    (clampable is not None and not clampable[j]):
+                raise failure
+            low, high = failure.reachable
+            clamped = min(max(k[j], low * (1 + CLAMP_MARGIN)), high * (1 - CLAMP_MARGIN))
+            clamps.append(Clamp(failure.joint, float(k[j]), clamped, failure.reason))
+            k[j] = clamped
             try:
                 return self.solve(position_rad, k, external_torque_nm), clamps
             except JointInfeasible as exc:
-                j = self.joint_names.index(exc.joint)
-                if exc.what != 'stiffness' or exc.reachable is None or \
-                        (clampable is not None and not clampable[j]):
-                    raise
-                low, high = exc.reachable
-                clamped = min(max(k[j], low * (1 + CLAMP_MARGIN)), high * (1 - CLAMP_MARGIN))
-                clamps.append(Clamp(exc.joint, float(k[j]), clamped, exc.reason))
-                k[j] = clamped
+                failure = exc
         return self.solve(position_rad, k, external_torque_nm), clamps
 
     def _solve(self, q: np.ndarray, k: np.ndarray, tau: np.ndarray, *, rows: bool = False):
-        """The one solve: (samples, N) requests (finite, in range) -> motor angles,
-        deflections, tensions and slopes per cable (samples, 2N), and the first failure of
-        the first sample, distal first: (joint, D, stiffness of the distal cables, of the
-        chain), or None (`rows`: instead, per sample whether it solved)."""
+        """The one solve: (samples, N) requests (finite, in range) -> deflections, tensions,
+        slopes and motor angles per cable stacked (4, samples, 2N), and the first failure
+        of the first sample, distal first: (joint, D, stiffness of the distal cables, of
+        the chain), or None (`rows`: instead, per sample whether it solved)."""
         if not self._in_order:
             q, k = q[:, self._order], k[:, self._order]
             tau = None if tau is None else tau[:, self._order]
-        gravity, k_gravity = self._chain.gravity(q)
+        # In the balances' units: D's parts times −1/r, S's times 1/r² (r: the joint's).
+        gravity, k_gravity = self._chain.gravity(q, self._gravity_matrix)
+        k = k * self._inverse_radius_sq
+        if tau is not None:
+            gravity = gravity + tau * self._minus_inverse_radius
         n, samples = self.size, q.shape[0]
-        cables = np.zeros((3, samples, 2 * n))       # deflection, tension, slope
+        cables = np.zeros((4, samples, 2 * n))       # deflection, tension, slope, motor
         ok, failure = True, None
         for level in self._levels:
             at = level.joints
-            # (d may be gravity's own view: the levels' joints are apart, nothing reads it
-            # again)
-            d = gravity[:, at] if tau is None else gravity[:, at] + tau[:, at]
-            s = k[:, at] - k_gravity[:, at]
-            if level.routing is not None:   # what the solved (distal) cables put on them
-                d += cables[1] @ level.routing
-                extra = cables[2] @ level.routing_sq
+            # (d is gravity's own view: the levels' joints are apart, nothing reads it again)
+            d, s = gravity[:, at], k[:, at] - k_gravity[:, at]
+            if level.routing_d is not None:   # what the solved (distal) cables put on them
+                d += cables[1] @ level.routing_d
+                extra = cables[2] @ level.routing_s
                 s -= extra
-            d *= level.minus_inverse_radius
-            s *= level.inverse_radius_sq
             for curve, limit, within, upper, lower in level.groups:
                 solved = balance(curve, limit, d[:, within] if within else d,
                                  s[:, within] if within else s, cables, upper, lower)
@@ -434,14 +443,14 @@ class CoupledModel:
                 ok = ok & solved.all(axis=1)
                 if failure is None and not solved[0].all():
                     m = int(np.argmin(solved[0])) + (within.start if within else 0)
+                    r2 = level.radius_sq[m]
                     failure = (int(self._order[at.start + m]), float(d[0, m]),
-                               float(0.0 if level.routing is None else extra[0, m]),
-                               float(k_gravity[0, at.start + m]))
-        motors = (cables[0] + q @ self._routing_t) * self._inverse_motor_radius
+                               float(0.0 if level.routing_d is None else extra[0, m] * r2),
+                               float(k_gravity[0, at.start + m] * r2))
+        np.multiply(cables[0] + q @ self._routing_t, self._inverse_motor_radius, out=cables[3])
         if not self._in_order:
-            motors, cables = motors[:, self._cable_order], cables[:, :, self._cable_order]
-        return motors, cables[0], cables[1], cables[2], \
-            np.broadcast_to(ok, samples) if rows else failure
+            cables = cables[:, :, self._cable_order]
+        return cables, np.broadcast_to(ok, samples) if rows else failure
 
     def _why(self, joint: int, d: float, extra: float, k_gravity: float, q, k) -> ModelError:
         """Why a joint's balance has no answer: its torque, or its band."""

@@ -10,7 +10,6 @@ interpolants. Valid deflections are 0 ... `max_deflection_m`; below 0 the cable 
 from __future__ import annotations
 
 import bisect
-import dataclasses
 import functools
 
 import numpy as np
@@ -21,7 +20,7 @@ from vsa_ros.model.geometry import LeverGeometry
 from vsa_ros.model.lever import LeverSweep, sweep_lever
 from vsa_ros.model.scaling import PhysicalScale, PROTOTYPE_SCALE
 
-__all__ = ['MechanismCurve', 'CurvePoint']
+__all__ = ['MechanismCurve']
 
 #: Sweep density used for control curves (the thesis uses 1000 for design).
 CONTROL_SWEEP_POINTS = 2000
@@ -31,15 +30,6 @@ SLOPE_POINTS = 256
 TABLE_POINTS = 20001
 #: Lever angles down to this much below 0 [rad] are read as 0 (sensor noise at the stop).
 NEGATIVE_ANGLE_TOLERANCE_RAD = 0.05
-
-
-@dataclasses.dataclass(frozen=True)
-class CurvePoint:
-    """T, T' and T'' at one deflection (SI: N, N/m, N/m²)."""
-
-    tension_n: float
-    stiffness_n_per_m: float
-    curvature_n_per_m2: float
 
 
 class MechanismCurve:
@@ -69,7 +59,6 @@ class MechanismCurve:
         self.ideal_coefficient_n_per_m2 = force_n / unit_m ** 2
         self._spline = CubicSpline(deflection, tension)
         self._d1 = self._spline.derivative(1)
-        self._d2 = self._spline.derivative(2)
         self._angle_of_deflection = PchipInterpolator(deflection, lever_rad)
         self._deflection_of_angle = PchipInterpolator(lever_rad, deflection)
         # Scalar fast path (the commander's per-setpoint solve): plain Python lists.
@@ -78,7 +67,8 @@ class MechanismCurve:
         self._last = len(self._coeffs) - 1
         self._knot_array = np.ascontiguousarray(self._spline.x)
         self._coeff_rows = np.ascontiguousarray(self._spline.c.T)
-        self._end = CurvePoint(*self.values(self.max_deflection_m))
+        #: T [N] and T' [N/m] at the end of travel (past it the cable alone stretches).
+        self._end_tension_n, self._end_slope_n_per_m, _ = self.values(self.max_deflection_m)
         self._table: tuple[np.ndarray, np.ndarray] | None = None
 
     @classmethod
@@ -100,7 +90,7 @@ class MechanismCurve:
         t = np.where(d > 0.0, self._spline(inside), 0.0)
         beyond = d > self.max_deflection_m
         if np.any(beyond):
-            t = np.where(beyond, self._end.tension_n + self._end.stiffness_n_per_m
+            t = np.where(beyond, self._end_tension_n + self._end_slope_n_per_m
                          * (d - self.max_deflection_m), t)
         return t
 
@@ -109,7 +99,7 @@ class MechanismCurve:
         d = self._checked(deflection_m, extrapolate)
         inside = np.clip(d, 0.0, self.max_deflection_m)
         k = np.where(d > 0.0, self._d1(inside), 0.0)
-        return np.where(d > self.max_deflection_m, self._end.stiffness_n_per_m, k)
+        return np.where(d > self.max_deflection_m, self._end_slope_n_per_m, k)
 
     def lever_angle(self, deflection_m: np.ndarray, *, extrapolate: bool = False) -> np.ndarray:
         """Lever angle from the zero-stiffness configuration [rad]; 0 where slack."""
@@ -136,24 +126,7 @@ class MechanismCurve:
                              f"{self.max_lever_angle_rad:.4g} rad (the mechanism's travel)")
         return self._deflection_of_angle(np.clip(a, 0.0, self.max_lever_angle_rad))
 
-    def tension_from_lever_angle(self, lever_angle_rad: np.ndarray) -> np.ndarray:
-        """Cable tension [N] read from a lever angle (the actuator as a force sensor)."""
-        return self.tension(self.deflection_from_lever_angle(lever_angle_rad))
-
     # -- scalar fast path -------------------------------------------------------------
-    def point(self, deflection_m: float) -> CurvePoint:
-        """T, T', T'' at one deflection, without numpy overhead (slack gives zeros).
-
-        Raises:
-            ModelError: δ above `max_deflection_m`.
-        """
-        if deflection_m <= 0.0:
-            return CurvePoint(0.0, 0.0, 0.0)
-        if deflection_m > self.max_deflection_m:
-            raise ModelError('deflection', deflection_m,
-                             f'beyond the mechanism travel {self.max_deflection_m:.6g} m')
-        return CurvePoint(*self.values(deflection_m))
-
     @functools.cached_property
     def slope_inverse(self) -> tuple[list[float], list[float]]:
         """(T' [N/m], δ [m]) at `SLOPE_POINTS` deflections over the travel, T' made
@@ -198,7 +171,7 @@ class MechanismCurve:
             self._table = (grid, self._spline(grid))
         d = np.asarray(deflection_m, float)
         t = np.interp(d, *self._table, left=0.0)
-        return t + self._end.stiffness_n_per_m * np.maximum(d - self.max_deflection_m, 0.0)
+        return t + self._end_slope_n_per_m * np.maximum(d - self.max_deflection_m, 0.0)
 
     def deflection_at_tension(self, tension_n: float) -> float:
         """Inverse of T on the valid range (scalar) [m].
@@ -206,9 +179,9 @@ class MechanismCurve:
         Raises:
             ModelError: tension negative or above the tension at the end of travel.
         """
-        if not 0.0 <= tension_n <= self._end.tension_n:
+        if not 0.0 <= tension_n <= self._end_tension_n:
             raise ModelError('tension', tension_n,
-                             f'outside 0 ... {self._end.tension_n:.6g} N')
+                             f'outside 0 ... {self._end_tension_n:.6g} N')
         roots = self._spline.solve(tension_n, extrapolate=False)
         roots = roots[(roots >= -1e-12) & (roots <= self.max_deflection_m + 1e-12)]
         return float(np.clip(roots.min(), 0.0, self.max_deflection_m)) if roots.size else 0.0

@@ -40,9 +40,9 @@ SCALAR_BALANCES = 4
 def balance(curve: MechanismCurve, limit_m: float, d: np.ndarray, s: np.ndarray,
             out: np.ndarray, upper: slice, lower: slice) -> np.ndarray | None:
     """The balances (D [N], S [N/m], (samples, m) each) of cables on `curve` within
-    `limit_m`, all at once, written into `out` (deflection [m], tension [N], slope [N/m]
-    stacked: (3, samples, cables)) at the `upper` and `lower` cables' columns; 0 where
-    there is none. Returns where a balance solved (None: all of them did)."""
+    `limit_m`, all at once, written into `out` (deflection [m], tension [N], slope [N/m]:
+    its first three rows, (rows, samples, cables)) at the `upper` and `lower` cables'
+    columns; 0 where there is none. Returns where a balance solved (None: all did)."""
     if d.size == 1:                           # a setpoint of one joint per curve
         one = _one(curve, limit_m, d.item(), s.item())
         if one is None:
@@ -68,7 +68,7 @@ def balance(curve: MechanismCurve, limit_m: float, d: np.ndarray, s: np.ndarray,
                 solved[index] = True
         solved = None if solved.all() else solved
         values = np.array(values)
-    out[:, :, upper], out[:, :, lower] = values[0::2], values[1::2]
+    out[:3, :, upper], out[:3, :, lower] = values[0::2], values[1::2]
     return solved
 
 

@@ -20,7 +20,6 @@ from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 
 from vsa_ros.control.planning import Planner
@@ -29,7 +28,7 @@ from vsa_ros.recording.bag import BagError
 
 __all__ = ['declare_parameters', 'diagnostic_array', 'events_executor', 'run_nodes',
            'QUEUE_DEPTH', 'log_event', 'TRUTH_DEPTH', 'ThrottledEventLog', 'ControlClock',
-           'PlannedTrajectories', 'sim_time_parameters', 'quiet_logger',
+           'PlannedTrajectories', 'quiet_logger',
            'refuse_misspelt_overrides', 'ros_class', 'STARTUP_ERRORS', 'publisher',
            'subscription']
 
@@ -54,11 +53,6 @@ def events_executor(context: rclpy.Context | None = None) -> Executor:
         executor = _rclpy.EventsExecutor(context)
         context.on_shutdown(executor.wake)
         return executor
-
-
-def sim_time_parameters(sim_time: bool) -> list[Parameter]:
-    """The override that puts a node on the plant's /clock (none for the wall clock)."""
-    return [Parameter('use_sim_time', value=True)] if sim_time else []
 
 
 def publisher(node: Node, msg_type, topic: str, depth: int = QUEUE_DEPTH):
@@ -295,7 +289,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
 class _StopWaiter(threading.Event):
     """Set by the first SIGINT or SIGTERM, waking the executor so that its spin ends between
     two callbacks. Taken with sigwait (the signals are held in every thread the entry points
-    started); a program started another way (``python -m vsa_ros.nodes.bringup``) may have
+    started); a program started another way (``python -c`` importing it) may have
     threads from its imports that do not hold them, and there Python's own handler takes
     the signal, in the main thread, and does the same."""
 

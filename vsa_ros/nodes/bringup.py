@@ -101,10 +101,8 @@ class Bringup:
         return self.args.mode == 'sim' and not self.args.wall_clock
 
 
-def _parser(name: str) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog='vsa-bringup' + ('' if name == 'joint' else
-                                                           f' {name}'),
-                                     description=__doc__.split('\n')[0])
+def _parser(prog: str) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=prog, description=__doc__.split('\n')[0])
     parser.add_argument('mode', choices=sorted(MODE_PARTS), help='which node set to start '
                         '(vsa-bringup DESCRIPTION MODE: finger, hand or a description file)')
     parser.add_argument('--plant', choices=('analytic', 'mujoco'),
@@ -154,7 +152,7 @@ def prepare(argv: list[str]) -> Bringup:
         if '--ros-args' in argv else (argv, [])
     named = bool(ours) and ours[0] not in MODE_PARTS and not ours[0].startswith('-')
     name, ours = (ours[0], ours[1:]) if named else ('joint', ours)
-    args = _parser(name).parse_args(ours)
+    args = _parser('vsa-bringup' + (f' {name}' if named else '')).parse_args(ours)
     if args.foxglove_port is not None and not args.foxglove:
         raise ValueError('--foxglove-port needs --foxglove')
     path = args.hand_file or description_path(name)
@@ -355,7 +353,3 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         if virtual is not None:
             virtual.stop()
-
-
-if __name__ == '__main__':
-    sys.exit(main())

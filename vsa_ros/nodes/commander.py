@@ -50,14 +50,13 @@ from vsa_ros.nodes._ros import (
     ControlClock,
     declare_parameters,
     diagnostic_array,
-    main_for,
     PlannedTrajectories,
     publisher,
     subscription,
     ThrottledEventLog,
 )
 
-__all__ = ['CommanderNode', 'HandCommanderNode', 'main']
+__all__ = ['CommanderNode', 'HandCommanderNode']
 
 #: An identical event is logged at most once per this many seconds (diagnostics: all).
 LOG_THROTTLE_S = 2.0
@@ -132,8 +131,7 @@ class CommanderNode(PlannedTrajectories, Node):
 
     def _report(self, events: list[Event]) -> None:
         self._log(events, self._now_s())
-        updates, self.core.status_updates = self.core.status_updates, []
-        for update in updates:
+        for update in self.core.take_status_updates():
             self._status.publish(trajectory_status_message(
                 update, self.get_namespace().strip('/') or 'vsa', self._now_s()))
             self._follow.on_status(update)
@@ -267,11 +265,3 @@ class HandCommanderNode(CommanderNode):
     default)."""
 
     NAME, DEFAULT_DESCRIPTION = 'hand_commander', 'hand.yaml'
-
-
-def main() -> None:
-    main_for(CommanderNode)
-
-
-if __name__ == '__main__':
-    main()

@@ -12,27 +12,50 @@ tools take them as usual right after the imports.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+import functools
 import importlib
 import signal
 import sys
 
-__all__ = ['run', 'bringup', 'demo', 'experiment', 'zero', 'bag', 'ctl', 'design', 'analyze',
-           'calibrate', 'commission']
+#: The console scripts (vsa-<name>): the module whose main() each runs, and whether it
+#: runs nodes. vsa-commission moves motors: a stop during its imports ends it before any
+#: bus is open; later, the interrupt reaches its motion checks, which stop every drive.
+PROGRAMS = {'bringup': ('vsa_ros.nodes.bringup', True), 'demo': ('vsa_ros.cli.demo', False),
+            'experiment': ('vsa_ros.cli.experiment', False),
+            'zero': ('vsa_ros.cli.zero', False), 'bag': ('vsa_ros.recording.cli', False),
+            'ctl': ('vsa_ros.cli.ctl', False), 'design': ('vsa_ros.design.cli', False),
+            'analyze': ('vsa_ros.analysis.cli', False),
+            'calibrate': ('vsa_ros.calibration.cli', False),
+            'commission': ('vsa_ros.cli.commission', False)}
+#: The node executables (lib/vsa_ros/<name>): the module and class of each.
+NODES = {'commander': 'commander:CommanderNode', 'hand_commander': 'commander:HandCommanderNode',
+         'sim_plant': 'plant:SimPlantNode', 'hand_sim': 'plant:HandSimNode',
+         'pot_sensor': 'pot_sensor:PotSensorNode', 'hand_pots': 'pot_sensor:HandPotsNode',
+         'epos4_driver': 'epos4_driver:Epos4DriverNode', 'recorder': 'recorder:RecorderNode',
+         'foxglove_bridge': 'foxglove_bridge:FoxgloveBridgeNode',
+         'robot_state_publisher': 'robot_state_publisher:RobotStatePublisherNode'}
+__all__ = ['run', 'PROGRAMS', 'NODES', 'bringup', 'demo', 'experiment', 'zero', 'bag', 'ctl',
+           'design', 'analyze', 'calibrate', 'commission']
 
 _STOP = {signal.SIGINT, signal.SIGTERM}
 
 
-def run(module: str, function: str = 'main', *, runs_nodes: bool = True) -> int:
-    """Import `module` and call its `function`; exit code. Interrupted: a node's 0 (the
-    ROS way: Ctrl-C is how a node stops), a program's 130 (the shell's, for a run cut
-    short), also when the interrupt comes while the program is already closing down.
+def run(target: str, *, runs_nodes: bool = True) -> int:
+    """Import `target` and run it: a module's main(), or ``module:NodeClass`` as a one-node
+    executable; exit code. Interrupted: a node's 0 (the ROS way: Ctrl-C is how a node
+    stops), a program's 130 (the shell's, for a run cut short), also when the interrupt
+    comes while the program is already closing down.
 
     With `runs_nodes` the signals stay held until `run_nodes` has built its nodes;
     otherwise they are let through once the imports are done.
     """
     signal.pthread_sigmask(signal.SIG_BLOCK, _STOP)
     try:
-        main = getattr(importlib.import_module(module), function)
+        module, _, node = target.partition(':')
+        loaded = importlib.import_module(module)
+        main = functools.partial(importlib.import_module('vsa_ros.nodes._ros').main_for,
+                                 getattr(loaded, node)) if node else loaded.main
         if signal.sigpending() & _STOP:
             return 0 if runs_nodes else 130
         if not runs_nodes:
@@ -46,56 +69,28 @@ def run(module: str, function: str = 'main', *, runs_nodes: bool = True) -> int:
     return int(code or 0)
 
 
-def bringup() -> int:
-    return run('vsa_ros.nodes.bringup')
+def _program(name: str) -> Callable[[], int]:
+    """The console script vsa-<name> (setup.py's ``vsa_ros.nodes.entry:<name>``)."""
+    module, runs_nodes = PROGRAMS[name]
+    return functools.partial(run, module, runs_nodes=runs_nodes)
 
 
-def demo() -> int:
-    return run('vsa_ros.cli.demo', runs_nodes=False)
+(bringup, demo, experiment, zero, bag, ctl, design, analyze, calibrate,
+ commission) = map(_program, PROGRAMS)
 
 
-def experiment() -> int:
-    return run('vsa_ros.cli.experiment', runs_nodes=False)
-
-
-def zero() -> int:
-    return run('vsa_ros.cli.zero', runs_nodes=False)
-
-
-def bag() -> int:
-    return run('vsa_ros.recording.cli', runs_nodes=False)
-
-
-def ctl() -> int:
-    return run('vsa_ros.cli.ctl', runs_nodes=False)
-
-
-def design() -> int:
-    return run('vsa_ros.design.cli', runs_nodes=False)
-
-
-def analyze() -> int:
-    return run('vsa_ros.analysis.cli', runs_nodes=False)
-
-
-def calibrate() -> int:
-    return run('vsa_ros.calibration.cli', runs_nodes=False)
-
-
-def commission() -> int:
-    """vsa-commission moves motors: a stop during its imports ends it before any bus is
-    open; later, the interrupt reaches its motion checks, which stop every drive."""
-    return run('vsa_ros.cli.commission', runs_nodes=False)
-
-
-def _node_main() -> int:
-    """``python -m vsa_ros.nodes.entry <node> [ROS args]``: one node (lib/vsa_ros/<node>)."""
-    if len(sys.argv) < 2:
-        print('usage: python -m vsa_ros.nodes.entry <node> [--ros-args ...]', file=sys.stderr)
+def _main() -> int:
+    """``python -m vsa_ros.nodes.entry <node or program> [args]``: a node (what
+    lib/vsa_ros/<node> runs) or a console script (``bringup`` is vsa-bringup)."""
+    name = sys.argv.pop(1) if len(sys.argv) > 1 else ''
+    if name in PROGRAMS:
+        return _program(name)()
+    if name not in NODES:
+        print(f'usage: python -m vsa_ros.nodes.entry {{{",".join([*NODES, *PROGRAMS])}}} '
+              '[args]', file=sys.stderr)
         return 2
-    name = sys.argv.pop(1)
-    return run(f'vsa_ros.nodes.{name}')
+    return run(f'vsa_ros.nodes.{NODES[name]}')
 
 
 if __name__ == '__main__':
-    sys.exit(_node_main())
+    sys.exit(_main())

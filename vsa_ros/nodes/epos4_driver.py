@@ -16,6 +16,7 @@ order a drive accepts (Epos4Bus.close) before the buses close.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 import math
 import time
 
@@ -46,7 +47,6 @@ from vsa_ros.nodes._convert import (
 from vsa_ros.nodes._ros import (
     declare_parameters,
     diagnostic_array,
-    main_for,
     publisher,
     subscription,
 )
@@ -118,9 +118,10 @@ class Epos4DriverNode(Node):
         self._pots = {ch: publisher(self, Float64, f'pot_raw/{ch}') for ch in self._analog}
         self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
         subscription(self, JointState, 'motor_commands', self._on_commands)
-        for name, action in (('enable', self._enable), ('disable', self._disable),
+        for name, action in (('enable', self._each('enable')),
+                             ('disable', self._each('disable')),
                              ('clear_faults', self._clear_faults),
-                             ('quick_stop', self._quick_stop)):
+                             ('quick_stop', self._each('quick_stop'))):
             self.create_service(Trigger, f'drives/{name}',
                                 lambda req, res, a=action, n=name: self._service(n, a, res))
         self.create_timer(1.0 / float(v['publish_rate_hz']), self._on_timer)
@@ -246,17 +247,12 @@ class Epos4DriverNode(Node):
             self.get_logger().error(response.message)
         return response
 
-    def _enable(self) -> None:
-        for drive in self.drives.values():
-            drive.enable()
-
-    def _disable(self) -> None:
-        for drive in self.drives.values():
-            drive.disable()
-
-    def _quick_stop(self) -> None:
-        for drive in self.drives.values():
-            drive.quick_stop()
+    def _each(self, method: str) -> Callable[[], None]:
+        """A service's action: `method` of every drive, in plan order."""
+        def action() -> None:
+            for drive in self.drives.values():
+                getattr(drive, method)()
+        return action
 
     def _clear_faults(self) -> None:
         self._latched.clear()
@@ -305,11 +301,3 @@ class Epos4DriverNode(Node):
             self.network.close()
         finally:
             self._close_buses()
-
-
-def main() -> None:
-    main_for(Epos4DriverNode)
-
-
-if __name__ == '__main__':
-    main()

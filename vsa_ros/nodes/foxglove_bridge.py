@@ -43,7 +43,6 @@ from vsa_ros.nodes._forwarder import Forwarder
 from vsa_ros.nodes._ros import (
     declare_parameters,
     diagnostic_array,
-    main_for,
     publisher,
     quiet_logger,
     ros_class,
@@ -282,11 +281,3 @@ class FoxgloveBridgeNode(Node):
         for channel in self._channels.values():
             channel.close()
         quiet_logger(self).info('Foxglove WebSocket server stopped')
-
-
-def main() -> None:
-    main_for(FoxgloveBridgeNode)
-
-
-if __name__ == '__main__':
-    main()

@@ -53,7 +53,7 @@ from vsa_ros.nodes._convert import (
     matrix_message,
     stamp_s,
 )
-from vsa_ros.nodes._ros import declare_parameters, main_for, publisher, subscription, TRUTH_DEPTH
+from vsa_ros.nodes._ros import declare_parameters, publisher, subscription, TRUTH_DEPTH
 from vsa_ros.params import ParameterError
 from vsa_ros.sim.command_stream import CommandStream
 from vsa_ros.sim.excitation import Excitation, ExcitationError, parse_excitation
@@ -61,7 +61,7 @@ from vsa_ros.sim.motors import quantise_encoder
 from vsa_ros.sim.params import build_motor_params, FAULT_PARAMS, fault_specs, PLANT_PARAMS
 from vsa_ros.sim.plants import build_plant, plant_specs
 
-__all__ = ['PlantNode', 'SimPlantNode', 'HandSimNode', 'main']
+__all__ = ['PlantNode', 'SimPlantNode', 'HandSimNode']
 
 
 class PlantNode(Node):
@@ -369,11 +369,3 @@ class HandSimNode(PlantNode):
     """The hand's plant (config/hand_sim.yaml, MuJoCo by default)."""
 
     NAME, DEFAULT_DESCRIPTION = 'hand_sim', 'hand.yaml'
-
-
-def main() -> None:
-    main_for(SimPlantNode)
-
-
-if __name__ == '__main__':
-    main()

@@ -25,7 +25,6 @@ from vsa_ros.nodes._convert import make_joint_state
 from vsa_ros.nodes._ros import (
     declare_parameters,
     diagnostic_array,
-    main_for,
     publisher,
     subscription,
 )
@@ -169,11 +168,3 @@ class HandPotsNode(PotSensorNode):
     """The same node for the hand (config/hand_pots.yaml)."""
 
     NAME, DEFAULT_DESCRIPTION = 'hand_pots', 'hand.yaml'
-
-
-def main() -> None:
-    main_for(PotSensorNode)
-
-
-if __name__ == '__main__':
-    main()

@@ -27,7 +27,6 @@ from std_srvs.srv import SetBool, Trigger
 from vsa_ros.nodes._ros import (
     declare_parameters,
     diagnostic_array,
-    main_for,
     publisher,
     quiet_logger,
     ros_class,
@@ -218,12 +217,3 @@ def recorder_beside(spinner, values: Mapping[str, object]) -> Iterator[RecorderN
         spinner.executor.remove_node(recorder)
         recorder.shutdown()
         recorder.destroy_node()
-
-
-def main() -> None:
-    main_for(RecorderNode)
-
-
-if __name__ == '__main__':
-    main()
-

@@ -27,10 +27,10 @@ from tf2_msgs.msg import TFMessage
 
 from vsa_ros.description.params import description_of_values, DESCRIPTION_PARAMS
 from vsa_ros.description.urdf import description_urdf, joint_transforms, kinematic_tree
-from vsa_ros.nodes._ros import declare_parameters, main_for, subscription
+from vsa_ros.nodes._ros import declare_parameters, subscription
 from vsa_ros.params import float_spec, ParamSpec
 
-__all__ = ['RobotStatePublisherNode', 'main']
+__all__ = ['RobotStatePublisherNode']
 
 STATE_PUBLISHER_PARAMS: tuple[ParamSpec, ...] = DESCRIPTION_PARAMS + (
     float_spec('publish_frequency_hz', 100.0, 'most /tf messages per second (one per '
@@ -115,11 +115,3 @@ class RobotStatePublisherNode(Node):
         self._tf.publish(self._message(msg.header.stamp, [self._parents[i] for i in rows],
                                        [self._children[i] for i in rows],
                                        *joint_transforms(joints, np.array(angles))))
-
-
-def main() -> None:
-    main_for(RobotStatePublisherNode)
-
-
-if __name__ == '__main__':
-    main()

@@ -52,7 +52,3 @@ def main(argv: list[str] | None = None) -> int:
     check.add_argument('bag', type=Path)
     args = parser.parse_args(argv)
     return _repair(args) if args.command == 'repair' else _check(args)
-
-
-if __name__ == '__main__':
-    sys.exit(main())

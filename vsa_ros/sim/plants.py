@@ -109,8 +109,7 @@ def true_model(kind: str, description: Description, param_files=()):
     """The coupled model a plant of `kind` would run with these parameter files (after its
     node's own, in ``--params-file`` order), without starting it: the truth an offline
     experiment reads."""
-    from vsa_ros.launch_plan import node_name
-    from vsa_ros.params import node_file_values
+    from vsa_ros.params import node_file_values, node_name
     from vsa_ros.paths import config_file
     from vsa_ros.sim.params import PLANT_PARAMS
     node = node_name(description.nodes['plant'][-1])

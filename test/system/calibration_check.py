@@ -10,9 +10,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 import contextlib
 from pathlib import Path
-import signal
-import subprocess
-import sys
 import tempfile
 import time
 
@@ -46,25 +43,16 @@ def _bringup(mode: list[str], namespace: str, param_files: Sequence[Path], make_
     """`vsa-bringup MODE... --namespace NS` with `param_files` in a process of its own and a
     client (`make_client(context)`) spun beside it; yields (client, why) where `why()`
     says how the bringup is and what it printed last, for an error. Both stopped after."""
+    from vsa_ros.cli.bringup_child import BringupChild
     from vsa_ros.nodes.spinner import Spinner
-    args = [a for f in param_files for a in ('--params-file', str(f))]
-    log = tempfile.TemporaryFile(mode='w+')       # the bringup's output, for a failure
-    proc = subprocess.Popen([str(Path(sys.prefix) / 'bin/vsa-bringup'), *mode, '--namespace',
-                             namespace, '--ros-args', *args],
-                            stdout=log, stderr=subprocess.STDOUT)
-
-    def why() -> str:
-        log.seek(0)
-        state = 'running' if proc.poll() is None else f'exited with {proc.returncode}'
-        return f'(vsa-bringup {state}):\n' + log.read()[-3000:]
+    bringup = BringupChild([*mode, '--namespace', namespace], tempfile.TemporaryFile(mode='w+'),
+                           param_files)
     spinner = Spinner(make_client)
     try:
-        yield spinner.node, why
+        yield spinner.node, bringup.status
     finally:
         spinner.close()
-        proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=30)
-        log.close()
+        bringup.stop()
 
 
 def hand_stiffness_errors_pct(description: Path, param_files: Sequence[Path],
