@@ -62,8 +62,11 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen(tmp_path):
         time.sleep(1.0)
         pubs = {j: node.create_publisher(Float64, f'{j}/position_setpoint', 10) for j in JOINTS}
         want = np.array([Q[j] for j in JOINTS])
-        deadline = time.monotonic() + 30
-        while time.monotonic() < deadline:           # sent again until the hand is there
+        # Sent again until the hand is there: 6 s on an idle machine, 17 s beside two busy
+        # loops (the wall-clock plant falls behind); the deadline only stops a hand that never
+        # gets there.
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline:
             for j in JOINTS:
                 pubs[j].publish(Float64(data=float(Q[j])))
             time.sleep(0.5)
@@ -80,7 +83,7 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen(tmp_path):
                 all(0.0 < sensed.get(lever, np.nan) < 1.6 for lever in levers)
         # Settled: the pots agree with the truth (a wall-clock chain: on a starved machine a
         # late TPDO2 makes a channel NaN for a moment, as it should; wait it out).
-        deadline = time.monotonic() + 15
+        deadline = time.monotonic() + 30
         while not sensing_agrees() and time.monotonic() < deadline:
             time.sleep(0.1)
         agreed = sensing_agrees()

@@ -127,6 +127,10 @@ def _default_od(node_id: int, encoder_pulses: int, supported_modes: int,
     return od
 
 
+#: Object name -> its (index, subindex) in an emulated drive's dictionary (a hot lookup).
+_KEY = {name: (o.index, o.subindex) for name, o in OBJECTS.items()}
+
+
 class VirtualEpos4:
     """An emulated EPOS4 (see the module docstring).
 
@@ -139,7 +143,11 @@ class VirtualEpos4:
         product_code: its 0x1018:02 (another product: commissioning names it).
     """
 
-    UPDATE_PERIOD_S = 0.001       # motion and timers; CSP demands still latch at each SYNC
+    UPDATE_PERIOD_S = 0.001       # motion and timers at most this often, at a frame
+    #: The longest it waits for a frame before it steps its motion and timers anyway (the
+    #: heartbeat, the master's heartbeat timeout, a PPM move): frames, a SYNC above all,
+    #: wake it sooner. (Waking every UPDATE_PERIOD_S cost 9 racks ~40 % of a core.)
+    IDLE_WAKE_S = 0.005
 
     def __init__(self, bus: can.BusABC, node_id: int, *, encoder_pulses: int = 512,
                  supported_modes: int = 0x3A5, max_csp_speed_inc_s: float = 2.0e6,
@@ -197,6 +205,11 @@ class VirtualEpos4:
         A frame it cannot process is counted (`bad_frames`, `last_bad_frame`), never fatal:
         a drive does not die of process data."""
         with self._lock:
+            # The motion up to now first: a SYNC's TPDOs carry the position at the SYNC.
+            dt = now - self._last_update
+            if dt >= self.UPDATE_PERIOD_S:
+                self._update(now, dt)
+                self._last_update = now
             if msg is not None and not msg.is_error_frame:
                 try:
                     self._on_frame(msg.arbitration_id, bytes(msg.data), now)
@@ -204,10 +217,6 @@ class VirtualEpos4:
                     self.bad_frames += 1
                     self.last_bad_frame = f'0x{msg.arbitration_id:03X} {bytes(msg.data).hex()}: '\
                         f'{exc}'
-            dt = now - self._last_update
-            if dt >= self.UPDATE_PERIOD_S:
-                self._update(now, dt)
-                self._last_update = now
 
     def configure(self, name: str, value: int) -> None:
         """Set an object as a drive configured otherwise holds it (stored, as EPOS Studio
@@ -258,12 +267,10 @@ class VirtualEpos4:
         self._ppm_target: float | None = None
 
     def _val(self, name: str) -> int:
-        o = OBJECTS[name]
-        return self._od[(o.index, o.subindex)].value
+        return self._od[_KEY[name]].value
 
     def _set(self, name: str, value: int) -> None:
-        o = OBJECTS[name]
-        self._od[(o.index, o.subindex)].value = value
+        self._od[_KEY[name]].value = value
 
     def _sw(self) -> int:
         return self._val('statusword')
@@ -287,7 +294,7 @@ class VirtualEpos4:
 
     def _run(self) -> None:
         while self._running:
-            self.handle(self.bus.recv(timeout=self.UPDATE_PERIOD_S), time.monotonic())
+            self.handle(self.bus.recv(timeout=self.IDLE_WAKE_S), time.monotonic())
 
     def _on_frame(self, cob: int, data: bytes, now: float) -> None:
         if cob == f.COB.NMT and len(data) == 2 and data[1] in (0, self.node_id):
@@ -632,7 +639,7 @@ class VirtualEpos4Rack:
     def _run(self) -> None:
         drives = list(self.drives.values())
         while self._running:
-            msg = self.bus.recv(timeout=VirtualEpos4.UPDATE_PERIOD_S)
+            msg = self.bus.recv(timeout=VirtualEpos4.IDLE_WAKE_S)
             now = time.monotonic()
             # Frames addressed to one node go to that drive only; broadcasts (NMT, SYNC) and
             # the master's heartbeat to all; every drive still gets its time step.

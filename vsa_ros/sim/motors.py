@@ -54,6 +54,10 @@ def csp_step(position, demand, demand_velocity, max_speed, servo_time_s: float, 
     """One step of a streamed demand followed as an EPOS4 does in CSP: the demand's velocity
     plus a position loop of time constant `servo_time_s` (dt: dead-beat), within
     `max_speed`: (position, velocity) after it."""
+    if type(position) is float and type(demand) is float:   # one emulated drive: no numpy
+        wanted = demand_velocity + (demand - position) / max(servo_time_s, dt)
+        speed = min(max(wanted, -max_speed), max_speed)
+        return position + speed * dt, speed
     wanted = demand_velocity + (np.subtract(demand, position)) / max(servo_time_s, dt)
     speed = np.clip(wanted, -max_speed, max_speed)
     return position + speed * dt, speed
