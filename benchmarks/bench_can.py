@@ -224,7 +224,7 @@ def main() -> None:
               f'% = {hand["driver_us_per_drive_cycle"]:.1f} µs per drive per cycle')
     best = max(layouts.values(), key=lambda h: h['cycle_fraction_min'])
     held = None
-    for hz in (500.0, 400.0, 300.0, 200.0):
+    for hz in (500.0, 250.0, 200.0, 125.0):      # CSP: whole-millisecond periods
         if measure_hand(2, hz)['cycle_fraction_min'] >= 0.95:
             held = hz
             break

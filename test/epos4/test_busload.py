@@ -53,3 +53,17 @@ def test_plan_checks_name_the_bus_and_refuse_reuse():
         check_plan([ok, BusConfig('b', drives[:1], channel='can1')])
     with pytest.raises(ValueError, match='same channel'):
         check_plan([ok, BusConfig('b', (DriveConfig(1, 'b_upper'),), channel='can0')])
+
+
+def test_plan_errors_cross_processes_whole():
+    """A worker process that refuses a plan hands its parent the same error (pickled)."""
+    import pickle
+
+    from vsa_ros.epos4.network import BusCycleError
+    drives = (DriveConfig(1, 'a_upper'), DriveConfig(2, 'a_lower'), DriveConfig(3, 'a_extra'))
+    for bad in (BusConfig('a', drives, cycle_hz=1000.0),
+                BusConfig('a', drives[:2], cycle_hz=300.0)):
+        with pytest.raises((BusOverload, BusCycleError)) as caught:
+            check_plan([bad])
+        again = pickle.loads(pickle.dumps(caught.value))
+        assert type(again) is type(caught.value) and str(again) == str(caught.value)

@@ -89,3 +89,24 @@ def test_adc_noise_quantisation_and_freeze():
     assert frozen[0] == volts[0]
     noisy = PotAdc(channels, [gain] * 3, [0.5, 0.5, 2.5], noise_std_v=0.01, seed=1)
     assert not np.array_equal(noisy.sample(angles), noisy.sample(angles))
+
+
+def test_the_plant_interface_gives_the_true_models_stiffness_and_the_scalar_motor_step(plant):
+    """AnalyticPlant (the plant node's joint) reports K as the coupled model of its truth
+    computes it, and its motors move as the scalar `step` moves them."""
+    from vsa_ros.model.build import joint_model
+    from vsa_ros.sim.plant import AnalyticPlant
+    model = joint_model(plant.joint)
+    wrapped = AnalyticPlant(plant, model)
+    sp = solve_joint(plant.joint, 0.8, 0.1)
+    targets = np.array([sp.motor_upper_rad, sp.motor_lower_rad])
+    state = PlantState()
+    for _ in range(1500):
+        wrapped.step(targets)
+        state = step(plant, state, *targets)
+    out = wrapped.readout()
+    assert out.motor_rad.tolist() == [state.motor_upper_rad, state.motor_lower_rad]
+    assert out.position_rad[0] == pytest.approx(state.position_rad, abs=1e-12)
+    k = np.diag(model.forces(out.motor_rad, out.position_rad).stiffness_nm_per_rad)
+    assert out.stiffness_nm_per_rad == pytest.approx(k, rel=1e-9)
+    assert out.stiffness_nm_per_rad[0] == pytest.approx(0.8, rel=0.02)

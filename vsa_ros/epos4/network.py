@@ -66,13 +66,19 @@ class BusOverload(ValueError):
             f'{whole_ms_rate_hz(fastest):g} Hz in whole milliseconds '
             '(or move drives to another bus)')
 
+    def __reduce__(self):                 # across processes (a pool's worker raised it)
+        return type(self), (self.bus, self.load_pct, self.limit_pct)
+
 
 class BusCycleError(ValueError):
     """A bus cycle the drives on it cannot run (CSP: not whole milliseconds); names it."""
 
     def __init__(self, bus: BusConfig, reason: str) -> None:
-        self.bus = bus
+        self.bus, self.reason = bus, reason
         super().__init__(f'bus {bus.name!r}: {reason}')
+
+    def __reduce__(self):                 # across processes (a pool's worker raised it)
+        return type(self), (self.bus, self.reason)
 
 
 def _heartbeat_bits_s(bus: BusConfig) -> float:

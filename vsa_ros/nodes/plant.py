@@ -301,8 +301,9 @@ class PlantNode(Node):
                 torque[live]))
         if not fast:
             self._publish_truth(stamp, out, self._torque)
-        stiffness = np.diag(self.plant.truth.forces(out.motor_rad, out.position_rad)
-                            .stiffness_nm_per_rad)
+        stiffness = out.stiffness_nm_per_rad if out.stiffness_nm_per_rad is not None else \
+            np.diag(self.plant.truth.forces(out.motor_rad, out.position_rad)
+                    .stiffness_nm_per_rad)
         for pub, k in zip(self._stiffness, stiffness.tolist(), strict=True):
             pub.publish(Float64(data=k))
         fingers = [f.name for f in self.description.fingers]

@@ -24,6 +24,9 @@ class CommandStream:
         self._position = np.zeros((2, motors))           # [previous, newest]
         self._velocity = np.full((2, motors), np.nan)
         self._time = np.full((2, motors), -np.inf)
+        self._newest_s = -np.inf          # the latest time any newest command was made
+        self._newest_made = np.zeros(motors, bool)
+        self._newest_velocity: np.ndarray | None = None   # the newest's, None if all NaN
 
     def push(self, motors: Sequence[int], positions: Sequence[float],
              velocities: Sequence[float] | None, time_s: float) -> None:
@@ -34,10 +37,17 @@ class CommandStream:
         self._position[1, index] = positions
         self._velocity[1, index] = np.nan if velocities is None else velocities
         self._time[1, index] = time_s
+        self._newest_s = float(self._time[1].max())
+        self._newest_made = np.isfinite(self._time[1])
+        self._newest_velocity = None if np.isnan(self._velocity[1]).all() else \
+            self._velocity[1].copy()
 
     def at(self, t_s: float) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
         """The commands in force at `t_s`: targets, velocities (None where no motor has
         one; NaN for those without) and their ages there [s] (≥ 0; 0 before any)."""
+        if t_s >= self._newest_s:            # most physics steps: every newest applies
+            return self._position[1].copy(), self._newest_velocity, \
+                np.where(self._newest_made, t_s - self._time[1], 0.0)
         later = self._time[1] > t_s
         pick = np.where(later & np.isfinite(self._time[0]), 0, 1)
         columns = np.arange(pick.size)

@@ -41,6 +41,8 @@ class MotorParams:
 def profile_step(position, velocity, target, max_speed, acceleration, dt: float):
     """One step of trapezoidal moves toward `target` landing without overshoot (same units
     throughout: rad or encoder increments): (position, velocity) after it."""
+    if type(position) is float and type(velocity) is float and type(target) is float:
+        return _profile_step_one(position, velocity, target, max_speed, acceleration, dt)
     error = np.subtract(target, position)
     wanted = np.sign(error) * np.minimum(np.minimum(max_speed, np.sqrt(2.0 * acceleration
                                                                        * np.abs(error))),
@@ -48,6 +50,19 @@ def profile_step(position, velocity, target, max_speed, acceleration, dt: float)
     velocity = velocity + np.clip(wanted - velocity, -acceleration * dt, acceleration * dt)
     still = (error == 0.0) & (velocity == 0.0)
     return np.where(still, position, position + velocity * dt), np.where(still, 0.0, velocity)
+
+
+def _profile_step_one(position: float, velocity: float, target: float, max_speed: float,
+                      acceleration: float, dt: float) -> tuple[float, float]:
+    """`profile_step` of one motor in floats (a joint's motor or one emulated drive: numpy
+    costs more than the arithmetic)."""
+    error = target - position
+    if error == 0.0 and velocity == 0.0:
+        return position, 0.0
+    wanted = math.copysign(min(max_speed, math.sqrt(2.0 * acceleration * abs(error)),
+                               abs(error) / dt), error)
+    velocity += min(max(wanted - velocity, -acceleration * dt), acceleration * dt)
+    return position + velocity * dt, velocity
 
 
 def csp_step(position, demand, demand_velocity, max_speed, servo_time_s: float, dt: float):
@@ -59,7 +74,7 @@ def csp_step(position, demand, demand_velocity, max_speed, servo_time_s: float, 
         speed = min(max(wanted, -max_speed), max_speed)
         return position + speed * dt, speed
     wanted = demand_velocity + (np.subtract(demand, position)) / max(servo_time_s, dt)
-    speed = np.clip(wanted, -max_speed, max_speed)
+    speed = np.minimum(np.maximum(wanted, -max_speed), max_speed)   # (np.clip: slower)
     return position + speed * dt, speed
 
 
@@ -104,7 +119,8 @@ class Motors:
             age = np.asarray(command_age_s, float)
             demand_velocity = np.where(streamed & (age <= MAX_EXTRAPOLATION_S),
                                        target_velocity_rad_s, 0.0)
-            demand = target + demand_velocity * np.clip(age, 0.0, MAX_EXTRAPOLATION_S)
+            demand = target + demand_velocity * np.minimum(np.maximum(age, 0.0),
+                                                           MAX_EXTRAPOLATION_S)
             tracked = csp_step(m.position_rad, demand, demand_velocity,
                                p.profile_velocity_rad_s, CSP_SERVO_TIME_S, dt)
             position, velocity = tracked if streamed.all() else (

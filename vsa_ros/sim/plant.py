@@ -133,19 +133,24 @@ def step(params: PlantParams, state: PlantState, target_upper_rad: float,
             (extrapolated at most MAX_EXTRAPOLATION_S).
     """
     dt, m = params.step_s, params.motors
-    targets = (target_upper_rad, target_lower_rad)
-    phi_u, phi_l, w_u, w_l = state.motor_upper_rad, state.motor_lower_rad, \
-        state.motor_upper_rad_s, state.motor_lower_rad_s
+    # The two motors one at a time in floats: the shared motor model's scalar form (an
+    # array of two costs a 1 kHz joint more in numpy calls than its whole link step).
+    target_u, target_l = float(target_upper_rad), float(target_lower_rad)
+    phi_u, phi_l, w_u, w_l = float(state.motor_upper_rad), float(state.motor_lower_rad), \
+        float(state.motor_upper_rad_s), float(state.motor_lower_rad_s)
     if target_velocities_rad_s is not None:
         age = min(max(command_age_s, 0.0), MAX_EXTRAPOLATION_S)
-        v = target_velocities_rad_s if command_age_s <= MAX_EXTRAPOLATION_S else (0.0, 0.0)
-        (phi_u, phi_l), (w_u, w_l) = csp_step(
-            np.array([phi_u, phi_l]), np.add(targets, np.multiply(v, age)), np.asarray(v),
-            m.profile_velocity_rad_s, CSP_SERVO_TIME_S, dt)
-    elif (phi_u, phi_l) != targets or w_u or w_l:         # (holding: nothing moves)
-        (phi_u, phi_l), (w_u, w_l) = profile_step(
-            np.array([phi_u, phi_l]), np.array([w_u, w_l]), targets,
-            m.profile_velocity_rad_s, m.profile_acceleration_rad_s2, dt)
+        v_u, v_l = (float(v) for v in target_velocities_rad_s) \
+            if command_age_s <= MAX_EXTRAPOLATION_S else (0.0, 0.0)
+        phi_u, w_u = csp_step(phi_u, target_u + v_u * age, v_u, m.profile_velocity_rad_s,
+                              CSP_SERVO_TIME_S, dt)
+        phi_l, w_l = csp_step(phi_l, target_l + v_l * age, v_l, m.profile_velocity_rad_s,
+                              CSP_SERVO_TIME_S, dt)
+    elif (phi_u, phi_l) != (target_u, target_l) or w_u or w_l:   # (holding: nothing moves)
+        phi_u, w_u = profile_step(phi_u, w_u, target_u, m.profile_velocity_rad_s,
+                                  m.profile_acceleration_rad_s2, dt)
+        phi_l, w_l = profile_step(phi_l, w_l, target_l, m.profile_velocity_rad_s,
+                                  m.profile_acceleration_rad_s2, dt)
     if faults.stall_motor == 'motor_upper':
         phi_u, w_u = state.motor_upper_rad, 0.0
     elif faults.stall_motor == 'motor_lower':
@@ -248,7 +253,7 @@ class AnalyticPlant:
                        rate.copy(), deflection, np.array([out.tension_upper_n,
                                                           out.tension_lower_n]),
                        np.array([out.lever_upper_rad, out.lever_lower_rad]), np.zeros(0),
-                       np.zeros(1))
+                       np.zeros(1), np.array([out.stiffness_nm_per_rad]))
 
     def restoring_stiffness(self, displacement_rad: float = 1e-3) -> np.ndarray:
         """K [N·m/rad] at the current state, the motors held: −Δτ/Δq of the true joint's

@@ -24,6 +24,8 @@ class Readout:
         deflection_m, tension_n, lever_rad: per cable.
         object_xyz_m: where the object is ([] without one).
         contact_force_n: normal force of each finger on the object (per finger).
+        stiffness_nm_per_rad: each joint's true stiffness (K's diagonal) where the plant
+            has it at no cost; None: the node takes it from the true model.
     """
 
     time_s: float
@@ -36,6 +38,7 @@ class Readout:
     lever_rad: np.ndarray
     object_xyz_m: np.ndarray
     contact_force_n: np.ndarray
+    stiffness_nm_per_rad: np.ndarray | None = None
 
 
 class Plant(Protocol):
