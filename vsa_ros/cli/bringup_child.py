@@ -49,5 +49,11 @@ def pace_file(folder: Path, realtime_factor: float) -> Path | None:
         return None
     path = folder / f'realtime_{os.getpid()}.yaml'
     path.write_text(''.join(f'/**/{node}:\n  ros__parameters:\n    realtime_factor: '
-                            f'{float(realtime_factor)!r}\n' for node in ('sim_plant', 'hand_sim')))
+                            f'{float(realtime_factor)!r}\n' for node in _plant_nodes()))
     return path
+
+
+def _plant_nodes() -> list[str]:
+    """The names the plant node runs under (nodes.entry's table, without importing ROS)."""
+    from vsa_ros.nodes.entry import NODES
+    return [name for name, target in NODES.items() if target.startswith('plant:')]

@@ -200,8 +200,9 @@ class VirtualEpos4:
             self._boot()
 
     def handle(self, msg: can.Message | None, now: float) -> None:
-        """One frame (or none), then the motion and timers if an update period has passed
-        (what its own thread or a rack calls; frames come far more often than updates).
+        """The motion and timers up to `now` if an update period has passed, then one frame
+        (or none) (what its own thread or a rack calls; frames come far more often than
+        updates).
         A frame it cannot process is counted (`bad_frames`, `last_bad_frame`), never fatal:
         a drive does not die of process data."""
         with self._lock:

@@ -49,12 +49,17 @@ def one_joint_model(description: Description, joint: AntagonisticJoint,
     inertia is `inertia_kg_m2` (the single joint's parameters, which a calibrated.yaml
     overlays, are what the commander believes)."""
     finger = description.fingers[0]
-    link = joint.link
-    spec = dataclasses.replace(finger.joints[0], mass_kg=link.mass_kg, com_m=link.com_m,
+    finger = dataclasses.replace(finger, joints=(_standing_for(finger.joints[0], joint,
+                                                               inertia_kg_m2),))
+    return CoupledModel(dataclasses.replace(description, fingers=(finger,)), [joint])
+
+
+def _standing_for(spec, joint: AntagonisticJoint, inertia_kg_m2: float):
+    """A description's joint entry with a built model's radius, range and link (and the
+    link's inertia [kg·m²]) in place of its own."""
+    return dataclasses.replace(spec, mass_kg=joint.link.mass_kg, com_m=joint.link.com_m,
                                radius_m=joint.joint_radius_m, limit_rad=joint.joint_limit_rad,
                                inertia_kg_m2=inertia_kg_m2)
-    finger = dataclasses.replace(finger, joints=(spec,))
-    return CoupledModel(dataclasses.replace(description, fingers=(finger,)), [joint])
 
 
 @functools.lru_cache(maxsize=64)
@@ -128,10 +133,7 @@ def model_of_values(description: Description, values: Mapping[str, object]) -> C
                 raise ParameterError(prefixes[name] + exc.name, exc.value,
                                      str(exc).split(': ', 1)[1]) from exc
             joints.append(model)
-            link = model.link
-            specs.append(dataclasses.replace(
-                spec, mass_kg=link.mass_kg, com_m=link.com_m, radius_m=model.joint_radius_m,
-                limit_rad=model.joint_limit_rad, inertia_kg_m2=float(values_j[INERTIA_PARAM])))
+            specs.append(_standing_for(spec, model, float(values_j[INERTIA_PARAM])))
         fingers.append(dataclasses.replace(finger, joints=tuple(specs)))
     return CoupledModel(dataclasses.replace(description, fingers=tuple(fingers)), joints)
 

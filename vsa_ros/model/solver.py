@@ -110,8 +110,8 @@ def _start(curve: MechanismCurve, d: np.ndarray, s: np.ndarray, limit_m: float):
 
 
 def _newton(curve: MechanismCurve, limit_m: float, d: float, s: float):
-    # The hot path of every setpoint, as plain floats: the spline (MechanismCurve.values)
-    # evaluated inline twice per step, clipping without min/max calls (half the time).
+    # The hot path of every setpoint, as plain floats: the spline from its table
+    # (`_spline`, not MechanismCurve.values), clipping without min/max calls (half the time).
     knots, coeffs, last = curve.spline_table
     # Start: both cables at the deflection whose T' is S/2, split by D over that T'
     # (two Newton steps from there; five from the ideal model's answer).
@@ -129,18 +129,8 @@ def _newton(curve: MechanismCurve, limit_m: float, d: float, s: float):
     tol_t = _TOL * (d if d > 1.0 else (-d if d < -1.0 else 1.0))   # 1 N: D = 0 converges
     tol_s = _TOL * (s if s > 1.0 else 1.0)
     for _ in range(_NEWTON_ITERATIONS):
-        i = bisect_right(knots, d_u) - 1
-        i = last if i > last else (i if i > 0 else 0)
-        a3, a2, a1, a0 = coeffs[i]
-        h = d_u - knots[i]
-        t_u, k_u, c_u = ((a3 * h + a2) * h + a1) * h + a0, (3 * a3 * h + 2 * a2) * h + a1, \
-            6 * a3 * h + 2 * a2
-        i = bisect_right(knots, d_l) - 1
-        i = last if i > last else (i if i > 0 else 0)
-        a3, a2, a1, a0 = coeffs[i]
-        h = d_l - knots[i]
-        t_l, k_l, c_l = ((a3 * h + a2) * h + a1) * h + a0, (3 * a3 * h + 2 * a2) * h + a1, \
-            6 * a3 * h + 2 * a2
+        t_u, k_u, c_u = _spline(knots, coeffs, last, d_u)
+        t_l, k_l, c_l = _spline(knots, coeffs, last, d_l)
         f1, f2 = t_u - t_l - d, k_u + k_l - s
         if -tol_t <= f1 <= tol_t and -tol_s <= f2 <= tol_s:
             return d_u, d_l, t_u, t_l, k_u, k_l
@@ -152,6 +142,15 @@ def _newton(curve: MechanismCurve, limit_m: float, d: float, s: float):
         d_u = limit_m if d_u > limit_m else (d_u if d_u > 1e-12 else 1e-12)
         d_l = limit_m if d_l > limit_m else (d_l if d_l > 1e-12 else 1e-12)
     return None
+
+
+def _spline(knots, coeffs, last: int, x: float) -> tuple[float, float, float]:
+    """(T, T', T'') at `x` from the curve's `spline_table`, as floats."""
+    i = bisect_right(knots, x) - 1
+    i = last if i > last else (i if i > 0 else 0)
+    a3, a2, a1, a0 = coeffs[i]
+    h = x - knots[i]
+    return ((a3 * h + a2) * h + a1) * h + a0, (3 * a3 * h + 2 * a2) * h + a1, 6 * a3 * h + 2 * a2
 
 
 def _newton_arrays(curve: MechanismCurve, limit_m: float, d: np.ndarray, s: np.ndarray):

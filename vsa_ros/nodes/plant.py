@@ -88,6 +88,7 @@ class PlantNode(Node):
             self.get_logger().warning('the simulated mechanism differs from the believed one '
                                       f'(model error): {built.model_error}')
         self.joint_names, self.motor_names = d.joint_names, d.cable_names
+        self._fingers = [f.name for f in d.fingers]
         self.channels = d.pot_channels
         self._sinks = (motor_source, pot_sink, load_sink)
         self._encoder = build_motor_params(v)
@@ -306,8 +307,8 @@ class PlantNode(Node):
                     .stiffness_nm_per_rad)
         for pub, k in zip(self._stiffness, stiffness.tolist(), strict=True):
             pub.publish(Float64(data=k))
-        fingers = [f.name for f in self.description.fingers]
-        self._contacts.publish(make_joint_state(stamp, fingers, np.zeros(len(fingers)), (),
+        self._contacts.publish(make_joint_state(stamp, self._fingers,
+                                                np.zeros(len(self._fingers)), (),
                                                 out.contact_force_n))
         pose = self.plant.object_pose()
         if pose is not None:
