@@ -138,14 +138,24 @@ def hand():
 
 def command_all(probe):
     """Every joint's setpoints, sent again every 2 s (a setpoint is idempotent; a loaded
-    machine may take long to match 18 new publishers) until the hand is there."""
+    machine may take long to match 18 new publishers, and a message sent before its
+    publisher matched is lost) until the hand is there and the commander holds every
+    stiffness asked (its stiffness_matrix: a lost stiffness setpoint leaves a joint at the
+    initial 0.3 N*m/rad, at the right position)."""
     want = np.array([Q[j] for j in JOINTS])
+    stiffness = np.array([K[j] for j in JOINTS])
+
+    def there():
+        with probe.lock:
+            model = probe.matrix
+        return np.abs(probe.positions() - want).max() < 0.005 and model is not None and \
+            np.allclose(np.diag(model), stiffness, rtol=1e-6)
     deadline = time.monotonic() + 60.0
     while time.monotonic() < deadline:
         for j in JOINTS:
             probe.publish(f'{j}/stiffness_setpoint', K[j])
             probe.publish(f'{j}/position_setpoint', Q[j])
-        if probe.wait(lambda: np.abs(probe.positions() - want).max() < 0.005, 2.0):
+        if probe.wait(there, 2.0):
             break
     probe.sleep(1.0)
     return want
