@@ -12,6 +12,7 @@ import sys
 import threading
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
 import rclpy
@@ -22,6 +23,7 @@ from std_msgs.msg import Float64
 
 from vsa_ros.cli.demo_postures import grasp_stiffness
 from vsa_ros.cli.zero import main as vsa_zero
+from vsa_ros.control.supervision import Mode
 from vsa_ros.model.build import model_from_file
 from vsa_ros.paths import config_file
 
@@ -41,18 +43,47 @@ def _spread(series: deque, seconds: float, now: float) -> np.ndarray | None:
     return np.ptp(np.array(recent), axis=0)
 
 
+class _CommanderModes:
+    """The commander's mode per finger from /diagnostics, and since when every finger has
+    been running (None while one is not)."""
+
+    def __init__(self, ns: str) -> None:
+        self._prefix = f'/{ns}/'
+        self._modes: dict[str, str] = {}
+        self.running_since: float | None = None
+
+    def on_diagnostics(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            values = {v.key: v.value for v in status.values}
+            if status.name.startswith(self._prefix) and 'commander' in status.name \
+                    and 'mode' in values:
+                self._modes[status.name] = values['mode']
+        if self._modes and all(m == Mode.RUNNING.value for m in self._modes.values()):
+            self.running_since = self.running_since or time.monotonic()
+        else:
+            self.running_since = None
+
+
 def _wait_still(commands: deque, motors: deque, pots: deque, names: dict[str, list[str]],
-                seconds: float = 1.5, timeout_s: float = 60.0) -> str | None:
+                modes: _CommanderModes, seconds: float = 1.5, timeout_s: float = 60.0
+                ) -> str | None:
     """None once every motor command and motor has stayed within 1e-4 rad and every pot
-    (levers, joints) within 10 mrad (half what vsa-zero allows) for `seconds`; else what
-    moved. The commander must be running and done (CI: a starved hand still, not yet
-    running, then moving under vsa-zero); the motors come to rest after it, and the
-    fingers in MuJoCo swing on after them: vsa-zero refuses a hand still moving."""
+    (levers, joints) within 10 mrad (half what vsa-zero allows) for `seconds`, all of them
+    after the commander reported every finger running; else what moved. A commander not yet
+    running holds the motors where they are: a starved hand looked still then and moved
+    under vsa-zero once running (CI: a lever 0.21 rad). The motors come to rest after the
+    commander, and the fingers in MuJoCo swing on after them: vsa-zero refuses a hand still
+    moving."""
     deadline = time.monotonic() + timeout_s
     moved = 'no motor_commands, motor_states or joint_states'
     while time.monotonic() < deadline:
         now = time.monotonic()
         moved = ''
+        since = modes.running_since
+        if since is None or now - since < seconds:
+            moved = f'the commander not running for {seconds} s yet'
+            time.sleep(0.1)
+            continue
         for kind, series, limit in (('command', commands, 1e-4), ('motor', motors, 1e-4),
                                     ('pot', pots, 1e-2)):
             spread = _spread(series, seconds, now)
@@ -103,6 +134,8 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
                               10)
     probe.create_subscription(JointState, 'joint_states',
                               keep('pot', pots, len(hand.description.pot_channels)), 10)
+    modes = _CommanderModes(ns)
+    probe.create_subscription(DiagnosticArray, '/diagnostics', modes.on_diagnostics, 10)
     topic = hand.description.joint_topic            # (the joint's: no folder)
     pubs = {j: probe.create_publisher(Float64, topic(j, 'stiffness_setpoint'), 10)
             for j in hand.joint_names}
@@ -120,7 +153,7 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
         for joint, k in zip(hand.joint_names, firm, strict=True):
             pubs[joint].publish(Float64(data=float(k)))
         time.sleep(1.0)
-        moving = _wait_still(commands, motors, pots, names)
+        moving = _wait_still(commands, motors, pots, names, modes)
         # Three seconds of averaging: a starved emulation sends the pots seldom (CI: one
         # zero 591 inc off with the default second).
         code = None if moving else vsa_zero([name, '--namespace', ns, '--hardware',
