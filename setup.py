@@ -42,5 +42,7 @@ setup(
             'vsa-calibrate = vsa_ros.nodes.entry:calibrate',
             'vsa-commission = vsa_ros.nodes.entry:commission',
         ],
+        # python-can's interface to the CAN emulator's process (vsa_ros.epos4.socket_bus).
+        'can.interface': ['vsa_socket = vsa_ros.epos4.socket_bus:SocketBus'],
     },
 )

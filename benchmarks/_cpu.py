@@ -25,3 +25,27 @@ def tree_cpu_pct(pid: int, seconds: float) -> float:
     before, start = _tree_cpu_s(process), time.monotonic()
     time.sleep(seconds)
     return 100.0 * (_tree_cpu_s(process) - before) / (time.monotonic() - start)
+
+
+#: Above this share of one core busy with other work a benchmark's figures are marked as
+#: measured under load.
+BUSY_PCT = 25.0
+
+
+def machine_busy_pct(seconds: float = 1.0) -> float:
+    """Percent of one core the machine spent on other processes over `seconds` (this
+    process sleeps meanwhile): a benchmark's figures depend on it."""
+    before = psutil.cpu_times()
+    time.sleep(seconds)
+    after = psutil.cpu_times()
+    busy = sum(getattr(after, f) - getattr(before, f)
+               for f in ('user', 'nice', 'system', 'irq', 'softirq', 'steal'))
+    wall = sum(after) - sum(before)
+    return 100.0 * psutil.cpu_count() * busy / wall if wall > 0 else 0.0
+
+
+def load_line(busy_pct: float) -> str:
+    """The line a benchmark prints first: whether it ran on an idle machine."""
+    state = 'UNDER LOAD: figures below are not idle figures' if busy_pct > BUSY_PCT else 'idle'
+    return f'machine: {psutil.cpu_count()} cores, {busy_pct:.0f} % of one core busy with other ' \
+        f'processes before the run ({state})'

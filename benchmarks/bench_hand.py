@@ -22,7 +22,11 @@
 - trajectories_as_sent: with two CPU hogs running (``python3 -c 'while 1: pass'``), 20
   hand trajectories of 2 ... 10 s sent one after another: how many were accepted,
   succeeded and took their duration within 2 % on the commander's clock (trajectory_status
-  stamp_s, sim time). Goal 20 of 20.
+  stamp_s, sim time). Goal 20 of 20. The hogs slow that clock as well, so each
+  trajectory's duration is also taken on the wall (status arrivals here):
+  trajectory_wall_s_per_sim_s_max is the largest wall / sim ratio, and
+  trajectory_wall_s_longest the wall seconds of the longest (10 s) one.
+- machine_busy_pct: the other processes' CPU before the run (% of one core).
 Also prints the stiffness matrix of one finger for both routings of hand.yaml.
 Last line: one JSON object.
 """
@@ -38,7 +42,7 @@ import subprocess
 import sys
 import time
 
-from _cpu import tree_cpu_pct
+from _cpu import load_line, machine_busy_pct, tree_cpu_pct
 import numpy as np
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -182,6 +186,7 @@ class _TrajectoryProbe:
         self.lock = threading.Lock()
         self.command_times: list[float] = []
         self.states: dict[int, dict[str, float]] = {}
+        self.walls: dict[int, dict[str, float]] = {}     # the same, when they arrived
         self.node.create_subscription(JointState, 'motor_commands', self._on_command, 100)
         self.node.create_subscription(DiagnosticStatus, 'trajectory_status', self._on_status,
                                       100)
@@ -199,6 +204,7 @@ class _TrajectoryProbe:
         with self.lock:
             self.states.setdefault(int(values['id']), {})[values['state']] = \
                 float(values.get('stamp_s', 'nan'))
+            self.walls.setdefault(int(values['id']), {})[values['state']] = time.monotonic()
 
     def send(self, hand, times, rows) -> int:
         from vsa_ros.nodes._convert import make_trajectory
@@ -268,7 +274,7 @@ def trajectory_figures(hand, count: int = 20) -> dict[str, float]:
         probe.wait_done(tid, 60.0) if tid is not None else None
         # As sent, under load: 20 trajectories of 2 ... 10 s, one after another.
         hogs = [subprocess.Popen([sys.executable, '-c', 'while 1: pass']) for _ in range(2)]
-        as_sent, worst = 0, 0.0
+        as_sent, worst, wall_ratio, wall_longest = 0, 0.0, 0.0, math.nan
         for i in range(count):
             duration = 2.0 + 8.0 * i / max(count - 1, 1)
             target = (q1, k1) if i % 2 == 0 else (q0, k0)
@@ -276,6 +282,13 @@ def trajectory_figures(hand, count: int = 20) -> dict[str, float]:
             tid = probe.new_id(known)
             states = probe.wait_done(tid, 20 * duration + 60) if tid is not None else {}
             ran = states.get('succeeded', math.nan) - states.get('executing', math.nan)
+            with probe.lock:
+                walls = dict(probe.walls.get(tid, {})) if tid is not None else {}
+            ran_wall = walls.get('succeeded', math.nan) - walls.get('executing', math.nan)
+            if math.isfinite(ran_wall) and math.isfinite(ran) and ran > 0:
+                wall_ratio = max(wall_ratio, ran_wall / ran)
+            if i == count - 1:
+                wall_longest = ran_wall
             error = abs(ran - duration) / duration
             worst = max(worst, error) if math.isfinite(error) else math.inf
             if 'accepted' in states and 'succeeded' in states and error <= 0.02:
@@ -285,7 +298,9 @@ def trajectory_figures(hand, count: int = 20) -> dict[str, float]:
                       flush=True)
         return {'trajectory_start_gap_ms_max': round(gap_ms, 1),
                 'trajectories_as_sent': as_sent,
-                'trajectory_duration_err_pct_max': round(100 * worst, 2)}
+                'trajectory_duration_err_pct_max': round(100 * worst, 2),
+                'trajectory_wall_s_per_sim_s_max': round(wall_ratio, 2),
+                'trajectory_wall_s_longest': round(wall_longest, 2)}
     finally:
         for hog in hogs:
             hog.kill()
@@ -295,6 +310,8 @@ def trajectory_figures(hand, count: int = 20) -> dict[str, float]:
 
 
 def main() -> None:
+    busy = machine_busy_pct()
+    print(load_line(busy))
     hand = model_from_file(config_file('hand.yaml'))
     np.set_printoptions(precision=4, suppress=True, linewidth=120)
     for routing in ('serial', 'through_axis'):
@@ -309,13 +326,15 @@ def main() -> None:
                'hand_pots_update_us_median': round(pots_update_us(hand), 1),
                'hand_virtual_can_cpu_pct': round(bringup_cpu_pct(hand, 'virtual_can'), 1),
                'hand_plan_ms_per_s': round(plan_ms_per_s(hand), 2),
-               **trajectory_figures(hand)}
+               **trajectory_figures(hand), 'machine_busy_pct': round(busy, 1)}
     print(f'coupled solve {figures["hand_solve_ms_median"]} ms median (goal <= 2), MuJoCo '
           f'hand {figures["hand_sim_realtime_factor"]}x real time (goal >= 10), whole '
           f'simulated hand {figures["hand_cpu_pct"]} % of one core (goal <= 100); planning '
           f'{figures["hand_plan_ms_per_s"]} ms per trajectory second (goal <= 10), start gap '
           f'{figures["trajectory_start_gap_ms_max"]} ms (goal <= 25), '
-          f'{figures["trajectories_as_sent"]} of 20 trajectories as sent under load')
+          f'{figures["trajectories_as_sent"]} of 20 trajectories as sent under load (on the '
+          f'wall up to {figures["trajectory_wall_s_per_sim_s_max"]} s per simulated s; the '
+          f'10 s one took {figures["trajectory_wall_s_longest"]} s)')
     print(json.dumps(figures))
 
 

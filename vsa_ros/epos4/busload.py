@@ -6,6 +6,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 import math
 
+from vsa_ros.epos4.pdo import LAYOUT
+
 __all__ = ['frame_bits', 'cycle_bits', 'bus_load_pct', 'heartbeat_bits_per_s',
            'fastest_cycle_hz', 'drives_per_bus', 'buses_needed', 'interpolation_period_ms',
            'whole_ms_rate_hz']
@@ -21,12 +23,12 @@ def frame_bits(data_bytes: int, *, worst_case: bool = True) -> int:
 
 
 def cycle_bits(drives: int, *, slow_tpdo_every: int = 10, worst_case: bool = True) -> float:
-    """Bits per control cycle of our PDO set: SYNC, RPDO1 (6 B) and TPDO1 (6 B) per drive
-    every cycle, TPDO2 (8 B) and TPDO3 (4 B) per drive every `slow_tpdo_every` cycles."""
-    per_cycle = frame_bits(0, worst_case=worst_case) + drives * 2 * frame_bits(
-        6, worst_case=worst_case)
-    slow = frame_bits(8, worst_case=worst_case) + frame_bits(4, worst_case=worst_case)
-    return per_cycle + drives * slow / slow_tpdo_every
+    """Bits per control cycle of the PDO set (`pdo.LAYOUT`): a SYNC, and per drive each
+    PDO's frame, the slow ones every `slow_tpdo_every` cycles (6 + 6 B every cycle, 8 + 4 B
+    slow, today)."""
+    every = sum(frame_bits(p.size, worst_case=worst_case) for p in LAYOUT if not p.slow)
+    slow = sum(frame_bits(p.size, worst_case=worst_case) for p in LAYOUT if p.slow)
+    return frame_bits(0, worst_case=worst_case) + drives * (every + slow / slow_tpdo_every)
 
 
 def bus_load_pct(bits_per_cycle: float, cycle_hz: float, bitrate: float = 1e6) -> float:

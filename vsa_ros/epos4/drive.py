@@ -1,10 +1,8 @@
 """Epos4Drive (one axis) and Epos4Bus (all axes on one bus, the cyclic SYNC/RPDO loop).
 
-PDO set written at boot (in Pre-operational):
-    RPDO1  controlword (U16) + target position (I32)         every cycle
-    TPDO1  statusword (U16) + position actual (I32)           every SYNC
-    TPDO2  velocity actual (I32) + analog input 1, 2 (I16)    every `slow_tpdo_every` SYNCs
-    TPDO3  current actual averaged (I32, mA)                  every `slow_tpdo_every` SYNCs
+The PDO set written at boot (in Pre-operational) is `pdo.LAYOUT`: RPDO1 (controlword,
+target) every cycle, TPDO1 (statusword, position) every SYNC, TPDO2 (velocity, analog
+inputs) and TPDO3 (current) every `slow_tpdo_every` SYNCs.
 Positions are rad at the gearhead output; the zero offset is applied here (the drive's own
 position is never modified). The first target is the measured position: no jerk.
 
@@ -33,6 +31,7 @@ import can
 from vsa_ros.epos4 import frames as f
 from vsa_ros.epos4.busload import interpolation_period_ms
 from vsa_ros.epos4.cia402 import Cw, decode_state, next_controlword, State, SW_SETPOINT_ACK
+from vsa_ros.epos4.cycle import Cycler
 from vsa_ros.epos4.dictionary import drive_dictionary, type_range
 from vsa_ros.epos4.errors import (
     COMMUNICATION_FAULTS,
@@ -42,6 +41,7 @@ from vsa_ros.epos4.errors import (
     error_text,
     HeartbeatLost,
 )
+from vsa_ros.epos4.link import FrameReceiver
 from vsa_ros.epos4.master import CanopenMaster
 from vsa_ros.epos4.motor_load import MotorLoad
 from vsa_ros.epos4.objects import (
@@ -51,15 +51,16 @@ from vsa_ros.epos4.objects import (
     OBJECTS,
     VELOCITY_UNIT_RPM,
 )
+from vsa_ros.epos4.pdo import LAYOUT, RPDO1, TPDO1, TPDO2, TPDO3
 from vsa_ros.epos4.units import AxisUnits
-from vsa_ros.pacing import wait_next
 
 __all__ = ['DriveConfig', 'DriveStatus', 'Epos4Drive', 'Epos4Bus']
 
 OD = OBJECTS
 #: The PDO layouts mapped at boot (`_map_pdos`), precompiled: they are decoded every cycle.
-_RPDO1, _TPDO1, _TPDO2 = struct.Struct('<Hi'), struct.Struct('<Hi'), struct.Struct('<ihh')
-_TPDO3 = struct.Struct('<i')
+_TPDO1, _TPDO2, _TPDO3 = TPDO1.packing, TPDO2.packing, TPDO3.packing
+#: The SYNC: a frame without data.
+_NO_DATA = struct.Struct('<')
 #: How long a streamed target's velocity is extrapolated before the demand holds [s].
 MAX_EXTRAPOLATION_S = 0.05
 #: Heartbeat timeouts are checked every this many cycles, not every cycle.
@@ -394,21 +395,18 @@ class Epos4Drive:
 
     def _map_pdos(self) -> None:
         n, m = self.config.node_id, self.master
-        pdos = (
-            ('rpdo1', f.COB.RPDO1, 1 if self.config.mode == 'csp' else 255,
-             ('controlword', 'target_position')),
-            ('tpdo1', f.COB.TPDO1, 1, ('statusword', 'position_actual')),
-            ('tpdo2', f.COB.TPDO2, self._slow_every,
-             ('velocity_actual', 'analog_input_1', 'analog_input_2')),
-            ('tpdo3', f.COB.TPDO3, self._slow_every, ('current_actual_averaged',)))
-        for name, cob, transmission, entries in pdos:
-            m.write(n, OD[f'{name}_cob_id'], 0x80000000 | (cob + n))      # disable
-            m.write(n, OD[f'{name}_transmission'], transmission)
-            m.write(n, OD[f'{name}_count'], 0)
-            for i, entry in enumerate(entries, 1):
-                m.write(n, OD[f'{name}_entry{i}'], mapping_entry(entry))
-            m.write(n, OD[f'{name}_count'], len(entries))
-            m.write(n, OD[f'{name}_cob_id'], cob + n)                     # enable
+        for pdo in LAYOUT:
+            if pdo.receive:
+                transmission = 1 if self.config.mode == 'csp' else 255    # PPM: on change
+            else:
+                transmission = self._slow_every if pdo.slow else 1
+            m.write(n, OD[f'{pdo.name}_cob_id'], 0x80000000 | (pdo.cob + n))      # disable
+            m.write(n, OD[f'{pdo.name}_transmission'], transmission)
+            m.write(n, OD[f'{pdo.name}_count'], 0)
+            for i, entry in enumerate(pdo.entries, 1):
+                m.write(n, OD[f'{pdo.name}_entry{i}'], mapping_entry(entry))
+            m.write(n, OD[f'{pdo.name}_count'], len(pdo.entries))
+            m.write(n, OD[f'{pdo.name}_cob_id'], pdo.cob + n)                     # enable
 
     def wait_first_position(self, timeout_s: float = 1.0) -> float:
         """After start: block until TPDO1 arrives (SYNC must be running); hold there."""
@@ -532,9 +530,10 @@ class Epos4Drive:
             self.error_code = 0
 
     # -- cyclic ----------------------------------------------------------------------------
-    def rpdo(self, dt_s: float) -> f.Frame | None:
-        """The RPDO1 frame of this cycle (None before the first position is known, and
-        while the node is not started and Operational: no process data then)."""
+    def rpdo(self, dt_s: float) -> tuple[int, int] | None:
+        """The RPDO1 values of this cycle, (controlword, target [inc]) (None before the
+        first position is known, and while the node is not started and Operational: no
+        process data then)."""
         with self._lock:
             if self._target_inc is None or not self._process_data:
                 return None
@@ -562,7 +561,7 @@ class Epos4Drive:
                     # never in the frame that asks for it.
                     cw |= Cw.NEW_SETPOINT | Cw.CHANGE_IMMEDIATELY     # 0x3F: absolute, now
                     self._ppm_sent = target
-        return f.COB.RPDO1 + self.config.node_id, _RPDO1.pack(cw, target)
+        return cw, target
 
 
 class Epos4Bus:
@@ -577,67 +576,79 @@ class Epos4Bus:
         cycle_hz: SYNC rate (1 kHz / 500 Hz for CSP; 100 Hz is plenty for PPM).
         master_id: the master's node id (its heartbeat is watched by the drives).
         master_heartbeat_ms: period of the master heartbeat.
+        name: the bus's name in errors (its channel by default).
+        receiver, cycler: the receive and cycle threads to share with the other buses of
+            a network (`Epos4Network`); by default the bus has its own.
     """
 
     STALL_S = 0.05
 
     def __init__(self, bus: can.BusABC, configs: Sequence[DriveConfig], *, cycle_hz: float = 500.0,
-                 master_id: int = 127, master_heartbeat_ms: int = 100) -> None:
+                 master_id: int = 127, master_heartbeat_ms: int = 100, name: str | None = None,
+                 receiver: FrameReceiver | None = None, cycler: Cycler | None = None) -> None:
         ids = [c.node_id for c in configs]
         if len(set(ids)) != len(ids):
             raise ValueError(f'node ids {ids}: must differ')
-        self.master = CanopenMaster(bus, master_id)
+        self.master = CanopenMaster(bus, master_id, receiver=receiver, name=name)
+        self.name = self.master.name
         self.drives = {c.joint: Epos4Drive(self.master, c, cycle_hz=cycle_hz) for c in configs}
         self.cycle_hz = cycle_hz
         self._master_heartbeat_s = master_heartbeat_ms / 1000.0
-        self._thread: threading.Thread | None = None
-        self._running = False
+        self._own_cycler = cycler is None
+        self._cycler = Cycler() if cycler is None else cycler
         self.errors: list[Epos4Error] = []       # heartbeat losses seen by the cycle
         self.cycle_periods_s: list[float] = []
         self.record_timing = False
+        self._sync = self.master.prepare(f.COB.SYNC, _NO_DATA)
+        self._rpdos = [(d, self.master.prepare(RPDO1.cob + d.config.node_id, RPDO1.packing))
+                       for d in self.drives.values()]
+        self._drive_list = list(self.drives.values())
+        self._last = self._check_after = 0.0
+        self._count = 0
+        self._last_send_error = ''
 
     def start(self) -> dict[str, float]:
-        """Boot every drive, start heartbeat and cycle; returns the measured positions."""
+        """Boot every drive, start heartbeat and cycle; returns the measured positions.
+
+        Raises:
+            RealtimeRefused: the cycle thread's real-time settings (of a shared cycler).
+        """
         self.master.start_heartbeat(self._master_heartbeat_s)
         for drive in self.drives.values():
             drive.boot()
-        self._running = True
-        self._thread = threading.Thread(target=self._cycle, name='epos4-cycle', daemon=True)
-        self._thread.start()
+        self._last = time.monotonic()
+        self._cycler.add(self)
         return {joint: d.wait_first_position() for joint, d in self.drives.items()}
 
-    def _cycle(self) -> None:
+    def cycle_once(self, now: float) -> None:
+        """One cycle at `now` (the cycler's thread): SYNC, the RPDOs, the heartbeat check."""
+        if self.record_timing:
+            self.cycle_periods_s.append(now - self._last)
+        if now - self._last > self.STALL_S:
+            # This process stalled (GIL, GC, a start-up elsewhere): received heartbeats
+            # may still be queued. A gap in our own loop is not the drive's silence.
+            self._check_after = now + self.STALL_S + (now - self._last)
+        self._last = now
+        self._count += 1
         period = 1.0 / self.cycle_hz
-        next_t = last = time.monotonic()
-        drives = list(self.drives.values())
-        count = 0
-        check_after = 0.0
-        while self._running:
-            now = time.monotonic()
-            if self.record_timing:
-                self.cycle_periods_s.append(now - last)
-            if now - last > self.STALL_S:
-                # This process stalled (GIL, GC, a start-up elsewhere): received heartbeats
-                # may still be queued. A gap in our own loop is not the drive's silence.
-                check_after = now + self.STALL_S + (now - last)
-            last = now
-            count += 1
-            try:
-                with self.master.process_data_lock:
-                    self.master.sync()
-                    for drive in drives:
-                        frame = drive.rpdo(period)
-                        if frame is not None:
-                            self.master.send(frame)
-                if count % HEARTBEAT_CHECK_EVERY == 0 and now >= check_after:
-                    for drive in drives:
-                        try:
-                            drive.check_heartbeat(now)
-                        except HeartbeatLost as exc:
-                            self.errors.append(exc)
-            except CommunicationTimeout as exc:
+        try:
+            with self.master.process_data_lock:
+                self._sync()
+                for drive, send in self._rpdos:
+                    values = drive.rpdo(period)
+                    if values is not None:
+                        send(*values)
+            self._last_send_error = ''
+            if self._count % HEARTBEAT_CHECK_EVERY == 0 and now >= self._check_after:
+                for drive in self._drive_list:
+                    try:
+                        drive.check_heartbeat(now)
+                    except HeartbeatLost as exc:
+                        self.errors.append(exc)
+        except CommunicationTimeout as exc:
+            if str(exc) != self._last_send_error:      # once per failure, not per cycle
+                self._last_send_error = str(exc)
                 self.errors.append(exc)
-            next_t = wait_next(next_t, period)
 
     def timing(self) -> tuple[float, float]:
         """(mean cycle rate [Hz], p99 jitter [ms]) of the recorded cycle periods."""
@@ -658,9 +669,9 @@ class Epos4Bus:
         for drive in drives:
             drive.disable()
         self._wait_all(drives, {State.SWITCH_ON_DISABLED}, 0.2)
-        self._running = False
-        if self._thread is not None:
-            self._thread.join(timeout=1.0)
+        self._cycler.remove(self)
+        if self._own_cycler:
+            self._cycler.stop()
         for drive in drives:
             try:
                 drive.release_master_watch()

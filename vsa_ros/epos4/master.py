@@ -1,13 +1,16 @@
 """CANopen master on a python-can bus: frame dispatch, SDO client, NMT, SYNC, heartbeats.
 
-Takes a bus, never opens one. One receive thread (python-can Notifier) dispatches frames
-by COB-ID to the per-node handlers registered here.
+Takes a bus, never opens one. Frames come and go through its `link.FrameLink` (raw
+can_frame packets where the bus is a socket of them); a `link.FrameReceiver`, its own or
+one shared by every bus of the process, dispatches them by COB-ID to the per-node handlers
+registered here.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 import queue
+import struct
 import threading
 import time
 
@@ -15,6 +18,7 @@ import can
 
 from vsa_ros.epos4 import frames as f
 from vsa_ros.epos4.errors import CommunicationTimeout, Epos4Error, SdoAbort
+from vsa_ros.epos4.link import frame_link, FrameReceiver
 from vsa_ros.epos4.objects import Obj
 
 __all__ = ['CanopenMaster']
@@ -28,34 +32,57 @@ class CanopenMaster:
     Args:
         bus: an open python-can bus.
         master_id: node id the master's heartbeat uses (drives watch it via 0x1016).
+        receiver: the receive thread to share (every bus of a network); by default one of
+            its own, stopped on `close`.
+        name: the bus's name in errors (its channel by default).
     """
 
     SDO_TIMEOUT_S = 0.3
     SDO_RETRIES = 1
     BOOT_TIMEOUT_S = 2.0
 
-    def __init__(self, bus: can.BusABC, master_id: int = 127) -> None:
+    def __init__(self, bus: can.BusABC, master_id: int = 127, *,
+                 receiver: FrameReceiver | None = None, name: str | None = None) -> None:
         self.bus, self.master_id = bus, master_id
+        self.link = frame_link(bus)
+        self.name = name or self.link.channel
         self._handlers: dict[int, Handler] = {}
         self._sdo_replies: dict[int, queue.Queue] = {}
         self._sdo_locks: dict[int, threading.Lock] = {}
         self._bootups: dict[int, threading.Event] = {}
-        self._heartbeat_task = None
+        self._heartbeat_task: tuple[threading.Event, threading.Thread] | None = None
+        self.heartbeat_error: str | None = None
         #: Held by the cycle while it sends a cycle's SYNC and RPDOs: whoever stops a node's
         #: process data under it knows that no RPDO computed before is still on its way.
         self.process_data_lock = threading.Lock()
-        self._notifier = can.Notifier(bus, [self._on_message], timeout=0.05)
+        self._own_receiver = receiver is None
+        self._receiver = FrameReceiver() if receiver is None else receiver
+        self._receiver.add(self.link, self._on_frame)
+        self._send = self.link.send
         self.frames_sent = 0
 
     # -- sending ---------------------------------------------------------------------
     def send(self, frame: f.Frame) -> None:
         """Raises CommunicationTimeout (node 0) when the bus refuses the frame."""
-        cob, data = frame
         try:
-            self.bus.send(can.Message(arbitration_id=cob, data=data, is_extended_id=False))
+            self._send(*frame)
         except can.CanError as exc:
-            raise CommunicationTimeout(0, f'CAN send of 0x{cob:03X} failed: {exc}') from exc
+            raise CommunicationTimeout(0, f'bus {self.name}: CAN send of 0x{frame[0]:03X} '
+                                          f'failed: {exc}') from exc
         self.frames_sent += 1
+
+    def prepare(self, cob: int, packing: struct.Struct) -> Callable[..., None]:
+        """A sender of one cyclic frame (`link.FrameLink.prepare`): its values packed in
+        place. Raises CommunicationTimeout (node 0) when the bus refuses it."""
+        send, name = self.link.prepare(cob, packing), self.name
+
+        def send_frame(*values: int) -> None:
+            try:
+                send(*values)
+            except can.CanError as exc:
+                raise CommunicationTimeout(0, f'bus {name}: CAN send of 0x{cob:03X} failed: '
+                                              f'{exc}') from exc
+        return send_frame
 
     def nmt(self, command: int, node_id: int = 0) -> None:
         self.send(f.nmt(command, node_id))
@@ -64,25 +91,38 @@ class CanopenMaster:
         self.send(f.sync())
 
     def start_heartbeat(self, period_s: float) -> None:
-        """Produce the master heartbeat (state Operational) every `period_s`."""
+        """Produce the master heartbeat (state Operational) every `period_s`, from a thread
+        of its own. A send that fails is kept in `heartbeat_error` (the cycle's own sends
+        report the bus), and it goes on trying."""
         self.stop_heartbeat()
-        cob, data = f.heartbeat(self.master_id, 0x05)
-        self._heartbeat_task = self.bus.send_periodic(
-            can.Message(arbitration_id=cob, data=data, is_extended_id=False), period_s)
+        stop = threading.Event()
+        frame = f.heartbeat(self.master_id, 0x05)
+
+        def produce() -> None:
+            while not stop.is_set():
+                try:
+                    self.send(frame)
+                    self.heartbeat_error = None
+                except CommunicationTimeout as exc:
+                    self.heartbeat_error = str(exc)
+                stop.wait(period_s)
+        self._heartbeat_task = (stop, threading.Thread(target=produce, name='epos4-heartbeat',
+                                                       daemon=True))
+        self._heartbeat_task[1].start()
 
     def stop_heartbeat(self) -> None:
         if self._heartbeat_task is not None:
-            self._heartbeat_task.stop()
+            stop, thread = self._heartbeat_task
+            stop.set()
+            if thread is not threading.current_thread():
+                thread.join(timeout=1.0)
             self._heartbeat_task = None
 
     # -- receiving -------------------------------------------------------------------
     def register(self, cob_id: int, handler: Handler) -> None:
         self._handlers[cob_id] = handler
 
-    def _on_message(self, msg: can.Message) -> None:
-        if msg.is_error_frame or msg.is_remote_frame:
-            return
-        cob, data, now = msg.arbitration_id, bytes(msg.data), time.monotonic()
+    def _on_frame(self, cob: int, data: bytes, now: float) -> None:
         node = cob & 0x7F
         if cob - node == f.COB.SDO_TX and node in self._sdo_replies:
             self._sdo_replies[node].put(data)
@@ -148,4 +188,7 @@ class CanopenMaster:
     def close(self) -> None:
         """Stop heartbeat and the receive thread (the bus is the caller's to shut down)."""
         self.stop_heartbeat()
-        self._notifier.stop()
+        if self._own_receiver:
+            self._receiver.stop()
+        else:
+            self._receiver.remove(self.link)

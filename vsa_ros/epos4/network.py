@@ -1,8 +1,8 @@
 """Many drives on many buses: a bus plan (checked against the CAN bit budget) and one
-`Epos4Bus` (its own SYNC/RPDO cycle thread) per bus.
+`Epos4Bus` per bus, their cycles run by one thread and their frames received by another.
 
 A hand of nine joints has eighteen drives; one 1 Mbit/s bus carries two of them at 1 kHz
-within 70 % (busload.py), so the drives are spread over buses, each cycling on its own.
+within 70 % (busload.py), so the drives are spread over buses, each cycling at its rate.
 """
 
 from __future__ import annotations
@@ -20,8 +20,10 @@ from vsa_ros.epos4.busload import (
     interpolation_period_ms,
     whole_ms_rate_hz,
 )
+from vsa_ros.epos4.cycle import Cycler, RealtimeRefused, RealtimeSettings
 from vsa_ros.epos4.drive import DriveConfig, Epos4Bus, Epos4Drive
 from vsa_ros.epos4.errors import Epos4Error
+from vsa_ros.epos4.link import FrameReceiver
 
 __all__ = ['BusConfig', 'BusOverload', 'BusCycleError', 'bus_load', 'check_plan',
            'Epos4Network']
@@ -119,22 +121,29 @@ def check_plan(buses: Sequence[BusConfig], limit_pct: float = DEFAULT_LOAD_LIMIT
 
 
 class Epos4Network:
-    """Every bus of a plan, each with its own `Epos4Bus` cycle.
+    """Every bus of a plan, their cycles run by one thread and their frames received by
+    one (`cycle.Cycler`, `link.FrameReceiver`).
 
     Args:
         buses: (open python-can bus, its BusConfig) pairs; the caller shuts the buses down.
         master_id: the master's node id on every bus.
         load_limit_pct: refuse a plan above this worst-case load (BusOverload).
+        realtime: the cycle thread's priority and CPUs (`start` raises RealtimeRefused
+            where the system does not permit them).
     """
 
     def __init__(self, buses: Iterable[tuple[can.BusABC, BusConfig]], *, master_id: int = 127,
-                 load_limit_pct: float = DEFAULT_LOAD_LIMIT_PCT) -> None:
+                 load_limit_pct: float = DEFAULT_LOAD_LIMIT_PCT,
+                 realtime: RealtimeSettings = RealtimeSettings()) -> None:
         pairs = list(buses)
         self.configs = [config for _, config in pairs]
         self.loads_pct = check_plan(self.configs, load_limit_pct)
+        self._receiver, self._cycler = FrameReceiver(), Cycler(realtime)
         self.buses = {config.name: Epos4Bus(bus, config.drives, cycle_hz=config.cycle_hz,
                                             master_id=master_id,
-                                            master_heartbeat_ms=config.master_heartbeat_ms)
+                                            master_heartbeat_ms=config.master_heartbeat_ms,
+                                            name=config.name, receiver=self._receiver,
+                                            cycler=self._cycler)
                       for bus, config in pairs}
         self.drives: dict[str, Epos4Drive] = {
             name: drive for b in self.buses.values() for name, drive in b.drives.items()}
@@ -150,7 +159,7 @@ class Epos4Network:
             for bus in self.buses.values():
                 started.append(bus)
                 positions.update(bus.start())
-        except Epos4Error:
+        except (Epos4Error, RealtimeRefused):
             for bus in started:
                 bus.close()
             raise
@@ -168,3 +177,5 @@ class Epos4Network:
         """Every bus to its safe state (Epos4Bus.close), one after the other."""
         for bus in self.buses.values():
             bus.close()
+        self._cycler.stop()
+        self._receiver.stop()

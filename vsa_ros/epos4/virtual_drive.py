@@ -155,6 +155,7 @@ class VirtualEpos4:
         if not 1 <= node_id <= 127:
             raise ValueError(f'node_id={node_id}: must be 1-127')
         self.bus, self.node_id = bus, node_id
+        self._send_frame = getattr(bus, 'send_frame', None)
         self._encoder_pulses, self._supported = encoder_pulses, supported_modes
         self._product = product_code
         self._max_csp = max_csp_speed_inc_s
@@ -285,7 +286,10 @@ class VirtualEpos4:
     def _send(self, frame: f.Frame) -> None:
         cob, data = frame
         try:
-            self.bus.send(can.Message(arbitration_id=cob, data=data, is_extended_id=False))
+            if self._send_frame is not None:
+                self._send_frame(cob, data)       # an emulator's bus: no message object
+            else:
+                self.bus.send(can.Message(arbitration_id=cob, data=data, is_extended_id=False))
         except can.CanError:
             pass
 
@@ -538,7 +542,10 @@ class VirtualEpos4:
             self._send(f.heartbeat(self.node_id, self.nmt_state))
             self._last_hb_sent = now
         consumer = self._val('consumer_heartbeat_time') & 0xFFFF
-        if consumer and self._last_master_hb is not None and \
+        # A drive's watchdog is never late, an emulator is: after a wait of half the
+        # timeout or more, the master's heartbeats that came meanwhile are still queued, so
+        # the timeout is judged at the next step, after them.
+        if consumer and self._last_master_hb is not None and dt < consumer / 2000.0 and \
                 now - self._last_master_hb > consumer / 1000.0:
             self._last_master_hb = None                    # one EMCY per loss
             if self._state() is not State.FAULT:
@@ -641,18 +648,23 @@ class VirtualEpos4Rack:
         drives = list(self.drives.values())
         while self._running:
             msg = self.bus.recv(timeout=VirtualEpos4.IDLE_WAKE_S)
-            now = time.monotonic()
-            # Frames addressed to one node go to that drive only; broadcasts (NMT, SYNC) and
-            # the master's heartbeat to all; every drive still gets its time step.
-            target = None if msg is None else self.drives.get(msg.arbitration_id & 0x7F)
-            if target is not None and msg.arbitration_id & 0x780 not in (0x000, 0x700):
-                for drive in drives:
-                    drive.handle(msg if drive is target else None, now)
-            else:
-                for drive in drives:
-                    drive.handle(msg, now)
+            dispatch(self.drives, drives, msg, time.monotonic())
 
     def stop(self) -> None:
         self._running = False
         if self._thread is not None:
             self._thread.join(timeout=2.0)
+
+
+def dispatch(by_id: dict[int, VirtualEpos4], drives: list[VirtualEpos4],
+             msg: can.Message | None, now: float) -> None:
+    """One frame (or none) to the drives of one bus at `now`. Frames addressed to one node
+    go to that drive only; broadcasts (NMT, SYNC) and the master's heartbeat to all; every
+    drive still gets its time step."""
+    target = None if msg is None else by_id.get(msg.arbitration_id & 0x7F)
+    if target is not None and msg.arbitration_id & 0x780 not in (0x000, 0x700):
+        for drive in drives:
+            drive.handle(msg if drive is target else None, now)
+    else:
+        for drive in drives:
+            drive.handle(msg, now)

@@ -240,12 +240,13 @@ def node_factories(b: Bringup, *, virtual=None, channels: dict[str, str] | None 
     ns, args = b.args.namespace, b.args
     own_plant = channels is None
     channels = channels if channels is not None else (virtual.channels if virtual else {})
+    interface = virtual.interface if virtual is not None else 'virtual'
     clock = [Parameter('use_sim_time', value=b.sim_time)]
     factories: list[Callable[[], Node]] = []
     for node in b.nodes:
         overrides = [Parameter(k, value=v) for k, v in node.parameters.items()]
         if node.part == 'drivers':
-            factories.append(_driver(b, channels, clock, context))
+            factories.append(_driver(b, channels, interface, clock, context))
             continue
         if node.part == 'plant' and not own_plant:
             continue                             # (the caller's emulation has it)
@@ -270,11 +271,12 @@ def node_factories(b: Bringup, *, virtual=None, channels: dict[str, str] | None 
     return factories
 
 
-def _driver(b: Bringup, channels: dict[str, str], clock, context) -> Callable[[], Node]:
+def _driver(b: Bringup, channels: dict[str, str], interface: str, clock, context
+            ) -> Callable[[], Node]:
     from vsa_ros.nodes.epos4_driver import Epos4DriverNode
     args, values = b.args, dict(b.driver_values)
     values.update({f'bus.{bus}.{key}': value for bus, channel in channels.items()
-                   for key, value in (('interface', 'virtual'), ('channel', channel))})
+                   for key, value in (('interface', interface), ('channel', channel))})
     if args.cycle_hz:
         values.update({f'bus.{bus.name}.cycle_hz': float(args.cycle_hz) for bus in b.plan})
     name = 'epos4_driver'
@@ -342,12 +344,20 @@ def main(argv: list[str] | None = None) -> int:
     _summary(b)
     virtual = None
     if b.args.mode == 'virtual_can' and 'drivers' in b.parts:
-        from vsa_ros.sim.virtual_buses import VirtualBuses
-        virtual = VirtualBuses(b.plan, f'vsa_virtual_can_{os.getpid()}')
-        virtual.start()
+        from vsa_ros.sim.virtual_buses import EmulatorDied, VirtualBuses
+        virtual = VirtualBuses(b.plan, f'vsa_can_{os.getpid()}')
+        try:
+            virtual.start()
+        except EmulatorDied as exc:
+            print(f'vsa-bringup: error: {exc}', file=sys.stderr)
+            return 1
+        virtual.watch(lambda how: print(f'vsa-bringup: error: {how}: the driver holds the '
+                                        'motors; restart vsa-bringup to go on',
+                                        file=sys.stderr, flush=True))
         print(f'  virtual CAN: {virtual.drive_count} VirtualEpos4 on {len(b.plan)} virtual '
               f'bus(es)' + (f' at {b.args.cycle_hz:g} Hz' if b.args.cycle_hz else '') +
-              ('' if b.drives_only else ', the plant on their motors'), flush=True)
+              ('' if b.drives_only else ', the plant on their motors') +
+              f', emulated in process {virtual.pid}', flush=True)
     try:
         return run_nodes(node_factories(b, virtual=virtual), args=['vsa-bringup', *b.ros_args])
     finally:

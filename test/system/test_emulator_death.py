@@ -1,0 +1,94 @@
+"""vsa-bringup virtual_can with its emulator process killed under it: the driver names the
+bus that went away and holds the motors, the stack stays up and its diagnostics say so,
+and Ctrl-C still stops it cleanly."""
+
+from pathlib import Path
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+import psutil
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from sensor_msgs.msg import JointState
+
+PREFIX = Path(sys.prefix)
+
+
+def _wait(predicate, timeout_s):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return bool(predicate())
+
+
+def test_a_dead_emulator_is_named_by_its_bus_and_the_motors_hold():
+    ns = 'emudeath'
+    proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'virtual_can', '--namespace',
+                             ns], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(iter(proc.stdout.readline, '')),
+                              daemon=True)
+    reader.start()
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node('death_probe', namespace=ns, context=context)
+    states: list[float] = []
+    driver_status: dict[str, tuple[int, str]] = {}
+
+    def on_diagnostics(msg):
+        for status in msg.status:
+            if status.name.startswith(f'/{ns}/epos4_driver'):
+                driver_status[status.name] = (int.from_bytes(status.level, 'little')
+                                              if isinstance(status.level, bytes)
+                                              else int(status.level), status.message)
+    node.create_subscription(JointState, 'motor_states',
+                             lambda m: states.append(time.monotonic()), 10)
+    node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 10)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    spin = threading.Thread(target=executor.spin, daemon=True)
+    spin.start()
+    try:
+        assert _wait(lambda: states, 60), ''.join(lines)
+        found = [re.search(r'emulated in process (\d+)', line) for line in lines]
+        pid = next(int(m.group(1)) for m in found if m)
+        emulator = psutil.Process(pid)
+        assert 'vsa_ros.sim.virtual_buses' in ' '.join(emulator.cmdline())
+        emulator.kill()
+
+        def gone():
+            try:
+                return emulator.status() == psutil.STATUS_ZOMBIE
+            except psutil.NoSuchProcess:
+                return True
+        assert _wait(gone, 10)
+        assert _wait(lambda: any('CAN emulator' in line and 'ended' in line for line in lines),
+                     30), ''.join(lines)
+
+        def named():
+            return any('bus can0' in line and 'the emulator' in line and 'motors held' in line
+                       for line in lines)
+        assert _wait(named, 30), ''.join(lines)
+        assert _wait(lambda: any(level == 2 for level, _ in driver_status.values()), 30), \
+            driver_status
+        # still up: the driver publishes its motors' states (held, their last known)
+        count = len(states)
+        assert _wait(lambda: len(states) > count + 5, 30)
+        assert proc.poll() is None, ''.join(lines)
+    finally:
+        executor.shutdown(timeout_sec=2.0)
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=60)
+        reader.join(timeout=5)
+    out = ''.join(lines)
+    assert proc.returncode == 0, out
+    assert 'Traceback' not in out, out
