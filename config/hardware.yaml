@@ -17,6 +17,8 @@
     bus_load_limit_pct: 70.0           # worst-case bit stuffing, heartbeats included
     master_node_id: 127
     master_heartbeat_ms: 100           # drives fault (0x8130) if it stops for their timeout
+    cycle_realtime_priority: 0         # SCHED_FIFO priority of the one cycle thread (0: off)
+    cycle_cpu_affinity: ''             # CPUs it may run on ('' any; e.g. '1' or '2,3')
     publish_rate_hz: 100.0
     command_timeout_s: 0.5             # stale motor_commands -> hold and report
     enable_on_start: true

@@ -36,6 +36,14 @@ ObjectType=0x7
 DataType=0x7
 AccessType=rw
 DefaultValue=$NODEID+0x200
+ParameterValue=$NODEID+0x200
+[1400sub2]
+ParameterName=Transmission type
+ObjectType=0x7
+DataType=0x5
+AccessType=rw
+DefaultValue=255
+ParameterValue=1
 [6060]
 ParameterName=Modes of operation
 ObjectType=0x7
@@ -49,8 +57,11 @@ PDOMapping=1
 
 def test_an_eds_is_read_with_types_access_limits_and_node_id():
     entries = parse_eds(EDS, node_id=5)
-    assert set(entries) == {(0x1017, 0), (0x1400, 1), (0x6060, 0)}
+    assert set(entries) == {(0x1017, 0), (0x1400, 1), (0x1400, 2), (0x6060, 0)}
     assert entries[(0x1400, 1)].default == 0x205 and entries[(0x1400, 1)].data_type == 'U32'
+    # a DCF's ParameterValue: what that drive was set to, kept where it differs
+    assert entries[(0x1400, 1)].value is None and entries[(0x1400, 2)].value == 1
+    assert entries[(0x1017, 0)].value is None
     mode = entries[(0x6060, 0)]
     assert (mode.data_type, mode.access, mode.pdo_mapping, mode.low, mode.high) == \
         ('I8', 'rww', True, -6, 10)
@@ -64,6 +75,14 @@ def test_the_extract_names_its_source_and_has_every_entry_vsa_ros_uses():
     text = config_file('devices/epos4_fw0170.yaml').read_text()
     assert 'Roboprotos/maxon_epos4_ros1' in text and 'commit: d2a7251' in text
     assert set(USED) <= set(DICTIONARY)
+
+
+def test_the_identity_the_driver_expects_is_the_dcfs_drives():
+    """0x1018 as maxon's DCF has the drive's values: the constants commissioning checks."""
+    from vsa_ros.epos4.objects import EPOS4_PRODUCT_CODE, EPOS4_REVISION, MAXON_VENDOR_ID
+    assert DICTIONARY[(0x1018, 1)].value == MAXON_VENDOR_ID
+    assert DICTIONARY[(0x1018, 2)].value == EPOS4_PRODUCT_CODE
+    assert DICTIONARY[(0x1018, 3)].value == EPOS4_REVISION
 
 
 def test_every_object_the_driver_uses_has_the_drives_type():

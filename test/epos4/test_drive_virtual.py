@@ -287,13 +287,13 @@ def test_pdos_are_gated_by_nmt_state(rig):
         from vsa_ros.epos4 import frames as f
         bus.master.nmt(f.NMT_PRE_OPERATIONAL, 1)
         assert _wait(lambda: v1.nmt_state == 0x7F)
-        drive._tpdo1.clear()
+        drive.link.first_position.clear()
         drive.set_target(1.0)                        # RPDOs now ignored by the drive
         time.sleep(0.2)
         assert v1.position == pytest.approx(0.0)
-        assert not drive._tpdo1.is_set()             # and it sends no TPDOs
+        assert not drive.link.first_position.is_set()             # and it sends no TPDOs
         bus.master.nmt(f.NMT_START, 1)
-        assert drive._tpdo1.wait(1.0)
+        assert drive.link.first_position.wait(1.0)
     finally:
         bus.close()
 
@@ -308,7 +308,7 @@ def test_csp_follows_a_streamed_velocity_between_commands_then_holds(rig):
         assert _wait(lambda: abs(drive.status().position_rad - 0.2) < 1e-4)
         drive.set_target(0.2, velocity_rad_s=0.5)          # one command, then silence
         time.sleep(0.3)
-        from vsa_ros.epos4.drive import MAX_EXTRAPOLATION_S
+        from vsa_ros.epos4.setpoints import MAX_EXTRAPOLATION_S
         expected = 0.2 + 0.5 * MAX_EXTRAPOLATION_S
         assert drive.status().position_rad == pytest.approx(expected, abs=2e-3)
         with pytest.raises(ValueError, match='velocity nan'):

@@ -165,10 +165,16 @@ def test_effort_is_the_cable_tension_and_a_stall_holds_the_motor_until_cleared(d
     assert _wait(lambda: commands.get_subscription_count() > 0)
     assert _stream(commands, 2.0, 2.0, lambda: got['states'] and      # both taut (24 mm)
                    abs(got['states'][-1].position[0] - 2.0) < 1e-3)
-    tension = node.drives['motor_upper'].status().tension_n        # N, from the current
-    assert tension > 1.0
-    # effort: the torque the cable puts on the pulley [N·m], as sim_plant's
-    assert got['states'][-1].effort[0] == pytest.approx(tension * 0.011972, rel=0.05)
+    # effort: the torque the cable puts on the pulley [N·m], as sim_plant's, from the
+    # tension the current says (N). The published message is a little older than the
+    # drive's status: compared once both have settled (a starved CI run: 6 % apart while
+    # the cable still stretched).
+    def effort_is_the_tension():
+        tension = node.drives['motor_upper'].status().tension_n
+        effort = got['states'][-1].effort[0]
+        return tension > 1.0 and abs(effort - tension * 0.011972) <= 0.05 * tension * 0.011972
+    assert _wait(effort_is_the_tension, timeout=20.0), \
+        (got['states'][-1].effort[0], node.drives['motor_upper'].status().tension_n)
     joint.upper.stalled = True
     deadline = time.monotonic() + 5.0
     while time.monotonic() < deadline and \

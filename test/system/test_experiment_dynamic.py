@@ -14,12 +14,17 @@ from vsa_ros.analysis.dynamic_report import analyse_frequency, analyse_step, ana
 PREFIX = Path(sys.prefix)
 
 
+#: Simulated seconds per wall second asked of every run's sim (as far as the machine keeps
+#: up: everything follows the sim's clock, and the analysis reads the bag's stamps).
+REALTIME_FACTOR = '4'
+
+
 def _run(tmp_path, command, namespace, *extra, short=True):
     out = tmp_path / command
     run = subprocess.run(
         [str(PREFIX / 'bin/vsa-experiment'), command, *['--short'] * short, '--out', str(out),
-         '--namespace', namespace, '--no-progress', *extra], capture_output=True, text=True,
-        timeout=240)
+         '--namespace', namespace, '--no-progress', '--realtime-factor', REALTIME_FACTOR,
+         *extra], capture_output=True, text=True, timeout=240)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-3000:]
     return sorted(p for p in out.iterdir() if (p / 'metadata.yaml').is_file())
 
@@ -49,7 +54,7 @@ def test_step_load_gives_the_commanded_stiffness(tmp_path):
 
 
 def test_track_follows_the_sine_and_holds_position_through_the_ramp(tmp_path):
-    bags = _run(tmp_path, 'track', 'dyn_track', '--realtime-factor', '3')
+    bags = _run(tmp_path, 'track', 'dyn_track')
     results = {r.motion: r for r in (analyse_track(read_dynamic_run(b)) for b in bags)}
     assert results['sine'].position.rms < 0.01, results['sine'].position
     assert results['ramp'].position_deviation_rad < 0.01
@@ -60,8 +65,7 @@ def test_track_follows_the_sine_and_holds_position_through_the_ramp(tmp_path):
     assert (bags[0].parent / 'track.png').is_file()
 
 
-FINGER_DIP = ('--description', 'finger', '--joint', 'finger_dip', '--hold-stiffness', '1.0',
-              '--realtime-factor', '3')
+FINGER_DIP = ('--description', 'finger', '--joint', 'finger_dip', '--hold-stiffness', '1.0')
 
 
 def test_the_joint_in_mujoco_shows_its_resonance_where_the_analytic_one_does(tmp_path):

@@ -56,7 +56,9 @@ class EdsError(ValueError):
 @dataclasses.dataclass(frozen=True)
 class DictEntry:
     """One object-dictionary entry: `data_type` a TYPES name, `access` CiA 306's
-    (ro, rw, rww, rwr, wo, const), limits and default as integers (None: not stated)."""
+    (ro, rw, rww, rwr, wo, const), limits and default as integers (None: not stated), and
+    `value`: a DCF's ParameterValue, what that drive was configured to (None: an EDS, or
+    the same as the default)."""
 
     index: int
     subindex: int
@@ -67,6 +69,7 @@ class DictEntry:
     low: int | None = None
     high: int | None = None
     default: int | None = None
+    value: int | None = None
 
     @property
     def fmt(self) -> str:
@@ -134,12 +137,14 @@ def parse_eds(text: str, source: str = '<eds>', node_id: int = 0
         if code not in TYPES:
             continue
         index, sub = int(match.group(1), 16), int(match.group(2) or '0', 16)
+        default = _integer(values.get('DefaultValue', ''), node_id)
+        value = _integer(values.get('ParameterValue', ''), node_id)
         entries[(index, sub)] = DictEntry(
             index, sub, values.get('ParameterName', '').strip(), TYPES[code][0], access,
             values.get('PDOMapping', '0').strip() == '1',
             _integer(values.get('LowLimit', ''), node_id),
-            _integer(values.get('HighLimit', ''), node_id),
-            _integer(values.get('DefaultValue', ''), node_id))
+            _integer(values.get('HighLimit', ''), node_id), default,
+            None if value == default else value)
     return entries
 
 
@@ -153,7 +158,8 @@ def to_yaml(entries: dict[tuple[int, int], DictEntry], source: dict[str, str]) -
     for (index, sub), e in sorted(entries.items()):
         row = {'name': e.name, 'type': e.data_type, 'access': e.access, 'pdo': e.pdo_mapping}
         row.update({k: v for k, v in (('low', e.low), ('high', e.high),
-                                      ('default', e.default)) if v is not None})
+                                      ('default', e.default), ('value', e.value))
+                    if v is not None})
         rows[_key(index, sub)] = row
     head = yaml.safe_dump({'source': source}, sort_keys=False, allow_unicode=True,
                           width=200)
@@ -176,7 +182,7 @@ def load_dictionary(path: Path | None = None) -> dict[tuple[int, int], DictEntry
             index, sub = (int(part, 0) for part in str(key).split(':'))
             entries[(index, sub)] = DictEntry(
                 index, sub, row['name'], row['type'], row['access'], bool(row['pdo']),
-                row.get('low'), row.get('high'), row.get('default'))
+                row.get('low'), row.get('high'), row.get('default'), row.get('value'))
         except (KeyError, ValueError, TypeError) as exc:
             raise EdsError(f'{path}: entries.{key}: {exc!r}') from exc
         if row['type'] not in _FMT:

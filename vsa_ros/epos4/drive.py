@@ -6,12 +6,12 @@ inputs) and TPDO3 (current) every `slow_tpdo_every` SYNCs.
 Positions are rad at the gearhead output; the zero offset is applied here (the drive's own
 position is never modified). The first target is the measured position: no jerk.
 
-Wire rules kept here (CiA 301 / 402; test/epos4/wire_audit.py checks them on a trace):
+Wire rules kept (CiA 301 / 402; test/epos4/wire_audit.py checks them on a trace):
 - process data (RPDO1) goes to a node only after it was started (NMT) following its last
   boot-up, and once its TPDO1 shows it Operational; a heartbeat reporting any other NMT
-  state stops the RPDOs until the node is booted and started again;
+  state stops the RPDOs until the node is booted and started again (`drive_link`);
 - a PPM set-point (bit 4) is raised only while the statusword shows Operation enabled, held
-  until the drive acknowledges it (bit 12), then dropped;
+  until the drive acknowledges it (bit 12), then dropped (`setpoints`);
 - shutdown: quick stop, disable, stop the cycle, switch off each drive's watch of the
   master heartbeat (0x1016), NMT pre-operational, and only then stop the master heartbeat.
 """
@@ -23,49 +23,40 @@ import dataclasses
 import math
 import statistics
 import struct
-import threading
 import time
 
 import can
 
 from vsa_ros.epos4 import frames as f
-from vsa_ros.epos4.busload import interpolation_period_ms
-from vsa_ros.epos4.cia402 import Cw, decode_state, next_controlword, State, SW_SETPOINT_ACK
+from vsa_ros.epos4.cia402 import Cw, decode_state, next_controlword, State
 from vsa_ros.epos4.cycle import Cycler
 from vsa_ros.epos4.dictionary import drive_dictionary, type_range
+from vsa_ros.epos4.drive_boot import DriveBoot, MODES
+from vsa_ros.epos4.drive_link import DriveLink
 from vsa_ros.epos4.errors import (
     COMMUNICATION_FAULTS,
     CommunicationTimeout,
     DriveFault,
     Epos4Error,
-    error_text,
     HeartbeatLost,
 )
 from vsa_ros.epos4.link import FrameReceiver
 from vsa_ros.epos4.master import CanopenMaster
 from vsa_ros.epos4.motor_load import MotorLoad
 from vsa_ros.epos4.objects import (
-    DEVICE_TYPE_402,
-    mapping_entry,
-    Mode,
     OBJECTS,
-    VELOCITY_UNIT_RPM,
 )
-from vsa_ros.epos4.pdo import LAYOUT, RPDO1, TPDO1, TPDO2, TPDO3
+from vsa_ros.epos4.pdo import RPDO1
+from vsa_ros.epos4.setpoints import CspSetpoints, PpmSetpoints
 from vsa_ros.epos4.units import AxisUnits
 
 __all__ = ['DriveConfig', 'DriveStatus', 'Epos4Drive', 'Epos4Bus']
 
 OD = OBJECTS
-#: The PDO layouts mapped at boot (`_map_pdos`), precompiled: they are decoded every cycle.
-_TPDO1, _TPDO2, _TPDO3 = TPDO1.packing, TPDO2.packing, TPDO3.packing
 #: The SYNC: a frame without data.
 _NO_DATA = struct.Struct('<')
-#: How long a streamed target's velocity is extrapolated before the demand holds [s].
-MAX_EXTRAPOLATION_S = 0.05
 #: Heartbeat timeouts are checked every this many cycles, not every cycle.
 HEARTBEAT_CHECK_EVERY = 10
-MODES = {'ppm': Mode.PROFILE_POSITION, 'csp': Mode.CYCLIC_SYNC_POSITION}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -167,7 +158,13 @@ SLOW_TPDO_EVERY = 10
 
 
 class Epos4Drive:
-    """One EPOS4 axis. Call `boot` once, then run it inside an `Epos4Bus` cycle."""
+    """One EPOS4 axis. Call `boot` once, then run it inside an `Epos4Bus` cycle.
+
+    Made of three parts, each with its own lock: `link` (what the drive last said: its
+    state cache and the process-data gate, written by the receive thread), the boot
+    configurator (`drive_boot.DriveBoot`, SDO) and the setpoint generator of its mode
+    (`setpoints`: CSP slew or PPM handshake, which the cycle reads).
+    """
 
     STATE_TIMEOUT_S = 0.5
     HEARTBEAT_TIMEOUT_FACTOR = 3.0
@@ -177,133 +174,63 @@ class Epos4Drive:
     def __init__(self, master: CanopenMaster, config: DriveConfig, *,
                  slow_tpdo_every: int = SLOW_TPDO_EVERY, cycle_hz: float = 500.0) -> None:
         self.master, self.config, self.units = master, config, config.units
-        self._slow_every = slow_tpdo_every
-        self._cycle_hz = cycle_hz
-        n = config.node_id
-        self._lock = threading.Lock()
-        self.statusword: int | None = None
-        self.position_inc: int | None = None
-        self.velocity_rpm = 0
-        self.analog_mv: tuple[int, int] | None = None     # None until the first TPDO2
-        self.analog_time: float | None = None
-        self.current_ma: int | None = None                # None until the first TPDO3
+        self.link = DriveLink(master, config.node_id)
+        self._boot = DriveBoot(master, config, self.link, cycle_hz=cycle_hz,
+                               slow_tpdo_every=slow_tpdo_every)
+        self.setpoints = CspSetpoints(config.profile_velocity_rad_s * self.units.inc_per_rad) \
+            if config.mode == 'csp' else PpmSetpoints()
         self.load = MotorLoad(0.0, config.gear_ratio, config.gear_efficiency,
                               config.pulley_radius_m)      # k_t read at boot
         self.current_limit_a = 0.0                          # 0x3001:02, read at boot
-        self.error_code = 0
-        self.last_emcy = ''
-        self.last_heartbeat: float | None = None
-        self.heartbeat_lost = False
         self.controlword = Cw.DISABLE_VOLTAGE
-        self._target_inc: int | None = None
-        self._demand_inc: float | None = None
-        self._ppm_pending = False
-        self._ppm_sent: int | None = None       # the target of a handshake in progress
-        self._target_velocity_inc_s = 0.0       # CSP: the stream's velocity at the target
-        self._target_time = 0.0
         self._reset_times: list[float] = []
-        self._tpdo1 = threading.Event()
-        self._started = False          # NMT start sent since the last boot-up
-        self._process_data = False     # RPDOs allowed: started and seen Operational
-        self.nmt_state: int | None = None   # from the drive's heartbeat
-        master.register(f.COB.TPDO1 + n, self._on_tpdo1)
-        master.register(f.COB.TPDO2 + n, self._on_tpdo2)
-        master.register(f.COB.TPDO3 + n, self._on_tpdo3)
-        master.register(f.COB.EMCY + n, self._on_emcy)
-        master.register(f.COB.HEARTBEAT + n, self._on_heartbeat)
 
-    # -- receive handlers (bus thread) ---------------------------------------------------
-    def _on_tpdo1(self, _cob, data, _now):
-        if len(data) != _TPDO1.size:
-            return
-        sw, pos = _TPDO1.unpack(data)
-        with self._lock:
-            self.statusword, self.position_inc = sw, pos
-            # TPDOs flow only in Operational: after our NMT start this is the confirmation.
-            self._process_data = self._started
-        if not self._tpdo1.is_set():
-            self._tpdo1.set()
-
-    def _on_tpdo2(self, _cob, data, now):
-        if len(data) != _TPDO2.size:
-            return
-        vel, ai1, ai2 = _TPDO2.unpack(data)
-        with self._lock:
-            self.velocity_rpm, self.analog_mv, self.analog_time = vel, (ai1, ai2), now
-
-    def _on_tpdo3(self, _cob, data, _now):
-        if len(data) == _TPDO3.size:
-            with self._lock:
-                self.current_ma = _TPDO3.unpack(data)[0]
-
-    def _on_emcy(self, _cob, data, _now):
-        try:
-            e = f.decode_emcy(data)
-        except ValueError:
-            return
-        with self._lock:
-            self.error_code = e.error_code
-            self.last_emcy = f'0x{e.error_code:04X} {error_text(e.error_code)} (error register ' \
-                             f'0x{e.error_register:02X})'
-            if e.error_code and e.error_register and self.statusword is not None:
-                # A faulted drive may have left Operational (0x1029) and send no more TPDOs:
-                # the EMCY is the last word, so the cached state becomes FAULT now.
-                self.statusword = (self.statusword & ~0x4F) | 0x08
-            if e.error_code in COMMUNICATION_FAULTS:
-                # 0x1029:01 default: a communication error sends the node to Pre-operational
-                # at once; its heartbeat says so only up to one period later.
-                self._started = self._process_data = False
-
-    def _on_heartbeat(self, _cob, data, now):
-        with self._lock:
-            self.last_heartbeat = now
-            self.heartbeat_lost = False
-            if data:
-                self.nmt_state = data[0] & 0x7F
-                if self.nmt_state != f.NMT_STATE_OPERATIONAL and self._process_data:
-                    # Booted or left Operational on its own (0x1029): no process data until
-                    # it is booted and started again. (Before the first TPDO1 after our NMT
-                    # start, a pre-operational heartbeat is one sent before the start.)
-                    self._started = self._process_data = False
-
-    # -- state -------------------------------------------------------------------------
+    # -- state (the link's) -------------------------------------------------------------
     @property
     def state(self) -> State | None:
-        with self._lock:
-            return None if self.statusword is None else decode_state(self.statusword)
+        return self.link.state
+
+    @property
+    def error_code(self) -> int:
+        return self.link.error_code
+
+    @property
+    def last_emcy(self) -> str:
+        return self.link.last_emcy
+
+    @property
+    def heartbeat_lost(self) -> bool:
+        return self.link.heartbeat_lost
 
     def status(self, now: float | None = None) -> DriveStatus:
         now = time.monotonic() if now is None else now
-        with self._lock:
-            pos = math.nan if self.position_inc is None else self.units.to_rad(self.position_inc)
-            age = math.inf if self.last_heartbeat is None else now - self.last_heartbeat
-            state = None if self.statusword is None else decode_state(self.statusword)
-            current = math.nan if self.current_ma is None else self.current_ma / 1000.0
-            demand = self._demand_inc if self.config.mode == 'csp' else self._target_inc
-            lag = 0.0 if demand is None or self.position_inc is None else \
-                (demand - self.position_inc) / self.units.inc_per_rad
+        demand = self.setpoints.demand_inc
+        k, u = self.link, self.units
+        with k.lock:
+            pos = math.nan if k.position_inc is None else u.to_rad(k.position_inc)
+            age = math.inf if k.last_heartbeat is None else now - k.last_heartbeat
+            state = None if k.statusword is None else decode_state(k.statusword)
+            current = math.nan if k.current_ma is None else k.current_ma / 1000.0
+            lag = 0.0 if demand is None or k.position_inc is None else \
+                (demand - k.position_inc) / u.inc_per_rad
             return DriveStatus(
                 self.config.joint, self.config.node_id, state, pos,
-                self.units.rad_s_from_rpm(self.velocity_rpm),
-                (math.nan, math.nan) if self.analog_mv is None else
-                (self.analog_mv[0] / 1000.0, self.analog_mv[1] / 1000.0),
-                math.inf if self.analog_time is None else now - self.analog_time,
-                current, self.load.tension_n(current), lag, self.error_code, self.last_emcy,
-                age, not self.heartbeat_lost)
+                u.rad_s_from_rpm(k.velocity_rpm),
+                (math.nan, math.nan) if k.analog_mv is None else
+                (k.analog_mv[0] / 1000.0, k.analog_mv[1] / 1000.0),
+                math.inf if k.analog_time is None else now - k.analog_time,
+                current, self.load.tension_n(current), lag, k.error_code, k.last_emcy,
+                age, not k.heartbeat_lost)
 
     def check_heartbeat(self, now: float) -> None:
         """Raises HeartbeatLost once when the drive's heartbeat has stopped."""
         limit = self.HEARTBEAT_TIMEOUT_FACTOR * self.config.heartbeat_ms / 1000.0
-        with self._lock:
-            if self.last_heartbeat is None or self.heartbeat_lost or \
-                    now - self.last_heartbeat <= limit:
-                return
-            self.heartbeat_lost = True
-            age = now - self.last_heartbeat
-        raise HeartbeatLost(self.config.node_id, f'no heartbeat for {age:.2f} s (limit '
-                                                 f'{limit:.2f} s)')
+        age = self.link.heartbeat_silence_s(now, limit)
+        if age is not None:
+            raise HeartbeatLost(self.config.node_id, f'no heartbeat for {age:.2f} s (limit '
+                                                     f'{limit:.2f} s)')
 
-    # -- boot and configuration (SDO, Pre-operational) ------------------------------------
+    # -- boot (the configurator's) --------------------------------------------------------
     def boot(self) -> None:
         """Reset communication, check identity and modes, configure, start, hold position.
 
@@ -312,76 +239,13 @@ class Epos4Drive:
             SdoAbort: the drive refused a setting (names object and abort code).
             Epos4Error: not a CiA 402 drive, mode unsupported, encoder mismatch.
         """
-        c, n, m = self.config, self.config.node_id, self.master
-        self._tpdo1.clear()
-        with m.process_data_lock, self._lock:
-            self._started = self._process_data = False
-            self.statusword = self.position_inc = None
-            self.last_heartbeat, self.heartbeat_lost = None, False
-        m.reset_and_wait_bootup(n)
-        device = m.read(n, OD['device_type'])
-        if device & 0xFFFF != DEVICE_TYPE_402:
-            raise Epos4Error(n, f'device type 0x{device:08X} is not a CiA 402 drive')
-        mode = MODES[c.mode]
-        if not m.read(n, OD['supported_drive_modes']) >> Mode.SUPPORTED_BIT[mode] & 1:
-            raise Epos4Error(n, f'{c.joint}.mode={c.mode!r} not supported by the drive (0x6502)')
-        self._check_units(m.read(n, OD['encoder_pulses']), m.read(n, OD['main_sensor_resolution']),
-                          m.read(n, OD['velocity_unit']))
+        result = self._boot.run()
         self.load = dataclasses.replace(
-            self.load, torque_constant_nm_per_a=m.read(n, OD['torque_constant']) * 1e-6)
-        self.current_limit_a = m.read(n, OD['output_current_limit']) / 1000.0
-        for name, value in (
-                ('producer_heartbeat_time', c.heartbeat_ms),
-                ('consumer_heartbeat_time', (m.master_id << 16) | c.master_heartbeat_timeout_ms),
-                *((obj, value) for _, obj, value, _, _ in c.drive_settings())):
-            m.write(n, OD[name], value)
-        self._map_pdos()
-        if c.mode == 'csp':       # the drive interpolates over one SYNC period
-            m.write(n, OD['interpolation_period'], interpolation_period_ms(self._cycle_hz))
-            m.write(n, OD['interpolation_index'], -3)
-        m.write(n, OD['modes_of_operation'], mode)
-        if m.read(n, OD['modes_display']) != mode:
-            raise Epos4Error(n, f'{c.joint}: mode {c.mode} did not take (0x6061)')
-        self._read_fault_state()
+            self.load, torque_constant_nm_per_a=result.torque_constant_nm_per_a)
+        self.current_limit_a = result.current_limit_a
         self.controlword = Cw.DISABLE_VOLTAGE
-        with self._lock:
-            self._started = True
-        m.nmt(f.NMT_START, n)
-
-    def _check_units(self, pulses: int, resolution: int, velocity_unit: int) -> None:
-        """The drive's encoder and units as our conversions assume: our lines (0x3010:01)
-        counted four times (0x3000:05) and speeds in rpm (0x60A9).
-
-        Raises:
-            Epos4Error: any of them otherwise (the parameter and the drive's value).
-        """
-        c, n = self.config, self.config.node_id
-        if pulses != c.encoder_pulses:
-            raise Epos4Error(n, f'{c.joint}.encoder_pulses={c.encoder_pulses} but the drive is '
-                                f'configured for {pulses} (0x3010:01)')
-        if resolution != 4 * pulses:
-            raise Epos4Error(n, f'{c.joint}: main sensor resolution (0x3000:05) = {resolution} '
-                                f'inc/rev, not 4 x {pulses} lines: the drive counts its '
-                                'encoder otherwise than the driver converts it')
-        if velocity_unit != VELOCITY_UNIT_RPM:
-            raise Epos4Error(n, f'{c.joint}: velocity unit (0x60A9) = 0x{velocity_unit:08X}, '
-                                f'not rpm (0x{VELOCITY_UNIT_RPM:08X}): the driver writes and '
-                                'reads its speeds in rpm')
-
-    def _read_fault_state(self) -> None:
-        """A drive found in Fault (after a power cut, a crash): keep its code and say so.
-
-        The EMCY that announced it went out before we listened; 0x6041 and 0x603F survive
-        a reset communication, so they tell.
-        """
-        n = self.config.node_id
-        statusword = self.master.read(n, OD['statusword'])
-        code = self.master.read(n, OD['error_code'])
-        with self._lock:
-            self.statusword = statusword
-            if decode_state(statusword) in (State.FAULT, State.FAULT_REACTION_ACTIVE):
-                self.error_code = code
-                self.last_emcy = f'0x{code:04X} {error_text(code)} (found in fault at boot)'
+        self.link.mark_started()
+        self.master.nmt(f.NMT_START, self.config.node_id)
 
     @property
     def found_faulted(self) -> bool:
@@ -389,35 +253,18 @@ class Epos4Drive:
         return self.state in (State.FAULT, State.FAULT_REACTION_ACTIVE)
 
     def release_master_watch(self) -> None:
-        """Switch off the drive's watch of the master heartbeat (0x1016:01 = 0), so that a
-        master going away on purpose leaves it in its safe state, not in Fault 0x8130."""
-        self.master.write(self.config.node_id, OD['consumer_heartbeat_time'], 0)
-
-    def _map_pdos(self) -> None:
-        n, m = self.config.node_id, self.master
-        for pdo in LAYOUT:
-            if pdo.receive:
-                transmission = 1 if self.config.mode == 'csp' else 255    # PPM: on change
-            else:
-                transmission = self._slow_every if pdo.slow else 1
-            m.write(n, OD[f'{pdo.name}_cob_id'], 0x80000000 | (pdo.cob + n))      # disable
-            m.write(n, OD[f'{pdo.name}_transmission'], transmission)
-            m.write(n, OD[f'{pdo.name}_count'], 0)
-            for i, entry in enumerate(pdo.entries, 1):
-                m.write(n, OD[f'{pdo.name}_entry{i}'], mapping_entry(entry))
-            m.write(n, OD[f'{pdo.name}_count'], len(pdo.entries))
-            m.write(n, OD[f'{pdo.name}_cob_id'], pdo.cob + n)                     # enable
+        """See `DriveBoot.release_master_watch`."""
+        self._boot.release_master_watch()
 
     def wait_first_position(self, timeout_s: float = 1.0) -> float:
         """After start: block until TPDO1 arrives (SYNC must be running); hold there."""
-        if not self._tpdo1.wait(timeout_s):
+        if not self.link.first_position.wait(timeout_s):
             raise CommunicationTimeout(self.config.node_id, 'no TPDO1 after start (SYNC?)')
-        with self._lock:
-            self._target_inc = self.position_inc
-            self._demand_inc = float(self.position_inc)
-        return self.units.to_rad(self._target_inc)
+        position = self.link.position_inc
+        self.setpoints.start_at(position)
+        return self.units.to_rad(position)
 
-    # -- commands ------------------------------------------------------------------------
+    # -- commands (the setpoint generator's) -----------------------------------------------
     def check_target(self, angle_rad: float) -> None:
         """Raises ValueError when `angle_rad` is not finite or outside min_rad ... max_rad
         (names joint and value)."""
@@ -440,23 +287,16 @@ class Epos4Drive:
         if velocity_rad_s is not None and not math.isfinite(velocity_rad_s):
             raise ValueError(f'{self.config.joint} velocity {velocity_rad_s!r}: not a finite '
                              'number')
-        with self._lock:
-            self._target_velocity_inc_s = 0.0 if velocity_rad_s is None else \
-                velocity_rad_s * self.units.inc_per_rad
-            self._target_time = time.monotonic()
-            target = self.units.to_inc(angle_rad)
-            if target != self._target_inc:
-                self._target_inc = target
-                self._ppm_pending = True
+        self.setpoints.set_target(
+            self.units.to_inc(angle_rad),
+            0.0 if velocity_rad_s is None else velocity_rad_s * self.units.inc_per_rad,
+            time.monotonic())
 
     def hold(self) -> None:
         """Make the measured position the target (stop where it is)."""
-        with self._lock:
-            if self.position_inc is not None:
-                self._target_inc = self.position_inc
-                self._demand_inc = float(self.position_inc)
-                self._target_velocity_inc_s = 0.0
-                self._ppm_pending = True
+        position = self.link.position_inc
+        if position is not None:
+            self.setpoints.hold(position)
 
     def _wait_state(self, wanted: set[State], timeout_s: float, *,
                     fault_is_error: bool = True) -> State:
@@ -526,42 +366,17 @@ class Epos4Drive:
                              'persists') from exc
         finally:
             self.controlword = Cw.DISABLE_VOLTAGE
-        with self._lock:
-            self.error_code = 0
+        self.link.clear_error()
 
     # -- cyclic ----------------------------------------------------------------------------
     def rpdo(self, dt_s: float) -> tuple[int, int] | None:
         """The RPDO1 values of this cycle, (controlword, target [inc]) (None before the
         first position is known, and while the node is not started and Operational: no
         process data then)."""
-        with self._lock:
-            if self._target_inc is None or not self._process_data:
-                return None
-            cw = self.controlword
-            if self.config.mode == 'csp':
-                limit = self.config.profile_velocity_rad_s * self.units.inc_per_rad * dt_s
-                age = min(time.monotonic() - self._target_time, MAX_EXTRAPOLATION_S)
-                error = self._target_inc + self._target_velocity_inc_s * age - self._demand_inc
-                self._demand_inc += min(max(error, -limit), limit)
-                target = int(round(self._demand_inc))
-            else:
-                target = self._target_inc
-                acked = bool((self.statusword or 0) & SW_SETPOINT_ACK)
-                if self._ppm_sent is not None:
-                    if acked:                                   # handshake done: bit 4 low
-                        self._ppm_pending = self._target_inc != self._ppm_sent
-                        self._ppm_sent = None
-                    else:
-                        target = self._ppm_sent
-                        cw |= Cw.NEW_SETPOINT | Cw.CHANGE_IMMEDIATELY
-                elif cw == Cw.ENABLE_OPERATION and self._ppm_pending and not acked and \
-                        self.statusword is not None and \
-                        decode_state(self.statusword) is State.OPERATION_ENABLED:
-                    # A set-point counts only in Operation enabled, as the drive reports it:
-                    # never in the frame that asks for it.
-                    cw |= Cw.NEW_SETPOINT | Cw.CHANGE_IMMEDIATELY     # 0x3F: absolute, now
-                    self._ppm_sent = target
-        return cw, target
+        if self.setpoints.target_inc is None or not self.link.process_data:
+            return None
+        return self.setpoints.next(self.controlword, self.link.statusword, dt_s,
+                                   time.monotonic())
 
 
 class Epos4Bus:

@@ -250,5 +250,10 @@ class Emulator:
             self.frames_in += 1
             if len(hub.clients) > 1:
                 hub.broadcast(packet, client)
-            dispatch(hub.drives, hub.drive_list, _Received(packet), now)
-            hub.stepped_at = now
+            msg = _Received(packet)
+            target = hub.drives.get(msg.arbitration_id & 0x7F)
+            if target is not None and msg.arbitration_id & 0x780 not in (0x000, 0x700):
+                target.handle(msg, now)          # one node's frame (an RPDO, an SDO)
+            else:                                # a SYNC, NMT, the master's heartbeat
+                dispatch(hub.drives, hub.drive_list, msg, now)
+                hub.stepped_at = now

@@ -71,31 +71,8 @@ class SocketFrameLink(FrameLink):
         super().__init__(bus)
         self._socket: socket.socket = bus.socket
         self._pack = FRAME.pack
-        self._send_wait_s = bus.SEND_WAIT_S
+        self._send_packet = bus.send_packet     # a full queue waited out, errors named
         self._buffer = bytearray(FRAME.size)
-
-    def _send_packet(self, packet: bytes | bytearray) -> None:
-        try:
-            try:
-                self._socket.send(packet, socket.MSG_DONTWAIT)
-                return
-            except BlockingIOError:
-                pass
-            # A transmit queue that is full: wait as a SocketCAN sender would, bounded.
-            deadline = time.monotonic() + self._send_wait_s
-            while True:
-                try:
-                    self._socket.send(packet, socket.MSG_DONTWAIT)
-                    return
-                except BlockingIOError:
-                    if time.monotonic() > deadline:
-                        raise can.CanOperationError(
-                            f'{self.channel}: transmit queue full for {self._send_wait_s:g} s '
-                            '(the emulator does not read)') from None
-                    time.sleep(0.0005)
-        except OSError as exc:
-            raise can.CanOperationError(f'{self.channel}: the emulator is gone '
-                                        f'({exc.strerror or exc})') from exc
 
     def prepare(self, cob: int, packing: struct.Struct) -> Callable[..., None]:
         """A sender of one cyclic frame: the can_frame packed in place in a buffer made

@@ -10,7 +10,7 @@ from vsa_ros.params import float_spec as _f
 from vsa_ros.params import node_file_values, ParameterError, ParamSpec, Value
 
 __all__ = ['EPOS4_DRIVER_PARAMS', 'ANALOG_WIRING', 'declare_epos4_driver', 'analog_wiring',
-           'epos4_driver_values', 'build_bus_configs', 'check_bus_plan']
+           'epos4_driver_values', 'build_bus_configs', 'check_bus_plan', 'realtime_settings']
 
 
 def _drive_specs(joint: str, node_id: int) -> tuple[ParamSpec, ...]:
@@ -67,7 +67,30 @@ EPOS4_DRIVER_PARAMS: tuple[ParamSpec, ...] = (
               'that are not its drives are ignored (otherwise the command is rejected)'),
     ParamSpec('analog_channels', list(ANALOG_WIRING), 'names of the pots wired to drive '
               'analog inputs (each has analog.<name>; published as pot_raw/<name>)'),
+    ParamSpec('cycle_realtime_priority', 0, 'the cycle thread at this SCHED_FIFO priority '
+              '(hardware; 0 = the default scheduling; refused at start where the system does '
+              'not permit it)', '', 0, 99),
+    ParamSpec('cycle_cpu_affinity', '', 'the CPUs the cycle thread may run on, e.g. "1" or '
+              '"2,3" ("" = any; refused at start where the system has no such CPU)'),
 )
+
+
+def realtime_settings(values: Mapping[str, Value]):
+    """The cycle thread's scheduling from the driver's parameters.
+
+    Raises:
+        ParameterError: a CPU list that is not comma-separated whole numbers >= 0.
+    """
+    from vsa_ros.epos4.cycle import RealtimeSettings
+    text = str(values['cycle_cpu_affinity']).strip()
+    try:
+        cpus = tuple(int(part) for part in text.split(',')) if text else ()
+    except ValueError:
+        raise ParameterError('cycle_cpu_affinity', text, 'must be CPU numbers separated by '
+                             'commas, e.g. "1" or "2,3"') from None
+    if any(c < 0 for c in cpus):
+        raise ParameterError('cycle_cpu_affinity', text, 'CPU numbers are >= 0')
+    return RealtimeSettings(int(values['cycle_realtime_priority']), cpus)
 
 
 def _analog_spec(channel: str) -> ParamSpec:
@@ -79,7 +102,7 @@ def _analog_spec(channel: str) -> ParamSpec:
 _RESERVED_NAMES = {'bus', 'buses', 'analog', 'analog_channels', 'master_node_id',
                    'master_heartbeat_ms', 'bus_load_limit_pct', 'publish_rate_hz',
                    'command_timeout_s', 'enable_on_start', 'auto_reset_faults', 'use_sim_time',
-                   'ignore_other_motors'}
+                   'ignore_other_motors', 'cycle_realtime_priority', 'cycle_cpu_affinity'}
 
 
 def _bus_specs(bus: str) -> tuple[ParamSpec, ...]:

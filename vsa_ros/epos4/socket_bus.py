@@ -70,29 +70,34 @@ class SocketBus(can.BusABC):
         super().__init__(channel=channel, **kwargs)
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
-        """Queue one frame; waits up to `timeout` (default SEND_WAIT_S) while the emulator
-        has not yet read what came before, as a full transmit queue makes a SocketCAN
-        sender wait.
+        """Queue one frame (`send_packet`)."""
+        self.send_packet(pack_frame(msg), timeout)
+
+    def send_packet(self, packet: bytes | bytearray, timeout: float | None = None) -> None:
+        """Queue one can_frame packet; waits up to `timeout` (default SEND_WAIT_S) while the
+        emulator has not yet read what came before, as a full transmit queue makes a
+        SocketCAN sender wait.
 
         Raises:
             can.CanOperationError: the emulator is gone, or still had not read after that.
         """
-        packet = pack_frame(msg)
-        try:
+        wait = self.SEND_WAIT_S if timeout is None else timeout
+        deadline = None
+        while True:
             try:
                 self._socket.send(packet, socket.MSG_DONTWAIT)
                 return
             except BlockingIOError:
-                pass
-            wait = self.SEND_WAIT_S if timeout is None else timeout
-            _, writable, _ = select.select([], [self._socket], [], wait)
-            if not writable:
-                raise can.CanOperationError(f'vsa_socket bus {self._channel}: transmit queue '
-                                            f'full for {wait:g} s (the emulator does not read)')
-            self._socket.send(packet, socket.MSG_DONTWAIT)
-        except OSError as exc:
-            raise can.CanOperationError(f'vsa_socket bus {self._channel}: the emulator is '
-                                        f'gone ({exc.strerror or exc})') from exc
+                now = time.monotonic()
+                deadline = now + wait if deadline is None else deadline
+                if now >= deadline:
+                    raise can.CanOperationError(
+                        f'vsa_socket bus {self._channel}: transmit queue full for {wait:g} s '
+                        '(the emulator does not read)') from None
+                select.select([], [self._socket], [], deadline - now)
+            except OSError as exc:
+                raise can.CanOperationError(f'vsa_socket bus {self._channel}: the emulator '
+                                            f'is gone ({exc.strerror or exc})') from exc
 
     def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
         try:

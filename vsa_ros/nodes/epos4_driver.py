@@ -29,6 +29,7 @@ from std_srvs.srv import Trigger
 
 from vsa_ros.epos4 import Epos4Error, Epos4Network
 from vsa_ros.epos4.cia402 import State
+from vsa_ros.epos4.cycle import RealtimeRefused
 from vsa_ros.epos4.drive import SLOW_TPDO_EVERY
 from vsa_ros.epos4.errors import COMMUNICATION_FAULTS
 from vsa_ros.epos4.motor_load import LoadWatch
@@ -37,6 +38,7 @@ from vsa_ros.epos4.params import (
     build_bus_configs,
     check_bus_plan,
     declare_epos4_driver,
+    realtime_settings,
 )
 from vsa_ros.nodes._convert import (
     joint_positions,
@@ -61,17 +63,22 @@ class Epos4DriverNode(Node):
         v = declare_epos4_driver(lambda specs: declare_parameters(self, specs))
         configs = build_bus_configs(v)
         loads = check_bus_plan(configs, v)
+        realtime = realtime_settings(v)
         self._buses: list[can.BusABC] = []
         try:
             for c in configs:
                 self._buses.append(self._open(c))
             self.network = Epos4Network(zip(self._buses, configs, strict=True),
                                         master_id=int(v['master_node_id']),
-                                        load_limit_pct=float(v['bus_load_limit_pct']))
+                                        load_limit_pct=float(v['bus_load_limit_pct']),
+                                        realtime=realtime)
             positions = self.network.start()
         except FileNotFoundError:
             self._close_buses()
             raise
+        except RealtimeRefused as exc:
+            self._close_buses()
+            raise FileNotFoundError(str(exc)) from exc
         except Epos4Error as exc:
             self._close_buses()
             raise FileNotFoundError(f'drives did not come up: {exc}') from exc
