@@ -175,7 +175,8 @@ class VirtualEpos4:
         self.bad_frames = 0           # frames it could not process (`handle`)
         self.last_bad_frame = ''
         self._last_update = time.monotonic()
-        self._mappings: dict[int, list] = {}   # cache: by 0x1600/0x1Axx, -1 the SYNC TPDOs
+        self._mappings: dict[int, list] = {}   # cache: by 0x1600/0x1Axx, -1 the SYNC TPDOs,
+        #                                        -2 the RPDO's packer
         self._reset_communication()
         self._stored: dict[str, int] = {}       # `configure`d: held over resets
         self._od = self._fresh_od()
@@ -430,20 +431,28 @@ class VirtualEpos4:
         return out
 
     def _on_rpdo(self, data: bytes) -> None:
-        mapping = self._mapping(0x1600)
-        fmt = ''.join(m[2] for m in mapping)
-        try:
-            values = f.unpack_pdo(fmt, data)
-        except ValueError:
+        packer, entries, controlword_at = self._rpdo_layout()
+        if len(data) != packer.size:
             self._fault(0x8210, 0x10)              # CAN PDO length error
             return
-        cw = None
-        for (index, subindex, _), value in zip(mapping, values, strict=True):
-            self._od[(index, subindex)].value = value
-            if (index, subindex) == (0x6040, 0):
-                cw = value
-        if cw is not None:
-            self._on_controlword(cw)
+        values = packer.unpack(data)
+        for entry, value in zip(entries, values, strict=True):
+            entry.value = value
+        if controlword_at is not None:
+            self._on_controlword(values[controlword_at])
+
+    def _rpdo_layout(self) -> tuple[struct.Struct, list[_Entry], int | None]:
+        """RPDO1 as mapped: its packer, the entries it writes, where the controlword is in
+        it (cached with the mappings)."""
+        cached = self._mappings.get(-2)
+        if cached is None:
+            mapping = self._mapping(0x1600)
+            keys = [m[:2] for m in mapping]
+            cached = self._mappings[-2] = (
+                struct.Struct('<' + ''.join(m[2] for m in mapping)),
+                [self._od[k] for k in keys],
+                keys.index((0x6040, 0)) if (0x6040, 0) in keys else None)
+        return cached
 
     def _on_sync(self) -> None:
         self._sync_count += 1
