@@ -407,7 +407,7 @@ class Epos4Bus:
         self.master = CanopenMaster(bus, master_id, receiver=receiver, name=name)
         self.name = self.master.name
         self.drives = {c.joint: Epos4Drive(self.master, c, cycle_hz=cycle_hz) for c in configs}
-        self.cycle_hz = cycle_hz
+        self.cycle_hz, self._period_s = cycle_hz, 1.0 / cycle_hz
         self._master_heartbeat_s = master_heartbeat_ms / 1000.0
         self._own_cycler = cycler is None
         self._cycler = Cycler() if cycler is None else cycler
@@ -445,7 +445,7 @@ class Epos4Bus:
             self._check_after = now + self.STALL_S + (now - self._last)
         self._last = now
         self._count += 1
-        period = 1.0 / self.cycle_hz
+        period = self._period_s
         try:
             with self.master.process_data_lock:
                 self._sync()
@@ -477,7 +477,7 @@ class Epos4Bus:
     def close(self) -> None:
         """Safe state, in the order a drive accepts (module docstring): quick stop, disable,
         stop the cycle, release each drive's master watch, NMT pre-op, master heartbeat."""
-        drives = list(self.drives.values())
+        drives = self._drive_list
         for drive in drives:
             drive.quick_stop()
         self._wait_all(drives, {State.QUICK_STOP_ACTIVE, State.SWITCH_ON_DISABLED}, 0.3)

@@ -20,10 +20,8 @@ import socket
 import threading
 import time
 
-import can
-
-from vsa_ros.epos4.socket_bus import FRAME, pack_frame
-from vsa_ros.epos4.virtual_drive import dispatch, VirtualEpos4
+from vsa_ros.epos4.socket_bus import FRAME
+from vsa_ros.epos4.virtual_drive import addressed_drive, dispatch, VirtualEpos4
 
 __all__ = ['BusSpec', 'Emulator']
 
@@ -69,10 +67,6 @@ class _Hub:
         self.drive_list = list(self.drives.values())
         self.stepped_at = 0.0
         self._pack = FRAME.pack
-
-    def send(self, msg: can.Message, timeout: float | None = None) -> None:
-        """A drive's frame to every client (python-can's BusABC.send)."""
-        self.broadcast(pack_frame(msg), None)
 
     def send_frame(self, cob: int, data: bytes) -> None:
         """A drive's frame to every client, without a message object (`VirtualEpos4`)."""
@@ -251,8 +245,8 @@ class Emulator:
             if len(hub.clients) > 1:
                 hub.broadcast(packet, client)
             msg = _Received(packet)
-            target = hub.drives.get(msg.arbitration_id & 0x7F)
-            if target is not None and msg.arbitration_id & 0x780 not in (0x000, 0x700):
+            target = addressed_drive(hub.drives, msg.arbitration_id)
+            if target is not None:
                 target.handle(msg, now)          # one node's frame (an RPDO, an SDO)
             else:                                # a SYNC, NMT, the master's heartbeat
                 dispatch(hub.drives, hub.drive_list, msg, now)

@@ -20,13 +20,12 @@ import time
 
 import can
 
-from vsa_ros.epos4.socket_bus import FRAME, SocketBus
+from vsa_ros.epos4.socket_bus import EFF, ERR, FRAME, RTR, SocketBus
 
 __all__ = ['FrameHandler', 'FrameLink', 'FrameReceiver', 'frame_link', 'SocketFrameLink']
 
 #: (COB-ID, data, monotonic time of receipt).
 FrameHandler = Callable[[int, bytes, float], None]
-_EFF, _RTR, _ERR = 0x80000000, 0x40000000, 0x20000000
 #: The most frames read from one bus at a wake before the other buses get their turn.
 _BURST = 64
 
@@ -41,7 +40,6 @@ class FrameLink:
     def __init__(self, bus: can.BusABC) -> None:
         self.bus = bus
         self.channel = str(getattr(bus, 'channel_info', '') or getattr(bus, 'channel', ''))
-        self.closed: str | None = None    # why frames stopped coming, once they did
 
     def send(self, cob: int, data: bytes) -> None:
         """Raises can.CanError (the bus's own)."""
@@ -99,7 +97,7 @@ class SocketFrameLink(FrameLink):
 
     def read_into(self, handler: FrameHandler) -> bool:
         """Every frame queued now (at most a burst) to `handler`; False once the other end
-        has closed (`closed` says so)."""
+        has closed (the sends then say so, naming the bus)."""
         sock, buffer, unpack = self._socket, self._buffer, FRAME.unpack_from
         now = time.monotonic()
         for _ in range(_BURST):
@@ -107,16 +105,14 @@ class SocketFrameLink(FrameLink):
                 n = sock.recv_into(buffer, FRAME.size, socket.MSG_DONTWAIT)
             except BlockingIOError:
                 return True
-            except OSError as exc:
-                self.closed = f'{self.channel}: {exc.strerror or exc}'
+            except OSError:
                 return False
             if n == 0:
-                self.closed = f'{self.channel}: the emulator closed the bus'
                 return False
             if n != FRAME.size:
                 continue
             can_id, length, data = unpack(buffer)
-            if can_id & (_RTR | _ERR | _EFF):
+            if can_id & (RTR | ERR | EFF):
                 continue                       # not a CANopen frame of ours
             handler(can_id, data[:length], now)
         return True

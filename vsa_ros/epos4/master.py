@@ -51,7 +51,6 @@ class CanopenMaster:
         self._sdo_locks: dict[int, threading.Lock] = {}
         self._bootups: dict[int, threading.Event] = {}
         self._heartbeat_task: tuple[threading.Event, threading.Thread] | None = None
-        self.heartbeat_error: str | None = None
         #: Held by the cycle while it sends a cycle's SYNC and RPDOs: whoever stops a node's
         #: process data under it knows that no RPDO computed before is still on its way.
         self.process_data_lock = threading.Lock()
@@ -59,7 +58,6 @@ class CanopenMaster:
         self._receiver = FrameReceiver() if receiver is None else receiver
         self._receiver.add(self.link, self._on_frame)
         self._send = self.link.send
-        self.frames_sent = 0
 
     # -- sending ---------------------------------------------------------------------
     def send(self, frame: f.Frame) -> None:
@@ -67,21 +65,21 @@ class CanopenMaster:
         try:
             self._send(*frame)
         except can.CanError as exc:
-            raise CommunicationTimeout(0, f'bus {self.name}: CAN send of 0x{frame[0]:03X} '
-                                          f'failed: {exc}') from exc
-        self.frames_sent += 1
+            raise self._send_failed(frame[0], exc) from exc
+
+    def _send_failed(self, cob: int, exc: can.CanError) -> CommunicationTimeout:
+        return CommunicationTimeout(0, f'bus {self.name}: CAN send of 0x{cob:03X} failed: {exc}')
 
     def prepare(self, cob: int, packing: struct.Struct) -> Callable[..., None]:
         """A sender of one cyclic frame (`link.FrameLink.prepare`): its values packed in
         place. Raises CommunicationTimeout (node 0) when the bus refuses it."""
-        send, name = self.link.prepare(cob, packing), self.name
+        send = self.link.prepare(cob, packing)
 
         def send_frame(*values: int) -> None:
             try:
                 send(*values)
             except can.CanError as exc:
-                raise CommunicationTimeout(0, f'bus {name}: CAN send of 0x{cob:03X} failed: '
-                                              f'{exc}') from exc
+                raise self._send_failed(cob, exc) from exc
         return send_frame
 
     def nmt(self, command: int, node_id: int = 0) -> None:
@@ -92,8 +90,8 @@ class CanopenMaster:
 
     def start_heartbeat(self, period_s: float) -> None:
         """Produce the master heartbeat (state Operational) every `period_s`, from a thread
-        of its own. A send that fails is kept in `heartbeat_error` (the cycle's own sends
-        report the bus), and it goes on trying."""
+        of its own. A send that fails is not reported here (the cycle's own sends report
+        the bus), and it goes on trying."""
         self.stop_heartbeat()
         stop = threading.Event()
         frame = f.heartbeat(self.master_id, 0x05)
@@ -102,9 +100,8 @@ class CanopenMaster:
             while not stop.is_set():
                 try:
                     self.send(frame)
-                    self.heartbeat_error = None
-                except CommunicationTimeout as exc:
-                    self.heartbeat_error = str(exc)
+                except CommunicationTimeout:
+                    pass
                 stop.wait(period_s)
         self._heartbeat_task = (stop, threading.Thread(target=produce, name='epos4-heartbeat',
                                                        daemon=True))

@@ -18,18 +18,18 @@ import time
 
 import can
 
-__all__ = ['SocketBus', 'pack_frame', 'unpack_frame', 'FRAME']
+__all__ = ['SocketBus', 'pack_frame', 'unpack_frame', 'FRAME', 'EFF', 'RTR', 'ERR']
 
 #: struct can_frame: can_id (u32: EFF 0x80000000, RTR 0x40000000, ERR 0x20000000), len,
 #: 3 bytes of padding, 8 of data.
 FRAME = struct.Struct('<IB3x8s')
-_EFF, _RTR, _ERR = 0x80000000, 0x40000000, 0x20000000
+EFF, RTR, ERR = 0x80000000, 0x40000000, 0x20000000
 
 
 def pack_frame(msg: can.Message) -> bytes:
     """One python-can message as a can_frame."""
-    can_id = msg.arbitration_id | (_EFF if msg.is_extended_id else 0) | \
-        (_RTR if msg.is_remote_frame else 0) | (_ERR if msg.is_error_frame else 0)
+    can_id = msg.arbitration_id | (EFF if msg.is_extended_id else 0) | \
+        (RTR if msg.is_remote_frame else 0) | (ERR if msg.is_error_frame else 0)
     return FRAME.pack(can_id, msg.dlc, bytes(msg.data))
 
 
@@ -37,10 +37,10 @@ def unpack_frame(packet: bytes, channel: str | None = None) -> can.Message:
     """A can_frame as a python-can message (stamped by the caller's clock: python-can's
     ``timestamp`` is set on receipt)."""
     can_id, length, data = FRAME.unpack(packet)
-    extended = bool(can_id & _EFF)
+    extended = bool(can_id & EFF)
     return can.Message(arbitration_id=can_id & (0x1FFFFFFF if extended else 0x7FF),
-                       is_extended_id=extended, is_remote_frame=bool(can_id & _RTR),
-                       is_error_frame=bool(can_id & _ERR), dlc=length,
+                       is_extended_id=extended, is_remote_frame=bool(can_id & RTR),
+                       is_error_frame=bool(can_id & ERR), dlc=length,
                        data=data[:length], channel=channel, check=False)
 
 

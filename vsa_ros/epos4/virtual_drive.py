@@ -665,13 +665,19 @@ class VirtualEpos4Rack:
             self._thread.join(timeout=2.0)
 
 
+def addressed_drive(by_id: dict[int, VirtualEpos4], cob: int) -> VirtualEpos4 | None:
+    """The one drive a frame is for (an RPDO, an SDO), None for a frame to all (NMT,
+    SYNC, the master's heartbeat) or to no drive of the bus."""
+    return None if cob & 0x780 in (0x000, 0x700) else by_id.get(cob & 0x7F)
+
+
 def dispatch(by_id: dict[int, VirtualEpos4], drives: list[VirtualEpos4],
              msg: can.Message | None, now: float) -> None:
     """One frame (or none) to the drives of one bus at `now`. Frames addressed to one node
     go to that drive only; broadcasts (NMT, SYNC) and the master's heartbeat to all; every
     drive still gets its time step."""
-    target = None if msg is None else by_id.get(msg.arbitration_id & 0x7F)
-    if target is not None and msg.arbitration_id & 0x780 not in (0x000, 0x700):
+    target = None if msg is None else addressed_drive(by_id, msg.arbitration_id)
+    if target is not None:
         for drive in drives:
             drive.handle(msg if drive is target else None, now)
     else:

@@ -81,8 +81,8 @@ class VirtualBuses:
         base = '/dev/shm' if os.access('/dev/shm', os.W_OK) else None
         self._dir = Path(tempfile.mkdtemp(prefix=f'{prefix}_'[:40], dir=base))
         self.channels = {b.name: str(self._dir / f'{i}.sock') for i, b in enumerate(buses)}
-        rows = [(b.name, d) for b in buses for d in b.drives]
-        self._where = {d.joint: (row, d) for row, (_, d) in enumerate(rows)}
+        rows = [d for b in buses for d in b.drives]
+        self._where = {d.joint: (row, d) for row, d in enumerate(rows)}
         self._table_path = self._dir / 'table'
         self._table = _table(self._table_path, max(len(rows), 1), create=True)
         self._spec = {'table': str(self._table_path), 'rows': len(rows),
