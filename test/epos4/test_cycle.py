@@ -37,9 +37,12 @@ def test_one_thread_cycles_every_bus_at_its_own_period_and_stops_one_removed():
         cycler.add(slow)
         assert _wait(lambda: len(slow.times) >= 5 and len(fast.times) >= 12)
         assert fast.threads == slow.threads == {'epos4-cycle'}
-        # after the overrun the next cycle comes a period later, not in a burst to catch up
-        assert fast.times[10] - fast.times[9] >= 0.02
-        assert fast.times[11] - fast.times[10] >= 0.9e-3
+        # after the overrun the cycles go on a period apart from its end, not in a burst to
+        # catch up: the k-th after it comes no sooner than k periods after the 20 ms stall
+        # (a late wake-up may shorten one gap, never the count)
+        after_stall = [t - fast.times[9] for t in fast.times[10:]]
+        assert all(gap >= 0.02 + k * 1e-3 - 1e-6 for k, gap in enumerate(after_stall, 1)), \
+            after_stall[:5]
         cycler.remove(slow)
         count = len(slow.times)
         seen = len(fast.times)

@@ -159,6 +159,18 @@ def test_audit_catches_process_data_during_a_reboot():
     assert [v[:11] for v in violations] == ['R1 frame 5:', 'R1 frame 7:']
 
 
+def test_audit_catches_process_data_the_node_said_twice_it_does_not_take():
+    started = [(0x700 + 1, [0]), (0, [1, 1]), _tpdo(1, 0x0037), _rpdo(1, 0x000F)]
+    stale = _frames(*started, (0x700 + 1, [0x7F]), _rpdo(1, 0x000F), (0x700 + 1, [0x05]),
+                    _rpdo(1, 0x000F), (0x700 + 1, [0x7F]), _rpdo(1, 0x000F))
+    left = _frames(*started, (0x700 + 1, [0x7F]), _rpdo(1, 0x000F), (0x700 + 1, [0x7F]),
+                   _rpdo(1, 0x000F))
+    r1 = [v for v in audit(stale) if v.startswith('R1')]
+    assert r1 == []                       # one at a time, each ended by an Operational one
+    assert [v for v in audit(left) if v.startswith('R1')] == ['R1 frame 7: RPDO to node 1, which reported a non-Operational '
+                           'state in heartbeats 4 and 6']
+
+
 def test_audit_catches_enable_from_switch_on_disabled():
     trace = _frames((0x700 + 1, [0]), (0, [1, 1]), _tpdo(1, 0x0040), _rpdo(1, 0x000F))
     assert any(v.startswith('R3') for v in audit(trace))

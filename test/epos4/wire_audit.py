@@ -5,8 +5,11 @@ its own masks, so a regression that the emulator would tolerate still fails here
 
 Rules (each violation is one line naming the frame index, node and what was wrong):
 - R1 process data: no RPDO to a node between its boot-up (or an NMT reset / pre-op / stop
-  addressed to it) and the next NMT start; none later than `grace_s` after a heartbeat in
-  which the node reports a state other than Operational.
+  addressed to it) and the next NMT start; none after the second heartbeat in a row in
+  which the node reports a state other than Operational (the first may cross the master's
+  cycle in flight, and one sent just before an NMT start arrives after it; by the second
+  the master has had a whole heartbeat period to stop). An Operational heartbeat ends the
+  row. Counted in frames, not seconds: a slow machine delays both alike.
 - R2 PPM set-point: controlword bit 4 rises only while the node's last statusword shows
   Operation enabled, and falls only after a statusword with bit 12 (acknowledge) was seen.
 - R3 enable chain: a change to "enable operation" (low nibble 0xF) goes only to a node that
@@ -73,12 +76,12 @@ def _state_is(statusword: int | None, masks) -> bool:
 
 
 def audit(frames: list[Frame], *, ppm_nodes: frozenset[int] | set[int] = frozenset(),
-          master_id: int = 127, grace_s: float = 0.005) -> list[str]:
+          master_id: int = 127) -> list[str]:
     """The rule violations in `frames` (module docstring); [] when the trace is clean."""
     out: list[str] = []
     started: dict[int, bool] = {}
     ever_started: set[int] = set()
-    left_operational_at: dict[int, float] = {}
+    not_operational: dict[int, list[int]] = {}      # node -> its row of such heartbeats
     statusword: dict[int, int] = {}
     last_cw: dict[int, int] = {}
     ack_seen: dict[int, bool] = {}
@@ -95,7 +98,7 @@ def audit(frames: list[Frame], *, ppm_nodes: frozenset[int] | set[int] = frozens
                 if data[0] == 0x01:
                     started[n] = True
                     ever_started.add(n)
-                    left_operational_at.pop(n, None)
+                    not_operational.pop(n, None)
                 else:
                     started[n] = False
                     if data[0] in (0x80, 0x02):
@@ -107,7 +110,9 @@ def audit(frames: list[Frame], *, ppm_nodes: frozenset[int] | set[int] = frozens
                 started[node] = False                         # boot-up
                 statusword.pop(node, None)
             elif data[0] & 0x7F != 0x05:
-                left_operational_at.setdefault(node, fr.time_s)
+                not_operational.setdefault(node, []).append(i)
+            else:
+                not_operational.pop(node, None)
         elif cob - node == TPDO1 and len(data) >= 2:
             statusword[node] = struct.unpack_from('<H', data)[0]
             if statusword[node] & (1 << 12):
@@ -122,11 +127,9 @@ def audit(frames: list[Frame], *, ppm_nodes: frozenset[int] | set[int] = frozens
             if not started.get(node, False):
                 out.append(f'R1 frame {i}: RPDO to node {node}, not started since its '
                            'boot-up / last NMT')
-            elif node in left_operational_at and \
-                    fr.time_s - left_operational_at[node] > grace_s:
-                late = fr.time_s - left_operational_at[node]
+            elif len(row := not_operational.get(node, [])) >= 2:
                 out.append(f'R1 frame {i}: RPDO to node {node}, which reported a '
-                           f'non-Operational heartbeat {late:.3f} s before')
+                           f'non-Operational state in heartbeats {row[0]} and {row[1]}')
             _check_controlword(out, i, node, struct.unpack_from('<H', data)[0], last_cw,
                                statusword, ack_seen, node in ppm_nodes)
     hb_times = [fr.time_s for fr in frames if fr.cob == HEARTBEAT + master_id]

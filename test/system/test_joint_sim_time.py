@@ -25,7 +25,7 @@ def test_the_nodes_follow_the_clock_the_plant_drives(fast_joint):
     sim1 = commander.get_clock().now().nanoseconds * 1e-9
     # The commander's time is the plant's physics time (a tick of 10 ms apart at most,
     # plus delivery), not the wall's: the two differ by seconds after a second of run.
-    assert abs(sim1 - plant.plant.time_s) < 0.1
+    assert -0.011 < plant.plant.time_s - sim1 < 1.0      # a starved delivery lags, never leads
     assert sim1 - sim0 <= 3.0 * wall + 0.1          # never ahead of realtime_factor
     stamp = fast_joint.probe.get('truth').header.stamp
     assert abs(stamp.sec + stamp.nanosec * 1e-9 - sim1) < 1.0
