@@ -167,8 +167,9 @@ def test_audit_catches_process_data_the_node_said_twice_it_does_not_take():
                    _rpdo(1, 0x000F))
     r1 = [v for v in audit(stale) if v.startswith('R1')]
     assert r1 == []                       # one at a time, each ended by an Operational one
-    assert [v for v in audit(left) if v.startswith('R1')] == ['R1 frame 7: RPDO to node 1, which reported a non-Operational '
-                           'state in heartbeats 4 and 6']
+    assert [v for v in audit(left) if v.startswith('R1')] == [
+        'R1 frame 7: RPDO to node 1, which reported a non-Operational state in heartbeats 4 '
+        'and 6']
 
 
 def test_audit_catches_enable_from_switch_on_disabled():
