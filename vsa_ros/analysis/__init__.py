@@ -1,7 +1,16 @@
 """Analysis of recorded runs: bags -> stiffness fits -> reports. rosbags + numpy, no ROS."""
 
-from vsa_ros.analysis.bags import AnalysisError, read_run, RunData, StepData
-from vsa_ros.analysis.stiffness import analyse_run, fit_line, nm_per_rad_to_n_per_mm, repeatability
+from vsa_ros._lazy import lazy_exports
 
-__all__ = ['AnalysisError', 'analyse_run', 'fit_line', 'nm_per_rad_to_n_per_mm', 'read_run',
-           'repeatability', 'RunData', 'StepData']
+_EXPORTS = {
+    'AnalysisError': 'bags',
+    'read_run': 'bags',
+    'RunData': 'bags',
+    'StepData': 'bags',
+    'analyse_run': 'stiffness',
+    'fit_line': 'stiffness',
+    'nm_per_rad_to_n_per_mm': 'stiffness',
+    'repeatability': 'stiffness',
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

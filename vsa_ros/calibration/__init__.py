@@ -6,14 +6,18 @@ parameter file every node loads after mechanism.yaml, `report` draws it. ``vsa-c
 (`cli`) puts them together.
 """
 
-from vsa_ros.calibration.fit import calibrate, Calibration, FIT_PARAMETERS, joint_for
-from vsa_ros.calibration.observations import (
-                                              CalibrationError,
-                                              read_single_sided,
-                                              SingleSided,
-                                              StepObservations,
-                                              steps_from_runs,
-)
+from vsa_ros._lazy import lazy_exports
 
-__all__ = ['calibrate', 'Calibration', 'CalibrationError', 'FIT_PARAMETERS', 'joint_for',
-           'read_single_sided', 'SingleSided', 'StepObservations', 'steps_from_runs']
+_EXPORTS = {
+    'calibrate': 'fit',
+    'Calibration': 'fit',
+    'FIT_PARAMETERS': 'fit',
+    'joint_for': 'fit',
+    'CalibrationError': 'observations',
+    'read_single_sided': 'observations',
+    'SingleSided': 'observations',
+    'StepObservations': 'observations',
+    'steps_from_runs': 'observations',
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

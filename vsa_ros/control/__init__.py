@@ -1,5 +1,13 @@
 """Control logic of the joint (commander), without ROS."""
 
-from vsa_ros.control.commander import Commander, CommanderConfig, Event, Level, Mode
+from vsa_ros._lazy import lazy_exports
 
-__all__ = ['Commander', 'CommanderConfig', 'Event', 'Level', 'Mode']
+_EXPORTS = {
+    'Commander': 'commander',
+    'CommanderConfig': 'commander',
+    'Event': 'commander',
+    'Level': 'commander',
+    'Mode': 'commander',
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

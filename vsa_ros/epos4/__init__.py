@@ -12,17 +12,24 @@ axis: its state cache, its boot configurator, its setpoint generator per mode), 
 process in one reactor, and python-can's ``vsa_socket`` interface to it).
 """
 
-from vsa_ros.epos4.drive import DriveConfig, DriveStatus, Epos4Bus, Epos4Drive
-from vsa_ros.epos4.errors import (
-    CommunicationTimeout,
-    DriveFault,
-    Epos4Error,
-    HeartbeatLost,
-    SdoAbort,
-)
-from vsa_ros.epos4.network import BusConfig, BusOverload, check_plan, Epos4Network
-from vsa_ros.epos4.virtual_drive import VirtualEpos4, VirtualEpos4Rack
+from vsa_ros._lazy import lazy_exports
 
-__all__ = ['BusConfig', 'BusOverload', 'check_plan', 'CommunicationTimeout', 'DriveConfig',
-           'DriveFault', 'DriveStatus', 'Epos4Bus', 'Epos4Drive', 'Epos4Error', 'Epos4Network',
-           'HeartbeatLost', 'SdoAbort', 'VirtualEpos4', 'VirtualEpos4Rack']
+_EXPORTS = {
+    'DriveConfig': 'drive',
+    'DriveStatus': 'drive',
+    'Epos4Bus': 'drive',
+    'Epos4Drive': 'drive',
+    'CommunicationTimeout': 'errors',
+    'DriveFault': 'errors',
+    'Epos4Error': 'errors',
+    'HeartbeatLost': 'errors',
+    'SdoAbort': 'errors',
+    'BusConfig': 'network',
+    'BusOverload': 'network',
+    'check_plan': 'network',
+    'Epos4Network': 'network',
+    'VirtualEpos4': 'virtual_drive',
+    'VirtualEpos4Rack': 'virtual_drive',
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -9,19 +9,26 @@ single joint is N = 1), `build` (a model from a description), `friction` (the st
 band).
 """
 
-from vsa_ros.model.antagonistic import AntagonisticJoint, JointForces, LinkParams
-from vsa_ros.model.curve import MechanismCurve
-from vsa_ros.model.errors import InfeasibleRequest, ModelError
-from vsa_ros.model.friction import Friction, NO_FRICTION
-from vsa_ros.model.geometry import BUILT_LEVER, LeverGeometry, UNCONSTRAINED_LEVER
-from vsa_ros.model.lever import LeverSweep, sweep_lever
-from vsa_ros.model.objective import band_objective, BandObjective
-from vsa_ros.model.scaling import PhysicalScale, PROTOTYPE_SCALE
+from vsa_ros._lazy import lazy_exports
 
-__all__ = [
-    'AntagonisticJoint', 'BandObjective', 'BUILT_LEVER', 'Friction', 'NO_FRICTION',
-    'InfeasibleRequest',
-    'JointForces', 'LeverGeometry', 'LeverSweep', 'LinkParams', 'MechanismCurve', 'ModelError',
-    'PhysicalScale', 'PROTOTYPE_SCALE', 'UNCONSTRAINED_LEVER', 'band_objective',
-    'sweep_lever',
-]
+_EXPORTS = {
+    'AntagonisticJoint': 'antagonistic',
+    'JointForces': 'antagonistic',
+    'LinkParams': 'antagonistic',
+    'MechanismCurve': 'curve',
+    'InfeasibleRequest': 'errors',
+    'ModelError': 'errors',
+    'Friction': 'friction',
+    'NO_FRICTION': 'friction',
+    'BUILT_LEVER': 'geometry',
+    'LeverGeometry': 'geometry',
+    'UNCONSTRAINED_LEVER': 'geometry',
+    'LeverSweep': 'lever',
+    'sweep_lever': 'lever',
+    'band_objective': 'objective',
+    'BandObjective': 'objective',
+    'PhysicalScale': 'scaling',
+    'PROTOTYPE_SCALE': 'scaling',
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -6,17 +6,13 @@ from collections.abc import Sequence
 import math
 
 from builtin_interfaces.msg import Duration, Time
-from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 import numpy as np
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from vsa_ros.control.commander import TrajectoryState, TrajectoryStatus
-from vsa_ros.control.trajectory import TrajectoryRequest
-
 __all__ = ['MalformedMessage', 'joint_positions', 'joint_velocities', 'make_joint_state',
-           'make_trajectory', 'matrix_message', 'stamp_s', 'trajectory_request']
+           'make_trajectory', 'matrix_message', 'stamp_s']
 
 
 class MalformedMessage(ValueError):
@@ -98,18 +94,6 @@ def matrix_message(matrix: np.ndarray, label: str) -> Float64MultiArray:
     return msg
 
 
-def trajectory_request(msg: JointTrajectory) -> TrajectoryRequest:
-    """The plain values of a JointTrajectory; a zero header stamp means "on receipt"."""
-    stamp = stamp_s(msg.header.stamp)
-    return TrajectoryRequest(
-        tuple(msg.joint_names),
-        tuple(stamp_s(p.time_from_start) for p in msg.points),
-        tuple(tuple(p.positions) for p in msg.points),
-        tuple(tuple(p.velocities) for p in msg.points),
-        tuple(tuple(p.accelerations) for p in msg.points),
-        start_s=stamp if stamp > 0.0 else None)
-
-
 def make_trajectory(times_s: Sequence[float], columns: dict[str, Sequence[float]],
                     velocities: dict[str, Sequence[float]] | None = None,
                     start: Time | None = None) -> JointTrajectory:
@@ -129,24 +113,3 @@ def make_trajectory(times_s: Sequence[float], columns: dict[str, Sequence[float]
         point.time_from_start = Duration(sec=int(sec), nanosec=int(round((t - sec) * 1e9)))
         msg.points.append(point)
     return msg
-
-
-#: trajectory_status levels: rejected WARN, aborted ERROR, the rest OK.
-STATUS_LEVEL = {TrajectoryState.REJECTED: 1, TrajectoryState.ABORTED: 2}
-
-
-def trajectory_status_message(update: TrajectoryStatus, hardware_id: str,
-                              stamp_s: float | None = None) -> DiagnosticStatus:
-    """One trajectory_status message (msg_docs/joint_trajectory.md): `<id> <state>: <reason>`,
-    values id, state, stamp_s (the commander's clock when it changed: sim time on a
-    simulated joint) and, for a rejection, point, field, value."""
-    values = {'id': update.trajectory_id, 'state': update.state.value}
-    if stamp_s is not None:
-        values['stamp_s'] = f'{stamp_s:.6f}'
-    if update.state is TrajectoryState.REJECTED and update.field:
-        values.update(point=update.index, field=update.field, value=update.value)
-    return DiagnosticStatus(
-        level=bytes([STATUS_LEVEL.get(update.state, 0)]), name='joint_trajectory',
-        message=f'{update.trajectory_id} {update.state.value}'
-        + (f': {update.reason}' if update.reason else ''), hardware_id=hardware_id,
-        values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])

@@ -32,7 +32,7 @@ from vsa_ros.control.follow import (
     Tolerances,
 )
 from vsa_ros.control.trajectory import TrajectoryRejected
-from vsa_ros.nodes._convert import trajectory_request
+from vsa_ros.nodes._trajectory_msgs import trajectory_request
 
 __all__ = ['TrajectoryActionServer']
 

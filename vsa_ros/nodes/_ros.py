@@ -24,7 +24,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from vsa_ros.control.planning import Planner
 from vsa_ros.params import misspelt_names, ParameterError, ParamSpec
-from vsa_ros.recording.bag import BagError
+from vsa_ros.recording.errors import BagError
 
 __all__ = ['declare_parameters', 'diagnostic_array', 'events_executor', 'run_nodes',
            'QUEUE_DEPTH', 'log_event', 'TRUTH_DEPTH', 'ThrottledEventLog', 'ControlClock',
@@ -189,7 +189,7 @@ class PlannedTrajectories:
                                 constants=(self.core.hand,))
 
     def _on_trajectory(self, msg) -> None:
-        from vsa_ros.nodes._convert import trajectory_request
+        from vsa_ros.nodes._trajectory_msgs import trajectory_request  # the planner's side
         events, job = self.core.request_trajectory(trajectory_request(msg), self._now_s())
         self._report(events)
         if job is not None:

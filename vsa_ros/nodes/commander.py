@@ -43,7 +43,6 @@ from vsa_ros.nodes._convert import (
     make_joint_state,
     MalformedMessage,
     matrix_message,
-    trajectory_status_message,
 )
 from vsa_ros.nodes._follow import TrajectoryActionServer
 from vsa_ros.nodes._ros import (
@@ -55,6 +54,7 @@ from vsa_ros.nodes._ros import (
     subscription,
     ThrottledEventLog,
 )
+from vsa_ros.nodes._trajectory_msgs import trajectory_status_message
 
 __all__ = ['CommanderNode', 'HandCommanderNode']
 

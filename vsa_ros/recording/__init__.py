@@ -1,5 +1,12 @@
 """Recording to rosbag2 with rosbags, with crash recovery. No ROS."""
 
-from vsa_ros.recording.bag import BagError, BagRecorder, new_bag_path, repair_bag
+from vsa_ros._lazy import lazy_exports
 
-__all__ = ['BagError', 'BagRecorder', 'new_bag_path', 'repair_bag']
+_EXPORTS = {
+    'BagError': 'errors',
+    'BagRecorder': 'bag',
+    'new_bag_path': 'bag',
+    'repair_bag': 'bag',
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

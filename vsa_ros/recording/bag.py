@@ -20,6 +20,7 @@ from rosbags.rosbag2.enums import StoragePlugin
 from rosbags.rosbag2.metadata import parse_qos
 from rosbags.typesys import get_typestore, Stores
 
+from vsa_ros.recording.errors import BagError
 from vsa_ros.recording.journal import JOURNAL_NAME, JournalConnection, JournalWriter, read_journal
 
 __all__ = ['BagRecorder', 'BagError', 'repair_bag', 'new_bag_path', 'STORAGES',
@@ -36,10 +37,6 @@ RELIABLE_QOS_YAML = (
     '  liveliness_lease_duration:\n    sec: 9223372036\n    nsec: 854775807\n'
     '  avoid_ros_namespace_conventions: false')
 _TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
-
-
-class BagError(OSError):
-    """The bag cannot be created, written or repaired (names the path and the cause)."""
 
 
 def new_bag_path(directory: Path, experiment: str, now: datetime.datetime | None = None) -> Path:

@@ -1,7 +1,13 @@
 """Potentiometer sensing: calibration, checks and filtering; ADC sources. No ROS."""
 
-from vsa_ros.sensing.pot_array import PotArrayFilter, PotArrayReading
-from vsa_ros.sensing.potentiometer import Calibration
-from vsa_ros.sensing.sources import IioChannel, SensorReadError
+from vsa_ros._lazy import lazy_exports
 
-__all__ = ['Calibration', 'IioChannel', 'PotArrayFilter', 'PotArrayReading', 'SensorReadError']
+_EXPORTS = {
+    'PotArrayFilter': 'pot_array',
+    'PotArrayReading': 'pot_array',
+    'Calibration': 'potentiometer',
+    'IioChannel': 'sources',
+    'SensorReadError': 'sources',
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

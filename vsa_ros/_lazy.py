@@ -1,0 +1,31 @@
+"""Package exports loaded on first use (PEP 562): a package's `__init__` names what it
+offers without importing it, so that importing one light module of the package (an error
+type, a constant) does not load scipy with the rest. A client process starts in a third
+of the time."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+import importlib
+
+__all__ = ['lazy_exports']
+
+
+def lazy_exports(package: str, exports: Mapping[str, str]
+                 ) -> tuple[Callable[[str], object], Callable[[], list[str]]]:
+    """`__getattr__` and `__dir__` for `package` that import `exports` (name -> module
+    under the package) when a name is first asked for."""
+
+    def __getattr__(name: str) -> object:
+        module = exports.get(name)
+        if module is None:
+            raise AttributeError(f'module {package!r} has no attribute {name!r}')
+        value = getattr(importlib.import_module(f'{package}.{module}'), name)
+        globals_ = importlib.import_module(package).__dict__
+        globals_[name] = value                 # later lookups skip __getattr__
+        return value
+
+    def __dir__() -> list[str]:
+        return sorted(exports)
+
+    return __getattr__, __dir__
