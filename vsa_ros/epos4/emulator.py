@@ -20,8 +20,8 @@ import socket
 import threading
 import time
 
-from vsa_ros.epos4.socket_bus import FRAME
-from vsa_ros.epos4.virtual_drive import addressed_drive, dispatch, VirtualEpos4
+from vsa_ros.epos4.socket_bus import ERR, FRAME
+from vsa_ros.epos4.virtual_drive import addressed_drive, dispatch_frame, VirtualEpos4
 
 __all__ = ['BusSpec', 'Emulator']
 
@@ -34,18 +34,6 @@ class BusSpec:
     name: str
     path: str
     drives: tuple[tuple[int, int], ...]
-
-
-class _Received:
-    """A frame as a drive reads it (`VirtualEpos4.handle`): id, data, no error flag."""
-
-    __slots__ = ('arbitration_id', 'data', 'is_error_frame')
-
-    def __init__(self, packet: bytes) -> None:
-        can_id, length, data = FRAME.unpack(packet)
-        self.arbitration_id = can_id & 0x1FFFFFFF
-        self.data = data[:length]
-        self.is_error_frame = bool(can_id & 0x20000000)
 
 
 class _Hub:
@@ -201,7 +189,7 @@ class Emulator:
                     self._serve(hub, client, now)
             for hub in self._hubs:
                 if now - hub.stepped_at >= idle:     # the drives' timers, frames or not
-                    dispatch(hub.drives, hub.drive_list, None, now)
+                    dispatch_frame(hub.drives, hub.drive_list, None, b'', now)
                     hub.stepped_at = now
             if self.on_tick is not None and now - self._ticked >= self._tick_s:
                 self._ticked = now
@@ -226,6 +214,7 @@ class Emulator:
 
     def _serve(self, hub: _Hub, client: socket.socket, now: float) -> None:
         """Every frame the client has sent so far (a cycle's RPDOs and SYNC together)."""
+        unpack = FRAME.unpack
         while True:
             try:
                 packet = client.recv(FRAME.size)
@@ -244,10 +233,13 @@ class Emulator:
             self.frames_in += 1
             if len(hub.clients) > 1:
                 hub.broadcast(packet, client)
-            msg = _Received(packet)
-            target = addressed_drive(hub.drives, msg.arbitration_id)
-            if target is not None:
-                target.handle(msg, now)          # one node's frame (an RPDO, an SDO)
+            can_id, length, data = unpack(packet)
+            if can_id & ERR:
+                continue                         # an error frame: no drive reads it
+            cob = can_id & 0x1FFFFFFF
+            target = addressed_drive(hub.drives, cob)
+            if target is not None:               # one node's frame (an RPDO, an SDO)
+                target.handle_frame(cob, data[:length], now)
             else:                                # a SYNC, NMT, the master's heartbeat
-                dispatch(hub.drives, hub.drive_list, msg, now)
+                dispatch_frame(hub.drives, hub.drive_list, cob, data[:length], now)
                 hub.stepped_at = now

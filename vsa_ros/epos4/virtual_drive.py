@@ -180,6 +180,7 @@ class VirtualEpos4:
         self._reset_communication()
         self._stored: dict[str, int] = {}       # `configure`d: held over resets
         self._od = self._fresh_od()
+        self._bind()
         self.nmt_state = 0x00
 
     # -- public, thread-safe ---------------------------------------------------------
@@ -207,19 +208,26 @@ class VirtualEpos4:
         updates).
         A frame it cannot process is counted (`bad_frames`, `last_bad_frame`), never fatal:
         a drive does not die of process data."""
+        if msg is None or msg.is_error_frame:
+            self.handle_frame(None, b'', now)
+        else:
+            self.handle_frame(msg.arbitration_id, bytes(msg.data), now)
+
+    def handle_frame(self, cob: int | None, data: bytes, now: float) -> None:
+        """`handle` for a frame as its id and data (None: only the time step), without a
+        message object (the emulator's reactor)."""
         with self._lock:
             # The motion up to now first: a SYNC's TPDOs carry the position at the SYNC.
             dt = now - self._last_update
             if dt >= self.UPDATE_PERIOD_S:
                 self._update(now, dt)
                 self._last_update = now
-            if msg is not None and not msg.is_error_frame:
+            if cob is not None:
                 try:
-                    self._on_frame(msg.arbitration_id, bytes(msg.data), now)
+                    self._on_frame(cob, data, now)
                 except (ValueError, KeyError, struct.error) as exc:
                     self.bad_frames += 1
-                    self.last_bad_frame = f'0x{msg.arbitration_id:03X} {bytes(msg.data).hex()}: '\
-                        f'{exc}'
+                    self.last_bad_frame = f'0x{cob:03X} {data.hex()}: {exc}'
 
     def configure(self, name: str, value: int) -> None:
         """Set an object as a drive configured otherwise holds it (stored, as EPOS Studio
@@ -269,14 +277,30 @@ class VirtualEpos4:
         self._prev_cw = 0
         self._ppm_target: float | None = None
 
+    def _bind(self) -> None:
+        """Name each entry of the dictionary in force, and hold the ones every frame or
+        step reads (a cycle at 1 kHz on 18 drives: one lookup each instead of two)."""
+        od = self._od
+        self._by_name = {name: od[key] for name, key in _KEY.items()}
+        by_name = self._by_name
+        self._statusword, self._mode = by_name['statusword'], by_name['modes_display']
+        self._rpdo_cob = by_name['rpdo1_cob_id']
+        self._consumer_hb, self._producer_hb = by_name['consumer_heartbeat_time'], \
+            by_name['producer_heartbeat_time']
+        self._settled_cw: tuple[int, int] | None = None
+
     def _val(self, name: str) -> int:
-        return self._od[_KEY[name]].value
+        return self._by_name[name].value
 
     def _set(self, name: str, value: int) -> None:
-        self._od[_KEY[name]].value = value
+        self._by_name[name].value = value
 
     def _sw(self) -> int:
-        return self._val('statusword')
+        return self._statusword.value
+
+    def _enabled(self) -> bool:
+        """Operation enabled (statusword xxxx xxxx x01x 0111), without decoding the rest."""
+        return self._statusword.value & 0x6F == 0x27
 
     def _state(self) -> State:
         return decode_state(self._sw())
@@ -310,13 +334,14 @@ class VirtualEpos4:
         elif cob == f.COB.SDO_RX + self.node_id and self.nmt_state in (0x7F, 0x05):
             if self.reply_sdo:
                 self._on_sdo(data)
-        elif cob == f.COB.RPDO1 + self.node_id or cob == self._val('rpdo1_cob_id') & 0x7FF:
-            if self.nmt_state == 0x05 and not self._val('rpdo1_cob_id') & 0x80000000 and \
-                    cob == self._val('rpdo1_cob_id') & 0x7FF:
+        elif cob == f.COB.RPDO1 + self.node_id or cob == self._rpdo_cob.value & 0x7FF:
+            rpdo_cob = self._rpdo_cob.value
+            if self.nmt_state == 0x05 and not rpdo_cob & 0x80000000 and \
+                    cob == rpdo_cob & 0x7FF:
                 self._on_rpdo(data)
             else:
                 self.ignored_rpdos += 1                # CiA 301: no PDOs outside Operational
-        elif cob == f.COB.HEARTBEAT + ((self._val('consumer_heartbeat_time') >> 16) & 0x7F):
+        elif cob == f.COB.HEARTBEAT + ((self._consumer_hb.value >> 16) & 0x7F):
             self._last_master_hb = now
 
     def _on_nmt(self, command: int) -> None:
@@ -331,6 +356,7 @@ class VirtualEpos4:
             self._od = self._fresh_od()
             if command == f.NMT_RESET_COMMUNICATION:      # application objects survive
                 self._od.update(keep)
+            self._bind()
             self._mappings.clear()
             self._reset_communication()
             self._boot()
@@ -456,14 +482,13 @@ class VirtualEpos4:
 
     def _on_sync(self) -> None:
         self._sync_count += 1
-        if self._val('modes_display') == Mode.CYCLIC_SYNC_POSITION and \
-                self._state() is State.OPERATION_ENABLED:
+        if self._mode.value == Mode.CYCLIC_SYNC_POSITION and self._enabled():
             self._csp_demand = float(self._val('target_position'))
         if self.nmt_state != 0x05:
             return
         for cob, every, packer, entries in self._sync_tpdos():
             if not self._sync_count % every:
-                self._send((cob, packer.pack(*(e.value for e in entries))))
+                self._send((cob, packer.pack(*[e.value for e in entries])))
 
     def _sync_tpdos(self) -> list[tuple[int, int, struct.Struct, list[_Entry]]]:
         """The enabled SYNC-triggered TPDOs: (COB-ID, every N SYNCs, packer, mapped entries);
@@ -486,6 +511,14 @@ class VirtualEpos4:
 
     # CiA 402
     def _on_controlword(self, cw: int) -> None:
+        # The controlword is a level, sent every cycle: the same word on the state it left
+        # changes nothing (every transition below is idempotent), so it is not judged again.
+        if cw == self._prev_cw and self._settled_cw == (cw, self._statusword.value & 0x6F):
+            return
+        self._judge_controlword(cw)
+        self._settled_cw = (cw, self._statusword.value & 0x6F)
+
+    def _judge_controlword(self, cw: int) -> None:
         state, rising = self._state(), cw & ~self._prev_cw
         self._prev_cw = cw
         if state is State.FAULT:
@@ -545,12 +578,12 @@ class VirtualEpos4:
 
     # time
     def _update(self, now: float, dt: float) -> None:
-        hb = self._val('producer_heartbeat_time')
+        hb = self._producer_hb.value
         if hb and self.send_heartbeat and now - self._last_hb_sent >= hb / 1000.0 \
                 and self.nmt_state != 0x00:
             self._send(f.heartbeat(self.node_id, self.nmt_state))
             self._last_hb_sent = now
-        consumer = self._val('consumer_heartbeat_time') & 0xFFFF
+        consumer = self._consumer_hb.value & 0xFFFF
         # A drive's watchdog is never late, an emulator is: after a wait of half the
         # timeout or more, the master's heartbeats that came meanwhile are still queued, so
         # the timeout is judged at the next step, after them.
@@ -570,7 +603,7 @@ class VirtualEpos4:
         (0x3001:02) when stalled against its demand; none with the power stage off."""
         limit = self._val('output_current_limit')
         kt = self._val('torque_constant') * 1e-6
-        if self._state() is not State.OPERATION_ENABLED:
+        if not self._enabled():
             ma = 0
         elif self._pushing:
             ma = int(math.copysign(limit, self._pushing))
@@ -582,10 +615,10 @@ class VirtualEpos4:
 
     def _move(self, dt: float) -> None:
         self._pushing = 0.0
-        if self._state() is not State.OPERATION_ENABLED or dt <= 0:
+        if not self._enabled() or dt <= 0:
             self.velocity = 0.0
             return
-        mode = self._val('modes_display')
+        mode = self._mode.value
         if mode == Mode.PROFILE_POSITION:
             demand = self._profile_step(dt)
         elif mode == Mode.CYCLIC_SYNC_POSITION:
@@ -673,13 +706,25 @@ def addressed_drive(by_id: dict[int, VirtualEpos4], cob: int) -> VirtualEpos4 | 
 
 def dispatch(by_id: dict[int, VirtualEpos4], drives: list[VirtualEpos4],
              msg: can.Message | None, now: float) -> None:
-    """One frame (or none) to the drives of one bus at `now`. Frames addressed to one node
-    go to that drive only; broadcasts (NMT, SYNC) and the master's heartbeat to all; every
-    drive still gets its time step."""
-    target = None if msg is None else addressed_drive(by_id, msg.arbitration_id)
+    """One frame (or none) to the drives of one bus at `now` (`dispatch_frame`)."""
+    if msg is None or msg.is_error_frame:
+        dispatch_frame(by_id, drives, None, b'', now)
+    else:
+        dispatch_frame(by_id, drives, msg.arbitration_id, bytes(msg.data), now)
+
+
+def dispatch_frame(by_id: dict[int, VirtualEpos4], drives: list[VirtualEpos4],
+                   cob: int | None, data: bytes, now: float) -> None:
+    """One frame as id and data (None: none) to the drives of one bus at `now`. Frames
+    addressed to one node go to that drive only; broadcasts (NMT, SYNC) and the master's
+    heartbeat to all; every drive still gets its time step."""
+    target = None if cob is None else addressed_drive(by_id, cob)
     if target is not None:
         for drive in drives:
-            drive.handle(msg if drive is target else None, now)
+            if drive is target:
+                drive.handle_frame(cob, data, now)
+            else:
+                drive.handle_frame(None, b'', now)
     else:
         for drive in drives:
-            drive.handle(msg, now)
+            drive.handle_frame(cob, data, now)

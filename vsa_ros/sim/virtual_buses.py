@@ -167,18 +167,21 @@ class _PlantLink:
     def __init__(self, table: np.ndarray, drives) -> None:
         self._table, self._drives = table, drives
         self._inputs = np.full((len(drives), 3), np.nan)
+        self._inputs_bytes = b''
 
     def __call__(self, now: float) -> None:
         table = self._table
         inputs = table[:, LOAD_NM:]
-        changed = np.nonzero((inputs != self._inputs).any(axis=1))[0]
-        for row in changed:
-            drive = self._drives[row]
-            load, a1, a2 = inputs[row]
-            drive.set_load(float(load))
-            drive.set_analog_input(1, float(a1))
-            drive.set_analog_input(2, float(a2))
-        if changed.size:
+        seen = inputs.tobytes()              # (one comparison when nothing changed: most ticks)
+        if seen != self._inputs_bytes:
+            self._inputs_bytes = seen
+            changed = np.nonzero((inputs != self._inputs).any(axis=1))[0]
+            for row in changed:
+                drive = self._drives[row]
+                load, a1, a2 = inputs[row]
+                drive.set_load(float(load))
+                drive.set_analog_input(1, float(a1))
+                drive.set_analog_input(2, float(a2))
             self._inputs[changed] = inputs[changed]
         table[:, POSITION_INC] = [d.position for d in self._drives]
 
