@@ -148,3 +148,47 @@ def test_a_late_emulator_does_not_fault_a_drive_on_heartbeats_it_has_not_read(so
         net.close()
         bus.shutdown()
         emulator.stop()
+
+
+def test_a_restarted_emulator_process_is_found_again_and_its_drives_taken_back():
+    """The emulator process killed under a running network and started again: the bus's
+    socket connects again by itself, the drives boot where their motors were, the lost
+    heartbeat is named, and a fault reset takes each drive back (as drives/clear_faults)."""
+    import psutil
+
+    from vsa_ros.epos4 import Epos4Network
+    from vsa_ros.epos4.params import build_bus_configs, epos4_driver_values
+    from vsa_ros.paths import config_file
+    from vsa_ros.sim.virtual_buses import VirtualBuses
+    plan = build_bus_configs(epos4_driver_values(config_file('hardware.yaml')))[:1]
+    virtual = VirtualBuses(plan, f'restart_{os.getpid()}')
+    virtual.start()
+    bus = can.Bus(interface=virtual.interface, channel=virtual.channels[plan[0].name])
+    network = Epos4Network([(bus, plan[0])])
+    try:
+        network.start()
+        drives = list(network.drives.values())
+        for drive in drives:
+            drive.enable()
+            drive.set_target(0.3)
+        assert _wait(lambda: all(abs(d.status().position_rad - 0.3) < 1e-3 for d in drives))
+        first = virtual.pid
+        psutil.Process(first).kill()
+        assert _wait(lambda: all(not d.status().alive for d in drives), 10.0)
+        assert _wait(lambda: len(network.disconnected) == 1, 10.0)
+        virtual.start()                                    # as vsa-bringup does
+        assert virtual.pid != first
+        # the same socket, connected again (the new drives send no heartbeat until booted)
+        assert _wait(lambda: network.disconnected == [], 10.0)
+        for drive in drives:
+            drive.clear_fault()
+            drive.enable()
+            assert drive.state is State.OPERATION_ENABLED
+            assert abs(drive.status().position_rad - 0.3) < 1e-3    # where the motor was
+        drives[0].set_target(0.1)
+        assert _wait(lambda: abs(drives[0].status().position_rad - 0.1) < 1e-3)
+        assert any('heartbeat' in str(e) for e in network.pop_errors())
+    finally:
+        network.close()
+        bus.shutdown()
+        virtual.stop()

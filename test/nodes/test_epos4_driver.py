@@ -65,11 +65,16 @@ def driver():
     joint.stop()
 
 
-def _wait(predicate, timeout=5.0):
+def _wait(predicate, timeout=5.0, each=None):
+    """Until `predicate`; `each` called every 20 ms meanwhile (a command streamed as the
+    commander streams it: the driver holds a motor whose commands stop for
+    command_timeout_s, and a starved cycle moves slower than the commands ask)."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if predicate():
             return True
+        if each is not None:
+            each()
         time.sleep(0.02)
     return predicate()
 
@@ -84,7 +89,8 @@ def test_commands_move_the_motors_and_states_and_pots_are_published(driver):
     for i in range(1, 41):
         _command(commands, 0.03 * i, 0.02 * i)
         time.sleep(0.01)
-    assert _wait(lambda: got['states'] and abs(got['states'][-1].position[0] - 1.2) < 1e-3)
+    assert _wait(lambda: got['states'] and abs(got['states'][-1].position[0] - 1.2) < 1e-3,
+                 each=lambda: _command(commands, 1.2, 0.8))
     assert got['states'][-1].position[1] == pytest.approx(0.8, abs=1e-3)
     assert joint.upper.position_rad(150.0) == pytest.approx(1.2, abs=1e-3)
     assert _wait(lambda: len(got['pots']) == 3)
@@ -123,8 +129,8 @@ def test_stale_commands_hold_and_report(driver):
 def test_bad_targets_are_rejected_and_the_previous_kept(driver, capfd):
     node, probe, commands, got, joint = driver
     assert _wait(lambda: commands.get_subscription_count() > 0)
-    _command(commands, 0.5, 0.5)
-    assert _wait(lambda: got['states'] and abs(got['states'][-1].position[0] - 0.5) < 1e-3)
+    assert _wait(lambda: got['states'] and abs(got['states'][-1].position[0] - 0.5) < 1e-3,
+                 each=lambda: _command(commands, 0.5, 0.5))
     _command(commands, math.nan, 0.5)
     _command(commands, 20.0, 0.5)
     time.sleep(0.3)

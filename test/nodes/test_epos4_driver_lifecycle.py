@@ -26,11 +26,15 @@ from vsa_ros.sim.plant import PlantParams
 _n = itertools.count()
 
 
-def _wait(predicate, timeout=5.0):
+def _wait(predicate, timeout=5.0, each=None):
+    """Until `predicate`; `each` called every 20 ms meanwhile (a command streamed: the
+    driver holds a motor whose commands stop for command_timeout_s)."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if predicate():
             return True
+        if each is not None:
+            each()
         time.sleep(0.02)
     return predicate()
 
@@ -143,8 +147,9 @@ def test_a_command_is_applied_whole_or_not_at_all(one_bus, capfd):
     err = capfd.readouterr().err
     assert 'motor_lower target 9.0000 rad outside' in err and "['ghost']: not a drive" in err
     assert joint.upper.position_rad(150.0) == pytest.approx(0.0, abs=1e-3)   # nothing moved
-    rig.commands.publish(JointState(name=['motor_lower'], position=[0.3]))    # a subset is fine
-    assert _wait(lambda: abs(joint.lower.position_rad(150.0) - 0.3) < 1e-3)
+    subset = JointState(name=['motor_lower'], position=[0.3])               # a subset is fine
+    assert _wait(lambda: abs(joint.lower.position_rad(150.0) - 0.3) < 1e-3,
+                 each=lambda: rig.commands.publish(subset))
 
 
 def test_two_buses_one_drive_each():

@@ -1,6 +1,8 @@
-"""vsa-bringup virtual_can with its emulator process killed under it: the driver names the
-bus that went away and holds the motors, the stack stays up and its diagnostics say so,
-and Ctrl-C still stops it cleanly."""
+"""vsa-bringup virtual_can --record with its emulator process killed under it: the driver
+names the bus that went away and holds the motors, the stack stays up and its diagnostics
+say so; vsa-bringup starts the emulator again, the bus connects again by itself and
+drives/clear_faults takes the drives back; the bag goes on throughout, and Ctrl-C still
+stops it cleanly."""
 
 from pathlib import Path
 import re
@@ -14,7 +16,9 @@ from diagnostic_msgs.msg import DiagnosticArray
 import psutil
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
+from rosbags.highlevel import AnyReader
 from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
 
 PREFIX = Path(sys.prefix)
 
@@ -28,10 +32,11 @@ def _wait(predicate, timeout_s):
     return bool(predicate())
 
 
-def test_a_dead_emulator_is_named_by_its_bus_and_the_motors_hold():
+def test_a_dead_emulator_is_named_restarted_and_its_drives_taken_back_the_bag_whole(tmp_path):
     ns = 'emudeath'
     proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'virtual_can', '--namespace',
-                             ns], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                             ns, '--record', '--bag-dir', str(tmp_path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines: list[str] = []
     reader = threading.Thread(target=lambda: lines.extend(iter(proc.stdout.readline, '')),
                               daemon=True)
@@ -82,6 +87,32 @@ def test_a_dead_emulator_is_named_by_its_bus_and_the_motors_hold():
         count = len(states)
         assert _wait(lambda: len(states) > count + 5, 30)
         assert proc.poll() is None, ''.join(lines)
+        # started again by vsa-bringup; the drives booted, taken back on request
+        assert _wait(lambda: any(re.search(r'runs again in process (\d+)', line)
+                                 for line in lines), 30), ''.join(lines)
+        again = next(int(m.group(1)) for m in
+                     (re.search(r'runs again in process (\d+)', line) for line in lines) if m)
+        assert again != pid
+        clear = node.create_client(Trigger, 'drives/clear_faults')
+        assert clear.wait_for_service(timeout_sec=30)
+        answers = []
+
+        def ask():
+            answers.append(None)
+            clear.call_async(Trigger.Request()).add_done_callback(
+                lambda f: answers.__setitem__(-1, f.result()))
+        # (the bus connects again within half a second of the new emulator: asked until then)
+        for _ in range(10):
+            ask()
+            assert _wait(lambda: answers[-1] is not None, 30)
+            if answers[-1].success:
+                break
+            time.sleep(0.5)
+        assert answers[-1].success, [a.message for a in answers]
+        driver_status.clear()
+        assert _wait(lambda: len(driver_status) >= 3 and
+                     all(level == 0 for level, _ in driver_status.values()), 30), driver_status
+        recovered_at = time.time()
     finally:
         executor.shutdown(timeout_sec=2.0)
         node.destroy_node()
@@ -92,3 +123,10 @@ def test_a_dead_emulator_is_named_by_its_bus_and_the_motors_hold():
     out = ''.join(lines)
     assert proc.returncode == 0, out
     assert 'Traceback' not in out, out
+    # one bag, whole: the motors' states before the death, through the outage, after it
+    (bag,) = [p.parent for p in tmp_path.rglob('metadata.yaml')]
+    with AnyReader([bag]) as reader:
+        topic = f'/{ns}/motor_states'
+        stamps = [t * 1e-9 for c, t, _ in reader.messages(
+            connections=[c for c in reader.connections if c.topic == topic])]
+    assert stamps and stamps[-1] > recovered_at, (len(stamps), stamps[-1:], recovered_at)

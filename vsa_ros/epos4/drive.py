@@ -340,7 +340,8 @@ class Epos4Drive:
         self.controlword = Cw.QUICK_STOP
 
     def clear_fault(self) -> None:
-        """Fault reset, bounded: communication faults first re-boot the node.
+        """Fault reset, bounded: communication faults, a lost heartbeat and a drive of unknown
+        state first re-boot the node.
 
         Raises:
             DriveFault: too many resets recently, or the fault persists after the reset.
@@ -352,8 +353,8 @@ class Epos4Drive:
                              f'{self.FAULT_RESET_WINDOW_S:.0f} s: staying faulted, check the '
                              'drive')
         self._reset_times.append(now)
-        if self.error_code in COMMUNICATION_FAULTS or self.heartbeat_lost:
-            self.boot()
+        if self.error_code in COMMUNICATION_FAULTS or self.heartbeat_lost or self.state is None:
+            self.boot()                     # (None: never booted, or a boot cut short)
             self.wait_first_position()
         self.controlword = Cw.DISABLE_VOLTAGE
         time.sleep(0.02)
@@ -454,16 +455,17 @@ class Epos4Bus:
                     if values is not None:
                         send(*values)
             self._last_send_error = ''
-            if self._count % HEARTBEAT_CHECK_EVERY == 0 and now >= self._check_after:
-                for drive in self._drive_list:
-                    try:
-                        drive.check_heartbeat(now)
-                    except HeartbeatLost as exc:
-                        self.errors.append(exc)
         except CommunicationTimeout as exc:
             if str(exc) != self._last_send_error:      # once per failure, not per cycle
                 self._last_send_error = str(exc)
                 self.errors.append(exc)
+        # (also while sends fail: a bus gone silent is every drive's heartbeat lost)
+        if self._count % HEARTBEAT_CHECK_EVERY == 0 and now >= self._check_after:
+            for drive in self._drive_list:
+                try:
+                    drive.check_heartbeat(now)
+                except HeartbeatLost as exc:
+                    self.errors.append(exc)
 
     def timing(self) -> tuple[float, float]:
         """(mean cycle rate [Hz], p99 jitter [ms]) of the recorded cycle periods."""

@@ -186,7 +186,7 @@ class Emulator:
                 elif client is None:
                     self._accept(hub)
                 else:
-                    self._serve(hub, client, now)
+                    self._serve(hub, client)
             for hub in self._hubs:
                 if now - hub.stepped_at >= idle:     # the drives' timers, frames or not
                     dispatch_frame(hub.drives, hub.drive_list, None, b'', now)
@@ -212,12 +212,15 @@ class Emulator:
         hub.clients.append(client)
         self._selector.register(client, selectors.EVENT_READ, (hub, client))
 
-    def _serve(self, hub: _Hub, client: socket.socket, now: float) -> None:
-        """Every frame the client has sent so far (a cycle's RPDOs and SYNC together)."""
-        unpack = FRAME.unpack
+    def _serve(self, hub: _Hub, client: socket.socket) -> None:
+        """Every frame the client has sent so far (a cycle's RPDOs and SYNC together), each
+        at the time it is read: after a stall (a starved machine, a drive held up) the
+        frames queued meanwhile are not dated to before it."""
+        unpack, clock = FRAME.unpack, time.monotonic
         while True:
             try:
                 packet = client.recv(FRAME.size)
+                now = clock()
             except BlockingIOError:
                 return
             except OSError:

@@ -28,6 +28,8 @@ __all__ = ['FrameHandler', 'FrameLink', 'FrameReceiver', 'frame_link', 'SocketFr
 FrameHandler = Callable[[int, bytes, float], None]
 #: The most frames read from one bus at a wake before the other buses get their turn.
 _BURST = 64
+#: How often a bus whose far end went away is opened again [s] (an emulator restarted).
+RECONNECT_S = 0.5
 
 
 class FrameLink:
@@ -61,6 +63,10 @@ class FrameLink:
         """A socket of can_frame packets to wait on, or None (frames come by python-can)."""
         return None
 
+    def reconnect(self) -> bool:
+        """Open the bus again after its far end went away (False: not now, or never)."""
+        return False
+
 
 class SocketFrameLink(FrameLink):
     """Frames as can_frame packets on the bus's own socket."""
@@ -91,6 +97,10 @@ class SocketFrameLink(FrameLink):
     def send(self, cob: int, data: bytes) -> None:
         """Raises can.CanOperationError: the emulator is gone or does not read."""
         self._send_packet(self._pack(cob, len(data), data))
+
+    def reconnect(self) -> bool:
+        """The emulator restarted: the same socket (its descriptor) on a new connection."""
+        return self.bus.reconnect()
 
     def fileno(self) -> int | None:
         return self._socket.fileno()
@@ -136,6 +146,8 @@ class FrameReceiver:
         self._selector.register(self._wake_r, selectors.EVENT_READ, None)
         self._thread: threading.Thread | None = None
         self._running = False
+        self._lost: dict[FrameLink, FrameHandler] = {}   # far end gone: retried
+        self._retried_at = 0.0
 
     def add(self, link: FrameLink, handler: FrameHandler) -> None:
         """Deliver `link`'s frames to `handler` (from the receive thread) from now on."""
@@ -154,6 +166,12 @@ class FrameReceiver:
                 self._thread.start()
         self._wake()
 
+    @property
+    def disconnected(self) -> list[str]:
+        """The channels of links whose far end went away and has not come back."""
+        with self._lock:
+            return [link.channel for link in self._lost]
+
     def remove(self, link: FrameLink) -> None:
         """No more frames from `link` (returns once the thread no longer reads it)."""
         notifier = self._notifiers.pop(link, None)
@@ -161,6 +179,7 @@ class FrameReceiver:
             notifier.stop()
             return
         with self._lock:
+            self._lost.pop(link, None)
             try:
                 self._selector.unregister(link.fileno())
             except (KeyError, ValueError, OSError):
@@ -185,7 +204,7 @@ class FrameReceiver:
 
     def _run(self) -> None:
         while self._running:
-            events = self._selector.select(1.0)
+            events = self._selector.select(RECONNECT_S if self._lost else 1.0)
             with self._lock:
                 for key, _ in events:
                     if key.data is None:
@@ -198,3 +217,14 @@ class FrameReceiver:
                     link, handler = key.data
                     if not link.read_into(handler):
                         self._selector.unregister(key.fd)   # its sends say why, named
+                        self._lost[link] = handler
+                if self._lost and time.monotonic() - self._retried_at >= RECONNECT_S:
+                    self._retried_at = time.monotonic()
+                    self._reconnect()
+
+    def _reconnect(self) -> None:
+        """Links whose far end went away, opened again where it is back (under the lock)."""
+        for link, handler in list(self._lost.items()):
+            if link.reconnect():
+                del self._lost[link]
+                self._selector.register(link.fileno(), selectors.EVENT_READ, (link, handler))

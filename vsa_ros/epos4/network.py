@@ -173,6 +173,12 @@ class Epos4Network:
                 out.append(bus.errors.pop(0))
         return out
 
+    @property
+    def disconnected(self) -> list[str]:
+        """The channels whose far end went away (an emulator that ended), until it is back
+        and the bus connected again by itself."""
+        return self._receiver.disconnected
+
     def close(self) -> None:
         """Every bus to its safe state (Epos4Bus.close), one after the other."""
         for bus in self.buses.values():

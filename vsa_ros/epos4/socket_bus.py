@@ -11,6 +11,7 @@ a listener), and each frame of its drives to every client.
 
 from __future__ import annotations
 
+import os
 import select
 import socket
 import struct
@@ -113,6 +114,20 @@ class SocketBus(can.BusABC):
         msg = unpack_frame(packet, self._channel)
         msg.timestamp = time.time()
         return msg, False
+
+    def reconnect(self) -> bool:
+        """Connect again to the emulator at the same path (one that was restarted), keeping
+        the socket's file descriptor: whatever holds the socket or waits on it goes on with
+        the new connection. False while nothing serves the path."""
+        fresh = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+        try:
+            fresh.connect(self._channel)
+            os.dup2(fresh.fileno(), self._socket.fileno())
+        except OSError:
+            return False
+        finally:
+            fresh.close()
+        return True
 
     @property
     def socket(self) -> socket.socket:

@@ -332,6 +332,39 @@ def _summary(b: Bringup) -> None:
     print('  diagnostics /diagnostics; Ctrl-C to stop', flush=True)
 
 
+#: How many times a CAN emulator that died is started again before vsa-bringup gives up.
+EMULATOR_RESTARTS = 3
+
+
+def _restarting(virtual) -> Callable[[str], None]:
+    """What to do when the emulator process ends under the stack: say so, start it again
+    (the drives boot as after a power cycle, their motors where they were; the driver holds
+    them, names each bus, and takes them back on drives/clear_faults), up to
+    EMULATOR_RESTARTS times. The stack and its recording go on throughout."""
+    from vsa_ros.sim.virtual_buses import EmulatorDied
+    left = [EMULATOR_RESTARTS]
+
+    def on_exit(how: str) -> None:
+        if not left[0]:
+            print(f'vsa-bringup: error: {how}: restarted {EMULATOR_RESTARTS} times already; '
+                  'the driver holds the motors; restart vsa-bringup to go on',
+                  file=sys.stderr, flush=True)
+            return
+        left[0] -= 1
+        print(f'vsa-bringup: error: {how}: the driver holds the motors; starting the '
+              'emulator again', file=sys.stderr, flush=True)
+        try:
+            virtual.start()
+        except EmulatorDied as exc:
+            print(f'vsa-bringup: error: {exc}; restart vsa-bringup to go on', file=sys.stderr,
+                  flush=True)
+            return
+        print(f'vsa-bringup: the CAN emulator runs again in process {virtual.pid}; its drives '
+              'booted: drives/clear_faults takes them back', file=sys.stderr, flush=True)
+        virtual.watch(on_exit)
+    return on_exit
+
+
 def main(argv: list[str] | None = None) -> int:
     from vsa_ros.model.errors import ModelError
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -351,9 +384,7 @@ def main(argv: list[str] | None = None) -> int:
         except EmulatorDied as exc:
             print(f'vsa-bringup: error: {exc}', file=sys.stderr)
             return 1
-        virtual.watch(lambda how: print(f'vsa-bringup: error: {how}: the driver holds the '
-                                        'motors; restart vsa-bringup to go on',
-                                        file=sys.stderr, flush=True))
+        virtual.watch(_restarting(virtual))
         print(f'  virtual CAN: {virtual.drive_count} VirtualEpos4 on {len(b.plan)} virtual '
               f'bus(es)' + (f' at {b.args.cycle_hz:g} Hz' if b.args.cycle_hz else '') +
               ('' if b.drives_only else ', the plant on their motors') +

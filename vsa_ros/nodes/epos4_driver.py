@@ -264,7 +264,8 @@ class Epos4DriverNode(Node):
     def _clear_faults(self) -> None:
         self._latched.clear()
         for drive in self.drives.values():
-            if drive.state is State.FAULT or drive.heartbeat_lost:
+            # (None: a boot cut short, e.g. by a bus that went away again, is tried again)
+            if drive.state in (State.FAULT, None) or drive.heartbeat_lost:
                 drive.clear_fault()
                 drive.enable()
 

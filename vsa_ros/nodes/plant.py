@@ -307,11 +307,11 @@ class PlantNode(Node):
                     .stiffness_nm_per_rad)
         for pub, k in zip(self._stiffness, stiffness.tolist(), strict=True):
             pub.publish(Float64(data=k))
-        self._contacts.publish(make_joint_state(stamp, self._fingers,
-                                                np.zeros(len(self._fingers)), (),
-                                                out.contact_force_n))
         pose = self.plant.object_pose()
-        if pose is not None:
+        if pose is not None:                      # (no object: nothing to touch, no topic)
+            self._contacts.publish(make_joint_state(stamp, self._fingers,
+                                                    np.zeros(len(self._fingers)), (),
+                                                    out.contact_force_n))
             msg = PoseStamped()
             msg.header.stamp, msg.header.frame_id = stamp, 'world'
             p, q = msg.pose.position, msg.pose.orientation

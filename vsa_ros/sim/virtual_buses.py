@@ -90,6 +90,8 @@ class VirtualBuses:
                                  'drives': [[d.node_id, d.encoder_pulses] for d in b.drives]}
                                 for b in buses]}
         self._proc: subprocess.Popen | None = None
+        self._lock = threading.Lock()            # a restart (the watch thread) against stop
+        self._stopped = False
 
     def drive(self, name: str) -> DriveView:
         """The emulated drive of a drive name, seen through the table.
@@ -113,18 +115,28 @@ class VirtualBuses:
         return None if self._proc is None else self._proc.pid
 
     def start(self) -> None:
-        """Start the emulator process; back once every bus listens.
+        """Start the emulator process; back once every bus listens. Called again after the
+        process ended, it starts a new one on the same buses, each drive's motor where the
+        last left it (the table has it), booting as after a power cycle: clients of the
+        buses connect again (`SocketBus.reconnect`).
 
         Raises:
-            EmulatorDied: it ended or did not come up within READY_TIMEOUT_S.
+            EmulatorDied: it ended or did not come up within READY_TIMEOUT_S (or `stop`
+                came first).
         """
+        with self._lock:
+            if self._stopped:
+                raise EmulatorDied('the CAN emulator was stopped')
+            self._start()
+
+    def _start(self) -> None:
         self._proc = subprocess.Popen(
             [sys.executable, '-m', 'vsa_ros.sim.virtual_buses', json.dumps(self._spec)],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         ready, _, _ = select.select([self._proc.stdout], [], [], READY_TIMEOUT_S)
         line = self._proc.stdout.readline() if ready else ''
         if line.strip() != 'ready':
-            self.stop()
+            self._end()
             raise EmulatorDied(f'the CAN emulator process did not come up within '
                                f'{READY_TIMEOUT_S:g} s: {line.strip() or "no answer"}')
 
@@ -148,7 +160,14 @@ class VirtualBuses:
         threading.Thread(target=wait, name='emulator-watch', daemon=True).start()
 
     def stop(self) -> None:
-        """End the emulator process (it closes its buses) and remove its files."""
+        """End the emulator process (it closes its buses) and remove its files; no restart
+        after this."""
+        with self._lock:
+            self._stopped = True
+            self._end()
+        shutil.rmtree(self._dir, ignore_errors=True)
+
+    def _end(self) -> None:
         proc, self._proc = self._proc, None
         if proc is not None:
             try:
@@ -158,7 +177,6 @@ class VirtualBuses:
                 proc.kill()
                 proc.wait(timeout=3.0)
             proc.stdout.close()
-        shutil.rmtree(self._dir, ignore_errors=True)
 
 
 class _PlantLink:
@@ -193,6 +211,9 @@ def _serve(spec: dict) -> int:
              for b in spec['buses']]
     table = _table(Path(spec['table']), max(spec['rows'], 1), create=False)
     emulator = Emulator(buses)
+    for drive, position in zip(emulator.drives, table[:, POSITION_INC].tolist(), strict=False):
+        if math.isfinite(position):
+            drive.position = position          # a restart: the motors did not move meanwhile
     emulator.on_tick = _PlantLink(table, emulator.drives)
     signal.signal(signal.SIGTERM, lambda *_: emulator.request_stop())
     emulator.stop_on_eof(sys.stdin)
