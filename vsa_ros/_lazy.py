@@ -11,10 +11,12 @@ import importlib
 __all__ = ['lazy_exports']
 
 
-def lazy_exports(package: str, exports: Mapping[str, str]
-                 ) -> tuple[Callable[[str], object], Callable[[], list[str]]]:
-    """`__getattr__` and `__dir__` for `package` that import `exports` (name -> module
-    under the package) when a name is first asked for."""
+def lazy_exports(package: str, modules: Mapping[str, str]
+                 ) -> tuple[Callable[[str], object], Callable[[], list[str]], list[str]]:
+    """`__getattr__`, `__dir__` and `__all__` for `package` that import each name of
+    `modules` (module under the package -> its names, space-separated) when it is first
+    asked for."""
+    exports = {name: module for module, names in modules.items() for name in names.split()}
 
     def __getattr__(name: str) -> object:
         module = exports.get(name)
@@ -28,4 +30,4 @@ def lazy_exports(package: str, exports: Mapping[str, str]
     def __dir__() -> list[str]:
         return sorted(exports)
 
-    return __getattr__, __dir__
+    return __getattr__, __dir__, sorted(exports)

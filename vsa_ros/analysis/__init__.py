@@ -2,15 +2,7 @@
 
 from vsa_ros._lazy import lazy_exports
 
-_EXPORTS = {
-    'AnalysisError': 'bags',
-    'read_run': 'bags',
-    'RunData': 'bags',
-    'StepData': 'bags',
-    'analyse_run': 'stiffness',
-    'fit_line': 'stiffness',
-    'nm_per_rad_to_n_per_mm': 'stiffness',
-    'repeatability': 'stiffness',
-}
-__all__ = sorted(_EXPORTS)
-__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, {
+    'bags': 'AnalysisError read_run RunData StepData',
+    'stiffness': 'analyse_run fit_line nm_per_rad_to_n_per_mm repeatability',
+})

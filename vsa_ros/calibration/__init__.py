@@ -8,16 +8,8 @@ parameter file every node loads after mechanism.yaml, `report` draws it. ``vsa-c
 
 from vsa_ros._lazy import lazy_exports
 
-_EXPORTS = {
-    'calibrate': 'fit',
-    'Calibration': 'fit',
-    'FIT_PARAMETERS': 'fit',
-    'joint_for': 'fit',
-    'CalibrationError': 'observations',
-    'read_single_sided': 'observations',
-    'SingleSided': 'observations',
-    'StepObservations': 'observations',
-    'steps_from_runs': 'observations',
-}
-__all__ = sorted(_EXPORTS)
-__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, {
+    'fit': 'calibrate Calibration FIT_PARAMETERS joint_for',
+    'observations': ('CalibrationError read_single_sided SingleSided '
+                     'StepObservations steps_from_runs'),
+})

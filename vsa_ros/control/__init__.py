@@ -2,12 +2,6 @@
 
 from vsa_ros._lazy import lazy_exports
 
-_EXPORTS = {
-    'Commander': 'commander',
-    'CommanderConfig': 'commander',
-    'Event': 'commander',
-    'Level': 'commander',
-    'Mode': 'commander',
-}
-__all__ = sorted(_EXPORTS)
-__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, {
+    'commander': 'Commander CommanderConfig Event Level Mode',
+})

@@ -14,22 +14,9 @@ process in one reactor, and python-can's ``vsa_socket`` interface to it).
 
 from vsa_ros._lazy import lazy_exports
 
-_EXPORTS = {
-    'DriveConfig': 'drive',
-    'DriveStatus': 'drive',
-    'Epos4Bus': 'drive',
-    'Epos4Drive': 'drive',
-    'CommunicationTimeout': 'errors',
-    'DriveFault': 'errors',
-    'Epos4Error': 'errors',
-    'HeartbeatLost': 'errors',
-    'SdoAbort': 'errors',
-    'BusConfig': 'network',
-    'BusOverload': 'network',
-    'check_plan': 'network',
-    'Epos4Network': 'network',
-    'VirtualEpos4': 'virtual_drive',
-    'VirtualEpos4Rack': 'virtual_drive',
-}
-__all__ = sorted(_EXPORTS)
-__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, {
+    'drive': 'DriveConfig DriveStatus Epos4Bus Epos4Drive',
+    'errors': 'CommunicationTimeout DriveFault Epos4Error HeartbeatLost SdoAbort',
+    'network': 'BusConfig BusOverload check_plan Epos4Network',
+    'virtual_drive': 'VirtualEpos4 VirtualEpos4Rack',
+})

@@ -2,15 +2,7 @@
 
 from vsa_ros._lazy import lazy_exports
 
-_EXPORTS = {
-    'hanging_mass_torque': 'protocol',
-    'LoadStep': 'protocol',
-    'plan_runs': 'protocol',
-    'Protocol': 'protocol',
-    'Run': 'protocol',
-    'SHORT_PROTOCOL': 'protocol',
-    'stiffness_for_lever_angle': 'protocol',
-    'THESIS_PROTOCOL': 'protocol',
-}
-__all__ = sorted(_EXPORTS)
-__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, {
+    'protocol': ('hanging_mass_torque LoadStep plan_runs Protocol Run '
+                 'SHORT_PROTOCOL stiffness_for_lever_angle THESIS_PROTOCOL'),
+})

@@ -11,24 +11,13 @@ band).
 
 from vsa_ros._lazy import lazy_exports
 
-_EXPORTS = {
-    'AntagonisticJoint': 'antagonistic',
-    'JointForces': 'antagonistic',
-    'LinkParams': 'antagonistic',
-    'MechanismCurve': 'curve',
-    'InfeasibleRequest': 'errors',
-    'ModelError': 'errors',
-    'Friction': 'friction',
-    'NO_FRICTION': 'friction',
-    'BUILT_LEVER': 'geometry',
-    'LeverGeometry': 'geometry',
-    'UNCONSTRAINED_LEVER': 'geometry',
-    'LeverSweep': 'lever',
-    'sweep_lever': 'lever',
-    'band_objective': 'objective',
-    'BandObjective': 'objective',
-    'PhysicalScale': 'scaling',
-    'PROTOTYPE_SCALE': 'scaling',
-}
-__all__ = sorted(_EXPORTS)
-__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, {
+    'antagonistic': 'AntagonisticJoint JointForces LinkParams',
+    'curve': 'MechanismCurve',
+    'errors': 'InfeasibleRequest ModelError',
+    'friction': 'Friction NO_FRICTION',
+    'geometry': 'BUILT_LEVER LeverGeometry UNCONSTRAINED_LEVER',
+    'lever': 'LeverSweep sweep_lever',
+    'objective': 'band_objective BandObjective',
+    'scaling': 'PhysicalScale PROTOTYPE_SCALE',
+})

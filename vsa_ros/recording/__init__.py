@@ -2,11 +2,7 @@
 
 from vsa_ros._lazy import lazy_exports
 
-_EXPORTS = {
-    'BagError': 'errors',
-    'BagRecorder': 'bag',
-    'new_bag_path': 'bag',
-    'repair_bag': 'bag',
-}
-__all__ = sorted(_EXPORTS)
-__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, {
+    'errors': 'BagError',
+    'bag': 'BagRecorder new_bag_path repair_bag',
+})

@@ -2,12 +2,8 @@
 
 from vsa_ros._lazy import lazy_exports
 
-_EXPORTS = {
-    'PotArrayFilter': 'pot_array',
-    'PotArrayReading': 'pot_array',
-    'Calibration': 'potentiometer',
-    'IioChannel': 'sources',
-    'SensorReadError': 'sources',
-}
-__all__ = sorted(_EXPORTS)
-__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, {
+    'pot_array': 'PotArrayFilter PotArrayReading',
+    'potentiometer': 'Calibration',
+    'sources': 'IioChannel SensorReadError',
+})

@@ -1,0 +1,33 @@
+"""What a client loads: the programs that talk to a running stack (vsa-ctl and its joint
+and hand clients) start without scipy, the planner or rosbags, which cost a client a
+second of CPU each time it starts; the package exports are still all there."""
+
+import importlib
+import subprocess
+import sys
+
+import pytest
+
+HEAVY = ('scipy', 'rosbags', 'vsa_ros.control.commander', 'vsa_ros.model.antagonistic')
+
+
+@pytest.mark.parametrize('module', ['vsa_ros.nodes.joint_client', 'vsa_ros.nodes.hand_client',
+                                    'vsa_ros.description.description', 'vsa_ros.cli.ctl'])
+def test_a_client_module_loads_nothing_heavy(module):
+    run = subprocess.run([sys.executable, '-c', f'import sys, {module}; print(sorted('
+                          f'{{m for m in sys.modules if m.split(".")[0] in ("scipy", "rosbags")'
+                          f' or m in {HEAVY!r}}}))'],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == '[]', run.stdout
+
+
+@pytest.mark.parametrize('package', ['model', 'control', 'recording', 'experiment',
+                                     'calibration', 'epos4', 'analysis', 'sensing'])
+def test_every_name_a_package_exports_is_there_when_asked(package):
+    module = importlib.import_module(f'vsa_ros.{package}')
+    assert module.__all__ and sorted(dir(module)) == sorted(module.__all__)
+    for name in module.__all__:
+        assert getattr(module, name) is not None
+    with pytest.raises(AttributeError, match=f"'vsa_ros.{package}' has no attribute 'nope'"):
+        _ = module.nope
