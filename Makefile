@@ -12,8 +12,10 @@ SOURCES := $(shell find vsa_ros config launch msg_docs resource -type f -not -na
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 
 # The suite over both cores (pytest-xdist: two workers; a third starved the emulated hands
-# of CPU for no gain in time: both 8:10 in all), one ROS domain per worker (test/conftest.py).
-PYTEST_ARGS := -n 2 --dist loadfile
+# of CPU for no gain in time: both 8:10 in all), one ROS domain per worker (test/conftest.py),
+# whole files handed out longest first in the order test/conftest.py collects them
+# (xdist's own order, by test count, handed the long system files out last).
+PYTEST_ARGS := -n 2 --dist loadfile --no-loadscope-reorder
 
 .PHONY: demo test test-loaded bench lint clean
 

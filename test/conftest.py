@@ -14,3 +14,25 @@ if _index >= 4:
     raise RuntimeError(f'{_worker}: at most 4 xdist workers (one ROS domain each)')
 _session = os.getppid() if _worker else os.getpid()
 os.environ['ROS_DOMAIN_ID'] = str(10 + 4 * (_session % 50) + _index)
+
+
+#: The files that run longest (36-80 s of a worker on 2026-12-25), then the folders of long
+#: ones, first: `make test` hands whole files to two workers in collection order, and a
+#: long file handed out last keeps one worker busy while the other has nothing left (the
+#: quick unit files fill the gaps at the end instead).
+_LONGEST = ('test_experiment_dynamic.py', 'test_calibration_sim.py', 'test_hand_sim.py',
+            'test_finger_sim.py', 'test_ctl.py', 'test_joint_trajectory.py',
+            'test_commission.py', 'test_demo.py', 'test_experiment_description.py',
+            'test_hand_zero.py', 'test_motion_stack_joint.py')
+_LONG_FOLDERS = ('system', 'hand', 'nodes', 'calibration')
+
+
+def pytest_collection_modifyitems(session, config, items) -> None:
+    def rank(item) -> int:
+        parts = item.path.relative_to(config.rootpath).parts
+        if parts[-1] in _LONGEST:
+            return _LONGEST.index(parts[-1])
+        folder = parts[1] if len(parts) > 2 else ''
+        return len(_LONGEST) + (_LONG_FOLDERS.index(folder) if folder in _LONG_FOLDERS
+                                else len(_LONG_FOLDERS))
+    items.sort(key=rank)                 # (stable: the order within each rank is kept)

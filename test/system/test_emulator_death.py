@@ -66,6 +66,12 @@ def test_a_dead_emulator_is_named_restarted_and_its_drives_taken_back_the_bag_wh
         pid = next(int(m.group(1)) for m in found if m)
         emulator = psutil.Process(pid)
         assert 'vsa_ros.sim.virtual_buses' in ' '.join(emulator.cmdline())
+        # the recorder has the motors' states before the emulator goes
+        assert _wait(lambda: any(f'recording /{ns}/motor_states' in line for line in lines),
+                     30), ''.join(lines)
+        count = len(states)
+        assert _wait(lambda: len(states) > count + 5, 30)
+        killed_at = time.time()
         emulator.kill()
 
         def gone():
@@ -90,6 +96,7 @@ def test_a_dead_emulator_is_named_restarted_and_its_drives_taken_back_the_bag_wh
         # started again by vsa-bringup; the drives booted, taken back on request
         assert _wait(lambda: any(re.search(r'runs again in process (\d+)', line)
                                  for line in lines), 30), ''.join(lines)
+        restarted_at = time.time()
         again = next(int(m.group(1)) for m in
                      (re.search(r'runs again in process (\d+)', line) for line in lines) if m)
         assert again != pid
@@ -112,7 +119,8 @@ def test_a_dead_emulator_is_named_restarted_and_its_drives_taken_back_the_bag_wh
         driver_status.clear()
         assert _wait(lambda: len(driver_status) >= 3 and
                      all(level == 0 for level, _ in driver_status.values()), 30), driver_status
-        recovered_at = time.time()
+        count = len(states)                  # (and some more recorded after it)
+        assert _wait(lambda: len(states) > count + 5, 30)
     finally:
         executor.shutdown(timeout_sec=2.0)
         node.destroy_node()
@@ -129,4 +137,5 @@ def test_a_dead_emulator_is_named_restarted_and_its_drives_taken_back_the_bag_wh
         topic = f'/{ns}/motor_states'
         stamps = [t * 1e-9 for c, t, _ in reader.messages(
             connections=[c for c in reader.connections if c.topic == topic])]
-    assert stamps and stamps[-1] > recovered_at, (len(stamps), stamps[-1:], recovered_at)
+    assert stamps and stamps[0] < killed_at < restarted_at < stamps[-1], \
+        (len(stamps), stamps[:1], stamps[-1:], killed_at, restarted_at)
