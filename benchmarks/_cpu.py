@@ -44,6 +44,19 @@ def machine_busy_pct(seconds: float = 1.0) -> float:
     return 100.0 * psutil.cpu_count() * busy / wall if wall > 0 else 0.0
 
 
+class StealMeter:
+    """The share of the machine's CPU time the hypervisor gave to others (steal) from its
+    making to `pct`: a VM's figures are slower by about that much, whatever the code."""
+
+    def __init__(self) -> None:
+        self._before = psutil.cpu_times()
+
+    def pct(self) -> float:
+        after = psutil.cpu_times()
+        wall = sum(after) - sum(self._before)
+        return 100.0 * (after.steal - self._before.steal) / wall if wall > 0 else 0.0
+
+
 def load_line(busy_pct: float) -> str:
     """The line a benchmark prints first: whether it ran on an idle machine."""
     state = 'UNDER LOAD: figures below are not idle figures' if busy_pct > BUSY_PCT else 'idle'

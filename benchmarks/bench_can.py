@@ -31,7 +31,7 @@ import os
 import threading
 import time
 
-from _cpu import load_line, machine_busy_pct
+from _cpu import load_line, machine_busy_pct, StealMeter
 import can
 import psutil
 
@@ -223,6 +223,7 @@ def commission_hand_s() -> tuple[float, float]:
 def main() -> None:
     busy = machine_busy_pct()
     print(load_line(busy))
+    steal = StealMeter()
     worst, nominal = cycle_bits(2), cycle_bits(2, worst_case=False)
     print(f'per CSP cycle, 2 drives: SYNC + 2 RPDO1 (6 B) + 2 TPDO1 (6 B) + 2 TPDO2 (8 B) and '
           f'2 TPDO3 (4 B, the current) every 10th = 5.4 frames, {nominal:.0f} bits nominal, '
@@ -262,6 +263,9 @@ def main() -> None:
     survey_s, commission_s = commission_hand_s()
     print(f'vsa-commission hand against its 18 emulated drives (9 buses): survey {survey_s:.1f} '
           f's, all (survey, 18 motors wound in and back, zeroing, report) {commission_s:.1f} s')
+    stolen = steal.pct()
+    print(f'CPU time the hypervisor gave to others during the run: {stolen:.1f} % '
+          '(this VM: 0-3 % on a quiet minute, 13 % on a slow one)')
     print(json.dumps({'bus_load_1khz_pct': round(load_1k, 1),
                       'bus_load_1khz_pct_measured': round(seen, 1),
                       'bus_load_1khz_pct_measured_unstuffed': round(seen_unstuffed, 1),
@@ -278,7 +282,8 @@ def main() -> None:
                       'virtual_send_us': round(send_us, 1),
                       'commission_hand_survey_s': round(survey_s, 1),
                       'commission_hand_s': round(commission_s, 1),
-                      'machine_busy_pct': round(busy, 1)}))
+                      'machine_busy_pct': round(busy, 1),
+                      'machine_steal_pct_during_run': round(stolen, 1)}))
 
 
 if __name__ == '__main__':
