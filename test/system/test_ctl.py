@@ -5,9 +5,9 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
-import time
 
 import pytest
+from stack_cli import _wait_running
 
 from vsa_ros.client.table import status_lines, watch_table
 from vsa_ros.client.trajectory_csv import read_trajectory_csv, TrajectoryFileError
@@ -23,6 +23,7 @@ def joint(tmp_path_factory):
     proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'sim', '--namespace', NS,
                              '--record', '--bag-dir', str(bags)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _wait_running('--namespace', NS, '--description', 'joint')   # (loaded: not within 2 s)
     yield bags
     proc.send_signal(signal.SIGINT)
     proc.wait(timeout=30)
@@ -42,7 +43,6 @@ def _position():
 
 
 def test_set_both_at_once_then_a_rejected_value(joint):
-    time.sleep(2.0)                                    # the joint comes up
     code, out, err = ctl('set', '--stiffness', '0.8', '--position', '0.25')
     assert code == 0, out + err
     assert 'succeeded' in out
@@ -58,7 +58,7 @@ def test_set_both_at_once_then_a_rejected_value(joint):
 def test_trajectory_from_a_file(joint, tmp_path):
     path = tmp_path / 'move.csv'
     path.write_text('# a short move\ntime_s,position_rad,stiffness_nm_per_rad\n'
-                    '1.0,-0.1,0.6\n2.0,0.1,0.6\n')
+                    '2.0,-0.1,0.6\n3.0,0.1,0.6\n')   # (from wherever the joint is)
     code, out, err = ctl('trajectory', str(path))
     assert code == 0 and 'succeeded' in out, out + err
     assert _position() == pytest.approx(0.1, abs=0.01)
