@@ -28,10 +28,14 @@ def _start(*args):
 #: lagging their targets by 0.3 rad for a second while the firm grasp winds them in): the
 #: fingers then hold (and a tracking fault latches). Tests about
 #: something else (the zeroing, the CANopen chain) give it a starved emulation's timeouts.
-STARVED_TIMEOUTS = {
-    'hand_pots.yaml': {'freeze_timeout_s': 10.0, 'sample_timeout_s': 1.0},
-    'hand_commander.yaml': {'joint_state_timeout_s': 2.0, 'motor_state_timeout_s': 2.0,
-                            'tracking_timeout_s': 5.0}}
+_STARVED_POTS = {'freeze_timeout_s': 10.0, 'sample_timeout_s': 1.0}
+_STARVED_COMMANDER = {'joint_state_timeout_s': 2.0, 'motor_state_timeout_s': 2.0,
+                      'tracking_timeout_s': 5.0}
+#: (the single joint's description runs pot_sensor and commander on their own files: CI
+#: saw the joint over CAN fault "a motor is not following" on the default 1 s)
+STARVED_TIMEOUTS = {'hand_pots.yaml': _STARVED_POTS, 'pot_sensor.yaml': _STARVED_POTS,
+                    'hand_commander.yaml': _STARVED_COMMANDER,
+                    'commander.yaml': _STARVED_COMMANDER}
 
 
 def starved_config(tmp_path, timeouts: dict[str, dict] | None = None) -> Path:
