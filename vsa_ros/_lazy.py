@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 import importlib
+import sys
 
 __all__ = ['lazy_exports']
 
@@ -23,8 +24,7 @@ def lazy_exports(package: str, modules: Mapping[str, str]
         if module is None:
             raise AttributeError(f'module {package!r} has no attribute {name!r}')
         value = getattr(importlib.import_module(f'{package}.{module}'), name)
-        globals_ = importlib.import_module(package).__dict__
-        globals_[name] = value                 # later lookups skip __getattr__
+        setattr(sys.modules[package], name, value)   # later lookups skip __getattr__
         return value
 
     def __dir__() -> list[str]:

@@ -208,10 +208,7 @@ class VirtualEpos4:
         updates).
         A frame it cannot process is counted (`bad_frames`, `last_bad_frame`), never fatal:
         a drive does not die of process data."""
-        if msg is None or msg.is_error_frame:
-            self.handle_frame(None, b'', now)
-        else:
-            self.handle_frame(msg.arbitration_id, bytes(msg.data), now)
+        self.handle_frame(*_frame_of(msg), now)
 
     def handle_frame(self, cob: int | None, data: bytes, now: float) -> None:
         """`handle` for a frame as its id and data (None: only the time step), without a
@@ -707,10 +704,15 @@ def addressed_drive(by_id: dict[int, VirtualEpos4], cob: int) -> VirtualEpos4 | 
 def dispatch(by_id: dict[int, VirtualEpos4], drives: list[VirtualEpos4],
              msg: can.Message | None, now: float) -> None:
     """One frame (or none) to the drives of one bus at `now` (`dispatch_frame`)."""
+    dispatch_frame(by_id, drives, *_frame_of(msg), now)
+
+
+def _frame_of(msg: can.Message | None) -> tuple[int | None, bytes]:
+    """A python-can message as a drive takes a frame: (id, data), (None, b'') for none or
+    an error frame."""
     if msg is None or msg.is_error_frame:
-        dispatch_frame(by_id, drives, None, b'', now)
-    else:
-        dispatch_frame(by_id, drives, msg.arbitration_id, bytes(msg.data), now)
+        return None, b''
+    return msg.arbitration_id, bytes(msg.data)
 
 
 def dispatch_frame(by_id: dict[int, VirtualEpos4], drives: list[VirtualEpos4],
