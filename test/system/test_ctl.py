@@ -23,10 +23,12 @@ def joint(tmp_path_factory):
     proc = subprocess.Popen([str(PREFIX / 'bin/vsa-bringup'), 'sim', '--namespace', NS,
                              '--record', '--bag-dir', str(bags)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    _wait_running('--namespace', NS, '--description', 'joint')   # (loaded: not within 2 s)
-    yield bags
-    proc.send_signal(signal.SIGINT)
-    proc.wait(timeout=30)
+    try:
+        _wait_running('--namespace', NS, '--description', 'joint')   # (loaded: not in 2 s)
+        yield bags
+    finally:                             # (also when it never came up: no stack left over)
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=30)
 
 
 def ctl(*args, timeout=60):
