@@ -10,18 +10,21 @@ import numpy as np
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
+from system.stack_cli import starved_drive_plan
 
 from vsa_ros.epos4.params import build_bus_configs, epos4_driver_values
 from vsa_ros.nodes import bringup
-from vsa_ros.paths import config_file
 from vsa_ros.sim.virtual_buses import VirtualBuses
 
 MOTORS = [f'{f}_{j}_{s}' for f in ('index', 'middle', 'thumb') for j in ('mcp', 'pip', 'dip')
           for s in ('upper', 'lower')]
 
 
-def test_finger_drivers_take_their_own_motors_from_the_hands_commands():
-    plan = build_bus_configs(epos4_driver_values(config_file('presets/hand_drives.yaml')))
+def test_finger_drivers_take_their_own_motors_from_the_hands_commands(tmp_path):
+    # (a starved emulation's watchdogs: a loaded machine delayed the master's heartbeat
+    # past the default 0.1 s at start, and every drive of a finger faulted 0x8130)
+    drives = starved_drive_plan(tmp_path, 'presets/hand_drives.yaml')
+    plan = build_bus_configs(epos4_driver_values(drives))
     virtual = VirtualBuses(plan, f'hand_drivers_{os.getpid()}_{time.monotonic_ns()}')
     virtual.start()
     context = rclpy.Context()
@@ -29,7 +32,7 @@ def test_finger_drivers_take_their_own_motors_from_the_hands_commands():
     nodes = []
     for finger in ('index', 'thumb'):
         b = bringup.prepare(['hand', 'hardware', '--only', 'drivers', '--fingers', finger,
-                             '--namespace', '/fingers'])
+                             '--namespace', '/fingers', '--hardware', str(drives)])
         (factory,) = bringup.node_factories(b, virtual=virtual, context=context)
         nodes.append(factory())
     probe = rclpy.create_node('probe', namespace='/fingers', context=context)

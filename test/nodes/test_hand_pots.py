@@ -43,8 +43,19 @@ def pots():
     executor = SingleThreadedExecutor(context=ctx)
     executor.add_node(node)
     executor.add_node(probe)
-    threading.Thread(target=executor.spin, daemon=True).start()
+    # Spun in turns, stopped and joined before the executor goes: rclpy's shutdown of an
+    # executor that another thread spins races its guard condition ("destruction was
+    # requested").
+    stop = threading.Event()
+
+    def spin():
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=0.05)
+    spinner = threading.Thread(target=spin, daemon=True)
+    spinner.start()
     yield node, raw, got
+    stop.set()
+    spinner.join(timeout=10.0)
     executor.shutdown()
     node.destroy_node()
     probe.destroy_node()

@@ -10,6 +10,8 @@ import time
 import pytest
 from rosbags.rosbag2 import Reader
 
+from vsa_ros.recording.journal import JOURNAL_NAME, read_journal
+
 PREFIX = Path(sys.prefix)
 MOMENTS_S = (0.05, 0.2, 0.4, 0.6, 0.8, 1.0, 1.3, 1.7, 2.5)
 
@@ -25,14 +27,19 @@ def _signals_held(pid: int) -> bool:
     return bool(blocked & (1 << (signal.SIGINT - 1)))
 
 
-def _interrupt(command, delay_s, sig):
+def _interrupt(command, delay_s, sig, after=None):
     """Start `command`, send `sig` `delay_s` after the program took control (before that
-    the interpreter itself is still starting: a stop there is Python's, not ours)."""
+    the interpreter itself is still starting: a stop there is Python's, not ours), and
+    after `after()` (if given) came true."""
     proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True)
     deadline = time.monotonic() + 30.0
     while not _signals_held(proc.pid) and time.monotonic() < deadline:
         time.sleep(0.002)
+    deadline = time.monotonic() + 120.0
+    while after is not None and not after() and proc.poll() is None and \
+            time.monotonic() < deadline:
+        time.sleep(0.05)
     time.sleep(delay_s)
     proc.send_signal(sig)
     try:
@@ -81,10 +88,22 @@ def test_the_recorder_alone_interrupted_by_sigterm(tmp_path, delay_s):
     _check_bags(bags)
 
 
+def _journalled(bags: Path) -> int:
+    """Messages in the journal of the bag being recorded under `bags` (0: none yet)."""
+    try:
+        return sum(isinstance(r, tuple) for journal in bags.glob(f'*/{JOURNAL_NAME}')
+                   for r in read_journal(journal))
+    except OSError:                      # (closed between the glob and the read)
+        return 0
+
+
 def test_a_late_interrupt_leaves_a_complete_bag_with_messages(tmp_path):
+    """Late: the recorder well under way (its journal holds 200 messages: a wait on the
+    recording, not on the wall, which a loaded machine spends starting up)."""
     bags = tmp_path / 'bags'
     code, out = _interrupt([str(PREFIX / 'bin/vsa-bringup'), 'sim', '--record', '--bag-dir',
-                            str(bags), '--namespace', 'intlate'], 5.0, signal.SIGINT)
+                            str(bags), '--namespace', 'intlate'], 0.5, signal.SIGINT,
+                           after=lambda: _journalled(bags) >= 200)
     _assert_clean(code, out)
     assert _check_bags(bags) == 1
     (bag,) = list(bags.iterdir())

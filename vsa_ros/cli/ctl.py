@@ -181,9 +181,9 @@ def _watch(c: _Client, args) -> tuple[int, str]:
 
     def ready() -> bool:                          # diagnostics come once a second
         angles, diagnostics = c.node.seen()
-        if d is None:
+        if d is None:          # (the first table with every row's value, the measured too)
             return f'{c.namespace}/commander' in diagnostics and \
-                c.node.get('stiffness_estimate') is not None
+                c.node.get('stiffness_estimate') is not None and 'finger_joint' in angles
         return any('commander' in name for name in diagnostics) and \
             all(n in angles for n in d.joint_names) and \
             all(c.node.get(d.joint_topic(j, kind)) is not None for j in d.joint_names

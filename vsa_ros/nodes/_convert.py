@@ -73,10 +73,17 @@ def make_joint_state(stamp: Time, names: Sequence[str], positions: Sequence[floa
     msg = JointState()
     msg.header.stamp = stamp
     msg.name = list(names)
-    msg.position = [float(v) for v in positions]
-    msg.velocity = [float(v) for v in velocities]
-    msg.effort = [float(v) for v in efforts]
+    msg.position = _floats(positions)
+    msg.velocity = _floats(velocities)
+    msg.effort = _floats(efforts)
     return msg
+
+
+def _floats(values: Sequence[float]) -> list[float]:
+    """Python floats of a sequence; an array in one call (every message of every tick)."""
+    if isinstance(values, np.ndarray):
+        return values.astype(float, copy=False).tolist()
+    return [float(v) for v in values]
 
 
 def stamp_s(stamp: Time | Duration) -> float:

@@ -195,7 +195,8 @@ class CommanderNode(PlannedTrajectories, Node):
                  if any(n in values for n in group) for i in f.joints]
         for pubs, row in zip(self._estimate_pubs, rows, strict=True):
             for i in fresh:
-                pubs[i].publish(Float64(data=float(row[i])))
+                if pubs[i].get_subscription_count():    # (while anyone listens)
+                    pubs[i].publish(Float64(data=float(row[i])))
 
     def _step(self) -> None:
         clock_now, now, dt = self._control_clock.tick()
@@ -208,11 +209,15 @@ class CommanderNode(PlannedTrajectories, Node):
             velocity = self.core.output_velocity
             self._commands.publish(make_joint_state(
                 stamp, names, output[known], velocity[known] if velocity is not None else ()))
+        if self._desired.get_subscription_count():          # (while anyone listens)
+            self._publish_desired(now, stamp)
+        self._follow.step(now, stamp)
+
+    def _publish_desired(self, now: float, stamp) -> None:
         d = self.core.desired(now)
         self._desired.publish(make_joint_state(
             stamp, self._desired_names, np.concatenate([d.position_rad, d.stiffness_nm_per_rad]),
             np.concatenate([d.velocity_rad_s, d.stiffness_rate_nm_per_rad_s])))
-        self._follow.step(now, stamp)
 
     def _publish_matrix(self) -> None:
         self._matrix.publish(matrix_message(self.core.setpoint.stiffness_matrix_nm_per_rad,

@@ -122,6 +122,7 @@ class PlantNode(Node):
         self._pot_pubs = [publisher(self, Float64, f'pot_raw/{ch}') for ch in self.channels] \
             if pots else []
         self._truth = publisher(self, JointState, 'sim/ground_truth', TRUTH_DEPTH)
+        self._truth_names = [*self.joint_names, *d.lever_names, *self.motor_names]
         self._stiffness = [publisher(self, Float64, d.joint_topic(j, 'sim/stiffness'))
                            for j in self.joint_names]
         self._matrix = publisher(self, Float64MultiArray, 'sim/stiffness_matrix')
@@ -260,6 +261,7 @@ class PlantNode(Node):
         fast = excitation is not None and excitation.active(plant.time_s)
         n, now_s = self._steps_per_tick, self._now_s()
         excited = self.joint_names.index(excitation.joint) if fast else -1
+        truth_heard = fast and self._truth.get_subscription_count() > 0
         for step in range(n):
             torque = self._torque
             if fast:
@@ -273,7 +275,7 @@ class PlantNode(Node):
                 if motor_source is not None else self._commands.at(begin)
             plant.step(target, target_velocity_rad_s=velocity, command_age_s=age * self._rate(),
                        joint_torque_nm=torque, object_force_n=self._object_force)
-            if fast:        # every physics step, stamped where it lies on the clock
+            if fast and truth_heard:   # every physics step, stamped where it lies
                 self._publish_truth(self._step_stamp(now_s, n - 1 - step), plant.readout(),
                                     torque)
         if excitation is not None and excitation.finished(plant.time_s):
@@ -300,13 +302,18 @@ class PlantNode(Node):
                 stamp, [n for n, ok in zip(self.motor_names, live, strict=True) if ok],
                 quantise_encoder(out.motor_rad, self._encoder)[live], out.motor_rad_s[live],
                 torque[live]))
-        if not fast:
+        # The sim/ topics while anyone listens (a recorder, a probe, Foxglove): they are
+        # the plant's truth for checking, not part of the control loop.
+        if not fast and self._truth.get_subscription_count():
             self._publish_truth(stamp, out, self._torque)
-        stiffness = out.stiffness_nm_per_rad if out.stiffness_nm_per_rad is not None else \
-            np.diag(self.plant.truth.forces(out.motor_rad, out.position_rad)
-                    .stiffness_nm_per_rad)
-        for pub, k in zip(self._stiffness, stiffness.tolist(), strict=True):
-            pub.publish(Float64(data=k))
+        heard = [pub.get_subscription_count() > 0 for pub in self._stiffness]
+        if any(heard):
+            stiffness = out.stiffness_nm_per_rad if out.stiffness_nm_per_rad is not None \
+                else np.diag(self.plant.truth.forces(out.motor_rad, out.position_rad)
+                             .stiffness_nm_per_rad)
+            for pub, k, wanted in zip(self._stiffness, stiffness.tolist(), heard, strict=True):
+                if wanted:
+                    pub.publish(Float64(data=k))
         pose = self.plant.object_pose()
         if pose is not None:                      # (no object: nothing to touch, no topic)
             self._contacts.publish(make_joint_state(stamp, self._fingers,
@@ -325,11 +332,10 @@ class PlantNode(Node):
     def _publish_truth(self, stamp, out, torque_nm: np.ndarray) -> None:
         """sim/ground_truth: joints, levers, motors; effort the applied joint torques, the
         cable tensions [N], the torque at each motor [N·m]."""
-        d = self.description
         self._truth.publish(make_joint_state(
-            stamp, [*self.joint_names, *d.lever_names, *self.motor_names],
+            stamp, self._truth_names,
             np.concatenate([out.position_rad, out.lever_rad, out.motor_rad]),
-            np.concatenate([out.velocity_rad_s, np.zeros(len(d.lever_names)), out.motor_rad_s]),
+            np.concatenate([out.velocity_rad_s, np.zeros(len(out.lever_rad)), out.motor_rad_s]),
             np.concatenate([torque_nm, out.tension_n,
                             out.tension_n * self.plant.truth.motor_radius_m])))
 

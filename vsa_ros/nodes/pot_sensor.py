@@ -57,6 +57,7 @@ class PotSensorNode(Node):
         n = len(channels)
         self._volts = np.full(n, np.nan)
         self._sampled_at = np.full(n, np.nan)
+        self._all_heard: tuple[slice, list[str]] | None = None    # (see `_shown`)
         # A finger is published once all of its channels have been heard from.
         self._finger_of = np.array([[f.name for f in description.fingers].index(
             description.finger_of(ch)) for ch in channels])
@@ -112,15 +113,24 @@ class PotSensorNode(Node):
         self._reasons = reading.reasons
         self._positions, self._velocities = reading.position_rad, reading.velocity_rad_s
         self._note(reading.reasons)
-        heard = np.isfinite(self._sampled_at)
-        silent_fingers = np.unique(self._finger_of[~heard])
-        shown = ~np.isin(self._finger_of, silent_fingers)
-        if not shown.any():
+        shown, names = self._shown()
+        if not names:
             return
         self._joint_states.publish(make_joint_state(
-            self.get_clock().now().to_msg(), [c for c, s in zip(self.channels, shown,
-                                                                strict=True) if s],
+            self.get_clock().now().to_msg(), names,
             reading.position_rad[shown], reading.velocity_rad_s[shown]))
+
+    def _shown(self) -> tuple[np.ndarray | slice, list[str]]:
+        """The channels of the fingers heard from on every channel, and their names (every
+        channel, once each has been heard from: a channel heard from stays so)."""
+        if self._all_heard is not None:
+            return self._all_heard
+        heard = np.isfinite(self._sampled_at)
+        shown = ~np.isin(self._finger_of, np.unique(self._finger_of[~heard]))
+        names = [c for c, s in zip(self.channels, shown, strict=True) if s]
+        if heard.all():
+            self._all_heard = (slice(None), names)
+        return shown, names
 
     def _finger_messages(self, reasons: tuple[str, ...]) -> list[str]:
         """Each finger's invalid channels, joined ('' when all of them are valid)."""
