@@ -128,20 +128,17 @@ def test_a_client_of_an_emulator_that_ends_is_told_so_naming_the_bus(sockets):
 
 def test_a_late_emulator_does_not_fault_a_drive_on_heartbeats_it_has_not_read(sockets):
     """The reactor stalled longer than the master's heartbeat timeout while the heartbeats
-    queued (a starved machine): no 0x8130, as a real drive would have heard them. (A 1 s
-    timeout and a 1.6 s stall: with the default 0.3 s, a loaded machine starved the
-    master's own heartbeat thread that long, a real fault.)"""
+    queued (a starved machine): no 0x8130, as a real drive would have heard them."""
     emulator = Emulator([BusSpec('a', sockets(0), ((1, 512),))])
     emulator.start()
     bus = can.Bus(interface='vsa_socket', channel=sockets(0))
-    net = Epos4Bus(bus, [DriveConfig(1, 'm1', mode='csp', master_heartbeat_timeout_ms=1000)],
-                   cycle_hz=100.0)
+    net = Epos4Bus(bus, [DriveConfig(1, 'm1', mode='csp')], cycle_hz=100.0)
     try:
         net.start()
         net.drives['m1'].enable()
         virtual = emulator.buses['a'][1]
-        with virtual._lock:                  # the reactor stuck in a drive, 1.6 s
-            time.sleep(1.6)
+        with virtual._lock:                  # the reactor stuck in a drive, 0.6 s
+            time.sleep(0.6)
         time.sleep(0.1)
         assert virtual.state is State.OPERATION_ENABLED
         net.master.stop_heartbeat()          # and a master that really stops is seen

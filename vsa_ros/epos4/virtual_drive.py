@@ -269,6 +269,7 @@ class VirtualEpos4:
     # -- internals (own thread, or under the lock) -------------------------------------
     def _reset_communication(self) -> None:
         self._last_master_hb: float | None = None
+        self._master_hb_judged_from = 0.0     # (monotonic s: see `_update`)
         self._last_hb_sent = 0.0
         self._sync_count = 0
         self._prev_cw = 0
@@ -582,9 +583,14 @@ class VirtualEpos4:
             self._last_hb_sent = now
         consumer = self._consumer_hb.value & 0xFFFF
         # A drive's watchdog is never late, an emulator is: after a wait of half the
-        # timeout or more, the master's heartbeats that came meanwhile are still queued, so
-        # the timeout is judged at the next step, after them.
-        if consumer and self._last_master_hb is not None and dt < consumer / 2000.0 and \
+        # timeout or more, the master's heartbeats that came meanwhile are still queued
+        # behind other frames, so the timeout is judged one timeout later, after them (the
+        # catching up itself takes steps: judged at the next one, a loaded machine faulted
+        # a drive whose master was alive).
+        if consumer and dt >= consumer / 2000.0:
+            self._master_hb_judged_from = now + consumer / 1000.0
+        if consumer and self._last_master_hb is not None and \
+                now >= self._master_hb_judged_from and \
                 now - self._last_master_hb > consumer / 1000.0:
             self._last_master_hb = None                    # one EMCY per loss
             if self._state() is not State.FAULT:
