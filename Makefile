@@ -11,11 +11,12 @@ SOURCES := $(shell find vsa_ros config launch msg_docs resource -type f -not -na
 # Keep DDS discovery on this machine for every node these targets start.
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 
-# The suite over both cores (pytest-xdist: two workers; a third starved the emulated hands
-# of CPU for no gain in time: both 8:10 in all), one ROS domain per worker (test/conftest.py),
-# whole files handed out longest first in the order test/conftest.py collects them
-# (xdist's own order, by test count, handed the long system files out last).
-PYTEST_ARGS := -n 2 --dist loadfile --no-loadscope-reorder
+# The suite over both cores (pytest-xdist: three workers; the files wait on sim and wall
+# clocks, and two left a fifth of both cores idle: 6:12 of pytest with two, 5:35 with
+# three, and 6:40 with three beside two CPU hogs), one ROS domain per worker
+# (test/conftest.py), whole files handed out longest first in the order test/conftest.py
+# collects them (xdist's own order, by test count, handed the long system files out last).
+PYTEST_ARGS := -n 3 --dist loadfile --no-loadscope-reorder
 
 .PHONY: demo test test-loaded bench lint clean
 

@@ -18,6 +18,7 @@ setup(
         (f'share/{PACKAGE}/config/presets', glob('config/presets/*.yaml')),
         (f'share/{PACKAGE}/config/devices', glob('config/devices/*.yaml')),
         (f'share/{PACKAGE}/config/foxglove', glob('config/foxglove/*.json')),
+        (f'share/{PACKAGE}/config/dds', glob('config/dds/*.xml')),
         (f'share/{PACKAGE}/launch', glob('launch/*.py')),
         (f'share/{PACKAGE}/msg_docs', glob('msg_docs/*.md')),
         # One executable per node where ros2cli looks for them (ros2 run vsa_ros <node>).

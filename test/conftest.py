@@ -2,9 +2,14 @@
 (per worker under pytest-xdist, as `make test` runs it)."""
 
 import os
+from pathlib import Path
 
 # Set before anything imports rclpy: Fast DDS reads these when the first context starts.
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+# Participants announce themselves five times a second (config/dds/quick_discovery.xml):
+# a client started beside a running stack finds it in a fraction of a second, not 0-3 s.
+os.environ.setdefault('FASTRTPS_DEFAULT_PROFILES_FILE', str(
+    Path(__file__).resolve().parents[1] / 'config' / 'dds' / 'quick_discovery.xml'))
 # xdist workers (gw0 ... gw3) share their controller's pid, which picks a block of four
 # domains; the worker's number picks one of the block. Without xdist: this process's pid.
 # (Domains 10 ... 209: Fast DDS's ports stay below 65 535 up to domain 232.)

@@ -36,6 +36,28 @@ def test_a_load_put_on_at_once_leaves_it_anywhere():
     assert np.median(run.band_fraction[run.moved]) < 0.5
 
 
+def test_a_held_load_skips_only_steps_that_change_nothing():
+    """The rehearsal skips the rest of a constant load once the joint sticks: what it
+    ends on is what stepping every one of them gives, ringing and all."""
+    from vsa_ros.calibration.fit import joint_for
+    from vsa_ros.calibration.rehearsal import _held
+    from vsa_ros.model.build import joint_model
+    from vsa_ros.sim.plant import JointDynamics, PlantParams, PlantState, step
+    joint = joint_for(perturbed_truth(0.93, 0.6, 0.97))
+    params = PlantParams(joint, JointDynamics(coulomb_nm=3e-4), slot_friction=0.002)
+    motors = tuple(joint_model(joint).solve([0.1], [0.5]).motor_rad)
+    start = PlantState(position_rad=0.1, motor_upper_rad=motors[0], motor_lower_rad=motors[1])
+    for torque in (0.0, 0.004, -0.01):                  # rests at once, rings, then sticks
+        state = start
+        for _ in range(600):
+            state = step(params, state, *motors, torque)
+        held = _held(params, start, motors, torque, 600)
+        assert (held.position_rad, held.velocity_rad_s) == (state.position_rad,
+                                                           state.velocity_rad_s), torque
+        assert held.time_s == pytest.approx(state.time_s, abs=1e-9)
+    assert state.position_rad < start.position_rad - 1e-3     # the last one moved it
+
+
 TRUTHS = 10
 
 

@@ -88,3 +88,27 @@ def test_scalar_and_array_paths_match_the_vector_path(curve):
         assert (t, k, c) == pytest.approx((arrays[0][i], arrays[1][i], arrays[2][i]), rel=1e-12)
     assert curve.values(0.0013)[2] == pytest.approx(
         (curve.values(0.0013 + 1e-7)[1] - curve.values(0.0013 - 1e-7)[1]) / 2e-7, rel=1e-4)
+
+
+def test_other_springs_rescale_the_curve_as_a_fresh_sweep_would(curve):
+    """A fit steps the spring rate: `rescaled` gives what sweeping anew gives (tension, its
+    slopes and inverse, the scalar path and the tables), and refuses another unit length."""
+    from vsa_ros.model import MechanismCurve, PhysicalScale
+    stiffer = PhysicalScale(PROTOTYPE_SCALE.unit_length_mm, 2.3)
+    fresh, rescaled = MechanismCurve.from_geometry(BUILT_LEVER, stiffer), curve.rescaled(stiffer)
+    ds = np.linspace(-1e-3, 1.2 * curve.max_deflection_m, 301)
+    for name in ('tension', 'stiffness', 'lever_angle'):
+        expected = getattr(fresh, name)(ds, extrapolate=True)
+        assert np.allclose(getattr(rescaled, name)(ds, extrapolate=True), expected,
+                           rtol=1e-12, atol=1e-12 * np.abs(expected).max()), name
+    assert rescaled.tension(np.array([0.02]))[0] == pytest.approx(
+        curve.tension(np.array([0.02]))[0] * 2.3 / PROTOTYPE_SCALE.spring_rate_n_per_mm,
+        rel=1e-12)
+    assert rescaled.values(0.0213) == pytest.approx(fresh.values(0.0213), rel=1e-9)
+    assert rescaled.tension_unchecked(ds) == pytest.approx(fresh.tension_unchecked(ds), rel=1e-9)
+    assert rescaled.slope_inverse[0] == pytest.approx(fresh.slope_inverse[0], rel=1e-9, abs=1e-6)
+    assert rescaled.deflection_at_tension(20.0) == pytest.approx(
+        fresh.deflection_at_tension(20.0), rel=1e-9)
+    assert curve.tension(np.array([0.02]))[0] < rescaled.tension(np.array([0.02]))[0]  # kept
+    with pytest.raises(ValueError, match='unit_length_mm=40'):
+        curve.rescaled(PhysicalScale(40.0, 2.3))

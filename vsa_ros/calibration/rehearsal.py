@@ -82,10 +82,9 @@ def rehearse(truth: Truth, believed: Mapping[str, float], protocol: Protocol, *,
         for load in run.steps:
             torque = predicted_hanging_torque(load.mass_kg, load.arm_m, state.position_rad,
                                               applied, run.stiffness_nm_per_rad)
-            schedule = np.concatenate([np.repeat(ramp_torques(applied, torque, ramp_s), hold),
-                                       np.full(round(settle_s / params.step_s), torque)])
-            for now in schedule:
-                state = step(params, state, *motors, now)
+            for now in ramp_torques(applied, torque, ramp_s):
+                state = _held(params, state, motors, float(now), hold)
+            state = _held(params, state, motors, torque, round(settle_s / params.step_s))
             applied = torque
             direction = 0.0 if previous is None else float(np.sign(torque - previous))
             fractions.append(_band_fraction(params, state, torque, direction))
@@ -100,6 +99,20 @@ def rehearse(truth: Truth, believed: Mapping[str, float], protocol: Protocol, *,
                          state.motor_upper_rad, state.motor_lower_rad, direction,
                          run.lever_angle_deg, run.joint_angle_deg))
     return Rehearsal(StepObservations.from_rows(rows), np.array(fractions), np.array(moved))
+
+
+def _held(params: PlantParams, state: PlantState, motors, torque_nm: float,
+          steps: int) -> PlantState:
+    """`steps` physics steps at one external torque, the motors held. Once a step leaves
+    everything as it was (the link stuck in its friction band), every later one would
+    too (`step` is a pure function of the state and its inputs): they are skipped, all
+    but the clock."""
+    for done in range(steps):
+        after = step(params, state, *motors, torque_nm)
+        if dataclasses.replace(after, time_s=state.time_s) == state:
+            return dataclasses.replace(after, time_s=state.time_s + (steps - done) * params.step_s)
+        state = after
+    return state
 
 
 def _band_fraction(params: PlantParams, state: PlantState, torque_nm: float,

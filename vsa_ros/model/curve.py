@@ -77,6 +77,33 @@ class MechanismCurve:
         """Sweep `geometry` densely and build its curve."""
         return cls(sweep_lever(geometry, n), geometry, scale)
 
+    def rescaled(self, scale: PhysicalScale) -> MechanismCurve:
+        """This mechanism with other springs (`scale` of the same unit length): the
+        tension and its slopes times the ratio of the force units, the lever-angle maps
+        shared. A fit's Jacobian steps the spring rate at every evaluation, and a fresh
+        sweep and its splines cost milliseconds; this costs a copy of the coefficients.
+
+        Raises:
+            ValueError: `scale` has another unit length (the deflections would change).
+        """
+        if scale.unit_length_mm != self.scale.unit_length_mm:
+            raise ValueError(f'unit_length_mm={scale.unit_length_mm}: a rescaled curve keeps '
+                             f'its unit length ({self.scale.unit_length_mm})')
+        ratio = scale.force_unit_n(self.geometry) / self.scale.force_unit_n(self.geometry)
+        new = object.__new__(MechanismCurve)
+        new.__dict__.update({k: v for k, v in self.__dict__.items()
+                             if k not in ('slope_inverse', '_table')})    # (derived, lazy)
+        new.scale, new._table = scale, None
+        new.ideal_coefficient_n_per_m2 = self.ideal_coefficient_n_per_m2 * ratio
+        new._spline = CubicSpline.construct_fast(self._spline.c * ratio, self._spline.x,
+                                                 self._spline.extrapolate)
+        new._d1 = new._spline.derivative(1)
+        new._coeff_rows = np.ascontiguousarray(new._spline.c.T)
+        new._coeffs = new._coeff_rows.tolist()
+        new._end_tension_n = self._end_tension_n * ratio
+        new._end_slope_n_per_m = self._end_slope_n_per_m * ratio
+        return new
+
     # -- vectorised -------------------------------------------------------------------
     def tension(self, deflection_m: np.ndarray, *, extrapolate: bool = False) -> np.ndarray:
         """Cable tension T(δ) [N]; 0 where slack (δ ≤ 0).

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+import dataclasses
 import functools
 import math
 
@@ -11,7 +12,7 @@ from vsa_ros.model.curve import CONTROL_SWEEP_POINTS, MechanismCurve
 from vsa_ros.model.errors import ModelError
 from vsa_ros.model.friction import Friction
 from vsa_ros.model.geometry import BUILT_LEVER, GEOMETRY_KEYS, LeverGeometry
-from vsa_ros.model.scaling import PhysicalScale
+from vsa_ros.model.scaling import PhysicalScale, PROTOTYPE_SCALE
 from vsa_ros.params import float_spec as _f
 from vsa_ros.params import ParameterError, ParamSpec, Value
 
@@ -118,8 +119,17 @@ def _slot_sweep(geometry: LeverGeometry, path_file: str):
 def _lever_curve(geometry: LeverGeometry, scale: PhysicalScale, n: int) -> MechanismCurve:
     """A lever's curve, kept for the next joint of the same lever and springs (a fit's
     Jacobian steps friction, radius and pot offsets too, and the curve is most of the
-    joint's cost). Curves are not changed after they are built."""
-    return MechanismCurve.from_geometry(geometry, scale, n=n)
+    joint's cost); other springs rescale the swept one (`MechanismCurve.rescaled`).
+    Curves are not changed after they are built."""
+    swept = _swept_curve(geometry, scale.unit_length_mm, n)
+    return swept if swept.scale == scale else swept.rescaled(scale)
+
+
+@functools.lru_cache(maxsize=16)
+def _swept_curve(geometry: LeverGeometry, unit_length_mm: float, n: int) -> MechanismCurve:
+    """The lever swept once per geometry and unit length, at the prototype's springs."""
+    return MechanismCurve.from_geometry(
+        geometry, dataclasses.replace(PROTOTYPE_SCALE, unit_length_mm=unit_length_mm), n=n)
 
 
 def build_joint(values: Mapping[str, Value],
