@@ -82,3 +82,18 @@ def test_a_tip_is_its_last_link_s_length_out_along_the_link():
     # In the finger's vertical plane, positive q lifts the link: the tip rises.
     assert tip[2, 3] > frame_poses(finger, {})[tip_frame(f.name)][2, 3] + 0.01
     assert len(kinematic_tree(finger)) == 1 + 3 + 1
+
+
+def test_the_closed_form_rotations_are_scipys():
+    """`quaternion_matrix` and URDF's roll-pitch-yaw (`quaternion_rpy`) as scipy gives
+    them, on random rotations and the turns the descriptions use."""
+    from scipy.spatial.transform import Rotation
+
+    from vsa_ros.description.urdf import quaternion_matrix, quaternion_rpy
+    quats = np.vstack([np.random.default_rng(3).normal(size=(200, 4)),
+                       [[0, 0, 0, 1], [0, 0, 0.7071068, 0.7071068], [0.5, -0.5, 0.5, 0.5]]])
+    for q in quats:
+        rotation = Rotation.from_quat(q)
+        assert np.allclose(quaternion_matrix(q), rotation.as_matrix(), atol=1e-12)
+        assert np.allclose(Rotation.from_euler('xyz', quaternion_rpy(q)).as_matrix(),
+                           rotation.as_matrix(), atol=1e-9)

@@ -21,7 +21,6 @@ import math
 import xml.etree.ElementTree as ET
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from vsa_ros.description.description import Description
 from vsa_ros.description.mjcf import base_quaternion
@@ -95,7 +94,7 @@ def description_urdf(description: Description, name: str = 'vsa_hand') -> str:
                                 type='revolute' if joint.revolute else 'fixed')
         ET.SubElement(element, 'parent', link=joint.parent)
         ET.SubElement(element, 'child', link=joint.child)
-        rpy = Rotation.from_quat(joint.quat_xyzw).as_euler('xyz')   # URDF: fixed-axis r, p, y
+        rpy = quaternion_rpy(joint.quat_xyzw)
         ET.SubElement(element, 'origin', xyz=_f(*joint.xyz_m), rpy=_f(*rpy))
         if joint.revolute:
             ET.SubElement(element, 'axis', xyz=_f(*AXIS))
@@ -122,6 +121,26 @@ def _link_body(link: ET.Element, joint, width_m: float) -> None:
                       length=_f(joint.length_m))
         if tag == 'visual':
             ET.SubElement(part, 'material', name='link')
+
+
+def quaternion_matrix(quat_xyzw) -> np.ndarray:
+    """The 3 × 3 rotation of a quaternion (x, y, z, w; normalised here). Closed forms
+    here and in `quaternion_rpy`: scipy's Rotation costs robot_state_publisher a third of
+    a second of imports at every start."""
+    x, y, z, w = np.asarray(quat_xyzw, float) / np.linalg.norm(quat_xyzw)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def quaternion_rpy(quat_xyzw) -> tuple[float, float, float]:
+    """URDF's roll, pitch, yaw [rad] of a quaternion (x, y, z, w): turns about the fixed
+    x, then y, then z axes (R = Rz(yaw) Ry(pitch) Rx(roll))."""
+    m = quaternion_matrix(quat_xyzw)
+    pitch = math.asin(min(max(-m[2, 0], -1.0), 1.0))
+    if math.hypot(m[2, 1], m[2, 2]) < 1e-9:         # pitched ±90°: roll and yaw one turn
+        return 0.0, pitch, math.atan2(-m[0, 1], m[1, 1])
+    return math.atan2(m[2, 1], m[2, 2]), pitch, math.atan2(m[1, 0], m[0, 0])
 
 
 def _quaternion_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -157,6 +176,6 @@ def frame_poses(description: Description, angles_rad: Mapping[str, float]
     poses = {ROOT_LINK: np.eye(4)}
     for joint, t, r in zip(joints, xyz, quat, strict=True):
         local = np.eye(4)
-        local[:3, :3], local[:3, 3] = Rotation.from_quat(r).as_matrix(), t
+        local[:3, :3], local[:3, 3] = quaternion_matrix(r), t
         poses[joint.child] = poses[joint.parent] @ local
     return poses
