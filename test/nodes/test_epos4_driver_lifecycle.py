@@ -2,7 +2,6 @@
 start, a plan of several buses, and the bus-load check that refuses a plan."""
 
 import itertools
-import threading
 import time
 
 from can_joint import VirtualCanJoint
@@ -12,6 +11,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
+from spin_thread import SpinThread
 from std_srvs.srv import Trigger
 import yaml
 
@@ -66,13 +66,13 @@ class Rig:
         self.executor = SingleThreadedExecutor(context=self.ctx)
         self.executor.add_node(self.node)
         self.executor.add_node(self.probe)
-        threading.Thread(target=self.executor.spin, daemon=True).start()
+        self.spinner = SpinThread(self.executor)
         return self.node
 
     def stop(self):
         if self.node is None:
             return
-        self.executor.shutdown()
+        self.spinner.stop()
         self.node.shutdown()
         self.node.destroy_node()
         self.node = None

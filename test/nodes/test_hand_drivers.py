@@ -3,13 +3,13 @@ emulated buses): each takes its finger's motors out of the hand's 18-name motor_
 and publishes only its own motor_states."""
 
 import os
-import threading
 import time
 
 import numpy as np
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
+from spin_thread import SpinThread
 from system.stack_cli import starved_drive_plan
 
 from vsa_ros.epos4.params import build_bus_configs, epos4_driver_values
@@ -45,7 +45,7 @@ def test_finger_drivers_take_their_own_motors_from_the_hands_commands(tmp_path):
     executor = SingleThreadedExecutor(context=context)
     for node in (*nodes, probe):
         executor.add_node(node)
-    threading.Thread(target=executor.spin, daemon=True).start()
+    spinner = SpinThread(executor)
     try:
         assert [n.get_name() for n in nodes] == ['epos4_driver_index', 'epos4_driver_thumb']
         targets = np.linspace(0.1, 0.6, len(MOTORS))
@@ -69,7 +69,7 @@ def test_finger_drivers_take_their_own_motors_from_the_hands_commands(tmp_path):
             assert len(pots) == 9 and all(p.startswith(f'{finger}_') for p in pots), pots
         assert states['index'] == set(MOTORS[:6]) and states['thumb'] == set(MOTORS[12:])
     finally:
-        executor.shutdown()
+        spinner.stop()
         for node in nodes:
             node.shutdown()
             node.destroy_node()

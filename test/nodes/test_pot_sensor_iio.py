@@ -1,7 +1,6 @@
 """pot_sensor reading a Linux IIO device (a sysfs directory made here) into joint_states."""
 
 import math
-import threading
 import time
 
 import pytest
@@ -9,6 +8,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
+from spin_thread import SpinThread
 
 from vsa_ros.nodes.pot_sensor import PotSensorNode
 
@@ -37,8 +37,7 @@ def test_iio_source_publishes_calibrated_angles_and_flags_a_bad_channel(tmp_path
     executor = SingleThreadedExecutor(context=ctx)
     executor.add_node(node)
     executor.add_node(listener)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
+    spinner = SpinThread(executor)
     try:
         deadline = time.monotonic() + 10
         while len(got) < 20 and time.monotonic() < deadline:
@@ -52,7 +51,7 @@ def test_iio_source_publishes_calibrated_angles_and_flags_a_bad_channel(tmp_path
             time.sleep(0.05)
         assert math.isnan(got[-1].position[1]) and not math.isnan(got[-1].position[0])
     finally:
-        executor.shutdown()
+        spinner.stop()
         node.destroy_node()
         listener.destroy_node()
         rclpy.shutdown(context=ctx)

@@ -1,12 +1,12 @@
 """A write that fails (disk full) stops the recording with an ERROR; the node stays up."""
 
 import errno
-import threading
 import time
 
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
+from spin_thread import SpinThread
 from std_msgs.msg import Float64
 
 from vsa_ros.nodes.recorder import RecorderNode
@@ -30,7 +30,7 @@ def test_disk_full_stops_recording_and_says_so(tmp_path, capfd):
     recorder.bag.write = full_disk
     executor = SingleThreadedExecutor(context=ctx)
     executor.add_node(recorder)
-    threading.Thread(target=executor.spin, daemon=True).start()
+    spinner = SpinThread(executor)
     try:
         deadline = time.monotonic() + 10
         while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
@@ -48,7 +48,7 @@ def test_disk_full_stops_recording_and_says_so(tmp_path, capfd):
             time.sleep(0.05)
         assert pub.get_subscription_count() == 0
     finally:
-        executor.shutdown()
+        spinner.stop()
         recorder.shutdown()
         recorder.destroy_node()
         talker.destroy_node()

@@ -2,12 +2,12 @@
 on a hand) makes the graph list two types for a topic: the recorder records what the
 publishers send, and stays up."""
 
-import threading
 import time
 
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
+from spin_thread import SpinThread
 from std_msgs.msg import Float64, Float64MultiArray
 
 from vsa_ros.nodes.recorder import RecorderNode
@@ -32,7 +32,7 @@ def test_the_recorder_takes_the_publishers_type(tmp_path):
     executor = SingleThreadedExecutor(context=ctx)
     for node in (recorder, talker):
         executor.add_node(node)
-    threading.Thread(target=executor.spin, daemon=True).start()
+    spinner = SpinThread(executor)
     try:
         deadline = time.monotonic() + 10
         while time.monotonic() < deadline and not recorder._types:
@@ -41,7 +41,7 @@ def test_the_recorder_takes_the_publishers_type(tmp_path):
         assert recorder._types == {'/types/sim/stiffness': 'std_msgs/msg/Float64MultiArray'}
         assert not recorder._error
     finally:
-        executor.shutdown()
+        spinner.stop()
         recorder.shutdown()
         recorder.destroy_node()
         talker.destroy_node()

@@ -18,6 +18,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rosbags.highlevel import AnyReader
 from sensor_msgs.msg import JointState
+from spin_thread import SpinThread
 from std_srvs.srv import Trigger
 
 PREFIX = Path(sys.prefix)
@@ -58,8 +59,7 @@ def test_a_dead_emulator_is_named_restarted_and_its_drives_taken_back_the_bag_wh
     node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 10)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
-    spin = threading.Thread(target=executor.spin, daemon=True)
-    spin.start()
+    spinner = SpinThread(executor)
     try:
         assert _wait(lambda: states, 60), ''.join(lines)
         found = [re.search(r'emulated in process (\d+)', line) for line in lines]
@@ -122,7 +122,7 @@ def test_a_dead_emulator_is_named_restarted_and_its_drives_taken_back_the_bag_wh
         count = len(states)                  # (and some more recorded after it)
         assert _wait(lambda: len(states) > count + 5, 30)
     finally:
-        executor.shutdown(timeout_sec=2.0)
+        spinner.stop()
         node.destroy_node()
         rclpy.shutdown(context=context)
         proc.send_signal(signal.SIGINT)

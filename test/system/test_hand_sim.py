@@ -22,6 +22,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
+from spin_thread import SpinThread
 from std_msgs.msg import Float64, Float64MultiArray
 from std_srvs.srv import Trigger
 
@@ -121,14 +122,13 @@ def hand():
     probe = HandProbe(context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(probe)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
+    spinner = SpinThread(executor)
     assert probe.wait(lambda: not np.isnan(probe.positions()).any(), 30.0)
     yield probe, plant, commander
     for proc in (commander, pots, plant):
         proc.send_signal(signal.SIGINT)
     outputs = [proc.communicate(timeout=30)[0] for proc in (commander, pots, plant)]
-    executor.shutdown(timeout_sec=2.0)
+    spinner.stop()
     probe.destroy_node()
     rclpy.shutdown(context=context)
     for proc, out in zip((commander, pots, plant), outputs, strict=True):

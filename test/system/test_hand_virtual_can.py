@@ -8,13 +8,13 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
-import threading
 import time
 
 import numpy as np
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
+from spin_thread import SpinThread
 from stack_cli import starved_config, starved_drive_plan
 from std_msgs.msg import Float64
 
@@ -53,8 +53,7 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen(tmp_path):
                              lambda m: sensed.update(zip(m.name, m.position, strict=True)), 10)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
+    spinner = SpinThread(executor)
     try:
         deadline = time.monotonic() + 30
         while not all(j in truth for j in JOINTS) and time.monotonic() < deadline:
@@ -91,7 +90,7 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen(tmp_path):
         motors = [f'{j}_{side}' for j in JOINTS for side in ('upper', 'lower')]
         torque = {m: (effort.get(m, np.nan), tension[m]) for m in motors}
     finally:
-        executor.shutdown(timeout_sec=2.0)
+        spinner.stop()
         node.destroy_node()
         rclpy.shutdown(context=context)
         proc.send_signal(signal.SIGINT)

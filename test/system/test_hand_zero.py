@@ -9,7 +9,6 @@ import re
 import signal
 import subprocess
 import sys
-import threading
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -18,6 +17,7 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
+from spin_thread import SpinThread
 from stack_cli import starved_config, starved_drive_plan
 from std_msgs.msg import Float64
 
@@ -141,8 +141,7 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
             for j in hand.joint_names}
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(probe)
-    spin = threading.Thread(target=executor.spin, daemon=True)
-    spin.start()
+    spinner = SpinThread(executor)
     try:
         deadline = time.monotonic() + 30
         while time.monotonic() < deadline and any(p.get_subscription_count() == 0
@@ -159,8 +158,7 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
         code = None if moving else vsa_zero([name, '--namespace', ns, '--hardware',
                                              str(drives), '--seconds', '3'])
     finally:
-        executor.shutdown()
-        spin.join(timeout=5.0)
+        spinner.stop()
         probe.destroy_node()
         rclpy.shutdown(context=context)
         proc.send_signal(signal.SIGINT)

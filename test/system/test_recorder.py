@@ -5,7 +5,6 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
-import threading
 import time
 
 import pytest
@@ -15,6 +14,7 @@ from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
 from rosbags.rosbag2 import Reader
 from sensor_msgs.msg import JointState
+from spin_thread import SpinThread
 from std_msgs.msg import Float64
 
 from vsa_ros.nodes.recorder import RecorderNode
@@ -39,7 +39,7 @@ def test_recorded_payloads_are_what_went_over_dds(tmp_path):
     executor = SingleThreadedExecutor(context=ctx)
     executor.add_node(recorder)
     executor.add_node(talker)
-    threading.Thread(target=executor.spin, daemon=True).start()
+    spinner = SpinThread(executor)
     sent = []
     try:
         deadline = time.monotonic() + 10
@@ -58,7 +58,7 @@ def test_recorded_payloads_are_what_went_over_dds(tmp_path):
                 and time.monotonic() < deadline:
             time.sleep(0.05)
     finally:
-        executor.shutdown()
+        spinner.stop()
         recorder.shutdown()
         recorder.destroy_node()
         talker.destroy_node()
@@ -150,7 +150,7 @@ def test_a_watchers_wrong_guess_of_a_type_does_not_stop_the_recorded_finger(tmp_
     watcher.create_subscription(Float64, 'sim/stiffness_matrix', lambda _: None, 10)
     executor = SingleThreadedExecutor(context=ctx)
     executor.add_node(watcher)
-    threading.Thread(target=executor.spin, daemon=True).start()
+    spinner = SpinThread(executor)
     proc = subprocess.Popen(
         [str(PREFIX / 'bin/vsa-bringup'), 'finger', 'sim', '--namespace', 'recguess',
          '--record', '--bag-dir', str(tmp_path)],
@@ -158,7 +158,7 @@ def test_a_watchers_wrong_guess_of_a_type_does_not_stop_the_recorded_finger(tmp_
     try:
         _run_then_signal(proc, signal.SIGINT, timeout=60)
     finally:
-        executor.shutdown()
+        spinner.stop()
         watcher.destroy_node()
         rclpy.shutdown(context=ctx)
     with Reader(next(tmp_path.iterdir())) as reader:

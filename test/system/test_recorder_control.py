@@ -8,6 +8,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import get_typestore, Stores
+from spin_thread import SpinThread
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 
@@ -42,7 +43,7 @@ def test_pause_records_nothing_and_a_split_loses_nothing(tmp_path):
     executor = SingleThreadedExecutor(context=ctx)
     for node in (recorder, talker):
         executor.add_node(node)
-    threading.Thread(target=executor.spin, daemon=True).start()
+    spinner = SpinThread(executor)
     pause = talker.create_client(SetBool, 'recorder/pause')
     split = talker.create_client(Trigger, 'recorder/split')
 
@@ -82,7 +83,7 @@ def test_pause_records_nothing_and_a_split_loses_nothing(tmp_path):
         in_first = len(_values(first)) - 50                     # closed: readable now
         assert _wait(lambda: in_first + recorded() == len(sent))
     finally:
-        executor.shutdown()
+        spinner.stop()
         recorder.shutdown()
         recorder.destroy_node()
         talker.destroy_node()

@@ -2,7 +2,6 @@
 the plant physics closing the loop (what `vsa-bringup virtual_can` starts)."""
 
 import itertools
-import threading
 import time
 
 from can_joint import VirtualCanJoint
@@ -10,6 +9,7 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
+from spin_thread import SpinThread
 from stack_cli import starved_config
 from std_msgs.msg import Float64
 
@@ -56,7 +56,7 @@ def test_setpoints_reach_the_joint_through_canopen(tmp_path):
         executor = SingleThreadedExecutor(context=ctx)
         for node in nodes + [probe]:
             executor.add_node(node)
-        threading.Thread(target=executor.spin, daemon=True).start()
+        spinner = SpinThread(executor)
         deadline = time.monotonic() + 30          # events, with wall deadlines for a slow box
         while time.monotonic() < deadline and (
                 'k' not in seen or any(p.get_subscription_count() == 0 for p in pubs.values())):
@@ -77,7 +77,7 @@ def test_setpoints_reach_the_joint_through_canopen(tmp_path):
         truth, r_m = readout(plant, virtual.state), plant.joint.motor_radius_m
         assert seen['effort'] == pytest.approx(
             (truth.tension_upper_n * r_m, truth.tension_lower_n * r_m), rel=0.03)
-        executor.shutdown()
+        spinner.stop()
     finally:
         for node in nodes:
             getattr(node, 'shutdown', lambda: None)()

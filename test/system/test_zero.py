@@ -3,6 +3,7 @@
 import re
 
 from harness import JointHarness
+from spin_thread import SpinThread
 
 from vsa_ros.cli.zero import main as vsa_zero
 
@@ -29,7 +30,6 @@ def test_zero_needs_a_running_joint(capsys):
 def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys):
     """virtual_can with motor_upper's zero_offset_inc off by 3000 inc: vsa-zero says so."""
 
-    import threading
     import time
 
     from can_joint import VirtualCanJoint
@@ -68,7 +68,7 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys):
     executor = SingleThreadedExecutor(context=ctx)
     for node in nodes + [probe]:
         executor.add_node(node)
-    threading.Thread(target=executor.spin, daemon=True).start()
+    spinner = SpinThread(executor)
     try:
         deadline = time.monotonic() + 10
         while time.monotonic() < deadline and any(p.get_subscription_count() == 0 for p in pubs):
@@ -85,7 +85,7 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys):
             time.sleep(0.05)
         assert vsa_zero(['--namespace', ns, '--hardware', str(tmp_path / 'hardware.yaml')]) == 0
     finally:
-        executor.shutdown()
+        spinner.stop()
         for node in nodes:
             getattr(node, 'shutdown', lambda: None)()
             node.destroy_node()
