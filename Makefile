@@ -12,8 +12,8 @@ SOURCES := $(shell find vsa_ros config launch msg_docs resource -type f -not -na
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 
 # The suite over both cores (pytest-xdist: three workers; the files wait on sim and wall
-# clocks, and two left a fifth of both cores idle: 6:12 of pytest with two, 5:35 with
-# three, and 6:40 with three beside two CPU hogs), one ROS domain per worker
+# clocks: 1.46 of the 2 cores were busy with two workers, 1.77 with three, and pytest took
+# 394 s with two and 335 s with three in the same hour), one ROS domain per worker
 # (test/conftest.py), whole files handed out longest first in the order test/conftest.py
 # collects them (xdist's own order, by test count, handed the long system files out last).
 PYTEST_ARGS := -n 3 --dist loadfile --no-loadscope-reorder
