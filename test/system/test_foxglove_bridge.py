@@ -55,6 +55,21 @@ def _latest(client, sub, wait_s=0.3) -> float:
     return value
 
 
+def _settled(client, sub, target: float, rel: float, timeout_s: float = 30.0) -> float:
+    """The newest value once it is within `rel` of `target` and moved less than 0.5 % in
+    the last 0.5 s (the wall it takes depends on the machine's load; the deadline only
+    stops a value that never gets there); the newest value at the deadline otherwise."""
+    deadline, last = time.monotonic() + timeout_s, None
+    while True:
+        value = _latest(client, sub, 0.5)
+        if last is not None and value == pytest.approx(target, rel=rel) and \
+                value == pytest.approx(last, rel=0.005):
+            return value
+        if time.monotonic() > deadline:
+            return value
+        last = value
+
+
 def test_channels_with_ros2msg_schemas_and_capabilities(bridge):
     info = bridge.server_info
     assert {'clientPublish', 'services'} <= set(info['capabilities'])
@@ -105,8 +120,7 @@ def test_client_publish_moves_the_stiffness_and_bad_ones_do_not(bridge):
     deadline = time.monotonic() + 10
     while _latest(bridge, estimate, 0.1) == pytest.approx(0.3, rel=0.1):
         assert time.monotonic() < deadline
-    time.sleep(2.0)
-    before = _latest(bridge, estimate)
+    before = _settled(bridge, estimate, 0.8, rel=0.05)
     assert before == pytest.approx(0.8, rel=0.05)
     bad = ((b'\x00\x01\x00', 'not a valid CDR std_msgs/msg/Float64'),
            (cdr_from_json('std_msgs/msg/Float64', {'data': -1.0}),
