@@ -162,16 +162,21 @@ def _values(c: _Client) -> dict[str, object]:
 def _description_values(c: _Client) -> dict[str, object]:
     """Per joint (position, stiffness and torque estimates), per finger its mode."""
     d = c.description
-    angles, diagnostics = c.node.seen()
-    modes = {name.rsplit('/', 1)[-1]: message for name, (_, message, _) in
-             diagnostics.items() if 'commander' in name}
+    angles, _ = c.node.seen()
     values: dict[str, object] = dict(angles)
     values.update({f'{j}.{kind}': c.node.get(d.joint_topic(j, kind)) for j in d.joint_names
                    for kind in ESTIMATES})
-    whole = modes.get('commander') or modes.get('hand_commander')   # a one-joint status
-    values.update({f'{f.name}.mode': modes.get(f.name, whole) for f in d.fingers})
+    values.update({f'{finger}.mode': mode for finger, mode in _finger_modes(c).items()})
     values['trajectory'] = c.node.last_trajectory_message()
     return values
+
+
+def _finger_modes(c: _Client) -> dict[str, str | None]:
+    """Per finger of the description, its commander's status message (None: none yet)."""
+    modes = {name.rsplit('/', 1)[-1]: message for name, (_, message, _) in
+             c.node.seen()[1].items() if 'commander' in name}
+    whole = modes.get('commander') or modes.get('hand_commander')   # a one-joint status
+    return {f.name: modes.get(f.name, whole) for f in c.description.fingers}
 
 
 def _watch(c: _Client, args) -> tuple[int, str]:
@@ -184,7 +189,8 @@ def _watch(c: _Client, args) -> tuple[int, str]:
         if d is None:          # (the first table with every row's value, the measured too)
             return f'{c.namespace}/commander' in diagnostics and \
                 c.node.get('stiffness_estimate') is not None and 'finger_joint' in angles
-        return any('commander' in name for name in diagnostics) and \
+        # Every finger's mode: the fingers' statuses may come in arrays of their own.
+        return all(mode is not None for mode in _finger_modes(c).values()) and \
             all(n in angles for n in d.joint_names) and \
             all(c.node.get(d.joint_topic(j, kind)) is not None for j in d.joint_names
                 for kind in ESTIMATES)
