@@ -1,7 +1,8 @@
 # hand_pots: the hand's 27 potentiometers -> joint_states (msg_docs/hand.md): every joint
 # (<joint>) and both of its levers (<joint>_lever_upper, <joint>_lever_lower). Volts come
 # from pot_raw/<channel> (the epos4_driver publishes the drives' analog inputs there:
-# config/presets/hand_drives.yaml wires them; in sim the plant publishes its ADC's) or from
+# config/presets/hand_drives.yaml wires them; in sim the plant publishes its ADC's; where
+# vsa-bringup runs that node in the same process, it hands them over in process) or from
 # one Linux IIO device.
 /**/hand_pots:
   ros__parameters:

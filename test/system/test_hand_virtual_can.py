@@ -4,6 +4,7 @@ analog inputs and hand_pots turning their volts into joint_states (the hardware'
 (A module of its own: the sim hand of test_hand_sim is stopped by then; both at once
 overload two cores.)"""
 
+import math
 from pathlib import Path
 import signal
 import subprocess
@@ -51,6 +52,9 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen(tmp_path):
                              lambda m: effort.update(zip(m.name, m.effort, strict=True)), 10)
     node.create_subscription(JointState, 'joint_states',
                              lambda m: sensed.update(zip(m.name, m.position, strict=True)), 10)
+    # hand_pots takes the analog inputs in process; a subscriber of its own still gets them
+    raw: list[float] = []
+    node.create_subscription(Float64, 'pot_raw/middle_pip', lambda m: raw.append(m.data), 10)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     spinner = SpinThread(executor)
@@ -89,6 +93,9 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen(tmp_path):
         time.sleep(0.5)
         motors = [f'{j}_{side}' for j in JOINTS for side in ('upper', 'lower')]
         torque = {m: (effort.get(m, np.nan), tension[m]) for m in motors}
+        # the default calibration of a joint's pot: 2.5 V at 0, 5 V over 300 degrees
+        volts_error = abs(raw[-1] - (2.5 + truth['middle_pip'] * 5.0 / math.radians(300.0))) \
+            if raw else math.nan
     finally:
         spinner.stop()
         node.destroy_node()
@@ -98,6 +105,8 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen(tmp_path):
     assert reached, out
     assert sorted(sensed) == sorted(JOINTS + levers), sorted(sensed)
     assert agreed, (pots_error(), {lever: sensed.get(lever) for lever in levers})
+    assert volts_error < 0.01, (raw[-3:], truth['middle_pip'])
+    assert 'hand_pots: source topic (in process)' in out, out
     # every motor's current (TPDO3) as the torque its cable puts on the pulley: the sim's
     # within 5 % and 1 mA (0.002 N·m)
     assert all(abs(e - t) < 0.05 * abs(t) + 0.002 for e, t in torque.values()), torque

@@ -60,6 +60,7 @@ from vsa_ros.launch_plan import (
 )
 from vsa_ros.nodes._ros import run_nodes
 from vsa_ros.paths import config_file
+from vsa_ros.sensing.feed import VoltsFeed
 
 __all__ = ['Bringup', 'prepare', 'node_factories', 'main']
 
@@ -242,11 +243,12 @@ def node_factories(b: Bringup, *, virtual=None, channels: dict[str, str] | None 
     channels = channels if channels is not None else (virtual.channels if virtual else {})
     interface = virtual.interface if virtual is not None else 'virtual'
     clock = [Parameter('use_sim_time', value=b.sim_time)]
+    feed = _volts_feed(b, virtual is not None or not own_plant)
     factories: list[Callable[[], Node]] = []
     for node in b.nodes:
         overrides = [Parameter(k, value=v) for k, v in node.parameters.items()]
         if node.part == 'drivers':
-            factories.append(_driver(b, channels, interface, clock, context))
+            factories.append(_driver(b, channels, interface, clock, context, feed))
             continue
         if node.part == 'plant' and not own_plant:
             continue                             # (the caller's emulation has it)
@@ -257,12 +259,16 @@ def node_factories(b: Bringup, *, virtual=None, channels: dict[str, str] | None 
             if args.foxglove_port is not None:
                 overrides.append(Parameter('port', value=int(args.foxglove_port)))
         extra: dict[str, object] = {}
+        if node.part == 'pots':
+            extra = {'volts_feed': feed}
         if node.part == 'plant':
             overrides += [Parameter('with_object', value=False)] * args.no_object
             if virtual is not None:
                 extra = {'motor_source': drive_positions(b.hand, virtual),
                          'pot_sink': analog_inputs(virtual, b.driver_values),
                          'load_sink': motor_loads(b.hand, virtual, b.driver_values)}
+            else:
+                extra = {'volts_feed': feed}
         cls = classes[node.executable]
         factories.append(lambda cls=cls, o=overrides, e=extra: cls(
             **e, namespace=ns, context=context, parameter_overrides=o))
@@ -271,8 +277,22 @@ def node_factories(b: Bringup, *, virtual=None, channels: dict[str, str] | None 
     return factories
 
 
-def _driver(b: Bringup, channels: dict[str, str], interface: str, clock, context
-            ) -> Callable[[], Node]:
+def _volts_feed(b: Bringup, drives_read_pots: bool) -> VoltsFeed | None:
+    """The in-process hand-off of every pot's volts from the plant (sim) or the drivers'
+    analog inputs to the pots node, when both run here (`vsa_ros.sensing.feed`); None when
+    the pots or some of their sources run elsewhere (then pot_raw/<channel> carries them)."""
+    parts = {n.part for n in b.nodes}
+    source = 'drivers' if drives_read_pots or b.args.mode == 'hardware' else 'plant'
+    if 'pots' not in parts or source not in parts or (source == 'drivers' and b.args.fingers):
+        return None
+    if source == 'plant':
+        return VoltsFeed(b.hand.pot_channels)
+    from vsa_ros.epos4.params import analog_wiring
+    return VoltsFeed(list(analog_wiring(b.driver_values)))
+
+
+def _driver(b: Bringup, channels: dict[str, str], interface: str, clock, context,
+            feed: VoltsFeed | None) -> Callable[[], Node]:
     from vsa_ros.nodes.epos4_driver import Epos4DriverNode
     args, values = b.args, dict(b.driver_values)
     values.update({f'bus.{bus}.{key}': value for bus, channel in channels.items()
@@ -290,7 +310,7 @@ def _driver(b: Bringup, channels: dict[str, str], interface: str, clock, context
         name += '_' + '_'.join(args.fingers.split(','))
     overrides = [Parameter(k, value=v) for k, v in values.items()] + clock
     return lambda: Epos4DriverNode(name, namespace=args.namespace, context=context,
-                                   parameter_overrides=overrides)
+                                   parameter_overrides=overrides, volts_feed=feed)
 
 
 def _recorder(b: Bringup, clock, context) -> Callable[[], Node]:

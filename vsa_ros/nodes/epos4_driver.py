@@ -2,8 +2,9 @@
 
 Thin over `vsa_ros.epos4` (CANopen, CiA 402, one SYNC/RPDO cycle thread per bus). The bus
 plan (`buses`, `bus.<name>.*`) is checked against the CAN bit budget before any bus opens.
-Also publishes the drives' analog inputs as pot_raw/<channel> (V) and /diagnostics per
-drive; services drives/{enable,disable,clear_faults,quick_stop} (std_srvs/Trigger).
+Also publishes the drives' analog inputs as pot_raw/<channel> (V; to subscribers, and to
+`vsa-bringup`'s pots node in process) and /diagnostics per drive; services
+drives/{enable,disable,clear_faults,quick_stop} (std_srvs/Trigger).
 Stale commands hold the motors; bad targets are rejected naming drive and value; a stall
 or a jammed cable (from the motor current, `epos4.motor_load`) holds that motor and ignores
 its commands until drives/clear_faults; motor_states effort is the torque each cable puts
@@ -24,7 +25,6 @@ import can
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from vsa_ros.epos4 import Epos4Error, Epos4Network
@@ -46,19 +46,25 @@ from vsa_ros.nodes._convert import (
     make_joint_state,
     MalformedMessage,
 )
+from vsa_ros.nodes._pot_outlet import PotOutlet
 from vsa_ros.nodes._ros import (
     declare_parameters,
     diagnostic_array,
     publisher,
     subscription,
 )
+from vsa_ros.sensing.feed import VoltsFeed
 
 #: The shortest age after which an analog reading counts as stale [s].
 ANALOG_MIN_AGE_S = 0.05
 
 
 class Epos4DriverNode(Node):
-    def __init__(self, node_name: str = 'epos4_driver', **kwargs) -> None:
+    def __init__(self, node_name: str = 'epos4_driver', volts_feed: VoltsFeed | None = None,
+                 **kwargs) -> None:
+        """`volts_feed` (not a ROS parameter: `vsa-bringup`): the pot front end in this
+        process, handed the analog inputs (pot_raw/<channel> then goes only to
+        subscribers)."""
         super().__init__(node_name, **kwargs)
         v = declare_epos4_driver(lambda specs: declare_parameters(self, specs))
         configs = build_bus_configs(v)
@@ -83,12 +89,12 @@ class Epos4DriverNode(Node):
             self._close_buses()
             raise FileNotFoundError(f'drives did not come up: {exc}') from exc
         try:
-            self._set_up(v, configs, loads, positions)
+            self._set_up(v, configs, loads, positions, volts_feed)
         except BaseException:
             self.shutdown()            # the drives are up: back to their safe state first
             raise
 
-    def _set_up(self, v, configs, loads, positions) -> None:
+    def _set_up(self, v, configs, loads, positions, volts_feed) -> None:
         self.drives = self.network.drives
         self._motors = tuple(self.drives)
         self._auto_reset = bool(v['auto_reset_faults'])
@@ -122,7 +128,7 @@ class Epos4DriverNode(Node):
             d.joint: max(ANALOG_MIN_AGE_S, 3 * SLOW_TPDO_EVERY / c.cycle_hz)
             for c in configs for d in c.drives}
         self._states = publisher(self, JointState, 'motor_states')
-        self._pots = {ch: publisher(self, Float64, f'pot_raw/{ch}') for ch in self._analog}
+        self._pots = PotOutlet(self, list(self._analog), volts_feed)
         self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
         subscription(self, JointState, 'motor_commands', self._on_commands)
         for name, action in (('enable', self._each('enable')),
@@ -222,10 +228,12 @@ class Epos4DriverNode(Node):
             [s.velocity_rad_s for s in statuses],
             [self.drives[s.joint].load.pulley_torque_nm(s.current_a) for s in statuses]))
         by_joint = {s.joint: s for s in statuses}
+        volts = {}
         for ch, (motor, channel) in self._analog.items():
             status = by_joint[motor]
             if status.analog_age_s <= self._analog_max_age_s[motor]:   # none before the first
-                self._pots[ch].publish(Float64(data=status.analog_v[channel - 1]))
+                volts[ch] = status.analog_v[channel - 1]
+        self._pots.put(volts)
 
     def _watch_load(self, s, now: float) -> None:
         """A stall or a jammed cable (`LoadWatch`): hold the motor and name it."""

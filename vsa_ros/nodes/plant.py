@@ -6,10 +6,11 @@ the plant from `vsa_ros.sim.plants`: ``analytic``, the single joint's own physic
 
 Publishes what the hardware's nodes publish: `motor_states` (encoder-quantised angles,
 velocities, the cable's torque at the motor) and the pots' volts on `pot_raw/<channel>`
-(the pots node makes them joint_states, as on hardware); besides, `sim/ground_truth`
-(every joint, lever and motor: angles, rates; effort the applied joint torque, the
-cable tension [N], the torque at the motor), per joint `<joint>/sim/stiffness` (its true
-K_ii each tick; the single joint's `sim/stiffness`), `sim/contact_forces` and
+(the pots node makes them joint_states, as on hardware; a channel nobody subscribes to is
+not published, and `vsa-bringup`'s pots node beside it takes them in process); besides,
+`sim/ground_truth` (every joint, lever and motor: angles, rates; effort the applied joint
+torque, the cable tension [N], the torque at the motor), per joint `<joint>/sim/stiffness`
+(its true K_ii each tick; the single joint's `sim/stiffness`), `sim/contact_forces` and
 `sim/object_pose` (MuJoCo's object). Takes `motor_commands` (any subset of the motors),
 per joint `<joint>/sim/external_torque` (Float64; the single joint's
 `sim/external_torque`), `sim/joint_torque` (JointState: effort per named joint),
@@ -53,8 +54,10 @@ from vsa_ros.nodes._convert import (
     matrix_message,
     stamp_s,
 )
+from vsa_ros.nodes._pot_outlet import PotOutlet
 from vsa_ros.nodes._ros import declare_parameters, publisher, subscription, TRUTH_DEPTH
 from vsa_ros.params import ParameterError
+from vsa_ros.sensing.feed import VoltsFeed
 from vsa_ros.sim.command_stream import CommandStream
 from vsa_ros.sim.excitation import Excitation, ExcitationError, parse_excitation
 from vsa_ros.sim.motors import quantise_encoder
@@ -68,7 +71,8 @@ class PlantNode(Node):
     """Args (not ROS parameters: `vsa-bringup ... virtual_can`): `motor_source`, where the
     emulated drives have the motors [rad at the output], read each tick (the node then
     takes no motor_commands and publishes no motor_states); `pot_sink`, the pots' volts
-    by channel; `load_sink`, each cable's tension [N]."""
+    by channel; `load_sink`, each cable's tension [N]; `volts_feed`, the pot front end in
+    this process (without a `pot_sink`: pot_raw/<channel> then goes only to subscribers)."""
 
     #: Its name (the section of its parameter file) and the description it simulates when
     #: hand_file is ''.
@@ -76,8 +80,10 @@ class PlantNode(Node):
 
     def __init__(self, motor_source: Callable[[], np.ndarray] | None = None,
                  pot_sink: Callable[[dict[str, float]], None] | None = None,
-                 load_sink: Callable[[np.ndarray], None] | None = None, **kwargs) -> None:
+                 load_sink: Callable[[np.ndarray], None] | None = None,
+                 volts_feed: VoltsFeed | None = None, **kwargs) -> None:
         super().__init__(self.NAME, **kwargs)
+        self._volts_feed = volts_feed
         v = declare_parameters(self, PLANT_PARAMS, mutable=FAULT_PARAMS)
         self.description = d = description_of_values(v, self.DEFAULT_DESCRIPTION)
         self.kind = v['plant'] or d.plant
@@ -119,8 +125,7 @@ class PlantNode(Node):
     def _pubs(self, motors: bool, pots: bool) -> None:
         d = self.description
         self._motor_states = publisher(self, JointState, 'motor_states') if motors else None
-        self._pot_pubs = [publisher(self, Float64, f'pot_raw/{ch}') for ch in self.channels] \
-            if pots else []
+        self._pot_outlet = PotOutlet(self, self.channels, self._volts_feed) if pots else None
         self._truth = publisher(self, JointState, 'sim/ground_truth', TRUTH_DEPTH)
         self._truth_names = [*self.joint_names, *d.lever_names, *self.motor_names]
         self._stiffness = [publisher(self, Float64, d.joint_topic(j, 'sim/stiffness'))
@@ -288,13 +293,12 @@ class PlantNode(Node):
         volts = self._volts(out)
         if load_sink is not None:
             load_sink(out.tension_n)
+        live_volts = {ch: value for ch, value, live in
+                      zip(self.channels, volts.tolist(), self._live_pots, strict=True) if live}
         if pot_sink is not None:                  # the drives' analog inputs read them
-            pot_sink({ch: float(volts[i]) for i, ch in enumerate(self.channels)
-                      if self._live_pots[i]})
-        for pub, value, live in zip(self._pot_pubs, volts.tolist(), self._live_pots,
-                                    strict=False):
-            if live:
-                pub.publish(Float64(data=value))
+            pot_sink(live_volts)
+        else:
+            self._pot_outlet.put(live_volts)
         if self._motor_states is not None and self._motor_feedback:
             live = self._live_motors
             torque = out.tension_n * self.plant.truth.motor_radius_m

@@ -3,13 +3,15 @@ single joint: lever_upper, lever_lower, finger_joint; `hand_pots` is the same no
 hand, msg_docs/hand.md).
 
 Sources: ``topic`` (pot_raw/<channel> Float64 [V], from sim_plant, the epos4_driver's
-analog inputs or an ADC node) or ``iio`` (Linux IIO sysfs, one device,
-`<channel>.iio_index`). Each tick takes the newest reading of every channel through
-`vsa_ros.sensing.pot_array` (calibration, checks, filters: all channels in one pass) and
-publishes one joint_states with the channels of every finger heard from in full. An
-invalid or silent channel is published as NaN (the commander then holds that finger) and
-reported, once per change, in the log and on /diagnostics (`<ns>/<node>/<channel>` and
-`<ns>/<node>/<finger>`), never clamped to a plausible angle.
+analog inputs or an ADC node; in `vsa-bringup`, whose plant or driver runs in the same
+process, the same readings are handed over in process, `vsa_ros.sensing.feed`) or
+``iio`` (Linux IIO sysfs, one device, `<channel>.iio_index`). Each tick takes the newest
+reading of every channel through `vsa_ros.sensing.pot_array` (calibration, checks,
+filters: all channels in one pass) and publishes one joint_states with the channels of
+every finger heard from in full. An invalid or silent channel is published as NaN (the
+commander then holds that finger) and reported, once per change, in the log and on
+/diagnostics (`<ns>/<node>/<channel>` and `<ns>/<node>/<finger>`), never clamped to a
+plausible angle.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from vsa_ros.nodes._ros import (
     subscription,
 )
 from vsa_ros.pacing import PreviousTick
+from vsa_ros.sensing.feed import VoltsFeed
 from vsa_ros.sensing.params import build_calibrations, pot_channel_specs, POTS_PARAMS
 from vsa_ros.sensing.pot_array import PotArrayFilter, reason_kind
 from vsa_ros.sensing.sources import IioChannel, SensorReadError
@@ -41,7 +44,9 @@ class PotSensorNode(Node):
     #: hand_file is ''.
     NAME, DEFAULT_DESCRIPTION = 'pot_sensor', 'joint.yaml'
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, volts_feed: VoltsFeed | None = None, **kwargs) -> None:
+        """`volts_feed` (not a ROS parameter: `vsa-bringup`): the topic source's readings
+        from a node in this process, instead of subscribing to pot_raw/<channel>."""
         super().__init__(self.NAME, **kwargs)
         v = declare_parameters(self, POTS_PARAMS)
         description = description_of_values(v, self.DEFAULT_DESCRIPTION)
@@ -70,7 +75,13 @@ class PotSensorNode(Node):
         self._joint_states = publisher(self, JointState, 'joint_states')
         self._diagnostics = publisher(self, DiagnosticArray, '/diagnostics')
         self._iio: list[IioChannel] = []
-        if v['source'] == 'topic':
+        self._index = {ch: i for i, ch in enumerate(channels)}
+        # Fed in process only by a source of every channel (some may come from elsewhere).
+        fed = v['source'] == 'topic' and volts_feed is not None and \
+            set(channels) <= set(volts_feed.channels)
+        if fed:
+            volts_feed.connect(self._take)
+        elif v['source'] == 'topic':
             for i, ch in enumerate(channels):
                 subscription(self, Float64, f'pot_raw/{ch}',
                              lambda msg, i=i: self._sample(i, msg.data))
@@ -83,7 +94,8 @@ class PotSensorNode(Node):
         self._sample_ages = PreviousTick()
         self.create_timer(1.0 / float(v['rate_hz']), self._on_timer)
         self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics)
-        self.get_logger().info(f'{self.NAME}: source {v["source"]}, {n} channels of '
+        self.get_logger().info(f'{self.NAME}: source {v["source"]}'
+                               f'{" (in process)" if fed else ""}, {n} channels of '
                                f'{len(self._finger_names)} finger(s) at {v["rate_hz"]:g} Hz: '
                                + (', '.join(channels) if n <= 3 else description.source))
 
@@ -93,6 +105,14 @@ class PotSensorNode(Node):
     def _sample(self, index: int, volts: float) -> None:
         self._volts[index] = volts
         self._sampled_at[index] = self._now_s()
+
+    def _take(self, volts) -> None:
+        """One reading of the in-process feed (channel -> V)."""
+        now = self._now_s()
+        for ch, value in volts.items():
+            i = self._index.get(ch)
+            if i is not None:
+                self._volts[i], self._sampled_at[i] = value, now
 
     def _read_iio(self, now: float) -> None:
         for i, source in enumerate(self._iio):
