@@ -3,9 +3,10 @@ process, without a topic in between.
 
 `vsa-bringup` runs the plant (or the driver's analog inputs) and `pot_sensor`/`hand_pots`
 in one process. Over pot_raw/<channel> each tick of the hand cost 27 publications and 27
-subscription callbacks through DDS, a fifth of the whole simulated hand's CPU (msg_docs/
-hand.md). The feed carries the same readings, one call per tick; the pot_raw topics are
-still published to anyone else who subscribes (a recorder, Foxglove, a test).
+subscription callbacks through DDS: the hand over virtual CAN's main process took 86 % of
+a core with them and 52 % without. The feed carries the same readings, one call per tick;
+the pot_raw topics are still published to anyone else who subscribes (a recorder,
+Foxglove, a test).
 """
 
 from __future__ import annotations
