@@ -12,7 +12,8 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+
+from vsa_ros.model.splines import cubic_spline_slopes
 
 __all__ = ['QuinticPath', 'knot_derivatives', 'hermite_between']
 
@@ -30,9 +31,13 @@ def knot_derivatives(times_s: np.ndarray, positions: np.ndarray,
         v0 = start if velocities is None else np.asarray(velocities, float)[0]
         return np.asarray(v0, float)[None, ...].copy(), np.zeros((1,) + p.shape[1:])
     if velocities is None:
-        spline = CubicSpline(t, p, bc_type=((1, start), (1, np.zeros_like(start))))
-        v, a = spline(t, 1), spline(t, 2)
-        a[0] = a[-1] = 0.0
+        # The clamped cubic spline: its knot slopes, and at each inner knot the second
+        # derivative of the piece that starts there, 2 (3 secant - 2 v_i - v_i+1) / dt.
+        v = cubic_spline_slopes(t, p, start, np.zeros_like(start))
+        dt = np.diff(t).reshape((-1,) + (1,) * (p.ndim - 1))
+        secant = np.diff(p, axis=0) / dt
+        a = np.zeros_like(v)
+        a[1:-1] = 2.0 * (3.0 * secant[1:] - 2.0 * v[1:-1] - v[2:]) / dt[1:]
         return v, a
     v = np.asarray(velocities, float)
     a = np.zeros_like(v)

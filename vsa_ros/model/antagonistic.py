@@ -15,11 +15,11 @@ import dataclasses
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from vsa_ros.model.curve import MechanismCurve
 from vsa_ros.model.errors import ModelError
 from vsa_ros.model.friction import Friction, NO_FRICTION
+from vsa_ros.model.roots import brentq
 
 __all__ = ['LinkParams', 'JointForces', 'AntagonisticJoint']
 

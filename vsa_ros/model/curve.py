@@ -13,12 +13,12 @@ import bisect
 import functools
 
 import numpy as np
-from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from vsa_ros.model.errors import ModelError
 from vsa_ros.model.geometry import LeverGeometry
 from vsa_ros.model.lever import LeverSweep, sweep_lever
 from vsa_ros.model.scaling import PhysicalScale, PROTOTYPE_SCALE
+from vsa_ros.model.splines import cubic_spline, pchip
 
 __all__ = ['MechanismCurve']
 
@@ -57,10 +57,10 @@ class MechanismCurve:
         self.max_lever_angle_rad = float(lever_rad[-1])
         self.motor_radius_m = geometry.motor_radius * unit_m
         self.ideal_coefficient_n_per_m2 = force_n / unit_m ** 2
-        self._spline = CubicSpline(deflection, tension)
-        self._d1 = self._spline.derivative(1)
-        self._angle_of_deflection = PchipInterpolator(deflection, lever_rad)
-        self._deflection_of_angle = PchipInterpolator(lever_rad, deflection)
+        self._spline = cubic_spline(deflection, tension)
+        self._d1 = self._spline.derivative()
+        self._angle_of_deflection = pchip(deflection, lever_rad)
+        self._deflection_of_angle = pchip(lever_rad, deflection)
         # Scalar fast path (the commander's per-setpoint solve): plain Python lists.
         self._knots = deflection.tolist()
         self._coeffs = self._spline.c.T.tolist()
@@ -95,9 +95,8 @@ class MechanismCurve:
                              if k not in ('slope_inverse', '_table')})    # (derived, lazy)
         new.scale, new._table = scale, None
         new.ideal_coefficient_n_per_m2 = self.ideal_coefficient_n_per_m2 * ratio
-        new._spline = CubicSpline.construct_fast(self._spline.c * ratio, self._spline.x,
-                                                 self._spline.extrapolate)
-        new._d1 = new._spline.derivative(1)
+        new._spline = self._spline.scaled(ratio)
+        new._d1 = new._spline.derivative()
         new._coeff_rows = np.ascontiguousarray(new._spline.c.T)
         new._coeffs = new._coeff_rows.tolist()
         new._end_tension_n = self._end_tension_n * ratio
@@ -209,9 +208,7 @@ class MechanismCurve:
         if not 0.0 <= tension_n <= self._end_tension_n:
             raise ModelError('tension', tension_n,
                              f'outside 0 ... {self._end_tension_n:.6g} N')
-        roots = self._spline.solve(tension_n, extrapolate=False)
-        roots = roots[(roots >= -1e-12) & (roots <= self.max_deflection_m + 1e-12)]
-        return float(np.clip(roots.min(), 0.0, self.max_deflection_m)) if roots.size else 0.0
+        return self._spline.inverse_rising(tension_n)
 
     def deflection_at_lever_angle(self, lever_angle_rad: float) -> float:
         """Scalar δ [m] at a lever angle (see `deflection_from_lever_angle`)."""

@@ -22,9 +22,9 @@ from bisect import bisect_right
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from vsa_ros.model.curve import MechanismCurve
+from vsa_ros.model.roots import brentq
 
 __all__ = ['balance', 'band', 'ideal_balance']
 
