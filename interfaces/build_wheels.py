@@ -15,6 +15,7 @@ tools of interfaces/requirements.txt in the venv.
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import os
 from pathlib import Path
 import shutil
@@ -130,11 +131,18 @@ def main(argv: list[str] | None = None) -> int:
     # The venv's tools (ament, rosidl) first on PATH, as `source setup.bash` would put them.
     env = {**os.environ, 'PATH': f'{Path(sys.executable).parent}{os.pathsep}'
            f'{os.environ.get("PATH", "")}', 'AMENT_PREFIX_PATH': sys.prefix}
-    for name in PACKAGES:
-        start = time.monotonic()
-        wheel = _pack(name, _build(name, out, env), out)
-        print(f'build_wheels: {wheel.name} in {time.monotonic() - start:.0f} s')
+    # The packages do not depend on each other: built side by side, the one-threaded
+    # steps of each (CMake's configure, the rosidl generators) overlap on the cores.
+    with concurrent.futures.ThreadPoolExecutor(len(PACKAGES)) as pool:
+        for name, (wheel, seconds) in zip(PACKAGES, pool.map(
+                lambda name: _build_and_pack(name, out, env), PACKAGES), strict=True):
+            print(f'build_wheels: {wheel.name} in {seconds:.0f} s')
     return 0
+
+
+def _build_and_pack(name: str, out: Path, env: dict[str, str]) -> tuple[Path, float]:
+    start = time.monotonic()
+    return _pack(name, _build(name, out, env), out), time.monotonic() - start
 
 
 if __name__ == '__main__':
