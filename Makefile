@@ -20,9 +20,15 @@ PYTEST_ARGS := -n 3 --dist loadfile --no-loadscope-reorder
 
 .PHONY: demo test test-loaded bench lint clean
 
+# The pinned set goes in with uv (itself pinned, from PyPI): 17 s from an empty cache where
+# pip took 49 s from a full one (it downloads, unpacks and compiles in parallel).
+UV := $(VENV)/bin/uv
+UV_INSTALL := $(UV) pip install --quiet --python $(PY) --compile-bytecode
+
 $(VENV)/.deps-installed: requirements.txt constraints.txt
 	test -x $(PY) || python3 -m venv $(VENV)
-	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt -c constraints.txt
+	$(PY) -m pip install --quiet --disable-pip-version-check uv -c constraints.txt
+	$(UV_INSTALL) -r requirements.txt -c constraints.txt
 	touch $@
 
 # control_msgs and tf2_msgs (no wheels on PyPI): built from interfaces/ with the pinned rosidl
@@ -30,9 +36,9 @@ $(VENV)/.deps-installed: requirements.txt constraints.txt
 # a pin or an interface file changes (a few minutes; see README).
 INTERFACES := $(VENV)/.interfaces-installed
 $(INTERFACES): $(VENV)/.deps-installed interfaces/requirements.txt $(shell find interfaces -type f)
-	$(PY) -m pip install --quiet --disable-pip-version-check -r interfaces/requirements.txt -c constraints.txt
+	$(UV_INSTALL) -r interfaces/requirements.txt -c constraints.txt
 	$(PY) interfaces/build_wheels.py $(VENV)/interfaces
-	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --force-reinstall $(VENV)/interfaces/*.whl
+	$(UV_INSTALL) --no-deps --reinstall $(VENV)/interfaces/*.whl
 	touch $@
 
 $(STAMP): $(INTERFACES) $(SOURCES)
