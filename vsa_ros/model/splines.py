@@ -33,17 +33,19 @@ class PiecewiseCubic:
         self.c = np.asarray(coefficients, float)
         if self.c.ndim != 2 or self.c.shape[1] != len(self.x) - 1:
             raise ValueError(f'coefficients of shape {self.c.shape} for {len(self.x)} knots')
+        # Evaluation (the hot path): the inner knots pick each point's piece directly, the
+        # end pieces taking what lies beyond; one contiguous row per power.
+        self._inner = self.x[1:-1].copy()
+        self._powers = [np.ascontiguousarray(row) for row in self.c]
 
     def __call__(self, x: np.ndarray | float) -> np.ndarray:
         """p at `x` (any shape) by Horner's rule on each point's piece."""
         at = np.asarray(x, float)
-        i = np.clip(np.searchsorted(self.x, at, side='right') - 1, 0, self.c.shape[1] - 1)
+        i = np.searchsorted(self._inner, at, side='right')
         h = at - self.x[i]
-        rows = self.c[:, i]
-        out = rows[0].copy()
-        for row in rows[1:]:
-            out *= h
-            out += row
+        out = self._powers[0][i]
+        for row in self._powers[1:]:
+            out = out * h + row[i]
         return out
 
     def derivative(self) -> PiecewiseCubic:
