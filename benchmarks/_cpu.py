@@ -57,8 +57,23 @@ class StealMeter:
         return 100.0 * (after.steal - self._before.steal) / wall if wall > 0 else 0.0
 
 
+def reference_loop_s() -> float:
+    """CPU seconds of a fixed pure-Python loop (10⁷ squares summed), best of three: how fast
+    this machine runs Python now. This VM ran such a loop 1.5 times slower in one hour than
+    in another of the same day, with no steal reported: figures taken at different times
+    compare only beside it."""
+    best = float('inf')
+    for _ in range(3):
+        start = time.thread_time()
+        sum(i * i for i in range(10 ** 7))
+        best = min(best, time.thread_time() - start)
+    return best
+
+
 def load_line(busy_pct: float) -> str:
-    """The line a benchmark prints first: whether it ran on an idle machine."""
+    """The line a benchmark prints first: whether it ran on an idle machine, and how fast
+    the machine runs Python (`reference_loop_s`)."""
     state = 'UNDER LOAD: figures below are not idle figures' if busy_pct > BUSY_PCT else 'idle'
     return f'machine: {psutil.cpu_count()} cores, {busy_pct:.0f} % of one core busy with other ' \
-        f'processes before the run ({state})'
+        f'processes before the run ({state}); reference loop {reference_loop_s():.2f} s of ' \
+        'CPU (10^7 squares summed: the lower, the faster the machine runs Python now)'
