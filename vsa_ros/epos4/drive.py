@@ -370,14 +370,14 @@ class Epos4Drive:
         self.link.clear_error()
 
     # -- cyclic ----------------------------------------------------------------------------
-    def rpdo(self, dt_s: float) -> tuple[int, int] | None:
-        """The RPDO1 values of this cycle, (controlword, target [inc]) (None before the
-        first position is known, and while the node is not started and Operational: no
-        process data then)."""
-        if self.setpoints.target_inc is None or not self.link.process_data:
+    def rpdo(self, dt_s: float, now: float) -> tuple[int, int] | None:
+        """The RPDO1 values of the cycle at `now` [monotonic s], (controlword, target
+        [inc]) (None before the first position is known, and while the node is not started
+        and Operational: no process data then)."""
+        setpoints, link = self.setpoints, self.link
+        if setpoints.target_inc is None or not link.process_data:
             return None
-        return self.setpoints.next(self.controlword, self.link.statusword, dt_s,
-                                   time.monotonic())
+        return setpoints.next(self.controlword, link.statusword, dt_s, now)
 
 
 class Epos4Bus:
@@ -451,7 +451,7 @@ class Epos4Bus:
             with self.master.process_data_lock:
                 self._sync()
                 for drive, send in self._rpdos:
-                    values = drive.rpdo(period)
+                    values = drive.rpdo(period, now)
                     if values is not None:
                         send(*values)
             self._last_send_error = ''

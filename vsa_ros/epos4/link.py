@@ -22,10 +22,13 @@ import can
 
 from vsa_ros.epos4.socket_bus import EFF, ERR, FRAME, RTR, SocketBus
 
-__all__ = ['FrameHandler', 'FrameLink', 'FrameReceiver', 'frame_link', 'SocketFrameLink']
+__all__ = ['FrameHandler', 'FrameLink', 'FrameReceiver', 'frame_link', 'SendFailure',
+           'SocketFrameLink']
 
 #: (COB-ID, data, monotonic time of receipt).
 FrameHandler = Callable[[int, bytes, float], None]
+#: The error a cyclic send raises for the bus's own (`FrameLink.prepare`).
+SendFailure = Callable[[can.CanError], Exception]
 #: The most frames read from one bus at a wake before the other buses get their turn.
 _BURST = 64
 #: How often a bus whose far end went away is opened again [s] (an emulator restarted).
@@ -47,16 +50,21 @@ class FrameLink:
         """Raises can.CanError (the bus's own)."""
         self.bus.send(can.Message(arbitration_id=cob, data=data, is_extended_id=False))
 
-    def prepare(self, cob: int, packing: struct.Struct) -> Callable[..., None]:
+    def prepare(self, cob: int, packing: struct.Struct, failed: SendFailure
+                ) -> Callable[..., None]:
         """A sender of one cyclic frame: its values packed by `packing` into a frame made
-        once (python-can copies it on send where it must). Raises can.CanError."""
+        once (python-can copies it on send where it must). A can.CanError of the send is
+        raised as `failed(error)`: one call per frame, no wrapper around it."""
         msg = can.Message(arbitration_id=cob, data=bytearray(packing.size),
                           is_extended_id=False)
         pack_into, data, send = packing.pack_into, msg.data, self.bus.send
 
         def send_frame(*values: int) -> None:
             pack_into(data, 0, *values)
-            send(msg)
+            try:
+                send(msg)
+            except can.CanError as exc:
+                raise failed(exc) from exc
         return send_frame
 
     def fileno(self) -> int | None:
@@ -78,9 +86,11 @@ class SocketFrameLink(FrameLink):
         self._send_packet = bus.send_packet     # a full queue waited out, errors named
         self._buffer = bytearray(FRAME.size)
 
-    def prepare(self, cob: int, packing: struct.Struct) -> Callable[..., None]:
+    def prepare(self, cob: int, packing: struct.Struct, failed: SendFailure
+                ) -> Callable[..., None]:
         """A sender of one cyclic frame: the can_frame packed in place in a buffer made
-        once, no object per frame. Raises can.CanOperationError."""
+        once, no object per frame. A send the emulator does not take is raised as
+        `failed(can.CanOperationError)`."""
         layout = struct.Struct(f'<IB3x{packing.format[1:]}{8 - packing.size}x')
         buffer = bytearray(FRAME.size)
         pack_into, size, sock = layout.pack_into, packing.size, self._socket
@@ -90,8 +100,11 @@ class SocketFrameLink(FrameLink):
             pack_into(buffer, 0, cob, size, *values)
             try:
                 sock.send(buffer, dontwait)
-            except OSError:
-                slow(buffer)
+            except OSError:                     # its queue full: waited out, or named
+                try:
+                    slow(buffer)
+                except can.CanError as exc:
+                    raise failed(exc) from exc
         return send_frame
 
     def send(self, cob: int, data: bytes) -> None:

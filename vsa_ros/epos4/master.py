@@ -24,6 +24,8 @@ from vsa_ros.epos4.objects import Obj
 __all__ = ['CanopenMaster']
 
 Handler = Callable[[int, bytes, float], None]     # (cob_id, data, monotonic time)
+#: COB-IDs of the four TPDOs of every node, [first, past the last] (CiA 301 predefined set).
+_PROCESS_DATA_COBS = (0x181, 0x500)
 
 
 class CanopenMaster:
@@ -47,6 +49,7 @@ class CanopenMaster:
         self.link = frame_link(bus)
         self.name = name or self.link.channel
         self._handlers: dict[int, Handler] = {}
+        self._process_data: dict[int, Handler] = {}     # the TPDOs' handlers among them
         self._sdo_replies: dict[int, queue.Queue] = {}
         self._sdo_locks: dict[int, threading.Lock] = {}
         self._bootups: dict[int, threading.Event] = {}
@@ -73,14 +76,7 @@ class CanopenMaster:
     def prepare(self, cob: int, packing: struct.Struct) -> Callable[..., None]:
         """A sender of one cyclic frame (`link.FrameLink.prepare`): its values packed in
         place. Raises CommunicationTimeout (node 0) when the bus refuses it."""
-        send = self.link.prepare(cob, packing)
-
-        def send_frame(*values: int) -> None:
-            try:
-                send(*values)
-            except can.CanError as exc:
-                raise self._send_failed(cob, exc) from exc
-        return send_frame
+        return self.link.prepare(cob, packing, lambda exc: self._send_failed(cob, exc))
 
     def nmt(self, command: int, node_id: int = 0) -> None:
         self.send(f.nmt(command, node_id))
@@ -118,8 +114,14 @@ class CanopenMaster:
     # -- receiving -------------------------------------------------------------------
     def register(self, cob_id: int, handler: Handler) -> None:
         self._handlers[cob_id] = handler
+        if _PROCESS_DATA_COBS[0] <= cob_id < _PROCESS_DATA_COBS[1]:
+            self._process_data[cob_id] = handler
 
     def _on_frame(self, cob: int, data: bytes, now: float) -> None:
+        handler = self._process_data.get(cob)
+        if handler is not None:          # a TPDO (most frames): no service waits for one
+            handler(cob, data, now)
+            return
         node = cob & 0x7F
         if cob - node == f.COB.SDO_TX and node in self._sdo_replies:
             self._sdo_replies[node].put(data)
