@@ -2,22 +2,21 @@
 
 import itertools
 import math
-import threading
 import time
 
 from can_joint import VirtualCanJoint
 from diagnostic_msgs.msg import DiagnosticArray
 import pytest
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
-from rclpy.task import Future
 from sensor_msgs.msg import JointState
+from spin_thread import SpinThread
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from vsa_ros.epos4.cia402 import State
 from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve
+from vsa_ros.nodes._ros import events_executor
 from vsa_ros.nodes.epos4_driver import Epos4DriverNode
 from vsa_ros.sim.plant import PlantParams
 
@@ -45,19 +44,12 @@ def driver():
         probe.create_subscription(Float64, f'pot_raw/{ch}',
                                   lambda m, ch=ch: got['pots'].__setitem__(ch, m.data), 10)
     commands = probe.create_publisher(JointState, 'motor_commands', 10)
-    executor = SingleThreadedExecutor(context=ctx)
+    executor = events_executor(ctx)
     executor.add_node(node)
     executor.add_node(probe)
-    # Spun until `stop` is done, then shut down with nothing spinning (an executor shut
-    # down under its spinning thread can leave that thread a destroyed guard condition).
-    stop = Future()
-    spin = threading.Thread(target=executor.spin_until_future_complete, args=(stop,),
-                            daemon=True)
-    spin.start()
+    spinner = SpinThread(executor)
     yield node, probe, commands, got, joint
-    stop.set_result(None)
-    spin.join(timeout=5.0)
-    executor.shutdown()
+    spinner.stop()
     node.shutdown()
     node.destroy_node()
     probe.destroy_node()

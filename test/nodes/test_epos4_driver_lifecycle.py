@@ -8,7 +8,6 @@ from can_joint import VirtualCanJoint
 from diagnostic_msgs.msg import DiagnosticArray
 import pytest
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from spin_thread import SpinThread
@@ -18,6 +17,7 @@ import yaml
 from vsa_ros.epos4.cia402 import State
 from vsa_ros.epos4.params import epos4_driver_values
 from vsa_ros.model import AntagonisticJoint, BUILT_LEVER, MechanismCurve
+from vsa_ros.nodes._ros import events_executor
 from vsa_ros.nodes.epos4_driver import Epos4DriverNode
 from vsa_ros.params import ParameterError
 from vsa_ros.paths import config_file
@@ -63,7 +63,7 @@ class Rig:
     def start(self):
         self.node = Epos4DriverNode(context=self.ctx, namespace='/life',
                                     parameter_overrides=self.overrides)
-        self.executor = SingleThreadedExecutor(context=self.ctx)
+        self.executor = events_executor(self.ctx)
         self.executor.add_node(self.node)
         self.executor.add_node(self.probe)
         self.spinner = SpinThread(self.executor)

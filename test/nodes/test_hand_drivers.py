@@ -7,13 +7,13 @@ import time
 
 import numpy as np
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 from spin_thread import SpinThread
 from system.stack_cli import starved_drive_plan
 
 from vsa_ros.epos4.params import build_bus_configs, epos4_driver_values
 from vsa_ros.nodes import bringup
+from vsa_ros.nodes._ros import events_executor
 from vsa_ros.sim.virtual_buses import VirtualBuses
 
 MOTORS = [f'{f}_{j}_{s}' for f in ('index', 'middle', 'thumb') for j in ('mcp', 'pip', 'dip')
@@ -42,7 +42,7 @@ def test_finger_drivers_take_their_own_motors_from_the_hands_commands(tmp_path):
         lambda m: states.setdefault(tuple(sorted(m.name))[0].split('_')[0], set()).update(
             m.name), 20)
     commands = probe.create_publisher(JointState, 'motor_commands', 10)
-    executor = SingleThreadedExecutor(context=context)
+    executor = events_executor(context)
     for node in (*nodes, probe):
         executor.add_node(node)
     spinner = SpinThread(executor)

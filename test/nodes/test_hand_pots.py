@@ -9,11 +9,11 @@ from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
+from vsa_ros.nodes._ros import events_executor
 from vsa_ros.nodes.pot_sensor import HandPotsNode
 from vsa_ros.params import ParameterError
 from vsa_ros.sensing.params import JOINT_POT_OFFSET_V, LEVER_POT_OFFSET_V, POT_VOLTS_PER_RAD
@@ -40,7 +40,7 @@ def pots():
     probe.create_subscription(DiagnosticArray, '/diagnostics', lambda m: got['diag'].update(
         {s.name.rsplit('/', 1)[-1]: s for s in m.status if '/hand_pots/' in s.name}), 50)
     raw = {ch: probe.create_publisher(Float64, f'pot_raw/{ch}', 10) for ch in CHANNELS}
-    executor = SingleThreadedExecutor(context=ctx)
+    executor = events_executor(ctx)
     executor.add_node(node)
     executor.add_node(probe)
     # Spun in turns, stopped and joined before the executor goes: rclpy's shutdown of an

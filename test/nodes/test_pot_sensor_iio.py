@@ -5,11 +5,11 @@ import time
 
 import pytest
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from spin_thread import SpinThread
 
+from vsa_ros.nodes._ros import events_executor
 from vsa_ros.nodes.pot_sensor import PotSensorNode
 
 VOLTS_PER_RAD = 5.0 / math.radians(300.0)
@@ -34,7 +34,7 @@ def test_iio_source_publishes_calibrated_angles_and_flags_a_bad_channel(tmp_path
     got = []
     listener = rclpy.create_node('listener', namespace='/iio_test', context=ctx)
     listener.create_subscription(JointState, 'joint_states', got.append, 10)
-    executor = SingleThreadedExecutor(context=ctx)
+    executor = events_executor(ctx)
     executor.add_node(node)
     executor.add_node(listener)
     spinner = SpinThread(executor)

@@ -4,11 +4,11 @@ import errno
 import time
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from spin_thread import SpinThread
 from std_msgs.msg import Float64
 
+from vsa_ros.nodes._ros import events_executor
 from vsa_ros.nodes.recorder import RecorderNode
 from vsa_ros.recording import BagError
 
@@ -28,7 +28,7 @@ def test_disk_full_stops_recording_and_says_so(tmp_path, capfd):
                            f'([Errno {errno.ENOSPC}] No space left on device)')
         written.append(data)
     recorder.bag.write = full_disk
-    executor = SingleThreadedExecutor(context=ctx)
+    executor = events_executor(ctx)
     executor.add_node(recorder)
     spinner = SpinThread(executor)
     try:

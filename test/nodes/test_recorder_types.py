@@ -5,11 +5,11 @@ publishers send, and stays up."""
 import time
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from spin_thread import SpinThread
 from std_msgs.msg import Float64, Float64MultiArray
 
+from vsa_ros.nodes._ros import events_executor
 from vsa_ros.nodes.recorder import RecorderNode
 
 
@@ -29,7 +29,7 @@ def test_the_recorder_takes_the_publishers_type(tmp_path):
     recorder = RecorderNode(context=ctx, namespace='/types', parameter_overrides=[
         Parameter('output_dir', value=str(tmp_path)),
         Parameter('topics', value=['sim/stiffness'])])
-    executor = SingleThreadedExecutor(context=ctx)
+    executor = events_executor(ctx)
     for node in (recorder, talker):
         executor.add_node(node)
     spinner = SpinThread(executor)

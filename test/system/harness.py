@@ -10,10 +10,10 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
+from vsa_ros.nodes._ros import events_executor
 from vsa_ros.nodes.commander import CommanderNode
 from vsa_ros.nodes.joint_client import JointClient
 from vsa_ros.nodes.plant import SimPlantNode
@@ -80,7 +80,9 @@ class JointHarness:
         self._thread = None
         self._stopping = False
         self._changes: queue.Queue = queue.Queue()
-        self.executor = SingleThreadedExecutor(context=self.context)
+        # The executor the stacks run on (rclpy's events executor): the default one
+        # rebuilds its wait set at every wake-up and cost the joint twice the CPU.
+        self.executor = events_executor(self.context)
         for name, cls in (('sim_plant', SimPlantNode), ('pot_sensor', PotSensorNode),
                           ('commander', CommanderNode)):
             self.add(name, cls(namespace=self.namespace, context=self.context,

@@ -15,11 +15,12 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 import psutil
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rosbags.highlevel import AnyReader
 from sensor_msgs.msg import JointState
 from spin_thread import SpinThread
 from std_srvs.srv import Trigger
+
+from vsa_ros.nodes._ros import events_executor
 
 PREFIX = Path(sys.prefix)
 
@@ -57,7 +58,7 @@ def test_a_dead_emulator_is_named_restarted_and_its_drives_taken_back_the_bag_wh
     node.create_subscription(JointState, 'motor_states',
                              lambda m: states.append(time.monotonic()), 10)
     node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 10)
-    executor = SingleThreadedExecutor(context=context)
+    executor = events_executor(context)
     executor.add_node(node)
     spinner = SpinThread(executor)
     try:

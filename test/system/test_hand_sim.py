@@ -19,13 +19,13 @@ from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from spin_thread import SpinThread
 from std_msgs.msg import Float64, Float64MultiArray
 from std_srvs.srv import Trigger
 
+from vsa_ros.nodes._ros import events_executor
 from vsa_ros.pacing import wait_on_clock
 
 PREFIX = Path(sys.prefix)
@@ -120,7 +120,7 @@ def hand():
     context = rclpy.Context()
     rclpy.init(context=context)
     probe = HandProbe(context)
-    executor = SingleThreadedExecutor(context=context)
+    executor = events_executor(context)
     executor.add_node(probe)
     spinner = SpinThread(executor)
     assert probe.wait(lambda: not np.isnan(probe.positions()).any(), 30.0)

@@ -13,11 +13,12 @@ import time
 
 import numpy as np
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 from spin_thread import SpinThread
 from stack_cli import starved_config, starved_drive_plan
 from std_msgs.msg import Float64
+
+from vsa_ros.nodes._ros import events_executor
 
 PREFIX = Path(sys.prefix)
 JOINTS = [f'{f}_{j}' for f in ('index', 'middle', 'thumb') for j in ('mcp', 'pip', 'dip')]
@@ -55,7 +56,7 @@ def test_virtual_can_hand_reaches_its_positions_over_canopen(tmp_path):
     # hand_pots takes the analog inputs in process; a subscriber of its own still gets them
     raw: list[float] = []
     node.create_subscription(Float64, 'pot_raw/middle_pip', lambda m: raw.append(m.data), 10)
-    executor = SingleThreadedExecutor(context=context)
+    executor = events_executor(context)
     executor.add_node(node)
     spinner = SpinThread(executor)
     try:

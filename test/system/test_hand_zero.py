@@ -15,7 +15,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 from spin_thread import SpinThread
 from stack_cli import starved_config, starved_drive_plan
@@ -25,6 +24,7 @@ from vsa_ros.cli.demo_postures import grasp_stiffness
 from vsa_ros.cli.zero import main as vsa_zero
 from vsa_ros.control.supervision import Mode
 from vsa_ros.model.build import model_from_file
+from vsa_ros.nodes._ros import events_executor
 from vsa_ros.paths import config_file
 
 PREFIX = Path(sys.prefix)
@@ -139,7 +139,7 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys, name, plan, wr
     topic = hand.description.joint_topic            # (the joint's: no folder)
     pubs = {j: probe.create_publisher(Float64, topic(j, 'stiffness_setpoint'), 10)
             for j in hand.joint_names}
-    executor = SingleThreadedExecutor(context=context)
+    executor = events_executor(context)
     executor.add_node(probe)
     spinner = SpinThread(executor)
     try:

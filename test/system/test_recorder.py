@@ -9,7 +9,6 @@ import time
 
 import pytest
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
 from rosbags.rosbag2 import Reader
@@ -17,6 +16,7 @@ from sensor_msgs.msg import JointState
 from spin_thread import SpinThread
 from std_msgs.msg import Float64
 
+from vsa_ros.nodes._ros import events_executor
 from vsa_ros.nodes.recorder import RecorderNode
 from vsa_ros.recording.cli import main as vsa_bag
 
@@ -36,7 +36,7 @@ def test_recorded_payloads_are_what_went_over_dds(tmp_path):
     recorder = RecorderNode(context=ctx, namespace='/rec', parameter_overrides=[
         Parameter('output_dir', value=str(tmp_path)), Parameter('experiment', value='dds'),
         Parameter('topics', value=['torque_estimate', 'joint_states'])])
-    executor = SingleThreadedExecutor(context=ctx)
+    executor = events_executor(ctx)
     executor.add_node(recorder)
     executor.add_node(talker)
     spinner = SpinThread(executor)
@@ -148,7 +148,7 @@ def test_a_watchers_wrong_guess_of_a_type_does_not_stop_the_recorded_finger(tmp_
     rclpy.init(context=ctx)
     watcher = rclpy.create_node('watcher', namespace='/recguess', context=ctx)
     watcher.create_subscription(Float64, 'sim/stiffness_matrix', lambda _: None, 10)
-    executor = SingleThreadedExecutor(context=ctx)
+    executor = events_executor(ctx)
     executor.add_node(watcher)
     spinner = SpinThread(executor)
     proc = subprocess.Popen(

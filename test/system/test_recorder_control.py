@@ -4,7 +4,6 @@ import threading
 import time
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import get_typestore, Stores
@@ -12,6 +11,7 @@ from spin_thread import SpinThread
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 
+from vsa_ros.nodes._ros import events_executor
 from vsa_ros.nodes.recorder import RecorderNode
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
@@ -40,7 +40,7 @@ def test_pause_records_nothing_and_a_split_loses_nothing(tmp_path):
         Parameter('output_dir', value=str(tmp_path)), Parameter('experiment', value='ctl'),
         Parameter('topics', value=['torque_estimate']),
         Parameter('discovery_period_s', value=0.1)])
-    executor = SingleThreadedExecutor(context=ctx)
+    executor = events_executor(ctx)
     for node in (recorder, talker):
         executor.add_node(node)
     spinner = SpinThread(executor)

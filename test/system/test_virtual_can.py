@@ -7,13 +7,13 @@ import time
 from can_joint import VirtualCanJoint
 import pytest
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 from spin_thread import SpinThread
 from stack_cli import starved_config
 from std_msgs.msg import Float64
 
 from vsa_ros.model.params import build_joint, mechanism_values
+from vsa_ros.nodes._ros import events_executor
 from vsa_ros.nodes.bringup import node_factories, prepare
 from vsa_ros.paths import config_file
 from vsa_ros.sim.plant import PlantParams, readout
@@ -53,7 +53,7 @@ def test_setpoints_reach_the_joint_through_canopen(tmp_path):
                                   lambda m: seen.__setitem__('k', m.data), 10)
         pubs = {t: probe.create_publisher(Float64, t, 10)
                 for t in ('stiffness_setpoint', 'position_setpoint')}
-        executor = SingleThreadedExecutor(context=ctx)
+        executor = events_executor(ctx)
         for node in nodes + [probe]:
             executor.add_node(node)
         spinner = SpinThread(executor)

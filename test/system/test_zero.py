@@ -6,6 +6,7 @@ from harness import JointHarness
 from spin_thread import SpinThread
 
 from vsa_ros.cli.zero import main as vsa_zero
+from vsa_ros.nodes._ros import events_executor
 
 
 def test_zero_offsets_from_the_pots_match_the_sim(capsys):
@@ -34,7 +35,6 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys):
 
     from can_joint import VirtualCanJoint
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from std_msgs.msg import Float64
     import yaml
 
@@ -65,7 +65,7 @@ def test_zero_finds_a_wrong_offset_over_canopen(tmp_path, capsys):
     probe = rclpy.create_node('probe', namespace=ns, context=ctx)
     pubs = [probe.create_publisher(Float64, t, 10) for t in ('stiffness_setpoint',
                                                              'position_setpoint')]
-    executor = SingleThreadedExecutor(context=ctx)
+    executor = events_executor(ctx)
     for node in nodes + [probe]:
         executor.add_node(node)
     spinner = SpinThread(executor)
