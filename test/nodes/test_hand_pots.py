@@ -147,3 +147,52 @@ def test_a_bad_calibration_is_named_at_start():
                 Parameter('index_pip.volts_b', value=2.5)])
     finally:
         rclpy.shutdown(context=ctx)
+
+
+def test_one_clock_reading_gives_one_joint_states_even_when_ticks_bunch():
+    """On sim time two ticks can see one clock (two /clock messages taken before the timer
+    ran); the second is not a new reading: one joint_states per stamp (a reader matching
+    /tf to joint_states by stamp found the other). The volts come in process here, as
+    vsa-bringup hands them over."""
+    from rosgraph_msgs.msg import Clock
+
+    from vsa_ros.sensing.feed import VoltsFeed
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    ns = f'/pots{next(_n)}'
+    feed = VoltsFeed(CHANNELS)
+    node = HandPotsNode(volts_feed=feed, context=ctx, namespace=ns, parameter_overrides=[
+        Parameter('use_sim_time', value=True)])
+    probe = rclpy.create_node('probe', namespace=ns, context=ctx)
+    stamps: list[int] = []
+    probe.create_subscription(JointState, 'joint_states', lambda m: stamps.append(
+        m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec), 50)
+    clock = probe.create_publisher(Clock, '/clock', 10)
+    executor = events_executor(ctx)
+    executor.add_node(node)
+    executor.add_node(probe)
+    try:
+        deadline = time.monotonic() + 10
+        while node.count_subscribers('joint_states') < 1 or clock.get_subscription_count() < 1:
+            assert time.monotonic() < deadline, 'no match'
+            executor.spin_once(timeout_sec=0.05)
+        for ns_now in (1_000_000_000, 1_020_000_000):          # two periods at once
+            msg = Clock()
+            msg.clock.sec, msg.clock.nanosec = divmod(ns_now, 1_000_000_000)
+            clock.publish(msg)
+        while node.get_clock().now().nanoseconds < 1_020_000_000:
+            assert time.monotonic() < deadline, 'the clock did not reach 1.02 s'
+            executor.spin_once(timeout_sec=0.05)
+        feed.put({ch: OFFSET_V[ch] + POT_VOLTS_PER_RAD * ANGLES[ch] for ch in CHANNELS})
+        node._on_timer()                       # as the timer would, twice at 1.02 s
+        node._on_timer()
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        probe.destroy_node()
+        rclpy.shutdown(context=ctx)
+    assert 1_020_000_000 in stamps, stamps
+    assert len(stamps) == len(set(stamps)), stamps

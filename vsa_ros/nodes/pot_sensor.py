@@ -16,6 +16,8 @@ plausible angle.
 
 from __future__ import annotations
 
+import math
+
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 from rclpy.node import Node
@@ -92,6 +94,7 @@ class PotSensorNode(Node):
             except SensorReadError as exc:
                 raise FileNotFoundError(f'iio_device: {exc}') from exc
         self._sample_ages = PreviousTick()
+        self._last_tick_s = -math.inf             # the clock at the last tick [s]
         self.create_timer(1.0 / float(v['rate_hz']), self._on_timer)
         self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics)
         self.get_logger().info(f'{self.NAME}: source {v["source"]}'
@@ -124,7 +127,15 @@ class PotSensorNode(Node):
             self._sampled_at[i] = now
 
     def _on_timer(self) -> None:
-        now = self._now_s()
+        stamp = self.get_clock().now()
+        now = stamp.nanoseconds * 1e-9
+        # On sim time two ticks can see one clock (two /clock messages taken before the
+        # timer ran): a second joint_states of the same stamp, filtered once more, is not
+        # a new reading (robot_state_publisher keeps the first of a stamp, and a reader
+        # matching /tf to joint_states by stamp found the other).
+        if now <= self._last_tick_s:
+            return
+        self._last_tick_s = now
         if self._iio:
             self._read_iio(now)
         # Ages judged at the previous tick (`PreviousTick`): a late tick is not a silence.
@@ -137,8 +148,7 @@ class PotSensorNode(Node):
         if not names:
             return
         self._joint_states.publish(make_joint_state(
-            self.get_clock().now().to_msg(), names,
-            reading.position_rad[shown], reading.velocity_rad_s[shown]))
+            stamp.to_msg(), names, reading.position_rad[shown], reading.velocity_rad_s[shown]))
 
     def _shown(self) -> tuple[np.ndarray | slice, list[str]]:
         """The channels of the fingers heard from on every channel, and their names (every
