@@ -13,7 +13,7 @@ import dataclasses
 
 import numpy as np
 
-from vsa_ros.model.splines import cubic_spline_slopes
+from vsa_ros.model.splines import cubic_spline_slopes, hermite_coefficients
 
 __all__ = ['QuinticPath', 'knot_derivatives', 'hermite_between']
 
@@ -32,12 +32,10 @@ def knot_derivatives(times_s: np.ndarray, positions: np.ndarray,
         return np.asarray(v0, float)[None, ...].copy(), np.zeros((1,) + p.shape[1:])
     if velocities is None:
         # The clamped cubic spline: its knot slopes, and at each inner knot the second
-        # derivative of the piece that starts there, 2 (3 secant - 2 v_i - v_i+1) / dt.
+        # derivative of the piece that starts there (twice its square coefficient).
         v = cubic_spline_slopes(t, p, start, np.zeros_like(start))
-        dt = np.diff(t).reshape((-1,) + (1,) * (p.ndim - 1))
-        secant = np.diff(p, axis=0) / dt
         a = np.zeros_like(v)
-        a[1:-1] = 2.0 * (3.0 * secant[1:] - 2.0 * v[1:-1] - v[2:]) / dt[1:]
+        a[1:-1] = 2.0 * hermite_coefficients(t, p, v)[1, 1:]
         return v, a
     v = np.asarray(velocities, float)
     a = np.zeros_like(v)

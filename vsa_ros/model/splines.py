@@ -12,10 +12,12 @@ Hermite segments, so their values agree with scipy's to rounding (tested against
 from __future__ import annotations
 
 import bisect
+import functools
 
 import numpy as np
 
-__all__ = ['PiecewiseCubic', 'cubic_spline', 'cubic_spline_slopes', 'pchip']
+__all__ = ['PiecewiseCubic', 'cubic_spline', 'cubic_spline_slopes', 'hermite_coefficients',
+           'pchip']
 
 
 class PiecewiseCubic:
@@ -61,7 +63,7 @@ class PiecewiseCubic:
     def inverse_rising(self, value: float) -> float:
         """The x in [x₀, xₙ] where a rising p reaches `value` (p(x₀) ≤ value ≤ p(xₙ)):
         the piece by bisection over the knots' values, then the root of that cubic."""
-        at_knots = self._knot_values()
+        at_knots = self._knot_values
         i = min(max(bisect.bisect_right(at_knots, value) - 1, 0), len(at_knots) - 2)
         coefficients = self.c[:, i].copy()
         coefficients[-1] -= value
@@ -72,13 +74,14 @@ class PiecewiseCubic:
         h = inside.min() if inside.size else (0.0 if value <= at_knots[i] else width)
         return float(np.clip(self.x[i] + h, self.x[0], self.x[-1]))
 
+    @functools.cached_property
     def _knot_values(self) -> list[float]:
         values = self.c[-1].tolist()
         values.append(float(self([self.x[-1]])[0]))
         return values
 
 
-def _hermite(x: np.ndarray, y: np.ndarray, slopes: np.ndarray) -> np.ndarray:
+def hermite_coefficients(x: np.ndarray, y: np.ndarray, slopes: np.ndarray) -> np.ndarray:
     """Cubic coefficients (4, n, …) of the Hermite segments through (x, y) with `slopes`."""
     dx = np.diff(x).reshape((-1,) + (1,) * (y.ndim - 1))
     secant = np.diff(y, axis=0) / dx
@@ -150,7 +153,8 @@ def cubic_spline(x: np.ndarray, y: np.ndarray, start_slope: float | None = None,
                  end_slope: float | None = None) -> PiecewiseCubic:
     """The C² cubic spline through (x, y) (1-D y; ends as `cubic_spline_slopes`)."""
     x, y = np.asarray(x, float), np.asarray(y, float)
-    return PiecewiseCubic(x, _hermite(x, y, cubic_spline_slopes(x, y, start_slope, end_slope)))
+    slopes = cubic_spline_slopes(x, y, start_slope, end_slope)
+    return PiecewiseCubic(x, hermite_coefficients(x, y, slopes))
 
 
 def pchip(x: np.ndarray, y: np.ndarray) -> PiecewiseCubic:
@@ -161,7 +165,7 @@ def pchip(x: np.ndarray, y: np.ndarray) -> PiecewiseCubic:
     h = np.diff(x)
     m = np.diff(y) / h
     if len(x) == 2:
-        return PiecewiseCubic(x, _hermite(x, y, np.array([m[0], m[0]])))
+        return PiecewiseCubic(x, hermite_coefficients(x, y, np.array([m[0], m[0]])))
     slopes = np.zeros_like(y)
     w1, w2 = 2.0 * h[1:] + h[:-1], h[1:] + 2.0 * h[:-1]
     flat = (np.sign(m[1:]) != np.sign(m[:-1])) | (m[1:] == 0.0) | (m[:-1] == 0.0)
@@ -170,7 +174,7 @@ def pchip(x: np.ndarray, y: np.ndarray) -> PiecewiseCubic:
     slopes[1:-1] = np.where(flat, 0.0, 1.0 / np.where(flat, 1.0, mean))
     slopes[0] = _pchip_end(h[0], h[1], m[0], m[1])
     slopes[-1] = _pchip_end(h[-1], h[-2], m[-1], m[-2])
-    return PiecewiseCubic(x, _hermite(x, y, slopes))
+    return PiecewiseCubic(x, hermite_coefficients(x, y, slopes))
 
 
 def _pchip_end(h0: float, h1: float, m0: float, m1: float) -> float:
